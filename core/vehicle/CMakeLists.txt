@@ -1,0 +1,2 @@
+target_sources(beamride_core PRIVATE
+  scaling.cpp)

@@ -1,0 +1,10 @@
+# SQLite results store: schema, migrations, single writer, read-only queries.
+add_library(beamride_db STATIC
+  database.cpp
+  schema.cpp
+  writer.cpp
+  query.cpp
+  ${BEAMRIDE_PROVENANCE_CPP})
+add_dependencies(beamride_db beamride_provenance_gen)
+target_include_directories(beamride_db PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(beamride_db PUBLIC SQLite::SQLite3 Threads::Threads)

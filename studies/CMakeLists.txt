@@ -1,0 +1,29 @@
+# Study files (schema, loader, expansion), study kinds, runner, executors, and the CLI.
+# Sources are collected by folder so that a new kind or command is one new file.
+file(GLOB_RECURSE studies_sources CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER studies_sources EXCLUDE REGEX "/cli/")
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+
+# The JSON Schemas are embedded in the binary so that validation needs no installed files.
+file(GLOB schema_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/schema/*.schema.json)
+set(embedded_schemas ${CMAKE_BINARY_DIR}/generated/embedded_schemas.cpp)
+add_custom_command(OUTPUT ${embedded_schemas}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded_schemas} "-DFILES=${schema_files}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${schema_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  COMMENT "Embedding study schemas")
+
+add_library(beamride_studies STATIC ${studies_sources} ${embedded_schemas})
+target_include_directories(beamride_studies PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(beamride_studies PUBLIC beamride_core beamride_optimizers beamride_db
+  nlohmann_json::nlohmann_json fmt::fmt OpenSSL::Crypto Threads::Threads)
+target_compile_definitions(beamride_studies PUBLIC BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(BEAMRIDE_WITH_MPI)
+  target_link_libraries(beamride_studies PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(beamride_studies PUBLIC BEAMRIDE_WITH_MPI=1)
+endif()
+
+add_executable(beamride ${cli_sources})
+target_link_libraries(beamride PRIVATE beamride_studies beamride_reports CLI11::CLI11)
+set_target_properties(beamride PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
