@@ -1,0 +1,45 @@
+// Read-only access to a results database: the file is opened SQLITE_OPEN_READONLY and every
+// statement must be read-only (sqlite3_stmt_readonly), so `beamride query` can never write.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+struct sqlite3;
+
+namespace beamride::db {
+
+using Value = std::variant<std::nullptr_t, std::int64_t, double, std::string>;
+std::string to_text(const Value& v);  // "" for NULL; shortest round-trip text for doubles
+
+struct QueryResult {
+  std::vector<std::string> columns;
+  std::vector<std::vector<Value>> rows;
+  int column(const std::string& name) const;  // -1 when absent
+};
+
+class ReadOnlyDatabase {
+ public:
+  explicit ReadOnlyDatabase(const std::string& path);  // throws if missing or not a beamride DB
+  ~ReadOnlyDatabase();
+  ReadOnlyDatabase(const ReadOnlyDatabase&) = delete;
+  ReadOnlyDatabase& operator=(const ReadOnlyDatabase&) = delete;
+
+  // Runs one read-only statement with positional parameters (?1, ?2, …). A statement that would
+  // write (INSERT, UPDATE, DELETE, DROP, ATTACH, PRAGMA assignments, …) throws QueryRefused.
+  QueryResult query(const std::string& sql, const std::vector<Value>& params = {}) const;
+  const std::string& path() const { return path_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+struct QueryRefused : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace beamride::db

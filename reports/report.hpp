@@ -1,0 +1,67 @@
+// The report model: sections of text, tables and Vega-Lite figures, rendered to a self-contained
+// HTML file (libraries inlined), Markdown or CSV. Each study kind contributes its own sections
+// (reports/kinds/<kind>.cpp, listed in reports/kinds/registry.cpp).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "db/query.hpp"
+
+namespace beamride::reports {
+
+struct Table {
+  std::string title;
+  std::vector<std::string> columns;
+  std::vector<std::vector<db::Value>> rows;
+  std::string caption;
+};
+
+struct Figure {
+  std::string title;
+  nlohmann::json vega_lite;  // a complete Vega-Lite spec, data inline ("data": {"values": […]})
+  std::string caption;
+};
+
+struct Section {
+  std::string title;
+  std::vector<std::string> paragraphs;  // plain text (escaped on output)
+  std::vector<Table> tables;
+  std::vector<Figure> figures;
+};
+
+// One study's row of `studies` with its provenance.
+struct StudyInfo {
+  std::int64_t id = 0;
+  std::string name, kind, file_path, file_hash, tool_version, git_commit, host, created_at;
+  nlohmann::json definition;  // the study file as stored (canonical JSON)
+  std::int64_t runs = 0, complete = 0, failed = 0;
+};
+
+struct Report {
+  std::string title;
+  std::vector<StudyInfo> studies;
+  std::vector<Section> sections;
+};
+
+// Adds the sections of one kind for all the report's studies of that kind.
+using SectionBuilder =
+    std::function<void(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&)>;
+const std::map<std::string, SectionBuilder>& section_builders();
+
+// Builds the report of the named studies (all studies when empty); throws for an unknown name.
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names);
+
+std::string render_html(const Report& report);      // self-contained, offline
+std::string render_markdown(const Report& report);
+std::string render_csv(const Report& report);       // every table, each preceded by its title
+
+// Helpers for kinds.
+Table table_from_query(const db::QueryResult& result, std::string title);
+nlohmann::json rows_to_values(const db::QueryResult& result);  // [{column: value}, …] for Vega-Lite
+
+}  // namespace beamride::reports
