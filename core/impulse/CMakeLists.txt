@@ -1,0 +1,4 @@
+target_sources(beamride_core PRIVATE
+  datamap.cpp
+  decay.cpp
+  incidence.cpp)

@@ -1,0 +1,143 @@
+#include "core/impulse/datamap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace beamride::impulse {
+
+const char* to_string(Outside o) {
+  switch (o) {
+    case Outside::beam_lost:
+      return "beam_lost";
+    case Outside::clamp:
+      return "clamp";
+    case Outside::zero:
+      return "zero";
+  }
+  return "beam_lost";
+}
+
+Outside outside_from_string(const std::string& s) {
+  if (s == "beam_lost") return Outside::beam_lost;
+  if (s == "clamp") return Outside::clamp;
+  if (s == "zero") return Outside::zero;
+  throw std::invalid_argument("impulse map: 'outside' must be beam_lost, clamp or zero, got '" + s + "'");
+}
+
+void DataMap::allocate() {
+  values.assign(ny() * nz() * nt(), Increment{});
+}
+
+namespace {
+
+void check_axis(const std::vector<double>& axis, const char* name, bool non_negative) {
+  if (axis.empty()) throw std::invalid_argument(std::string("impulse map: axis ") + name + " is empty");
+  for (std::size_t i = 0; i < axis.size(); ++i) {
+    if (!std::isfinite(axis[i]))
+      throw std::invalid_argument(std::string("impulse map: axis ") + name + " has a non-finite node");
+    if (non_negative && axis[i] < 0)
+      throw std::invalid_argument(std::string("impulse map: axis ") + name + " must be >= 0");
+    if (i > 0 && !(axis[i] > axis[i - 1]))
+      throw std::invalid_argument(std::string("impulse map: axis ") + name +
+                                  " must be strictly increasing (node " + std::to_string(i) + ")");
+  }
+}
+
+// Cell and weight of x along one axis, after clamping to the axis range.
+struct Bracket {
+  std::size_t i0 = 0, i1 = 0;
+  double w = 0;  // weight of i1
+};
+
+Bracket bracket(const std::vector<double>& axis, double x) {
+  if (axis.size() == 1) return {0, 0, 0.0};
+  x = std::clamp(x, axis.front(), axis.back());
+  auto it = std::upper_bound(axis.begin(), axis.end(), x);
+  std::size_t i1 = static_cast<std::size_t>(it - axis.begin());
+  if (i1 >= axis.size()) i1 = axis.size() - 1;
+  const std::size_t i0 = i1 - 1;
+  const double w = (x - axis[i0]) / (axis[i1] - axis[i0]);
+  return {i0, i1, w};
+}
+
+bool within(const std::vector<double>& axis, double x) {
+  return axis.size() == 1 || (x >= axis.front() && x <= axis.back());
+}
+
+}  // namespace
+
+void DataMap::validate() const {
+  check_axis(axes.y_m, "y_m", false);
+  check_axis(axes.z_m, "z_m", false);
+  check_axis(axes.tilt_rad, "tilt_rad", true);
+  if (values.size() != ny() * nz() * nt())
+    throw std::invalid_argument("impulse map: " + std::to_string(values.size()) + " values for " +
+                                std::to_string(ny()) + " x " + std::to_string(nz()) + " x " +
+                                std::to_string(nt()) + " nodes");
+  for (std::size_t i = 0; i < values.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(values[i].dU_mps[c]) || !std::isfinite(values[i].dOmega_radps[c]))
+        throw std::invalid_argument("impulse map: non-finite value at node " + std::to_string(i));
+  if (!(mass_kg > 0) || !std::isfinite(mass_kg))
+    throw std::invalid_argument("impulse map: mass_kg must be > 0");
+  if (!(energy_J > 0) || !std::isfinite(energy_J))
+    throw std::invalid_argument("impulse map: energy_J must be > 0");
+  if (!(reference_radius_m > 0) || !std::isfinite(reference_radius_m))
+    throw std::invalid_argument("impulse map: reference_radius_m must be > 0");
+}
+
+bool inside(const DataMap& map, double y_m, double z_m, double tilt_rad) {
+  return within(map.axes.y_m, y_m) && within(map.axes.z_m, z_m) && within(map.axes.tilt_rad, tilt_rad);
+}
+
+std::optional<Increment> interpolate(const DataMap& map, double y_m, double z_m, double tilt_rad) {
+  if (!std::isfinite(y_m) || !std::isfinite(z_m) || !std::isfinite(tilt_rad)) return std::nullopt;
+  if (!inside(map, y_m, z_m, tilt_rad)) {
+    if (map.outside == Outside::beam_lost) return std::nullopt;
+    if (map.outside == Outside::zero) return Increment{};
+  }
+  const Bracket by = bracket(map.axes.y_m, y_m);
+  const Bracket bz = bracket(map.axes.z_m, z_m);
+  const Bracket bt = bracket(map.axes.tilt_rad, tilt_rad);
+  Increment out;
+  for (int a = 0; a < 2; ++a) {
+    const double wy = a ? by.w : 1.0 - by.w;
+    if (wy == 0.0) continue;
+    const std::size_t iy = a ? by.i1 : by.i0;
+    for (int b = 0; b < 2; ++b) {
+      const double wz = b ? bz.w : 1.0 - bz.w;
+      if (wz == 0.0) continue;
+      const std::size_t iz = b ? bz.i1 : bz.i0;
+      for (int c = 0; c < 2; ++c) {
+        const double wt = c ? bt.w : 1.0 - bt.w;
+        if (wt == 0.0) continue;
+        const std::size_t it = c ? bt.i1 : bt.i0;
+        const Increment& v = map.at(iy, iz, it);
+        const double w = wy * wz * wt;
+        for (int k = 0; k < 3; ++k) {
+          out.dU_mps[k] += w * v.dU_mps[k];
+          out.dOmega_radps[k] += w * v.dOmega_radps[k];
+        }
+      }
+    }
+  }
+  return out;
+}
+
+DataMap scale_map(const DataMap& map, double mass_kg, double energy_J, double reference_radius_m) {
+  if (!(reference_radius_m > 0) || !(mass_kg > 0) || !(energy_J > 0))
+    throw std::invalid_argument("impulse map scaling: mass, energy and radius must be > 0");
+  DataMap out = map;
+  const double ratio = reference_radius_m / map.reference_radius_m;
+  for (double& y : out.axes.y_m) y *= ratio;
+  for (double& z : out.axes.z_m) z *= ratio;
+  out.mass_kg = mass_kg;
+  out.energy_J = energy_J;
+  out.reference_radius_m = reference_radius_m;
+  out.provenance["scaled_from_mass_kg"] = std::to_string(map.mass_kg);
+  return out;
+}
+
+}  // namespace beamride::impulse

@@ -1,0 +1,97 @@
+// Impulse data-map (DESIGN §4.6, paper Section II.E): the vehicle's velocity and angular-velocity
+// increments for one pulse, tabulated against the incidence of the beam.
+//
+// Axes: y_m, z_m are the lateral offsets of the beam centre from the vehicle axis, measured in the
+// tilt-aligned frame: the body frame rotated about body x so that the tilt (angle tilt_rad >= 0
+// between the beam direction and the body axis) lies in the x–y plane with the beam's lateral
+// component along +y. Rotation about x is an exact symmetry of the spinning axisymmetric vehicle,
+// so every incidence maps into that frame (core/impulse/incidence.hpp rotates in and out).
+// Values: ΔU (m/s) and ΔΩ (rad/s) in the same frame, for mass_kg and energy_J, at the reference
+// density (before the thrust-decay factor of Eqs. 10–11).
+//
+// Builders (table, ray-impulse, cfd) fill a DataMap; studies/impulse_map_file.* reads and writes
+// it as the JSON format "beamride-impulse-map/1" (docs/datamap.md).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace beamride::impulse {
+
+using Vec3 = std::array<double, 3>;
+
+// Increments of one pulse: body-frame velocity (U, V, W) and body rates (P, Q, R).
+struct Increment {
+  Vec3 dU_mps{0, 0, 0};
+  Vec3 dOmega_radps{0, 0, 0};
+};
+
+// What a lookup outside the axes means.
+enum class Outside {
+  beam_lost,  // the vehicle no longer captures the beam: the flight ends (default)
+  clamp,      // the nearest value on the boundary
+  zero,       // no impulse this pulse, the flight goes on
+};
+const char* to_string(Outside o);
+Outside outside_from_string(const std::string& s);  // throws std::invalid_argument
+
+// Node coordinates, each strictly increasing. An axis with a single node means "independent of this
+// coordinate" (the value is used whatever the coordinate; it never counts as outside).
+struct Axes {
+  std::vector<double> y_m;
+  std::vector<double> z_m;
+  std::vector<double> tilt_rad;  // >= 0
+};
+
+struct DataMap {
+  Axes axes;
+  // One increment per node, index(iy, iz, it) = (iy * nz + iz) * nt + it (tilt fastest).
+  std::vector<Increment> values;
+
+  double mass_kg = 0;             // vehicle mass the map was made for
+  double energy_J = 0;            // pulse energy the map was made for
+  double reference_radius_m = 0;  // r0 of that vehicle: offsets scale with r/r0
+  std::string vehicle;            // vehicle name ("type200")
+  std::string builder;            // table | ray-impulse | cfd
+  Outside outside = Outside::beam_lost;
+  // What the builder's resolution was (e.g. {"rays": 3000} or {"cells": 2.1e6}); free-form.
+  std::map<std::string, double> resolution;
+  // Who made it and how: tool version, git commit, created_at, builder parameters … as text.
+  std::map<std::string, std::string> provenance;
+
+  std::size_t ny() const { return axes.y_m.size(); }
+  std::size_t nz() const { return axes.z_m.size(); }
+  std::size_t nt() const { return axes.tilt_rad.size(); }
+  std::size_t index(std::size_t iy, std::size_t iz, std::size_t it) const {
+    return (iy * nz() + iz) * nt() + it;
+  }
+  Increment& at(std::size_t iy, std::size_t iz, std::size_t it) { return values[index(iy, iz, it)]; }
+  const Increment& at(std::size_t iy, std::size_t iz, std::size_t it) const {
+    return values[index(iy, iz, it)];
+  }
+
+  // Sizes values to the axes (zero increments); for builders.
+  void allocate();
+  // Checks axes (non-empty, finite, strictly increasing, tilt >= 0), the value count, finite values,
+  // mass, energy and radius > 0. Throws std::invalid_argument naming the first problem.
+  void validate() const;
+};
+
+// Trilinear interpolation at (y, z, tilt) in the map's tilt-aligned frame. Returns nothing when the
+// point is outside the axes and the map's policy is beam_lost; Outside::zero gives a zero increment,
+// Outside::clamp the value at the nearest point of the box.
+std::optional<Increment> interpolate(const DataMap& map, double y_m, double z_m, double tilt_rad);
+
+// True when (y, z, tilt) is inside the axes' box (single-node axes never exclude).
+bool inside(const DataMap& map, double y_m, double z_m, double tilt_rad);
+
+// The map for a dynamically equivalent vehicle of another size: offsets scale with r/r0, the
+// increments ΔU and ΔΩ are unchanged (Section III.A). mass_kg, energy_J and reference_radius_m are
+// set to the new vehicle's values.
+DataMap scale_map(const DataMap& map, double mass_kg, double energy_J, double reference_radius_m);
+
+}  // namespace beamride::impulse
