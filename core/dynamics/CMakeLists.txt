@@ -1,0 +1,2 @@
+target_sources(
+    beamride_core PRIVATE aerodynamics.cpp atmosphere.cpp gravity.cpp integrator.cpp rigid_body.cpp)
