@@ -1,4 +1,1 @@
-target_sources(beamride_core PRIVATE
-  datamap.cpp
-  decay.cpp
-  incidence.cpp)
+target_sources(beamride_core PRIVATE datamap.cpp decay.cpp incidence.cpp table_builder.cpp)

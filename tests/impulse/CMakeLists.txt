@@ -1,0 +1,1 @@
+beamride_add_test(test_impulse SOURCES test_impulse.cpp LIBS beamride_core LABELS impulse unit)

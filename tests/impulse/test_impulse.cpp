@@ -1,0 +1,213 @@
+// Impulse data-map: interpolation, outside policy, tilt-aligned frame, mass scaling, thrust decay,
+// the `table` builder (core/impulse).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "core/dynamics/atmosphere.hpp"
+#include "core/impulse/datamap.hpp"
+#include "core/impulse/decay.hpp"
+#include "core/impulse/incidence.hpp"
+#include "core/impulse/table_builder.hpp"
+
+namespace bi = beamride::impulse;
+
+namespace {
+
+// A map with arbitrary (non-linear) node values on uneven axes.
+bi::DataMap random_map(unsigned seed) {
+  bi::DataMap m;
+  m.axes.y_m = {-0.02, -0.005, 0.0, 0.01, 0.03};
+  m.axes.z_m = {-0.01, 0.0, 0.02};
+  m.axes.tilt_rad = {0.0, 0.01, 0.05, 0.1};
+  m.mass_kg = 0.0325;
+  m.energy_J = 420;
+  m.reference_radius_m = 0.0612;
+  m.allocate();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  for (auto& v : m.values)
+    for (int k = 0; k < 3; ++k) {
+      v.dU_mps[k] = u(rng);
+      v.dOmega_radps[k] = u(rng);
+    }
+  return m;
+}
+
+}  // namespace
+
+TEST(DataMap, InterpolationIsExactOnNodes) {
+  const bi::DataMap m = random_map(1);
+  m.validate();
+  for (std::size_t iy = 0; iy < m.ny(); ++iy)
+    for (std::size_t iz = 0; iz < m.nz(); ++iz)
+      for (std::size_t it = 0; it < m.nt(); ++it) {
+        const auto v = bi::interpolate(m, m.axes.y_m[iy], m.axes.z_m[iz], m.axes.tilt_rad[it]);
+        ASSERT_TRUE(v);
+        for (int k = 0; k < 3; ++k) {
+          // Weights are exactly 0 and 1 on nodes: the value must be bit-identical.
+          EXPECT_EQ(v->dU_mps[k], m.at(iy, iz, it).dU_mps[k]);
+          EXPECT_EQ(v->dOmega_radps[k], m.at(iy, iz, it).dOmega_radps[k]);
+        }
+      }
+}
+
+TEST(DataMap, InterpolationIsLinearAlongEachAxisAndTrilinearInside) {
+  const bi::DataMap m = random_map(2);
+  // Along y between nodes 1 and 2 at fixed z, tilt nodes: exactly linear.
+  const double y0 = m.axes.y_m[1], y1 = m.axes.y_m[2];
+  for (double s : {0.1, 0.25, 0.5, 0.9}) {
+    const auto v = bi::interpolate(m, y0 + s * (y1 - y0), m.axes.z_m[2], m.axes.tilt_rad[3]);
+    ASSERT_TRUE(v);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(v->dU_mps[k], (1 - s) * m.at(1, 2, 3).dU_mps[k] + s * m.at(2, 2, 3).dU_mps[k], 1e-14);
+  }
+  // Cell centre: the mean of the 8 corners.
+  const double yc = 0.5 * (m.axes.y_m[3] + m.axes.y_m[4]), zc = 0.5 * (m.axes.z_m[0] + m.axes.z_m[1]),
+               tc = 0.5 * (m.axes.tilt_rad[1] + m.axes.tilt_rad[2]);
+  const auto v = bi::interpolate(m, yc, zc, tc);
+  ASSERT_TRUE(v);
+  for (int k = 0; k < 3; ++k) {
+    double mean = 0;
+    for (std::size_t a : {3u, 4u})
+      for (std::size_t b : {0u, 1u})
+        for (std::size_t c : {1u, 2u}) mean += m.at(a, b, c).dOmega_radps[k] / 8.0;
+    EXPECT_NEAR(v->dOmega_radps[k], mean, 1e-14);
+  }
+}
+
+TEST(DataMap, OutsidePolicy) {
+  bi::DataMap m = random_map(3);
+  EXPECT_FALSE(bi::interpolate(m, 0.031, 0.0, 0.0));  // beam_lost by default
+  EXPECT_FALSE(bi::interpolate(m, 0.0, 0.0, 0.2));
+  m.outside = bi::Outside::zero;
+  auto v = bi::interpolate(m, 0.031, 0.0, 0.0);
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->dU_mps[0], 0.0);
+  m.outside = bi::Outside::clamp;
+  v = bi::interpolate(m, 1.0, 0.0, 0.0);
+  const auto edge = bi::interpolate(m, 0.03, 0.0, 0.0);
+  ASSERT_TRUE(v && edge);
+  EXPECT_EQ(v->dU_mps[1], edge->dU_mps[1]);
+  // A single-node axis is "independent of this coordinate".
+  bi::DataMap one = random_map(4);
+  one.axes.z_m = {0.0};
+  one.allocate();
+  one.at(2, 0, 1).dU_mps[0] = 7.0;
+  v = bi::interpolate(one, 0.0, 0.5, 0.01);
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->dU_mps[0], 7.0);
+  // Validation catches unsorted axes and wrong value counts.
+  bi::DataMap bad = random_map(5);
+  bad.axes.y_m[1] = bad.axes.y_m[0];
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = random_map(5);
+  bad.values.pop_back();
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(DataMap, MassScalingScalesOffsetsKeepsIncrements) {
+  const bi::DataMap m = random_map(6);
+  const double r = 0.0612 * std::cbrt(10.0 / 0.0325);
+  const bi::DataMap s = bi::scale_map(m, 10.0, 420 * 10.0 / 0.0325, r);
+  EXPECT_DOUBLE_EQ(s.mass_kg, 10.0);
+  EXPECT_DOUBLE_EQ(s.reference_radius_m, r);
+  const double k = r / 0.0612;
+  // The same point in units of r gives the same increment (dynamical equivalence).
+  for (double y : {-0.013, 0.0, 0.021})
+    for (double t : {0.0, 0.03, 0.07}) {
+      const auto a = bi::interpolate(m, y, 0.004, t);
+      const auto b = bi::interpolate(s, y * k, 0.004 * k, t);
+      ASSERT_TRUE(a && b);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(a->dU_mps[c], b->dU_mps[c], 1e-13);
+        EXPECT_NEAR(a->dOmega_radps[c], b->dOmega_radps[c], 1e-13);
+      }
+    }
+  EXPECT_FALSE(bi::interpolate(s, 0.031 * k, 0.0, 0.0));
+}
+
+TEST(Incidence, TiltAlignedFrameRoundTripAndSymmetry) {
+  // Beam tilted 3° in a direction at roll 40° from body y, offset (4, -2) mm in body axes.
+  const double tilt = 3.0 * std::numbers::pi / 180, roll = 40.0 * std::numbers::pi / 180;
+  const bi::Vec3 d{std::cos(tilt), std::sin(tilt) * std::cos(roll), std::sin(tilt) * std::sin(roll)};
+  const bi::Incidence inc = bi::incidence_from_body(d, 0.004, -0.002);
+  EXPECT_NEAR(inc.tilt_rad, tilt, 1e-15);
+  EXPECT_NEAR(inc.roll_rad, roll, 1e-15);
+  // The offset keeps its length, and rotating it back gives the body offset.
+  EXPECT_NEAR(std::hypot(inc.y_m, inc.z_m), std::hypot(0.004, -0.002), 1e-17);
+  const bi::Increment back = bi::to_body({{0, inc.y_m, inc.z_m}, {0, 0, 0}}, inc.roll_rad);
+  EXPECT_NEAR(back.dU_mps[1], 0.004, 1e-17);
+  EXPECT_NEAR(back.dU_mps[2], -0.002, 1e-17);
+  const bi::Increment x{{1, 2, 3}, {4, 5, 6}};
+  const bi::Increment y = bi::to_tilt_aligned(bi::to_body(x, 0.7), 0.7);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(y.dOmega_radps[k], x.dOmega_radps[k], 1e-15);
+  // Zero tilt: identity frame.
+  const bi::Incidence straight = bi::incidence_from_body({1, 0, 0}, 0.003, 0.001);
+  EXPECT_EQ(straight.roll_rad, 0.0);
+  EXPECT_EQ(straight.y_m, 0.003);
+  EXPECT_EQ(straight.z_m, 0.001);
+}
+
+TEST(TableBuilder, ReproducesTheLinearModelAndItsMirrorSymmetry) {
+  const beamride::vehicle::Vehicle v;
+  const bi::LinearImpulseModel c;
+  const bi::DataMap m = bi::build_table_map(c, v, bi::linear_model_axes(c));
+  EXPECT_EQ(m.builder, "table");
+  EXPECT_EQ(m.ny(), 13u);
+  // Axial increment k_b E / m = 1.1e-4 · 420 / 0.0325 = 1.4215 m/s (physics-notes §2: 1.42).
+  const auto centre = bi::interpolate(m, 0, 0, 0);
+  ASSERT_TRUE(centre);
+  EXPECT_NEAR(centre->dU_mps[0], 1.1e-4 * 420 / 0.0325, 1e-12);
+  // Linear model, trilinear map: exact (to rounding) between nodes too.
+  for (double y : {-0.0271, -0.0043, 0.0117})
+    for (double z : {-0.011, 0.0029})
+      for (double t : {0.0, 0.0123, 0.08}) {
+        const auto a = bi::interpolate(m, y, z, t);
+        const bi::Increment b = bi::linear_increment(c, v, y, z, t);
+        ASSERT_TRUE(a);
+        for (int k = 0; k < 3; ++k) {
+          EXPECT_NEAR(a->dU_mps[k], b.dU_mps[k], 1e-12);
+          EXPECT_NEAR(a->dOmega_radps[k], b.dOmega_radps[k], 1e-12);
+        }
+        // y → −y mirror: ΔV and ΔR change sign, ΔU and ΔW unchanged (at zero tilt ΔQ too).
+        const auto mirrored = bi::interpolate(m, -y, z, t);
+        ASSERT_TRUE(mirrored);
+        EXPECT_NEAR(mirrored->dU_mps[0], a->dU_mps[0], 1e-12);
+        EXPECT_NEAR(mirrored->dU_mps[2], a->dU_mps[2], 1e-12);
+        if (t == 0.0) {
+          EXPECT_NEAR(mirrored->dU_mps[1], -a->dU_mps[1], 1e-12);
+          EXPECT_NEAR(mirrored->dOmega_radps[2], -a->dOmega_radps[2], 1e-12);
+        }
+      }
+}
+
+TEST(Decay, MatchesEquations10And11) {
+  bi::DecayParameters p;  // paper: w0 = 7.2 cm, λ = 1 µm, ρ0 = 1.225
+  // Independent evaluation of (ρ/ρ0)^{1/2} w0/w with z_R = π w0²/λ = 16.286 km.
+  const double zr = std::numbers::pi * 0.072 * 0.072 / 1e-6;
+  EXPECT_NEAR(bi::rayleigh_range_m(0.072, 1e-6), 16286.0, 1.0);
+  for (double h : {0.0, 71.0, 1000.0, 5000.0, 10000.0, 30000.0}) {
+    const double rho = beamride::dynamics::ussa1976_density_kgm3(h);
+    const double expected = std::sqrt(rho / 1.225) / std::sqrt(1.0 + (h / zr) * (h / zr));
+    EXPECT_NEAR(bi::decay_factor(p, h, rho), expected, 1e-15) << h;
+  }
+  // physics-notes §5 values of w/w0 (1 µm): 1.0019 at 1 km, 1.17 at 10 km; of sqrt(ρ/ρ0): 0.953 at 1 km.
+  EXPECT_NEAR(bi::beam_radius_m(0.072, 1e-6, 1000) / 0.072, 1.0019, 1e-4);
+  EXPECT_NEAR(bi::beam_radius_m(0.072, 1e-6, 10000) / 0.072, 1.17, 5e-3);
+  EXPECT_NEAR(bi::decay_factor(p, 1000, beamride::dynamics::ussa1976_density_kgm3(1000)), 0.953 / 1.0019,
+              1e-3);
+  EXPECT_DOUBLE_EQ(bi::decay_factor(p, 0.0, 1.225), 1.0);
+  // Exact capture: f = 1 − exp(−2a²/w²); 0.762 at w0 for a = 6.1 cm (physics-notes §5), and
+  // f(2w0)/f(w0) = 0.396.
+  EXPECT_NEAR(bi::capture_fraction(0.072, 0.061), 0.762, 1e-3);
+  EXPECT_NEAR(bi::capture_fraction(0.144, 0.061) / bi::capture_fraction(0.072, 0.061), 0.396, 1e-3);
+  p.model = bi::DecayModel::exact_capture;
+  p.catch_radius_m = 0.061;
+  // w = 2 w0 at h = sqrt(3) z_R.
+  EXPECT_NEAR(bi::decay_factor(p, std::sqrt(3.0) * zr, 1.225), std::sqrt(0.396), 2e-3);
+  p.model = bi::DecayModel::none;
+  EXPECT_EQ(bi::decay_factor(p, 5000, 0.5), 1.0);
+}
