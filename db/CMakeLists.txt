@@ -4,6 +4,7 @@ add_library(beamride_db STATIC
   schema.cpp
   writer.cpp
   query.cpp
+  tables.cpp
   ${BEAMRIDE_PROVENANCE_CPP})
 add_dependencies(beamride_db beamride_provenance_gen)
 target_include_directories(beamride_db PUBLIC ${PROJECT_SOURCE_DIR})

@@ -43,3 +43,14 @@ struct QueryRefused : std::runtime_error {
 };
 
 }  // namespace beamride::db
+
+namespace beamride::db {
+
+// The study's row, or throws std::invalid_argument naming the known studies.
+std::int64_t study_id(const ReadOnlyDatabase& db, const std::string& study_name);
+
+// One row per run of the study (run order): run_id, variant, the matrix values (one column per
+// matrix key), seed, status, then one column per metric (numeric or text).
+QueryResult metrics_table(const ReadOnlyDatabase& db, const std::string& study_name);
+
+}  // namespace beamride::db

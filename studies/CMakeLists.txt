@@ -8,8 +8,9 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 # The JSON Schemas are embedded in the binary so that validation needs no installed files.
 file(GLOB schema_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/schema/*.schema.json)
 set(embedded_schemas ${CMAKE_BINARY_DIR}/generated/embedded_schemas.cpp)
+string(REPLACE ";" "|" schema_file_list "${schema_files}")
 add_custom_command(OUTPUT ${embedded_schemas}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded_schemas} "-DFILES=${schema_files}"
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded_schemas} "-DFILES=${schema_file_list}"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
   DEPENDS ${schema_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
   COMMENT "Embedding study schemas")

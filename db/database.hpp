@@ -1,0 +1,84 @@
+// A thin RAII layer over the SQLite C API: a connection, cached prepared statements, and
+// transactions. Used by the single writer (db/writer.hpp) and by the read-only queries.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "db/query.hpp"
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace beamride::db {
+
+struct DbError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int i, std::int64_t v);
+  Statement& bind(int i, int v) { return bind(i, static_cast<std::int64_t>(v)); }
+  Statement& bind(int i, double v);  // NaN and infinities are stored as NULL
+  Statement& bind(int i, const std::string& v);
+  Statement& bind(int i, const char* v) { return bind(i, std::string(v)); }
+  Statement& bind(int i, std::nullptr_t);
+  Statement& bind(int i, const Value& v);
+  Statement& bind_optional(int i, const std::optional<double>& v);
+  bool step();  // true while a row is available; throws on error
+  void run();   // step to completion and reset
+  void reset();
+  std::int64_t column_int(int i) const;
+  double column_double(int i) const;
+  std::string column_text(int i) const;
+  bool column_null(int i) const;
+  Value column_value(int i) const;
+  int column_count() const;
+  std::string column_name(int i) const;
+  sqlite3_stmt* handle() const { return stmt_; }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+class Connection {
+ public:
+  // Opens or creates the file read-write, WAL mode, foreign keys on, busy timeout.
+  explicit Connection(const std::string& path);
+  ~Connection();
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  void exec(const std::string& sql);
+  Statement& prepare(const std::string& sql);  // cached for the connection's lifetime
+  std::int64_t last_insert_id() const;
+  sqlite3* handle() const { return db_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::map<std::string, std::unique_ptr<Statement>> cache_;
+};
+
+// Creates the schema or migrates it to the current version (PRAGMA user_version).
+// Throws for a file written by a newer beamride.
+void migrate(Connection& c);
+int schema_version();
+
+// Recreates the view metrics_wide: one row per run, one column per metric name.
+void refresh_metrics_view(Connection& c);
+
+std::string utc_now();  // ISO 8601, e.g. 2026-12-12T17:30:05Z
+std::string host_name();
+
+}  // namespace beamride::db

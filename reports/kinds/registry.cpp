@@ -1,0 +1,16 @@
+// The report sections each study kind contributes. A new kind is one file in reports/kinds/
+// and one line here.
+#include "reports/report.hpp"
+
+namespace beamride::reports {
+
+void scaling_theory_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
+
+const std::map<std::string, SectionBuilder>& section_builders() {
+  static const std::map<std::string, SectionBuilder> builders = {
+      {"scaling_theory", scaling_theory_sections},
+  };
+  return builders;
+}
+
+}  // namespace beamride::reports

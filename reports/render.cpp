@@ -1,0 +1,185 @@
+// Rendering of the report model: self-contained HTML (Vega, Vega-Lite and Vega-Embed inlined, so
+// the file works offline), Markdown, and CSV.
+#include <fmt/core.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "reports/report.hpp"
+
+namespace beamride::reports {
+
+namespace {
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// Text that goes inside <script>: "</script" must not appear.
+std::string script_safe(std::string s) {
+  for (std::size_t p = 0; (p = s.find("</", p)) != std::string::npos; p += 3) s.replace(p, 2, "<\\/");
+  return s;
+}
+
+std::string cell(const db::Value& v) {
+  if (std::holds_alternative<double>(v)) {
+    const double x = std::get<double>(v);
+    if (!std::isfinite(x)) return db::to_text(v);
+    return fmt::format("{:.6g}", x);
+  }
+  return db::to_text(v);
+}
+
+std::string read_js(const std::string& relative) {
+  const char* env = std::getenv("BEAMRIDE_JS_DIR");
+  const std::filesystem::path dir = env ? env : BEAMRIDE_JS_DIR;
+  const auto path = dir / relative;
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error("cannot read " + path.string() +
+                             ": the report's JavaScript is missing (run scripts/setup.sh, which runs npm ci)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string provenance_rows(const Report& r, bool markdown) {
+  std::string out;
+  for (const auto& s : r.studies) {
+    const std::vector<std::string> cells = {s.name, s.kind, std::to_string(s.complete) + "/" + std::to_string(s.runs),
+                                            std::to_string(s.failed), s.tool_version, s.git_commit, s.host,
+                                            s.created_at, s.file_path, s.file_hash.substr(0, 16)};
+    if (markdown) {
+      out += "|";
+      for (const auto& c : cells) out += " " + c + " |";
+      out += "\n";
+    } else {
+      out += "<tr>";
+      for (const auto& c : cells) out += "<td>" + html_escape(c) + "</td>";
+      out += "</tr>\n";
+    }
+  }
+  return out;
+}
+
+const char* kProvenanceColumns[] = {"study", "kind", "complete/runs", "failed", "version", "git commit",
+                                    "host", "created", "file", "file sha256"};
+
+}  // namespace
+
+std::string render_html(const Report& r) {
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + html_escape(r.title) +
+       "</title>\n<style>\n"
+       "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}\n"
+       "table{border-collapse:collapse;margin:0.8em 0;font-size:0.85em}\n"
+       "th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f0f0f0}\n"
+       "td:first-child,th:first-child{text-align:left}caption{text-align:left;font-weight:600;padding:4px 0}\n"
+       ".figure{margin:1em 0}.caption{font-size:0.85em;color:#555}\n"
+       "</style>\n";
+  for (const char* js : {"vega/build/vega.min.js", "vega-lite/build/vega-lite.min.js", "vega-embed/build/vega-embed.min.js"})
+    h += "<script>" + script_safe(read_js(js)) + "</script>\n";
+  h += "</head><body>\n<h1>" + html_escape(r.title) + "</h1>\n";
+  h += "<h2>Provenance</h2>\n<table><tr>";
+  for (const char* c : kProvenanceColumns) h += std::string("<th>") + c + "</th>";
+  h += "</tr>\n" + provenance_rows(r, false) + "</table>\n";
+  h += "<h2>Contents</h2><ol>\n";
+  for (std::size_t i = 0; i < r.sections.size(); ++i)
+    h += "<li><a href=\"#s" + std::to_string(i) + "\">" + html_escape(r.sections[i].title) + "</a></li>\n";
+  h += "</ol>\n";
+  int fig = 0;
+  std::string scripts;
+  for (std::size_t i = 0; i < r.sections.size(); ++i) {
+    const auto& s = r.sections[i];
+    h += "<h2 id=\"s" + std::to_string(i) + "\">" + html_escape(s.title) + "</h2>\n";
+    for (const auto& p : s.paragraphs) h += "<p>" + html_escape(p) + "</p>\n";
+    for (const auto& f : s.figures) {
+      const std::string id = "fig" + std::to_string(fig++);
+      h += "<div class=\"figure\"><h3>" + html_escape(f.title) + "</h3><div id=\"" + id + "\" class=\"vega\"></div>";
+      if (!f.caption.empty()) h += "<div class=\"caption\">" + html_escape(f.caption) + "</div>";
+      h += "</div>\n";
+      scripts += "vegaEmbed('#" + id + "', " + script_safe(f.vega_lite.dump()) +
+                 ", {actions: false, renderer: 'svg'}).catch(function (e) { console.error(e); });\n";
+    }
+    for (const auto& t : s.tables) {
+      h += "<table><caption>" + html_escape(t.title) + "</caption><tr>";
+      for (const auto& c : t.columns) h += "<th>" + html_escape(c) + "</th>";
+      h += "</tr>\n";
+      for (const auto& row : t.rows) {
+        h += "<tr>";
+        for (const auto& v : row) h += "<td>" + html_escape(cell(v)) + "</td>";
+        h += "</tr>\n";
+      }
+      h += "</table>\n";
+      if (!t.caption.empty()) h += "<div class=\"caption\">" + html_escape(t.caption) + "</div>\n";
+    }
+  }
+  h += "<script>\n" + scripts + "</script>\n</body></html>\n";
+  return h;
+}
+
+std::string render_markdown(const Report& r) {
+  std::string m = "# " + r.title + "\n\n## Provenance\n\n|";
+  for (const char* c : kProvenanceColumns) m += std::string(" ") + c + " |";
+  m += "\n|";
+  for (std::size_t i = 0; i < std::size(kProvenanceColumns); ++i) m += "---|";
+  m += "\n" + provenance_rows(r, true);
+  for (const auto& s : r.sections) {
+    m += "\n## " + s.title + "\n\n";
+    for (const auto& p : s.paragraphs) m += p + "\n\n";
+    for (const auto& f : s.figures) m += "*Figure: " + f.title + "* (plotted in the HTML report)\n\n";
+    for (const auto& t : s.tables) {
+      m += "**" + t.title + "**\n\n|";
+      for (const auto& c : t.columns) m += " " + c + " |";
+      m += "\n|";
+      for (std::size_t i = 0; i < t.columns.size(); ++i) m += "---|";
+      m += "\n";
+      for (const auto& row : t.rows) {
+        m += "|";
+        for (const auto& v : row) m += " " + cell(v) + " |";
+        m += "\n";
+      }
+      m += "\n";
+      if (!t.caption.empty()) m += t.caption + "\n\n";
+    }
+  }
+  return m;
+}
+
+std::string render_csv(const Report& r) {
+  auto field = [](const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+  };
+  std::string out;
+  for (const auto& s : r.sections)
+    for (const auto& t : s.tables) {
+      out += "# " + s.title + ": " + t.title + "\n";
+      for (std::size_t i = 0; i < t.columns.size(); ++i) out += (i ? "," : "") + field(t.columns[i]);
+      out += "\n";
+      for (const auto& row : t.rows) {
+        for (std::size_t i = 0; i < row.size(); ++i) out += (i ? "," : "") + field(db::to_text(row[i]));
+        out += "\n";
+      }
+      out += "\n";
+    }
+  return out;
+}
+
+}  // namespace beamride::reports

@@ -1,0 +1,148 @@
+#include "reports/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+namespace beamride::reports {
+
+using nlohmann::json;
+
+namespace {
+
+json value_json(const db::Value& v) {
+  if (std::holds_alternative<std::int64_t>(v)) return std::get<std::int64_t>(v);
+  if (std::holds_alternative<double>(v)) {
+    const double x = std::get<double>(v);
+    return std::isfinite(x) ? json(x) : json(nullptr);
+  }
+  if (std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+  return nullptr;
+}
+
+double quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+// Every study gets a summary: per variant and metric, the median and spread over its runs
+// (seeds and matrix points), and how many runs completed.
+void add_run_summary(const db::ReadOnlyDatabase& db, const StudyInfo& s, Report& report) {
+  Section sec;
+  sec.title = s.name + ": runs by variant";
+  const auto runs = db.query(
+      "SELECT variant, count(*), sum(status = 'complete'), sum(status = 'failed'), sum(status NOT IN "
+      "('complete','failed')), sum(wall_s) FROM runs WHERE study_id = ?1 GROUP BY variant ORDER BY min(run_index)",
+      {s.id});
+  Table t = table_from_query(runs, "Runs");
+  t.columns = {"variant", "runs", "complete", "failed", "other", "wall_s (sum)"};
+  sec.tables.push_back(std::move(t));
+  const auto m = db.query(
+      "SELECT r.variant, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.study_id = ?1 AND "
+      "r.status = 'complete' AND m.value IS NOT NULL ORDER BY r.run_index, m.rowid",
+      {s.id});
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, std::vector<double>> values;
+  for (const auto& row : m.rows) {
+    auto key = std::make_pair(db::to_text(row[0]), db::to_text(row[1]));
+    if (!values.count(key)) order.push_back(key);
+    values[key].push_back(std::get<double>(row[2]));
+  }
+  Table stats;
+  stats.title = "Metrics over the complete runs (median, interquartile range, extremes)";
+  stats.columns = {"variant", "metric", "n", "median", "q1", "q3", "min", "max"};
+  for (const auto& key : order) {
+    const auto& v = values[key];
+    stats.rows.push_back({key.first, key.second, static_cast<std::int64_t>(v.size()), quantile(v, 0.5),
+                          quantile(v, 0.25), quantile(v, 0.75), *std::min_element(v.begin(), v.end()),
+                          *std::max_element(v.begin(), v.end())});
+  }
+  if (!stats.rows.empty()) sec.tables.push_back(std::move(stats));
+  const auto failures = db.query(
+      "SELECT variant, seed, status, error FROM runs WHERE study_id = ?1 AND status != 'complete' ORDER BY run_index",
+      {s.id});
+  if (!failures.rows.empty()) sec.tables.push_back(table_from_query(failures, "Runs that did not complete"));
+  report.sections.push_back(std::move(sec));
+}
+
+}  // namespace
+
+Table table_from_query(const db::QueryResult& result, std::string title) {
+  Table t;
+  t.title = std::move(title);
+  t.columns = result.columns;
+  t.rows = result.rows;
+  return t;
+}
+
+json rows_to_values(const db::QueryResult& result) {
+  json out = json::array();
+  for (const auto& row : result.rows) {
+    json o = json::object();
+    for (std::size_t i = 0; i < result.columns.size(); ++i) o[result.columns[i]] = value_json(row[i]);
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names) {
+  Report report;
+  const auto all = db.query(
+      "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, s.created_at, "
+      "s.definition, count(r.id), sum(r.status = 'complete'), sum(r.status = 'failed') FROM studies s LEFT JOIN "
+      "runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");
+  std::map<std::string, StudyInfo> by_name;
+  std::vector<std::string> order;
+  for (const auto& row : all.rows) {
+    StudyInfo s;
+    s.id = std::get<std::int64_t>(row[0]);
+    s.name = db::to_text(row[1]);
+    s.kind = db::to_text(row[2]);
+    s.file_path = db::to_text(row[3]);
+    s.file_hash = db::to_text(row[4]);
+    s.tool_version = db::to_text(row[5]);
+    s.git_commit = db::to_text(row[6]);
+    s.host = db::to_text(row[7]);
+    s.created_at = db::to_text(row[8]);
+    s.definition = json::parse(db::to_text(row[9]), nullptr, false);
+    s.runs = std::get<std::int64_t>(row[10]);
+    s.complete = std::holds_alternative<std::int64_t>(row[11]) ? std::get<std::int64_t>(row[11]) : 0;
+    s.failed = std::holds_alternative<std::int64_t>(row[12]) ? std::get<std::int64_t>(row[12]) : 0;
+    order.push_back(s.name);
+    by_name.emplace(s.name, std::move(s));
+  }
+  const std::vector<std::string>& wanted = names.empty() ? order : names;
+  for (const auto& n : wanted) {
+    auto it = by_name.find(n);
+    if (it == by_name.end()) {
+      std::string known;
+      for (const auto& k : order) known += (known.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("no study named '" + n + "' in " + db.path() +
+                                  (known.empty() ? " (it has no studies)" : " (studies: " + known + ")"));
+    }
+    report.studies.push_back(it->second);
+  }
+  if (report.studies.empty()) throw std::invalid_argument("the database " + db.path() + " has no studies to report");
+  report.title = report.studies.size() == 1 ? "beamride report: " + report.studies[0].name
+                                            : "beamride report: " + std::to_string(report.studies.size()) + " studies";
+  // Kind sections, one builder call per kind with all of its studies (for comparisons).
+  std::vector<std::string> kinds;
+  std::map<std::string, std::vector<StudyInfo>> of_kind;
+  for (const auto& s : report.studies) {
+    if (!of_kind.count(s.kind)) kinds.push_back(s.kind);
+    of_kind[s.kind].push_back(s);
+  }
+  for (const auto& k : kinds) {
+    auto b = section_builders().find(k);
+    if (b != section_builders().end()) b->second(db, of_kind[k], report);
+  }
+  for (const auto& s : report.studies) add_run_summary(db, s, report);
+  return report;
+}
+
+}  // namespace beamride::reports

@@ -1,0 +1,108 @@
+// beamride studies | runs --study NAME | metrics --study NAME | query "SQL"   [--db F] [--format table|csv|json]
+#include <fmt/core.h>
+
+#include <filesystem>
+
+#include "db/database.hpp"
+#include "db/query.hpp"
+#include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
+#include "studies/input_error.hpp"
+
+namespace beamride::cli {
+
+namespace {
+
+struct QueryOptions {
+  std::string db = "results.db", format = "table", study, sql;
+};
+
+db::ReadOnlyDatabase open_db(const std::string& path) {
+  if (!std::filesystem::exists(path))
+    throw studies::InputError(path, studies::InputIssue{"--db", "an existing results database", "no such file"});
+  return db::ReadOnlyDatabase(path);
+}
+
+void add_common(CLI::App* cmd, QueryOptions& o) {
+  cmd->add_option("--db", o.db, "results database")->capture_default_str();
+  cmd->add_option("--format", o.format, "table, csv or json")->capture_default_str();
+}
+
+std::function<int()> printing(std::shared_ptr<QueryOptions> o, std::function<db::QueryResult(const db::ReadOnlyDatabase&)> f) {
+  return [o, f] {
+    const Format format = parse_format(o->format);
+    const auto database = open_db(o->db);
+    db::QueryResult result;
+    try {
+      result = f(database);
+    } catch (const std::invalid_argument& e) {
+      throw studies::InputError(o->db, studies::InputIssue{"--study", "the name of a study in the database", e.what()});
+    }
+    fmt::print("{}", format_result(result, format));
+    return 0;
+  };
+}
+
+}  // namespace
+
+void add_query_commands(CLI::App& app, Action& action) {
+  {
+    auto o = std::make_shared<QueryOptions>();
+    auto* cmd = app.add_subcommand("studies", "List the studies in the results database");
+    add_common(cmd, *o);
+    cmd->callback([o, &action] {
+      action = printing(o, [](const db::ReadOnlyDatabase& d) {
+        return d.query(
+            "SELECT s.name, s.kind, s.status, count(r.id) AS runs, sum(r.status = 'complete') AS complete, "
+            "sum(r.status = 'failed') AS failed, s.started_at, s.finished_at, s.wall_s, s.tool_version, s.git_commit, "
+            "s.file_sha256 FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");
+      });
+    });
+  }
+  {
+    auto o = std::make_shared<QueryOptions>();
+    auto* cmd = app.add_subcommand("runs", "List the runs of a study");
+    add_common(cmd, *o);
+    cmd->add_option("--study", o->study, "study name")->required();
+    cmd->callback([o, &action] {
+      action = printing(o, [o](const db::ReadOnlyDatabase& d) {
+        const auto id = db::study_id(d, o->study);
+        return d.query(
+            "SELECT id AS run_id, run_key, variant, seed, status, error, wall_s, started_at, finished_at, attempts, "
+            "host, git_commit FROM runs WHERE study_id = ?1 ORDER BY run_index, id",
+            {id});
+      });
+    });
+  }
+  {
+    auto o = std::make_shared<QueryOptions>();
+    auto* cmd = app.add_subcommand("metrics", "One row per run of a study: variant, matrix values, seed, metrics");
+    add_common(cmd, *o);
+    cmd->add_option("--study", o->study, "study name")->required();
+    cmd->callback([o, &action] {
+      action = printing(o, [o](const db::ReadOnlyDatabase& d) { return db::metrics_table(d, o->study); });
+    });
+  }
+  {
+    auto o = std::make_shared<QueryOptions>();
+    auto* cmd = app.add_subcommand("query", "Run one read-only SQL statement on the results database");
+    add_common(cmd, *o);
+    cmd->add_option("sql", o->sql, "SELECT statement")->required();
+    cmd->callback([o, &action] {
+      action = [o] {
+        const Format format = parse_format(o->format);
+        const auto database = open_db(o->db);
+        try {
+          fmt::print("{}", format_result(database.query(o->sql), format));
+        } catch (const db::QueryRefused& e) {
+          throw studies::InputError("query", studies::InputIssue{"sql", "a read-only statement", e.what()});
+        } catch (const db::DbError& e) {
+          throw studies::InputError("query", studies::InputIssue{"sql", "a valid SQL statement", e.what()});
+        }
+        return 0;
+      };
+    });
+  }
+}
+
+}  // namespace beamride::cli

@@ -1,0 +1,86 @@
+// beamride run STUDY.json [--db F] [--jobs N] [--fresh] [--progress auto|bar|plain|none]
+// beamride validate STUDY.json
+#include <fmt/core.h>
+
+#include <atomic>
+#include <csignal>
+#include <thread>
+
+#include "studies/cli/commands.hpp"
+#include "studies/input_error.hpp"
+#include "studies/runner.hpp"
+#include "studies/study.hpp"
+
+namespace beamride::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_interrupt(int) {
+  g_stop.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once; the database stays consistent
+}
+
+studies::ProgressMode parse_progress(const std::string& s) {
+  if (s == "auto") return studies::ProgressMode::automatic;
+  if (s == "bar") return studies::ProgressMode::bar;
+  if (s == "plain") return studies::ProgressMode::plain;
+  if (s == "none") return studies::ProgressMode::none;
+  throw studies::InputError("command line", studies::InputIssue{"--progress", "auto, bar, plain or none", "'" + s + "'"});
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, Action& action) {
+  struct Options {
+    std::string study, db = "results.db", progress = "auto";
+    int jobs = 0;
+    bool fresh = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("run", "Run a study into the results database (complete runs are skipped)");
+  cmd->add_option("study", o->study, "study file (JSON)")->required();
+  cmd->add_option("--db", o->db, "results database")->capture_default_str();
+  cmd->add_option("--jobs,-j", o->jobs, "runs at once (default: the number of cores)");
+  cmd->add_flag("--fresh", o->fresh, "delete this study's previous runs first");
+  cmd->add_option("--progress", o->progress, "auto, bar, plain or none")->capture_default_str();
+  cmd->callback([o, &action] {
+    action = [o] {
+      const auto mode = parse_progress(o->progress);
+      if (o->jobs < 0) throw studies::InputError("command line", studies::InputIssue{"--jobs", "a number >= 1", std::to_string(o->jobs)});
+      const studies::Study study = studies::load_study(o->study);  // all validation before the DB is touched
+      studies::RunOptions opt;
+      opt.db_path = o->db;
+      opt.jobs = o->jobs > 0 ? static_cast<unsigned>(o->jobs) : std::max(1u, std::thread::hardware_concurrency());
+      opt.fresh = o->fresh;
+      opt.progress = mode;
+      opt.stop = &g_stop;
+      std::signal(SIGINT, on_interrupt);
+      std::signal(SIGTERM, on_interrupt);
+      const auto s = studies::run_study(study, opt);
+      if (mode != studies::ProgressMode::none)
+        fmt::print(stderr, "study {}: {} runs, {} complete now, {} skipped (already complete), {} failed, {} interrupted; {:.2f} s -> {}\n",
+                   study.name, s.total, s.complete, s.skipped, s.failed, s.interrupted, s.wall_s, o->db);
+      if (s.interrupted) return 130;
+      return s.failed ? 1 : 0;
+    };
+  });
+}
+
+void add_validate_command(CLI::App& app, Action& action) {
+  auto study = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("validate", "Check a study file against its schema without running it");
+  cmd->add_option("study", *study, "study file (JSON)")->required();
+  cmd->callback([study, &action] {
+    action = [study] {
+      const auto s = studies::load_study(*study);
+      std::size_t variants = 0;
+      for (const auto& r : s.runs) variants = std::max(variants, static_cast<std::size_t>(r.index + 1));
+      fmt::print("{}: valid {} study '{}', {} runs\n", *study, s.kind, s.name, s.runs.size());
+      return 0;
+    };
+  });
+}
+
+}  // namespace beamride::cli

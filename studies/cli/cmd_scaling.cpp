@@ -1,0 +1,73 @@
+// beamride scaling --mass KG [--mass KG …] [--vehicle NAME] [--length-exponent a] [--area-exponent β]
+//                  [--inertia-exponent ξ] [--energy-exponent ε] [--format table|json]
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "core/vehicle/scaling.hpp"
+#include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
+#include "studies/input_error.hpp"
+#include "studies/vehicle_file.hpp"
+
+namespace beamride::cli {
+
+void add_scaling_command(CLI::App& app, Action& action) {
+  struct Options {
+    std::vector<double> masses;
+    std::string vehicle = "type200", format = "table";
+    std::optional<double> a, beta, xi, eps;
+  };
+  auto o = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand("scaling", "Scaled vehicle quantities of the paper's scaling theory (Eqs. 14-37)");
+  cmd->add_option("--mass", o->masses, "vehicle mass in kg (repeatable)")->required();
+  cmd->add_option("--vehicle", o->vehicle, "reference vehicle file or name")->capture_default_str();
+  cmd->add_option("--length-exponent", o->a, "a in r = k^a r0");
+  cmd->add_option("--area-exponent", o->beta, "beta in S = k^beta S0");
+  cmd->add_option("--inertia-exponent", o->xi, "xi in I = k^xi I0");
+  cmd->add_option("--energy-exponent", o->eps, "epsilon in E = k^epsilon E0");
+  cmd->add_option("--format", o->format, "table or json")->capture_default_str();
+  cmd->callback([o, &action] {
+    action = [o] {
+      if (o->format != "table" && o->format != "json")
+        throw studies::InputError("command line", studies::InputIssue{"--format", "table or json", "'" + o->format + "'"});
+      for (std::size_t i = 0; i < o->masses.size(); ++i)
+        if (!(o->masses[i] > 0) || !std::isfinite(o->masses[i]))
+          throw studies::InputError("command line", studies::InputIssue{"--mass", "a finite mass > 0 kg", fmt::format("{}", o->masses[i])});
+      for (const auto& [flag, v] : {std::pair{"--length-exponent", o->a}, {"--area-exponent", o->beta},
+                                    {"--inertia-exponent", o->xi}, {"--energy-exponent", o->eps}})
+        if (v && !std::isfinite(*v))
+          throw studies::InputError("command line", studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
+      const auto file = studies::load_vehicle(o->vehicle);
+      vehicle::ScalingExponents e = file.vehicle.scaling;
+      if (o->a) e.length = *o->a;
+      if (o->beta) e.area = *o->beta;
+      if (o->xi) e.inertia = *o->xi;
+      if (o->eps) e.energy = *o->eps;
+      nlohmann::json rows = nlohmann::json::array();
+      db::QueryResult table;
+      table.columns = {"mass_kg", "mass_ratio", "radius_m", "area_m2", "energy_J", "Ixx_kgm2", "Iyy_kgm2", "Izz_kgm2",
+                       "tstar_s", "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
+      for (double m : o->masses) {
+        const auto s = vehicle::scale(file.vehicle, m, e);
+        const std::vector<double> values = {s.mass_kg, s.mass_ratio, s.radius_m, s.area_m2, s.energy_J,
+                                            s.inertia_kgm2[0], s.inertia_kgm2[1], s.inertia_kgm2[2], s.tstar_s,
+                                            s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
+        nlohmann::json row = nlohmann::json::object();
+        std::vector<db::Value> cells;
+        for (std::size_t i = 0; i < values.size(); ++i) {
+          row[table.columns[i]] = values[i];
+          cells.emplace_back(values[i]);
+        }
+        rows.push_back(row);
+        table.rows.push_back(cells);
+      }
+      if (o->format == "json") fmt::print("{}\n", rows.dump(2));
+      else fmt::print("{}", format_result(table, Format::table));
+      return 0;
+    };
+  });
+}
+
+}  // namespace beamride::cli

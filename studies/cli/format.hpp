@@ -1,0 +1,14 @@
+// Output of tabular results as an aligned table, CSV (RFC 4180) or JSON (an array of row objects).
+#pragma once
+
+#include <string>
+
+#include "db/query.hpp"
+
+namespace beamride::cli {
+
+enum class Format { table, csv, json };
+Format parse_format(const std::string& s);  // throws InputError
+std::string format_result(const db::QueryResult& result, Format format);
+
+}  // namespace beamride::cli

@@ -1,0 +1,26 @@
+#include "studies/input_error.hpp"
+
+namespace beamride::studies {
+
+namespace {
+std::string render(const std::string& source, const std::vector<InputIssue>& issues) {
+  std::string out = source + ": invalid input";
+  for (const auto& i : issues) out += "\n  " + i.to_string();
+  return out;
+}
+}  // namespace
+
+std::string InputIssue::to_string() const {
+  std::string s = path.empty() ? std::string("(document)") : path;
+  s += ": expected " + expected;
+  if (!found.empty()) s += ", found " + found;
+  return s;
+}
+
+InputError::InputError(std::string source, std::vector<InputIssue> issues)
+    : std::runtime_error(render(source, issues)), source_(std::move(source)), issues_(std::move(issues)) {}
+
+InputError::InputError(std::string source, InputIssue issue)
+    : InputError(std::move(source), std::vector<InputIssue>{std::move(issue)}) {}
+
+}  // namespace beamride::studies
