@@ -1,0 +1,51 @@
+// Structured block geometry: cell centres, volumes and face area vectors (DESIGN §4.4).
+// A uniform Cartesian block stores only its origin and spacing (the fast path); a curvilinear block
+// computes metrics from its node coordinates. Ghost-layer nodes are extrapolated linearly, so every
+// cell including ghosts has a geometry.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "core/cfd/field.hpp"
+#include "core/cfd/state.hpp"
+
+namespace beamride::cfd {
+
+class Grid {
+ public:
+  // Uniform Cartesian block: cells[d] cells over [box[d][0], box[d][1]].
+  static Grid uniform(const std::array<int, 3>& cells, const std::array<std::array<double, 2>, 3>& box,
+                      int ghosts = 2);
+  // Curvilinear block from (ni+1)(nj+1)(nk+1) interior nodes, i fastest. Throws on a cell of
+  // non-positive volume, naming the cell.
+  static Grid curvilinear(const std::array<int, 3>& cells, const std::vector<Vec3>& nodes, int ghosts = 2);
+
+  const Extent& extent() const { return extent_; }
+  bool is_uniform() const { return uniform_; }
+  // Uniform blocks.
+  double spacing(int dir) const { return dx_[dir]; }
+  const Vec3& origin() const { return origin_; }  // lower corner of cell (0, 0, 0)
+  // Any block.
+  Vec3 center(int i, int j, int k) const;
+  double volume(int i, int j, int k) const;
+  // Area vector of the face between cell (i,j,k) and its lower neighbour in direction dir
+  // (pointing towards increasing index).
+  Vec3 face_area(int dir, int i, int j, int k) const;
+
+  // Curvilinear metric arrays (empty for uniform blocks), indexed by Extent::index.
+  const std::vector<double>& volumes() const { return volume_; }
+  const double* face_component(int dir, int comp) const { return face_[dir * 3 + comp].data(); }
+  std::size_t metric_bytes() const;
+
+ private:
+  Extent extent_;
+  bool uniform_ = true;
+  Vec3 dx_{1, 1, 1};
+  Vec3 origin_{0, 0, 0};
+  std::vector<double> volume_;
+  std::array<std::vector<double>, 9> face_;  // face_[dir*3 + comp]
+  std::array<std::vector<double>, 3> center_;
+};
+
+}  // namespace beamride::cfd

@@ -1,0 +1,78 @@
+// MUSCL on characteristic variables with the minmod limiter (physics-notes §3.2; the paper's scheme).
+// The one-sided differences of the primitive variables are projected on the left eigenvectors of the
+// cell's own state in the sweep direction, limited wave by wave, and projected back:
+//   dw1 = (dp - rho a du)/(2a^2)  (u - a),  dw2 = drho - dp/a^2  (entropy),  dw3 = dv, dw4 = dw  (shear),
+//   dw5 = (dp + rho a du)/(2a^2)  (u + a);
+//   drho = s1 + s2 + s5,  du = (a/rho)(s5 - s1),  dv = s3,  dw = s4,  dp = a^2 (s1 + s5).
+// Face values W_i -/+ 0.5 dW (the kappa = -1, b = 1 form).
+#include <cmath>
+
+#include "core/cfd/reconstruct/limiters.hpp"
+#include "core/cfd/reconstruct/reconstruct.hpp"
+
+namespace beamride::cfd {
+
+void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,
+                                      double gamma, const Row& lo, const Row& hi) {
+  const double* __restrict rm = wm.v[0];
+  const double* __restrict um = wm.v[1];
+  const double* __restrict vm = wm.v[2];
+  const double* __restrict zm = wm.v[3];
+  const double* __restrict pm = wm.v[4];
+  const double* __restrict r0 = w0.v[0];
+  const double* __restrict u0 = w0.v[1];
+  const double* __restrict v0 = w0.v[2];
+  const double* __restrict z0 = w0.v[3];
+  const double* __restrict p0 = w0.v[4];
+  const double* __restrict rp = wp.v[0];
+  const double* __restrict up = wp.v[1];
+  const double* __restrict vp = wp.v[2];
+  const double* __restrict zp = wp.v[3];
+  const double* __restrict pp = wp.v[4];
+  double* __restrict lr = lo.v[0];
+  double* __restrict lu = lo.v[1];
+  double* __restrict lv = lo.v[2];
+  double* __restrict lz = lo.v[3];
+  double* __restrict lp = lo.v[4];
+  double* __restrict hr = hi.v[0];
+  double* __restrict hu = hi.v[1];
+  double* __restrict hv = hi.v[2];
+  double* __restrict hz = hi.v[3];
+  double* __restrict hp = hi.v[4];
+#pragma omp simd
+  for (int i = 0; i < n; ++i) {
+    const double rho = r0[i];
+    const double a2 = gamma * p0[i] / rho;
+    const double a = std::sqrt(a2);
+    const double inv_a2 = 1.0 / a2;
+    const double ra = rho * a;
+    // one-sided differences
+    const double drm = r0[i] - rm[i], dum = u0[i] - um[i], dpm = p0[i] - pm[i];
+    const double drp = rp[i] - r0[i], dup = up[i] - u0[i], dpp = pp[i] - p0[i];
+    // characteristic projections (the common factor 1/(2a^2) of waves 1 and 5 is applied after limiting,
+    // which minmod commutes with since it is positive)
+    const double c1m = dpm - ra * dum, c1p = dpp - ra * dup;
+    const double c5m = dpm + ra * dum, c5p = dpp + ra * dup;
+    const double c2m = drm - dpm * inv_a2, c2p = drp - dpp * inv_a2;
+    const double s1 = 0.5 * inv_a2 * minmod(c1m, c1p);
+    const double s5 = 0.5 * inv_a2 * minmod(c5m, c5p);
+    const double s2 = minmod(c2m, c2p);
+    const double s3 = minmod(v0[i] - vm[i], vp[i] - v0[i]);
+    const double s4 = minmod(z0[i] - zm[i], zp[i] - z0[i]);
+    const double dr = s1 + s2 + s5;
+    const double du = (a / rho) * (s5 - s1);
+    const double dp = a2 * (s1 + s5);
+    lr[i] = rho - 0.5 * dr;
+    hr[i] = rho + 0.5 * dr;
+    lu[i] = u0[i] - 0.5 * du;
+    hu[i] = u0[i] + 0.5 * du;
+    lv[i] = v0[i] - 0.5 * s3;
+    hv[i] = v0[i] + 0.5 * s3;
+    lz[i] = z0[i] - 0.5 * s4;
+    hz[i] = z0[i] + 0.5 * s4;
+    lp[i] = p0[i] - 0.5 * dp;
+    hp[i] = p0[i] + 0.5 * dp;
+  }
+}
+
+}  // namespace beamride::cfd

@@ -1,0 +1,381 @@
+#include "core/cfd/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace beamride::cfd {
+
+namespace {
+constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
+}
+
+Solver::~Solver() = default;
+
+Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& boundaries)
+    : grid_(std::move(grid)), options_(options), boundaries_(boundaries) {
+  const Extent& e = grid_.extent();
+  if (!(options_.gamma > 1.0)) throw std::invalid_argument("Solver: gamma must exceed 1");
+  if (!(options_.cfl > 0.0 && options_.cfl <= 1.0)) throw std::invalid_argument("Solver: cfl must be in (0, 1]");
+  for (int d = 0; d < 3; ++d) {
+    const bool lo = boundaries_.side[d][0].kind == BoundaryKind::kPeriodic;
+    const bool hi = boundaries_.side[d][1].kind == BoundaryKind::kPeriodic;
+    if (lo != hi) throw std::invalid_argument("Solver: periodic boundaries must be set on both sides of a direction");
+    if (lo && e.n(d) < e.ng) throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells");
+    for (int s = 0; s < 2; ++s) {
+      const Primitive& q = boundaries_.side[d][s].inflow;
+      if (boundaries_.side[d][s].kind == BoundaryKind::kInflow && !(q.rho > 0.0 && q.p > 0.0))
+        throw std::invalid_argument("Solver: inflow state needs rho > 0 and p > 0");
+    }
+  }
+  u_ = Field(e, kNumVars);
+  stage_ = Field(e, kNumVars);
+  w_ = Field(e, kNumVars);
+  shock_.assign(e.cells_with_ghosts(), 0);
+  threads_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();
+  bad_cell_.assign(threads_, kNoCell);
+}
+
+
+
+void Solver::initialize(const std::function<Primitive(const Vec3&)>& state) {
+  const Extent& e = grid_.extent();
+  const double gm1 = options_.gamma - 1.0;
+  for (int k = -e.ng; k < e.nk + e.ng; ++k)
+    for (int j = -e.ng; j < e.nj + e.ng; ++j)
+      for (int i = -e.ng; i < e.ni + e.ng; ++i) {
+        const Primitive q = state(grid_.center(i, j, k));
+        u_(IDN, i, j, k) = q.rho;
+        for (int m = 0; m < 3; ++m) u_(IM1 + m, i, j, k) = q.rho * q.velocity[m];
+        u_(IEN, i, j, k) = q.p / gm1 + 0.5 * q.rho * dot(q.velocity, q.velocity);
+      }
+  stage_ = u_;
+  w_ = u_;
+  time_ = 0.0;
+  steps_ = 0;
+  first_dt_ = 0.0;
+  prim_current_ = false;
+}
+
+void Solver::set_body(const BodyOfRevolution& body) {
+  body_.emplace(grid_, body);
+  prim_current_ = false;
+}
+
+Primitive Solver::primitive(int i, int j, int k) const {
+  Primitive q;
+  q.rho = u_(IDN, i, j, k);
+  for (int m = 0; m < 3; ++m) q.velocity[m] = u_(IM1 + m, i, j, k) / q.rho;
+  q.p = (options_.gamma - 1.0) * (u_(IEN, i, j, k) - 0.5 * q.rho * dot(q.velocity, q.velocity));
+  return q;
+}
+
+// Conserved to primitive over the interior; returns the largest wave rate sum_d (|u_d| + c)/dx_d of
+// the fluid cells when asked (for the CFL step).
+double Solver::cons_to_prim(const Field& u, bool want_rate) {
+  const Extent& e = grid_.extent();
+  const double gamma = options_.gamma, gm1 = gamma - 1.0;
+  const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
+  const double* mask = body_ ? body_->fluid_mask().data() : nullptr;
+  std::vector<double> rate_t(threads_, 0.0);
+  std::vector<std::size_t> arg_t(threads_, kNoCell);
+  std::fill(bad_cell_.begin(), bad_cell_.end(), kNoCell);
+#pragma omp parallel num_threads(threads_)
+  {
+    const int tid = omp_get_thread_num();
+    double rmax = 0.0;
+    std::size_t amax = kNoCell;
+#pragma omp for schedule(static)
+    for (int k = 0; k < e.nk; ++k)
+      for (int j = 0; j < e.nj; ++j) {
+        const std::size_t o = e.index(0, j, k);
+        const double* __restrict u0 = u.var(IDN) + o;
+        const double* __restrict u1 = u.var(IM1) + o;
+        const double* __restrict u2 = u.var(IM2) + o;
+        const double* __restrict u3 = u.var(IM3) + o;
+        const double* __restrict u4 = u.var(IEN) + o;
+        double* __restrict w0 = w_.var(IDN) + o;
+        double* __restrict w1 = w_.var(IVX) + o;
+        double* __restrict w2 = w_.var(IVY) + o;
+        double* __restrict w3 = w_.var(IVZ) + o;
+        double* __restrict w4 = w_.var(IPR) + o;
+        int bad = 0;
+#pragma omp simd reduction(| : bad)
+        for (int i = 0; i < e.ni; ++i) {
+          const double rho = u0[i], inv = 1.0 / rho;
+          const double vx = u1[i] * inv, vy = u2[i] * inv, vz = u3[i] * inv;
+          const double p = gm1 * (u4[i] - 0.5 * (u1[i] * vx + u2[i] * vy + u3[i] * vz));
+          w0[i] = rho;
+          w1[i] = vx;
+          w2[i] = vy;
+          w3[i] = vz;
+          w4[i] = p;
+          bad |= !(rho > 0.0 && p > 0.0 && std::isfinite(p) && std::isfinite(vx + vy + vz));
+        }
+        if (bad) {
+          for (int i = 0; i < e.ni; ++i) {
+            const double rho = w0[i], p = w4[i];
+            if (!(rho > 0.0 && p > 0.0 && std::isfinite(p) && std::isfinite(w1[i] + w2[i] + w3[i])) &&
+                bad_cell_[tid] == kNoCell)
+              bad_cell_[tid] = o + i;
+          }
+        }
+        if (!want_rate) continue;
+        for (int i = 0; i < e.ni; ++i) {
+          const std::size_t c = o + i;
+          const double c_s = std::sqrt(gamma * w4[i] / w0[i]);
+          double r = 0.0;
+          if (grid_.is_uniform()) {
+            const double v[3] = {w1[i], w2[i], w3[i]};
+            for (int d = 0; d < 3; ++d)
+              if (act[d]) r += (std::fabs(v[d]) + c_s) / grid_.spacing(d);
+          } else {
+            const Vec3 v{w1[i], w2[i], w3[i]};
+            for (int d = 0; d < 3; ++d) {
+              if (!act[d]) continue;
+              const std::size_t c2 = c + e.stride(d);
+              const Vec3 s{0.5 * (grid_.face_component(d, 0)[c] + grid_.face_component(d, 0)[c2]),
+                           0.5 * (grid_.face_component(d, 1)[c] + grid_.face_component(d, 1)[c2]),
+                           0.5 * (grid_.face_component(d, 2)[c] + grid_.face_component(d, 2)[c2])};
+              r += std::fabs(dot(v, s)) + c_s * norm(s);
+            }
+            r /= grid_.volumes()[c];
+          }
+          if (mask) r *= mask[c];
+          if (r > rmax) rmax = r, amax = c;
+        }
+      }
+    rate_t[tid] = rmax;
+    arg_t[tid] = amax;
+  }
+  std::size_t bad = kNoCell;
+  for (std::size_t b : bad_cell_) bad = std::min(bad, b);
+  if (bad != kNoCell) {
+    // a solid (non-ghost) cell never carries flow; only report fluid or ghost cells
+    throw_bad_cell("non-physical state (density or pressure not positive, or not finite)", u, bad);
+  }
+  double rate = 0.0;
+  std::size_t arg = kNoCell;
+  for (int t = 0; t < threads_; ++t)
+    if (rate_t[t] > rate) rate = rate_t[t], arg = arg_t[t];
+  if (want_rate && !(std::isfinite(rate) && rate > 0.0)) {
+    if (arg != kNoCell) throw_bad_cell("wave speed not finite", u, arg);
+    throw SolverError("no wave speed: the flow is at rest with zero sound speed", {-1, -1, -1}, {0, 0, 0}, time_,
+                      steps_, {0, 0, 0, 0, 0});
+  }
+  return rate;
+}
+
+void Solver::fill_boundaries(Field& w) const {
+  const Extent& e = grid_.extent();
+  const int ng = e.ng;
+  for (int d = 0; d < 3; ++d) {
+    const int n = e.n(d);
+    const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
+    // range of the two other coordinates: interior for the directions filled later, everything for
+    // the ones filled before, so that edges and corners are filled consistently
+    auto range = [&](int dd) {
+      return dd < d ? std::pair<int, int>{-ng, e.n(dd) + ng} : std::pair<int, int>{0, e.n(dd)};
+    };
+    const auto [a0, a1] = range(d1);
+    const auto [b0, b1] = range(d2);
+    auto index = [&](int m, int a, int b) {
+      int c[3];
+      c[d] = m, c[d1] = a, c[d2] = b;
+      return e.index(c[0], c[1], c[2]);
+    };
+    for (int side = 0; side < 2; ++side) {
+      const BoundarySide& bs = boundaries_.side[d][side];
+#pragma omp parallel for num_threads(threads_) schedule(static) collapse(2)
+      for (int b = b0; b < b1; ++b)
+        for (int a = a0; a < a1; ++a)
+          for (int g = 1; g <= ng; ++g) {
+            const int m = side == 0 ? -g : n - 1 + g;
+            const std::size_t dst = index(m, a, b);
+            int src_m = 0;
+            bool reflect = false;
+            switch (bs.kind) {
+              case BoundaryKind::kOutflow: src_m = side == 0 ? 0 : n - 1; break;
+              case BoundaryKind::kInflow: break;
+              case BoundaryKind::kSlipWall:
+              case BoundaryKind::kSymmetry:
+                src_m = side == 0 ? g - 1 : n - g;
+                reflect = true;
+                break;
+              case BoundaryKind::kPeriodic: src_m = side == 0 ? n - g : g - 1; break;
+            }
+            if (bs.kind == BoundaryKind::kInflow) {
+              w.var(IDN)[dst] = bs.inflow.rho;
+              for (int v = 0; v < 3; ++v) w.var(IVX + v)[dst] = bs.inflow.velocity[v];
+              w.var(IPR)[dst] = bs.inflow.p;
+              continue;
+            }
+            const std::size_t src = index(std::clamp(src_m, 0, n - 1), a, b);
+            for (int v = 0; v < kNumVars; ++v) w.var(v)[dst] = w.var(v)[src];
+            if (reflect) {
+              if (grid_.is_uniform()) {
+                w.var(IVX + d)[dst] = -w.var(IVX + d)[dst];
+              } else {
+                // mirror the velocity about the boundary face
+                const std::size_t f = index(side == 0 ? 0 : n, a, b);
+                Vec3 s{grid_.face_component(d, 0)[f], grid_.face_component(d, 1)[f], grid_.face_component(d, 2)[f]};
+                s = (1.0 / norm(s)) * s;
+                const Vec3 v{w.var(IVX)[dst], w.var(IVY)[dst], w.var(IVZ)[dst]};
+                const double vn = dot(v, s);
+                for (int c = 0; c < 3; ++c) w.var(IVX + c)[dst] = v[c] - 2.0 * vn * s[c];
+              }
+            }
+          }
+    }
+  }
+}
+
+void Solver::detect_shocks() {
+  // A shock between cells a and b (b upper) in direction d: a compressive sonic point,
+  // (u-c)_a > 0 > (u-c)_b or (u+c)_a > 0 > (u+c)_b (physics-notes §3.1). Each cell records, per
+  // direction, whether one of its two faces in that direction carries a shock.
+  const Extent& e = grid_.extent();
+  const double gamma = options_.gamma;
+  const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
+  const double* w0 = w_.var(IDN);
+  const double* wp = w_.var(IPR);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (int k = -1; k <= e.nk; ++k)
+    for (int j = -1; j <= e.nj; ++j) {
+      const std::size_t o = e.index(-1, j, k);
+      std::uint8_t* __restrict fl = shock_.data() + o;
+      const int n = e.ni + 2;
+      for (int i = 0; i < n; ++i) fl[i] = 0;
+      for (int d = 0; d < 3; ++d) {
+        if (!act[d]) continue;
+        const std::ptrdiff_t s = e.stride(d);
+        const double* v = w_.var(IVX + d);
+        if (grid_.is_uniform()) {
+#pragma omp simd
+          for (int i = 0; i < n; ++i) {
+            const std::size_t c = o + i;
+            const double cm = std::sqrt(gamma * wp[c - s] / w0[c - s]), cc = std::sqrt(gamma * wp[c] / w0[c]),
+                         cp = std::sqrt(gamma * wp[c + s] / w0[c + s]);
+            const double um = v[c - s], uc = v[c], up = v[c + s];
+            const bool lo = (um - cm > 0.0 && uc - cc < 0.0) || (um + cm > 0.0 && uc + cc < 0.0);
+            const bool hi = (uc - cc > 0.0 && up - cp < 0.0) || (uc + cc > 0.0 && up + cp < 0.0);
+            fl[i] |= std::uint8_t((lo || hi) ? (1u << d) : 0u);
+          }
+        } else {
+          for (int i = 0; i < n; ++i) {
+            const std::size_t c = o + i;
+            // normal velocities of both cells of a pair along the unit normal of the face between them
+            auto un = [&](std::size_t cell, std::size_t face) {
+              const Vec3 sn{grid_.face_component(d, 0)[face], grid_.face_component(d, 1)[face],
+                            grid_.face_component(d, 2)[face]};
+              return (w_.var(IVX)[cell] * sn[0] + w_.var(IVY)[cell] * sn[1] + w_.var(IVZ)[cell] * sn[2]) / norm(sn);
+            };
+            const double cm = std::sqrt(gamma * wp[c - s] / w0[c - s]), cc = std::sqrt(gamma * wp[c] / w0[c]),
+                         cp = std::sqrt(gamma * wp[c + s] / w0[c + s]);
+            const double um = un(c - s, c), uc_lo = un(c, c), uc_hi = un(c, c + s), up = un(c + s, c + s);
+            const bool lo = (um - cm > 0.0 && uc_lo - cc < 0.0) || (um + cm > 0.0 && uc_lo + cc < 0.0);
+            const bool hi = (uc_hi - cc > 0.0 && up - cp < 0.0) || (uc_hi + cc > 0.0 && up + cp < 0.0);
+            fl[i] |= std::uint8_t((lo || hi) ? (1u << d) : 0u);
+          }
+        }
+      }
+    }
+}
+
+double Solver::stable_dt() {
+  const double rate = cons_to_prim(u_, true);
+  prim_current_ = true;
+  return options_.cfl / rate;
+}
+
+void Solver::step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw SolverError("time step not positive and finite", {-1, -1, -1}, {0, 0, 0}, time_, steps_, {dt, 0, 0, 0, 0});
+  const RkTable tab = rk_table(options_.time);
+  const bool shock_fix = options_.shock_fix && options_.flux == Flux::kAusmdv;
+  for (int s = 0; s < tab.stages; ++s) {
+    const Field& uin = s == 0 ? u_ : stage_;
+    Field& uout = s == tab.stages - 1 ? u_ : stage_;
+    if (!(s == 0 && prim_current_)) cons_to_prim(uin, false);
+    fill_boundaries(w_);
+    if (body_) body_->fill(w_);
+    if (shock_fix) detect_shocks();
+    sweep_and_update(uin, u_, uout, tab.a[s], tab.b[s], tab.c[s] * dt);
+  }
+  prim_current_ = false;
+  time_ += dt;
+  ++steps_;
+}
+
+long Solver::advance(double t_end, long max_steps, const std::function<void()>& after_step) {
+  long n = 0;
+  while (n < max_steps && time_ < t_end) {
+    double dt = stable_dt();
+    bool last = false;
+    if (time_ + dt >= t_end) dt = t_end - time_, last = true;
+    if (first_dt_ == 0.0) first_dt_ = dt;
+    if (!last && dt < options_.dt_collapse_fraction * first_dt_) {
+      std::ostringstream os;
+      os << "time step collapsed to " << dt << " s (first step " << first_dt_ << " s) at t = " << time_
+         << " s, step " << steps_;
+      throw SolverError(os.str(), {-1, -1, -1}, {0, 0, 0}, time_, steps_, {dt, first_dt_, 0, 0, 0});
+    }
+    step(dt);
+    if (last) time_ = t_end;  // exact landing despite round-off in the sum of steps
+    ++n;
+    if (after_step) after_step();
+  }
+  return n;
+}
+
+const Field& Solver::primitives() {
+  cons_to_prim(u_, false);
+  prim_current_ = true;
+  fill_boundaries(w_);
+  if (body_) body_->fill(w_);
+  return w_;
+}
+
+Totals Solver::totals() const {
+  const Extent& e = grid_.extent();
+  Totals t;
+  for (int k = 0; k < e.nk; ++k)
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i) {
+        const std::size_t c = e.index(i, j, k);
+        if (body_ && !body_->is_fluid(c)) continue;
+        const double v = grid_.volume(i, j, k);
+        t.mass += v * u_.var(IDN)[c];
+        for (int m = 0; m < 3; ++m) t.momentum[m] += v * u_.var(IM1 + m)[c];
+        t.energy += v * u_.var(IEN)[c];
+      }
+  return t;
+}
+
+void Solver::throw_bad_cell(const std::string& what, const Field& u, std::size_t cell) const {
+  const Extent& e = grid_.extent();
+  const int si = e.si(), sj = e.sj();
+  const int i = int(cell % si) - e.ng, j = int((cell / si) % sj) - e.ng, k = int(cell / (std::size_t(si) * sj)) - e.ng;
+  std::array<double, kNumVars> q;
+  for (int v = 0; v < kNumVars; ++v) q[v] = u.var(v)[cell];
+  const Vec3 x = grid_.center(i, j, k);
+  const double rho = q[0];
+  const double p = (options_.gamma - 1.0) * (q[4] - 0.5 * (q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) / rho);
+  std::ostringstream os;
+  os.precision(6);
+  os << what << " at cell (" << i << ", " << j << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
+     << ") m, t = " << time_ << " s, step " << steps_ << ": rho = " << rho << ", momentum = (" << q[1] << ", "
+     << q[2] << ", " << q[3] << "), E = " << q[4] << ", p = " << p;
+  throw SolverError(os.str(), {i, j, k}, x, time_, steps_, q);
+}
+
+std::size_t Solver::memory_bytes() const {
+  std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + grid_.metric_bytes();
+  if (body_) b += body_->fluid_mask().size() * sizeof(double) + body_->ghosts().size() * sizeof(GhostCell);
+  return b + scratch_bytes_;
+}
+
+}  // namespace beamride::cfd

@@ -1,0 +1,40 @@
+// Scratch of one thread's pencil sweeps: rows along i and z-face planes, allocated once per solver.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "core/cfd/row.hpp"
+
+namespace beamride::cfd {
+
+// kNumVars arrays of n values, contiguous, owned.
+struct RowBuffer {
+  std::vector<double> data;
+  int n = 0;
+  void resize(int len) {
+    n = len;
+    data.assign(std::size_t(len) * kNumVars, 0.0);
+  }
+  Row row(std::ptrdiff_t offset = 0) {
+    double* b = data.data() + offset;
+    return {{b, b + n, b + 2 * n, b + 3 * n, b + 4 * n}};
+  }
+};
+
+struct SweepScratch {
+  RowBuffer xlo, xhi, xflux, ylo, yhi, yhi_prev, yflux, yflux_prev, zlo, du;
+  RowBuffer zhi_prev, zhi_cur, zflux_prev, zflux_cur;  // planes of nj rows of ni
+  // curvilinear: stencil velocities rotated into the cell's basis, and the bases
+  RowBuffer rot_m, rot_0, rot_p, basis_n, basis_t1, basis_t2;
+  std::size_t bytes() const {
+    std::size_t b = 0;
+    for (const RowBuffer* r : {&xlo, &xhi, &xflux, &ylo, &yhi, &yhi_prev, &yflux, &yflux_prev, &zlo, &du, &zhi_prev,
+                               &zhi_cur, &zflux_prev, &zflux_cur, &rot_m, &rot_0, &rot_p, &basis_n, &basis_t1,
+                               &basis_t2})
+      b += r->data.size() * sizeof(double);
+    return b;
+  }
+};
+
+}  // namespace beamride::cfd
