@@ -13,7 +13,8 @@ add_custom_command(OUTPUT ${embedded_schemas}
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${embedded_schemas} "-DFILES=${schema_file_list}"
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
   DEPENDS ${schema_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
-  COMMENT "Embedding study schemas")
+  COMMENT "Embedding study schemas"
+  VERBATIM)
 
 add_library(beamride_studies STATIC ${studies_sources} ${embedded_schemas})
 target_include_directories(beamride_studies PUBLIC ${PROJECT_SOURCE_DIR})
