@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <mutex>
 
+#include "db/database.hpp"
 #include "db/writer.hpp"
 #include "studies/executor.hpp"
 

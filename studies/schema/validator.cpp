@@ -13,7 +13,7 @@ namespace {
 
 // JSON has no NaN or Infinity, but people write them. Instead of a bare parse error we turn such
 // literals into marker strings so that validation reports them at their JSON path.
-const std::string kNonFinitePrefix = "\x01beamride-nonfinite:";
+const std::string kNonFinitePrefix = "\x01" "beamride-nonfinite:";
 
 std::string mark_non_finite_literals(const std::string& text) {
   static const char* literals[] = {"-Infinity", "+Infinity", "Infinity", "-NaN", "NaN", "-inf", "inf", "-nan", "nan"};
