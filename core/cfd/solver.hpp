@@ -46,6 +46,7 @@ class Solver {
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
+  Solver(Solver&&) = default;
 
   // Initial state from a function of the cell centre.
   void initialize(const std::function<Primitive(const Vec3&)>& state);

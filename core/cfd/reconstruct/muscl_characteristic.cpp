@@ -4,13 +4,22 @@
 //   dw1 = (dp - rho a du)/(2a^2)  (u - a),  dw2 = drho - dp/a^2  (entropy),  dw3 = dv, dw4 = dw  (shear),
 //   dw5 = (dp + rho a du)/(2a^2)  (u + a);
 //   drho = s1 + s2 + s5,  du = (a/rho)(s5 - s1),  dv = s3,  dw = s4,  dp = a^2 (s1 + s5).
-// Face values W_i -/+ 0.5 dW (the kappa = -1, b = 1 form).
+// Face values W_i -/+ 0.5 dW (the kappa = -1, b = 1 form), then bounded by the cell and its neighbour
+// on that side (Stone et al., ApJS 178:137, 2008, §4.2, Athena's PLM step "ensure the states lie between
+// neighbouring cell-centred values"): characteristic limiting alone is not monotone in the primitive
+// variables and in near-vacuum (Toro test 2) overshoots to face states of tiny density, whose
+// enthalpy p/rho then drives AUSM-DV's energy flux to a negative cell energy.
 #include <cmath>
 
 #include "core/cfd/reconstruct/limiters.hpp"
 #include "core/cfd/reconstruct/reconstruct.hpp"
 
 namespace beamride::cfd {
+
+namespace {
+// x clamped to the interval spanned by a and b
+inline double bounded(double x, double a, double b) { return std::fmin(std::fmax(x, std::fmin(a, b)), std::fmax(a, b)); }
+}  // namespace
 
 void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,
                                       double gamma, const Row& lo, const Row& hi) {
@@ -62,16 +71,16 @@ void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, co
     const double dr = s1 + s2 + s5;
     const double du = (a / rho) * (s5 - s1);
     const double dp = a2 * (s1 + s5);
-    lr[i] = rho - 0.5 * dr;
-    hr[i] = rho + 0.5 * dr;
-    lu[i] = u0[i] - 0.5 * du;
-    hu[i] = u0[i] + 0.5 * du;
-    lv[i] = v0[i] - 0.5 * s3;
+    lr[i] = bounded(rho - 0.5 * dr, rho, rm[i]);
+    hr[i] = bounded(rho + 0.5 * dr, rho, rp[i]);
+    lu[i] = bounded(u0[i] - 0.5 * du, u0[i], um[i]);
+    hu[i] = bounded(u0[i] + 0.5 * du, u0[i], up[i]);
+    lv[i] = v0[i] - 0.5 * s3;  // shear waves are the primitive differences themselves: already bounded
     hv[i] = v0[i] + 0.5 * s3;
     lz[i] = z0[i] - 0.5 * s4;
     hz[i] = z0[i] + 0.5 * s4;
-    lp[i] = p0[i] - 0.5 * dp;
-    hp[i] = p0[i] + 0.5 * dp;
+    lp[i] = bounded(p0[i] - 0.5 * dp, p0[i], pm[i]);
+    hp[i] = bounded(p0[i] + 0.5 * dp, p0[i], pp[i]);
   }
 }
 
