@@ -2,6 +2,7 @@
 // the file works offline), Markdown, and CSV.
 #include <fmt/core.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -29,9 +30,14 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
-// Text that goes inside <script>: "</script" must not appear.
+// Text that goes inside <script>: only "</script" (any case) ends the element early, and
+// "<\/script" means the same in JavaScript strings, regular expressions and JSON.
 std::string script_safe(std::string s) {
-  for (std::size_t p = 0; (p = s.find("</", p)) != std::string::npos; p += 3) s.replace(p, 2, "<\\/");
+  for (std::size_t p = 0; (p = s.find("</", p)) != std::string::npos; p += 2) {
+    std::string tag = s.substr(p + 2, 6);
+    for (auto& c : tag) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (tag == "script") s.replace(p, 2, "<\\/");
+  }
   return s;
 }
 
