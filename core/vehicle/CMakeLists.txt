@@ -1,2 +1,3 @@
 target_sources(beamride_core PRIVATE
+  geometry.cpp
   scaling.cpp)

@@ -1,0 +1,4 @@
+beamride_add_test(test_optics
+  SOURCES test_geometry.cpp test_ray_tracer.cpp
+  LIBS beamride_core
+  LABELS optics)

@@ -1,0 +1,133 @@
+// Lightcraft geometry: signed distance, triangulation, scaling (core/vehicle/geometry.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/vehicle/geometry.hpp"
+
+using beamride::vehicle::LightcraftGeometry;
+using beamride::vehicle::SurfacePart;
+
+namespace {
+
+double mesh_volume(const beamride::vehicle::SurfaceMesh& m) {
+  double v = 0;
+  for (const auto& t : m.triangles) v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]])) / 6.0;
+  return v;
+}
+
+}  // namespace
+
+TEST(Geometry, DefaultsMatchPhysicsNotes) {
+  const LightcraftGeometry g;
+  EXPECT_NO_THROW(g.validate());
+  // Aft spike length l = r_f²/(4f) - f = 6.02 cm below the focal-ring plane (physics-notes §1.2).
+  EXPECT_NEAR(-g.spike_tip_station_m(), 0.060225, 1e-15);
+  EXPECT_DOUBLE_EQ(g.mirror_station(g.focal_ring_radius_m), g.focal_length_m);
+  EXPECT_NEAR(g.mirror_radius(g.mirror_station(0.02)), 0.02, 1e-15);
+  EXPECT_DOUBLE_EQ(g.body_x(g.cg_station_m), 0.0);
+}
+
+TEST(Geometry, RejectsInconsistentParameters) {
+  LightcraftGeometry g;
+  g.shroud_inner_radius_m = 0.05;  // inside the focal ring
+  EXPECT_THROW(g.validate(), std::invalid_argument);
+  g = {};
+  g.focal_length_m = -1;
+  EXPECT_THROW(g.validate(), std::invalid_argument);
+  EXPECT_THROW(LightcraftGeometry{}.scaled(0.0), std::invalid_argument);
+}
+
+TEST(Geometry, SignedDistanceOnKnownPoints) {
+  const LightcraftGeometry g;
+  // Focal ring: in the gas, nearest surface the shroud inner wall 5 mm away (the mirror vertex is
+  // 1 cm above, the spike 2 cm inwards).
+  EXPECT_NEAR(g.focal_ring_radius_m, 0.053, 0);
+  EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, 0.053, 0.0), 0.005, 1e-12);
+  // Middle of the shroud cross-section: inside, 1.5 mm from the inner and outer walls.
+  EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, 0.0595, 0.0005), -0.0015, 1e-12);
+  // On the axis between spike tip and nose: inside the centre body.
+  EXPECT_LT(beamride::vehicle::profile_signed_distance(g, 0.0, 0.0), 0.0);
+  // Below the spike tip on the axis: distance to the tip.
+  EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, 0.0, g.spike_tip_station_m() - 0.01), 0.01,
+              1e-12);
+  // Points on the mirror: zero distance; along the normal: the offset.
+  for (double r : {0.005, 0.02, 0.04, 0.052}) {
+    const double s = g.mirror_station(r);
+    EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, r, s), 0.0, 1e-14) << r;
+    const double nr = (g.focal_ring_radius_m - r) / (2 * g.focal_length_m), ns = -1.0,
+                 len = std::hypot(nr, ns);
+    const double h = 1e-4;  // small against the mirror's radius of curvature (>= 2f)
+    EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, r + h * nr / len, s + h * ns / len), h, 1e-10)
+        << r;
+    EXPECT_NEAR(beamride::vehicle::profile_signed_distance(g, r - h * nr / len, s - h * ns / len), -h, 1e-10)
+        << r;
+  }
+}
+
+TEST(Geometry, SignedDistanceIsAxisymmetricAndLipschitz) {
+  const LightcraftGeometry g;
+  for (double phi : {0.0, 0.7, 2.0, 4.0}) {
+    const Eigen::Vector3d p(-0.02, 0.03 * std::cos(phi), 0.03 * std::sin(phi));
+    EXPECT_NEAR(beamride::vehicle::signed_distance(g, p),
+                beamride::vehicle::profile_signed_distance(g, 0.03, g.station(-0.02)), 1e-15);
+  }
+  // |d(p) - d(q)| <= |p - q| everywhere, a property of any exact distance function.
+  for (int i = 0; i < 400; ++i) {
+    const double r = 0.07 * ((i * 37) % 400) / 400.0, s = -0.08 + 0.13 * ((i * 91) % 400) / 400.0;
+    const double d0 = beamride::vehicle::profile_signed_distance(g, r, s);
+    const double d1 = beamride::vehicle::profile_signed_distance(g, r + 1e-4, s);
+    const double d2 = beamride::vehicle::profile_signed_distance(g, r, s + 1e-4);
+    EXPECT_LE(std::abs(d1 - d0), 1e-4 * (1 + 1e-9));
+    EXPECT_LE(std::abs(d2 - d0), 1e-4 * (1 + 1e-9));
+  }
+}
+
+TEST(Geometry, TriangulationIsClosedOutwardAndConverges) {
+  const LightcraftGeometry g;
+  const double exact = beamride::vehicle::solid_volume_m3(g);
+  double previous_error = 1.0;
+  for (int n : {32, 64, 128}) {
+    const auto mesh = beamride::vehicle::triangulate(g, {n, 0.002 * 32.0 / n});
+    ASSERT_EQ(mesh.triangles.size(), mesh.parts.size());
+    // Closed: the area vectors sum to zero.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) sum += mesh.area_normal(t);
+    EXPECT_LT(sum.norm(), 1e-15);
+    // Outward: positive enclosed volume, second order in the mesh size.
+    const double err = std::abs(mesh_volume(mesh) - exact) / exact;
+    EXPECT_LT(err, previous_error / 3.0) << n;  // second order would give /4
+    previous_error = err;
+    // Every vertex lies on the analytic surface.
+    double worst = 0;
+    for (const auto& v : mesh.vertices)
+      worst = std::max(worst, std::abs(beamride::vehicle::signed_distance(g, v)));
+    EXPECT_LT(worst, 1e-12);
+  }
+  EXPECT_LT(previous_error, 1e-3);
+}
+
+TEST(Geometry, TriangleNormalsPointIntoTheGas) {
+  const LightcraftGeometry g;
+  const auto mesh = beamride::vehicle::triangulate(g);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d n = mesh.area_normal(t).normalized();
+    const Eigen::Vector3d c = mesh.centroid(t);
+    EXPECT_GT(beamride::vehicle::signed_distance(g, c + 2e-4 * n), 0.0) << to_string(mesh.parts[t]);
+  }
+}
+
+TEST(Geometry, ScalingScalesEveryLength) {
+  const LightcraftGeometry g;
+  const double k = std::cbrt(10.0 / 0.0325);  // 10-kg vehicle, r ∝ k^{1/3}
+  const LightcraftGeometry h = g.scaled(k);
+  EXPECT_NEAR(beamride::vehicle::solid_volume_m3(h), k * k * k * beamride::vehicle::solid_volume_m3(g),
+              1e-12 * k * k * k);
+  for (double r : {0.0, 0.03, 0.055, 0.06}) {
+    for (double s : {-0.05, 0.0, 0.02}) {
+      EXPECT_NEAR(beamride::vehicle::profile_signed_distance(h, k * r, k * s),
+                  k * beamride::vehicle::profile_signed_distance(g, r, s), 1e-13 * k);
+    }
+  }
+}
