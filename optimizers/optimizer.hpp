@@ -25,7 +25,7 @@ struct Evaluation {
   double f = 0.0;
   EvalStatus status = EvalStatus::ok;
   std::string message;
-  std::vector<double> constraints;       // g_j(x) <= 0 is feasible, one per Problem::constraint_count
+  std::vector<double> constraints;       // g_j(x) <= 0 (h_k(x) = 0 last), one per Problem::constraint_count
   std::map<std::string, double> extras;  // anything the problem wants recorded with the evaluation
 };
 
@@ -38,6 +38,10 @@ struct Problem {
   std::size_t constraint_count = 0;  // inequality constraints g_j(x) <= 0, returned by evaluate
   // True when evaluate may be called from several threads at once.
   bool thread_safe = false;
+  // The last equality_count of the constraint_count constraints are equalities h_k(x) = 0.
+  std::size_t equality_count = 0;
+  // A point is feasible when every g_j <= constraint_tol and every |h_k| <= constraint_tol.
+  double constraint_tol = 1e-8;
 };
 
 // What the callback sees for every objective evaluation, in the order the optimizer made them.
