@@ -1,0 +1,6 @@
+beamride_add_test(test_scaling SOURCES test_scaling.cpp LIBS beamride_studies LABELS unit)
+beamride_add_test(test_db SOURCES test_db.cpp LIBS beamride_db LABELS unit)
+beamride_add_test(test_study SOURCES test_study.cpp LIBS beamride_studies LABELS unit)
+beamride_add_test(test_cli SOURCES test_cli.cpp cli_helpers.cpp LIBS beamride_db SQLite::SQLite3 LABELS integration)
+# test_cli drives build/beamride.
+add_dependencies(test_cli beamride)

@@ -1,0 +1,157 @@
+// The results database: schema version, single writer, resume semantics, read-only queries.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <filesystem>
+
+#include "db/database.hpp"
+#include "db/query.hpp"
+#include "db/writer.hpp"
+
+using namespace beamride::db;
+
+namespace {
+
+struct TempDb {
+  std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                              ("beamride-db-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::string path;
+  TempDb() {
+    std::filesystem::create_directories(dir);
+    path = (dir / "results.db").string();
+  }
+  ~TempDb() { std::filesystem::remove_all(dir); }
+  static inline int counter = 0;
+};
+
+std::int64_t count(const ReadOnlyDatabase& db, const std::string& sql) {
+  return std::get<std::int64_t>(db.query(sql).rows.at(0).at(0));
+}
+
+StudyRecord study(const std::string& name) { return {name, "scaling_theory", "", "s.json", "abc", "{}"}; }
+RunRecord run(const std::string& key) { return {key, 0, "v", 1, "{}", {{"mass_kg", true, 1.0, std::nullopt}}, "abc", "w"}; }
+
+}  // namespace
+
+TEST(Database, SchemaVersionIsRecorded) {
+  TempDb t;
+  { Writer w(t.path); }
+  ReadOnlyDatabase db(t.path);
+  EXPECT_EQ(count(db, "PRAGMA user_version"), schema_version());
+  EXPECT_EQ(std::get<std::string>(db.query("PRAGMA journal_mode").rows[0][0]), "wal");
+}
+
+TEST(Database, RefusesNewerSchema) {
+  TempDb t;
+  { Writer w(t.path); }
+  {
+    Connection c(t.path);
+    c.exec("PRAGMA user_version=" + std::to_string(schema_version() + 1));
+  }
+  EXPECT_THROW(Writer w(t.path), DbError);
+}
+
+TEST(Database, RunLifecycleAndResume) {
+  TempDb t;
+  {
+    Writer w(t.path);
+    const auto sid = w.open_study(study("s"), false);
+    const auto r1 = w.begin_run(sid, run("k1"));
+    EvaluationRow e;
+    e.seq = 0;
+    e.f = 1.5;
+    e.x = {1, 2, 3};
+    e.extras = {{"g", 0.5}};
+    w.add_evaluations(r1, {e});
+    w.finish_run(r1, "complete", "", 0.1, {{"best", 1.5, std::nullopt}, {"status", std::nullopt, "converged"}});
+    // A run left 'running' (a killed process) with partial rows.
+    const auto r2 = w.begin_run(sid, run("k2"));
+    w.add_evaluations(r2, {e});
+    w.flush();
+    EXPECT_EQ(w.run_statuses(sid).at("k1"), "complete");
+    EXPECT_EQ(w.run_statuses(sid).at("k2"), "running");
+    // Completed runs cannot be begun again.
+    EXPECT_THROW(w.begin_run(sid, run("k1")), DbError);
+  }
+  {
+    Writer w(t.path);
+    const auto sid = w.open_study(study("s"), false);
+    const auto r2 = w.begin_run(sid, run("k2"));  // rerun: partial rows removed
+    w.finish_run(r2, "complete", "", 0.1, {});
+    w.finish_study(sid, "complete", "", 1.0);
+    w.flush();
+  }
+  ReadOnlyDatabase db(t.path);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM runs"), 2);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM runs WHERE status = 'complete'"), 2);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM evaluations"), 1);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM evaluation_x"), 3);
+  EXPECT_EQ(count(db, "SELECT attempts FROM runs WHERE run_key = 'k2'"), 2);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM evaluation_x x LEFT JOIN evaluations e USING (run_id, seq) WHERE e.f IS NULL"), 0);
+  // The wide view has one column per metric.
+  const auto wide = db.query("SELECT best, status FROM metrics_wide WHERE best IS NOT NULL");
+  ASSERT_EQ(wide.rows.size(), 1u);
+  EXPECT_DOUBLE_EQ(std::get<double>(wide.rows[0][0]), 1.5);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE r.git_commit = s.git_commit AND r.tool_version != ''"), 2);
+}
+
+TEST(Database, FreshDeletesTheStudysRuns) {
+  TempDb t;
+  Writer w(t.path);
+  auto sid = w.open_study(study("s"), false);
+  w.finish_run(w.begin_run(sid, run("k1")), "complete", "", 0, {{"m", 1.0, std::nullopt}});
+  sid = w.open_study(study("s"), true);
+  EXPECT_TRUE(w.run_statuses(sid).empty());
+  w.flush();
+  ReadOnlyDatabase db(t.path);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM metrics"), 0);
+}
+
+TEST(ReadOnlyQuery, RefusesEveryWrite) {
+  TempDb t;
+  {
+    Writer w(t.path);
+    w.open_study(study("s"), false);
+  }
+  ReadOnlyDatabase db(t.path);
+  for (const char* sql : {"INSERT INTO studies (name) VALUES ('x')", "UPDATE studies SET name = 'y'",
+                          "DELETE FROM studies", "DROP TABLE runs", "CREATE TABLE t (x)",
+                          "ATTACH DATABASE ':memory:' AS other", "PRAGMA user_version = 7",
+                          "PRAGMA journal_mode = DELETE", "SELECT 1; DELETE FROM studies", "BEGIN",
+                          "ALTER TABLE runs ADD COLUMN z"}) {
+    EXPECT_THROW(db.query(sql), std::runtime_error) << sql;
+  }
+  EXPECT_EQ(count(db, "SELECT count(*) FROM studies"), 1);
+  EXPECT_EQ(count(db, "PRAGMA user_version"), schema_version());
+  EXPECT_NO_THROW(db.query("PRAGMA table_info(runs)"));
+  EXPECT_NO_THROW(db.query("PRAGMA integrity_check"));
+  EXPECT_NO_THROW(db.query("WITH x AS (SELECT 1 AS a) SELECT a FROM x"));
+}
+
+TEST(ReadOnlyQuery, RejectsFilesThatAreNotResultsDatabases) {
+  TempDb t;
+  EXPECT_THROW(ReadOnlyDatabase db(t.path), std::runtime_error);  // missing
+  {
+    Connection c(t.path);
+    c.exec("CREATE TABLE other (x)");
+  }
+  EXPECT_THROW(ReadOnlyDatabase db(t.path), std::runtime_error);
+}
+
+TEST(ReadOnlyQuery, NonFiniteValuesAreStoredAsNull) {
+  TempDb t;
+  Writer w(t.path);
+  const auto sid = w.open_study(study("s"), false);
+  const auto r = w.begin_run(sid, run("k"));
+  EvaluationRow e;
+  e.f = std::nan("");
+  e.status = "failed";
+  e.message = "NaN objective";
+  w.add_evaluations(r, {e});
+  w.finish_run(r, "complete", "", 0, {});
+  w.flush();
+  ReadOnlyDatabase db(t.path);
+  const auto q = db.query("SELECT f, status, message FROM evaluations");
+  EXPECT_TRUE(std::holds_alternative<std::nullptr_t>(q.rows[0][0]));
+  EXPECT_EQ(std::get<std::string>(q.rows[0][2]), "NaN objective");
+}
