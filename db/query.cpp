@@ -93,7 +93,12 @@ QueryResult ReadOnlyDatabase::query(const std::string& sql, const std::vector<Va
   for (const char* p = tail; p && *p; ++p)
     if (!std::isspace(static_cast<unsigned char>(*p)) && *p != ';')
       throw QueryRefused("refused: one statement per query");
-  if (!sqlite3_stmt_readonly(stmt.get())) throw QueryRefused("refused: queries may only read");
+  // SQLite reports most PRAGMAs as writing even when they only read; for those the authorizer
+  // decides (an assignment is refused) and the connection is read-only anyway.
+  std::size_t first = sql.find_first_not_of(" \t\r\n");
+  std::string head = first == std::string::npos ? "" : sql.substr(first, 6);
+  for (auto& ch : head) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  if (head != "PRAGMA" && !sqlite3_stmt_readonly(stmt.get())) throw QueryRefused("refused: queries may only read");
   for (std::size_t i = 0; i < params.size(); ++i) {
     const int idx = static_cast<int>(i + 1);
     std::visit(

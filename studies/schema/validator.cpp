@@ -1,6 +1,7 @@
 #include "studies/schema/validator.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -13,7 +14,8 @@ namespace {
 
 // JSON has no NaN or Infinity, but people write them. Instead of a bare parse error we turn such
 // literals into marker strings so that validation reports them at their JSON path.
-const std::string kNonFinitePrefix = "\x01" "beamride-nonfinite:";
+const char* const kNonFiniteTag = "beamride-nonfinite:";
+const std::string kNonFinitePrefix = std::string("\x01") + kNonFiniteTag;
 
 std::string mark_non_finite_literals(const std::string& text) {
   static const char* literals[] = {"-Infinity", "+Infinity", "Infinity", "-NaN", "NaN", "-inf", "inf", "-nan", "nan"};
@@ -33,13 +35,27 @@ std::string mark_non_finite_literals(const std::string& text) {
       out += c;
       continue;
     }
+    // A number too large for a double (1e999) would be a parse error without a path.
+    if ((c == '-' || std::isdigit(static_cast<unsigned char>(c))) &&
+        (i == 0 || !std::isalnum(static_cast<unsigned char>(text[i - 1])))) {
+      std::size_t j = i + 1;
+      while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.' ||
+                                 text[j] == 'e' || text[j] == 'E' || text[j] == '+' || text[j] == '-'))
+        ++j;
+      const std::string token = text.substr(i, j - i);
+      if (token != "-" && std::isinf(std::strtod(token.c_str(), nullptr))) {
+        out += std::string("\"\\u0001") + kNonFiniteTag + token + "\"";
+        i = j - 1;
+        continue;
+      }
+    }
     bool replaced = false;
     for (const char* lit : literals) {
       const std::size_t n = std::char_traits<char>::length(lit);
       const bool boundary_after = i + n >= text.size() || !std::isalnum(static_cast<unsigned char>(text[i + n]));
       const bool boundary_before = i == 0 || !std::isalnum(static_cast<unsigned char>(text[i - 1]));
       if (boundary_before && boundary_after && text.compare(i, n, lit) == 0) {
-        out += "\"" + kNonFinitePrefix + lit + "\"";
+        out += std::string("\"\\u0001") + kNonFiniteTag + lit + "\"";
         i += n - 1;
         replaced = true;
         break;

@@ -39,7 +39,7 @@ std::string read_file(const std::filesystem::path& p) {
   return ss.str();
 }
 
-CommandResult beamride(const std::vector<std::string>& args, const std::filesystem::path& dir) {
+CommandResult run_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir) {
   std::string cmd = "cd " + quote(dir.string()) + " && " + quote(BEAMRIDE_BINARY);
   for (const auto& a : args) cmd += " " + quote(a);
   const auto out = dir / ".stdout", err = dir / ".stderr";

@@ -13,7 +13,7 @@ struct CommandResult {
 };
 
 // Runs build/beamride with the arguments in dir; the arguments are shell-quoted.
-CommandResult beamride(const std::vector<std::string>& args, const std::filesystem::path& dir);
+CommandResult run_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir);
 
 struct TempDir {
   TempDir();

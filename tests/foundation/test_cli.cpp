@@ -5,13 +5,20 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <fcntl.h>
+
 #include <chrono>
+#include <sstream>
 #include <set>
 #include <thread>
 
 #include "cli_helpers.hpp"
 
-using namespace beamride::testing;
+using beamride::testing::run_beamride;
+using beamride::testing::read_file;
+using beamride::testing::sql_int;
+using beamride::testing::TempDir;
+using beamride::testing::write_file;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -76,30 +83,30 @@ void expect_consistent(const fs::path& db) {
 
 TEST(Cli, QuickstartRunsQueriesAndResumes) {
   TempDir t;
-  auto r = beamride({"run", kQuickstart, "--db", "r.db", "--progress", "plain"}, t.path);
+  auto r = run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "plain"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
-  r = beamride({"runs", "--study", "quickstart", "--db", "r.db", "--format", "json"}, t.path);
+  r = run_beamride({"runs", "--study", "quickstart", "--db", "r.db", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json runs = json::parse(r.out);
   ASSERT_EQ(runs.size(), 3u);
   for (const auto& run : runs) EXPECT_EQ(run.at("status"), "complete");
-  r = beamride({"metrics", "--study", "quickstart", "--db", "r.db", "--format", "json"}, t.path);
+  r = run_beamride({"metrics", "--study", "quickstart", "--db", "r.db", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json metrics = json::parse(r.out);
   ASSERT_EQ(metrics.size(), 3u);
   EXPECT_NEAR(metrics[2].at("energy_J").get<double>(), 129230.77, 0.01);
   EXPECT_NEAR(metrics[1].at("drag_term_ratio").get<double>(), 0.3191, 1e-4);
-  r = beamride({"metrics", "--study", "quickstart", "--db", "r.db", "--format", "csv"}, t.path);
+  r = run_beamride({"metrics", "--study", "quickstart", "--db", "r.db", "--format", "csv"}, t.path);
   EXPECT_EQ(r.out.substr(0, r.out.find('\n')).substr(0, 24), "run_id,variant,mass_kg,s");
   // Running the same file again adds nothing.
-  r = beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
+  r = run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 3);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 18);
-  r = beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db", "--format", "json"}, t.path);
+  r = run_beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(json::parse(r.out), json::parse(R"([{"n": 3}])"));
-  r = beamride({"studies", "--db", "r.db"}, t.path);
+  r = run_beamride({"studies", "--db", "r.db"}, t.path);
   EXPECT_NE(r.out.find("quickstart"), std::string::npos);
   // Provenance: tool version, git commit and the file's hash on study and runs.
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE "
@@ -111,7 +118,7 @@ TEST(Cli, QuickstartRunsQueriesAndResumes) {
 
 TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
   TempDir t;
-  const auto r = beamride({"scaling", "--mass", "0.0325", "--mass", "1", "--mass", "10", "--format", "json"}, t.path);
+  const auto r = run_beamride({"scaling", "--mass", "0.0325", "--mass", "1", "--mass", "10", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json rows = json::parse(r.out);
   ASSERT_EQ(rows.size(), 3u);
@@ -126,20 +133,20 @@ TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
   EXPECT_NEAR(rows[2].at("Ixx_kgm2").get<double>(), 9.66e-2, 0.005e-2);
   EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
   // Exponents overridable by flags: β = 1 gives drag ratio 1.
-  const auto b = beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);
+  const auto b = run_beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);
   EXPECT_NEAR(json::parse(b.out)[0].at("drag_term_ratio").get<double>(), 1.0, 1e-12);
-  EXPECT_EQ(beamride({"scaling", "--mass", "-1"}, t.path).status, 2);
-  EXPECT_EQ(beamride({"scaling", "--mass", "0"}, t.path).status, 2);
-  EXPECT_EQ(beamride({"scaling", "--mass", "nan"}, t.path).status, 2);
-  EXPECT_EQ(beamride({"scaling", "--mass", "1", "--format", "xml"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"scaling", "--mass", "-1"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"scaling", "--mass", "0"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"scaling", "--mass", "nan"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"scaling", "--mass", "1", "--format", "xml"}, t.path).status, 2);
 }
 
 TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   TempDir t;
-  ASSERT_EQ(beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
   // Fold the WAL into the main file so that the bytes of r.db are the whole state.
   {
-    const auto r = beamride({"query", "SELECT 1", "--db", "r.db"}, t.path);
+    const auto r = run_beamride({"query", "SELECT 1", "--db", "r.db"}, t.path);
     ASSERT_EQ(r.status, 0);
   }
   struct Case {
@@ -160,33 +167,33 @@ TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   for (const auto& c : cases) {
     write_file(t.path / (c.name + ".json"), c.text);
     for (const char* cmd : {"run", "validate"}) {
-      const auto r = cmd == std::string("run") ? beamride({"run", c.name + ".json", "--db", "r.db"}, t.path)
-                                               : beamride({"validate", c.name + ".json"}, t.path);
+      const auto r = cmd == std::string("run") ? run_beamride({"run", c.name + ".json", "--db", "r.db"}, t.path)
+                                               : run_beamride({"validate", c.name + ".json"}, t.path);
       EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
       EXPECT_NE(r.err.find(c.path_in_message), std::string::npos) << c.name << ": " << r.err;
       EXPECT_NE(r.err.find("expected"), std::string::npos) << c.name << ": " << r.err;
     }
     // A bad study never creates a database either.
-    EXPECT_EQ(beamride({"run", c.name + ".json", "--db", "new.db"}, t.path).status, 2);
+    EXPECT_EQ(run_beamride({"run", c.name + ".json", "--db", "new.db"}, t.path).status, 2);
     EXPECT_FALSE(fs::exists(t.path / "new.db")) << c.name;
   }
-  const auto missing = beamride({"run", "no-such-file.json", "--db", "r.db"}, t.path);
+  const auto missing = run_beamride({"run", "no-such-file.json", "--db", "r.db"}, t.path);
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("no-such-file.json"), std::string::npos);
   EXPECT_EQ(read_file(t.path / "r.db"), before);
   EXPECT_EQ(fs::exists(t.path / "r.db-wal") ? fs::file_size(t.path / "r.db-wal") : 0, wal_before);
-  EXPECT_EQ(beamride({"frobnicate"}, t.path).status, 2);
-  EXPECT_EQ(beamride({"runs", "--study", "nope", "--db", "r.db"}, t.path).status, 2);
-  EXPECT_EQ(beamride({"runs", "--study", "quickstart", "--db", "missing.db"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"frobnicate"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"runs", "--study", "nope", "--db", "r.db"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"runs", "--study", "quickstart", "--db", "missing.db"}, t.path).status, 2);
 }
 
 TEST(Cli, QueryRefusesWrites) {
   TempDir t;
-  ASSERT_EQ(beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
   for (const char* sql : {"INSERT INTO metrics (run_id, name, value) VALUES (1, 'x', 1)", "UPDATE runs SET seed = 9",
                           "DELETE FROM runs", "DROP TABLE runs", "ATTACH DATABASE 'other.db' AS o",
                           "PRAGMA user_version = 3", "PRAGMA journal_mode = DELETE"}) {
-    const auto r = beamride({"query", sql, "--db", "r.db"}, t.path);
+    const auto r = run_beamride({"query", sql, "--db", "r.db"}, t.path);
     EXPECT_EQ(r.status, 2) << sql;
     EXPECT_NE(r.err.find("refused"), std::string::npos) << sql << ": " << r.err;
   }
@@ -209,7 +216,7 @@ TEST(Cli, KilledRunResumesToACompleteConsistentDatabase) {
   const long long done = sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'");
   EXPECT_LT(done, n) << "the kill came too late to test anything";
   expect_consistent(t.path / "r.db");
-  const auto r = beamride({"run", "many.json", "--db", "r.db", "--progress", "none"}, t.path);
+  const auto r = run_beamride({"run", "many.json", "--db", "r.db", "--progress", "none"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
@@ -231,22 +238,22 @@ TEST(Cli, InterruptStopsCleanly) {
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'running'"), 0);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM studies WHERE status = 'interrupted'"), 1);
   expect_consistent(t.path / "r.db");
-  ASSERT_EQ(beamride({"run", "many.json", "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", "many.json", "--db", "r.db", "--progress", "none"}, t.path).status, 0);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 3000);
 }
 
 TEST(Cli, ReportFormats) {
   TempDir t;
-  ASSERT_EQ(beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
-  auto r = beamride({"report", "quickstart", "--db", "r.db", "-o", "r.md"}, t.path);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  auto r = run_beamride({"report", "quickstart", "--db", "r.db", "-o", "r.md"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string md = read_file(t.path / "r.md");
   EXPECT_NE(md.find("## Provenance"), std::string::npos);
   EXPECT_NE(md.find("Eqs. 23-24"), std::string::npos);
-  r = beamride({"report", "quickstart", "--db", "r.db", "--format", "csv", "-o", "r.csv"}, t.path);
+  r = run_beamride({"report", "quickstart", "--db", "r.db", "--format", "csv", "-o", "r.csv"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(read_file(t.path / "r.csv").find("limit_velocity_mps"), std::string::npos);
-  r = beamride({"report", "nope", "--db", "r.db", "-o", "x.html"}, t.path);
+  r = run_beamride({"report", "nope", "--db", "r.db", "-o", "x.html"}, t.path);
   EXPECT_EQ(r.status, 2);
   EXPECT_FALSE(fs::exists(t.path / "x.html"));
 }
@@ -255,8 +262,8 @@ TEST(Cli, ReportFormats) {
 // stays free of errors (headless Chromium, installed by scripts/setup.sh).
 TEST(Cli, HtmlReportRendersInHeadlessChromium) {
   TempDir t;
-  ASSERT_EQ(beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
-  ASSERT_EQ(beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path).status, 0);
   const std::string html = read_file(t.path / "report.html");
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // no network resources beyond namespaces
   const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
