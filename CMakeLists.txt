@@ -16,6 +16,10 @@ option(BEAMRIDE_BUILD_TESTS "Build the tests and benchmarks" ON)
 option(BEAMRIDE_WITH_MPI "Build the MPI executor (default ON when MPI is found)" ON)
 
 add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports -Wrestrict false positives inside libstdc++'s std::string operator+ (GCC bug 105329).
+  add_compile_options(-Wno-restrict)
+endif()
 if(BEAMRIDE_NATIVE AND NOT BEAMRIDE_SANITIZE)
   add_compile_options(-march=native)
 endif()
