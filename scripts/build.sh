@@ -6,5 +6,4 @@ cd "$(dirname "$0")/.."
 dir=${1:-build}
 shift || true
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build "$dir" -j"$(nproc)" -- --no-print-directory | grep -vE '^\[ *[0-9]+%\]|^Consolidate compiler|^Built target|^Scanning' || true
-test "${PIPESTATUS[0]}" -eq 0
+cmake --build "$dir" -j"$(nproc)"
