@@ -41,21 +41,22 @@ namespace {
 
 // Loads in body axes given the rotation matrix C (body -> E); shared by derivative() and loads().
 Loads body_loads(const Model& m, const Eigen::Matrix3d& c, const Eigen::Vector3d& r, const Eigen::Vector3d& v,
-                 const Eigen::Vector3d& w) {
+                 const Eigen::Vector3d& w, LoadParts parts) {
   Loads l{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   const double h = r.x();
-  if (m.gravity) {
+  const bool forces = parts != LoadParts::moments, moments = parts != LoadParts::forces;
+  if (forces && m.gravity) {
     // −X_E expressed in body axes is −(first row of C).
     l.force_N = (-m.mass_kg * gravity_mps2(m.earth, h)) * c.row(0).transpose();
   }
-  if (m.gravity_gradient) {
+  if (moments && m.gravity_gradient) {
     const Eigen::Vector3d from_centre(m.earth.radius_m + h, r.y(), r.z());
     l.moment_Nm += gravity_gradient_torque(m.earth, c.transpose() * from_centre, m.inertia_kgm2);
   }
-  if (m.atmosphere) {
+  if (m.atmosphere && (forces || m.aero.has_moments())) {
     const AeroLoads a = aero_loads(m.aero, ussa1976_density_kgm3(h), v, w);
-    l.force_N += a.force_N;
-    l.moment_Nm += a.moment_Nm;
+    if (forces) l.force_N += a.force_N;
+    if (moments) l.moment_Nm += a.moment_Nm;
   }
   return l;
 }
@@ -70,7 +71,7 @@ StateVector derivative(const Model& m, const StateVector& y) {
   const Eigen::Vector3d r = y.segment<3>(0);
   const Eigen::Vector3d v = y.segment<3>(3);
   const Eigen::Vector3d w = y.segment<3>(10);
-  const Loads l = body_loads(m, c, r, v, w);
+  const Loads l = body_loads(m, c, r, v, w, LoadParts::all);
 
   StateVector dy;
   dy.segment<3>(0) = c * v;
@@ -85,8 +86,12 @@ StateVector derivative(const Model& m, const StateVector& y) {
   return dy;
 }
 
-Loads loads(const Model& m, const State& s) {
-  return body_loads(m, s.attitude.toRotationMatrix(), s.position_m, s.velocity_b_mps, s.rates_b_radps);
+Loads loads(const Model& m, const State& s, LoadParts parts) {
+  return body_loads(m, s.attitude.toRotationMatrix(), s.position_m, s.velocity_b_mps, s.rates_b_radps, parts);
+}
+
+Loads loads(const Model& m, const Eigen::Matrix3d& c, const State& s, LoadParts parts) {
+  return body_loads(m, c, s.position_m, s.velocity_b_mps, s.rates_b_radps, parts);
 }
 
 double rotational_energy_J(const Model& m, const State& s) {

@@ -47,7 +47,10 @@ StateVector derivative(const Model& model, const StateVector& y);
 struct Loads {
   Eigen::Vector3d force_N, moment_Nm;
 };
-Loads loads(const Model& model, const State& s);
+enum class LoadParts { all, forces, moments };
+Loads loads(const Model& model, const State& s, LoadParts parts = LoadParts::all);
+// The same with the rotation matrix C (body -> E) of s.attitude already at hand.
+Loads loads(const Model& model, const Eigen::Matrix3d& c, const State& s, LoadParts parts);
 
 // Rotational kinetic energy and angular momentum in reference axes (conservation checks).
 double rotational_energy_J(const Model& model, const State& s);

@@ -214,3 +214,56 @@ TEST(Integrator, StopsExactlyAtTheEndTimeAndDetectsTheGround) {
   o.max_step_s = 0.0;
   EXPECT_THROW(bd::integrate(m, s, 0.0, 1.0, o), std::invalid_argument);
 }
+
+TEST(SplitIntegrator, TorqueFreeRotationIsExactForAnAxisymmetricBody) {
+  // The split method's free rotation is the closed-form solution: invariants to rounding and the
+  // body-frame precession of Euler's equations at any step.
+  const double ia = 4.65e-5, it = 6.03e-5;
+  bd::Model m = torque_free({ia, it, it});
+  bd::State s;
+  const double q0 = 3.0, r0 = -1.0;
+  s.rates_b_radps = {spin_radps, q0, r0};
+  const double e0 = bd::rotational_energy_J(m, s);
+  const Eigen::Vector3d h0 = bd::angular_momentum_E(m, s);
+  bd::IntegrationOptions o;
+  o.method = bd::Method::split;
+  o.max_step_s = 0.01;  // λ h ≈ 2.4 rad per step: only an exact flow survives this
+  const double t = 0.5;
+  const bd::State e = bd::integrate(m, s, 0.0, t, o).state;
+  const double lambda = (it - ia) / it * spin_radps;
+  // Rounding only: 50 steps of trigonometric updates, ~1e-13 relative.
+  EXPECT_NEAR(bd::rotational_energy_J(m, e) / e0, 1.0, 1e-12);
+  EXPECT_LT((bd::angular_momentum_E(m, e) - h0).norm() / h0.norm(), 1e-12);
+  EXPECT_NEAR(e.rates_b_radps.y(), q0 * std::cos(lambda * t) + r0 * std::sin(lambda * t), 1e-9);
+  EXPECT_NEAR(e.rates_b_radps.z(), r0 * std::cos(lambda * t) - q0 * std::sin(lambda * t), 1e-9);
+  // Against RK4 at a fine step: the symmetry axis in reference axes agrees to RK4's accuracy.
+  bd::IntegrationOptions fine;
+  fine.max_step_s = 1e-5;
+  const bd::State r = bd::integrate(m, s, 0.0, t, fine).state;
+  EXPECT_LT((r.axis_E() - e.axis_E()).norm(), 1e-8);
+  // Non-axisymmetric bodies are refused.
+  m.inertia_kgm2 = {1e-4, 2e-4, 3e-4};
+  EXPECT_THROW(bd::integrate(m, s, 0.0, 0.1, o), std::invalid_argument);
+}
+
+TEST(SplitIntegrator, AgreesWithRK4OnAPulseIntervalWithGravityAndDrag) {
+  // The flight's default (split, 10 ms) against RK4 at 2e-5 s over one pulse interval of a spinning,
+  // nutating, climbing vehicle: translation is smooth (drag time scale ~1 s) and the only torque is
+  // the ~1e-11 N m gravity gradient, so the two must agree to ~1e-9 m and ~1e-9 rad.
+  const bd::Model m;  // type-200 defaults, gravity, gravity gradient, USSA, C_D
+  bd::State s;
+  s.position_m = {120.0, 0.01, -0.004};
+  s.velocity_b_mps = {14.0, 0.03, -0.02};
+  s.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d(0, 0.6, 0.8)));
+  s.rates_b_radps = {spin_radps, 1.5, -0.7};
+  bd::IntegrationOptions split;
+  split.method = bd::Method::split;
+  split.max_step_s = 0.01;
+  bd::IntegrationOptions rk4;
+  rk4.max_step_s = 2e-5;
+  const bd::State a = bd::integrate(m, s, 0.0, 1.0 / 26.0, split).state;
+  const bd::State b = bd::integrate(m, s, 0.0, 1.0 / 26.0, rk4).state;
+  EXPECT_LT((a.position_m - b.position_m).norm(), 1e-9);
+  EXPECT_LT((a.velocity_E_mps() - b.velocity_E_mps()).norm(), 1e-8);
+  EXPECT_LT((a.axis_E() - b.axis_E()).norm(), 1e-9);
+}

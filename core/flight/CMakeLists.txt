@@ -1,0 +1,1 @@
+target_sources(beamride_core PRIVATE flight.cpp)
