@@ -116,6 +116,7 @@ void revolve(const LightcraftGeometry& g, const std::vector<ProfilePoint>& profi
     }
   }
   const std::size_t nseg = closed ? profile.size() : profile.size() - 1;
+  const bool mirrored = nphi % 4 == 0;
   for (std::size_t k = 0; k < nseg; ++k) {
     const std::size_t k1 = (k + 1) % profile.size();
     if (on_axis[k] && on_axis[k1]) continue;
@@ -140,9 +141,12 @@ void revolve(const LightcraftGeometry& g, const std::vector<ProfilePoint>& profi
         add(a0, b0, b1, phi);
       } else if (on_axis[k1]) {
         add(a0, a1, b0, phi);
-      } else {
+      } else if (!mirrored || ((4 * j) / nphi) % 2 == 0) {
         add(a0, b0, b1, phi);
         add(a0, b1, a1, phi);
+      } else {  // the other diagonal in the 2nd and 4th quadrants: the mesh is mirror-symmetric
+        add(a0, b0, a1, phi);
+        add(a1, b0, b1, phi);
       }
     }
   }

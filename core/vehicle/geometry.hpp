@@ -78,6 +78,9 @@ struct MeshResolution {
 // Triangulated surface in the body frame. For triangle t with vertices (a, b, c) = triangles[t],
 // (b - a) × (c - a) points out of the solid into the gas; parts[t] says which part it lies on.
 // Each of the two solids is closed and welded (shared vertices), so the divergence theorem holds.
+// Vertices sit at azimuths 2πj/azimuthal_segments (from +y towards +z). When azimuthal_segments is a
+// multiple of 4 the quads' diagonals alternate by quadrant, so that the mesh is symmetric under
+// y → −y and z → −z (forces on a symmetric load are then symmetric to round-off).
 struct SurfaceMesh {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
