@@ -61,6 +61,12 @@ FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map) {
   f.decay.waist_m = v.beam.radius_m;
   f.decay.wavelength_m = v.beam.wavelength_m;
   f.decay.catch_radius_m = v.reference_radius_m;
+  // The split integrator is exact for the spin and needs steps only for drag and gravity (4 per
+  // interval at 26 Hz; docs/flight.md shows the step study). Non-axisymmetric inertia: RK4.
+  if (std::abs(v.inertia_kgm2[1] - v.inertia_kgm2[2]) <= 1e-12 * v.inertia_kgm2[1]) {
+    f.integration.method = dynamics::Method::split;
+    f.integration.max_step_s = 1.0e-2;
+  }
   const bool same_size =
       std::abs(map.reference_radius_m - v.reference_radius_m) <= 1e-12 * v.reference_radius_m &&
       std::abs(map.mass_kg - v.mass_kg) <= 1e-12 * v.mass_kg;

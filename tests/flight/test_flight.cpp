@@ -1,0 +1,246 @@
+// Multi-pulse flight (core/flight): against an independent 1-D integration, mirror symmetry,
+// the paper's Π, terminations, and the GA controller against the fixed beam.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "core/dynamics/atmosphere.hpp"
+#include "core/flight/flight.hpp"
+#include "core/impulse/table_builder.hpp"
+#include "core/vehicle/scaling.hpp"
+#include "optimizers/ga.hpp"
+
+namespace bf = beamride::flight;
+namespace bi = beamride::impulse;
+namespace bd = beamride::dynamics;
+
+namespace {
+
+constexpr double spin_radps = 10000.0 * 2.0 * std::numbers::pi / 60.0;
+
+// A map that gives the same purely axial increment whatever the incidence (single-node axes).
+bi::DataMap uniform_axial_map(double du) {
+  bi::DataMap m;
+  m.axes = {{0.0}, {0.0}, {0.0}};
+  m.mass_kg = 0.0325;
+  m.energy_J = 420;
+  m.reference_radius_m = 0.0612;
+  m.builder = "table";
+  m.allocate();
+  m.values[0].dU_mps = {du, 0, 0};
+  return m;
+}
+
+bi::DataMap linear_map(const beamride::vehicle::Vehicle& v) {
+  const bi::LinearImpulseModel c;
+  return bi::build_table_map(c, v, bi::linear_model_axes(c));
+}
+
+// The per-pulse search through the GA with the paper's settings (population 20, 40 children,
+// 100 generations, BLX-0.5, MGG, no mutation), one Rng for the whole flight.
+bf::PulseSearch ga_search(beamride::opt::Rng& rng) {
+  return [&rng](const bf::PulseProblem& p) {
+    beamride::opt::GeneticAlgorithm ga;
+    beamride::opt::Problem problem;
+    problem.dimension = p.dimension;
+    problem.lower = p.lower;
+    problem.upper = p.upper;
+    problem.evaluate = [&p](const beamride::opt::Vector& x) {
+      beamride::opt::Evaluation e;
+      e.f = p.evaluate(x);
+      return e;
+    };
+    const beamride::opt::Result r = ga.minimize(problem, {}, rng);
+    return bf::SearchOutcome{r.x, r.f, r.evaluations};
+  };
+}
+
+}  // namespace
+
+TEST(Flight, VerticalFlightMatchesIndependentOneDimensionalIntegration) {
+  // u' = −g0 (R/(R+h))² − ½ ρ(h) S C_D u|u| / m between pulses; u += Δu (ρ/ρ0)^{1/2} w0/w(h) at
+  // t_k = k/f. Integrated here with its own RK4 at 1e-4 s (1-D, 385 steps per interval).
+  const beamride::vehicle::Vehicle v;
+  bf::FlightSetup setup = bf::make_setup(v, uniform_axial_map(1.4215));
+  setup.stop.max_pulses = 400;
+  setup.stop.duration_s = 1e9;
+  std::vector<bf::PulseRecord> records;
+  bf::TrackingController tracking;
+  const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
+  const bf::FlightSummary sum =
+      bf::fly(setup, start, tracking, {[&](const bf::PulseRecord& r) { records.push_back(r); }});
+  ASSERT_EQ(sum.termination, bf::Termination::pulses);
+  ASSERT_EQ(records.size(), 400u);
+
+  const double g0 = 9.80665, re = 6.371e6, s = v.reference_area_m2, cd = v.drag_coefficient, m = v.mass_kg;
+  const double w0 = v.beam.radius_m, zr = std::numbers::pi * w0 * w0 / v.beam.wavelength_m;
+  auto accel = [&](double h, double u) {
+    const double g = g0 * (re / (re + h)) * (re / (re + h));
+    return -g - 0.5 * bd::ussa1976_density_kgm3(h) * s * cd * u * std::abs(u) / m;
+  };
+  double h = 0, u = 0;
+  const double period = 1.0 / 26.0;
+  const int sub = 385;
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    // Before pulse k: compare. 1e-7 m and 1e-8 m/s: both integrators are far more accurate than
+    // that (RK4 errors ~1e-12 here); a wrong sign, a missing decay factor or a drag on the wrong
+    // area shows at the 1e-2 level within a few pulses.
+    EXPECT_NEAR(records[k].state.position_m.x(), h, 1e-7 + 1e-9 * h) << "pulse " << k;
+    EXPECT_NEAR(records[k].state.velocity_E_mps().x(), u, 1e-8) << "pulse " << k;
+    // Eqs. 10–11 at the flight's own altitude (exact), then used at the 1-D altitude.
+    const double hf = records[k].state.position_m.x();
+    EXPECT_NEAR(records[k].decay_factor,
+                std::sqrt(bd::ussa1976_density_kgm3(hf) / 1.225) / std::sqrt(1 + (hf / zr) * (hf / zr)),
+                1e-14);
+    const double decay = std::sqrt(bd::ussa1976_density_kgm3(h) / 1.225) / std::sqrt(1 + (h / zr) * (h / zr));
+    u += 1.4215 * decay;
+    const double dt = period / sub;
+    for (int i = 0; i < sub; ++i) {
+      const double k1h = u, k1u = accel(h, u);
+      const double k2h = u + 0.5 * dt * k1u, k2u = accel(h + 0.5 * dt * k1h, u + 0.5 * dt * k1u);
+      const double k3h = u + 0.5 * dt * k2u, k3u = accel(h + 0.5 * dt * k2h, u + 0.5 * dt * k2u);
+      const double k4h = u + dt * k3u, k4u = accel(h + dt * k3h, u + dt * k3u);
+      h += dt / 6 * (k1h + 2 * k2h + 2 * k3h + k4h);
+      u += dt / 6 * (k1u + 2 * k2u + 2 * k3u + k4u);
+    }
+  }
+  EXPECT_GT(h, 100.0);  // it does climb: ~14 s of flight
+  // No lateral motion, no tilt, the spin untouched.
+  EXPECT_LT(sum.max_lateral_offset_m, 1e-12);
+  EXPECT_LT(sum.max_angular_offset_rad, 1e-12);
+  EXPECT_NEAR(sum.final_state.rates_b_radps.x(), spin_radps, 1e-9);
+}
+
+TEST(Flight, PulsesNeverChangeTheAxialSpin) {
+  const beamride::vehicle::Vehicle v;
+  bi::DataMap map = uniform_axial_map(1.4);
+  map.values[0].dOmega_radps = {50.0, 1.0, -2.0};
+  bf::FlightSetup setup = bf::make_setup(v, map);
+  bd::State s = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
+  const bf::PulseEffect e = bf::apply_pulse(setup, s, {});
+  ASSERT_TRUE(e.captured);
+  // At the ground the decay factor is ρ(0)/ρ0 = 1 to the USSA constants' rounding (~1e-6).
+  EXPECT_NEAR(e.decay_factor, 1.0, 1e-5);
+  EXPECT_EQ(s.rates_b_radps.x(), spin_radps);
+  EXPECT_NEAR(s.rates_b_radps.y(), 1.0 * e.decay_factor, 1e-15);
+  EXPECT_NEAR(s.rates_b_radps.z(), -2.0 * e.decay_factor, 1e-15);
+  setup.keep_axial_spin = false;
+  bf::apply_pulse(setup, s, {});
+  EXPECT_NEAR(s.rates_b_radps.x(), spin_radps + 50.0 * e.decay_factor, 1e-12);
+}
+
+TEST(Flight, MirrorSymmetryOfTheLinearMapIsRespected) {
+  // Reflection y → −y maps the flight from +5 mm with spin +P onto the flight from −5 mm with spin
+  // −P (angular velocity is a pseudovector; the vehicle is mirror-symmetric). Fixed beam: the
+  // offsets, tilts and lateral impulses all matter until the beam is lost.
+  const beamride::vehicle::Vehicle v;
+  const bf::FlightSetup setup = bf::make_setup(v, linear_map(v));
+  std::vector<bf::PulseRecord> a, b;
+  bf::FixedController fixed;
+  const bf::FlightSummary sa = bf::fly(setup, bf::launch_state(setup, {0, 0.005, 0}, spin_radps), fixed,
+                                       {[&](const bf::PulseRecord& r) { a.push_back(r); }});
+  const bf::FlightSummary sb = bf::fly(setup, bf::launch_state(setup, {0, -0.005, 0}, -spin_radps), fixed,
+                                       {[&](const bf::PulseRecord& r) { b.push_back(r); }});
+  ASSERT_EQ(sa.termination, sb.termination);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 10u);
+  EXPECT_GT(sa.max_angular_offset_rad, 1e-3);  // the test exercises tilt, not just translation
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Eigen::Vector3d pa = a[k].state.position_m, pb = b[k].state.position_m;
+    // Rounding differs between the two mirror images only: 1e-12 m on ~10 m.
+    EXPECT_NEAR(pa.x(), pb.x(), 1e-11);
+    EXPECT_NEAR(pa.y(), -pb.y(), 1e-12);
+    EXPECT_NEAR(pa.z(), pb.z(), 1e-12);
+    const Eigen::Vector3d xa = a[k].state.axis_E(), xb = b[k].state.axis_E();
+    EXPECT_NEAR(xa.y(), -xb.y(), 1e-12);
+    EXPECT_NEAR(xa.z(), xb.z(), 1e-12);
+  }
+}
+
+TEST(Flight, PaperObjectiveSwitchesToTheLateralDistanceAtThresholdCrossings) {
+  bf::ObjectiveOptions o;
+  const double deg = std::numbers::pi / 180;
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.01, 0.02, 0.5 * deg), 0.5);       // α in degrees
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.099, 0.1, 0.5 * deg), 0.1);       // crosses R_Eth,1 = 0.1
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.11, 0.1126, 0.5 * deg), 0.1126);  // R_Eth,2 = 0.1125
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.1126, 0.11, 0.5 * deg), 0.5);     // inwards: no
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.951, 0.96, 0.5 * deg), 0.5);      // beyond R_Eth,69 = 0.95
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.949, 0.951, 0.5 * deg), 0.951);
+  o.kind = bf::ObjectiveKind::smooth;
+  EXPECT_DOUBLE_EQ(bf::objective_value(o, 0.099, 0.1, 0.5 * deg), 0.5 + 1.0);
+}
+
+TEST(Flight, Terminations) {
+  const beamride::vehicle::Vehicle v;
+  bf::TrackingController tracking;
+  // No thrust: the vehicle sits on the ground and falls through it at once.
+  bf::FlightSetup setup = bf::make_setup(v, uniform_axial_map(0.0));
+  bf::FlightSummary s = bf::fly(setup, bf::launch_state(setup, {0, 0, 0}, spin_radps), tracking);
+  EXPECT_EQ(s.termination, bf::Termination::ground);
+  EXPECT_EQ(s.pulses, 1);
+  // Altitude stop.
+  setup = bf::make_setup(v, uniform_axial_map(1.42));
+  setup.stop.altitude_m = 20.0;
+  s = bf::fly(setup, bf::launch_state(setup, {0, 0, 0}, spin_radps), tracking);
+  EXPECT_EQ(s.termination, bf::Termination::altitude);
+  EXPECT_GE(s.final_state.position_m.x(), 20.0);
+  EXPECT_LT(s.final_state.position_m.x(), 21.0);
+  // Duration between two pulses ends exactly there.
+  setup.stop.altitude_m = 1e9;
+  setup.stop.duration_s = 1.0;
+  s = bf::fly(setup, bf::launch_state(setup, {0, 0, 0}, spin_radps), tracking);
+  EXPECT_EQ(s.termination, bf::Termination::duration);
+  EXPECT_DOUBLE_EQ(s.flight_time_s, 1.0);
+  EXPECT_EQ(s.pulses, 26);  // t = 0, 1/26, …, 25/26
+  // The beam outside the map's offsets: lost at the first pulse.
+  setup = bf::make_setup(v, linear_map(v));
+  bf::FixedController fixed;
+  s = bf::fly(setup, bf::launch_state(setup, {0, 0.05, 0}, spin_radps), fixed);
+  EXPECT_EQ(s.termination, bf::Termination::beam_lost);
+  EXPECT_EQ(s.pulses, 0);
+}
+
+TEST(Flight, GeneticAlgorithmRidesTheBeamLongerThanTheFixedBeam) {
+  // The paper's case: 32.5 g, 5-mm initial offset. The fixed beam loses the vehicle within about a
+  // second (the offset tips it and the tilted thrust drives it out of the map's ±30 mm); the GA
+  // choosing the laser position each pulse keeps it riding for the whole 2-s test flight.
+  const beamride::vehicle::Vehicle v;
+  bf::FlightSetup setup = bf::make_setup(v, linear_map(v));
+  setup.stop.duration_s = 2.0;
+  const bd::State start = bf::launch_state(setup, {0, 0.005, 0}, spin_radps);
+  bf::FixedController fixed;
+  const bf::FlightSummary sf = bf::fly(setup, start, fixed);
+  for (std::uint64_t seed : {1u, 2u}) {
+    beamride::opt::Rng rng(seed);
+    bf::OptimizedController ga(ga_search(rng), 0.03);
+    const bf::FlightSummary sg = bf::fly(setup, start, ga);
+    EXPECT_EQ(sf.termination, bf::Termination::beam_lost);
+    EXPECT_EQ(sg.termination, bf::Termination::duration) << "seed " << seed;
+    EXPECT_GT(sg.flight_time_s, sf.flight_time_s) << "seed " << seed;
+    EXPECT_GT(sg.pulses, sf.pulses);
+    EXPECT_LT(sg.max_angular_offset_rad, sf.max_angular_offset_rad);
+    EXPECT_GT(sg.evaluations, 0u);
+  }
+}
+
+TEST(Flight, ScaledVehicleUsesTheScaledMap) {
+  // The map for 32.5 g flown by a 10-kg vehicle: offsets scale with r/r0, so a 5 mm × r/r0 offset
+  // reads the same increments and the lateral motion in units of r matches the 32.5-g one at the
+  // first pulse.
+  const beamride::vehicle::Vehicle ref;
+  const bi::DataMap map = linear_map(ref);
+  const beamride::vehicle::Vehicle big = beamride::vehicle::scaled_vehicle(ref, 10.0, ref.scaling);
+  const bf::FlightSetup small_setup = bf::make_setup(ref, map);
+  const bf::FlightSetup big_setup = bf::make_setup(big, map);
+  const double k = big.reference_radius_m / ref.reference_radius_m;
+  EXPECT_NEAR(big_setup.map.axes.y_m.back(), 0.03 * k, 1e-12);
+  EXPECT_NEAR(big_setup.decay.waist_m, 0.072 * k, 1e-12);
+  bd::State a = bf::launch_state(small_setup, {0, 0.005, 0}, spin_radps);
+  bd::State b = bf::launch_state(big_setup, {0, 0.005 * k, 0}, spin_radps);
+  bf::apply_pulse(small_setup, a, {});
+  bf::apply_pulse(big_setup, b, {});
+  EXPECT_NEAR((a.velocity_b_mps - b.velocity_b_mps).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((a.rates_b_radps - b.rates_b_radps).norm(), 0.0, 1e-9);
+}
