@@ -35,6 +35,7 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   stage_ = Field(e, kNumVars);
   w_ = Field(e, kNumVars);
   shock_.assign(e.cells_with_ghosts(), 0);
+  if (options_.shock_fix && options_.flux == Flux::kAusmdv) sound_.assign(e.cells_with_ghosts(), 0.0);
   threads_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();
   bad_cell_.assign(threads_, kNoCell);
 }
@@ -242,29 +243,43 @@ void Solver::detect_shocks() {
   const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
   const double* w0 = w_.var(IDN);
   const double* wp = w_.var(IPR);
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (int k = -1; k <= e.nk; ++k)
-    for (int j = -1; j <= e.nj; ++j) {
-      const std::size_t o = e.index(-1, j, k);
-      std::uint8_t* __restrict fl = shock_.data() + o;
-      const int n = e.ni + 2;
-      for (int i = 0; i < n; ++i) fl[i] = 0;
-      for (int d = 0; d < 3; ++d) {
-        if (!act[d]) continue;
-        const std::ptrdiff_t s = e.stride(d);
-        const double* v = w_.var(IVX + d);
+  double* cs = sound_.data();
+  const std::size_t ncell = e.cells_with_ghosts();
+#pragma omp parallel num_threads(threads_)
+  {
+#pragma omp for simd schedule(static)
+    for (std::size_t c = 0; c < ncell; ++c) cs[c] = std::sqrt(gamma * wp[c] / w0[c]);
+#pragma omp for schedule(static)
+    for (int k = -1; k <= e.nk; ++k)
+      for (int j = -1; j <= e.nj; ++j) {
+        const std::size_t o = e.index(-1, j, k);
+        std::uint8_t* __restrict fl = shock_.data() + o;
+        const double* __restrict cc = cs + o;
+        const int n = e.ni + 2;
         if (grid_.is_uniform()) {
+          const double* vx = w_.var(IVX) + o;
+          const double* vy = w_.var(IVY) + o;
+          const double* vz = w_.var(IVZ) + o;
+          const std::ptrdiff_t sy = e.stride(1), sz = e.stride(2);
 #pragma omp simd
           for (int i = 0; i < n; ++i) {
-            const std::size_t c = o + i;
-            const double cm = std::sqrt(gamma * wp[c - s] / w0[c - s]), cc = std::sqrt(gamma * wp[c] / w0[c]),
-                         cp = std::sqrt(gamma * wp[c + s] / w0[c + s]);
-            const double um = v[c - s], uc = v[c], up = v[c + s];
-            const bool lo = (um - cm > 0.0 && uc - cc < 0.0) || (um + cm > 0.0 && uc + cc < 0.0);
-            const bool hi = (uc - cc > 0.0 && up - cp < 0.0) || (uc + cc > 0.0 && up + cp < 0.0);
-            fl[i] |= std::uint8_t((lo || hi) ? (1u << d) : 0u);
+            // pair (a, b) in direction with velocity v and stride s
+            auto pair = [&](const double* v, std::ptrdiff_t s, int ia) {
+              const int ib = ia + int(s);
+              return (v[ia] - cc[ia] > 0.0 && v[ib] - cc[ib] < 0.0) || (v[ia] + cc[ia] > 0.0 && v[ib] + cc[ib] < 0.0);
+            };
+            unsigned f = 0;
+            if (act[0]) f |= (pair(vx, 1, i - 1) || pair(vx, 1, i)) ? 1u : 0u;
+            if (act[1]) f |= (pair(vy, sy, i - int(sy)) || pair(vy, sy, i)) ? 2u : 0u;
+            if (act[2]) f |= (pair(vz, sz, i - int(sz)) || pair(vz, sz, i)) ? 4u : 0u;
+            fl[i] = std::uint8_t(f);
           }
-        } else {
+          continue;
+        }
+        for (int i = 0; i < n; ++i) fl[i] = 0;
+        for (int d = 0; d < 3; ++d) {
+          if (!act[d]) continue;
+          const std::ptrdiff_t s = e.stride(d);
           for (int i = 0; i < n; ++i) {
             const std::size_t c = o + i;
             // normal velocities of both cells of a pair along the unit normal of the face between them
@@ -273,16 +288,15 @@ void Solver::detect_shocks() {
                             grid_.face_component(d, 2)[face]};
               return (w_.var(IVX)[cell] * sn[0] + w_.var(IVY)[cell] * sn[1] + w_.var(IVZ)[cell] * sn[2]) / norm(sn);
             };
-            const double cm = std::sqrt(gamma * wp[c - s] / w0[c - s]), cc = std::sqrt(gamma * wp[c] / w0[c]),
-                         cp = std::sqrt(gamma * wp[c + s] / w0[c + s]);
+            const double cm = cs[c - s], c0 = cs[c], cp = cs[c + s];
             const double um = un(c - s, c), uc_lo = un(c, c), uc_hi = un(c, c + s), up = un(c + s, c + s);
-            const bool lo = (um - cm > 0.0 && uc_lo - cc < 0.0) || (um + cm > 0.0 && uc_lo + cc < 0.0);
-            const bool hi = (uc_hi - cc > 0.0 && up - cp < 0.0) || (uc_hi + cc > 0.0 && up + cp < 0.0);
+            const bool lo = (um - cm > 0.0 && uc_lo - c0 < 0.0) || (um + cm > 0.0 && uc_lo + c0 < 0.0);
+            const bool hi = (uc_hi - c0 > 0.0 && up - cp < 0.0) || (uc_hi + c0 > 0.0 && up + cp < 0.0);
             fl[i] |= std::uint8_t((lo || hi) ? (1u << d) : 0u);
           }
         }
       }
-    }
+  }
 }
 
 double Solver::stable_dt() {
@@ -373,7 +387,8 @@ void Solver::throw_bad_cell(const std::string& what, const Field& u, std::size_t
 }
 
 std::size_t Solver::memory_bytes() const {
-  std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + grid_.metric_bytes();
+  std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + sound_.size() * sizeof(double) +
+                  grid_.metric_bytes();
   if (body_) b += body_->fluid_mask().size() * sizeof(double) + body_->ghosts().size() * sizeof(GhostCell);
   return b + scratch_bytes_;
 }

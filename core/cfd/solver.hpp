@@ -92,6 +92,7 @@ class Solver {
   Boundaries boundaries_;
   Field u_, stage_, w_;
   std::vector<std::uint8_t> shock_;  // per cell: bit d set if a shock crosses a face in direction d
+  std::vector<double> sound_;        // sound speed per cell, for the shock detection
   std::optional<ImmersedBoundary> body_;
   std::vector<std::unique_ptr<SweepScratch>> scratch_;  // one per thread
   int threads_ = 1;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/cfd/flux/flux.hpp"
+#include "core/cfd/reconstruct/limiters.hpp"
 
 namespace beamride::cfd {
 
@@ -36,7 +37,7 @@ void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, co
     const double hl = gm1_inv * pol + 0.5 * (ul * ul + vl * vl + zl * zl);
     const double hr = gm1_inv * por + 0.5 * (ur * ur + vr * vr + zr * zr);
     const double cl = std::sqrt(gamma * pol), cr = std::sqrt(gamma * por);
-    const double cm = std::fmax(cl, cr);  // eq. 33
+    const double cm = max2(cl, cr);  // eq. 33
     const double inv_cm = 1.0 / cm;
     const double inv_sum = 1.0 / (pol + por);
     const double alpl = 2.0 * pol * inv_sum, alpr = 2.0 * por * inv_sum;  // eq. 32
@@ -55,7 +56,7 @@ void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, co
     const double amd = std::fabs(mdot);
     const double ru2v = ulp * rl * ul + urm * rr * ur;
     const double ru2d = 0.5 * (mdot * (ul + ur) - amd * (ur - ul));
-    const double s = 0.5 * std::fmin(1.0, kBlendK * std::fabs(pl - pr) / std::fmin(pl, pr));
+    const double s = 0.5 * min2(1.0, kBlendK * std::fabs(pl - pr) / min2(pl, pr));
     double fm = mdot;
     double fn = (0.5 + s) * ru2v + (0.5 - s) * ru2d + plp + prm;
     double ft1 = 0.5 * (mdot * (vl + vr) - amd * (vr - vl));

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/cfd/flux/flux.hpp"
+#include "core/cfd/reconstruct/limiters.hpp"
 
 namespace beamride::cfd {
 
@@ -38,9 +39,9 @@ void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, cons
     const double vt = (sl_ * vl + sr_ * vr) * wsum;
     const double zt = (sl_ * zl + sr_ * zr) * wsum;
     const double ht = (sl_ * (el + pl) / rl + sr_ * (er + pr) / rr) * wsum;
-    const double ct = std::sqrt(std::fmax(gm1 * (ht - 0.5 * (ut * ut + vt * vt + zt * zt)), 0.0));
-    const double sl = std::fmin(ul - cl, ut - ct);
-    const double sr = std::fmax(ur + cr, ut + ct);
+    const double ct = std::sqrt(max2(gm1 * (ht - 0.5 * (ut * ut + vt * vt + zt * zt)), 0.0));
+    const double sl = min2(ul - cl, ut - ct);
+    const double sr = max2(ur + cr, ut + ct);
     const double ml = rl * (sl - ul), mr = rr * (sr - ur);
     const double ss = (pr - pl + ul * ml - ur * mr) / (ml - mr);
     // physical fluxes

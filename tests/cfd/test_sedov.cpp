@@ -1,0 +1,89 @@
+// Sedov-Taylor point blast (gamma = 1.4, spherical): shock radius against xi0 = 1.033, exact energy
+// conservation, and the symmetries of the box.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/cfd/blast.hpp"
+#include "core/cfd/energy_deposition.hpp"
+#include "core/cfd/solver.hpp"
+
+namespace beamride::cfd {
+namespace {
+
+struct SedovRun {
+  double radius, exact, energy0, energy1;
+};
+
+// One octant [0, 0.5]^3 of the case (E = 1, rho = 1, p = 1e-5, t = 0.05) with symmetry planes
+// through the blast centre: 32^3 cells here are the resolution of the 64^3 full box
+// (dx = 1/64, R ~ 20 cells). The octant holds E/8, deposited as heat within 3.5 cells of the centre.
+SedovRun run_octant(int n, Flux flux, Reconstruction rec, int threads) {
+  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
+  for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::kSymmetry;
+  SolverOptions o;
+  o.flux = flux;
+  o.reconstruction = rec;
+  o.cfl = 0.4;
+  o.threads = threads;
+  Solver s(Grid::uniform({n, n, n}, {{{0.0, 0.5}, {0.0, 0.5}, {0.0, 0.5}}}), o, b);
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
+  const double h = 0.5 / n;
+  const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
+  deposit_energy(s, uniform_energy_field(s.grid(), 1.0 / 8.0, 3.5 * h, src), 1.0, src);
+  const double e0 = s.totals().energy;
+  s.advance(0.05, 100000);
+  return {measured_shock_radius(s, {0, 0, 0}, 1.0), sedov_radius(1.0, 1.0, 0.05), e0, s.totals().energy};
+}
+
+// Radius within 2 % of xi0 (E t^2/rho)^(1/5) (the criterion) at the 64^3 resolution.
+// Energy: symmetry planes carry no energy flux (mirrored states give a zero mass flux exactly) and the
+// outer boundary sees the ambient gas at rest, so the total must be conserved to round-off: 1e-13
+// relative allows for the summation of ~1e5 cells over ~250 steps.
+TEST(Sedov, ShockRadiusAndEnergy) {
+  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
+    const SedovRun r = run_octant(32, f, Reconstruction::kMusclCharacteristic, 2);
+    const double err = r.radius / r.exact - 1.0;
+    std::printf("sedov 64^3-equivalent %s: R = %.5f, exact %.5f, error %+.2f %%, energy drift %.2e\n",
+                to_string(f).c_str(), r.radius, r.exact, 100 * err, r.energy1 / r.energy0 - 1.0);
+    EXPECT_LT(std::fabs(err), 0.02) << to_string(f);
+    EXPECT_NEAR(r.energy1 / r.energy0, 1.0, 1e-13) << to_string(f);
+    EXPECT_NEAR(r.energy0, 1.0 / 8.0 + (0.125 * 1e-5 / 0.4), 1e-15);  // deposit + ambient internal energy
+  }
+}
+
+// The full box, blast at the centre (a cell corner): the solution must be symmetric under the
+// reflections x -> -x, y -> -y, z -> -z and the exchange x <-> y. Mirrored stencils do the same
+// arithmetic on mirrored values except for the order of the x, y, z contributions and of sums inside
+// the fluxes, so the tolerance is 1e-10 relative to the peak density rather than bitwise.
+TEST(Sedov, SymmetricUnderBoxSymmetries) {
+  const int n = 24;
+  SolverOptions o;
+  o.cfl = 0.4;
+  o.threads = 2;
+  Solver s(Grid::uniform({n, n, n}, {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}}), o,
+           Boundaries::all(BoundaryKind::kOutflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
+  const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
+  deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 2.5 / n, src), 1.0, src);
+  s.advance(0.03, 100000);
+  double peak = 0.0, asym = 0.0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const Primitive q = s.primitive(i, j, k);
+        peak = std::max(peak, q.rho);
+        const Primitive mx = s.primitive(n - 1 - i, j, k), my = s.primitive(i, n - 1 - j, k),
+                        mz = s.primitive(i, j, n - 1 - k), sw = s.primitive(j, i, k);
+        asym = std::max({asym, std::fabs(q.rho - mx.rho), std::fabs(q.rho - my.rho), std::fabs(q.rho - mz.rho),
+                         std::fabs(q.rho - sw.rho), std::fabs(q.velocity[0] + mx.velocity[0]),
+                         std::fabs(q.velocity[1] + my.velocity[1]), std::fabs(q.velocity[2] + mz.velocity[2]),
+                         std::fabs(q.velocity[0] - sw.velocity[1]), std::fabs(q.p - mx.p), std::fabs(q.p - sw.p)});
+      }
+  EXPECT_GT(peak, 2.0);  // a shock has formed
+  EXPECT_LT(asym / peak, 1e-10);
+}
+
+}  // namespace
+}  // namespace beamride::cfd

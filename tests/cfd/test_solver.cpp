@@ -1,0 +1,189 @@
+// Solver properties: stationary contacts, direction independence, thread independence, free-stream
+// preservation on curvilinear blocks, robustness errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/cfd/solver.hpp"
+
+namespace beamride::cfd {
+namespace {
+
+const std::array<std::array<double, 2>, 3> kUnitBox{{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}};
+
+SolverOptions options(Flux f, Reconstruction r, TimeScheme t = TimeScheme::kSspRk2, int threads = 1) {
+  SolverOptions o;
+  o.flux = f;
+  o.reconstruction = r;
+  o.time = t;
+  o.threads = threads;
+  return o;
+}
+
+// AUSM-DV's pressure-weighted mass-flux splitting resolves a stationary contact exactly: with u = 0 and
+// equal pressures on both sides every face flux is the pressure alone, so the density jump must stay
+// where it is to round-off (1e-13: a few ulps of the unit pressure in the momentum update).
+TEST(StationaryContact, AusmdvKeepsItSharp) {
+  for (Reconstruction r : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic}) {
+    Solver s(Grid::uniform({100, 1, 1}, kUnitBox), options(Flux::kAusmdv, r), Boundaries::all(BoundaryKind::kOutflow));
+    s.initialize([](const Vec3& x) { return Primitive{x[0] < 0.5 ? 1.0 : 0.1, {0, 0, 0}, 1.0}; });
+    s.advance(0.5, 100000);
+    for (int i = 0; i < 100; ++i) {
+      const Primitive q = s.primitive(i, 0, 0);
+      EXPECT_NEAR(q.rho, i < 50 ? 1.0 : 0.1, 1e-13) << i;
+      EXPECT_NEAR(q.velocity[0], 0.0, 1e-13) << i;
+      EXPECT_NEAR(q.p, 1.0, 1e-13) << i;
+    }
+  }
+}
+
+// The same Sod problem along x, y and z: the Cartesian face frame is a permutation of the components, so
+// the same arithmetic is done; the rows differ only in length (vector body vs. remainder of a loop),
+// which may contract multiply-adds differently, hence a 1e-12 tolerance instead of bitwise equality.
+TEST(Directions, SodAlongXYZAgrees) {
+  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
+    std::vector<double> ref;
+    for (int axis = 0; axis < 3; ++axis) {
+      std::array<int, 3> cells{1, 1, 1};
+      cells[axis] = 200;
+      Solver s(Grid::uniform(cells, kUnitBox), options(f, Reconstruction::kMusclCharacteristic),
+               Boundaries::all(BoundaryKind::kOutflow));
+      s.initialize([axis](const Vec3& x) {
+        return x[axis] < 0.5 ? Primitive{1.0, {0, 0, 0}, 1.0} : Primitive{0.125, {0, 0, 0}, 0.1};
+      });
+      s.advance(0.2, 100000);
+      std::vector<double> prof;
+      for (int m = 0; m < 200; ++m) {
+        int c[3] = {0, 0, 0};
+        c[axis] = m;
+        const Primitive q = s.primitive(c[0], c[1], c[2]);
+        prof.push_back(q.rho);
+        prof.push_back(q.velocity[axis]);
+        prof.push_back(q.p);
+        for (int t = 0; t < 3; ++t)
+          if (t != axis) EXPECT_EQ(q.velocity[t], 0.0);
+      }
+      if (axis == 0) ref = prof;
+      else
+        for (std::size_t n = 0; n < ref.size(); ++n) ASSERT_NEAR(prof[n], ref[n], 1e-12) << "axis " << axis << " " << n;
+    }
+  }
+}
+
+// A 3-D blast with oblique shocks (so the shock fix is active) on 1 and 2 threads: each thread owns a
+// fixed k range and recomputes the fluxes of its first face plane, so the results must be bitwise equal.
+TEST(Threads, OneAndTwoThreadsIdentical) {
+  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
+    std::vector<double> result[2];
+    for (int nt = 1; nt <= 2; ++nt) {
+      Solver s(Grid::uniform({20, 18, 17}, kUnitBox), options(f, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk3, nt),
+               Boundaries::all(BoundaryKind::kSlipWall));
+      s.initialize([](const Vec3& x) {
+        const double r = norm(x - Vec3{0.4, 0.55, 0.5});
+        return Primitive{1.0, {0.1, 0.0, -0.05}, r < 0.15 ? 50.0 : 0.1};
+      });
+      EXPECT_EQ(s.advance(1.0, 15), 15);
+      result[nt - 1] = s.conserved().raw();
+    }
+    ASSERT_EQ(result[0].size(), result[1].size());
+    EXPECT_TRUE(result[0] == result[1]) << "results differ between 1 and 2 threads";
+  }
+}
+
+// A distorted curvilinear block: nodes moved by smooth sinusoids. Face area vectors are half cross
+// products of the diagonals, so the six of a cell sum to zero identically and a uniform flow must stay
+// uniform to round-off (1e-12 relative after 20 steps of a state of order one).
+TEST(Curvilinear, FreeStreamPreservation) {
+  const int ni = 12, nj = 10, nk = 8;
+  std::vector<Vec3> nodes;
+  for (int k = 0; k <= nk; ++k)
+    for (int j = 0; j <= nj; ++j)
+      for (int i = 0; i <= ni; ++i) {
+        const double x = double(i) / ni, y = double(j) / nj, z = double(k) / nk;
+        const double pi = std::numbers::pi;
+        nodes.push_back({x + 0.04 * std::sin(2 * pi * y) * std::sin(2 * pi * z),
+                         y + 0.05 * std::sin(2 * pi * x) * std::cos(pi * z), z + 0.03 * std::sin(2 * pi * (x + y))});
+      }
+  const Primitive free{1.2, {0.9, -0.4, 0.3}, 1.0};
+  Boundaries b = Boundaries::all(BoundaryKind::kInflow);
+  for (auto& d : b.side)
+    for (auto& s : d) s.inflow = free;
+  for (Flux f : {Flux::kAusmdv, Flux::kHllc})
+    for (Reconstruction r : {Reconstruction::kMusclCharacteristic, Reconstruction::kMusclPrimitive}) {
+      Solver s(Grid::curvilinear({ni, nj, nk}, nodes), options(f, r), b);
+      s.initialize([&](const Vec3&) { return free; });
+      s.advance(10.0, 20);
+      double dev = 0.0;
+      for (int k = 0; k < nk; ++k)
+        for (int j = 0; j < nj; ++j)
+          for (int i = 0; i < ni; ++i) {
+            const Primitive q = s.primitive(i, j, k);
+            dev = std::max({dev, std::fabs(q.rho - free.rho), std::fabs(q.p - free.p)});
+            for (int m = 0; m < 3; ++m) dev = std::max(dev, std::fabs(q.velocity[m] - free.velocity[m]));
+          }
+      EXPECT_LT(dev, 1e-12) << to_string(f) << " " << to_string(r);
+    }
+}
+
+// The curvilinear path on an undistorted block reproduces the Cartesian fast path (same fluxes in a
+// rotated frame): 1e-12 absolute on a Sod problem.
+TEST(Curvilinear, MatchesCartesianOnUniformNodes) {
+  const int n = 64;
+  std::vector<Vec3> nodes;
+  for (int i = 0; i <= n; ++i) nodes.push_back({double(i) / n, 0.0, 0.0});
+  for (int j = 1; j <= 1; ++j)
+    for (int i = 0; i <= n; ++i) nodes.push_back({double(i) / n, 1.0, 0.0});
+  std::vector<Vec3> all = nodes;
+  for (const Vec3& p : nodes) all.push_back({p[0], p[1], 1.0});
+  auto init = [](const Vec3& x) {
+    return x[0] < 0.5 ? Primitive{1.0, {0, 0, 0}, 1.0} : Primitive{0.125, {0, 0, 0}, 0.1};
+  };
+  Solver c(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::kAusmdv, Reconstruction::kMusclCharacteristic),
+           Boundaries::all(BoundaryKind::kOutflow));
+  Solver v(Grid::curvilinear({n, 1, 1}, all), options(Flux::kAusmdv, Reconstruction::kMusclCharacteristic),
+           Boundaries::all(BoundaryKind::kOutflow));
+  c.initialize(init);
+  v.initialize(init);
+  c.advance(0.15, 1000);
+  v.advance(0.15, 1000);
+  EXPECT_EQ(c.steps(), v.steps());
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(c.primitive(i, 0, 0).rho, v.primitive(i, 0, 0).rho, 1e-12);
+    EXPECT_NEAR(c.primitive(i, 0, 0).velocity[0], v.primitive(i, 0, 0).velocity[0], 1e-12);
+  }
+}
+
+// Robustness: a non-physical state is an error that names the cell, the time and the values.
+TEST(Robustness, NegativePressureIsAnErrorNamingTheCell) {
+  Solver s(Grid::uniform({10, 1, 1}, kUnitBox), options(Flux::kAusmdv, Reconstruction::kFirstOrder),
+           Boundaries::all(BoundaryKind::kOutflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  s.conserved()(IEN, 7, 0, 0) = -1.0;
+  try {
+    s.advance(1.0, 10);
+    FAIL() << "no error";
+  } catch (const SolverError& e) {
+    EXPECT_EQ(e.cell(), (std::array<int, 3>{7, 0, 0}));
+    EXPECT_NE(std::string(e.what()).find("cell (7, 0, 0)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("t = 0"), std::string::npos) << e.what();
+    EXPECT_EQ(e.conserved()[IEN], -1.0);
+  }
+  // NaN
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  s.conserved()(IDN, 3, 0, 0) = std::nan("");
+  EXPECT_THROW(s.advance(1.0, 10), SolverError);
+}
+
+TEST(Robustness, CollapsingTimeStepIsAnError) {
+  Solver s(Grid::uniform({20, 1, 1}, kUnitBox), options(Flux::kHllc, Reconstruction::kFirstOrder),
+           Boundaries::all(BoundaryKind::kOutflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  s.advance(1.0, 1);
+  // the sound speed jumps by 1e8: the next CFL step is 1e-8 of the first
+  s.conserved()(IEN, 5, 0, 0) = 1e16;
+  EXPECT_THROW(s.advance(1.0, 1), SolverError);
+}
+
+}  // namespace
+}  // namespace beamride::cfd
