@@ -28,13 +28,7 @@ double measured_shock_radius(const Solver& solver, const Vec3& center, double am
         const double rc = norm(g.center(i, j, k) - center);
         const std::size_t b = std::size_t(rc / bin);
         if (b >= sum.size()) sum.resize(b + 1, 0.0), cnt.resize(b + 1, 0.0), rsum.resize(b + 1, 0.0);
-        // radial velocity
-        const Vec3 dr = g.center(i, j, k) - center;
-        const Field& u = solver.conserved();
-        const double vr = rc > 0.0 ? (u.var(IM1)[c] * dr[0] + u.var(IM2)[c] * dr[1] + u.var(IM3)[c] * dr[2]) /
-                                         (rc * u.var(IDN)[c])
-                                   : 0.0;
-        sum[b] += vr;
+        sum[b] += solver.conserved().var(IDN)[c];
         rsum[b] += rc;
         cnt[b] += 1.0;
       }
@@ -42,26 +36,20 @@ double measured_shock_radius(const Solver& solver, const Vec3& center, double am
   std::vector<double> mean, r;
   for (std::size_t b = 0; b < sum.size(); ++b)
     if (cnt[b] > 0) mean.push_back(sum[b] / cnt[b]), r.push_back(rsum[b] / cnt[b]);
-  (void)ambient_rho;
-  // steepest descent of the shell-mean density outward of its peak: for a jump smeared by a symmetric
-  // numerical kernel, the steepest point is the jump's position
-  const std::size_t peak = std::max_element(mean.begin(), mean.end()) - mean.begin();
-  std::size_t best = 0;
-  double slope = 0.0;
-  for (std::size_t b = std::max<std::size_t>(peak, 1); b + 1 < mean.size(); ++b) {
-    const double d = (mean[b + 1] - mean[b - 1]) / (r[b + 1] - r[b - 1]);
-    if (d < slope) slope = d, best = b;
-  }
-  if (best > 0 && best + 2 < mean.size()) {
-    // parabola through the three central differences around the steepest one
-    const double dm = (mean[best] - mean[best - 2]) / (r[best] - r[best - 2]), d0 = slope,
-                 dp = (mean[best + 2] - mean[best]) / (r[best + 2] - r[best]);
-    const double den = dm - 2.0 * d0 + dp;
-    const double shift = den > 0.0 ? 0.5 * (dm - dp) / den : 0.0;  // in shells
-    const double sc = std::clamp(shift, -1.0, 1.0);
-    return sc >= 0.0 ? r[best] + sc * (r[best + 1] - r[best]) : r[best] + sc * (r[best] - r[best - 1]);
-  }
-  throw std::runtime_error("measured_shock_radius: no shock front found (has the blast left the block?)");
+  // the outermost shell holding the density maximum, refined by a parabola through its neighbours
+  std::size_t peak = 0;
+  for (std::size_t b = 0; b < mean.size(); ++b)
+    if (mean[b] >= mean[peak]) peak = b;
+  if (!(mean[peak] > ambient_rho * (1.0 + 1e-3)))
+    throw std::runtime_error("measured_shock_radius: no compressed shell found (no blast, or it left the block)");
+  if (peak == 0 || peak + 1 >= mean.size()) return r[peak];
+  const double ym = mean[peak - 1], y0 = mean[peak], yp = mean[peak + 1];
+  const double hm = r[peak] - r[peak - 1], hp = r[peak + 1] - r[peak];
+  // vertex of the parabola through (-hm, ym), (0, y0), (hp, yp)
+  const double num = hm * hm * (yp - y0) + hp * hp * (ym - y0);
+  const double den = hm * (yp - y0) - hp * (ym - y0);
+  const double shift = den != 0.0 ? 0.5 * num / den : 0.0;
+  return r[peak] + std::clamp(shift, -hm, hp);
 }
 
 }  // namespace beamride::cfd

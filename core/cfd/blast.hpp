@@ -9,11 +9,11 @@ namespace beamride::cfd {
 // gamma = 1.4, spherical).
 double sedov_radius(double energy_J, double rho0, double t, double xi0 = 1.033);
 
-// Shock radius about `center`: cell densities are averaged in spherical shells of half a cell, and
-// the radius of the steepest fall of the shell mean outward of its peak is returned (parabolic
-// interpolation between shells). A jump smeared by the scheme keeps its position at the steepest point;
-// the midpoint between the (smeared, too low) peak and the ambient density is biased outward by ~0.8
-// cells because the Sedov density falls steeply behind the shock.
+// Shock radius about `center`: cell densities are averaged in spherical shells of half a cell and the
+// radius of the densest shell is returned, refined by a parabola through its neighbours (the usual
+// measure in code tests). The captured shock smears the thin Sedov shell over ~3 cells; its density
+// peak sits at the shell, while the steepest fall or the half-height point lie ahead of it, biased
+// outward by 0.5-0.8 cells at 20 cells per radius (docs/cfd.md).
 double measured_shock_radius(const Solver& solver, const Vec3& center, double ambient_rho);
 
 }  // namespace beamride::cfd

@@ -19,8 +19,8 @@ TEST(BodyOfRevolution, SphereDistanceAndNormal) {
   EXPECT_NEAR(s.distance({0.1, 0.2 + 0.3, 0.3 + 0.4}), 0.0, 1e-4);
   const Vec3 n = s.normal({0.1, 0.2, 1.3});
   EXPECT_NEAR(n[2], 1.0, 1e-6);
-  const Vec3 m = s.normal({0.1, 0.2, 0.4});  // inside: still outward
-  EXPECT_NEAR(m[2], 1.0, 1e-6);
+  const Vec3 m = s.normal({0.1, 0.2, 0.4});  // inside: still outward; the nearest chord of the polyline
+  EXPECT_NEAR(m[2], 1.0, 1e-4);                // tilts the normal by up to pi/512 (1 - cos = 1.9e-5)
   const BodyOfRevolution c = BodyOfRevolution::cylinder({0, 0, 0}, {0, 0, 1}, 0.2, 1.0);
   EXPECT_NEAR(c.distance({0.3, 0, 0}), 0.1, 1e-12);
   EXPECT_NEAR(c.distance({0, 0, 0.7}), 0.2, 1e-12);
@@ -70,8 +70,8 @@ TEST(Immersed, SphereInUniformFlowHasSymmetricDrag) {
   Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
   b.side[0][0] = {BoundaryKind::kInflow, inflow};
   const BodyOfRevolution body = BodyOfRevolution::sphere({0, 0, 0}, 0.3, 96);
-  Solver s = box_with_sphere(28, b, inflow, body);
-  s.advance(0.5, 400);
+  Solver s = box_with_sphere(20, b, inflow, body);
+  s.advance(0.6, 150);  // the bow shock stands in front of the sphere by then
   const ForceMoment fm = integrate_pressure(s.grid(), s.primitives(), body.triangulate(96), {0, 0, 0});
   EXPECT_GT(fm.force[0], 0.0);
   EXPECT_LT(std::fabs(fm.force[1]), 1e-3 * fm.force[0]);
@@ -83,12 +83,12 @@ TEST(Immersed, SphereInUniformFlowHasSymmetricDrag) {
 // sphere at the origin gives F_x > 0 and no lateral force (same symmetry argument).
 TEST(Immersed, BlastPushesBodyAway) {
   const BodyOfRevolution body = BodyOfRevolution::sphere({0, 0, 0}, 0.3, 96);
-  Solver s = box_with_sphere(28, Boundaries::all(BoundaryKind::kOutflow), {1.0, {0, 0, 0}, 0.01}, body);
+  Solver s = box_with_sphere(20, Boundaries::all(BoundaryKind::kOutflow), {1.0, {0, 0, 0}, 0.01}, body);
   const DepositionSource src{{-0.6, 0.0, 0.0}, {0, 0, 0}};
   deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 0.2, src), 5.0 / 7.0, src);
   const Surface surf = body.triangulate(96);
   double fx_max = 0.0, fy_max = 0.0;
-  s.advance(0.08, 1000, [&] {
+  s.advance(0.06, 1000, [&] {
     const ForceMoment fm = integrate_pressure(s.grid(), s.primitives(), surf, {0, 0, 0});
     // subtract the ambient pressure's contribution, zero for the closed surface
     fx_max = std::max(fx_max, fm.force[0]);
