@@ -6,11 +6,10 @@
 #include <functional>
 #include <string>
 
+#include "studies/progress.hpp"
 #include "studies/study.hpp"
 
 namespace beamride::studies {
-
-enum class ProgressMode { automatic, bar, plain, none };
 
 struct RunOptions {
   std::string db_path = "results.db";
@@ -25,6 +24,15 @@ struct RunSummary {
   double wall_s = 0;
 };
 
+// Runs the study on this machine with opt.jobs worker threads.
 RunSummary run_study(const Study& study, const RunOptions& options);
+
+// Runs the study over MPI ranks (DESIGN §10): rank 0 opens the database, schedules runs
+// dynamically and is the only writer; ranks 1… execute runs and send their rows back. Every rank
+// calls it; only rank 0's summary is meaningful. Requires an MPI build and at least 2 ranks.
+RunSummary run_study_mpi(const Study& study, const RunOptions& options);
+bool mpi_available();   // built with MPI
+int mpi_world_size();   // 1 when not launched by mpirun (or MPI not built)
+int mpi_rank();
 
 }  // namespace beamride::studies

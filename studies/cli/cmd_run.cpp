@@ -58,7 +58,10 @@ void add_run_command(CLI::App& app, Action& action) {
       opt.stop = &g_stop;
       std::signal(SIGINT, on_interrupt);
       std::signal(SIGTERM, on_interrupt);
-      const auto s = studies::run_study(study, opt);
+      // Under mpirun the ranks share the study: rank 0 schedules and writes, the others run.
+      const bool distributed = studies::mpi_world_size() > 1;
+      const auto s = distributed ? studies::run_study_mpi(study, opt) : studies::run_study(study, opt);
+      if (distributed && studies::mpi_rank() != 0) return 0;
       if (mode != studies::ProgressMode::none)
         fmt::print(stderr, "study {}: {} runs, {} complete now, {} skipped (already complete), {} failed, {} interrupted; {:.2f} s -> {}\n",
                    study.name, s.total, s.complete, s.skipped, s.failed, s.interrupted, s.wall_s, o->db);
