@@ -14,6 +14,8 @@ const std::map<std::string, std::string_view>& embedded_files();  // generated
 namespace beamride::studies {
 
 std::unique_ptr<StudyKind> make_scaling_theory_kind();
+std::unique_ptr<StudyKind> make_optimizer_benchmark_kind();
+std::unique_ptr<StudyKind> make_optics_kind();
 
 namespace {
 const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
@@ -21,6 +23,8 @@ const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
     std::map<std::string, std::unique_ptr<StudyKind>> m;
     auto add = [&](std::unique_ptr<StudyKind> k) { m.emplace(k->name(), std::move(k)); };
     add(make_scaling_theory_kind());
+    add(make_optimizer_benchmark_kind());
+    add(make_optics_kind());
     return m;
   }();
   return registry;
