@@ -140,6 +140,8 @@ class OptimizerBenchmarkKind final : public StudyKind {
       row.message = r.eval.message;
       row.wall_s = r.wall_s;
       row.x = r.x;
+      if (s.problem.constraint_count > 0 && r.eval.status == opt::EvalStatus::ok)
+        row.extras["violation"] = opt::constraint_violation(s.problem, r.eval);  // 0 = feasible
       for (std::size_t j = 0; j < r.eval.constraints.size(); ++j)
         row.extras["g" + std::to_string(j)] = r.eval.constraints[j];
       rec.evaluation(row);
@@ -168,7 +170,7 @@ class OptimizerBenchmarkKind final : public StudyKind {
     rec.metric("iterations", static_cast<double>(result.iterations));
     rec.metric("failed_evaluations", static_cast<double>(failed));
     rec.metric("wall_s", wall);
-    rec.text_metric("status", opt::to_string(result.status));
+    rec.text_metric("optimizer_status", opt::to_string(result.status));
     rec.text_metric("message", result.message);
     rec.text_metric("optimizer", optimizer->name());
   }

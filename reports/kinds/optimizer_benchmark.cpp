@@ -1,0 +1,275 @@
+// Report sections of `optimizer_benchmark` studies: convergence (median and interquartile band
+// over seeds of the best-so-far error against evaluations, per variant and problem), the
+// fraction of runs that reached the target against evaluations (an ECDF, as in COCO's
+// runtime distributions), and a summary table.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "reports/report.hpp"
+
+namespace beamride::reports {
+
+using nlohmann::json;
+
+namespace {
+
+double num(const db::Value& v) {
+  if (std::holds_alternative<double>(v)) return std::get<double>(v);
+  if (std::holds_alternative<std::int64_t>(v)) return static_cast<double>(std::get<std::int64_t>(v));
+  return std::nan("");
+}
+
+// Quantile q of sorted values, linear between order statistics.
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return std::nan("");
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+std::vector<double> sorted_finite(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// About 60 evaluation counts from 1 to n, evenly spaced in log scale.
+std::vector<std::int64_t> log_grid(std::int64_t n) {
+  std::set<std::int64_t> g;
+  for (int i = 0; i <= 60; ++i)
+    g.insert(std::max<std::int64_t>(1, std::llround(std::pow(static_cast<double>(n), i / 60.0))));
+  g.insert(n);
+  return {g.begin(), g.end()};
+}
+
+struct Run {
+  std::int64_t id = 0;
+  std::string variant, problem;
+  std::int64_t seed = 0;
+  std::map<std::string, double> metric;
+  std::map<std::string, std::string> text;
+  std::vector<double> best_error;  // best feasible f − f* after k + 1 evaluations (inf before any)
+};
+
+constexpr double kFloor = 1e-16;  // errors below are drawn at the floor of the log axis
+
+}  // namespace
+
+void optimizer_benchmark_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
+                                  Report& report) {
+  for (const auto& s : studies) {
+    std::map<std::int64_t, Run> runs;
+    const auto rr = db.query(
+        "SELECT r.id, r.variant, r.seed, json_extract(r.params, '$.function'), json_extract(r.params, "
+        "'$.dimension') "
+        "FROM runs r JOIN studies s ON s.id = r.study_id WHERE s.name = ?1 AND r.status = 'complete' ORDER "
+        "BY r.id",
+        {s.name});
+    for (const auto& row : rr.rows) {
+      Run r;
+      r.id = std::get<std::int64_t>(row[0]);
+      r.variant = db::to_text(row[1]);
+      r.seed = static_cast<std::int64_t>(num(row[2]));
+      r.problem = db::to_text(row[3]) + " " + db::to_text(row[4]) + "-D";
+      runs[r.id] = std::move(r);
+    }
+    const auto mr = db.query(
+        "SELECT m.run_id, m.name, m.value, m.text FROM metrics m JOIN runs r ON r.id = m.run_id "
+        "JOIN studies s ON s.id = r.study_id WHERE s.name = ?1",
+        {s.name});
+    for (const auto& row : mr.rows) {
+      auto it = runs.find(std::get<std::int64_t>(row[0]));
+      if (it == runs.end()) continue;
+      const std::string name = db::to_text(row[1]);
+      if (std::holds_alternative<std::string>(row[3]))
+        it->second.text[name] = std::get<std::string>(row[3]);
+      else
+        it->second.metric[name] = num(row[2]);
+    }
+    const auto er = db.query(
+        "SELECT e.run_id, e.seq, e.f, e.status, x.value FROM evaluations e JOIN runs r ON r.id = e.run_id "
+        "JOIN studies s ON s.id = r.study_id LEFT JOIN evaluation_extras x ON x.run_id = e.run_id AND x.seq "
+        "= e.seq "
+        "AND x.name = 'violation' WHERE s.name = ?1 AND r.status = 'complete' ORDER BY e.run_id, e.seq",
+        {s.name});
+    for (const auto& row : er.rows) {
+      auto it = runs.find(std::get<std::int64_t>(row[0]));
+      if (it == runs.end()) continue;
+      Run& r = it->second;
+      const double f_opt = r.metric.count("f_opt") ? r.metric["f_opt"] : 0.0;
+      double best = r.best_error.empty() ? INFINITY : r.best_error.back();
+      const bool feasible = std::holds_alternative<std::nullptr_t>(row[4]) || num(row[4]) == 0.0;
+      const double f = num(row[2]);
+      if (db::to_text(row[3]) == "ok" && feasible && std::isfinite(f)) best = std::min(best, f - f_opt);
+      r.best_error.push_back(best);
+    }
+
+    Section sec;
+    sec.title = s.name + ": optimizer benchmark";
+    sec.paragraphs.push_back(
+        "Each run puts one optimizer variant on one test problem from one seed. Error = best feasible "
+        "objective "
+        "value found so far minus the known optimum f*. The band is the interquartile range over seeds, the "
+        "line "
+        "the median; a run that stopped early keeps its final error. Errors below 1e-16 are drawn at 1e-16.");
+
+    // Convergence.
+    std::map<std::pair<std::string, std::string>, std::vector<const Run*>> groups;  // (problem, variant)
+    for (const auto& [id, r] : runs) groups[{r.problem, r.variant}].push_back(&r);
+    json conv = json::array();
+    for (const auto& [key, members] : groups) {
+      std::int64_t n = 0;
+      for (const Run* r : members)
+        n = std::max<std::int64_t>(n, static_cast<std::int64_t>(r->best_error.size()));
+      if (n == 0) continue;
+      for (std::int64_t k : log_grid(n)) {
+        std::vector<double> v;
+        for (const Run* r : members)
+          if (!r->best_error.empty())
+            v.push_back(
+                r->best_error[static_cast<std::size_t>(std::min<std::int64_t>(k, r->best_error.size()) - 1)]);
+        v = sorted_finite(v);
+        if (v.empty()) continue;
+        auto at = [&](double q) { return std::max(kFloor, quantile(v, q)); };
+        conv.push_back({{"problem", key.first},
+                        {"variant", key.second},
+                        {"evaluations", k},
+                        {"median", at(0.5)},
+                        {"q1", at(0.25)},
+                        {"q3", at(0.75)},
+                        {"runs", v.size()}});
+      }
+    }
+    if (!conv.empty()) {
+      Figure f;
+      f.title = "Convergence: best-so-far error against evaluations";
+      const json x = {{"field", "evaluations"},
+                      {"type", "quantitative"},
+                      {"scale", {{"type", "log"}}},
+                      {"title", "evaluations"}};
+      f.vega_lite = {
+          {"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+          {"data", {{"values", conv}}},
+          {"facet", {{"column", {{"field", "problem"}, {"type", "nominal"}, {"title", nullptr}}}}},
+          {"resolve", {{"scale", {{"y", "independent"}}}}},
+          {"spec",
+           {{"width", 260},
+            {"height", 200},
+            {"layer",
+             {{{"mark", {{"type", "area"}, {"opacity", 0.2}}},
+               {"encoding",
+                {{"x", x},
+                 {"y",
+                  {{"field", "q1"},
+                   {"type", "quantitative"},
+                   {"scale", {{"type", "log"}}},
+                   {"title", "f - f*"}}},
+                 {"y2", {{"field", "q3"}}},
+                 {"color", {{"field", "variant"}, {"type", "nominal"}}}}}},
+              {{"mark", {{"type", "line"}}},
+               {"encoding",
+                {{"x", x},
+                 {"y", {{"field", "median"}, {"type", "quantitative"}, {"scale", {{"type", "log"}}}}},
+                 {"color", {{"field", "variant"}, {"type", "nominal"}}},
+                 {"tooltip", json::array({{{"field", "variant"}},
+                                          {{"field", "evaluations"}},
+                                          {{"field", "median"}},
+                                          {{"field", "q1"}},
+                                          {{"field", "q3"}},
+                                          {{"field", "runs"}}})}}}}}}}}};
+      f.caption = "Median (line) and interquartile band (shaded) over seeds, per variant; log-log axes.";
+      sec.figures.push_back(std::move(f));
+    }
+
+    // ECDF of the evaluations needed to reach the target, over every problem and seed of a variant.
+    std::map<std::string, std::vector<double>> to_target;  // variant -> evaluations (inf = never)
+    std::int64_t n_max = 1;
+    for (const auto& [id, r] : runs) {
+      auto it = r.metric.find("evaluations_to_target");
+      to_target[r.variant].push_back(it == r.metric.end() ? INFINITY : it->second);
+      n_max = std::max<std::int64_t>(n_max, static_cast<std::int64_t>(r.best_error.size()));
+    }
+    json ecdf = json::array();
+    for (const auto& [variant, v] : to_target)
+      for (std::int64_t k : log_grid(n_max)) {
+        const auto reached =
+            std::count_if(v.begin(), v.end(), [&](double e) { return e <= static_cast<double>(k); });
+        ecdf.push_back({{"variant", variant},
+                        {"evaluations", k},
+                        {"fraction", static_cast<double>(reached) / static_cast<double>(v.size())}});
+      }
+    if (!ecdf.empty()) {
+      Figure f;
+      f.title = "Runs that reached the target against evaluations (ECDF)";
+      f.vega_lite = {
+          {"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+          {"data", {{"values", ecdf}}},
+          {"width", 420},
+          {"height", 240},
+          {"mark", {{"type", "line"}, {"interpolate", "step-after"}}},
+          {"encoding",
+           {{"x", {{"field", "evaluations"}, {"type", "quantitative"}, {"scale", {{"type", "log"}}}}},
+            {"y",
+             {{"field", "fraction"},
+              {"type", "quantitative"},
+              {"scale", {{"domain", {0, 1}}}},
+              {"title", "fraction of runs at the target"}}},
+            {"color", {{"field", "variant"}, {"type", "nominal"}}}}}};
+      f.caption =
+          "Over every problem and seed of each variant; the target is f* + target_gap unless the study sets "
+          "it.";
+      sec.figures.push_back(std::move(f));
+    }
+
+    // Summary table.
+    Table t;
+    t.title = "Per problem and variant, over seeds";
+    t.columns = {"problem",       "variant",  "runs",     "reached target",     "median best f",
+                 "median error",  "error q1", "error q3", "median evaluations", "median evals to target",
+                 "median wall s", "statuses"};
+    for (const auto& [key, members] : groups) {
+      std::vector<double> best, err, evals, tt, wall;
+      std::map<std::string, int> statuses;
+      int reached = 0;
+      for (const Run* r : members) {
+        auto m = [&](const char* name) {
+          auto it = r->metric.find(name);
+          return it == r->metric.end() ? std::nan("") : it->second;
+        };
+        best.push_back(m("best_f"));
+        err.push_back(m("error"));
+        evals.push_back(m("evaluations"));
+        wall.push_back(m("wall_s"));
+        if (m("target_reached") == 1.0) {
+          ++reached;
+          tt.push_back(m("evaluations_to_target"));
+        }
+        auto st = r->text.find("optimizer_status");
+        ++statuses[st == r->text.end() ? "?" : st->second];
+      }
+      best = sorted_finite(best);
+      err = sorted_finite(err);
+      evals = sorted_finite(evals);
+      tt = sorted_finite(tt);
+      wall = sorted_finite(wall);
+      std::string st;
+      for (const auto& [name, count] : statuses)
+        st += (st.empty() ? "" : ", ") + name + " " + std::to_string(count);
+      auto cell = [](double v) { return std::isfinite(v) ? db::Value(v) : db::Value(nullptr); };
+      t.rows.push_back({key.first, key.second, static_cast<std::int64_t>(members.size()),
+                        std::to_string(reached) + "/" + std::to_string(members.size()),
+                        cell(quantile(best, 0.5)), cell(quantile(err, 0.5)), cell(quantile(err, 0.25)),
+                        cell(quantile(err, 0.75)), cell(quantile(evals, 0.5)), cell(quantile(tt, 0.5)),
+                        cell(quantile(wall, 0.5)), st});
+    }
+    t.caption = "error = best feasible f − f*; evaluations to target over the runs that reached it.";
+    sec.tables.push_back(std::move(t));
+    if (runs.empty()) sec.paragraphs.push_back("No complete runs yet.");
+    report.sections.push_back(std::move(sec));
+  }
+}
+
+}  // namespace beamride::reports
