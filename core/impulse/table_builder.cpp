@@ -1,6 +1,7 @@
 #include "core/impulse/table_builder.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 

@@ -1,0 +1,184 @@
+// beamride datamap build --builder NAME [--vehicle NAME] [-o FILE] [--option KEY=VALUE …]
+//                        [--y-m LO:HI:N] [--z-m LO:HI:N] [--tilt-deg LO:HI:N]
+// beamride datamap show FILE [--tilt-deg T] [--z-m Z] [--format table|csv|json]
+// beamride datamap builders
+// Builders are looked up by name (studies/impulse_builders.hpp): table, ray-impulse, …
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
+#include "studies/impulse_builders.hpp"
+#include "studies/impulse_map_file.hpp"
+#include "studies/input_error.hpp"
+
+namespace beamride::cli {
+
+namespace {
+
+constexpr double deg = std::numbers::pi / 180.0;
+
+// "LO:HI:N" -> N nodes uniform on [LO, HI], times `unit`.
+std::vector<double> parse_axis(const std::string& text, const char* flag, double unit) {
+  const auto bad = [&] {
+    return studies::InputError(
+        "command line", studies::InputIssue{flag, "LO:HI:N with LO < HI (or N = 1)", "'" + text + "'"});
+  };
+  const auto a = text.find(':'), b = text.rfind(':');
+  if (a == std::string::npos || a == b) throw bad();
+  double lo = 0, hi = 0;
+  long n = 0;
+  try {
+    lo = std::stod(text.substr(0, a));
+    hi = std::stod(text.substr(a + 1, b - a - 1));
+    n = std::stol(text.substr(b + 1));
+  } catch (const std::exception&) {
+    throw bad();
+  }
+  if (n < 1 || !std::isfinite(lo) || !std::isfinite(hi) || (n > 1 && !(hi > lo))) throw bad();
+  std::vector<double> v(static_cast<std::size_t>(n));
+  for (long i = 0; i < n; ++i)
+    v[i] = unit * (n == 1 ? lo : lo + (hi - lo) * static_cast<double>(i) / (n - 1));
+  return v;
+}
+
+std::size_t nearest(const std::vector<double>& axis, double x) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < axis.size(); ++i)
+    if (std::abs(axis[i] - x) < std::abs(axis[best] - x)) best = i;
+  return best;
+}
+
+std::string axis_line(const std::vector<double>& v, double unit) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{:.6g}", i ? " " : "", v[i] / unit);
+  return s;
+}
+
+int show(const std::string& path, double tilt_deg, double z_m, const std::string& format_text) {
+  const Format format = parse_format(format_text);
+  const impulse::DataMap m = studies::load_impulse_map(path);
+  const std::size_t it = nearest(m.axes.tilt_rad, tilt_deg * deg), iz = nearest(m.axes.z_m, z_m);
+  db::QueryResult slice;
+  slice.columns = {"y_m", "dU_mps", "dV_mps", "dW_mps", "dP_radps", "dQ_radps", "dR_radps"};
+  for (std::size_t iy = 0; iy < m.ny(); ++iy) {
+    const impulse::Increment& v = m.at(iy, iz, it);
+    slice.rows.push_back({m.axes.y_m[iy], v.dU_mps[0], v.dU_mps[1], v.dU_mps[2], v.dOmega_radps[0],
+                          v.dOmega_radps[1], v.dOmega_radps[2]});
+  }
+  if (format == Format::json) {
+    nlohmann::json out = studies::map_to_json(m);
+    out.erase("values");
+    out["slice"] = {
+        {"z_m", m.axes.z_m[iz]}, {"tilt_rad", m.axes.tilt_rad[it]}, {"rows", nlohmann::json::array()}};
+    for (const auto& row : slice.rows) {
+      nlohmann::json r = nlohmann::json::object();
+      for (std::size_t c = 0; c < row.size(); ++c) r[slice.columns[c]] = std::get<double>(row[c]);
+      out["slice"]["rows"].push_back(r);
+    }
+    fmt::print("{}\n", out.dump(2));
+    return 0;
+  }
+  if (format == Format::table) {
+    fmt::print("impulse map {}\n", path);
+    fmt::print("  vehicle {}  builder {}  mass {} kg  energy {} J  reference radius {} m  outside: {}\n",
+               m.vehicle, m.builder, m.mass_kg, m.energy_J, m.reference_radius_m,
+               impulse::to_string(m.outside));
+    fmt::print("  y_m      ({:2} nodes): {}\n", m.ny(), axis_line(m.axes.y_m, 1.0));
+    fmt::print("  z_m      ({:2} nodes): {}\n", m.nz(), axis_line(m.axes.z_m, 1.0));
+    fmt::print("  tilt_deg ({:2} nodes): {}\n", m.nt(), axis_line(m.axes.tilt_rad, deg));
+    for (const auto& [k, v] : m.resolution) fmt::print("  resolution {} = {}\n", k, v);
+    for (const auto& [k, v] : m.provenance) fmt::print("  provenance {} = {}\n", k, v);
+    fmt::print("slice at z = {} m, tilt = {:.6g} deg (tilt-aligned frame):\n", m.axes.z_m[iz],
+               m.axes.tilt_rad[it] / deg);
+  }
+  fmt::print("{}", format_result(slice, format));
+  return 0;
+}
+
+}  // namespace
+
+void add_datamap_command(CLI::App& app, Action& action) {
+  auto* cmd = app.add_subcommand("datamap", "Build and inspect impulse data-maps (beamride-impulse-map/1)");
+  cmd->require_subcommand(1);
+
+  struct BuildOptions {
+    std::string builder, vehicle = "type200", output;
+    std::vector<std::string> options;
+    std::optional<std::string> y, z, tilt;
+  };
+  auto b = std::make_shared<BuildOptions>();
+  auto* build = cmd->add_subcommand("build", "Build a map with a named builder and write it as JSON");
+  build->add_option("--builder", b->builder, "builder name (beamride datamap builders)")->required();
+  build->add_option("--vehicle", b->vehicle, "vehicle file or name")->capture_default_str();
+  build->add_option("-o,--output", b->output, "output file")->required();
+  build->add_option("--option", b->options,
+                    "builder option KEY=VALUE (VALUE is JSON or a string; repeatable)");
+  build->add_option("--y-m", b->y, "y axis LO:HI:N in metres (default: the builder's)");
+  build->add_option("--z-m", b->z, "z axis LO:HI:N in metres");
+  build->add_option("--tilt-deg", b->tilt, "tilt axis LO:HI:N in degrees");
+  build->callback([b, &action] {
+    action = [b] {
+      const studies::MapBuilderInfo* builder = studies::find_map_builder(b->builder);
+      if (!builder) {
+        std::string names;
+        for (const auto& x : studies::map_builders()) names += (names.empty() ? "" : " | ") + x.name;
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--builder", names, "'" + b->builder + "'"});
+      }
+      studies::MapBuildRequest request;
+      request.vehicle = studies::load_vehicle(b->vehicle);
+      for (const std::string& kv : b->options) {
+        const auto eq = kv.find('=');
+        if (eq == std::string::npos || eq == 0)
+          throw studies::InputError("command line",
+                                    studies::InputIssue{"--option", "KEY=VALUE", "'" + kv + "'"});
+        const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
+        nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+        if (value.is_discarded()) value = text;
+        request.options[key] = value;
+      }
+      if (b->y || b->z || b->tilt) {
+        if (!(b->y && b->z && b->tilt))
+          throw studies::InputError("command line", studies::InputIssue{"--y-m/--z-m/--tilt-deg",
+                                                                        "all three axes or none", "some"});
+        request.axes = impulse::Axes{parse_axis(*b->y, "--y-m", 1.0), parse_axis(*b->z, "--z-m", 1.0),
+                                     parse_axis(*b->tilt, "--tilt-deg", deg)};
+      }
+      const impulse::DataMap map = builder->build(request);
+      studies::save_impulse_map(map, b->output);
+      fmt::print("wrote {} ({} builder, {} x {} x {} nodes)\n", b->output, map.builder, map.ny(), map.nz(),
+                 map.nt());
+      return 0;
+    };
+  });
+
+  struct ShowOptions {
+    std::string file, format = "table";
+    double tilt_deg = 0, z_m = 0;
+  };
+  auto s = std::make_shared<ShowOptions>();
+  auto* show_cmd =
+      cmd->add_subcommand("show", "Print a map's axes, provenance and a slice (ΔU, ΔΩ against y)");
+  show_cmd->add_option("file", s->file, "map file")->required();
+  show_cmd->add_option("--tilt-deg", s->tilt_deg, "tilt of the slice (nearest node)")->capture_default_str();
+  show_cmd->add_option("--z-m", s->z_m, "z offset of the slice (nearest node)")->capture_default_str();
+  show_cmd->add_option("--format", s->format, "table, csv or json")->capture_default_str();
+  show_cmd->callback(
+      [s, &action] { action = [s] { return show(s->file, s->tilt_deg, s->z_m, s->format); }; });
+
+  auto* list = cmd->add_subcommand("builders", "List the registered map builders");
+  list->callback([&action] {
+    action = [] {
+      for (const auto& x : studies::map_builders()) fmt::print("{:12} {}\n", x.name, x.description);
+      return 0;
+    };
+  });
+}
+
+}  // namespace beamride::cli
