@@ -12,9 +12,13 @@ std::vector<double> uniform(double lo, double hi, std::size_t n) {
   if (n < 1) throw std::invalid_argument("table builder: an axis needs at least one node");
   if (n == 1) return {lo};
   std::vector<double> v(n);
-  for (std::size_t i = 0; i < n; ++i)
-    v[i] = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
-  v.back() = hi;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Rounded to 15 significant digits so that files show 0.005, not 0.0049999999999999975.
+    const double x = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.15g", x);
+    v[i] = std::strtod(buf, nullptr);
+  }
   return v;
 }
 
