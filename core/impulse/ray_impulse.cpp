@@ -111,7 +111,7 @@ Increment RayImpulseModel::increment(double y_m, double z_m, double tilt_rad) co
 Axes ray_impulse_axes(const vehicle::Vehicle& v, const vehicle::LightcraftGeometry& g) {
   const double reach = v.beam.radius_m + g.focal_ring_radius_m - 0.005;
   Axes a;
-  a.y_m = uniform(-reach, reach, 13);
+  a.y_m = uniform(-reach, reach, 25);
   a.z_m = a.y_m;
   a.tilt_rad = uniform(0.0, 10.0 * std::numbers::pi / 180.0, 6);
   return a;

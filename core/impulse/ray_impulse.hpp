@@ -73,8 +73,9 @@ class RayImpulseModel {
   double calibration_ = 0;
 };
 
-// Default axes of the shipped map: offsets ±(beam radius + r_f - 0.5 cm) on 13 nodes, so that the
-// map reaches where capture falls off, and tilt 0…10° on 6 nodes.
+// Default axes of the shipped map: offsets ±(beam radius + r_f - 0.5 cm) on 25 nodes (1 cm apart
+// for the type 200), so that the map reaches where the capture falls off and beyond it the beam
+// counts as lost, and tilt 0…10° on 6 nodes.
 Axes ray_impulse_axes(const vehicle::Vehicle& vehicle, const vehicle::LightcraftGeometry& geometry);
 
 // The map on the given axes (nodes evaluated in parallel with OpenMP; the result does not depend on

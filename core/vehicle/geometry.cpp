@@ -236,41 +236,61 @@ Eigen::Vector3d SurfaceMesh::area_normal(std::size_t t) const {
   return 0.5 * (vertices[tri[1]] - vertices[tri[0]]).cross(vertices[tri[2]] - vertices[tri[0]]);
 }
 
+namespace {
+
+struct Profiles {
+  std::vector<ProfilePoint> centre, shroud;
+};
+
+Profiles build_profiles(const LightcraftGeometry& g, double max_edge) {
+  const double f = g.focal_length_m, rf = g.focal_ring_radius_m, rb = g.forebody_base_radius_m;
+  Profiles p;
+  // Centre body, counter-clockwise in (r, s): spike tip -> mirror -> base -> cone -> nose.
+  const double slope_max = rf / (2.0 * f);  // |ds/dr| at the spike tip
+  const int nm =
+      std::max(2, static_cast<int>(std::ceil(rf * std::sqrt(1.0 + slope_max * slope_max) / max_edge)));
+  for (int i = 0; i < nm; ++i) {
+    const double r = rf * i / nm;
+    p.centre.push_back({Vec2(r, g.mirror_station(r)), SurfacePart::mirror});
+  }
+  const Vec2 rim(rf, f), base_edge(rb, f), nose(0.0, g.nose_station_m);
+  if (rb != rf) append_segment(p.centre, rim, base_edge, SurfacePart::base, max_edge);
+  append_segment(p.centre, base_edge, nose, SurfacePart::forebody, max_edge);
+  p.centre.push_back({nose, SurfacePart::forebody});
+  // Shroud, counter-clockwise: aft face outwards, outer wall forwards, fore face inwards, inner wall aft.
+  const Vec2 ia(g.shroud_inner_radius_m, g.shroud_aft_station_m),
+      oa(g.shroud_outer_radius_m, g.shroud_aft_station_m);
+  const Vec2 of(g.shroud_outer_radius_m, g.shroud_fore_station_m),
+      inf(g.shroud_inner_radius_m, g.shroud_fore_station_m);
+  append_segment(p.shroud, ia, oa, SurfacePart::shroud_aft, max_edge);
+  append_segment(p.shroud, oa, of, SurfacePart::shroud_outer, max_edge);
+  append_segment(p.shroud, of, inf, SurfacePart::shroud_fore, max_edge);
+  append_segment(p.shroud, inf, ia, SurfacePart::shroud_inner, max_edge);
+  return p;
+}
+
+}  // namespace
+
 SurfaceMesh triangulate(const LightcraftGeometry& g, const MeshResolution& res) {
   g.validate();
   if (res.azimuthal_segments < 3) throw std::invalid_argument("triangulate: azimuthal_segments must be >= 3");
   if (!(res.max_meridional_edge_m > 0))
     throw std::invalid_argument("triangulate: max_meridional_edge_m must be > 0");
-  const double f = g.focal_length_m, rf = g.focal_ring_radius_m, rb = g.forebody_base_radius_m;
+  const Profiles p = build_profiles(g, res.max_meridional_edge_m);
   SurfaceMesh mesh;
-
-  // Centre body, counter-clockwise in (r, s): spike tip -> mirror -> base -> cone -> nose.
-  std::vector<ProfilePoint> centre;
-  const double slope_max = rf / (2.0 * f);  // |ds/dr| at the spike tip
-  const int nm = std::max(2, static_cast<int>(std::ceil(rf * std::sqrt(1.0 + slope_max * slope_max) /
-                                                        res.max_meridional_edge_m)));
-  for (int i = 0; i < nm; ++i) {
-    const double r = rf * i / nm;
-    centre.push_back({Vec2(r, g.mirror_station(r)), SurfacePart::mirror});
-  }
-  const Vec2 rim(rf, f), base_edge(rb, f), nose(0.0, g.nose_station_m);
-  if (rb != rf) append_segment(centre, rim, base_edge, SurfacePart::base, res.max_meridional_edge_m);
-  append_segment(centre, base_edge, nose, SurfacePart::forebody, res.max_meridional_edge_m);
-  centre.push_back({nose, SurfacePart::forebody});
-  revolve(g, centre, false, res.azimuthal_segments, mesh);
-
-  // Shroud, counter-clockwise: aft face outwards, outer wall forwards, fore face inwards, inner wall aft.
-  std::vector<ProfilePoint> shroud;
-  const Vec2 ia(g.shroud_inner_radius_m, g.shroud_aft_station_m),
-      oa(g.shroud_outer_radius_m, g.shroud_aft_station_m);
-  const Vec2 of(g.shroud_outer_radius_m, g.shroud_fore_station_m),
-      inf(g.shroud_inner_radius_m, g.shroud_fore_station_m);
-  append_segment(shroud, ia, oa, SurfacePart::shroud_aft, res.max_meridional_edge_m);
-  append_segment(shroud, oa, of, SurfacePart::shroud_outer, res.max_meridional_edge_m);
-  append_segment(shroud, of, inf, SurfacePart::shroud_fore, res.max_meridional_edge_m);
-  append_segment(shroud, inf, ia, SurfacePart::shroud_inner, res.max_meridional_edge_m);
-  revolve(g, shroud, true, res.azimuthal_segments, mesh);
+  revolve(g, p.centre, false, res.azimuthal_segments, mesh);
+  revolve(g, p.shroud, true, res.azimuthal_segments, mesh);
   return mesh;
+}
+
+MeridionalProfiles meridional_profiles(const LightcraftGeometry& g, double max_edge_m) {
+  g.validate();
+  if (!(max_edge_m > 0)) throw std::invalid_argument("meridional_profiles: max_edge_m must be > 0");
+  const Profiles p = build_profiles(g, max_edge_m);
+  MeridionalProfiles out;
+  for (const auto& q : p.centre) out.centre_body.emplace_back(g.body_x(q.rs.y()), q.rs.x());
+  for (const auto& q : p.shroud) out.shroud.emplace_back(g.body_x(q.rs.y()), q.rs.x());
+  return out;
 }
 
 double solid_volume_m3(const LightcraftGeometry& g) {

@@ -92,6 +92,16 @@ struct SurfaceMesh {
 };
 SurfaceMesh triangulate(const LightcraftGeometry& g, const MeshResolution& resolution = {});
 
+// The meridional profiles in body coordinates (x, r), sampled with edges <= max_edge_m:
+// the centre body from the spike tip (r = 0) along the mirror, base and cone to the nose (r = 0),
+// and the shroud's closed rectangle (first point not repeated), both counter-clockwise in (r, x)
+// (the solid on the left). For profile-based tools; signed_distance() is the exact surface.
+struct MeridionalProfiles {
+  std::vector<Eigen::Vector2d> centre_body;  // (x, r)
+  std::vector<Eigen::Vector2d> shroud;       // (x, r)
+};
+MeridionalProfiles meridional_profiles(const LightcraftGeometry& g, double max_edge_m = 1.0e-3);
+
 // Analytic volume of the two solids (m³), for checks.
 double solid_volume_m3(const LightcraftGeometry& g);
 

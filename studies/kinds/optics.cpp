@@ -2,18 +2,12 @@
 // (core/optics/ray_tracer.hpp) at the run's offset and tilt, with the energy balance, the blast
 // source and the energy along the focal ring, and optionally the ray-impulse increments there
 // (core/impulse/ray_impulse.hpp). Matrix over offset_y_m / offset_z_m / tilt_deg to map them.
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numbers>
 
-#include "core/impulse/ray_impulse.hpp"
-#include "core/optics/ray_tracer.hpp"
-#include "core/vehicle/scaling.hpp"
-#include "studies/input_error.hpp"
 #include "studies/kind.hpp"
-#include "studies/vehicle_file.hpp"
-#include "studies/vehicle_geometry.hpp"
+#include "studies/optics_case.hpp"
 
 namespace beamride::studies {
 
@@ -21,54 +15,23 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Setup {
-  vehicle::Vehicle vehicle;
-  vehicle::LightcraftGeometry geometry;
-};
-
-Setup setup(const nlohmann::json& p) {
-  const auto file = load_vehicle(p.at("vehicle").get<std::string>());
-  Setup s{file.vehicle, load_geometry(file)};
-  if (p.contains("mass_kg")) {
-    s.vehicle = vehicle::scaled_vehicle(file.vehicle, p.at("mass_kg").get<double>(), file.vehicle.scaling);
-    s.geometry = load_geometry(file, s.vehicle.reference_radius_m);
-  }
-  if (p.contains("beam_profile"))
-    s.vehicle.beam.profile =
-        p.at("beam_profile") == "gaussian" ? vehicle::BeamProfile::gaussian : vehicle::BeamProfile::uniform;
-  if (p.contains("beam_radius_m")) s.vehicle.beam.radius_m = p.at("beam_radius_m").get<double>();
-  return s;
-}
-
 class OpticsKind final : public StudyKind {
  public:
   std::string name() const override { return "optics"; }
   const nlohmann::json& schema() const override { return embedded_schema("optics.schema.json"); }
 
   void check(const RunSpec& spec) const override {
-    setup(spec.params);
-    if (spec.params.value("azimuths", 64) % 2 != 0)
-      throw InputError("study " + spec.study, InputIssue{"/azimuths", "an even number of rays per ring",
-                                                         std::to_string(spec.params.value("azimuths", 64))});
+    optics_case_from_params(spec.params, "study " + spec.study);
   }
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
-    const auto& p = spec.params;
-    const Setup s = setup(p);
-    const optics::BeamPlacement placement{p.value("offset_y_m", 0.0), p.value("offset_z_m", 0.0),
-                                          p.value("tilt_deg", 0.0) * kDeg};
-    optics::TraceOptions opt;
-    opt.pattern = {p.value("rings", 48), p.value("azimuths", 64)};
-    opt.absorption = s.vehicle.pulse.absorption;
-    const auto beam = optics::BeamSpec::from_vehicle(s.vehicle);
+    const OpticsCase c = optics_case_from_params(spec.params, "study " + spec.study);
+    const OpticsOutcome out = run_optics_case(c);
+    const optics::TraceResult& tr = out.trace;
 
-    const auto t0 = std::chrono::steady_clock::now();
-    const optics::TraceResult tr = optics::trace(s.geometry, beam, placement, opt);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-    rec.metric("beam_offset_y_m", placement.offset_y_m);
-    rec.metric("beam_offset_z_m", placement.offset_z_m);
-    rec.metric("beam_tilt_deg", p.value("tilt_deg", 0.0));
+    rec.metric("beam_offset_y_m", c.placement.offset_y_m);
+    rec.metric("beam_offset_z_m", c.placement.offset_z_m);
+    rec.metric("beam_tilt_deg", c.placement.tilt_rad / kDeg);
     rec.metric("beam_energy_J", tr.beam_energy_J);
     rec.metric("captured_fraction", tr.captured_fraction());
     rec.metric("deposited_J", tr.deposited_J);
@@ -79,9 +42,9 @@ class OpticsKind final : public StudyKind {
     rec.metric("energy_balance_error_J", tr.deposition.total_energy() + tr.lost_J() - tr.beam_energy_J);
     rec.metric("rays", tr.rays);
     rec.metric("rays_captured", tr.rays_captured);
-    rec.metric("trace_wall_s", wall);
-    rec.metric("focal_ring_radius_m", s.geometry.focal_ring_radius_m);
-    rec.metric("focal_ring_x_m", s.geometry.body_x(0.0));
+    rec.metric("trace_wall_s", out.trace_wall_s);
+    rec.metric("focal_ring_radius_m", c.geometry.focal_ring_radius_m);
+    rec.metric("focal_ring_x_m", c.geometry.body_x(0.0));
     if (tr.deposited_J > 0) {
       const auto& src = tr.source.position;
       rec.metric("source_x_m", src.x());
@@ -100,19 +63,13 @@ class OpticsKind final : public StudyKind {
       rec.series("ring_source_r_m", i, rs.azimuth_rad / kDeg, std::hypot(rs.position.y(), rs.position.z()));
       rec.series("ring_source_x_m", i, rs.azimuth_rad / kDeg, rs.position.x());
     }
-
-    if (p.value("impulse", true) && !rec.stop_requested()) {
-      impulse::RayImpulseOptions ro;
-      ro.trace = opt;
-      ro.distance_exponent = p.value("distance_exponent", ro.distance_exponent);
-      const impulse::RayImpulseModel model(s.vehicle, s.geometry, ro);
-      const auto inc = model.increment(placement.offset_y_m, placement.offset_z_m, placement.tilt_rad);
-      rec.metric("dU_x_mps", inc.dU_mps[0]);
-      rec.metric("dU_y_mps", inc.dU_mps[1]);
-      rec.metric("dU_z_mps", inc.dU_mps[2]);
-      rec.metric("dOmega_y_radps", inc.dOmega_radps[1]);
-      rec.metric("dOmega_z_radps", inc.dOmega_radps[2]);
-      rec.metric("impulse_calibration_K", model.calibration());
+    if (out.increment) {
+      rec.metric("dU_x_mps", out.increment->dU_mps[0]);
+      rec.metric("dU_y_mps", out.increment->dU_mps[1]);
+      rec.metric("dU_z_mps", out.increment->dU_mps[2]);
+      rec.metric("dOmega_y_radps", out.increment->dOmega_radps[1]);
+      rec.metric("dOmega_z_radps", out.increment->dOmega_radps[2]);
+      rec.metric("impulse_calibration_K", out.calibration_K);
     }
   }
 };

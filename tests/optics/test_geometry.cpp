@@ -131,3 +131,23 @@ TEST(Geometry, ScalingScalesEveryLength) {
     }
   }
 }
+
+TEST(Geometry, MeridionalProfilesLieOnTheSurface) {
+  const LightcraftGeometry g;
+  const auto p = beamride::vehicle::meridional_profiles(g, 5e-4);
+  ASSERT_GT(p.centre_body.size(), 100u);
+  EXPECT_EQ(p.centre_body.front().y(), 0.0);  // spike tip on the axis
+  EXPECT_EQ(p.centre_body.back().y(), 0.0);   // nose on the axis
+  EXPECT_NEAR(p.centre_body.front().x(), g.body_x(g.spike_tip_station_m()), 1e-15);
+  EXPECT_NEAR(p.centre_body.back().x(), g.body_x(g.nose_station_m), 1e-15);
+  // On the surface up to the round trip station -> body x -> station (a few ulp of 0.1 m).
+  auto on_surface = [&](const Eigen::Vector2d& q) {
+    return std::abs(beamride::vehicle::profile_signed_distance(g, q.y(), g.station(q.x())));
+  };
+  for (const auto& q : p.centre_body) EXPECT_LT(on_surface(q), 2e-13);
+  for (const auto& q : p.shroud) EXPECT_LT(on_surface(q), 2e-13);
+  for (std::size_t i = 0; i + 1 < p.centre_body.size(); ++i)
+    EXPECT_LE((p.centre_body[i + 1] - p.centre_body[i]).norm(), 5e-4 * (1 + 1e-9));
+  for (std::size_t i = 0; i < p.shroud.size(); ++i)
+    EXPECT_LE((p.shroud[(i + 1) % p.shroud.size()] - p.shroud[i]).norm(), 5e-4 * (1 + 1e-9));
+}

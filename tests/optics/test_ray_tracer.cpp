@@ -90,7 +90,9 @@ TEST(Intersect, ObliqueRaysFindTheNearestSurface) {
     const Eigen::Vector3d o(-0.15, 0.05 * std::cos(a), 0.05 * std::sin(a));
     const Eigen::Vector3d d = Eigen::Vector3d(1.0, 0.6 * std::cos(b), 0.6 * std::sin(b)).normalized();
     const auto hit = optics::first_hit(g, o, d, 0.0, 1.0);
-    if (hit) EXPECT_LT(std::abs(vehicle::signed_distance(g, hit->point)), 1e-13) << i;
+    if (hit) {
+      EXPECT_LT(std::abs(vehicle::signed_distance(g, hit->point)), 1e-13) << i;
+    }
   }
 }
 
