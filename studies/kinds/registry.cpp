@@ -16,6 +16,7 @@ namespace beamride::studies {
 std::unique_ptr<StudyKind> make_scaling_theory_kind();
 std::unique_ptr<StudyKind> make_optimizer_benchmark_kind();
 std::unique_ptr<StudyKind> make_optics_kind();
+std::unique_ptr<StudyKind> make_flight_kind();
 
 namespace {
 const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
@@ -25,6 +26,7 @@ const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
     add(make_scaling_theory_kind());
     add(make_optimizer_benchmark_kind());
     add(make_optics_kind());
+    add(make_flight_kind());
     return m;
   }();
   return registry;
