@@ -7,6 +7,7 @@ target_sources(beamride_core PRIVATE
   solver.cpp
   energy_deposition.cpp
   blast.cpp
+  vtk.cpp
   sweep.cpp
   flux/ausmdv.cpp
   flux/hllc.cpp

@@ -36,7 +36,11 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   w_ = Field(e, kNumVars);
   shock_.assign(e.cells_with_ghosts(), 0);
   if (options_.shock_fix && options_.flux == Flux::kAusmdv) sound_.assign(e.cells_with_ghosts(), 0.0);
-  threads_ = options_.threads > 0 ? options_.threads : omp_get_max_threads();
+  // explicit thread count, or OpenMP's default for blocks large enough to amortise the fork/join of
+  // the ~10 parallel regions of a stage (a 1-D tube on 2 threads would spend most of its time there)
+  threads_ = options_.threads > 0 ? options_.threads
+             : e.interior_cells() >= 32768 ? omp_get_max_threads()
+                                           : 1;
   bad_cell_.assign(threads_, kNoCell);
 }
 
@@ -84,7 +88,7 @@ double Solver::cons_to_prim(const Field& u, bool want_rate) {
   std::vector<double> rate_t(threads_, 0.0);
   std::vector<std::size_t> arg_t(threads_, kNoCell);
   std::fill(bad_cell_.begin(), bad_cell_.end(), kNoCell);
-#pragma omp parallel num_threads(threads_)
+#pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
     const int tid = omp_get_thread_num();
     double rmax = 0.0;
@@ -190,7 +194,7 @@ void Solver::fill_boundaries(Field& w) const {
     };
     for (int side = 0; side < 2; ++side) {
       const BoundarySide& bs = boundaries_.side[d][side];
-#pragma omp parallel for num_threads(threads_) schedule(static) collapse(2)
+#pragma omp parallel for num_threads(threads_) schedule(static) collapse(2) if (threads_ > 1)
       for (int b = b0; b < b1; ++b)
         for (int a = a0; a < a1; ++a)
           for (int g = 1; g <= ng; ++g) {
@@ -245,7 +249,7 @@ void Solver::detect_shocks() {
   const double* wp = w_.var(IPR);
   double* cs = sound_.data();
   const std::size_t ncell = e.cells_with_ghosts();
-#pragma omp parallel num_threads(threads_)
+#pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
 #pragma omp for simd schedule(static)
     for (std::size_t c = 0; c < ncell; ++c) cs[c] = std::sqrt(gamma * wp[c] / w0[c]);

@@ -29,7 +29,7 @@ struct SolverOptions {
   TimeScheme time = TimeScheme::kSspRk2;
   double cfl = 0.5;
   bool shock_fix = true;  // AUSM-DV: Haenel's FVS on faces transverse to a detected shock
-  int threads = 0;        // 0: OpenMP's default
+  int threads = 0;        // 0: OpenMP's default (1 for blocks under 32768 cells)
   // A step shorter than this fraction of the first step is a collapsing time step (an error).
   double dt_collapse_fraction = 1e-6;
 };

@@ -41,7 +41,7 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
   }
   std::fill(bad_cell_.begin(), bad_cell_.end(), kNoCell);
   const int nt = std::min(threads_, e.nk);
-#pragma omp parallel num_threads(nt)
+#pragma omp parallel num_threads(nt) if (nt > 1)
   {
     const int tid = omp_get_thread_num();
     const int k0 = int(std::int64_t(tid) * e.nk / nt), k1 = int(std::int64_t(tid + 1) * e.nk / nt);

@@ -51,7 +51,8 @@ TEST(Sedov, ShockRadiusAndEnergy) {
                 to_string(f).c_str(), r.radius, r.exact, 100 * err, r.energy1 / r.energy0 - 1.0);
     EXPECT_LT(std::fabs(err), 0.02) << to_string(f);
     EXPECT_NEAR(r.energy1 / r.energy0, 1.0, 1e-12) << to_string(f);
-    EXPECT_NEAR(r.energy0, 1.0 / 8.0 + (0.125 * 1e-5 / 0.4), 1e-13);  // deposit + ambient internal energy
+    // deposit + ambient internal energy; a sum of 32768 cells: N eps E = 4.5e-13 bounds its round-off
+    EXPECT_NEAR(r.energy0, 1.0 / 8.0 + (0.125 * 1e-5 / 0.4), 1e-12);
   }
 }
 

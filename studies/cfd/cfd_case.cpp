@@ -1,0 +1,137 @@
+#include "studies/cfd/cfd_case.hpp"
+
+#include <cmath>
+
+#include "studies/input_error.hpp"
+#include "studies/kind.hpp"
+#include "studies/schema/validator.hpp"
+
+namespace beamride::studies {
+
+namespace {
+cfd::Vec3 vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+}  // namespace
+
+CfdCase load_cfd_case(const std::string& path) { return parse_cfd_case(load_json_file(path), path); }
+
+CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
+  validate_or_throw(embedded_schema("cfd_case.schema.json"), doc, source);
+  std::vector<InputIssue> issues;
+  CfdCase c;
+  c.name = doc.at("case").get<std::string>();
+  c.kind = c.name == "shock_tube" ? CfdCase::Kind::kShockTube
+           : c.name == "sedov"    ? CfdCase::Kind::kSedov
+                                  : CfdCase::Kind::kBlastBody;
+  cfd::SolverOptions& o = c.options;
+  o.gamma = doc.value("gamma", 1.4);
+  o.flux = cfd::parse_flux(doc.value("flux", std::string("ausmdv")));
+  o.reconstruction = cfd::parse_reconstruction(doc.value("reconstruction", std::string("muscl-characteristic")));
+  o.time = cfd::parse_time_scheme(doc.value("time", std::string("ssp-rk2")));
+  o.cfl = doc.value("cfl", 0.5);
+  o.shock_fix = doc.value("shock_fix", true);
+  o.threads = doc.value("threads", 0);
+  if (doc.contains("t_end")) c.t_end = doc["t_end"].get<double>();
+  if (doc.contains("steps")) c.steps = doc["steps"].get<long>();
+  if (c.t_end.has_value() == c.steps.has_value())
+    issues.push_back({"", "exactly one of t_end or steps", c.t_end ? "both" : "neither"});
+  c.max_steps = doc.value("max_steps", 10'000'000L);
+  c.vtk = doc.value("vtk", true);
+  c.vtk_every = doc.value("vtk_every", 0L);
+
+  if (c.kind == CfdCase::Kind::kShockTube) {
+    const std::string axis = doc.value("axis", std::string("x"));
+    c.axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+    const double length = doc.value("length_m", 1.0);
+    c.cells[c.axis] = doc.at("cells").get<int>();
+    c.box[c.axis] = {0.0, length};
+    c.x0 = doc.value("x0", 0.5 * length);
+    if (!(c.x0 > 0.0 && c.x0 < length))
+      issues.push_back({"/x0", "a position inside the tube (0, " + std::to_string(length) + ")", std::to_string(c.x0)});
+    auto state = [](const nlohmann::json& j) {
+      return CfdState1D{j.at("rho").get<double>(), j.at("u").get<double>(), j.at("p").get<double>()};
+    };
+    c.left = state(doc.at("left"));
+    c.right = state(doc.at("right"));
+    if (doc.value("boundary", std::string("outflow")) == "slip-wall")
+      c.boundaries.side[c.axis][0].kind = c.boundaries.side[c.axis][1].kind = cfd::BoundaryKind::kSlipWall;
+  } else {
+    for (int d = 0; d < 3; ++d) {
+      c.cells[d] = doc.at("cells")[d].get<int>();
+      c.box[d] = {doc.at("box")[d][0].get<double>(), doc.at("box")[d][1].get<double>()};
+      if (!(c.box[d][1] > c.box[d][0]))
+        issues.push_back({"/box/" + std::to_string(d), "an interval [lo, hi] with hi > lo", describe(doc["box"][d])});
+    }
+    c.energy_J = doc.at("energy").get<double>();
+    c.rho = doc.at("rho").get<double>();
+    c.p_ambient = doc.at("p_ambient").get<double>();
+    if (doc.contains("boundaries")) {
+      const char* names[3][2] = {{"x_lo", "x_hi"}, {"y_lo", "y_hi"}, {"z_lo", "z_hi"}};
+      for (int d = 0; d < 3; ++d) {
+        for (int s = 0; s < 2; ++s)
+          if (doc["boundaries"].contains(names[d][s]))
+            c.boundaries.side[d][s].kind = cfd::parse_boundary_kind(doc["boundaries"][names[d][s]].get<std::string>());
+        if ((c.boundaries.side[d][0].kind == cfd::BoundaryKind::kPeriodic) !=
+            (c.boundaries.side[d][1].kind == cfd::BoundaryKind::kPeriodic))
+          issues.push_back({std::string("/boundaries/") + names[d][1], "periodic on both sides of a direction",
+                            "periodic on one side only"});
+      }
+    }
+    double hmax = 0.0;
+    for (int d = 0; d < 3; ++d) hmax = std::max(hmax, (c.box[d][1] - c.box[d][0]) / c.cells[d]);
+    auto inside = [&](const cfd::Vec3& x) {
+      for (int d = 0; d < 3; ++d)
+        if (!(x[d] >= c.box[d][0] && x[d] <= c.box[d][1])) return false;
+      return true;
+    };
+    if (c.kind == CfdCase::Kind::kSedov) {
+      for (int d = 0; d < 3; ++d) c.center[d] = 0.5 * (c.box[d][0] + c.box[d][1]);
+      if (doc.contains("center")) c.center = vec3(doc["center"]);
+      if (!inside(c.center)) issues.push_back({"/center", "a point inside the box", describe(doc.at("center"))});
+      double hmin = 1e300;
+      for (int d = 0; d < 3; ++d)
+        if (c.cells[d] > 1) hmin = std::min(hmin, (c.box[d][1] - c.box[d][0]) / c.cells[d]);
+      c.source_radius_m = doc.value("source_radius_cells", 3.5) * hmin;
+      c.internal_fraction = 1.0;
+    } else {
+      c.center = vec3(doc.at("blast_center"));
+      if (!inside(c.center)) issues.push_back({"/blast_center", "a point inside the box", describe(doc["blast_center"])});
+      if (doc.contains("velocity")) c.velocity = vec3(doc["velocity"]);
+      c.source_radius_m = doc.value("source_radius_m", 3.0 * hmax);
+      if (doc.contains("source_direction")) {
+        c.source_direction = vec3(doc["source_direction"]);
+        if (!(cfd::norm(c.source_direction) > 0.0))
+          issues.push_back({"/source_direction", "a non-zero direction", describe(doc["source_direction"])});
+      }
+      c.internal_fraction = doc.value("internal_fraction", 5.0 / 7.0);
+      const nlohmann::json& b = doc.at("body");
+      const std::string shape = b.at("shape").get<std::string>();
+      try {
+        if (shape == "sphere") {
+          c.body_center = vec3(b.at("center"));
+          c.body.emplace(cfd::BodyOfRevolution::sphere(c.body_center, b.at("radius_m").get<double>(), 128));
+        } else if (shape == "cylinder") {
+          c.body_center = vec3(b.at("center"));
+          c.body.emplace(cfd::BodyOfRevolution::cylinder(c.body_center, vec3(b.at("axis")), b.at("radius_m").get<double>(),
+                                                         b.at("length_m").get<double>()));
+        } else {
+          std::vector<cfd::ProfilePoint> pts;
+          for (const auto& p : b.at("points")) pts.push_back({p[0].get<double>(), p[1].get<double>()});
+          c.body_center = vec3(b.at("origin"));
+          c.body.emplace(std::move(pts), c.body_center, vec3(b.at("axis")));
+        }
+      } catch (const std::invalid_argument& e) {
+        issues.push_back({"/body", "a valid body of revolution", e.what()});
+      }
+      c.moment_point = doc.contains("moment_point") ? vec3(doc["moment_point"]) : c.body_center;
+      c.surface_segments = doc.value("surface_segments", 96);
+      c.force_every = doc.value("force_every", 1L);
+      if (c.body && c.body->distance(c.center) < c.source_radius_m)
+        issues.push_back({"/blast_center", "a blast centre at least source_radius_m outside the body",
+                          describe(doc["blast_center"])});
+    }
+  }
+  if (!issues.empty()) throw InputError(source, issues);
+  return c;
+}
+
+}  // namespace beamride::studies
