@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   cli::add_query_commands(app, action);
   cli::add_report_command(app, action);
   cli::add_scaling_command(app, action);
+  cli::add_cfd_command(app, action);
   cli::add_optimizers_command(app, action);
   cli::add_datamap_command(app, action);
   cli::add_optics_command(app, action);
