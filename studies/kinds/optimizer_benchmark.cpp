@@ -65,6 +65,7 @@ Setup setup(const RunSpec& spec) {
   // Cheap objectives: evaluating children in parallel costs more than it saves, and the
   // executor already runs runs in parallel.
   s.problem.thread_safe = false;
+  s.problem.constraint_tol = p.value("constraint_tol", 1e-6);
   s.problem.lower = bound(p, "lower", s.function.lower, n);
   s.problem.upper = bound(p, "upper", s.function.upper, n);
   for (std::size_t i = 0; i < n; ++i)
