@@ -7,12 +7,14 @@ namespace beamride::reports {
 void scaling_theory_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 void optimizer_benchmark_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 void optics_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
+void flight_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 
 const std::map<std::string, SectionBuilder>& section_builders() {
   static const std::map<std::string, SectionBuilder> builders = {
       {"scaling_theory", scaling_theory_sections},
       {"optimizer_benchmark", optimizer_benchmark_sections},
       {"optics", optics_sections},
+      {"flight", flight_sections},
   };
   return builders;
 }

@@ -1,0 +1,255 @@
+// Report sections of `flight` studies (studies/kinds/flight.cpp): altitude and vertical velocity
+// against time for every run (the paper's Fig. 3a–b), lateral and angular offsets against time, a
+// table per run and a comparison per variant and mass (median over seeds). Several flight studies in
+// one report get one section each and a combined comparison.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "reports/report.hpp"
+
+namespace beamride::reports {
+
+using nlohmann::json;
+
+namespace {
+
+double as_double(const db::Value& v) {
+  if (std::holds_alternative<double>(v)) return std::get<double>(v);
+  if (std::holds_alternative<std::int64_t>(v)) return static_cast<double>(std::get<std::int64_t>(v));
+  return std::nan("");
+}
+
+struct Run {
+  std::int64_t id = 0;
+  std::string study, variant, termination;
+  std::int64_t seed = 0;
+  std::map<std::string, double> m;
+  double get(const std::string& k) const {
+    auto it = m.find(k);
+    return it == m.end() ? std::nan("") : it->second;
+  }
+  std::string mass_label() const {
+    char buf[32];
+    const double kg = get("mass_kg");
+    if (kg < 0.1)
+      std::snprintf(buf, sizeof buf, "%.1f g", kg * 1000);
+    else
+      std::snprintf(buf, sizeof buf, "%g kg", kg);
+    return buf;
+  }
+  std::string label(bool with_seed) const {
+    std::string s = (variant.empty() ? std::string("run") : variant) + " " + mass_label();
+    if (with_seed) s += " seed " + std::to_string(seed);
+    return s;
+  }
+  bool riding() const {
+    return termination == "altitude" || termination == "duration" || termination == "pulses";
+  }
+};
+
+std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+  const auto rows = db.query(
+      "SELECT r.id, r.variant, r.seed, m.name, m.value, m.text FROM runs r JOIN studies st ON st.id = "
+      "r.study_id "
+      "JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' ORDER BY r.run_index, "
+      "m.name",
+      {study});
+  std::vector<Run> runs;
+  std::map<std::int64_t, std::size_t> by_id;
+  for (const auto& row : rows.rows) {
+    const auto id = std::get<std::int64_t>(row[0]);
+    auto [it, fresh] = by_id.emplace(id, runs.size());
+    if (fresh) runs.push_back({id, study, db::to_text(row[1]), "", std::get<std::int64_t>(row[2]), {}});
+    Run& r = runs[it->second];
+    const std::string name = db::to_text(row[3]);
+    if (name == "termination")
+      r.termination = db::to_text(row[5]);
+    else if (!std::holds_alternative<std::nullptr_t>(row[4]))
+      r.m[name] = as_double(row[4]);
+  }
+  return runs;
+}
+
+json vega_lines(json values, const char* x, const char* x_title, const char* y, const char* y_title) {
+  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+          {"width", 560},
+          {"height", 300},
+          {"data", {{"values", std::move(values)}}},
+          {"mark", {{"type", "line"}, {"strokeWidth", 1.5}}},
+          {"encoding",
+           {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
+            {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}},
+            {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "variant, mass"}}}}}};
+}
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+db::Value number_or_null(double x) {
+  return std::isnan(x) ? db::Value(nullptr) : db::Value(x);
+}
+
+// Median over seeds per (study, variant, mass), in order of first appearance.
+Table comparison(const std::vector<Run>& runs, bool with_study) {
+  Table t;
+  t.title = "Comparison per variant and mass (median over seeds)";
+  t.columns = {"variant",
+               "mass_kg",
+               "runs",
+               "riding_fraction",
+               "flight_time_s",
+               "max_altitude_m",
+               "final_vertical_velocity_mps",
+               "max_lateral_offset_m",
+               "max_angular_offset_deg",
+               "evaluations_per_pulse",
+               "wall_time_s"};
+  if (with_study) t.columns.insert(t.columns.begin(), "study");
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const Run*>> groups;
+  for (const Run& r : runs) {
+    char key[256];
+    std::snprintf(key, sizeof key, "%s|%s|%.9g", r.study.c_str(), r.variant.c_str(), r.get("mass_kg"));
+    if (!groups.count(key)) order.push_back(key);
+    groups[key].push_back(&r);
+  }
+  for (const std::string& k : order) {
+    const auto& g = groups[k];
+    auto med = [&](const char* name) {
+      std::vector<double> v;
+      for (const Run* r : g) v.push_back(r->get(name));
+      return median(v);
+    };
+    double riding = 0;
+    for (const Run* r : g) riding += r->riding() ? 1.0 : 0.0;
+    std::vector<db::Value> row;
+    if (with_study) row.emplace_back(g.front()->study);
+    row.emplace_back(g.front()->variant);
+    row.emplace_back(g.front()->get("mass_kg"));
+    row.emplace_back(static_cast<std::int64_t>(g.size()));
+    row.emplace_back(riding / static_cast<double>(g.size()));
+    for (const char* name :
+         {"flight_time_s", "max_altitude_m", "final_vertical_velocity_mps", "max_lateral_offset_m",
+          "max_angular_offset_deg", "evaluations_per_pulse", "wall_time_s"})
+      row.push_back(number_or_null(med(name)));
+    t.rows.push_back(std::move(row));
+  }
+  t.caption =
+      "riding_fraction: share of seeds whose flight ended at the altitude, duration or pulse limit "
+      "rather than by losing the beam or at the ground.";
+  return t;
+}
+
+}  // namespace
+
+void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies, Report& report) {
+  std::vector<Run> all;
+  for (const auto& s : studies) {
+    Section sec;
+    sec.title = s.name + ": multi-pulse flight (laser pointing)";
+    sec.paragraphs.push_back(
+        "Each run flies the vehicle scaled to its mass (Eqs. 14, 22) pulse by pulse at the vehicle's "
+        "frequency: the "
+        "controller places the beam, the data-map gives the velocity and spin increments at the incidence, "
+        "times the "
+        "decay factor of Eqs. 10-11, and the 6-DOF equations carry the vehicle to the next pulse "
+        "(docs/flight.md). "
+        "Altitude and vertical velocity against time are the paper's Fig. 3a-b.");
+    const std::vector<Run> runs = load_runs(db, s.name);
+    if (runs.empty()) {
+      sec.paragraphs.push_back("No complete runs.");
+      report.sections.push_back(std::move(sec));
+      continue;
+    }
+    std::map<std::string, int> seeds_per_group;
+    for (const Run& r : runs) seeds_per_group[r.variant + "|" + r.mass_label()]++;
+    bool several_seeds = false;
+    for (const auto& [k, n] : seeds_per_group) several_seeds |= n > 1;
+
+    Table t;
+    t.title = "Runs";
+    t.columns = {"variant",
+                 "seed",
+                 "mass_kg",
+                 "termination",
+                 "flight_time_s",
+                 "pulses",
+                 "max_altitude_m",
+                 "final_vertical_velocity_mps",
+                 "max_lateral_offset_m",
+                 "max_angular_offset_deg",
+                 "evaluations_per_pulse",
+                 "wall_time_s"};
+    for (const Run& r : runs) {
+      std::vector<db::Value> row;
+      row.emplace_back(r.variant);
+      row.emplace_back(r.seed);
+      row.emplace_back(r.get("mass_kg"));
+      row.emplace_back(r.termination);
+      for (const char* k :
+           {"flight_time_s", "pulses", "max_altitude_m", "final_vertical_velocity_mps",
+            "max_lateral_offset_m", "max_angular_offset_deg", "evaluations_per_pulse", "wall_time_s"})
+        row.push_back(number_or_null(r.get(k)));
+      t.rows.push_back(std::move(row));
+    }
+    sec.tables.push_back(comparison(runs, false));
+    sec.tables.push_back(std::move(t));
+
+    // Trajectories, thinned to about 400 points per run.
+    json values = json::array();
+    for (const Run& r : runs) {
+      const std::int64_t pulses = static_cast<std::int64_t>(std::max(1.0, r.get("pulses")));
+      const std::int64_t stride = std::max<std::int64_t>(1, pulses / 400);
+      const auto traj = db.query(
+          "SELECT t_s, x_m, vx_mps, lateral_offset_m, angular_offset_rad FROM trajectory WHERE run_id = ?1 "
+          "AND "
+          "(pulse % ?2 = 0 OR pulse = (SELECT MAX(pulse) FROM trajectory WHERE run_id = ?1)) ORDER BY pulse",
+          {r.id, stride});
+      const std::string label = r.label(several_seeds);
+      for (const auto& row : traj.rows)
+        values.push_back({{"run", label},
+                          {"t_s", as_double(row[0])},
+                          {"altitude_m", as_double(row[1])},
+                          {"vertical_velocity_mps", as_double(row[2])},
+                          {"lateral_offset_mm", 1000 * as_double(row[3])},
+                          {"angular_offset_deg", as_double(row[4]) * 180.0 / M_PI}});
+    }
+    auto figure = [&](const char* title, const char* field, const char* axis, const char* caption) {
+      Figure f;
+      f.title = title;
+      f.caption = caption;
+      f.vega_lite = vega_lines(values, "t_s", "time (s)", field, axis);
+      sec.figures.push_back(std::move(f));
+    };
+    figure("Altitude against time (Fig. 3a)", "altitude_m", "altitude (m)",
+           "Altitude at each pulse. Flights end at the altitude or duration limit, at the ground, or when "
+           "the beam "
+           "is lost (the incidence leaves the data-map).");
+    figure("Vertical velocity against time (Fig. 3b)", "vertical_velocity_mps", "vertical velocity (m/s)",
+           "Under geometric scaling the heavier vehicles fly faster: the drag term shrinks as (m0/m)^(1/3) "
+           "(Eq. 37).");
+    figure("Lateral offset against time", "lateral_offset_mm", "distance from the launch axis (mm)",
+           "Distance of the centre of mass from the launch axis (R of Eqs. 12-13).");
+    figure("Angular offset against time", "angular_offset_deg", "angle between axis and beam (deg)",
+           "Angle between the vehicle axis and the beam (alpha of Eq. 12).");
+    report.sections.push_back(std::move(sec));
+    all.insert(all.end(), runs.begin(), runs.end());
+  }
+  if (studies.size() > 1 && !all.empty()) {
+    Section sec;
+    sec.title = "Flight studies compared";
+    sec.tables.push_back(comparison(all, true));
+    report.sections.push_back(std::move(sec));
+  }
+}
+
+}  // namespace beamride::reports
