@@ -97,11 +97,14 @@ TEST(ExactRiemann, SodStarState) {
 // regression in any scheme fails; second-order reconstructions must beat first order; and the order
 // must be at least 0.45 — discontinuous solutions converge at 1/2 (contacts, first order) to 1 (shocks),
 // a broken scheme shows an order near 0.
-TEST(ShockTube, L1ErrorsAndOrderAllSchemes) {
+class ShockTube : public ::testing::TestWithParam<int> {};
+
+TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
   const Flux fluxes[] = {Flux::kAusmdv, Flux::kHllc};
   const Reconstruction recs[] = {Reconstruction::kFirstOrder, Reconstruction::kMusclPrimitive,
                                  Reconstruction::kMusclCharacteristic};
-  for (const RiemannCase& c : kCases)
+  const RiemannCase& c = kCases[GetParam()];
+  {
     for (Flux f : fluxes) {
       double e400_first = 0.0;
       for (Reconstruction r : recs) {
@@ -117,6 +120,9 @@ TEST(ShockTube, L1ErrorsAndOrderAllSchemes) {
       }
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(SodAndToro, ShockTube, ::testing::Range(0, 6),
+                         [](const ::testing::TestParamInfo<int>& i) { return std::string(kCases[i.param].name); });
 
 }  // namespace
 }  // namespace beamride::cfd
