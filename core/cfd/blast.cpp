@@ -41,7 +41,8 @@ double measured_shock_radius(const Solver& solver, const Vec3& center, double am
   for (std::size_t b = 0; b < mean.size(); ++b)
     if (mean[b] >= mean[peak]) peak = b;
   if (!(mean[peak] > ambient_rho * (1.0 + 1e-3)))
-    throw std::runtime_error("measured_shock_radius: no compressed shell found (no blast, or it left the block)");
+    throw std::runtime_error(
+        "measured_shock_radius: no compressed shell found (no blast, or it left the block)");
   if (peak == 0 || peak + 1 >= mean.size()) return r[peak];
   const double ym = mean[peak - 1], y0 = mean[peak], yp = mean[peak + 1];
   const double hm = r[peak] - r[peak - 1], hp = r[peak + 1] - r[peak];

@@ -15,11 +15,13 @@ double Surface::total_area() const {
 
 BodyOfRevolution::BodyOfRevolution(std::vector<ProfilePoint> profile, Vec3 origin, Vec3 axis)
     : profile_(std::move(profile)), origin_(origin) {
-  if (profile_.size() < 3) throw std::invalid_argument("BodyOfRevolution: the profile needs at least 3 points");
+  if (profile_.size() < 3)
+    throw std::invalid_argument("BodyOfRevolution: the profile needs at least 3 points");
   if (profile_.front().r != 0.0 || profile_.back().r != 0.0)
     throw std::invalid_argument("BodyOfRevolution: the profile must start and end on the axis (r = 0)");
   for (const auto& p : profile_)
-    if (!(p.r >= 0.0) || !std::isfinite(p.x)) throw std::invalid_argument("BodyOfRevolution: profile radius < 0");
+    if (!(p.r >= 0.0) || !std::isfinite(p.x))
+      throw std::invalid_argument("BodyOfRevolution: profile radius < 0");
   const double l = norm(axis);
   if (!(l > 0.0)) throw std::invalid_argument("BodyOfRevolution: zero axis");
   axis_ = (1.0 / l) * axis;

@@ -16,11 +16,16 @@ BoundaryKind parse_boundary_kind(const std::string& name) {
 
 std::string to_string(BoundaryKind kind) {
   switch (kind) {
-    case BoundaryKind::kOutflow: return "outflow";
-    case BoundaryKind::kInflow: return "inflow";
-    case BoundaryKind::kSlipWall: return "slip-wall";
-    case BoundaryKind::kSymmetry: return "symmetry";
-    case BoundaryKind::kPeriodic: return "periodic";
+    case BoundaryKind::kOutflow:
+      return "outflow";
+    case BoundaryKind::kInflow:
+      return "inflow";
+    case BoundaryKind::kSlipWall:
+      return "slip-wall";
+    case BoundaryKind::kSymmetry:
+      return "symmetry";
+    case BoundaryKind::kPeriodic:
+      return "periodic";
   }
   return "?";
 }

@@ -25,7 +25,8 @@ double deposit_energy(Solver& solver, const std::vector<double>& energy_J, doubl
   const Grid& g = solver.grid();
   const Extent& e = g.extent();
   if (energy_J.size() != e.cells_with_ghosts())
-    throw std::invalid_argument("deposit_energy: the energy field must have one value per cell (ghosts included)");
+    throw std::invalid_argument(
+        "deposit_energy: the energy field must have one value per cell (ghosts included)");
   Field& u = solver.conserved();
   double total = 0.0;
   for (int k = 0; k < e.nk; ++k)
@@ -68,10 +69,13 @@ std::vector<double> uniform_energy_field(const Grid& grid, double energy_J, doub
         for (int i = 0; i < e.ni; ++i) {
           if (norm(away(source, grid.center(i, j, k))) >= radius) continue;
           const double v = grid.volume(i, j, k);
-          if (pass == 0) vol += v;
-          else f[e.index(i, j, k)] = energy_J * v / vol;
+          if (pass == 0)
+            vol += v;
+          else
+            f[e.index(i, j, k)] = energy_J * v / vol;
         }
-  if (!(vol > 0.0)) throw std::invalid_argument("uniform_energy_field: no cell centre within the source radius");
+  if (!(vol > 0.0))
+    throw std::invalid_argument("uniform_energy_field: no cell centre within the source radius");
   return f;
 }
 

@@ -11,7 +11,8 @@ Grid Grid::uniform(const std::array<int, 3>& cells, const std::array<std::array<
   Grid g;
   for (int d = 0; d < 3; ++d) {
     if (cells[d] < 1) throw std::invalid_argument("Grid::uniform: cells must be >= 1 in every direction");
-    if (!(box[d][1] > box[d][0])) throw std::invalid_argument("Grid::uniform: box upper bound must exceed lower");
+    if (!(box[d][1] > box[d][0]))
+      throw std::invalid_argument("Grid::uniform: box upper bound must exceed lower");
     g.dx_[d] = (box[d][1] - box[d][0]) / cells[d];
     g.origin_[d] = box[d][0];
   }
@@ -121,9 +122,12 @@ Grid Grid::curvilinear(const std::array<int, 3>& cells, const std::vector<Vec3>&
           if (ih < ni + ng && jh < nj + ng && kh < nk + ng) {
             shi = g.face_area(d, ih, jh, kh);
           } else {  // outermost ghost face: compute from nodes
-            if (d == 0) shi = quad(node(ih, j, k), node(ih, j + 1, k), node(ih, j + 1, k + 1), node(ih, j, k + 1));
-            if (d == 1) shi = quad(node(i, jh, k), node(i, jh, k + 1), node(i + 1, jh, k + 1), node(i + 1, jh, k));
-            if (d == 2) shi = quad(node(i, j, kh), node(i + 1, j, kh), node(i + 1, j + 1, kh), node(i, j + 1, kh));
+            if (d == 0)
+              shi = quad(node(ih, j, k), node(ih, j + 1, k), node(ih, j + 1, k + 1), node(ih, j, k + 1));
+            if (d == 1)
+              shi = quad(node(i, jh, k), node(i, jh, k + 1), node(i + 1, jh, k + 1), node(i + 1, jh, k));
+            if (d == 2)
+              shi = quad(node(i, j, kh), node(i + 1, j, kh), node(i + 1, j + 1, kh), node(i, j + 1, kh));
           }
           v += dot(fc(d, ih, jh, kh), shi) - dot(fc(d, i, j, k), slo);
         }
@@ -140,7 +144,8 @@ Grid Grid::curvilinear(const std::array<int, 3>& cells, const std::vector<Vec3>&
 
 Vec3 Grid::center(int i, int j, int k) const {
   if (uniform_)
-    return {origin_[0] + (i + 0.5) * dx_[0], origin_[1] + (j + 0.5) * dx_[1], origin_[2] + (k + 0.5) * dx_[2]};
+    return {origin_[0] + (i + 0.5) * dx_[0], origin_[1] + (j + 0.5) * dx_[1],
+            origin_[2] + (k + 0.5) * dx_[2]};
   const std::size_t c = extent_.index(i, j, k);
   return {center_[0][c], center_[1][c], center_[2][c]};
 }

@@ -78,8 +78,9 @@ ImmersedBoundary::ImmersedBoundary(const Grid& grid, const BodyOfRevolution& bod
             break;
           }
           if (attempt == 3)
-            throw std::invalid_argument("ImmersedBoundary: no fluid cell near the image point of a ghost cell "
-                                        "(the body is thinner than the grid resolves)");
+            throw std::invalid_argument(
+                "ImmersedBoundary: no fluid cell near the image point of a ghost cell "
+                "(the body is thinner than the grid resolves)");
           xi = xi + (0.5 * h) * g.normal;  // push the image point further out
         }
         ghosts_.push_back(g);
@@ -131,7 +132,8 @@ double interpolate(const Grid& grid, const Field& w, int var, const Vec3& x) {
   return r;
 }
 
-ForceMoment integrate_pressure(const Grid& grid, const Field& w, const Surface& surface, const Vec3& reference) {
+ForceMoment integrate_pressure(const Grid& grid, const Field& w, const Surface& surface,
+                               const Vec3& reference) {
   ForceMoment fm;
   for (std::size_t t = 0; t < surface.area.size(); ++t) {
     const double p = interpolate(grid, w, IPR, surface.centroid[t]);

@@ -48,7 +48,8 @@ struct ForceMoment {
   Vec3 force{0, 0, 0};
   Vec3 moment{0, 0, 0};
 };
-ForceMoment integrate_pressure(const Grid& grid, const Field& w, const Surface& surface, const Vec3& reference);
+ForceMoment integrate_pressure(const Grid& grid, const Field& w, const Surface& surface,
+                               const Vec3& reference);
 
 // Trilinear interpolation of primitive variable `var` at point x from cell centres (uniform blocks);
 // points outside the cell-centre lattice are clamped to it.

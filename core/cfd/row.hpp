@@ -12,9 +12,7 @@ namespace beamride::cfd {
 
 struct ConstRow {
   const double* v[kNumVars];
-  ConstRow shifted(std::ptrdiff_t s) const {
-    return {{v[0] + s, v[1] + s, v[2] + s, v[3] + s, v[4] + s}};
-  }
+  ConstRow shifted(std::ptrdiff_t s) const { return {{v[0] + s, v[1] + s, v[2] + s, v[3] + s, v[4] + s}}; }
 };
 struct Row {
   double* v[kNumVars];

@@ -19,12 +19,15 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
     : grid_(std::move(grid)), options_(options), boundaries_(boundaries) {
   const Extent& e = grid_.extent();
   if (!(options_.gamma > 1.0)) throw std::invalid_argument("Solver: gamma must exceed 1");
-  if (!(options_.cfl > 0.0 && options_.cfl <= 1.0)) throw std::invalid_argument("Solver: cfl must be in (0, 1]");
+  if (!(options_.cfl > 0.0 && options_.cfl <= 1.0))
+    throw std::invalid_argument("Solver: cfl must be in (0, 1]");
   for (int d = 0; d < 3; ++d) {
     const bool lo = boundaries_.side[d][0].kind == BoundaryKind::kPeriodic;
     const bool hi = boundaries_.side[d][1].kind == BoundaryKind::kPeriodic;
-    if (lo != hi) throw std::invalid_argument("Solver: periodic boundaries must be set on both sides of a direction");
-    if (lo && e.n(d) < e.ng) throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells");
+    if (lo != hi)
+      throw std::invalid_argument("Solver: periodic boundaries must be set on both sides of a direction");
+    if (lo && e.n(d) < e.ng)
+      throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells");
     for (int s = 0; s < 2; ++s) {
       const Primitive& q = boundaries_.side[d][s].inflow;
       if (boundaries_.side[d][s].kind == BoundaryKind::kInflow && !(q.rho > 0.0 && q.p > 0.0))
@@ -38,13 +41,11 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   if (options_.shock_fix && options_.flux == Flux::kAusmdv) sound_.assign(e.cells_with_ghosts(), 0.0);
   // explicit thread count, or OpenMP's default for blocks large enough to amortise the fork/join of
   // the ~10 parallel regions of a stage (a 1-D tube on 2 threads would spend most of its time there)
-  threads_ = options_.threads > 0 ? options_.threads
+  threads_ = options_.threads > 0          ? options_.threads
              : e.interior_cells() >= 32768 ? omp_get_max_threads()
                                            : 1;
   bad_cell_.assign(threads_, kNoCell);
 }
-
-
 
 void Solver::initialize(const std::function<Primitive(const Vec3&)>& state) {
   const Extent& e = grid_.extent();
@@ -168,8 +169,8 @@ double Solver::cons_to_prim(const Field& u, bool want_rate) {
     if (rate_t[t] > rate) rate = rate_t[t], arg = arg_t[t];
   if (want_rate && !(std::isfinite(rate) && rate > 0.0)) {
     if (arg != kNoCell) throw_bad_cell("wave speed not finite", u, arg);
-    throw SolverError("no wave speed: the flow is at rest with zero sound speed", {-1, -1, -1}, {0, 0, 0}, time_,
-                      steps_, {0, 0, 0, 0, 0});
+    throw SolverError("no wave speed: the flow is at rest with zero sound speed", {-1, -1, -1}, {0, 0, 0},
+                      time_, steps_, {0, 0, 0, 0, 0});
   }
   return rate;
 }
@@ -203,14 +204,19 @@ void Solver::fill_boundaries(Field& w) const {
             int src_m = 0;
             bool reflect = false;
             switch (bs.kind) {
-              case BoundaryKind::kOutflow: src_m = side == 0 ? 0 : n - 1; break;
-              case BoundaryKind::kInflow: break;
+              case BoundaryKind::kOutflow:
+                src_m = side == 0 ? 0 : n - 1;
+                break;
+              case BoundaryKind::kInflow:
+                break;
               case BoundaryKind::kSlipWall:
               case BoundaryKind::kSymmetry:
                 src_m = side == 0 ? g - 1 : n - g;
                 reflect = true;
                 break;
-              case BoundaryKind::kPeriodic: src_m = side == 0 ? n - g : g - 1; break;
+              case BoundaryKind::kPeriodic:
+                src_m = side == 0 ? n - g : g - 1;
+                break;
             }
             if (bs.kind == BoundaryKind::kInflow) {
               w.var(IDN)[dst] = bs.inflow.rho;
@@ -226,7 +232,8 @@ void Solver::fill_boundaries(Field& w) const {
               } else {
                 // mirror the velocity about the boundary face
                 const std::size_t f = index(side == 0 ? 0 : n, a, b);
-                Vec3 s{grid_.face_component(d, 0)[f], grid_.face_component(d, 1)[f], grid_.face_component(d, 2)[f]};
+                Vec3 s{grid_.face_component(d, 0)[f], grid_.face_component(d, 1)[f],
+                       grid_.face_component(d, 2)[f]};
                 s = (1.0 / norm(s)) * s;
                 const Vec3 v{w.var(IVX)[dst], w.var(IVY)[dst], w.var(IVZ)[dst]};
                 const double vn = dot(v, s);
@@ -270,7 +277,8 @@ void Solver::detect_shocks() {
             // pair (a, b) in direction with velocity v and stride s
             auto pair = [&](const double* v, std::ptrdiff_t s, int ia) {
               const int ib = ia + int(s);
-              return (v[ia] - cc[ia] > 0.0 && v[ib] - cc[ib] < 0.0) || (v[ia] + cc[ia] > 0.0 && v[ib] + cc[ib] < 0.0);
+              return (v[ia] - cc[ia] > 0.0 && v[ib] - cc[ib] < 0.0) ||
+                     (v[ia] + cc[ia] > 0.0 && v[ib] + cc[ib] < 0.0);
             };
             unsigned f = 0;
             if (act[0]) f |= (pair(vx, 1, i - 1) || pair(vx, 1, i)) ? 1u : 0u;
@@ -290,7 +298,8 @@ void Solver::detect_shocks() {
             auto un = [&](std::size_t cell, std::size_t face) {
               const Vec3 sn{grid_.face_component(d, 0)[face], grid_.face_component(d, 1)[face],
                             grid_.face_component(d, 2)[face]};
-              return (w_.var(IVX)[cell] * sn[0] + w_.var(IVY)[cell] * sn[1] + w_.var(IVZ)[cell] * sn[2]) / norm(sn);
+              return (w_.var(IVX)[cell] * sn[0] + w_.var(IVY)[cell] * sn[1] + w_.var(IVZ)[cell] * sn[2]) /
+                     norm(sn);
             };
             const double cm = cs[c - s], c0 = cs[c], cp = cs[c + s];
             const double um = un(c - s, c), uc_lo = un(c, c), uc_hi = un(c, c + s), up = un(c + s, c + s);
@@ -311,7 +320,8 @@ double Solver::stable_dt() {
 
 void Solver::step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt))
-    throw SolverError("time step not positive and finite", {-1, -1, -1}, {0, 0, 0}, time_, steps_, {dt, 0, 0, 0, 0});
+    throw SolverError("time step not positive and finite", {-1, -1, -1}, {0, 0, 0}, time_, steps_,
+                      {dt, 0, 0, 0, 0});
   const RkTable tab = rk_table(options_.time);
   const bool shock_fix = options_.shock_fix && options_.flux == Flux::kAusmdv;
   for (int s = 0; s < tab.stages; ++s) {
@@ -376,7 +386,8 @@ Totals Solver::totals() const {
 void Solver::throw_bad_cell(const std::string& what, const Field& u, std::size_t cell) const {
   const Extent& e = grid_.extent();
   const int si = e.si(), sj = e.sj();
-  const int i = int(cell % si) - e.ng, j = int((cell / si) % sj) - e.ng, k = int(cell / (std::size_t(si) * sj)) - e.ng;
+  const int i = int(cell % si) - e.ng, j = int((cell / si) % sj) - e.ng,
+            k = int(cell / (std::size_t(si) * sj)) - e.ng;
   std::array<double, kNumVars> q;
   for (int v = 0; v < kNumVars; ++v) q[v] = u.var(v)[cell];
   const Vec3 x = grid_.center(i, j, k);
@@ -384,9 +395,9 @@ void Solver::throw_bad_cell(const std::string& what, const Field& u, std::size_t
   const double p = (options_.gamma - 1.0) * (q[4] - 0.5 * (q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) / rho);
   std::ostringstream os;
   os.precision(6);
-  os << what << " at cell (" << i << ", " << j << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
-     << ") m, t = " << time_ << " s, step " << steps_ << ": rho = " << rho << ", momentum = (" << q[1] << ", "
-     << q[2] << ", " << q[3] << "), E = " << q[4] << ", p = " << p;
+  os << what << " at cell (" << i << ", " << j << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", "
+     << x[2] << ") m, t = " << time_ << " s, step " << steps_ << ": rho = " << rho << ", momentum = (" << q[1]
+     << ", " << q[2] << ", " << q[3] << "), E = " << q[4] << ", p = " << p;
   throw SolverError(os.str(), {i, j, k}, x, time_, steps_, q);
 }
 

@@ -14,7 +14,12 @@ class SolverError : public std::runtime_error {
  public:
   SolverError(const std::string& what, std::array<int, 3> cell, Vec3 position, double time, long step,
               std::array<double, kNumVars> conserved)
-      : std::runtime_error(what), cell_(cell), position_(position), time_(time), step_(step), conserved_(conserved) {}
+      : std::runtime_error(what),
+        cell_(cell),
+        position_(position),
+        time_(time),
+        step_(step),
+        conserved_(conserved) {}
   const std::array<int, 3>& cell() const { return cell_; }  // (-1,-1,-1) when no cell is concerned
   const Vec3& position() const { return position_; }
   double time() const { return time_; }

@@ -1,5 +1,6 @@
 // Variables of the compressible Euler equations, stored as structure of arrays (DESIGN §4.4).
-// Conserved: (rho, rho u, rho v, rho w, E); primitive: (rho, u, v, w, p); ideal gas, p = (gamma-1)(E - rho|V|^2/2).
+// Conserved: (rho, rho u, rho v, rho w, E); primitive: (rho, u, v, w, p); ideal gas, p = (gamma-1)(E -
+// rho|V|^2/2).
 #pragma once
 
 #include <array>
@@ -13,14 +14,24 @@ enum PrimitiveIndex : int { IVX = 1, IVY = 2, IVZ = 3, IPR = 4 };
 
 using Vec3 = std::array<double, 3>;
 
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 inline Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-inline Vec3 operator+(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-inline Vec3 operator-(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline Vec3 operator*(double s, const Vec3& a) { return {s * a[0], s * a[1], s * a[2]}; }
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline Vec3 operator+(const Vec3& a, const Vec3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+inline Vec3 operator-(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+inline Vec3 operator*(double s, const Vec3& a) {
+  return {s * a[0], s * a[1], s * a[2]};
+}
+inline double norm(const Vec3& a) {
+  return std::sqrt(dot(a, a));
+}
 
 // One primitive state (rho, u, v, w, p).
 struct Primitive {

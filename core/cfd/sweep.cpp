@@ -19,7 +19,8 @@ namespace {
 constexpr std::size_t kNoCell = std::numeric_limits<std::size_t>::max();
 }  // namespace
 
-void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, double a, double b, double cdt) {
+void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, double a, double b,
+                              double cdt) {
   const Extent& e = grid_.extent();
   if (scratch_.empty()) {
     const int len = e.ni + 2 * e.ng;
@@ -28,8 +29,8 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
     scratch_bytes_ = 0;
     for (auto& s : scratch_) {
       s = std::make_unique<SweepScratch>();
-      for (RowBuffer* r : {&s->xlo, &s->xhi, &s->xflux, &s->ylo, &s->yhi, &s->yhi_prev, &s->yflux, &s->yflux_prev,
-                           &s->zlo, &s->du})
+      for (RowBuffer* r : {&s->xlo, &s->xhi, &s->xflux, &s->ylo, &s->yhi, &s->yhi_prev, &s->yflux,
+                           &s->yflux_prev, &s->zlo, &s->du})
         r->resize(len);
       if (e.nk > 1)
         for (RowBuffer* r : {&s->zhi_prev, &s->zhi_cur, &s->zflux_prev, &s->zflux_cur}) r->resize(int(plane));
@@ -52,7 +53,9 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
   }
   std::size_t bad = kNoCell;
   for (std::size_t c : bad_cell_) bad = std::min(bad, c);
-  if (bad != kNoCell) throw_bad_cell("non-physical state after the update (density or pressure not positive, or not finite)", uout, bad);
+  if (bad != kNoCell)
+    throw_bad_cell("non-physical state after the update (density or pressure not positive, or not finite)",
+                   uout, bad);
 }
 
 template <bool kCurv>
@@ -65,7 +68,8 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
   const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
   const ReconstructRowFn recon = reconstruction_row(options_.reconstruction);
   const FluxRowFn flux = flux_row(options_.flux);
-  const bool shock_fix = options_.shock_fix && options_.flux == Flux::kAusmdv && (act[0] + act[1] + act[2] > 1);
+  const bool shock_fix =
+      options_.shock_fix && options_.flux == Flux::kAusmdv && (act[0] + act[1] + act[2] > 1);
   const double* mask = body_ ? body_->fluid_mask().data() : nullptr;
   const double inv_d[3] = {1.0 / grid_.spacing(0), 1.0 / grid_.spacing(1), 1.0 / grid_.spacing(2)};
 
@@ -73,8 +77,8 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
   // global frame (curvilinear).
   auto wrow = [&](int d, std::size_t o) -> ConstRow {
     if constexpr (kCurv) d = 0;
-    return {{w_.var(IDN) + o, w_.var(IVX + d) + o, w_.var(IVX + (d + 1) % 3) + o, w_.var(IVX + (d + 2) % 3) + o,
-             w_.var(IPR) + o}};
+    return {{w_.var(IDN) + o, w_.var(IVX + d) + o, w_.var(IVX + (d + 1) % 3) + o,
+             w_.var(IVX + (d + 2) % 3) + o, w_.var(IPR) + o}};
   };
   // Conserved index of the direction-frame flux component v.
   auto cons_index = [](int d, int v) {
@@ -91,7 +95,8 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
       // rotate the three-cell stencil into the basis of the centre cell's mean normal in direction d
       Row bn = S.basis_n.row(), b1 = S.basis_t1.row(), b2 = S.basis_t2.row();
       Row rm = S.rot_m.row(), r0 = S.rot_0.row(), rp = S.rot_p.row();
-      const double *f0 = grid_.face_component(d, 0), *f1 = grid_.face_component(d, 1), *f2 = grid_.face_component(d, 2);
+      const double *f0 = grid_.face_component(d, 0), *f1 = grid_.face_component(d, 1),
+                   *f2 = grid_.face_component(d, 2);
       const double *vx = w_.var(IVX), *vy = w_.var(IVY), *vz = w_.var(IVZ);
       for (int i = 0; i < n; ++i) {
         const std::size_t c = o + i;
@@ -147,7 +152,8 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
     }
     const double *f0 = nullptr, *f1 = nullptr, *f2 = nullptr;
     if constexpr (kCurv) {
-      f0 = grid_.face_component(d, 0) + of, f1 = grid_.face_component(d, 1) + of, f2 = grid_.face_component(d, 2) + of;
+      f0 = grid_.face_component(d, 0) + of, f1 = grid_.face_component(d, 1) + of,
+      f2 = grid_.face_component(d, 2) + of;
       for (int i = 0; i < n; ++i) {
         Vec3 nn{f0[i], f1[i], f2[i]};
         nn = (1.0 / norm(nn)) * nn;

@@ -29,9 +29,9 @@ struct SweepScratch {
   RowBuffer rot_m, rot_0, rot_p, basis_n, basis_t1, basis_t2;
   std::size_t bytes() const {
     std::size_t b = 0;
-    for (const RowBuffer* r : {&xlo, &xhi, &xflux, &ylo, &yhi, &yhi_prev, &yflux, &yflux_prev, &zlo, &du, &zhi_prev,
-                               &zhi_cur, &zflux_prev, &zflux_cur, &rot_m, &rot_0, &rot_p, &basis_n, &basis_t1,
-                               &basis_t2})
+    for (const RowBuffer* r : {&xlo,        &xhi,   &xflux, &ylo,      &yhi,      &yhi_prev,   &yflux,
+                               &yflux_prev, &zlo,   &du,    &zhi_prev, &zhi_cur,  &zflux_prev, &zflux_cur,
+                               &rot_m,      &rot_0, &rot_p, &basis_n,  &basis_t1, &basis_t2})
       b += r->data.size() * sizeof(double);
     return b;
   }

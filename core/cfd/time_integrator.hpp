@@ -17,9 +17,12 @@ struct RkTable {
 
 inline RkTable rk_table(TimeScheme s) {
   switch (s) {
-    case TimeScheme::kEuler: return {1, {0.0}, {1.0}, {1.0}};
-    case TimeScheme::kSspRk2: return {2, {0.0, 0.5}, {1.0, 0.5}, {1.0, 0.5}};
-    case TimeScheme::kSspRk3: return {3, {0.0, 0.75, 1.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}};
+    case TimeScheme::kEuler:
+      return {1, {0.0}, {1.0}, {1.0}};
+    case TimeScheme::kSspRk2:
+      return {2, {0.0, 0.5}, {1.0, 0.5}, {1.0, 0.5}};
+    case TimeScheme::kSspRk3:
+      return {3, {0.0, 0.75, 1.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}};
   }
   throw std::invalid_argument("unknown time scheme");
 }

@@ -29,9 +29,9 @@ void write_vtk(Solver& solver, std::ostream& out, const std::string& title) {
         for (int i = 0; i < e.ni; ++i) f(e.index(i, j, k), i, j, k);
   };
   if (g.is_uniform()) {
-    out << "DATASET STRUCTURED_POINTS\nDIMENSIONS " << e.ni + 1 << ' ' << e.nj + 1 << ' ' << e.nk + 1 << "\nORIGIN "
-        << g.origin()[0] << ' ' << g.origin()[1] << ' ' << g.origin()[2] << "\nSPACING " << g.spacing(0) << ' '
-        << g.spacing(1) << ' ' << g.spacing(2) << "\nCELL_DATA " << n << '\n';
+    out << "DATASET STRUCTURED_POINTS\nDIMENSIONS " << e.ni + 1 << ' ' << e.nj + 1 << ' ' << e.nk + 1
+        << "\nORIGIN " << g.origin()[0] << ' ' << g.origin()[1] << ' ' << g.origin()[2] << "\nSPACING "
+        << g.spacing(0) << ' ' << g.spacing(1) << ' ' << g.spacing(2) << "\nCELL_DATA " << n << '\n';
   } else {
     out << "DATASET STRUCTURED_GRID\nDIMENSIONS " << e.ni << ' ' << e.nj << ' ' << e.nk << "\nPOINTS " << n
         << " float\n";

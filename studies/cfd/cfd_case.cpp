@@ -9,10 +9,14 @@
 namespace beamride::studies {
 
 namespace {
-cfd::Vec3 vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+cfd::Vec3 vec3(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 }  // namespace
 
-CfdCase load_cfd_case(const std::string& path) { return parse_cfd_case(load_json_file(path), path); }
+CfdCase load_cfd_case(const std::string& path) {
+  return parse_cfd_case(load_json_file(path), path);
+}
 
 CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
   validate_or_throw(embedded_schema("cfd_case.schema.json"), doc, source);
@@ -25,7 +29,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
   cfd::SolverOptions& o = c.options;
   o.gamma = doc.value("gamma", 1.4);
   o.flux = cfd::parse_flux(doc.value("flux", std::string("ausmdv")));
-  o.reconstruction = cfd::parse_reconstruction(doc.value("reconstruction", std::string("muscl-characteristic")));
+  o.reconstruction =
+      cfd::parse_reconstruction(doc.value("reconstruction", std::string("muscl-characteristic")));
   o.time = cfd::parse_time_scheme(doc.value("time", std::string("ssp-rk2")));
   o.cfl = doc.value("cfl", 0.5);
   o.shock_fix = doc.value("shock_fix", true);
@@ -46,7 +51,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
     c.box[c.axis] = {0.0, length};
     c.x0 = doc.value("x0", 0.5 * length);
     if (!(c.x0 > 0.0 && c.x0 < length))
-      issues.push_back({"/x0", "a position inside the tube (0, " + std::to_string(length) + ")", std::to_string(c.x0)});
+      issues.push_back(
+          {"/x0", "a position inside the tube (0, " + std::to_string(length) + ")", std::to_string(c.x0)});
     auto state = [](const nlohmann::json& j) {
       return CfdState1D{j.at("rho").get<double>(), j.at("u").get<double>(), j.at("p").get<double>()};
     };
@@ -59,7 +65,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
       c.cells[d] = doc.at("cells")[d].get<int>();
       c.box[d] = {doc.at("box")[d][0].get<double>(), doc.at("box")[d][1].get<double>()};
       if (!(c.box[d][1] > c.box[d][0]))
-        issues.push_back({"/box/" + std::to_string(d), "an interval [lo, hi] with hi > lo", describe(doc["box"][d])});
+        issues.push_back(
+            {"/box/" + std::to_string(d), "an interval [lo, hi] with hi > lo", describe(doc["box"][d])});
     }
     c.energy_J = doc.at("energy").get<double>();
     c.rho = doc.at("rho").get<double>();
@@ -69,11 +76,12 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
       for (int d = 0; d < 3; ++d) {
         for (int s = 0; s < 2; ++s)
           if (doc["boundaries"].contains(names[d][s]))
-            c.boundaries.side[d][s].kind = cfd::parse_boundary_kind(doc["boundaries"][names[d][s]].get<std::string>());
+            c.boundaries.side[d][s].kind =
+                cfd::parse_boundary_kind(doc["boundaries"][names[d][s]].get<std::string>());
         if ((c.boundaries.side[d][0].kind == cfd::BoundaryKind::kPeriodic) !=
             (c.boundaries.side[d][1].kind == cfd::BoundaryKind::kPeriodic))
-          issues.push_back({std::string("/boundaries/") + names[d][1], "periodic on both sides of a direction",
-                            "periodic on one side only"});
+          issues.push_back({std::string("/boundaries/") + names[d][1],
+                            "periodic on both sides of a direction", "periodic on one side only"});
       }
     }
     double hmax = 0.0;
@@ -86,7 +94,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
     if (c.kind == CfdCase::Kind::kSedov) {
       for (int d = 0; d < 3; ++d) c.center[d] = 0.5 * (c.box[d][0] + c.box[d][1]);
       if (doc.contains("center")) c.center = vec3(doc["center"]);
-      if (!inside(c.center)) issues.push_back({"/center", "a point inside the box", describe(doc.at("center"))});
+      if (!inside(c.center))
+        issues.push_back({"/center", "a point inside the box", describe(doc.at("center"))});
       double hmin = 1e300;
       for (int d = 0; d < 3; ++d)
         if (c.cells[d] > 1) hmin = std::min(hmin, (c.box[d][1] - c.box[d][0]) / c.cells[d]);
@@ -94,7 +103,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
       c.internal_fraction = 1.0;
     } else {
       c.center = vec3(doc.at("blast_center"));
-      if (!inside(c.center)) issues.push_back({"/blast_center", "a point inside the box", describe(doc["blast_center"])});
+      if (!inside(c.center))
+        issues.push_back({"/blast_center", "a point inside the box", describe(doc["blast_center"])});
       if (doc.contains("velocity")) c.velocity = vec3(doc["velocity"]);
       c.source_radius_m = doc.value("source_radius_m", 3.0 * hmax);
       if (doc.contains("source_direction")) {
@@ -111,7 +121,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
           c.body.emplace(cfd::BodyOfRevolution::sphere(c.body_center, b.at("radius_m").get<double>(), 128));
         } else if (shape == "cylinder") {
           c.body_center = vec3(b.at("center"));
-          c.body.emplace(cfd::BodyOfRevolution::cylinder(c.body_center, vec3(b.at("axis")), b.at("radius_m").get<double>(),
+          c.body.emplace(cfd::BodyOfRevolution::cylinder(c.body_center, vec3(b.at("axis")),
+                                                         b.at("radius_m").get<double>(),
                                                          b.at("length_m").get<double>()));
         } else {
           std::vector<cfd::ProfilePoint> pts;

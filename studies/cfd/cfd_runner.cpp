@@ -70,8 +70,8 @@ nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
     s.initialize([&](const cfd::Vec3&) { return cfd::Primitive{c.rho, c.velocity, c.p_ambient}; });
     if (c.body) s.set_body(*c.body);
     const cfd::DepositionSource src{c.center, c.source_direction};
-    const double e = cfd::deposit_energy(s, cfd::uniform_energy_field(s.grid(), c.energy_J, c.source_radius_m, src),
-                                         c.internal_fraction, src);
+    const double e = cfd::deposit_energy(
+        s, cfd::uniform_energy_field(s.grid(), c.energy_J, c.source_radius_m, src), c.internal_fraction, src);
     summary["energy_deposited_J"] = e;
   }
   const cfd::Totals t0 = s.totals();
@@ -98,8 +98,9 @@ nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
     forces = open_out(dir / "forces.csv");
     forces << "step,t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm\n";
     last_fm = cfd::integrate_pressure(s.grid(), s.primitives(), surface, c.moment_point);
-    forces << fmt::format("0,0,{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", last_fm.force[0], last_fm.force[1],
-                          last_fm.force[2], last_fm.moment[0], last_fm.moment[1], last_fm.moment[2]);
+    forces << fmt::format("0,0,{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", last_fm.force[0],
+                          last_fm.force[1], last_fm.force[2], last_fm.moment[0], last_fm.moment[1],
+                          last_fm.moment[2]);
   }
 
   auto after_step = [&] {
@@ -109,12 +110,14 @@ nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
   };
   const auto start = std::chrono::steady_clock::now();
   long steps = 0;
-  if (c.t_end) steps = s.advance(*c.t_end, c.max_steps, after_step);
-  else steps = s.advance(std::numeric_limits<double>::infinity(), *c.steps, after_step);
+  if (c.t_end)
+    steps = s.advance(*c.t_end, c.max_steps, after_step);
+  else
+    steps = s.advance(std::numeric_limits<double>::infinity(), *c.steps, after_step);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (c.t_end && s.time() < *c.t_end)
-    throw std::runtime_error(fmt::format("max_steps = {} reached at t = {:.6g} s before t_end = {:.6g} s", c.max_steps,
-                                         s.time(), *c.t_end));
+    throw std::runtime_error(fmt::format("max_steps = {} reached at t = {:.6g} s before t_end = {:.6g} s",
+                                         c.max_steps, s.time(), *c.t_end));
   const cfd::Totals t1 = s.totals();
   const std::size_t cells = std::size_t(c.cells[0]) * c.cells[1] * c.cells[2];
 

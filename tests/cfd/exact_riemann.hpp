@@ -27,7 +27,7 @@ class ExactRiemann {
   // State at similarity coordinate s = (x - x0)/t (Toro §4.5).
   State1D sample(double s) const {
     const double g = g_;
-    if (s <= us_) {  // left of the contact
+    if (s <= us_) {      // left of the contact
       if (ps_ > l_.p) {  // left shock
         const double pr = ps_ / l_.p;
         const double sl = l_.u - cl_ * std::sqrt((g + 1) / (2 * g) * pr + (g - 1) / (2 * g));
@@ -77,8 +77,9 @@ class ExactRiemann {
   void solve() {
     // two-rarefaction initial guess (Toro eq. 4.46), then Newton to 1e-14 relative change
     const double g = g_, z = (g - 1) / (2 * g);
-    double p = std::pow((cl_ + cr_ - 0.5 * (g - 1) * (r_.u - l_.u)) / (cl_ / std::pow(l_.p, z) + cr_ / std::pow(r_.p, z)),
-                        1 / z);
+    double p = std::pow(
+        (cl_ + cr_ - 0.5 * (g - 1) * (r_.u - l_.u)) / (cl_ / std::pow(l_.p, z) + cr_ / std::pow(r_.p, z)),
+        1 / z);
     p = std::max(p, 1e-12);
     for (int it = 0; it < 200; ++it) {
       double fl, dl, fr, dr;

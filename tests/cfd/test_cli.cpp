@@ -1,8 +1,8 @@
 // `beamride cfd` end to end: the issue's shock_tube case into a temporary directory, its summary and
 // profile checked against the exact solution; bad input exits with status 2 naming the JSON path.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -33,7 +33,8 @@ CliRun run(const std::string& args, const fs::path& dir) {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("beamride_test_cfd_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("beamride_test_cfd_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -41,7 +42,8 @@ fs::path temp_dir(const std::string& name) {
 
 TEST(CfdCli, ShockTubeAlongYWritesSummaryAndProfile) {
   const fs::path d = temp_dir("tube");
-  std::ofstream(d / "case.json") << R"({"case": "shock_tube", "axis": "y", "cells": 400, "gamma": 1.4, "x0": 0.5, "t_end": 0.2,
+  std::ofstream(d / "case.json")
+      << R"({"case": "shock_tube", "axis": "y", "cells": 400, "gamma": 1.4, "x0": 0.5, "t_end": 0.2,
  "left": {"rho": 1.0, "u": 0.0, "p": 1.0}, "right": {"rho": 0.125, "u": 0.0, "p": 0.1},
  "flux": "ausmdv", "reconstruction": "muscl-characteristic", "limiter": "minmod",
  "time": "ssp-rk2", "cfl": 0.5})";
@@ -93,7 +95,8 @@ TEST(CfdCli, BadInputExitsWithStatus2NamingThePath) {
 
 TEST(CfdCli, SedovStepsAndBlastBodyForces) {
   const fs::path d = temp_dir("blast");
-  std::ofstream(d / "sedov.json") << R"({"case": "sedov", "cells": [16, 16, 16], "box": [[-0.5, 0.5], [-0.5, 0.5], [-0.5, 0.5]],
+  std::ofstream(d / "sedov.json")
+      << R"({"case": "sedov", "cells": [16, 16, 16], "box": [[-0.5, 0.5], [-0.5, 0.5], [-0.5, 0.5]],
     "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "steps": 10, "source_radius_cells": 1.5, "vtk": false})";
   CliRun r = run("cfd " + (d / "sedov.json").string() + " --out " + (d / "s").string(), d);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -103,7 +106,8 @@ TEST(CfdCli, SedovStepsAndBlastBodyForces) {
   EXPECT_GT(s["shock_radius_m"].get<double>(), 0.0);
   // at CFL 0.5 no signal has travelled more than 5 of the 6.5 cells to the boundary: energy exact
   EXPECT_NEAR(s["energy_relative_change"].get<double>(), 0.0, 1e-12);
-  std::ofstream(d / "body.json") << R"({"case": "blast_body", "cells": [24, 16, 16], "box": [[-0.6, 0.6], [-0.4, 0.4], [-0.4, 0.4]],
+  std::ofstream(d / "body.json")
+      << R"({"case": "blast_body", "cells": [24, 16, 16], "box": [[-0.6, 0.6], [-0.4, 0.4], [-0.4, 0.4]],
     "energy": 1.0, "rho": 1.0, "p_ambient": 0.01, "blast_center": [-0.3, 0, 0], "source_radius_m": 0.1,
     "body": {"shape": "sphere", "center": [0.15, 0, 0], "radius_m": 0.18}, "t_end": 0.05, "vtk": false})";
   r = run("cfd " + (d / "body.json").string() + " --out " + (d / "b").string(), d);

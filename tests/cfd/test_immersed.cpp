@@ -20,7 +20,7 @@ TEST(BodyOfRevolution, SphereDistanceAndNormal) {
   const Vec3 n = s.normal({0.1, 0.2, 1.3});
   EXPECT_NEAR(n[2], 1.0, 1e-6);
   const Vec3 m = s.normal({0.1, 0.2, 0.4});  // inside: still outward; the nearest chord of the polyline
-  EXPECT_NEAR(m[2], 1.0, 1e-4);                // tilts the normal by up to pi/512 (1 - cos = 1.9e-5)
+  EXPECT_NEAR(m[2], 1.0, 1e-4);              // tilts the normal by up to pi/512 (1 - cos = 1.9e-5)
   const BodyOfRevolution c = BodyOfRevolution::cylinder({0, 0, 0}, {0, 0, 1}, 0.2, 1.0);
   EXPECT_NEAR(c.distance({0.3, 0, 0}), 0.1, 1e-12);
   EXPECT_NEAR(c.distance({0, 0, 0.7}), 0.2, 1e-12);
@@ -33,7 +33,8 @@ TEST(BodyOfRevolution, TriangulationClosedAndOutward) {
   const Surface surf = s.triangulate(64);
   Vec3 sum{0, 0, 0};
   double vol = 0.0;
-  for (std::size_t t = 0; t < surf.area.size(); ++t) sum = sum + surf.area[t], vol += dot(surf.centroid[t], surf.area[t]) / 3;
+  for (std::size_t t = 0; t < surf.area.size(); ++t)
+    sum = sum + surf.area[t], vol += dot(surf.centroid[t], surf.area[t]) / 3;
   EXPECT_LT(norm(sum), 1e-13);
   EXPECT_NEAR(vol, 4.0 / 3.0 * M_PI, 0.01);  // polyhedral approximation: 64 x 64 facets
   EXPECT_NEAR(surf.total_area(), 4 * M_PI, 0.02);
@@ -102,7 +103,8 @@ TEST(Immersed, BlastPushesBodyAway) {
 TEST(EnergyDeposition, ExactTotalAndSplit) {
   SolverOptions o;
   o.threads = 1;
-  Solver s(Grid::uniform({16, 16, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, Boundaries::all(BoundaryKind::kOutflow));
+  Solver s(Grid::uniform({16, 16, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+           Boundaries::all(BoundaryKind::kOutflow));
   s.initialize([](const Vec3&) { return Primitive{1.2, {0.1, 0.0, 0.0}, 1.0}; });
   const Totals before = s.totals();
   const DepositionSource line{{0.0, 0.0, 0.0}, {0, 0, 1}};

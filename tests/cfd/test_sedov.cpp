@@ -79,10 +79,11 @@ TEST(Sedov, SymmetricUnderBoxSymmetries) {
         peak = std::max(peak, q.rho);
         const Primitive mx = s.primitive(n - 1 - i, j, k), my = s.primitive(i, n - 1 - j, k),
                         mz = s.primitive(i, j, n - 1 - k), sw = s.primitive(j, i, k);
-        asym = std::max({asym, std::fabs(q.rho - mx.rho), std::fabs(q.rho - my.rho), std::fabs(q.rho - mz.rho),
-                         std::fabs(q.rho - sw.rho), std::fabs(q.velocity[0] + mx.velocity[0]),
-                         std::fabs(q.velocity[1] + my.velocity[1]), std::fabs(q.velocity[2] + mz.velocity[2]),
-                         std::fabs(q.velocity[0] - sw.velocity[1]), std::fabs(q.p - mx.p), std::fabs(q.p - sw.p)});
+        asym = std::max({asym, std::fabs(q.rho - mx.rho), std::fabs(q.rho - my.rho),
+                         std::fabs(q.rho - mz.rho), std::fabs(q.rho - sw.rho),
+                         std::fabs(q.velocity[0] + mx.velocity[0]), std::fabs(q.velocity[1] + my.velocity[1]),
+                         std::fabs(q.velocity[2] + mz.velocity[2]), std::fabs(q.velocity[0] - sw.velocity[1]),
+                         std::fabs(q.p - mx.p), std::fabs(q.p - sw.p)});
       }
   EXPECT_GT(peak, 1.5);  // a shock has formed (smeared over the coarse grid: peak 1.75)
   EXPECT_LT(asym / peak, 1e-10);

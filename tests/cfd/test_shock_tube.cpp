@@ -33,11 +33,18 @@ const RiemannCase kCases[] = {
     {"toro1", {1.0, 0.75, 1.0}, {0.125, 0.0, 0.1}, 0.3, 0.2, 0.5, {9.9e-3, 3.6e-3, 3.65e-3}},
     {"toro2", {1.0, -2.0, 0.4}, {1.0, 2.0, 0.4}, 0.5, 0.15, 0.3, {2.6e-2, 6.6e-3, 5.0e-3}},
     {"toro3", {1.0, 0.0, 1000.0}, {1.0, 0.0, 0.01}, 0.5, 0.012, 0.5, {1.72e-1, 7.6e-2, 7.45e-2}},
-    {"toro4", {5.99924, 19.5975, 460.894}, {5.99242, -6.19633, 46.0950}, 0.4, 0.035, 0.5, {5.85e-1, 2.47e-1, 2.43e-1}},
+    {"toro4",
+     {5.99924, 19.5975, 460.894},
+     {5.99242, -6.19633, 46.0950},
+     0.4,
+     0.035,
+     0.5,
+     {5.85e-1, 2.47e-1, 2.43e-1}},
     {"toro5", {1.0, -19.59745, 1000.0}, {1.0, -19.59745, 0.01}, 0.8, 0.012, 0.5, {2.47e-2, 1.29e-2, 1.14e-2}},
 };
 
-Solver make_tube(const RiemannCase& c, int n, int axis, Flux flux, Reconstruction rec, TimeScheme ts, double cfl) {
+Solver make_tube(const RiemannCase& c, int n, int axis, Flux flux, Reconstruction rec, TimeScheme ts,
+                 double cfl) {
   std::array<int, 3> cells{1, 1, 1};
   cells[axis] = n;
   std::array<std::array<double, 2>, 3> box{{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}};
@@ -104,25 +111,28 @@ TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
   const Reconstruction recs[] = {Reconstruction::kFirstOrder, Reconstruction::kMusclPrimitive,
                                  Reconstruction::kMusclCharacteristic};
   const RiemannCase& c = kCases[GetParam()];
-  {
-    for (Flux f : fluxes) {
-      double e400_first = 0.0;
-      for (Reconstruction r : recs) {
-        const double e100 = run_l1(c, 100, f, r), e200 = run_l1(c, 200, f, r), e400 = run_l1(c, 400, f, r);
-        const double order = 0.5 * std::log2(e100 / e400);
-        std::printf("%-6s %-7s %-21s L1(100)=%.4e L1(200)=%.4e L1(400)=%.4e order=%.2f\n", c.name,
-                    to_string(f).c_str(), to_string(r).c_str(), e100, e200, e400, order);
-        EXPECT_GT(order, 0.45) << c.name << " " << to_string(f) << " " << to_string(r);
-        EXPECT_LT(e400, e200) << c.name;
-        EXPECT_LT(e400, c.ceiling[int(r)]) << c.name << " " << to_string(f) << " " << to_string(r);
-        if (r == Reconstruction::kFirstOrder) e400_first = e400;
-        else EXPECT_LT(e400, e400_first) << c.name << " second order must beat first order";
-      }
+  for (Flux f : fluxes) {
+    double e400_first = 0.0;
+    for (Reconstruction r : recs) {
+      const double e100 = run_l1(c, 100, f, r), e200 = run_l1(c, 200, f, r), e400 = run_l1(c, 400, f, r);
+      const double order = 0.5 * std::log2(e100 / e400);
+      std::printf("%-6s %-7s %-21s L1(100)=%.4e L1(200)=%.4e L1(400)=%.4e order=%.2f\n", c.name,
+                  to_string(f).c_str(), to_string(r).c_str(), e100, e200, e400, order);
+      EXPECT_GT(order, 0.45) << c.name << " " << to_string(f) << " " << to_string(r);
+      EXPECT_LT(e400, e200) << c.name;
+      EXPECT_LT(e400, c.ceiling[int(r)]) << c.name << " " << to_string(f) << " " << to_string(r);
+      if (r == Reconstruction::kFirstOrder)
+        e400_first = e400;
+      else
+        EXPECT_LT(e400, e400_first) << c.name << " second order must beat first order";
     }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(SodAndToro, ShockTube, ::testing::Range(0, 6),
-                         [](const ::testing::TestParamInfo<int>& i) { return std::string(kCases[i.param].name); });
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return std::string(kCases[i.param].name);
+                         });
 
 }  // namespace
 }  // namespace beamride::cfd

@@ -26,7 +26,8 @@ SolverOptions options(Flux f, Reconstruction r, TimeScheme t = TimeScheme::kSspR
 // where it is to round-off (1e-13: a few ulps of the unit pressure in the momentum update).
 TEST(StationaryContact, AusmdvKeepsItSharp) {
   for (Reconstruction r : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic}) {
-    Solver s(Grid::uniform({100, 1, 1}, kUnitBox), options(Flux::kAusmdv, r), Boundaries::all(BoundaryKind::kOutflow));
+    Solver s(Grid::uniform({100, 1, 1}, kUnitBox), options(Flux::kAusmdv, r),
+             Boundaries::all(BoundaryKind::kOutflow));
     s.initialize([](const Vec3& x) { return Primitive{x[0] < 0.5 ? 1.0 : 0.1, {0, 0, 0}, 1.0}; });
     s.advance(0.5, 100000);
     for (int i = 0; i < 100; ++i) {
@@ -64,9 +65,11 @@ TEST(Directions, SodAlongXYZAgrees) {
         for (int t = 0; t < 3; ++t)
           if (t != axis) EXPECT_EQ(q.velocity[t], 0.0);
       }
-      if (axis == 0) ref = prof;
+      if (axis == 0)
+        ref = prof;
       else
-        for (std::size_t n = 0; n < ref.size(); ++n) ASSERT_NEAR(prof[n], ref[n], 1e-12) << "axis " << axis << " " << n;
+        for (std::size_t n = 0; n < ref.size(); ++n)
+          ASSERT_NEAR(prof[n], ref[n], 1e-12) << "axis " << axis << " " << n;
     }
   }
 }
@@ -77,7 +80,8 @@ TEST(Threads, OneAndTwoThreadsIdentical) {
   for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
     std::vector<double> result[2];
     for (int nt = 1; nt <= 2; ++nt) {
-      Solver s(Grid::uniform({20, 18, 17}, kUnitBox), options(f, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk3, nt),
+      Solver s(Grid::uniform({20, 18, 17}, kUnitBox),
+               options(f, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk3, nt),
                Boundaries::all(BoundaryKind::kSlipWall));
       s.initialize([](const Vec3& x) {
         const double r = norm(x - Vec3{0.4, 0.55, 0.5});
@@ -103,7 +107,8 @@ TEST(Curvilinear, FreeStreamPreservation) {
         const double x = double(i) / ni, y = double(j) / nj, z = double(k) / nk;
         const double pi = std::numbers::pi;
         nodes.push_back({x + 0.04 * std::sin(2 * pi * y) * std::sin(2 * pi * z),
-                         y + 0.05 * std::sin(2 * pi * x) * std::cos(pi * z), z + 0.03 * std::sin(2 * pi * (x + y))});
+                         y + 0.05 * std::sin(2 * pi * x) * std::cos(pi * z),
+                         z + 0.03 * std::sin(2 * pi * (x + y))});
       }
   const Primitive free{1.2, {0.9, -0.4, 0.3}, 1.0};
   Boundaries b = Boundaries::all(BoundaryKind::kInflow);

@@ -8,7 +8,7 @@
 namespace beamride::cfd {
 
 namespace {
-constexpr double kBlendK = 10.0;   // s-parameter gain of the AUSM-V/AUSM-D momentum blend (eq. 37)
+constexpr double kBlendK = 10.0;       // s-parameter gain of the AUSM-V/AUSM-D momentum blend (eq. 37)
 constexpr double kEntropyFix = 0.125;  // C_EFIX of the entropy fix (section 3.5)
 }  // namespace
 

@@ -16,7 +16,8 @@ void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, co
 void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux);
 // Haenel's flux-vector splitting (van Leer Mach splitting, energy flux carried by H; Haenel, Schwane &
 // Seider, AIAA-87-1105, 1987): AUSM-DV's shock fix on faces transverse to a detected shock.
-void flux_hanel_face(const double wl[kNumVars], const double wr[kNumVars], double gamma, double flux[kNumVars]);
+void flux_hanel_face(const double wl[kNumVars], const double wr[kNumVars], double gamma,
+                     double flux[kNumVars]);
 void flux_hanel(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux);
 
 FluxRowFn flux_row(Flux f);

@@ -55,10 +55,12 @@ void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, cons
                  sl4 = kl * (el / rl + (ss - ul) * (ss + pl / ml));
     const double sr0 = kr, sr1 = kr * ss, sr2 = kr * vr, sr3 = kr * zr,
                  sr4 = kr * (er / rr + (ss - ur) * (ss + pr / mr));
-    const double ql0 = fl0 + sl * (sl0 - rl), ql1 = fl1 + sl * (sl1 - rl * ul), ql2 = fl2 + sl * (sl2 - rl * vl),
-                 ql3 = fl3 + sl * (sl3 - rl * zl), ql4 = fl4 + sl * (sl4 - el);
-    const double qr0 = fr0 + sr * (sr0 - rr), qr1 = fr1 + sr * (sr1 - rr * ur), qr2 = fr2 + sr * (sr2 - rr * vr),
-                 qr3 = fr3 + sr * (sr3 - rr * zr), qr4 = fr4 + sr * (sr4 - er);
+    const double ql0 = fl0 + sl * (sl0 - rl), ql1 = fl1 + sl * (sl1 - rl * ul),
+                 ql2 = fl2 + sl * (sl2 - rl * vl), ql3 = fl3 + sl * (sl3 - rl * zl),
+                 ql4 = fl4 + sl * (sl4 - el);
+    const double qr0 = fr0 + sr * (sr0 - rr), qr1 = fr1 + sr * (sr1 - rr * ur),
+                 qr2 = fr2 + sr * (sr2 - rr * vr), qr3 = fr3 + sr * (sr3 - rr * zr),
+                 qr4 = fr4 + sr * (sr4 - er);
     const bool left = sl >= 0.0, right = sr <= 0.0, star_left = ss >= 0.0;
     f0[i] = left ? fl0 : right ? fr0 : star_left ? ql0 : qr0;
     f1[i] = left ? fl1 : right ? fr1 : star_left ? ql1 : qr1;

@@ -7,8 +7,10 @@ namespace beamride::cfd {
 
 FluxRowFn flux_row(Flux f) {
   switch (f) {
-    case Flux::kAusmdv: return &flux_ausmdv;
-    case Flux::kHllc: return &flux_hllc;
+    case Flux::kAusmdv:
+      return &flux_ausmdv;
+    case Flux::kHllc:
+      return &flux_hllc;
   }
   throw std::invalid_argument("unknown flux");
 }
@@ -19,6 +21,8 @@ Flux parse_flux(const std::string& name) {
   throw std::invalid_argument("unknown flux '" + name + "' (expected ausmdv or hllc)");
 }
 
-std::string to_string(Flux f) { return f == Flux::kAusmdv ? "ausmdv" : "hllc"; }
+std::string to_string(Flux f) {
+  return f == Flux::kAusmdv ? "ausmdv" : "hllc";
+}
 
 }  // namespace beamride::cfd

@@ -3,8 +3,8 @@
 
 namespace beamride::cfd {
 
-void reconstruct_first_order(const ConstRow&, const ConstRow& w0, const ConstRow&, int n, double, const Row& lo,
-                             const Row& hi) {
+void reconstruct_first_order(const ConstRow&, const ConstRow& w0, const ConstRow&, int n, double,
+                             const Row& lo, const Row& hi) {
   for (int v = 0; v < kNumVars; ++v) {
     const double* __restrict c = w0.v[v];
     double* __restrict l = lo.v[v];

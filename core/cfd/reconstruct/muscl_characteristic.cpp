@@ -18,7 +18,9 @@ namespace beamride::cfd {
 
 namespace {
 // x clamped to the interval spanned by a and b
-inline double bounded(double x, double a, double b) { return min2(max2(x, min2(a, b)), max2(a, b)); }
+inline double bounded(double x, double a, double b) {
+  return min2(max2(x, min2(a, b)), max2(a, b));
+}
 }  // namespace
 
 void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,

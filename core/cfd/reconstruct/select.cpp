@@ -7,9 +7,12 @@ namespace beamride::cfd {
 
 ReconstructRowFn reconstruction_row(Reconstruction r) {
   switch (r) {
-    case Reconstruction::kFirstOrder: return &reconstruct_first_order;
-    case Reconstruction::kMusclPrimitive: return &reconstruct_muscl_primitive;
-    case Reconstruction::kMusclCharacteristic: return &reconstruct_muscl_characteristic;
+    case Reconstruction::kFirstOrder:
+      return &reconstruct_first_order;
+    case Reconstruction::kMusclPrimitive:
+      return &reconstruct_muscl_primitive;
+    case Reconstruction::kMusclCharacteristic:
+      return &reconstruct_muscl_characteristic;
   }
   throw std::invalid_argument("unknown reconstruction");
 }
@@ -24,9 +27,12 @@ Reconstruction parse_reconstruction(const std::string& name) {
 
 std::string to_string(Reconstruction r) {
   switch (r) {
-    case Reconstruction::kFirstOrder: return "first-order";
-    case Reconstruction::kMusclPrimitive: return "muscl-primitive";
-    case Reconstruction::kMusclCharacteristic: return "muscl-characteristic";
+    case Reconstruction::kFirstOrder:
+      return "first-order";
+    case Reconstruction::kMusclPrimitive:
+      return "muscl-primitive";
+    case Reconstruction::kMusclCharacteristic:
+      return "muscl-characteristic";
   }
   return "?";
 }
