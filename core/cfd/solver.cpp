@@ -330,7 +330,9 @@ void Solver::step(double dt) {
     if (!(s == 0 && prim_current_)) cons_to_prim(uin, false);
     fill_boundaries(w_);
     if (body_) body_->fill(w_);
-    if (shock_fix) detect_shocks();
+    // shocks are located once per step, on the step's initial state: within a step (CFL <= 1) a shock
+    // moves by less than a cell, and the flags only select which transverse faces get Haenel's flux
+    if (shock_fix && s == 0) detect_shocks();
     sweep_and_update(uin, u_, uout, tab.a[s], tab.b[s], tab.c[s] * dt);
   }
   prim_current_ = false;
