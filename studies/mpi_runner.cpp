@@ -19,6 +19,12 @@
 #include "db/writer.hpp"
 #include "studies/run_recorder.hpp"
 
+// Ipopt's sequential MUMPS (libdmumps_seq) exports stub C functions MPI_Comm_rank, MPI_Init and
+// MPI_Finalize that return "rank 0" and do nothing; loaded before libmpi, they shadow the real ones.
+// The standard profiling names PMPI_* always reach the MPI library, so those calls use them.
+#define BEAMRIDE_MPI_COMM_RANK PMPI_Comm_rank
+#define BEAMRIDE_MPI_FINALIZE PMPI_Finalize
+
 namespace beamride::studies {
 
 using nlohmann::json;
@@ -227,7 +233,7 @@ void ensure_initialised() {
     std::atexit([] {
       int finalized = 0;
       MPI_Finalized(&finalized);
-      if (!finalized) MPI_Finalize();
+      if (!finalized) BEAMRIDE_MPI_FINALIZE();
     });
   }
 }
@@ -252,7 +258,7 @@ int mpi_world_size() {
 int mpi_rank() {
   if (mpi_world_size() == 1) return 0;
   int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  BEAMRIDE_MPI_COMM_RANK(MPI_COMM_WORLD, &rank);
   return rank;
 }
 
