@@ -51,7 +51,8 @@ TEST(Registry, BuildsEachKindWithItsOptionsAndBudget) {
   EXPECT_EQ(std::get<std::string>(io.options.at("mu_strategy")), "adaptive");
 
   // Defaults are the paper's GA.
-  const auto& d = dynamic_cast<const GeneticAlgorithm&>(*make_optimizer(json{{"kind", "ga"}})).options();
+  const auto def = make_optimizer(json{{"kind", "ga"}});
+  const auto& d = dynamic_cast<const GeneticAlgorithm&>(*def).options();
   EXPECT_EQ(d.population, 20u);
   EXPECT_EQ(d.children, 40u);
   EXPECT_EQ(d.alpha, 0.5);
