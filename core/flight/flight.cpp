@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -168,10 +169,27 @@ Decision OptimizedController::decide(const PulseContext& c) {
   const FlightSetup& setup = c.setup;
   const dynamics::State& state = c.state;
   const double t = c.t_s;
-  p.evaluate = [&setup, &state, t, y0, z0](const std::vector<double>& x) {
-    return evaluate_candidate(setup, state, t, Aim{y0 + x[0], z0 + x[1]}).objective;
+  // The controller fires the best candidate evaluated, whatever point the optimizer reports (an
+  // interior-point method may end on a worse iterate than one it tried).
+  struct Best {
+    std::mutex mutex;
+    double f = std::numeric_limits<double>::infinity();
+    std::vector<double> x;
+  } best;
+  p.evaluate = [&setup, &state, t, y0, z0, &best](const std::vector<double>& x) {
+    const double f = evaluate_candidate(setup, state, t, Aim{y0 + x[0], z0 + x[1]}).objective;
+    std::lock_guard lock(best.mutex);
+    if (f < best.f || (f == best.f && best.x.empty())) {
+      best.f = f;
+      best.x = x;
+    }
+    return f;
   };
-  const SearchOutcome o = search_(p);
+  SearchOutcome o = search_(p);
+  if (!best.x.empty() && !(o.f <= best.f)) {
+    o.x = best.x;
+    o.f = best.f;
+  }
   if (o.x.size() != 2) throw std::runtime_error("optimized controller: the search returned no point");
   previous_ = o.x;
   Decision d;

@@ -139,7 +139,8 @@ class TrackingController final : public Controller {
 };
 
 // The per-pulse minimisation handed to a search (any optimizer): x = (dy, dz), the aim relative to
-// the vehicle's lateral position, within ±search_radius_m.
+// the vehicle's lateral position, within ±search_radius_m. The controller fires the best candidate
+// evaluated when the search reports a worse point.
 struct PulseProblem {
   std::size_t dimension = 2;
   std::vector<double> lower, upper, start;
