@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <thread>
 
 #include "optimizers/ipopt_adapter.hpp"
 #include "optimizers/test_functions.hpp"
@@ -23,6 +24,25 @@ TEST(Ipopt, SolvesHs071) {
     EXPECT_NEAR(r.f, 17.014017, 1e-6);
     for (std::size_t i = 0; i < 4; ++i) EXPECT_NEAR(r.x[i], t.x_opt[i], 1e-4);
   }
+}
+
+TEST(Ipopt, ConcurrentSolvesAreSafe) {
+  // MUMPS is not thread-safe; the adapter serialises solves. Two threads at once get the
+  // results of one alone.
+  const auto t = make_test_function("hs071", 4);
+  auto solve = [&] {
+    IpoptOptimizer ip({});
+    Rng rng(1);
+    return ip.minimize(t.problem(), {1, 5, 5, 1}, rng);
+  };
+  const Result alone = solve();
+  Result a, b;
+  std::thread t1([&] { a = solve(); }), t2([&] { b = solve(); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a.x, alone.x);
+  EXPECT_EQ(b.x, alone.x);
+  EXPECT_EQ(a.evaluations, alone.evaluations);
 }
 
 TEST(Ipopt, SolvesRosenbrock) {

@@ -4,6 +4,7 @@
 #include <nlopt.h>
 
 #include <cmath>
+#include <thread>
 
 #include "optimizers/nlopt_adapter.hpp"
 #include "optimizers/test_functions.hpp"
@@ -97,6 +98,28 @@ TEST(Nlopt, StochasticAlgorithmsFollowTheSeed) {
   EXPECT_EQ(h1.size(), 300u);
   EXPECT_EQ(h1, run(1));
   EXPECT_NE(h1, run(2));
+}
+
+TEST(Nlopt, ConcurrentRunsKeepTheirOwnRandomStream) {
+  // NLopt's generator is thread-local (a TLS segment in libnlopt): runs on two threads at once
+  // give the results they give alone.
+  const auto p = make_test_function("rastrigin", 3).problem();
+  auto solve = [&](std::uint64_t seed) {
+    NloptOptimizer opt(nlo("GN_ISRES"));
+    Budget b;
+    b.max_evaluations = 2000;
+    opt.set_budget(b);
+    Rng rng(seed);
+    return opt.minimize(p, {1.0, 2.0, -3.0}, rng).x;
+  };
+  const Vector alone1 = solve(1), alone2 = solve(2);
+  Vector both1, both2;
+  std::thread t1([&] { both1 = solve(1); }), t2([&] { both2 = solve(2); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(both1, alone1);
+  EXPECT_EQ(both2, alone2);
+  EXPECT_NE(alone1, alone2);
 }
 
 TEST(Nlopt, GradientAlgorithmsUseFiniteDifferences) {
