@@ -102,8 +102,8 @@ TEST(ExactRiemann, SodStarState) {
 // doubling, e.g. Toro 5 between 100 and 200 cells). Bounds: L1(400) must stay below the largest value
 // measured over both fluxes when these tests were written (docs/cfd.md) plus 25 % head room, so a
 // regression in any scheme fails; second-order reconstructions must beat first order; and the order
-// must be at least 0.45 — discontinuous solutions converge at 1/2 (contacts, first order) to 1 (shocks),
-// a broken scheme shows an order near 0.
+// must be at least 0.4 for first order (a contact smears as N^-1/2: measured 0.46-0.86) and 0.6 for
+// MUSCL (contacts as N^-2/3, shocks as N^-1: measured 0.72-0.98); a broken scheme shows an order near 0.
 class ShockTube : public ::testing::TestWithParam<int> {};
 
 TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
@@ -118,7 +118,8 @@ TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
       const double order = 0.5 * std::log2(e100 / e400);
       std::printf("%-6s %-7s %-21s L1(100)=%.4e L1(200)=%.4e L1(400)=%.4e order=%.2f\n", c.name,
                   to_string(f).c_str(), to_string(r).c_str(), e100, e200, e400, order);
-      EXPECT_GT(order, 0.45) << c.name << " " << to_string(f) << " " << to_string(r);
+      EXPECT_GT(order, r == Reconstruction::kFirstOrder ? 0.4 : 0.6)
+          << c.name << " " << to_string(f) << " " << to_string(r);
       EXPECT_LT(e400, e200) << c.name;
       EXPECT_LT(e400, c.ceiling[int(r)]) << c.name << " " << to_string(f) << " " << to_string(r);
       if (r == Reconstruction::kFirstOrder)
