@@ -136,24 +136,35 @@ void optics_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
         "r.study_id WHERE st.name = ?1 AND r.status = 'complete' AND se.name = 'ring_energy_J' "
         "ORDER BY r.run_index, se.i",
         {s.name});
+    // Only the untilted runs (all runs when none is): one line per run, coloured by the offset.
+    bool any_untilted = false;
+    for (const auto& r : runs) any_untilted = any_untilted || r.get("beam_tilt_deg") == 0;
     json ring_values = json::array();
     for (const auto& row : ring.rows) {
       const auto it = by_id.find(std::get<std::int64_t>(row[0]));
       if (it == by_id.end()) continue;
+      const Run& r = runs[it->second];
+      if (any_untilted && r.get("beam_tilt_deg") != 0) continue;
       ring_values.push_back({{"azimuth_deg", as_double(row[1])},
                              {"energy_J", as_double(row[2])},
-                             {"run", runs[it->second].label()}});
+                             {"run", r.label()},
+                             {"offset_y_cm", 100 * r.get("beam_offset_y_m")},
+                             {"series", r.variant.empty() ? "run" : r.variant}});
     }
     if (!ring_values.empty()) {
       Figure f;
       f.title = "Absorbed energy along the focal ring";
-      f.caption =
-          "Energy per azimuth bin of the focal grid (azimuth from +y towards +z). On axis it is uniform; an "
-          "offset towards +y brightens the ring near 0 deg.";
-      f.vega_lite = vega(ring_values, {{"type", "line"}},
-                         {{"x", q("azimuth_deg", "azimuth (deg)")},
-                          {"y", q("energy_J", "absorbed energy per bin (J)")},
-                          {"color", {{"field", "run"}, {"type", "nominal"}}}});
+      f.caption = std::string("Energy per azimuth bin of the focal grid (azimuth from +y towards +z)") +
+                  (any_untilted ? ", untilted runs" : "") +
+                  ". On axis it is uniform; an offset towards +y brightens the ring near 0 deg.";
+      f.vega_lite =
+          vega(ring_values, {{"type", "line"}},
+               {{"x", q("azimuth_deg", "azimuth (deg)")},
+                {"y", q("energy_J", "absorbed energy per bin (J)")},
+                {"color", {{"field", "offset_y_cm"}, {"type", "quantitative"}, {"title", "offset y (cm)"}}},
+                {"detail", {{"field", "run"}, {"type", "nominal"}}},
+                {"column", {{"field", "series"}, {"type", "nominal"}, {"title", nullptr}}}});
+      f.vega_lite["width"] = 300;
       sec.figures.push_back(std::move(f));
     }
     if (!lateral.empty()) {
