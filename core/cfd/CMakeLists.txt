@@ -1,14 +1,14 @@
 # The finite-volume flow solver (DESIGN §4.4): one file per scheme.
-target_sources(beamride_core PRIVATE
+set(cfd_sources
   grid.cpp
   boundary.cpp
   body_of_revolution.cpp
   immersed.cpp
   solver.cpp
+  sweep.cpp
   energy_deposition.cpp
   blast.cpp
   vtk.cpp
-  sweep.cpp
   flux/ausmdv.cpp
   flux/hllc.cpp
   flux/hanel.cpp
@@ -17,9 +17,11 @@ target_sources(beamride_core PRIVATE
   reconstruct/muscl_primitive.cpp
   reconstruct/muscl_characteristic.cpp
   reconstruct/select.cpp)
+target_sources(beamride_core PRIVATE ${cfd_sources})
 
-# sqrt must not set errno, or GCC cannot vectorize the row loops (it keeps a scalar call per face to
-# report a negative argument; negative states are caught by the solver's own checks).
-get_property(cfd_sources TARGET beamride_core PROPERTY SOURCES)
-list(FILTER cfd_sources INCLUDE REGEX "/cfd/|^[a-z_]+\\.cpp$|^(flux|reconstruct)/")
-set_source_files_properties(${cfd_sources} TARGET_DIRECTORY beamride_core PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The row loops must vectorize: sqrt must not set errno (GCC otherwise keeps a scalar call per face to
+# report a negative argument), and the conditional arms of the fluxes (sub/supersonic splittings) must be
+# if-convertible without AVX-512 masks, which -ftrapping-math forbids. Non-physical states are caught by
+# the solver's own checks, not by errno or floating-point traps.
+set_source_files_properties(${cfd_sources} TARGET_DIRECTORY beamride_core
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -50,8 +50,9 @@ void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, co
     const double urm = subr ? alpr * (-0.25 * (ur - cm) * (ur - cm) * inv_cm - urm_s) + urm_s : urm_s;
     const double mdot = ulp * rl + urm * rr;  // eq. 29
     // pressure splitting (eq. 34)
-    const double plp = subl ? 0.25 * pl * (ml + 1.0) * (ml + 1.0) * (2.0 - ml) : (ul > 0.0 ? pl : 0.0);
-    const double prm = subr ? 0.25 * pr * (mr - 1.0) * (mr - 1.0) * (2.0 + mr) : (ur < 0.0 ? pr : 0.0);
+    const double plp_sup = ul > 0.0 ? pl : 0.0, prm_sup = ur < 0.0 ? pr : 0.0;
+    const double plp = subl ? 0.25 * pl * (ml + 1.0) * (ml + 1.0) * (2.0 - ml) : plp_sup;
+    const double prm = subr ? 0.25 * pr * (mr - 1.0) * (mr - 1.0) * (2.0 + mr) : prm_sup;
     // normal momentum: AUSM-V / AUSM-D blend (eqs. 21, 36, 37)
     const double amd = std::fabs(mdot);
     const double ru2v = ulp * rl * ul + urm * rr * ur;
@@ -63,11 +64,11 @@ void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, co
     double ft2 = 0.5 * (mdot * (zl + zr) - amd * (zr - zl));
     double fe = 0.5 * (mdot * (hl + hr) - amd * (hr - hl));
     // entropy fix at sonic expansions (section 3.5)
-    const bool case_a = (ul - cl < 0.0) && (ur - cr > 0.0);
-    const bool case_b = (ul + cl < 0.0) && (ur + cr > 0.0);
-    const double d = (case_a && !case_b)   ? kEntropyFix * ((ur - cr) - (ul - cl))
-                     : (case_b && !case_a) ? kEntropyFix * ((ur + cr) - (ul + cl))
-                                           : 0.0;
+    // (bitwise & on the comparisons: no short-circuit branches, so that the loop vectorizes without masks)
+    const bool case_a = (ul - cl < 0.0) & (ur - cr > 0.0);
+    const bool case_b = (ul + cl < 0.0) & (ur + cr > 0.0);
+    const double da = kEntropyFix * ((ur - cr) - (ul - cl)), db = kEntropyFix * ((ur + cr) - (ul + cl));
+    const double d = (case_a & !case_b) ? da : ((case_b & !case_a) ? db : 0.0);
     fm -= d * (rr - rl);
     fn -= d * (rr * ur - rl * ul);
     ft1 -= d * (rr * vr - rl * vl);
