@@ -133,23 +133,22 @@ const std::vector<const char*> kMigrations = {kSchemaV1};
 int schema_version() { return static_cast<int>(kMigrations.size()); }
 
 void migrate(Connection& c) {
-  Statement& v = c.prepare("PRAGMA user_version");
-  v.step();
-  const int current = static_cast<int>(v.column_int(0));
-  v.reset();
-  if (current > schema_version())
-    throw DbError("the results database has schema version " + std::to_string(current) +
-                  ", newer than this beamride (" + std::to_string(schema_version()) + "): upgrade beamride");
-  for (int next = current; next < schema_version(); ++next) {
-    c.exec("BEGIN IMMEDIATE");
-    try {
-      c.exec(kMigrations[next]);
-      c.exec("PRAGMA user_version=" + std::to_string(next + 1));
-      c.exec("COMMIT");
-    } catch (...) {
-      c.exec("ROLLBACK");
-      throw;
-    }
+  // The version is read inside the write transaction, so two processes opening a new file at
+  // once cannot both apply the same migration.
+  c.exec("BEGIN IMMEDIATE");
+  try {
+    Statement v(c.handle(), "PRAGMA user_version");
+    v.step();
+    const int current = static_cast<int>(v.column_int(0));
+    if (current > schema_version())
+      throw DbError("the results database has schema version " + std::to_string(current) +
+                    ", newer than this beamride (" + std::to_string(schema_version()) + "): upgrade beamride");
+    for (int next = current; next < schema_version(); ++next) c.exec(kMigrations[next]);
+    if (current < schema_version()) c.exec("PRAGMA user_version=" + std::to_string(schema_version()));
+    c.exec("COMMIT");
+  } catch (...) {
+    c.exec("ROLLBACK");
+    throw;
   }
   refresh_metrics_view(c);
 }

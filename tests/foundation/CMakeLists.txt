@@ -4,3 +4,8 @@ beamride_add_test(test_study SOURCES test_study.cpp LIBS beamride_studies LABELS
 beamride_add_test(test_cli SOURCES test_cli.cpp cli_helpers.cpp LIBS beamride_db SQLite::SQLite3 LABELS integration)
 # test_cli drives build/beamride.
 add_dependencies(test_cli beamride)
+if(BEAMRIDE_WITH_MPI)
+  # OpenMPI's runtime is not clean under LeakSanitizer, so this test runs in the Release job only.
+  beamride_add_test(test_mpi SOURCES test_mpi.cpp cli_helpers.cpp LIBS beamride_db SQLite::SQLite3 LABELS "integration;no-sanitizer")
+  add_dependencies(test_mpi beamride)
+endif()
