@@ -141,7 +141,7 @@ DataMap build_ray_impulse_map(const vehicle::Vehicle& v, const vehicle::Lightcra
   }
   const auto& to = model.options().trace;
   m.resolution = {{"rays", static_cast<double>(to.pattern.ray_count())},
-                  {"focal_grid_cells", static_cast<double>(to.grid_nr) * to.grid_nphi * to.grid_nx},
+                  {"focal_grid_cells", static_cast<double>(to.grid_nr) * to.azimuth_bins() * to.grid_nx},
                   {"surface_panels", static_cast<double>(model.surface().triangles.size())},
                   {"y_nodes", static_cast<double>(m.ny())},
                   {"z_nodes", static_cast<double>(m.nz())},

@@ -96,7 +96,7 @@ TraceResult trace(const vehicle::LightcraftGeometry& g, const BeamSpec& beam, co
   if (!(opt.samples_per_cell >= 1)) throw std::invalid_argument("samples_per_cell must be >= 1");
 
   TraceResult res;
-  res.deposition = DepositionGrid::around_focal_ring(g, opt.grid_nr, opt.grid_nphi, opt.grid_nx);
+  res.deposition = DepositionGrid::around_focal_ring(g, opt.grid_nr, opt.azimuth_bins(), opt.grid_nx);
   DepositionGrid& grid = res.deposition;
   const double scale = g.shroud_outer_radius_m;
   const double start_x = g.body_x(std::min(g.spike_tip_station_m(), g.shroud_aft_station_m)) - 0.5 * scale;

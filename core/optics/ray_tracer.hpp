@@ -29,7 +29,11 @@ struct TraceOptions {
   double absorption = 0.6;  // μ (paper: 60 %)
   int max_reflections = 3;
   // Focal grid cells. Odd radial and axial counts put the nominal focus at a cell centre.
-  int grid_nr = 41, grid_nphi = 64, grid_nx = 81;
+  // grid_nphi = 0 gives one azimuth bin per ray azimuth of the pattern, so that each on-axis ray
+  // column lands at a bin centre (with other counts a column can fall on a bin edge, where round-off
+  // decides the bin).
+  int grid_nr = 41, grid_nphi = 0, grid_nx = 81;
+  int azimuth_bins() const { return grid_nphi > 0 ? grid_nphi : pattern.azimuths; }
   double samples_per_cell = 4.0;  // path sampling for the deposition, per smallest cell size
   bool record_paths = false;
 };

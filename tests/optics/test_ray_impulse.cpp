@@ -21,7 +21,6 @@ vehicle::Vehicle gaussian_vehicle() {
 impulse::RayImpulseOptions quick() {
   impulse::RayImpulseOptions o;
   o.trace.pattern = {24, 32};
-  o.trace.grid_nphi = 32;
   o.surface_azimuths = 16;
   o.surface_edge_per_radius = 0.1;
   return o;
