@@ -5,7 +5,7 @@ beamride_add_test(test_cli SOURCES test_cli.cpp cli_helpers.cpp LIBS beamride_db
 # test_cli drives build/beamride.
 add_dependencies(test_cli beamride)
 if(BEAMRIDE_WITH_MPI)
-  # OpenMPI's runtime is not clean under LeakSanitizer, so this test runs in the Release job only.
-  beamride_add_test(test_mpi SOURCES test_mpi.cpp cli_helpers.cpp LIBS beamride_db SQLite::SQLite3 LABELS "integration;no-sanitizer")
+  # Label mpi: OpenMPI's runtime is not clean under LeakSanitizer, so the sanitizer job skips it.
+  beamride_add_test(test_mpi SOURCES test_mpi.cpp cli_helpers.cpp LIBS beamride_db SQLite::SQLite3 LABELS mpi)
   add_dependencies(test_mpi beamride)
 endif()
