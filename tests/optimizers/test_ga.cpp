@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "optimizers/ga.hpp"
 #include "optimizers/test_functions.hpp"
@@ -245,6 +247,25 @@ TEST(Ga, StopsAtTheBudget) {
   EXPECT_EQ(r.evaluations, 75u);
   EXPECT_EQ(n, 75u);
   EXPECT_EQ(r.status, Status::max_evaluations);
+}
+
+TEST(Ga, StopsAtTheTimeBudget) {
+  Problem p = make_test_function("sphere", 2).problem();
+  const auto inner = p.evaluate;
+  p.evaluate = [inner](const Vector& x) {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    return inner(x);
+  };
+  GaOptions o;
+  o.threads = 1;
+  GeneticAlgorithm ga(o);
+  Budget b;
+  b.max_time_s = 0.1;  // the full run would take 4,020 × 0.2 ms = 0.8 s at least
+  ga.set_budget(b);
+  Rng rng(1);
+  const Result r = ga.minimize(p, {}, rng);
+  EXPECT_EQ(r.status, Status::max_time);
+  EXPECT_LT(r.evaluations, 4020u);
 }
 
 TEST(Ga, StartIsTheFirstIndividual) {
