@@ -70,8 +70,19 @@ nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
     s.initialize([&](const cfd::Vec3&) { return cfd::Primitive{c.rho, c.velocity, c.p_ambient}; });
     if (c.body) s.set_body(*c.body);
     const cfd::DepositionSource src{c.center, c.source_direction};
+    // a symmetry plane (or slip wall) through the source halves the share of the whole-space energy
+    // that the box holds: an octant box with three such planes gets energy/8
+    double share = 1.0;
+    for (int d = 0; d < 3; ++d)
+      for (int side = 0; side < 2; ++side) {
+        const cfd::BoundaryKind k = c.boundaries.side[d][side].kind;
+        if ((k == cfd::BoundaryKind::kSymmetry || k == cfd::BoundaryKind::kSlipWall) &&
+            c.center[d] == c.box[d][side])
+          share *= 0.5;
+      }
     const double e = cfd::deposit_energy(
-        s, cfd::uniform_energy_field(s.grid(), c.energy_J, c.source_radius_m, src), c.internal_fraction, src);
+        s, cfd::uniform_energy_field(s.grid(), share * c.energy_J, c.source_radius_m, src),
+        c.internal_fraction, src);
     summary["energy_deposited_J"] = e;
   }
   const cfd::Totals t0 = s.totals();
