@@ -100,8 +100,13 @@ void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& ae
 }
 
 FlightCase make_flight_case(const json& p) {
+  return make_flight_case(p, load_vehicle(p.at("vehicle").get<std::string>()),
+                          load_impulse_map(p.at("map").get<std::string>()));
+}
+
+FlightCase make_flight_case(const json& p, const VehicleFile& file, const impulse::DataMap& map) {
   FlightCase c;
-  c.file = load_vehicle(p.at("vehicle").get<std::string>());
+  c.file = file;
   const vehicle::Vehicle& ref = c.file.vehicle;
   vehicle::ScalingExponents e = ref.scaling;
   if (p.contains("scaling")) {
@@ -116,7 +121,6 @@ FlightCase make_flight_case(const json& p) {
   c.length_ratio = c.flown.reference_radius_m / ref.reference_radius_m;
   if (p.contains("spin_rpm")) c.flown.spin_rpm = p.at("spin_rpm").get<double>();
 
-  const impulse::DataMap map = load_impulse_map(p.at("map").get<std::string>());
   flight::FlightSetup& s = c.setup;
   s = flight::make_setup(c.flown, map);
   if (p.value("aerodynamic_tables", true)) read_aerodynamic_tables(c.file, s.model.aero);

@@ -26,6 +26,9 @@ struct FlightCase {
 
 // Throws InputError with the JSON path for bad parameters (missing map, bad tables, …).
 FlightCase make_flight_case(const nlohmann::json& params);
+// The same with the vehicle file and the map already loaded (params' "vehicle" and "map" ignored).
+FlightCase make_flight_case(const nlohmann::json& params, const VehicleFile& file,
+                            const impulse::DataMap& map);
 
 // The vehicle file's `aerodynamics` section (tables against the angle of attack), if any.
 void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& aero);

@@ -1,1 +1,3 @@
-target_sources(beamride_core PRIVATE flight.cpp)
+target_sources(beamride_core PRIVATE
+  equivalence.cpp
+  flight.cpp)

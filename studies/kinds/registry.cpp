@@ -17,6 +17,7 @@ std::unique_ptr<StudyKind> make_scaling_theory_kind();
 std::unique_ptr<StudyKind> make_optimizer_benchmark_kind();
 std::unique_ptr<StudyKind> make_optics_kind();
 std::unique_ptr<StudyKind> make_flight_kind();
+std::unique_ptr<StudyKind> make_reference_area_scaling_kind();
 
 namespace {
 const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
@@ -27,6 +28,7 @@ const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
     add(make_optimizer_benchmark_kind());
     add(make_optics_kind());
     add(make_flight_kind());
+    add(make_reference_area_scaling_kind());
     return m;
   }();
   return registry;
