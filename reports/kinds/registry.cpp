@@ -8,6 +8,7 @@ void scaling_theory_sections(const db::ReadOnlyDatabase&, const std::vector<Stud
 void optimizer_benchmark_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 void optics_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 void flight_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
+void reference_area_scaling_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 
 const std::map<std::string, SectionBuilder>& section_builders() {
   static const std::map<std::string, SectionBuilder> builders = {
@@ -15,6 +16,7 @@ const std::map<std::string, SectionBuilder>& section_builders() {
       {"optimizer_benchmark", optimizer_benchmark_sections},
       {"optics", optics_sections},
       {"flight", flight_sections},
+      {"reference_area_scaling", reference_area_scaling_sections},
   };
   return builders;
 }
