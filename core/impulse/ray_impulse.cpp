@@ -130,8 +130,7 @@ DataMap build_ray_impulse_map(const vehicle::Vehicle& v, const vehicle::Lightcra
   m.outside = Outside::beam_lost;
   m.allocate();
   const long nodes = static_cast<long>(m.values.size());
-  const std::size_t ny = m.ny(), nz = m.nz(), nt = m.nt();
-  (void)ny;
+  const std::size_t nz = m.nz(), nt = m.nt();
 #pragma omp parallel for schedule(dynamic)
   for (long idx = 0; idx < nodes; ++idx) {
     const std::size_t it = static_cast<std::size_t>(idx) % nt;
