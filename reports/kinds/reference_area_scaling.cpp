@@ -104,7 +104,7 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
       Figure f;
       f.title = "Mismatch against the reference-area exponent beta";
       f.caption =
-          "Every evaluation (points; lines join the sweep), each optimizer's optimum (large marks), "
+          "Every evaluation (small points), each optimizer's optimum (large marks), "
           "geometric scaling beta = 2/3 and the analytic beta = 1 (rules).";
       json spec = base(json::array());
       spec.erase("data");

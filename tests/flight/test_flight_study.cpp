@@ -3,6 +3,7 @@
 // trajectory and metrics land in the results database.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -155,4 +156,69 @@ TEST(FlightStudy, BadInputExitsWithStatusTwo) {
       "map": "studies/vehicles/type200-linear.map.json",
       "controller": {"kind": "optimized", "optimizer": {"kind": "nlopt", "algorithm": "LN_NOPE"}}})");
   EXPECT_EQ(run("validate " + (d / "bad2.json").string()), 2);
+}
+
+namespace {
+
+// area_exponent and mismatch metrics of every complete run, in run order.
+std::vector<std::array<double, 4>> optima(const fs::path& db) {
+  const beamride::db::ReadOnlyDatabase rdb(db.string());
+  const auto q = rdb.query(
+      "SELECT (SELECT value FROM metrics WHERE run_id = r.id AND name = 'mass_kg'), "
+      "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'area_exponent'), "
+      "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mismatch'), "
+      "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mismatch_geometric') "
+      "FROM runs r WHERE r.status = 'complete' ORDER BY r.run_index");
+  std::vector<std::array<double, 4>> out;
+  for (const auto& row : q.rows)
+    out.push_back({std::get<double>(row[0]), std::get<double>(row[1]), std::get<double>(row[2]),
+                   std::get<double>(row[3])});
+  return out;
+}
+
+}  // namespace
+
+TEST(ReferenceAreaScaling, ObjectiveIsZeroForTheReferenceItself) {
+  // k = 1: every exponent gives the reference vehicle, so the histories are identical bit for bit.
+  const fs::path d = temp_dir();
+  write(d / "self.json", R"({"name": "self", "kind": "reference_area_scaling", "vehicle": "type200",
+      "map": "studies/vehicles/type200-linear.map.json", "mass_kg": 0.0325, "mode": "sweep",
+      "design": {"area": {"lower": 0.5, "upper": 1.5, "points": 5}}, "controller": {"kind": "fixed"},
+      "initial_offset_m": [0, 0.005, 0], "pulses": 20})");
+  fs::remove(d / "self.db");
+  ASSERT_EQ(
+      run("run " + (d / "self.json").string() + " --db " + (d / "self.db").string() + " --progress none"), 0);
+  const beamride::db::ReadOnlyDatabase rdb((d / "self.db").string());
+  const auto q = rdb.query("SELECT COUNT(*), MAX(ABS(f)) FROM evaluations");
+  EXPECT_EQ(std::get<std::int64_t>(q.rows[0][0]), 5);
+  EXPECT_EQ(std::get<double>(q.rows[0][1]), 0.0);
+}
+
+TEST(ReferenceAreaScaling, OptimizersFindBetaOneAndTheStudyIsReproducible) {
+  // With drag the only mass-dependent term in the free flight (tracking beam, no aerodynamic moment
+  // tables), S/m must stay constant: β = 1 (Eq. 36). The beam's Rayleigh range grows as r², which
+  // shifts the optimum by ~1e-5 (the decay factor differs by ~1e-5 over the first 100 m): ±0.02 is
+  // the issue's tolerance. Geometric scaling (β = 2/3) must be worse by orders of magnitude.
+  const fs::path d = temp_dir();
+  write(d / "law.json", R"({"name": "law", "kind": "reference_area_scaling", "vehicle": "type200",
+      "map": "studies/vehicles/type200-linear.map.json", "matrix": {"mass_kg": [1.0, 10.0]},
+      "design": {"area": {"lower": 0.4, "upper": 1.4}}, "controller": {"kind": "tracking"},
+      "initial_offset_m": [0, 0.005, 0], "pulses": 100,
+      "variants": [{"name": "ga", "optimizer": {"kind": "ga", "generations": 10}},
+                   {"name": "cobyla", "optimizer": {"kind": "nlopt", "algorithm": "LN_COBYLA", "max_evals": 60}}],
+      "seeds": [4]})");
+  for (const char* db : {"law1.db", "law2.db"}) {
+    fs::remove(d / db);
+    ASSERT_EQ(
+        run("run " + (d / "law.json").string() + " --db " + (d / db).string() + " --jobs 2 --progress none"),
+        0);
+  }
+  const auto a = optima(d / "law1.db"), b = optima(d / "law2.db");
+  ASSERT_EQ(a.size(), 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a[i][1], 1.0, 0.02) << "run " << i << " mass " << a[i][0];
+    EXPECT_GT(a[i][3], 1e3 * std::max(a[i][2], 1e-9));  // mismatch at β = 2/3 ≫ at the optimum
+    EXPECT_EQ(a[i][1], b[i][1]);                        // same file and seeds: the same optima, bit for bit
+    EXPECT_EQ(a[i][2], b[i][2]);
+  }
 }
