@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -131,13 +132,22 @@ DataMap build_ray_impulse_map(const vehicle::Vehicle& v, const vehicle::Lightcra
   m.allocate();
   const long nodes = static_cast<long>(m.values.size());
   const std::size_t nz = m.nz(), nt = m.nt();
+  // An exception must not leave the parallel region: the first one is kept and rethrown.
+  std::exception_ptr failure;
 #pragma omp parallel for schedule(dynamic)
   for (long idx = 0; idx < nodes; ++idx) {
     const std::size_t it = static_cast<std::size_t>(idx) % nt;
     const std::size_t iz = (static_cast<std::size_t>(idx) / nt) % nz;
     const std::size_t iy = static_cast<std::size_t>(idx) / (nt * nz);
-    m.values[static_cast<std::size_t>(idx)] = model.increment(axes.y_m[iy], axes.z_m[iz], axes.tilt_rad[it]);
+    try {
+      m.values[static_cast<std::size_t>(idx)] =
+          model.increment(axes.y_m[iy], axes.z_m[iz], axes.tilt_rad[it]);
+    } catch (...) {
+#pragma omp critical(ray_impulse_failure)
+      if (!failure) failure = std::current_exception();
+    }
   }
+  if (failure) std::rethrow_exception(failure);
   const auto& to = model.options().trace;
   m.resolution = {{"rays", static_cast<double>(to.pattern.ray_count())},
                   {"focal_grid_cells", static_cast<double>(to.grid_nr) * to.azimuth_bins() * to.grid_nx},

@@ -127,8 +127,13 @@ TEST(RayImpulse, ScaledVehicleGivesTheSameResponseAtScaledOffsets) {
   for (int i = 1; i < 3; ++i) EXPECT_NEAR(ib.dOmega_radps[i] * k, ia.dOmega_radps[i], 1e-8) << i;
 }
 
-TEST(RayImpulse, RejectsAnInvalidVehicle) {
+TEST(RayImpulse, RejectsInvalidInput) {
   vehicle::Vehicle v;
   v.mass_kg = 0;
   EXPECT_THROW(impulse::RayImpulseModel(v, vehicle::LightcraftGeometry{}), std::invalid_argument);
+  // A tilt beyond 80 deg fails inside the parallel node loop; the error reaches the caller.
+  const impulse::Axes axes{{0.0}, {0.0}, {0.0, 1.5}};
+  EXPECT_THROW(
+      impulse::build_ray_impulse_map(vehicle::Vehicle{}, vehicle::LightcraftGeometry{}, axes, quick()),
+      std::invalid_argument);
 }
