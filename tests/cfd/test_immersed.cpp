@@ -42,7 +42,8 @@ TEST(BodyOfRevolution, TriangulationClosedAndOutward) {
 
 Solver box_with_sphere(int n, const Boundaries& b, const Primitive& q, const BodyOfRevolution& body) {
   SolverOptions o;
-  o.threads = 2;
+  o.threads =
+      1;  // thread independence is tested in test_solver.cpp; one thread keeps CI fast when oversubscribed
   o.cfl = 0.4;
   Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, b);
   s.initialize([&](const Vec3&) { return q; });

@@ -45,7 +45,7 @@ SedovRun run_octant(int n, Flux flux, Reconstruction rec, int threads) {
 // relative allows for the summation of ~1e5 cells over ~250 steps.
 TEST(Sedov, ShockRadiusAndEnergy) {
   for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
-    const SedovRun r = run_octant(32, f, Reconstruction::kMusclCharacteristic, 2);
+    const SedovRun r = run_octant(32, f, Reconstruction::kMusclCharacteristic, 1);
     const double err = r.radius / r.exact - 1.0;
     std::printf("sedov 64^3-equivalent %s: R = %.5f, exact %.5f, error %+.2f %%, energy drift %.2e\n",
                 to_string(f).c_str(), r.radius, r.exact, 100 * err, r.energy1 / r.energy0 - 1.0);
