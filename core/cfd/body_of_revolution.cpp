@@ -129,8 +129,19 @@ Surface BodyOfRevolution::triangulate(int n_theta) const {
     for (int m = 0; m < n_theta; ++m) {
       const Vec3 a = point(profile_[q], m), bq = point(profile_[q], m + 1);
       const Vec3 c = point(profile_[q + 1], m), d = point(profile_[q + 1], m + 1);
-      if (profile_[q].r > 0.0) add(a, c, bq);
-      if (profile_[q + 1].r > 0.0) add(bq, c, d);
+      if (profile_[q].r > 0.0 && profile_[q + 1].r > 0.0) {
+        // four triangles about the quad's centre: mirror-symmetric about the meridional planes, so a
+        // symmetric pressure field gives no spurious roll moment (a single diagonal would be chiral)
+        const Vec3 m = 0.25 * (a + bq + c + d);
+        add(a, c, m);
+        add(c, d, m);
+        add(d, bq, m);
+        add(bq, a, m);
+      } else if (profile_[q].r > 0.0) {
+        add(a, c, bq);
+      } else if (profile_[q + 1].r > 0.0) {
+        add(bq, c, d);
+      }
     }
   double vol = 0.0;
   for (std::size_t t = 0; t < s.area.size(); ++t) vol += dot(s.centroid[t] - origin_, s.area[t]);
