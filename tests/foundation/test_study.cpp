@@ -133,3 +133,17 @@ TEST(Validator, SchemaKeywords) {
   for (const char* p : {"/a", "/b", "/c", "/c/1", "/d", "/e", "/f"}) EXPECT_TRUE(has_path(bad, p)) << p;
   EXPECT_TRUE(has_path(validate(schema, json::object()), "/a"));
 }
+
+TEST(EmbeddedSchema, ReferencesToOtherSchemaFilesAreInlined) {
+  // The flight and benchmark schemas refer to optimizer.schema.json; the embedded copy is self-contained.
+  const json& s = embedded_schema("optimizer_benchmark.schema.json");
+  const std::string text = s.dump();
+  EXPECT_EQ(text.find("\"optimizer.schema.json\""), std::string::npos);
+  ASSERT_TRUE(s.contains("$defs"));
+  EXPECT_TRUE(s["$defs"].contains("optimizer"));
+  // A bad optimizer inside a study is reported at its path through the inlined schema.
+  const auto issues = issues_of(R"({"name": "b", "kind": "optimizer_benchmark", "function": "sphere", "dimension": 2,
+    "optimizer": {"kind": "nlopt", "algorithm": 7}})");
+  ASSERT_FALSE(issues.empty());
+  EXPECT_TRUE(has_path(issues, "/optimizer/algorithm")) << issues[0].to_string();
+}
