@@ -12,12 +12,12 @@
 #include <fmt/core.h>
 #include <mpi.h>
 
-#include <chrono>
 #include <cmath>
 
 #include "db/database.hpp"
 #include "db/writer.hpp"
 #include "studies/run_recorder.hpp"
+#include "studies/run_session.hpp"
 
 // Ipopt's sequential MUMPS (libdmumps_seq) exports stub C functions MPI_Comm_rank, MPI_Init and
 // MPI_Finalize that return "rank 0" and do nothing; loaded before libmpi, they shadow the real ones.
@@ -143,29 +143,18 @@ json receive(MPI_Status& st) {
 }
 
 RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
-  const auto t0 = std::chrono::steady_clock::now();
   db::Writer writer(opt.db_path);
-  const std::int64_t study_id = writer.open_study(
-      {study.name, study.kind, study.description, study.source_path, study.file_sha256, study.definition.dump()},
-      opt.fresh);
-  const auto statuses = writer.run_statuses(study_id);
-  RunSummary summary;
-  summary.total = study.runs.size();
-  std::vector<const RunSpec*> todo;
-  for (const auto& r : study.runs) {
-    auto it = statuses.find(r.run_key);
-    if (it != statuses.end() && it->second == "complete") ++summary.skipped;
-    else todo.push_back(&r);
-  }
-  Progress progress(opt.progress, summary.total, summary.skipped);
+  RunSession session(writer, study, opt);
+  const auto& todo = session.todo();
+  Progress progress(opt.progress, session.summary().total, session.summary().skipped);
   std::map<std::int64_t, const RunSpec*> running;  // run_id -> spec
   std::size_t next = 0;
   auto stop_requested = [&] { return opt.stop && opt.stop->load(); };
   auto dispatch = [&](int worker) {
     if (next < todo.size() && !stop_requested()) {
       const RunSpec& spec = *todo[next++];
-      const std::int64_t run_id =
-          writer.begin_run(study_id, run_record(spec, study.file_sha256, db::host_name() + "/rank" + std::to_string(worker)));
+      const std::int64_t run_id = writer.begin_run(
+          session.study_id(), run_record(spec, study.file_sha256, db::host_name() + "/rank" + std::to_string(worker)));
       running[run_id] = &spec;
       send(worker, kTask, {{"index", spec.index}, {"run", run_id}});
     } else {
@@ -186,23 +175,14 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
                            m.at(2).is_null() ? std::nullopt : std::optional<std::string>(m.at(2).get<std::string>())});
       const std::string status = msg.at("status").get<std::string>();
       writer.finish_run(run, status, msg.at("error").get<std::string>(), msg.at("wall_s").get<double>(), std::move(metrics));
-      if (status == "complete") ++summary.complete;
-      else if (status == "interrupted") ++summary.interrupted;
-      else ++summary.failed;
+      session.count(status);
       progress.finished(*running.at(run), status, msg.at("wall_s").get<double>(), msg.at("error").get<std::string>());
       running.erase(run);
       dispatch(st.MPI_SOURCE);
     }
   }
   progress.close();
-  summary.interrupted += todo.size() - summary.complete - summary.failed - summary.interrupted;
-  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string status = summary.interrupted ? "interrupted" : summary.failed ? "failed" : "complete";
-  writer.finish_study(study_id, status,
-                      summary.failed ? fmt::format("{} of {} runs failed", summary.failed, summary.total) : "",
-                      summary.wall_s);
-  writer.flush();
-  return summary;
+  return session.close();
 }
 
 void work(const Study& study, const RunOptions& opt) {
