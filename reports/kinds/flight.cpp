@@ -28,6 +28,7 @@ struct Run {
   std::string study, variant, termination;
   std::int64_t seed = 0;
   std::map<std::string, double> m;
+  std::string matrix;  // matrix values other than the mass, "name=value …"
   double get(const std::string& k) const {
     auto it = m.find(k);
     return it == m.end() ? std::nan("") : it->second;
@@ -43,6 +44,7 @@ struct Run {
   }
   std::string label(bool with_seed) const {
     std::string s = (variant.empty() ? std::string("run") : variant) + " " + mass_label();
+    if (!matrix.empty()) s += " " + matrix;
     if (with_seed) s += " seed " + std::to_string(seed);
     return s;
   }
@@ -63,13 +65,28 @@ std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& st
   for (const auto& row : rows.rows) {
     const auto id = std::get<std::int64_t>(row[0]);
     auto [it, fresh] = by_id.emplace(id, runs.size());
-    if (fresh) runs.push_back({id, study, db::to_text(row[1]), "", std::get<std::int64_t>(row[2]), {}});
+    if (fresh) runs.push_back({id, study, db::to_text(row[1]), "", std::get<std::int64_t>(row[2]), {}, ""});
     Run& r = runs[it->second];
     const std::string name = db::to_text(row[3]);
     if (name == "termination")
       r.termination = db::to_text(row[5]);
     else if (!std::holds_alternative<std::nullptr_t>(row[4]))
       r.m[name] = as_double(row[4]);
+  }
+  // Matrix values other than the mass (initial offsets, …) tell runs of the same variant apart.
+  const auto params = db.query(
+      "SELECT p.run_id, p.name, p.value, p.text FROM run_params p JOIN runs r ON r.id = p.run_id JOIN "
+      "studies st "
+      "ON st.id = r.study_id WHERE st.name = ?1 AND p.in_matrix = 1 AND p.name != 'mass_kg' "
+      "ORDER BY p.run_id, p.name",
+      {study});
+  for (const auto& row : params.rows) {
+    const auto found = by_id.find(std::get<std::int64_t>(row[0]));
+    if (found == by_id.end()) continue;
+    std::string& text = runs[found->second].matrix;
+    const std::string value =
+        std::holds_alternative<std::nullptr_t>(row[2]) ? db::to_text(row[3]) : db::to_text(row[2]);
+    text += (text.empty() ? "" : " ") + db::to_text(row[1]) + "=" + value;
   }
   return runs;
 }
@@ -104,6 +121,7 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
   t.title = "Comparison per variant and mass (median over seeds)";
   t.columns = {"variant",
                "mass_kg",
+               "matrix",
                "runs",
                "riding_fraction",
                "flight_time_s",
@@ -118,7 +136,8 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
   std::map<std::string, std::vector<const Run*>> groups;
   for (const Run& r : runs) {
     char key[256];
-    std::snprintf(key, sizeof key, "%s|%s|%.9g", r.study.c_str(), r.variant.c_str(), r.get("mass_kg"));
+    std::snprintf(key, sizeof key, "%s|%s|%.9g|%s", r.study.c_str(), r.variant.c_str(), r.get("mass_kg"),
+                  r.matrix.c_str());
     if (!groups.count(key)) order.push_back(key);
     groups[key].push_back(&r);
   }
@@ -135,6 +154,7 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
     if (with_study) row.emplace_back(g.front()->study);
     row.emplace_back(g.front()->variant);
     row.emplace_back(g.front()->get("mass_kg"));
+    row.emplace_back(g.front()->matrix);
     row.emplace_back(static_cast<std::int64_t>(g.size()));
     row.emplace_back(riding / static_cast<double>(g.size()));
     for (const char* name :
@@ -171,7 +191,7 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
       continue;
     }
     std::map<std::string, int> seeds_per_group;
-    for (const Run& r : runs) seeds_per_group[r.variant + "|" + r.mass_label()]++;
+    for (const Run& r : runs) seeds_per_group[r.variant + "|" + r.mass_label() + "|" + r.matrix]++;
     bool several_seeds = false;
     for (const auto& [k, n] : seeds_per_group) several_seeds |= n > 1;
 
@@ -180,6 +200,7 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
     t.columns = {"variant",
                  "seed",
                  "mass_kg",
+                 "matrix",
                  "termination",
                  "flight_time_s",
                  "pulses",
@@ -194,6 +215,7 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
       row.emplace_back(r.variant);
       row.emplace_back(r.seed);
       row.emplace_back(r.get("mass_kg"));
+      row.emplace_back(r.matrix);
       row.emplace_back(r.termination);
       for (const char* k :
            {"flight_time_s", "pulses", "max_altitude_m", "final_vertical_velocity_mps",
