@@ -26,8 +26,8 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
     const bool hi = boundaries_.side[d][1].kind == BoundaryKind::kPeriodic;
     if (lo != hi)
       throw std::invalid_argument("Solver: periodic boundaries must be set on both sides of a direction");
-    if (lo && e.n(d) < e.ng)
-      throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells");
+    if (lo && e.n(d) > 1 && e.n(d) < e.ng)  // one cell: an inactive direction, the copy is the cell itself
+      throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells (or 1: inactive)");
     for (int s = 0; s < 2; ++s) {
       const Primitive& q = boundaries_.side[d][s].inflow;
       if (boundaries_.side[d][s].kind == BoundaryKind::kInflow && !(q.rho > 0.0 && q.p > 0.0))

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/cfd/solver.hpp"
@@ -156,6 +157,38 @@ TEST(Curvilinear, MatchesCartesianOnUniformNodes) {
   for (int i = 0; i < n; ++i) {
     EXPECT_NEAR(c.primitive(i, 0, 0).rho, v.primitive(i, 0, 0).rho, 1e-12);
     EXPECT_NEAR(c.primitive(i, 0, 0).velocity[0], v.primitive(i, 0, 0).velocity[0], 1e-12);
+  }
+}
+
+// Periodic boundaries and smooth-flow accuracy: a density wave advected once around a periodic box
+// (u = 1, p = 1) returns to its start. Mass is conserved to round-off (1e-13), and the L1 error of the
+// MUSCL schemes converges at second order away from extrema (minmod clips the two extrema, so the
+// observed order over 32 -> 128 cells is above 1.5; measured in docs/cfd.md), first order at ~1.
+TEST(Periodic, AdvectedWaveReturnsAndConverges) {
+  for (Reconstruction r : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic}) {
+    double err[2];
+    int m = 0;
+    for (int n : {32, 128}) {
+      Solver s(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::kAusmdv, r, TimeScheme::kSspRk3),
+               Boundaries::all(BoundaryKind::kPeriodic));
+      auto rho = [](double x) { return 1.0 + 0.2 * std::sin(2 * std::numbers::pi * x); };
+      s.initialize([&](const Vec3& x) { return Primitive{rho(x[0]), {1.0, 0, 0}, 1.0}; });
+      const double m0 = s.totals().mass;
+      s.advance(1.0, 100000);
+      EXPECT_NEAR(s.totals().mass, m0, 1e-13);
+      double e = 0.0;
+      for (int i = 0; i < n; ++i) {
+        // exact cell average of the initial wave
+        const double a = double(i) / n, b = double(i + 1) / n, k = 2 * std::numbers::pi;
+        const double avg = 1.0 + 0.2 * (std::cos(k * a) - std::cos(k * b)) / (k * (b - a));
+        e += std::fabs(s.primitive(i, 0, 0).rho - avg) / n;
+      }
+      err[m++] = e;
+    }
+    const double order = std::log2(err[0] / err[1]) / 2.0;
+    std::printf("periodic wave %s: L1(32)=%.3e L1(128)=%.3e order=%.2f\n", to_string(r).c_str(), err[0],
+                err[1], order);
+    EXPECT_GT(order, r == Reconstruction::kFirstOrder ? 0.8 : 1.5) << to_string(r);
   }
 }
 
