@@ -142,8 +142,11 @@ CandidateOutcome evaluate_candidate(const FlightSetup& setup, const dynamics::St
       dynamics::integrate(setup.model, s, t_s, t_s + period, setup.integration);
   out.next = r.state;
   out.ground = r.hit_ground;
-  out.objective = objective_value(setup.objective, lateral_offset_m(at_pulse), lateral_offset_m(r.state),
-                                  angular_offset_rad(r.state));
+  // A candidate that does not keep the vehicle off the ground (too little axial impulse where this
+  // aim puts the beam) is as bad as one that misses the map: Π alone only sees the attitude.
+  out.objective = r.hit_ground ? setup.objective.lost_penalty
+                               : objective_value(setup.objective, lateral_offset_m(at_pulse),
+                                                 lateral_offset_m(r.state), angular_offset_rad(r.state));
   return out;
 }
 
