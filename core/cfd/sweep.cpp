@@ -135,19 +135,24 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
       const ConstRow cl = wrow(d, of - s), cr = wrow(d, of);
       double *l0 = wl.v[0], *l1 = wl.v[1], *l2 = wl.v[2], *l3 = wl.v[3], *l4 = wl.v[4];
       double *r0 = wr.v[0], *r1 = wr.v[1], *r2 = wr.v[2], *r3 = wr.v[3], *r4 = wr.v[4];
+      int any = 0;  // usually none: test first, blend only then (saves writing ten rows per face row)
+#pragma omp simd reduction(| : any)
+      for (int i = 0; i < n; ++i) any |= !(l0[i] > 0.0 && l4[i] > 0.0 && r0[i] > 0.0 && r4[i] > 0.0);
+      if (any) {
 #pragma omp simd
-      for (int i = 0; i < n; ++i) {
-        const bool bad = !(l0[i] > 0.0 && l4[i] > 0.0 && r0[i] > 0.0 && r4[i] > 0.0);
-        l0[i] = bad ? cl.v[0][i] : l0[i];
-        l1[i] = bad ? cl.v[1][i] : l1[i];
-        l2[i] = bad ? cl.v[2][i] : l2[i];
-        l3[i] = bad ? cl.v[3][i] : l3[i];
-        l4[i] = bad ? cl.v[4][i] : l4[i];
-        r0[i] = bad ? cr.v[0][i] : r0[i];
-        r1[i] = bad ? cr.v[1][i] : r1[i];
-        r2[i] = bad ? cr.v[2][i] : r2[i];
-        r3[i] = bad ? cr.v[3][i] : r3[i];
-        r4[i] = bad ? cr.v[4][i] : r4[i];
+        for (int i = 0; i < n; ++i) {
+          const bool bad = !(l0[i] > 0.0 && l4[i] > 0.0 && r0[i] > 0.0 && r4[i] > 0.0);
+          l0[i] = bad ? cl.v[0][i] : l0[i];
+          l1[i] = bad ? cl.v[1][i] : l1[i];
+          l2[i] = bad ? cl.v[2][i] : l2[i];
+          l3[i] = bad ? cl.v[3][i] : l3[i];
+          l4[i] = bad ? cl.v[4][i] : l4[i];
+          r0[i] = bad ? cr.v[0][i] : r0[i];
+          r1[i] = bad ? cr.v[1][i] : r1[i];
+          r2[i] = bad ? cr.v[2][i] : r2[i];
+          r3[i] = bad ? cr.v[3][i] : r3[i];
+          r4[i] = bad ? cr.v[4][i] : r4[i];
+        }
       }
     }
     const double *f0 = nullptr, *f1 = nullptr, *f2 = nullptr;
@@ -168,7 +173,10 @@ void Solver::sweep_thread(int tid, int k0, int k1, const Field& uin, const Field
     if (shock_fix) {
       const std::uint8_t transverse = std::uint8_t(7u & ~(1u << d));
       const std::uint8_t* fl = shock_.data() + of;
-      for (int i = 0; i < n; ++i) {
+      unsigned flagged = 0;
+#pragma omp simd reduction(| : flagged)
+      for (int i = 0; i < n; ++i) flagged |= unsigned(fl[i - s] | fl[i]) & transverse;
+      for (int i = 0; flagged && i < n; ++i) {
         if (((fl[i - s] | fl[i]) & transverse) == 0) continue;
         double ql[kNumVars], qr[kNumVars], q[kNumVars];
         for (int v = 0; v < kNumVars; ++v) ql[v] = wl.v[v][i], qr[v] = wr.v[v][i];
