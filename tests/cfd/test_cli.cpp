@@ -2,6 +2,7 @@
 // profile checked against the exact solution; bad input exits with status 2 naming the JSON path.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
