@@ -244,3 +244,25 @@ TEST(Flight, ScaledVehicleUsesTheScaledMap) {
   EXPECT_NEAR((a.velocity_b_mps - b.velocity_b_mps).norm(), 0.0, 1e-12);
   EXPECT_NEAR((a.rates_b_radps - b.rates_b_radps).norm(), 0.0, 1e-9);
 }
+
+TEST(Flight, CandidatesThatLeaveTheVehicleOnTheGroundArePenalised) {
+  // Axial impulse only near the centre of the beam: an aim 30 mm off gives no lift, the vehicle at
+  // rest on the ground falls through it before the next pulse, and the candidate costs lost_penalty
+  // although its attitude (α = 0) would make Π = 0.
+  bi::DataMap m;
+  m.axes = {{-0.03, 0.0, 0.03}, {0.0}, {0.0}};
+  m.mass_kg = 0.0325;
+  m.energy_J = 420;
+  m.reference_radius_m = 0.0612;
+  m.allocate();
+  m.at(1, 0, 0).dU_mps = {1.42, 0, 0};
+  const beamride::vehicle::Vehicle v;
+  const bf::FlightSetup setup = bf::make_setup(v, m);
+  const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
+  const bf::CandidateOutcome centred = bf::evaluate_candidate(setup, start, 0.0, {0.0, 0.0});
+  const bf::CandidateOutcome off = bf::evaluate_candidate(setup, start, 0.0, {0.03, 0.0});
+  EXPECT_FALSE(centred.ground);
+  EXPECT_NEAR(centred.objective, 0.0, 1e-12);
+  EXPECT_TRUE(off.ground);
+  EXPECT_EQ(off.objective, setup.objective.lost_penalty);
+}
