@@ -78,8 +78,6 @@ void add_validate_command(CLI::App& app, Action& action) {
   cmd->callback([study, &action] {
     action = [study] {
       const auto s = studies::load_study(*study);
-      std::size_t variants = 0;
-      for (const auto& r : s.runs) variants = std::max(variants, static_cast<std::size_t>(r.index + 1));
       fmt::print("{}: valid {} study '{}', {} runs\n", *study, s.kind, s.name, s.runs.size());
       return 0;
     };
