@@ -38,32 +38,30 @@ Grid Grid::curvilinear(const std::array<int, 3>& cells, const std::vector<Vec3>&
   const int pi = ni + 1 + 2 * ng, pj = nj + 1 + 2 * ng, pk = nk + 1 + 2 * ng;
   std::vector<Vec3> pad(std::size_t(pi) * pj * pk);
   auto pidx = [&](int i, int j, int k) { return (std::size_t(k + ng) * pj + (j + ng)) * pi + (i + ng); };
-  auto reflect = [](int m, int n) {  // index in [0, n] and whether it was reflected about 0 or n
-    if (m < 0) return std::pair<int, int>{-m, 0};
-    if (m > n) return std::pair<int, int>{2 * n - m, n};
-    return std::pair<int, int>{m, -1};
+  // Linear extrapolation along each axis outside [0, n]: x(m) = (1 - m) x(0) + m x(1) below,
+  // x(m) = (1 + m - n) x(n) - (m - n) x(n - 1) above (valid for a single cell, n = 1, too); the
+  // tensor product of the three axes' weights gives edge and corner ghosts.
+  struct Stencil {
+    int idx[2];
+    double w[2];
+    int count;
+  };
+  auto axis = [](int m, int n) {
+    if (m < 0) return Stencil{{0, 1}, {1.0 - m, double(m)}, 2};
+    if (m > n) return Stencil{{n, n - 1}, {1.0 + (m - n), -double(m - n)}, 2};
+    return Stencil{{m, m}, {1.0, 0.0}, 1};
   };
   for (int k = -ng; k <= nk + ng; ++k)
     for (int j = -ng; j <= nj + ng; ++j)
       for (int i = -ng; i <= ni + ng; ++i) {
-        // Successive reflection in each direction: x(m) = 2 x(b) - x(2b - m).
+        const Stencil si = axis(i, ni), sj = axis(j, nj), sk = axis(k, nk);
         Vec3 x{0, 0, 0};
-        // Sum over the corners of the reflection: x = sum_s c_s node(s), done with signs per axis.
-        auto [ri, bi] = reflect(i, ni);
-        auto [rj, bj] = reflect(j, nj);
-        auto [rk, bk] = reflect(k, nk);
-        for (int a = 0; a < 2; ++a)
-          for (int b = 0; b < 2; ++b)
-            for (int c = 0; c < 2; ++c) {
-              if ((a && bi < 0) || (b && bj < 0) || (c && bk < 0)) continue;
-              const int ii = a ? bi : ri, jj = b ? bj : rj, kk = c ? bk : rk;
-              // weight: for a reflected axis, 2 at the boundary node and -1 at the mirror node
-              double w = 1.0;
-              if (bi >= 0) w *= a ? 2.0 : -1.0;
-              if (bj >= 0) w *= b ? 2.0 : -1.0;
-              if (bk >= 0) w *= c ? 2.0 : -1.0;
-              const Vec3& n = nodes[(std::size_t(kk) * (nj + 1) + jj) * (ni + 1) + ii];
-              x = x + w * n;
+        for (int c = 0; c < sk.count; ++c)
+          for (int b = 0; b < sj.count; ++b)
+            for (int a = 0; a < si.count; ++a) {
+              const double w = si.w[a] * sj.w[b] * sk.w[c];
+              const Vec3& nd = nodes[(std::size_t(sk.idx[c]) * (nj + 1) + sj.idx[b]) * (ni + 1) + si.idx[a]];
+              x = x + w * nd;
             }
         pad[pidx(i, j, k)] = x;
       }
