@@ -17,23 +17,6 @@ namespace {
 
 using nlohmann::json;
 
-// The optimizer spec's schema (a file of its own) inlined under $defs: the validator resolves local
-// references only.
-json resolve_refs(const json& node) {
-  if (node.is_object()) {
-    json out = json::object();
-    for (const auto& [k, v] : node.items())
-      out[k] = k == "$ref" && v == "optimizer.schema.json" ? json("#/$defs/optimizer") : resolve_refs(v);
-    return out;
-  }
-  if (node.is_array()) {
-    json out = json::array();
-    for (const auto& v : node) out.push_back(resolve_refs(v));
-    return out;
-  }
-  return node;
-}
-
 db::TrajectoryRow trajectory_row(const flight::PulseRecord& r) {
   db::TrajectoryRow t;
   t.pulse = r.pulse;
@@ -67,17 +50,7 @@ class FlightKind final : public StudyKind {
  public:
   std::string name() const override { return "flight"; }
 
-  const json& schema() const override {
-    static const json schema = [] {
-      json s = resolve_refs(embedded_schema("flight.schema.json"));
-      json o = embedded_schema("optimizer.schema.json");
-      o.erase("$schema");
-      o.erase("$id");
-      s["$defs"]["optimizer"] = o;
-      return s;
-    }();
-    return schema;
-  }
+  const json& schema() const override { return embedded_schema("flight.schema.json"); }
 
   void check(const RunSpec& spec) const override {
     resolve_map_path(spec.params.at("map").get<std::string>());

@@ -18,23 +18,6 @@ namespace {
 
 using nlohmann::json;
 
-// The kind's schema with the optimizer spec's schema (a file of its own) inlined under $defs,
-// since the validator resolves local references only.
-json resolve_refs(const json& node) {
-  if (node.is_object()) {
-    json out = json::object();
-    for (const auto& [k, v] : node.items())
-      out[k] = k == "$ref" && v == "optimizer.schema.json" ? json("#/$defs/optimizer") : resolve_refs(v);
-    return out;
-  }
-  if (node.is_array()) {
-    json out = json::array();
-    for (const auto& v : node) out.push_back(resolve_refs(v));
-    return out;
-  }
-  return node;
-}
-
 struct Setup {
   opt::TestFunction function;
   opt::Problem problem;
@@ -84,17 +67,7 @@ class OptimizerBenchmarkKind final : public StudyKind {
  public:
   std::string name() const override { return "optimizer_benchmark"; }
 
-  const json& schema() const override {
-    static const json schema = [] {
-      json s = resolve_refs(embedded_schema("optimizer_benchmark.schema.json"));
-      json o = embedded_schema("optimizer.schema.json");
-      o.erase("$schema");
-      o.erase("$id");
-      s["$defs"]["optimizer"] = o;
-      return s;
-    }();
-    return schema;
-  }
+  const json& schema() const override { return embedded_schema("optimizer_benchmark.schema.json"); }
 
   void check(const RunSpec& spec) const override {
     setup(spec);

@@ -24,20 +24,6 @@ using nlohmann::json;
 
 const char* const exponent_names[] = {"length", "area", "inertia", "energy"};
 
-json resolve_refs(const json& node) {
-  if (node.is_object()) {
-    json out = json::object();
-    for (const auto& [k, v] : node.items())
-      out[k] = k == "$ref" && v == "optimizer.schema.json" ? json("#/$defs/optimizer") : resolve_refs(v);
-    return out;
-  }
-  if (node.is_array()) {
-    json out = json::array();
-    for (const auto& v : node) out.push_back(resolve_refs(v));
-    return out;
-  }
-  return node;
-}
 
 struct Design {
   std::vector<std::string> names;  // in the order of exponent_names
@@ -162,17 +148,7 @@ class ReferenceAreaScalingKind final : public StudyKind {
  public:
   std::string name() const override { return "reference_area_scaling"; }
 
-  const json& schema() const override {
-    static const json schema = [] {
-      json s = resolve_refs(embedded_schema("reference_area_scaling.schema.json"));
-      json o = embedded_schema("optimizer.schema.json");
-      o.erase("$schema");
-      o.erase("$id");
-      s["$defs"]["optimizer"] = o;
-      return s;
-    }();
-    return schema;
-  }
+  const json& schema() const override { return embedded_schema("reference_area_scaling.schema.json"); }
 
   void check(const RunSpec& spec) const override {
     design_of(spec.params);
