@@ -19,7 +19,7 @@
 #include "studies/run_recorder.hpp"
 #include "studies/run_session.hpp"
 
-// Ipopt's sequential MUMPS (libdmumps_seq) exports stub C functions MPI_Comm_rank, MPI_Init and
+// Ipopt's sequential MUMPS (libdmumps_seq) exports its own do-nothing C functions MPI_Comm_rank, MPI_Init and
 // MPI_Finalize that return "rank 0" and do nothing; loaded before libmpi, they shadow the real ones.
 // The standard profiling names PMPI_* always reach the MPI library, so those calls use them.
 #define BEAMRIDE_MPI_COMM_RANK PMPI_Comm_rank
