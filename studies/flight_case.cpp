@@ -156,6 +156,7 @@ FlightCase make_flight_case(const json& p, const VehicleFile& file, const impuls
   s.objective.threshold_count = ctl.value("threshold_count", s.objective.threshold_count);
   s.objective.alpha_in_degrees = ctl.value("alpha_unit", "deg") == "deg";
   s.objective.lateral_weight = ctl.value("lateral_weight", s.objective.lateral_weight);
+  s.objective.thrust_weight = ctl.value("thrust_weight", s.objective.thrust_weight);
   try {
     s.validate();
   } catch (const std::invalid_argument& err) {

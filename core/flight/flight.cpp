@@ -42,6 +42,11 @@ double objective_value(const ObjectiveOptions& o, double r_pre, double r_next, d
   return alpha;
 }
 
+double thrust_penalty(const ObjectiveOptions& o, double axial, double axial_on_axis) {
+  if (o.thrust_weight == 0.0 || !(axial_on_axis > 0)) return 0.0;
+  return o.thrust_weight * std::max(0.0, 1.0 - axial / axial_on_axis);
+}
+
 void FlightSetup::validate() const {
   model.validate();
   map.validate();
@@ -49,6 +54,7 @@ void FlightSetup::validate() const {
     throw std::invalid_argument("flight: pulse frequency must be > 0 Hz");
   if (!(stop.duration_s > 0)) throw std::invalid_argument("flight: stop duration must be > 0 s");
   if (!(objective.threshold_base_m > 0)) throw std::invalid_argument("flight: threshold base must be > 0 m");
+  if (!(objective.thrust_weight >= 0)) throw std::invalid_argument("flight: thrust weight must be >= 0");
 }
 
 FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map) {
@@ -144,9 +150,18 @@ CandidateOutcome evaluate_candidate(const FlightSetup& setup, const dynamics::St
   out.ground = r.hit_ground;
   // A candidate that does not keep the vehicle off the ground (too little axial impulse where this
   // aim puts the beam) is as bad as one that misses the map: Π alone only sees the attitude.
-  out.objective = r.hit_ground ? setup.objective.lost_penalty
-                               : objective_value(setup.objective, lateral_offset_m(at_pulse),
-                                                 lateral_offset_m(r.state), angular_offset_rad(r.state));
+  if (r.hit_ground) {
+    out.objective = setup.objective.lost_penalty;
+    return out;
+  }
+  out.objective = objective_value(setup.objective, lateral_offset_m(at_pulse), lateral_offset_m(r.state),
+                                  angular_offset_rad(r.state));
+  if (setup.objective.thrust_weight > 0) {
+    // The on-axis increment under the same decay: what a centred, aligned beam would give here.
+    const auto axis = impulse::interpolate(setup.map, 0.0, 0.0, 0.0);
+    if (axis)
+      out.objective += thrust_penalty(setup.objective, e.applied_body.dU_mps[0], axis->dU_mps[0] * e.decay_factor);
+  }
   return out;
 }
 

@@ -40,7 +40,10 @@ struct StopConditions {
 //   Π = R0 if R_pre < R_Eth,i ≤ R0 for some i, else α,  R_Eth,i = (1 + step (i−1)) × base, i = 1..count,
 // R the vehicle's lateral distance from the launch axis at this pulse (R_pre) and the next (R0), α
 // the angle between the body axis and the beam at the next pulse. The smooth variant is
-// Π = α + lateral_weight · R0 / base (no steps, for gradient methods).
+// Π = α + lateral_weight · R0 / base (no steps, for gradient methods). Either may add
+// thrust_weight · max(0, 1 − ΔU_x / ΔU_x,axis), the share of the on-axis axial increment the candidate
+// gives up (Π alone sees only attitude and drift; with a map whose thrust falls off the axis it would
+// trade the climb for a level vehicle). thrust_weight = 0 (default) is the paper's Π.
 enum class ObjectiveKind { paper, smooth };
 struct ObjectiveOptions {
   ObjectiveKind kind = ObjectiveKind::paper;
@@ -49,9 +52,12 @@ struct ObjectiveOptions {
   int threshold_count = 69;
   bool alpha_in_degrees = true;  // the paper's nomenclature gives α in degrees
   double lateral_weight = 1.0;   // smooth variant
+  double thrust_weight = 0.0;    // both: weight of the lost share of the on-axis axial increment
   double lost_penalty = 1.0e3;   // Π of a candidate whose beam misses the map
 };
 double objective_value(const ObjectiveOptions& o, double r_pre_m, double r_next_m, double alpha_next_rad);
+// The thrust term alone: thrust_weight · max(0, 1 − axial_increment / axial_increment_on_axis).
+double thrust_penalty(const ObjectiveOptions& o, double axial_increment_mps, double axial_increment_on_axis_mps);
 
 struct FlightSetup {
   dynamics::Model model;

@@ -266,3 +266,30 @@ TEST(Flight, CandidatesThatLeaveTheVehicleOnTheGroundArePenalised) {
   EXPECT_TRUE(off.ground);
   EXPECT_EQ(off.objective, setup.objective.lost_penalty);
 }
+
+TEST(Flight, ThrustWeightChargesTheLostShareOfTheOnAxisAxialIncrement) {
+  // Axial increment 1.42 m/s on the axis, half of it 30 mm off: an aim 15 mm off gives 3/4 of it
+  // (linear between nodes) with no lateral or angular increment, so the paper's Π is α = 0 for both
+  // aims and only the thrust term separates them: 4 × (1 − 3/4) = 1.
+  bi::DataMap m;
+  m.axes = {{-0.03, 0.0, 0.03}, {0.0}, {0.0}};
+  m.mass_kg = 0.0325;
+  m.energy_J = 420;
+  m.reference_radius_m = 0.0612;
+  m.allocate();
+  m.at(0, 0, 0).dU_mps = {0.71, 0, 0};
+  m.at(1, 0, 0).dU_mps = {1.42, 0, 0};
+  m.at(2, 0, 0).dU_mps = {0.71, 0, 0};
+  const beamride::vehicle::Vehicle v;
+  bf::FlightSetup setup = bf::make_setup(v, m);
+  const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
+  EXPECT_NEAR(bf::evaluate_candidate(setup, start, 0.0, {0.015, 0.0}).objective, 0.0, 1e-12);  // paper's Π
+  setup.objective.thrust_weight = 4.0;
+  EXPECT_NEAR(bf::evaluate_candidate(setup, start, 0.0, {0.0, 0.0}).objective, 0.0, 1e-12);
+  EXPECT_NEAR(bf::evaluate_candidate(setup, start, 0.0, {0.015, 0.0}).objective, 1.0, 1e-12);
+  EXPECT_NEAR(bf::evaluate_candidate(setup, start, 0.0, {-0.015, 0.0}).objective, 1.0, 1e-12);
+  // More than the on-axis increment is not rewarded.
+  EXPECT_DOUBLE_EQ(bf::thrust_penalty(setup.objective, 1.6, 1.42), 0.0);
+  setup.objective.thrust_weight = -1.0;
+  EXPECT_THROW(setup.validate(), std::invalid_argument);
+}
