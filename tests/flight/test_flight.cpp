@@ -2,6 +2,7 @@
 // the paper's Π, terminations, and the GA controller against the fixed beam.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -30,6 +31,18 @@ bi::DataMap uniform_axial_map(double du) {
   m.builder = "table";
   m.allocate();
   m.values[0].dU_mps = {du, 0, 0};
+  return m;
+}
+
+// Purely axial increments du[0..2] at y = −30, 0, +30 mm (z = 0, no tilt), linear in between.
+bi::DataMap axial_map_along_y(const std::array<double, 3>& du) {
+  bi::DataMap m;
+  m.axes = {{-0.03, 0.0, 0.03}, {0.0}, {0.0}};
+  m.mass_kg = 0.0325;
+  m.energy_J = 420;
+  m.reference_radius_m = 0.0612;
+  m.allocate();
+  for (std::size_t i = 0; i < 3; ++i) m.at(i, 0, 0).dU_mps = {du[i], 0, 0};
   return m;
 }
 
@@ -249,15 +262,8 @@ TEST(Flight, CandidatesThatLeaveTheVehicleOnTheGroundArePenalised) {
   // Axial impulse only near the centre of the beam: an aim 30 mm off gives no lift, the vehicle at
   // rest on the ground falls through it before the next pulse, and the candidate costs lost_penalty
   // although its attitude (α = 0) would make Π = 0.
-  bi::DataMap m;
-  m.axes = {{-0.03, 0.0, 0.03}, {0.0}, {0.0}};
-  m.mass_kg = 0.0325;
-  m.energy_J = 420;
-  m.reference_radius_m = 0.0612;
-  m.allocate();
-  m.at(1, 0, 0).dU_mps = {1.42, 0, 0};
   const beamride::vehicle::Vehicle v;
-  const bf::FlightSetup setup = bf::make_setup(v, m);
+  const bf::FlightSetup setup = bf::make_setup(v, axial_map_along_y({0.0, 1.42, 0.0}));
   const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
   const bf::CandidateOutcome centred = bf::evaluate_candidate(setup, start, 0.0, {0.0, 0.0});
   const bf::CandidateOutcome off = bf::evaluate_candidate(setup, start, 0.0, {0.03, 0.0});
@@ -271,17 +277,8 @@ TEST(Flight, ThrustWeightChargesTheLostShareOfTheOnAxisAxialIncrement) {
   // Axial increment 1.42 m/s on the axis, half of it 30 mm off: an aim 15 mm off gives 3/4 of it
   // (linear between nodes) with no lateral or angular increment, so the paper's Π is α = 0 for both
   // aims and only the thrust term separates them: 4 × (1 − 3/4) = 1.
-  bi::DataMap m;
-  m.axes = {{-0.03, 0.0, 0.03}, {0.0}, {0.0}};
-  m.mass_kg = 0.0325;
-  m.energy_J = 420;
-  m.reference_radius_m = 0.0612;
-  m.allocate();
-  m.at(0, 0, 0).dU_mps = {0.71, 0, 0};
-  m.at(1, 0, 0).dU_mps = {1.42, 0, 0};
-  m.at(2, 0, 0).dU_mps = {0.71, 0, 0};
   const beamride::vehicle::Vehicle v;
-  bf::FlightSetup setup = bf::make_setup(v, m);
+  bf::FlightSetup setup = bf::make_setup(v, axial_map_along_y({0.71, 1.42, 0.71}));
   const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
   EXPECT_NEAR(bf::evaluate_candidate(setup, start, 0.0, {0.015, 0.0}).objective, 0.0, 1e-12);  // paper's Π
   setup.objective.thrust_weight = 4.0;
