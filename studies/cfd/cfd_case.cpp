@@ -68,6 +68,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
         issues.push_back(
             {"/box/" + std::to_string(d), "an interval [lo, hi] with hi > lo", describe(doc["box"][d])});
     }
+    // Positions are checked against the box below: without a valid box those checks mean nothing.
+    if (!issues.empty()) throw InputError(source, issues);
     c.energy_J = doc.at("energy").get<double>();
     c.rho = doc.at("rho").get<double>();
     c.p_ambient = doc.at("p_ambient").get<double>();

@@ -94,6 +94,21 @@ TEST(CfdCli, BadInputExitsWithStatus2NamingThePath) {
   fs::remove_all(d);
 }
 
+TEST(CfdCli, AnInvertedBoxIsBadInputNamingTheBox) {
+  // Was exit 1 with "key 'center' not found": the default centre of an inverted box lies outside it,
+  // and the error for it looked up the absent "center" field.
+  const fs::path d = temp_dir("box");
+  std::ofstream(d / "case.json")
+      << R"({"case": "sedov", "cells": [8, 8, 8], "box": [[0.5, -0.5], [-0.5, 0.5], [-0.5, 0.5]],
+             "energy": 1, "rho": 1, "p_ambient": 1e-5, "steps": 2})";
+  const CliRun r = run("cfd " + (d / "case.json").string() + " --out " + (d / "out").string(), d);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("/box/0"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("center"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
 TEST(CfdCli, SedovStepsAndBlastBodyForces) {
   const fs::path d = temp_dir("blast");
   std::ofstream(d / "sedov.json")
