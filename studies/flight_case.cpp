@@ -100,8 +100,7 @@ void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& ae
 }
 
 FlightCase make_flight_case(const json& p) {
-  return make_flight_case(p, load_vehicle(p.at("vehicle").get<std::string>()),
-                          load_impulse_map(p.at("map").get<std::string>()));
+  return make_flight_case(p, load_vehicle_parameter(p), load_map_parameter(p));
 }
 
 FlightCase make_flight_case(const json& p, const VehicleFile& file, const impulse::DataMap& map) {
@@ -123,7 +122,8 @@ FlightCase make_flight_case(const json& p, const VehicleFile& file, const impuls
 
   flight::FlightSetup& s = c.setup;
   s = flight::make_setup(c.flown, map);
-  if (p.value("aerodynamic_tables", true)) read_aerodynamic_tables(c.file, s.model.aero);
+  if (p.value("aerodynamic_tables", true))
+    load_at_field("/vehicle", [&] { read_aerodynamic_tables(c.file, s.model.aero); });
   const bool moments = s.model.aero.has_moments() || !s.model.aero.normal_force.empty();
   if (moments && s.integration.method == dynamics::Method::split) s.integration.max_step_s = 2.0e-4;
   if (p.contains("integrator")) {

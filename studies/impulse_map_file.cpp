@@ -131,4 +131,12 @@ void save_impulse_map(const impulse::DataMap& map, const std::string& path) {
   if (!out) throw std::runtime_error("error writing impulse map " + path);
 }
 
+std::string resolve_map_parameter(const json& params) {
+  return load_at_field("/map", [&] { return resolve_map_path(params.at("map").get<std::string>()); });
+}
+
+impulse::DataMap load_map_parameter(const json& params) {
+  return load_at_field("/map", [&] { return load_impulse_map(params.at("map").get<std::string>()); });
+}
+
 }  // namespace beamride::studies

@@ -20,6 +20,9 @@ impulse::DataMap map_from_json(const nlohmann::json& document, const std::string
 // "studies/vehicles/type200-linear.map.json" works from anywhere). Throws InputError when missing.
 std::string resolve_map_path(const std::string& path);
 impulse::DataMap load_impulse_map(const std::string& path);
+// The map a study's parameters name in "map"; its file's problems are reported at /map.
+std::string resolve_map_parameter(const nlohmann::json& params);
+impulse::DataMap load_map_parameter(const nlohmann::json& params);
 // Writes the file (pretty-printed); throws std::runtime_error when it cannot.
 void save_impulse_map(const impulse::DataMap& map, const std::string& path);
 

@@ -23,4 +23,13 @@ InputError::InputError(std::string source, std::vector<InputIssue> issues)
 InputError::InputError(std::string source, InputIssue issue)
     : InputError(std::move(source), std::vector<InputIssue>{std::move(issue)}) {}
 
+InputError at_field(const InputError& file_error, const std::string& field_path) {
+  std::vector<InputIssue> issues = file_error.issues();
+  for (auto& i : issues) {
+    i.expected += " (" + file_error.source() + (i.path.empty() ? "" : " at " + i.path) + ")";
+    i.path = field_path;
+  }
+  return InputError(file_error.source(), std::move(issues));
+}
+
 }  // namespace beamride::studies

@@ -27,4 +27,18 @@ class InputError : public std::runtime_error {
   std::vector<InputIssue> issues_;
 };
 
+// The problems of a file that a document names in the field at `field_path` (a vehicle, a data-map),
+// reported at that field: a file's own paths and its name go into what was expected.
+InputError at_field(const InputError& file_error, const std::string& field_path);
+
+// Runs load(); an InputError it throws is re-thrown at_field(field_path).
+template <class Load>
+auto load_at_field(const std::string& field_path, Load&& load) {
+  try {
+    return load();
+  } catch (const InputError& e) {
+    throw at_field(e, field_path);
+  }
+}
+
 }  // namespace beamride::studies

@@ -12,7 +12,7 @@
 namespace beamride::studies {
 
 OpticsCase optics_case_from_params(const nlohmann::json& p, const std::string& source) {
-  const auto file = load_vehicle(p.at("vehicle").get<std::string>());
+  const auto file = load_vehicle_parameter(p);
   OpticsCase c;
   c.vehicle = file.vehicle;
   c.geometry = load_geometry(file);

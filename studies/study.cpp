@@ -38,6 +38,23 @@ std::string describe_run(const RunSpec& r) {
   return s + "seed " + std::to_string(r.seed);
 }
 
+// A run's parameter path ("/optimizer/algorithm") as a path into the study file: under the run's
+// variant or matrix entry when the parameter comes from there, else at the top level.
+std::string path_in_study(const json& doc, const RunSpec& r, const std::string& param_path) {
+  if (param_path.empty() || param_path[0] != '/') return param_path;
+  const std::string key = param_path.substr(1, param_path.find('/', 1) - 1);
+  const json variants = doc.value("variants", json::array());
+  for (std::size_t i = 0; i < variants.size(); ++i)
+    if (variants[i].value("name", "") == r.variant && variants[i].contains(key))
+      return "/variants/" + std::to_string(i) + param_path;
+  const json matrix = doc.value("matrix", json::object());
+  if (matrix.contains(key) && r.matrix.contains(key))
+    for (std::size_t i = 0; i < matrix[key].size(); ++i)
+      if (matrix[key][i] == r.matrix[key])
+        return "/matrix/" + key + "/" + std::to_string(i) + param_path.substr(1 + key.size());
+  return param_path;
+}
+
 }  // namespace
 
 std::string sha256_hex(const std::string& bytes) {
@@ -159,6 +176,7 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
         r.index = study.runs.size();
         auto more = validate(ks, r.params, "", &ks);
         for (auto& issue : more) {
+          issue.path = path_in_study(doc, r, issue.path);
           issue.expected += " (in the run " + describe_run(r) + ")";
           issues.push_back(issue);
         }
@@ -174,7 +192,10 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
       study.kind_impl->check(r);
     } catch (const InputError& e) {
       std::vector<InputIssue> located = e.issues();
-      for (auto& issue : located) issue.expected += " (in the run " + describe_run(r) + ")";
+      for (auto& issue : located) {
+        issue.path = path_in_study(doc, r, issue.path);
+        issue.expected += " (in the run " + describe_run(r) + ")";
+      }
       throw InputError(source, located);
     }
   }

@@ -64,4 +64,8 @@ VehicleFile load_vehicle(const std::string& name_or_path) {
   return f;
 }
 
+VehicleFile load_vehicle_parameter(const json& params) {
+  return load_at_field("/vehicle", [&] { return load_vehicle(params.at("vehicle").get<std::string>()); });
+}
+
 }  // namespace beamride::studies

@@ -22,5 +22,7 @@ struct VehicleFile {
 // $BEAMRIDE_VEHICLES) or a path to a .json file. Throws InputError.
 VehicleFile load_vehicle(const std::string& name_or_path);
 std::string resolve_vehicle_path(const std::string& name_or_path);
+// The vehicle a study's parameters name in "vehicle"; its file's problems are reported at /vehicle.
+VehicleFile load_vehicle_parameter(const nlohmann::json& params);
 
 }  // namespace beamride::studies

@@ -59,8 +59,8 @@ class Objective {
  public:
   explicit Objective(const json& p)
       : params_(p),
-        file_(load_vehicle(p.at("vehicle").get<std::string>())),
-        map_(load_impulse_map(p.at("map").get<std::string>())),
+        file_(load_vehicle_parameter(p)),
+        map_(load_map_parameter(p)),
         design_(design_of(p)) {
     if (p.contains("scales")) {
       const json& s = p.at("scales");
@@ -152,8 +152,8 @@ class ReferenceAreaScalingKind final : public StudyKind {
 
   void check(const RunSpec& spec) const override {
     design_of(spec.params);
-    resolve_map_path(spec.params.at("map").get<std::string>());
-    load_vehicle(spec.params.at("vehicle").get<std::string>());
+    resolve_map_parameter(spec.params);
+    load_vehicle_parameter(spec.params);
     if (spec.params.value("mode", "optimize") == "optimize") {
       try {
         opt::check_optimizer_spec(spec.params.value("optimizer", json{{"kind", "ga"}}), "/optimizer");

@@ -14,10 +14,10 @@ class ScalingTheoryKind final : public StudyKind {
  public:
   std::string name() const override { return "scaling_theory"; }
   const nlohmann::json& schema() const override { return embedded_schema("scaling_theory.schema.json"); }
-  void check(const RunSpec& spec) const override { load_vehicle(spec.params.at("vehicle").get<std::string>()); }
+  void check(const RunSpec& spec) const override { load_vehicle_parameter(spec.params); }
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
-    const auto file = load_vehicle(spec.params.at("vehicle").get<std::string>());
+    const auto file = load_vehicle_parameter(spec.params);
     vehicle::ScalingExponents e = file.vehicle.scaling;
     e.length = spec.params.value("length_exponent", e.length);
     e.area = spec.params.value("area_exponent", e.area);

@@ -87,7 +87,14 @@ TEST(Study, BadInputNamesThePath) {
            "variants": [{"name": "a", "area_exponent": "big"}]})", "/variants/0/area_exponent"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,
            "variants": [{"name": "a"}, {"name": "a"}]})", "/variants/1/name"},
-      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "no-such-vehicle", "mass_kg": 1})", ""},
+      // Files a study names, and checks made per run, are reported at the field of the study file.
+      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "no-such-vehicle", "mass_kg": 1})", "/vehicle"},
+      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,
+           "variants": [{"name": "a"}, {"name": "b", "vehicle": "no-such-vehicle"}]})", "/variants/1/vehicle"},
+      {R"({"name": "x", "kind": "flight", "vehicle": "type200", "map": "no-such.map.json",
+           "controller": {"kind": "fixed"}})", "/map"},
+      {R"({"name": "x", "kind": "optimizer_benchmark", "function": "sphere", "dimension": 3,
+           "variants": [{"name": "a", "optimizer": {"kind": "ga"}, "start": [1, 2]}]})", "/variants/0/start"},
       {R"({"kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1})", "/name"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,)", ""},
   };
