@@ -63,8 +63,11 @@ TEST(Directions, SodAlongXYZAgrees) {
         prof.push_back(q.rho);
         prof.push_back(q.velocity[axis]);
         prof.push_back(q.p);
-        for (int t = 0; t < 3; ++t)
-          if (t != axis) EXPECT_EQ(q.velocity[t], 0.0);
+        for (int t = 0; t < 3; ++t) {
+          if (t != axis) {
+            EXPECT_EQ(q.velocity[t], 0.0);
+          }
+        }
       }
       if (axis == 0)
         ref = prof;

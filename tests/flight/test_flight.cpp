@@ -83,7 +83,7 @@ TEST(Flight, VerticalFlightMatchesIndependentOneDimensionalIntegration) {
   bf::TrackingController tracking;
   const bd::State start = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
   const bf::FlightSummary sum =
-      bf::fly(setup, start, tracking, {[&](const bf::PulseRecord& r) { records.push_back(r); }});
+      bf::fly(setup, start, tracking, {[&](const bf::PulseRecord& r) { records.push_back(r); }, {}});
   ASSERT_EQ(sum.termination, bf::Termination::pulses);
   ASSERT_EQ(records.size(), 400u);
 
@@ -153,9 +153,9 @@ TEST(Flight, MirrorSymmetryOfTheLinearMapIsRespected) {
   std::vector<bf::PulseRecord> a, b;
   bf::FixedController fixed;
   const bf::FlightSummary sa = bf::fly(setup, bf::launch_state(setup, {0, 0.005, 0}, spin_radps), fixed,
-                                       {[&](const bf::PulseRecord& r) { a.push_back(r); }});
+                                       {[&](const bf::PulseRecord& r) { a.push_back(r); }, {}});
   const bf::FlightSummary sb = bf::fly(setup, bf::launch_state(setup, {0, -0.005, 0}, -spin_radps), fixed,
-                                       {[&](const bf::PulseRecord& r) { b.push_back(r); }});
+                                       {[&](const bf::PulseRecord& r) { b.push_back(r); }, {}});
   ASSERT_EQ(sa.termination, sb.termination);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_GT(a.size(), 10u);
