@@ -132,7 +132,7 @@ void add_datamap_command(CLI::App& app, Action& action) {
                                   studies::InputIssue{"--builder", names, "'" + b->builder + "'"});
       }
       studies::MapBuildRequest request;
-      request.vehicle = studies::load_vehicle(b->vehicle);
+      request.vehicle = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(b->vehicle); });
       for (const std::string& kv : b->options) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos || eq == 0)

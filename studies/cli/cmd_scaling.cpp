@@ -39,7 +39,7 @@ void add_scaling_command(CLI::App& app, Action& action) {
                                     {"--inertia-exponent", o->xi}, {"--energy-exponent", o->eps}})
         if (v && !std::isfinite(*v))
           throw studies::InputError("command line", studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
-      const auto file = studies::load_vehicle(o->vehicle);
+      const auto file = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(o->vehicle); });
       vehicle::ScalingExponents e = file.vehicle.scaling;
       if (o->a) e.length = *o->a;
       if (o->beta) e.area = *o->beta;

@@ -185,6 +185,13 @@ TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   EXPECT_EQ(run_beamride({"frobnicate"}, t.path).status, 2);
   EXPECT_EQ(run_beamride({"runs", "--study", "nope", "--db", "r.db"}, t.path).status, 2);
   EXPECT_EQ(run_beamride({"runs", "--study", "quickstart", "--db", "missing.db"}, t.path).status, 2);
+  // A database in a directory that does not exist is bad input too (it was exit 1 from SQLite).
+  const auto no_dir = run_beamride({"run", kQuickstart, "--db", "no/such/dir/r.db"}, t.path);
+  EXPECT_EQ(no_dir.status, 2) << no_dir.err;
+  EXPECT_NE(no_dir.err.find("--db"), std::string::npos) << no_dir.err;
+  const auto no_vehicle = run_beamride({"scaling", "--mass", "1", "--vehicle", "type999"}, t.path);
+  EXPECT_EQ(no_vehicle.status, 2) << no_vehicle.err;
+  EXPECT_NE(no_vehicle.err.find("--vehicle"), std::string::npos) << no_vehicle.err;
 }
 
 TEST(Cli, QueryRefusesWrites) {
