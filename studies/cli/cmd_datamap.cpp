@@ -131,6 +131,7 @@ void add_datamap_command(CLI::App& app, Action& action) {
         throw studies::InputError("command line",
                                   studies::InputIssue{"--builder", names, "'" + b->builder + "'"});
       }
+      require_output_directory(b->output, "-o");
       studies::MapBuildRequest request;
       request.vehicle = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(b->vehicle); });
       for (const std::string& kv : b->options) {

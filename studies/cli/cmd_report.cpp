@@ -7,6 +7,7 @@
 #include "db/query.hpp"
 #include "reports/report.hpp"
 #include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
 #include "studies/input_error.hpp"
 
 namespace beamride::cli {
@@ -32,6 +33,7 @@ void add_report_command(CLI::App& app, Action& action) {
       if (format != "html" && format != "md" && format != "csv")
         throw studies::InputError("command line", studies::InputIssue{"--format", "html, md or csv", "'" + format + "'"});
       const std::string out = o->output.empty() ? "report." + format : o->output;
+      require_output_directory(out, "-o");
       if (!std::filesystem::exists(o->db))
         throw studies::InputError(o->db, studies::InputIssue{"--db", "an existing results database", "no such file"});
       const db::ReadOnlyDatabase database(o->db);

@@ -4,10 +4,10 @@
 
 #include <atomic>
 #include <csignal>
-#include <filesystem>
 #include <thread>
 
 #include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
 #include "studies/input_error.hpp"
 #include "studies/runner.hpp"
 #include "studies/study.hpp"
@@ -51,10 +51,7 @@ void add_run_command(CLI::App& app, Action& action) {
       const auto mode = parse_progress(o->progress);
       if (o->jobs < 0) throw studies::InputError("command line", studies::InputIssue{"--jobs", "a number >= 1", std::to_string(o->jobs)});
       const studies::Study study = studies::load_study(o->study);  // all validation before the DB is touched
-      const auto db_dir = std::filesystem::absolute(o->db).parent_path();
-      if (!std::filesystem::is_directory(db_dir))
-        throw studies::InputError("command line", studies::InputIssue{"--db", "a file in an existing directory",
-                                                                      "no directory " + db_dir.string()});
+      require_output_directory(o->db, "--db");
       studies::RunOptions opt;
       opt.db_path = o->db;
       opt.jobs = o->jobs > 0 ? static_cast<unsigned>(o->jobs) : std::max(1u, std::thread::hardware_concurrency());

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "studies/input_error.hpp"
 
@@ -14,6 +15,13 @@ Format parse_format(const std::string& s) {
   if (s == "csv") return Format::csv;
   if (s == "json") return Format::json;
   throw studies::InputError("command line", studies::InputIssue{"--format", "table, csv or json", "'" + s + "'"});
+}
+
+void require_output_directory(const std::string& path, const std::string& flag) {
+  const auto dir = std::filesystem::absolute(path).parent_path();
+  if (!std::filesystem::is_directory(dir))
+    throw studies::InputError("command line",
+                              studies::InputIssue{flag, "a file in an existing directory", "no directory " + dir.string()});
 }
 
 namespace {

@@ -9,6 +9,9 @@ namespace beamride::cli {
 
 enum class Format { table, csv, json };
 Format parse_format(const std::string& s);  // throws InputError
+// An output file (the value of `flag`) must go into an existing directory: InputError otherwise,
+// before any work is done.
+void require_output_directory(const std::string& path, const std::string& flag);
 std::string format_result(const db::QueryResult& result, Format format);
 
 }  // namespace beamride::cli

@@ -189,6 +189,7 @@ TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   const auto no_dir = run_beamride({"run", kQuickstart, "--db", "no/such/dir/r.db"}, t.path);
   EXPECT_EQ(no_dir.status, 2) << no_dir.err;
   EXPECT_NE(no_dir.err.find("--db"), std::string::npos) << no_dir.err;
+  EXPECT_EQ(run_beamride({"report", "quickstart", "--db", "r.db", "-o", "no/such/dir/r.html"}, t.path).status, 2);
   const auto no_vehicle = run_beamride({"scaling", "--mass", "1", "--vehicle", "type999"}, t.path);
   EXPECT_EQ(no_vehicle.status, 2) << no_vehicle.err;
   EXPECT_NE(no_vehicle.err.find("--vehicle"), std::string::npos) << no_vehicle.err;
