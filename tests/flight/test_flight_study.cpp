@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include "core/impulse/table_builder.hpp"
@@ -144,6 +145,29 @@ TEST(FlightStudy, RunRecordsTrajectoryAndMetrics) {
   EXPECT_EQ(run("run " + study.string() + " --db " + db.string() + " --progress none"), 0);
   EXPECT_EQ(run("report short-flight --db " + db.string() + " -o " + (d / "r.md").string()), 0);
   EXPECT_TRUE(fs::file_size(d / "r.md") > 1000);
+}
+
+TEST(FlightStudy, QuickstartFlightOnTheRayTracedMap) {
+  // studies/examples/quickstart-flight.json as shipped (ray-traced map, 32.5 g, 3-cm offset, 10 s):
+  // the paper's Pi ignores the thrust and the GA aims where the axial impulse is weak; with the
+  // thrust term it climbs as high as tracking (within 1 %) and keeps the axis far straighter
+  // than the fixed beam, whose offset tips the vehicle (docs/flight.md).
+  const fs::path d = temp_dir();
+  const fs::path db = d / "quickstart-flight.db";
+  fs::remove(db);
+  ASSERT_EQ(run("run " + std::string(BEAMRIDE_SOURCE_DIR) + "/studies/examples/quickstart-flight.json --db " +
+                db.string() + " --jobs 2 --progress none"),
+            0);
+  const beamride::db::ReadOnlyDatabase rdb(db.string());
+  const auto rows = rdb.query(
+      "SELECT variant, max_altitude_m, max_angular_offset_deg FROM metrics_wide ORDER BY variant").rows;
+  ASSERT_EQ(rows.size(), 4u);
+  std::map<std::string, std::array<double, 2>> m;
+  for (const auto& r : rows) m[std::get<std::string>(r[0])] = {std::get<double>(r[1]), std::get<double>(r[2])};
+  EXPECT_GT(m["ga-thrust"][0], 0.99 * m["tracking"][0]);
+  EXPECT_LT(m["ga"][0], 0.5 * m["ga-thrust"][0]);
+  EXPECT_GT(m["fixed"][1], 0.5);                    // degrees
+  EXPECT_LT(m["ga-thrust"][1], 0.1 * m["fixed"][1]);
 }
 
 TEST(FlightStudy, BadInputExitsWithStatusTwo) {
