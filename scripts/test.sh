@@ -13,4 +13,4 @@ scripts/build.sh build -DBEAMRIDE_BUILD_TESTS=ON
 echo "== ASan + UBSan build and tests"
 scripts/build.sh build-asan -DBEAMRIDE_BUILD_TESTS=ON -DBEAMRIDE_BUILD_BENCHMARKS=OFF -DBEAMRIDE_SANITIZE=ON
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 1800 -LE "^(mpi|heavy)$")
+(cd build-asan && ctest --output-on-failure -j"$jobs" --timeout 1800 -LE "^mpi$")
