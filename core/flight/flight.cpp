@@ -43,7 +43,7 @@ double objective_value(const ObjectiveOptions& o, double r_pre, double r_next, d
 }
 
 double thrust_penalty(const ObjectiveOptions& o, double axial, double axial_on_axis) {
-  if (o.thrust_weight == 0.0 || !(axial_on_axis > 0)) return 0.0;
+  if (!(axial_on_axis > 0)) return 0.0;
   return o.thrust_weight * std::max(0.0, 1.0 - axial / axial_on_axis);
 }
 
