@@ -33,7 +33,6 @@ class BulkInsert {
   BulkInsert& add(std::nullptr_t);
   BulkInsert& add(const std::optional<double>& v) { return v ? add(*v) : add(nullptr); }
   BulkInsert& add(const std::optional<std::string>& v) { return v ? add(std::string_view(*v)) : add(nullptr); }
-  BulkInsert& add_text_or_null(std::string_view v) { return v.empty() ? add(nullptr) : add(v); }
   void end_row();   // executes a full statement every max_rows rows
   void flush();     // executes the rows still pending
   std::size_t rows_written() const { return rows_written_; }

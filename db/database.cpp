@@ -85,9 +85,6 @@ Statement& Statement::bind(int i, const Value& v) {
   std::visit([&](const auto& x) { bind(i, x); }, v);
   return *this;
 }
-Statement& Statement::bind_optional(int i, const std::optional<double>& v) {
-  return v ? bind(i, *v) : bind(i, nullptr);
-}
 
 bool Statement::step() {
   const int rc = sqlite3_step(stmt_);
@@ -185,9 +182,12 @@ std::string utc_now() {
 }
 
 std::string host_name() {
-  char buf[256] = {0};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
+  static const std::string name = [] {  // asked once per process: every run and cache row records it
+    char buf[256] = {0};
+    if (gethostname(buf, sizeof buf - 1) != 0) return std::string("unknown");
+    return std::string(buf);
+  }();
+  return name;
 }
 
 }  // namespace beamride::db

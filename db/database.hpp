@@ -49,7 +49,6 @@ class Statement {
   Statement& bind(int i, const char* v) { return bind(i, std::string(v)); }
   Statement& bind(int i, std::nullptr_t);
   Statement& bind(int i, const Value& v);
-  Statement& bind_optional(int i, const std::optional<double>& v);
   bool step();  // true while a row is available; throws on error
   void run();   // step to completion and reset
   void reset();
@@ -110,6 +109,10 @@ int schema_version();
 
 // Recreates the view metrics_wide: one row per run, one column per metric name.
 void refresh_metrics_view(Connection& c);
+
+// The upsert that adds partial statistics (n, sum, sum_sq, min, max, seq as `excluded`) to a
+// metric_stats row: the writer's per-batch statistics and merge's per-input ones.
+extern const char* const kMetricStatsAccumulate;
 
 // The tables whose rows belong to a run (run_id REFERENCES runs ON DELETE CASCADE).
 const std::vector<const char*>& run_tables();

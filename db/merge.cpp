@@ -29,20 +29,6 @@ std::string quote(const std::string& text) {
   return out + "'";
 }
 
-std::string uri(const std::string& path) {
-  std::string out = "file:";
-  for (unsigned char ch : fs::absolute(path).string()) {
-    if (std::isalnum(ch) || ch == '/' || ch == '.' || ch == '-' || ch == '_') {
-      out += static_cast<char>(ch);
-    } else {
-      char buf[4];
-      std::snprintf(buf, sizeof buf, "%%%02X", ch);
-      out += buf;
-    }
-  }
-  return out + "?mode=ro";
-}
-
 int user_version(const ReadOnlyDatabase& db) {
   return static_cast<int>(std::get<std::int64_t>(db.query("PRAGMA user_version").rows.at(0).at(0)));
 }
@@ -171,13 +157,13 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
   c.exec("INSERT OR IGNORE INTO main.metric_names SELECT name FROM src.metric_names");
   // The statistics of the complete runs taken (a run replaced in OUT was never complete, so it had
   // added nothing to them).
-  c.exec(
-      "INSERT INTO main.metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) SELECT r.study_id, "
-      "r.variant, m.name, count(*), total(m.value), total(m.value * m.value), min(m.value), max(m.value), min(m.seq) "
-      "FROM temp.idmap p JOIN main.runs r ON r.id = p.dst_id JOIN main.metrics m ON m.run_id = r.id WHERE r.status = "
-      "'complete' AND m.value IS NOT NULL GROUP BY r.study_id, r.variant, m.name ORDER BY 1, 2, 3 ON CONFLICT "
-      "(study_id, variant, name) DO UPDATE SET n = n + excluded.n, sum = sum + excluded.sum, sum_sq = sum_sq + "
-      "excluded.sum_sq, min = min(min, excluded.min), max = max(max, excluded.max), seq = min(seq, excluded.seq)");
+  c.exec(std::string(
+             "INSERT INTO main.metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) SELECT "
+             "r.study_id, r.variant, m.name, count(*), total(m.value), total(m.value * m.value), min(m.value), "
+             "max(m.value), min(m.seq) FROM temp.idmap p JOIN main.runs r ON r.id = p.dst_id JOIN main.metrics m ON "
+             "m.run_id = r.id WHERE r.status = 'complete' AND m.value IS NOT NULL GROUP BY r.study_id, r.variant, "
+             "m.name ORDER BY 1, 2, 3") +
+         kMetricStatsAccumulate);
 }
 
 // Each merged study's status from its runs.
@@ -223,7 +209,7 @@ MergeSummary merge_databases(const std::string& out, const std::vector<std::stri
   for (std::size_t k = 0; k < inputs.size(); ++k) {
     std::unique_ptr<MigratedCopy> copy;
     if (versions[k] < schema_version()) copy = std::make_unique<MigratedCopy>(inputs[k]);
-    c.exec("ATTACH DATABASE " + quote(uri(copy ? copy->path : inputs[k])) + " AS src");
+    c.exec("ATTACH DATABASE " + quote(file_uri(fs::absolute(copy ? copy->path : inputs[k]).string(), "mode=ro")) + " AS src");
     try {
       c.exec("BEGIN IMMEDIATE");
       merge_one(c, inputs[k], sum);

@@ -69,9 +69,6 @@ int QueryResult::column(const std::string& name) const {
   return -1;
 }
 
-namespace {
-
-// "file:" URI of a path, for sqlite3_open_v2 with SQLITE_OPEN_URI (RFC 3986 escapes).
 std::string file_uri(const std::string& path, const char* query) {
   static const char* hex = "0123456789ABCDEF";
   std::string out = "file:";
@@ -83,6 +80,8 @@ std::string file_uri(const std::string& path, const char* query) {
   }
   return out + "?" + query;
 }
+
+namespace {
 
 sqlite3* open_read_only(const std::string& path, bool immutable) {
   sqlite3* db = nullptr;

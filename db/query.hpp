@@ -23,6 +23,10 @@ struct QueryResult {
   int column(const std::string& name) const;  // -1 when absent
 };
 
+// "file:" URI of a path with a query ("mode=ro", "immutable=1"), for sqlite3_open_v2 with
+// SQLITE_OPEN_URI or ATTACH (RFC 3986 escapes).
+std::string file_uri(const std::string& path, const char* query);
+
 class ReadOnlyDatabase {
  public:
   // Throws BadDatabaseFile (db/database.hpp) for a missing file, a directory, a file that is not an

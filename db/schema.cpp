@@ -360,6 +360,11 @@ void migrate(Connection& c) {
   }
 }
 
+const char* const kMetricStatsAccumulate =
+    " ON CONFLICT (study_id, variant, name) DO UPDATE SET n = n + excluded.n, sum = sum + excluded.sum, sum_sq = "
+    "sum_sq + excluded.sum_sq, min = min(min, excluded.min), max = max(max, excluded.max), seq = min(seq, "
+    "excluded.seq)";
+
 const std::vector<const char*>& run_tables() {
   static const std::vector<const char*> tables = {
       "run_params",        "metrics",    "evaluations", "evaluation_x_rest",

@@ -342,10 +342,9 @@ void Writer::release_runs(std::vector<std::int64_t> run_ids, const std::string& 
 void Writer::flush_stats(Connection& c) {
   if (stats_.empty()) return;
   Statement& up = c.prepare(
-      "INSERT INTO metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) VALUES (?1, ?2, ?3, ?4, ?5, "
-      "?6, ?7, ?8, ?9) ON CONFLICT (study_id, variant, name) DO UPDATE SET n = n + excluded.n, sum = sum + "
-      "excluded.sum, sum_sq = sum_sq + excluded.sum_sq, min = min(min, excluded.min), max = max(max, excluded.max), "
-      "seq = min(seq, excluded.seq)");
+      std::string("INSERT INTO metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) VALUES (?1, ?2, "
+                  "?3, ?4, ?5, ?6, ?7, ?8, ?9)") +
+      kMetricStatsAccumulate);
   for (const auto& [key, st] : stats_) {
     up.bind(1, std::get<0>(key)).bind(2, std::get<1>(key)).bind(3, std::get<2>(key)).bind(4, st.n);
     up.bind(5, st.sum).bind(6, st.sum_sq).bind(7, st.min).bind(8, st.max).bind(9, st.seq).run();

@@ -6,7 +6,7 @@
 // 'interrupted') together with its metrics. Rows of a run that was not complete are deleted before
 // it is run again, so a killed process never leaves duplicates or orphans.
 //
-// Several processes may run one study on one database at once (issue 12, docs/database.md): each
+// Several processes may run one study on one database at once (docs/database.md, run claims): each
 // writer registers its process as a holder with a heartbeat, and claims runs atomically — a run
 // another live holder has 'running' is left to it, a run whose holder died (its heartbeat is older
 // than its lease, or its process is gone from this host) is taken over. A writer only ever writes

@@ -97,7 +97,8 @@ void add_query_commands(CLI::App& app, Action& action) {
     cmd->add_flag("--summary", o->summary, "n, mean, min and max of each metric per variant (complete runs)");
     cmd->callback([o, &action] {
       action = printing(o, [o](const db::ReadOnlyDatabase& d, RowPrinter& p) {
-        // The summary is one row per variant; the table streams (one row per run).
+        // The summary is one row per variant; the table (one row per run, a column per metric) is built
+        // whole by metrics_table, then printed.
         print_result(p, o->summary ? db::metrics_summary(d, o->study) : db::metrics_table(d, o->study));
       });
     });

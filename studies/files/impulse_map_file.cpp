@@ -148,7 +148,6 @@ std::shared_ptr<const impulse::DataMap> shared_impulse_map(const std::string& pa
 
 impulse::DataMap load_impulse_map(const std::string& path) { return *shared_impulse_map(path); }
 
-std::size_t impulse_map_file_loads() { return map_cache().loads(); }
 
 void save_impulse_map(const impulse::DataMap& map, const std::string& path) {
   std::ofstream out(path);

@@ -23,7 +23,6 @@ std::string resolve_map_path(const std::string& path);
 // A file is read once per process while it is unchanged (studies/files/file_cache.hpp).
 impulse::DataMap load_impulse_map(const std::string& path);
 std::shared_ptr<const impulse::DataMap> shared_impulse_map(const std::string& path);
-std::size_t impulse_map_file_loads();  // files actually read so far
 // The map a study's parameters name in "map"; its file's problems are reported at /map.
 impulse::DataMap load_map_parameter(const nlohmann::json& params);
 // Writes the file (pretty-printed); throws std::runtime_error when it cannot.

@@ -217,12 +217,7 @@ class LimitedDomBuilder {
 
 }  // namespace
 
-std::string input_file_problem(const std::string& path) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return errno_problem(errno);
-  if (!S_ISREG(st.st_mode)) return file_type_name(st.st_mode);
-  return "";
-}
+
 
 bool path_exists(const std::string& path) {
   struct stat st {};

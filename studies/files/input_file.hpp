@@ -30,9 +30,6 @@ inline constexpr char kNonFiniteMarker[] =
 // name the system refuses (too long). `what` says what the file is for ("a study file").
 std::string read_input_file(const std::string& path, const std::string& what = "a readable file");
 
-// What is wrong with `path` as an input file ("no such file", "a directory", "a FIFO", "a file name
-// too long for the system", …), or "" when it is an existing regular file. Never throws.
-std::string input_file_problem(const std::string& path);
 
 // True when `path` names something that exists; false for a missing file and for names the system
 // cannot look up (too long, …). Never throws, unlike std::filesystem::exists.
