@@ -32,3 +32,7 @@ endif()
 add_executable(beamride ${cli_sources})
 target_link_libraries(beamride PRIVATE beamride_studies beamride_reports CLI11::CLI11)
 set_target_properties(beamride PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# One compilation unit per 7 command files: every file includes CLI11 (2.1, header-only), whose
+# classes with inline virtual functions are compiled again in each unit (8.7 s at -O3, 3.8 s at -O0);
+# in two units the command line builds in 45 % of the CPU time of thirteen.
+set_target_properties(beamride PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)

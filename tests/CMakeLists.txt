@@ -1,10 +1,17 @@
 # One test executable per component (tests/<component>/), each registered with ctest.
-# beamride_add_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# beamride_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [LIBRARY_OPTIMIZATION])
 function(beamride_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "LIBRARY_OPTIMIZATION" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  # The tests' own code at -O1 (the physics they call is in the libraries, at the build's level):
+  # it halves the tests' compile time (test_datamap_cli 19 -> 11 s) and runs as fast. A test that
+  # expects bitwise the result of a library computation from its own copy of the arithmetic (an
+  # objective, say) says LIBRARY_OPTIMIZATION: with -march=native the FMA contractions differ by level.
+  if(NOT T_LIBRARY_OPTIMIZATION)
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
   target_compile_definitions(${name} PRIVATE
     BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BEAMRIDE_BINARY="$<TARGET_FILE:beamride>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
@@ -20,6 +27,15 @@ function(beamride_add_bench name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endfunction()
+
+# tests/support/cli_helpers: running build/beamride and reading its databases, for the CLI tests.
+# Compiled once (a source of each of ten test executables, it cost 13 s of CPU in each).
+add_library(beamride_test_support STATIC support/cli_helpers.cpp)
+target_compile_options(beamride_test_support PRIVATE -O1)
+target_link_libraries(beamride_test_support PUBLIC beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json
+  GTest::gtest)
+target_include_directories(beamride_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(beamride_test_support PRIVATE BEAMRIDE_BINARY="$<TARGET_FILE:beamride>")
 
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${test_dirs})

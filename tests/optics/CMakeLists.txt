@@ -4,7 +4,7 @@ beamride_add_test(test_optics
   LABELS unit)
 # Drives build/beamride: the optics command, an optics study and its report, the ray-impulse builder.
 beamride_add_test(test_optics_cli
-  SOURCES test_optics_cli.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-  LIBS beamride_studies beamride_db SQLite::SQLite3
+  SOURCES test_optics_cli.cpp
+  LIBS beamride_test_support beamride_studies beamride_db SQLite::SQLite3
   LABELS integration)
 add_dependencies(test_optics_cli beamride)

@@ -2,25 +2,25 @@
 # input at the parsers; the CLI end to end (build/beamride; reports in tests/reports); MPI runs.
 beamride_add_test(test_study SOURCES test_study.cpp test_optimizer_schema.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS beamride_studies LABELS unit)
-beamride_add_test(test_cli SOURCES test_cli.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-  LIBS beamride_db SQLite::SQLite3 LABELS integration)
-beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-  LIBS beamride_db SQLite::SQLite3 LABELS integration)
+beamride_add_test(test_cli SOURCES test_cli.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
 # Shards, merge, claims and a killed 30,000-run study, through build/beamride.
-beamride_add_test(test_scale SOURCES test_scale.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-  LIBS beamride_db SQLite::SQLite3 LABELS integration)
+beamride_add_test(test_scale SOURCES test_scale.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
 # test_cli, test_hostile_cli and test_scale drive build/beamride.
 add_dependencies(test_cli beamride)
 add_dependencies(test_hostile_cli beamride)
 add_dependencies(test_scale beamride)
 if(BEAMRIDE_WITH_MPI)
   # Label mpi: OpenMPI's runtime is not clean under LeakSanitizer, so the sanitizer job skips it.
-  beamride_add_test(test_mpi SOURCES test_mpi.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-    LIBS beamride_db SQLite::SQLite3 LABELS mpi)
+  beamride_add_test(test_mpi SOURCES test_mpi.cpp
+    LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS mpi)
   add_dependencies(test_mpi beamride)
 endif()
 # pulse_design through build/beamride: the evaluation cache, kill and resume, failed designs,
 # parallel evaluations (tiny pulses of about 0.1 s).
-beamride_add_test(test_pulse_design SOURCES test_pulse_design.cpp ${PROJECT_SOURCE_DIR}/tests/support/cli_helpers.cpp
-  LIBS beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
+beamride_add_test(test_pulse_design SOURCES test_pulse_design.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(test_pulse_design beamride)
