@@ -129,27 +129,17 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
       " ELSE r.error END, r.tool_version, r.git_commit, r.study_sha256, r.host, r.worker, r.started_at, "
       "r.finished_at, r.wall_s, r.attempts, NULL FROM temp.idmap p JOIN src.runs r ON r.id = p.src_id JOIN "
       "temp.study_map sm ON sm.src = r.study_id");
-  // Every row the picked runs own, renumbered.
-  const char* children[][2] = {
-      {"run_params", "name, in_matrix, value, text"},
-      {"metrics", "name, value, text, seq"},
-      {"evaluations", "seq, pulse, f, status, message, wall_s, nx, x0, x1, x2, x3"},
-      {"evaluation_x_rest", "seq, i, value"},
-      {"evaluation_extras", "seq, name, value"},
-      {"trajectory",
-       "pulse, t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, p_radps, q_radps, r_radps, qw, qx, qy, qz, "
-       "lateral_offset_m, angular_offset_rad, beam_y_m, beam_z_m, objective, evaluations, decay_factor"},
-      {"series", "name, i, t, value"},
-      {"artifacts", "name, kind, path, description"}};
-  for (const auto& [table, columns] : children) {
-    std::string cols = columns, prefixed;
-    for (std::size_t start = 0; start < cols.size();) {
-      const std::size_t end = cols.find(',', start);
-      std::string col = cols.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      col.erase(0, col.find_first_not_of(' '));
+  // Every row the picked runs own, renumbered: each table of run_tables() with all its columns but
+  // run_id and a table's own row id (both migrated to this version, so the columns are the same).
+  for (const char* table : run_tables()) {
+    std::string cols, prefixed;
+    Statement info(c.handle(), "SELECT name FROM pragma_table_info(?1, 'main') ORDER BY cid");
+    info.bind(1, table);
+    while (info.step()) {
+      const std::string col = info.column_text(0);
+      if (col == "run_id" || col == "id") continue;
+      cols += (cols.empty() ? "" : ", ") + col;
       prefixed += (prefixed.empty() ? "" : ", ") + std::string("x.") + col;
-      if (end == std::string::npos) break;
-      start = end + 1;
     }
     c.exec(std::string("INSERT INTO main.") + table + " (run_id, " + cols + ") SELECT p.dst_id, " + prefixed +
            " FROM temp.idmap p JOIN src." + table + " x ON x.run_id = p.src_id ORDER BY p.dst_id");

@@ -66,6 +66,15 @@ bool nlopt_algorithm_available(const std::string& name) {
   return available[nlopt_algorithm_id(name)];
 }
 
+bool nlopt_takes_inequality_constraints(const std::string& algorithm) {
+  nlopt_opt o = nlopt_create(static_cast<nlopt_algorithm>(nlopt_algorithm_id(algorithm)), 1);
+  if (!o) return false;
+  const nlopt_result r = nlopt_add_inequality_constraint(
+      o, [](unsigned, const double*, double*, void*) { return 0.0; }, nullptr, 0.0);
+  nlopt_destroy(o);
+  return r > 0;
+}
+
 NloptOptimizer::NloptOptimizer(NloptOptions options) : options_(std::move(options)) {
   for (const std::string* a : {&options_.algorithm, &options_.local_algorithm}) {
     if (a->empty() && a == &options_.local_algorithm) continue;

@@ -41,6 +41,9 @@ std::vector<std::pair<std::string, std::string>> nlopt_algorithms();
 bool nlopt_algorithm_available(const std::string& algorithm);
 // Throws std::invalid_argument listing the valid names when the name is unknown.
 int nlopt_algorithm_id(const std::string& algorithm);
+// True when NLopt takes inequality constraints for the algorithm (asked of NLopt itself: COBYLA,
+// ISRES, MMA, CCSAQ, SLSQP, AGS, the original DIRECTs and the AUGLAGs). Throws as nlopt_algorithm_id.
+bool nlopt_takes_inequality_constraints(const std::string& algorithm);
 
 class NloptOptimizer final : public Optimizer {
  public:

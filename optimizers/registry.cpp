@@ -306,6 +306,13 @@ std::unique_ptr<Optimizer> make_optimizer(const json& spec, const std::string& p
   return optimizer;
 }
 
+bool takes_constraints(const json& spec) {
+  const std::string kind = spec.at("kind").get<std::string>();
+  if (kind == "ga" || kind == "ipopt") return true;
+  if (kind != "nlopt") return false;
+  return nlopt_takes_inequality_constraints(spec.value("algorithm", NloptOptions{}.algorithm));
+}
+
 json optimizer_spec_schema() {
   json all_of = json::array();
   json names = json::array();

@@ -53,6 +53,10 @@ void check_optimizer_spec(const nlohmann::json& spec, const std::string& path = 
 // Builds the optimizer of a valid spec, with its budget set from max_evals, max_time_s, target.
 std::unique_ptr<Optimizer> make_optimizer(const nlohmann::json& spec, const std::string& path = "");
 
+// True when the spec's optimizer takes inequality constraints itself (ga: feasibility first; ipopt;
+// the NLopt algorithms NLopt takes them for); false for the others (dlib), which need a penalty.
+bool takes_constraints(const nlohmann::json& spec);
+
 // The JSON Schema (draft 2020-12) of a spec, generated from optimizer_kinds().
 nlohmann::json optimizer_spec_schema();
 

@@ -83,6 +83,38 @@ std::string mass_label(double kg) {
   return buf;
 }
 
+json vega_lite(json values, int width, int height) {
+  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+          {"width", width},
+          {"height", height},
+          {"data", {{"values", std::move(values)}}}};
+}
+
+std::string CompleteRun::text(const std::string& name) const {
+  const auto it = texts.find(name);
+  return it == texts.end() ? std::string() : it->second;
+}
+
+std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+  const auto rows = db.query(
+      "SELECT r.id, r.variant, r.seed, m.name, m.value, m.text FROM runs r JOIN studies st ON st.id = "
+      "r.study_id JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' ORDER BY "
+      "r.run_index, m.name",
+      {study});
+  std::vector<CompleteRun> runs;
+  std::map<std::int64_t, std::size_t> position;
+  for (const auto& row : rows.rows) {
+    const auto id = std::get<std::int64_t>(row[0]);
+    auto [it, fresh] = position.emplace(id, runs.size());
+    if (fresh) runs.push_back({id, db::to_text(row[1]), std::get<std::int64_t>(row[2]), {}, {}});
+    CompleteRun& r = runs[it->second];
+    const std::string name = db::to_text(row[3]);
+    if (!std::holds_alternative<std::nullptr_t>(row[4])) r.numbers[name] = db::to_double(row[4]);
+    if (!std::holds_alternative<std::nullptr_t>(row[5])) r.texts[name] = db::to_text(row[5]);
+  }
+  return runs;
+}
+
 Table table_from_query(const db::QueryResult& result, std::string title) {
   Table t;
   t.title = std::move(title);

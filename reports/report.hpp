@@ -66,5 +66,19 @@ nlohmann::json rows_to_values(const db::QueryResult& result);  // [{column: valu
 // Quantile q of sorted values, linear between order statistics; NaN when there are none.
 double quantile(const std::vector<double>& sorted, double q);
 std::string mass_label(double kg);  // "32.5 g" below 0.1 kg, else "1 kg", "10 kg"
+// A Vega-Lite spec with its schema, size and inline data; a kind adds mark and encoding (or layers).
+nlohmann::json vega_lite(nlohmann::json values, int width = 560, int height = 300);
+
+// The complete runs of a study that recorded metrics, in run order, with their numeric metrics
+// (value not NULL) and their text metrics (text not NULL).
+struct CompleteRun {
+  std::int64_t id = 0;
+  std::string variant;
+  std::int64_t seed = 0;
+  std::map<std::string, double> numbers;
+  std::map<std::string, std::string> texts;
+  std::string text(const std::string& name) const;  // "" when the run has no such text metric
+};
+std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const std::string& study);
 
 }  // namespace beamride::reports

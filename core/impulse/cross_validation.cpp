@@ -11,10 +11,6 @@ namespace beamride::impulse {
 
 namespace {
 
-double component(const Increment& v, int c) {
-  return c < 3 ? v.dU_mps[c] : v.dOmega_radps[c - 3];
-}
-
 void add(PredictionError& e, double err, std::size_t node) {
   const double a = std::abs(err);
   if (e.count == 0 || a > e.max) e.max = a, e.worst_node = node;

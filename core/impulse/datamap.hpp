@@ -29,6 +29,10 @@ struct Increment {
   Vec3 dU_mps{0, 0, 0};
   Vec3 dOmega_radps{0, 0, 0};
 };
+// Component c of an increment: 0-2 the velocity's (U, V, W), 3-5 the rates' (P, Q, R).
+inline double component(const Increment& v, int c) {
+  return c < 3 ? v.dU_mps[c] : v.dOmega_radps[c - 3];
+}
 
 // What a lookup outside the axes means.
 enum class Outside {

@@ -5,10 +5,6 @@
 
 namespace beamride::impulse {
 
-double component(const Increment& v, int c) {
-  return c < 3 ? v.dU_mps[c] : v.dOmega_radps[c - 3];
-}
-
 SliceComparison compare_slice(const DataMap& a, const DataMap& b, double z_m, double tilt_rad) {
   SliceComparison s;
   s.z_m = z_m;

@@ -26,6 +26,4 @@ struct SliceComparison {
 // Both maps as they are (the caller scales one to the other's vehicle when they differ).
 SliceComparison compare_slice(const DataMap& a, const DataMap& b, double z_m, double tilt_rad);
 
-double component(const Increment& v, int c);  // c as in SliceComparison
-
 }  // namespace beamride::impulse

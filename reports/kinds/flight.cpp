@@ -40,24 +40,11 @@ struct Run {
 };
 
 std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
-  const auto rows = db.query(
-      "SELECT r.id, r.variant, r.seed, m.name, m.value, m.text FROM runs r JOIN studies st ON st.id = "
-      "r.study_id "
-      "JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' ORDER BY r.run_index, "
-      "m.name",
-      {study});
   std::vector<Run> runs;
   std::map<std::int64_t, std::size_t> by_id;
-  for (const auto& row : rows.rows) {
-    const auto id = std::get<std::int64_t>(row[0]);
-    auto [it, fresh] = by_id.emplace(id, runs.size());
-    if (fresh) runs.push_back({id, study, db::to_text(row[1]), "", std::get<std::int64_t>(row[2]), {}, ""});
-    Run& r = runs[it->second];
-    const std::string name = db::to_text(row[3]);
-    if (name == "termination")
-      r.termination = db::to_text(row[5]);
-    else if (!std::holds_alternative<std::nullptr_t>(row[4]))
-      r.m[name] = db::to_double(row[4]);
+  for (auto& c : complete_runs(db, study)) {
+    by_id.emplace(c.id, runs.size());
+    runs.push_back({c.id, study, c.variant, c.text("termination"), c.seed, std::move(c.numbers), ""});
   }
   // Matrix values other than the mass (initial offsets, …) tell runs of the same variant apart.
   const auto params = db.query(
@@ -78,15 +65,12 @@ std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& st
 }
 
 json vega_lines(json values, const char* x, const char* x_title, const char* y, const char* y_title) {
-  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-          {"width", 560},
-          {"height", 300},
-          {"data", {{"values", std::move(values)}}},
-          {"mark", {{"type", "line"}, {"strokeWidth", 1.5}}},
-          {"encoding",
-           {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
-            {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}},
-            {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "variant, mass"}}}}}};
+  json spec = vega_lite(std::move(values));
+  spec["mark"] = {{"type", "line"}, {"strokeWidth", 1.5}};
+  spec["encoding"] = {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
+                      {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}},
+                      {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "variant, mass"}}}};
+  return spec;
 }
 
 double median(std::vector<double> v) {

@@ -33,12 +33,10 @@ struct Run {
 };
 
 json vega(json values, json mark, json encoding) {
-  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-          {"width", 520},
-          {"height", 300},
-          {"data", {{"values", std::move(values)}}},
-          {"mark", std::move(mark)},
-          {"encoding", std::move(encoding)}};
+  json spec = vega_lite(std::move(values), 520, 300);
+  spec["mark"] = std::move(mark);
+  spec["encoding"] = std::move(encoding);
+  return spec;
 }
 
 json q(const char* field, const char* title) {
@@ -52,17 +50,11 @@ struct Runs {
 };
 
 Runs load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
-  const auto metrics = db.query(
-      "SELECT r.id, r.variant, m.name, m.value FROM runs r JOIN studies st ON st.id = r.study_id "
-      "JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' AND m.value IS NOT "
-      "NULL ORDER BY r.run_index, m.name",
-      {study});
   Runs runs;
-  for (const auto& row : metrics.rows) {
-    const auto id = std::get<std::int64_t>(row[0]);
-    auto [it, fresh] = runs.index_of.emplace(id, runs.list.size());
-    if (fresh) runs.list.push_back({id, db::to_text(row[1]), {}});
-    runs.list[it->second].m[db::to_text(row[2])] = db::to_double(row[3]);
+  for (auto& c : complete_runs(db, study)) {
+    if (c.numbers.empty()) continue;  // the kind's runs all have numbers; a text-only run has no point
+    runs.index_of.emplace(c.id, runs.list.size());
+    runs.list.push_back({c.id, c.variant, std::move(c.numbers)});
   }
   return runs;
 }

@@ -15,13 +15,6 @@ using nlohmann::json;
 
 namespace {
 
-json base(json values) {
-  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-          {"width", 560},
-          {"height", 300},
-          {"data", {{"values", std::move(values)}}}};
-}
-
 std::string problem_text(const json& d) {
   const json& o = d.value("objective", json::object());
   std::string s =
@@ -46,9 +39,12 @@ std::string problem_text(const json& d) {
       ". Reference design: the vehicle file " + pulse.value("vehicle", std::string("?")) + " at resolution " +
       pulse.value("resolution", json("coarse")).dump() + ", source " +
       pulse.value("source", std::string("rays")) +
-      ". The objective is scaled by its reference value (f = -1 or +1 at the reference). Every evaluation is "
-      "one coupled flow-solver pulse, read from the evaluation cache when the same design was computed "
-      "before.";
+      ". The objective f is the quantity (negated when maximised) divided by " +
+      (o.value("scale", 0.0) > 0 ? "the study's scale " + o.at("scale").dump()
+                                  : std::string("its magnitude at the reference design (so f = -1 or +1 there; 1 "
+                                                "when that magnitude is 0)")) +
+      "; the reference's f is the metric reference_objective. Every evaluation is one coupled flow-solver "
+      "pulse, read from the evaluation cache when the same design was computed before.";
   return s;
 }
 
@@ -181,7 +177,7 @@ void pulse_design_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
         "Points: every evaluation (scaled objective, without penalty); line: the best feasible so far. "
         "Failed "
         "evaluations (invalid designs) have no point.";
-    json spec = base(json::array());
+    json spec = vega_lite(json::array());
     spec.erase("data");
     spec["data"] = {{"values", convergence}};
     json points = {
@@ -210,7 +206,7 @@ void pulse_design_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
       f.caption =
           "Blast force on the vehicle against time during the pulse (tilt-aligned frame, histories sampled "
           "for the cache).";
-      json fs = base(forces);
+      json fs = vega_lite(forces);
       fs["mark"] = {{"type", "line"}};
       fs["encoding"] = {{"x", {{"field", "t_ms"}, {"type", "quantitative"}, {"title", "time (ms)"}}},
                         {"y", {{"field", "force_N"}, {"type", "quantitative"}, {"title", "force (N)"}}},

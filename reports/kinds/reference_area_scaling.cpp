@@ -14,13 +14,6 @@ using nlohmann::json;
 
 namespace {
 
-json base(json values) {
-  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-          {"width", 560},
-          {"height", 300},
-          {"data", {{"values", std::move(values)}}}};
-}
-
 }  // namespace
 
 void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
@@ -88,7 +81,7 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
       f.caption =
           "Every evaluation (small points), each optimizer's optimum (large marks), "
           "geometric scaling beta = 2/3 and the analytic beta = 1 (rules).";
-      json spec = base(json::array());
+      json spec = vega_lite(json::array());
       spec.erase("data");
       json points = {
           {"data", {{"values", curve}}},
@@ -162,7 +155,7 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
       f.caption =
           "At the pulses (state before each pulse). Under geometric scaling the heavier vehicles are faster; "
           "with the found area law their histories lie on the reference's.";
-      json spec = base(values);
+      json spec = vega_lite(values);
       spec["mark"] = {{"type", "line"}};
       spec["encoding"] = {{"x", {{"field", "t_s"}, {"type", "quantitative"}, {"title", "time (s)"}}},
                           {"y",

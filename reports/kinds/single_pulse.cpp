@@ -38,23 +38,9 @@ struct Run {
 };
 
 std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
-  const auto rows = db.query(
-      "SELECT r.id, r.variant, m.name, m.value, m.text FROM runs r JOIN studies st ON st.id = r.study_id "
-      "JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' ORDER BY r.run_index, m.name",
-      {study});
   std::vector<Run> runs;
-  std::map<std::int64_t, std::size_t> by_id;
-  for (const auto& row : rows.rows) {
-    const auto id = std::get<std::int64_t>(row[0]);
-    auto [it, fresh] = by_id.emplace(id, runs.size());
-    if (fresh) runs.push_back({id, db::to_text(row[1]), "", "", "", {}});
-    Run& r = runs[it->second];
-    const std::string name = db::to_text(row[2]);
-    if (name == "mode") r.mode = db::to_text(row[4]);
-    else if (name == "resolution") r.resolution = db::to_text(row[4]);
-    else if (name == "source") r.source = db::to_text(row[4]);
-    else if (!std::holds_alternative<std::nullptr_t>(row[3])) r.m[name] = db::to_double(row[3]);
-  }
+  for (auto& c : complete_runs(db, study))
+    runs.push_back({c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c.numbers)});
   return runs;
 }
 
@@ -99,16 +85,13 @@ json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, con
 }
 
 json line_chart(json values, const char* x, const char* x_title, const char* quantity, const char* y_title) {
-  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-          {"width", 520},
-          {"height", 260},
-          {"data", {{"values", std::move(values)}}},
-          {"transform", json::array({{{"filter", std::string("datum.quantity == '") + quantity + "'"}}})},
-          {"mark", {{"type", "line"}, {"strokeWidth", 1.5}}},
-          {"encoding",
-           {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
-            {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", y_title}}},
-            {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "run"}}}}}};
+  json spec = vega_lite(std::move(values), 520, 260);
+  spec["transform"] = json::array({{{"filter", std::string("datum.quantity == '") + quantity + "'"}}});
+  spec["mark"] = {{"type", "line"}, {"strokeWidth", 1.5}};
+  spec["encoding"] = {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
+                      {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", y_title}}},
+                      {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "run"}}}};
+  return spec;
 }
 
 // Fig. 1: the increments against t* for every run (the masses of the study).

@@ -8,6 +8,9 @@
 #include <map>
 #include <set>
 
+#include "core/cfd/flux/flux.hpp"
+#include "core/cfd/reconstruct/reconstruct.hpp"
+#include "core/cfd/time_integrator.hpp"
 #include "core/impulse/map_builder.hpp"
 #include "core/impulse/node_symmetry.hpp"
 #include "db/provenance.hpp"
@@ -187,10 +190,10 @@ impulse::DataMap build_cfd_map(const CfdMapRequest& req) {
   p["source"] = coupling::to_string(first.setup.source);
   p["symmetry"] = impulse::to_string(ms.symmetry);
   p["mirrors"] = ms.mirrors ? "used" : "not used (spin coupling)";
-  p["flow_solver"] = params.value("flux", std::string("ausmdv")) + ", " +
-                     params.value("reconstruction", std::string("muscl-characteristic")) + ", " +
-                     params.value("time", std::string("ssp-rk2")) + ", cfl " +
-                     impulse::provenance_number(first.setup.solver.cfl);
+  // From the solver options the pulses ran with, not from the study's text: a default is the code's.
+  const auto& solver = first.setup.solver;
+  p["flow_solver"] = cfd::to_string(solver.flux) + ", " + cfd::to_string(solver.reconstruction) + ", " +
+                     cfd::to_string(solver.time) + ", cfl " + impulse::provenance_number(solver.cfl);
   p["node_wall_s_total"] = impulse::provenance_number(wall_total);
   p["model"] =
       "coupled single pulse per computed node: flow solver on the immersed lightcraft and 6-DOF body "

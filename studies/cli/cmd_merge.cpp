@@ -34,12 +34,8 @@ void add_merge_command(CLI::App& app, Action& action) {
         s = db::merge_databases(o->out, o->inputs);
       } catch (const db::MergeRefused& e) {
         throw studies::InputError("command line", studies::InputIssue{"IN", "databases of the same study file", e.what()});
-      } catch (const db::DbError& e) {
-        const std::string what = e.what();
-        if (what.find("not a beamride results database") == std::string::npos &&
-            what.find("cannot open") == std::string::npos && what.find("file is not a database") == std::string::npos)
-          throw;
-        throw studies::InputError("command line", studies::InputIssue{"IN", "beamride results databases", what});
+      } catch (const db::BadDatabaseFile& e) {  // a file that SQLite cannot read or of another program
+        throw studies::InputError("command line", studies::InputIssue{"IN", "beamride results databases", e.what()});
       }
       fmt::print(stderr, "merged {} databases into {}: {} runs added, {} replaced by a more complete one, {} kept; {} of {} runs complete, {} studies\n",
                  o->inputs.size(), o->out, s.runs_added, s.runs_replaced, s.runs_kept, s.complete, s.total, s.studies);

@@ -60,6 +60,21 @@ SpecError error_of(const std::string& spec, const std::string& base = "/variants
   return SpecError("", "", "");
 }
 
+// Which optimizers take constraints themselves (pulse_design's "auto" gives the others a penalty):
+// for NLopt, what NLopt itself accepts; the list is its documentation's.
+TEST(Registry, TakesConstraintsAsNloptSays) {
+  EXPECT_TRUE(takes_constraints(json{{"kind", "ga"}}));
+  EXPECT_TRUE(takes_constraints(json{{"kind", "ipopt"}}));
+  EXPECT_FALSE(takes_constraints(json{{"kind", "dlib"}}));
+  EXPECT_TRUE(takes_constraints(json{{"kind", "nlopt"}}));  // the default algorithm, LN_COBYLA
+  for (const char* a : {"LN_COBYLA", "GN_ISRES", "LD_MMA", "LD_CCSAQ", "LD_SLSQP", "GN_ORIG_DIRECT",
+                        "GN_ORIG_DIRECT_L", "AUGLAG", "LN_AUGLAG", "LD_AUGLAG_EQ"})
+    EXPECT_TRUE(takes_constraints(json{{"kind", "nlopt"}, {"algorithm", a}})) << a;
+  for (const char* a : {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "GN_DIRECT_L", "GN_CRS2_LM", "LD_LBFGS",
+                        "GN_ESCH"})
+    EXPECT_FALSE(takes_constraints(json{{"kind", "nlopt"}, {"algorithm", a}})) << a;
+}
+
 TEST(Registry, ErrorsNameTheJsonPath) {
   auto e = error_of(R"({"kind": "nlopt", "algorithm": "LN_COBLYA"})");
   EXPECT_EQ(e.path, "/variants/2/optimizer/algorithm");

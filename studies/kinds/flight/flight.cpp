@@ -9,6 +9,7 @@
 #include "studies/kinds/flight/flight_case.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/evaluation_row.hpp"
 #include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
@@ -66,14 +67,9 @@ class FlightKind final : public StudyKind {
     std::int64_t seq = 0;
     PulseEvaluationSink sink = [&](std::int64_t pulse, const opt::EvaluationRecord& r) {
       if (every <= 0 || pulse % every != 0) return;
-      db::EvaluationRow row;
-      row.seq = seq++;
+      db::EvaluationRow row = evaluation_row(r);
+      row.seq = seq++;  // the run's order over all pulses (r.seq counts within the pulse)
       row.pulse = pulse;
-      row.f = r.eval.f;
-      row.status = r.eval.status == opt::EvalStatus::ok ? "ok" : "failed";
-      row.message = r.eval.message;
-      row.wall_s = r.wall_s;
-      row.x = r.x;
       rec.evaluation(row);
     };
     const std::unique_ptr<flight::Controller> controller = make_controller(p.at("controller"), c, rng, sink);

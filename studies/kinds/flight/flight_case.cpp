@@ -100,8 +100,7 @@ void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& ae
 }
 
 FlightCase make_flight_case(const json& p) {
-  const auto file =
-      load_at_field("/vehicle", [&] { return shared_vehicle(p.at("vehicle").get<std::string>()); });
+  const auto file = shared_vehicle_parameter(p);
   const auto map =
       load_at_field("/map", [&] { return shared_impulse_map(p.at("map").get<std::string>()); });
   return make_flight_case(p, *file, *map);

@@ -14,8 +14,7 @@
 namespace beamride::studies {
 
 OpticsCase optics_case_from_params(const nlohmann::json& p, const std::string& source) {
-  const auto shared =
-      load_at_field("/vehicle", [&] { return shared_vehicle(p.at("vehicle").get<std::string>()); });
+  const auto shared = shared_vehicle_parameter(p);
   const VehicleFile& file = *shared;
   OpticsCase c;
   c.vehicle = file.vehicle;

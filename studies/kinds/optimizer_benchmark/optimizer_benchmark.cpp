@@ -9,6 +9,7 @@
 #include "optimizers/registry.hpp"
 #include "optimizers/test_functions.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/evaluation_row.hpp"
 #include "studies/kinds/kind.hpp"
 #include "studies/files/validator.hpp"
 
@@ -107,13 +108,7 @@ class OptimizerBenchmarkKind final : public StudyKind {
     std::uint64_t failed = 0;
     optimizer->set_callback([&](const opt::EvaluationRecord& r) {
       if (rec.stop_requested()) throw Interrupted();
-      db::EvaluationRow row;
-      row.seq = static_cast<std::int64_t>(r.seq);
-      row.f = r.eval.f;
-      row.status = r.eval.status == opt::EvalStatus::ok ? "ok" : "failed";
-      row.message = r.eval.message;
-      row.wall_s = r.wall_s;
-      row.x = r.x;
+      db::EvaluationRow row = evaluation_row(r);
       if (s.problem.constraint_count > 0 && r.eval.status == opt::EvalStatus::ok)
         row.extras["violation"] = opt::constraint_violation(s.problem, r.eval);  // 0 = feasible
       for (std::size_t j = 0; j < r.eval.constraints.size(); ++j)

@@ -3,22 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace beamride::studies {
 
 using nlohmann::json;
-
-const char* to_string(ResultSource s) {
-  switch (s) {
-    case ResultSource::computed:
-      return "computed";
-    case ResultSource::cache:
-      return "cache";
-    case ResultSource::replay:
-      return "replay";
-  }
-  return "?";
-}
 
 DesignEvaluator::DesignEvaluator(const StudyKind& kind, const RunSpec& spec, Recorder& recorder,
                                  std::string cache_kind, bool read_cache, unsigned max_parallel)
@@ -106,7 +95,6 @@ void DesignEvaluator::compute(const std::vector<std::size_t>& todo, const std::v
     }
     ++computed_;
     compute_wall_s_ += r.compute_wall_s;
-    computed_here_.insert(k);
     memo_[k] = r;
     out[k] = std::move(r);
   };

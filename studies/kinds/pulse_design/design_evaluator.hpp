@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -25,7 +24,6 @@ struct DesignPoint {
 };
 
 enum class ResultSource { computed, cache, replay };
-const char* to_string(ResultSource s);
 
 struct PointResult {
   bool ok = false;
@@ -72,7 +70,6 @@ class DesignEvaluator {
   bool read_cache_;
   unsigned max_parallel_;
   std::map<std::string, PointResult> memo_;  // every result of this attempt, by key
-  std::set<std::string> computed_here_;
   std::uint64_t computed_ = 0, hits_ = 0, replayed_ = 0;
   double compute_wall_s_ = 0;
 };

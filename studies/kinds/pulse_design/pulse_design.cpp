@@ -23,6 +23,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/study.hpp"
 #include "studies/files/vehicle_file.hpp"
+#include "studies/kinds/evaluation_row.hpp"
 #include "studies/kinds/kind.hpp"
 #include "studies/kinds/pulse_design/design_evaluator.hpp"
 #include "studies/kinds/pulse_design/design_space.hpp"
@@ -52,17 +53,6 @@ InputError under(const InputError& e, const std::string& prefix) {
   std::vector<InputIssue> issues = e.issues();
   for (auto& i : issues) i.path = prefix + i.path;
   return InputError(e.source(), std::move(issues));
-}
-
-// Optimizers that take the constraints themselves (the others get a penalty under "auto").
-bool takes_constraints(const json& optimizer) {
-  const std::string kind = optimizer.at("kind").get<std::string>();
-  if (kind == "ga" || kind == "ipopt") return true;
-  if (kind != "nlopt") return false;
-  static const std::set<std::string> nlopt = {
-      "LN_COBYLA",        "GN_ISRES", "LD_MMA",    "LD_CCSAQ",  "LD_SLSQP",  "GN_AGS",       "GN_ORIG_DIRECT",
-      "GN_ORIG_DIRECT_L", "AUGLAG",   "AUGLAG_EQ", "LN_AUGLAG", "LD_AUGLAG", "LN_AUGLAG_EQ", "LD_AUGLAG_EQ"};
-  return nlopt.count(optimizer.at("algorithm").get<std::string>()) > 0;
 }
 
 json optimizer_spec(const json& p) {
@@ -110,7 +100,7 @@ class PulseDesignKind final : public StudyKind {
       throw InputError(source, InputIssue{e.path, e.expected, e.found});
     }
     if (spec.params.value("constraint_handling", "auto") == "native" && spec.params.contains("constraints") &&
-        !spec.params.at("constraints").empty() && !takes_constraints(optimizer_spec(spec.params)))
+        !spec.params.at("constraints").empty() && !opt::takes_constraints(optimizer_spec(spec.params)))
       throw InputError(source, InputIssue{"/constraint_handling",
                                           "\"penalty\" or \"auto\" for an optimizer without "
                                           "constraints (" +
@@ -196,7 +186,7 @@ void PulseDesignKind::execute(const RunSpec& spec, Recorder& rec) const {
   }
   const std::string handling = p.value("constraint_handling", "auto");
   const bool native = !space.constraints().empty() &&
-                      (handling == "native" || (handling == "auto" && takes_constraints(ospec)));
+                      (handling == "native" || (handling == "auto" && opt::takes_constraints(ospec)));
   const double weight = p.value("penalty_weight", 100.0);
 
   // An evaluation as the optimizer sees it, and everything recorded with it.
@@ -259,13 +249,7 @@ void PulseDesignKind::execute(const RunSpec& spec, Recorder& rec) const {
   std::uint64_t failures = 0;
   optimizer->set_callback([&](const opt::EvaluationRecord& r) {
     if (rec.stop_requested()) throw Interrupted();
-    db::EvaluationRow row;
-    row.seq = static_cast<std::int64_t>(r.seq);
-    row.f = r.eval.f;
-    row.status = r.eval.status == opt::EvalStatus::ok ? "ok" : "failed";
-    row.message = r.eval.message;
-    row.wall_s = r.wall_s;
-    row.x = r.x;
+    db::EvaluationRow row = evaluation_row(r);
     row.extras = r.eval.extras;
     rec.evaluation(row);
     if (r.eval.status != opt::EvalStatus::ok) {
