@@ -101,15 +101,6 @@ void add_run_command(CLI::App& app, Action& action) {
       const studies::Study study = studies::load_study(o->study, {o->max_runs});
       // Under mpirun the ranks share the study: rank 0 schedules and writes, the others run.
       const bool distributed = studies::mpi_world_size() > 1;
-      // pulse_design's evaluation cache and task pool have no MPI implementation yet (a first one
-      // hung after the first evaluation, docs/design.md): refused before anything is written.
-      if (distributed && study.kind == "pulse_design")
-        throw studies::InputError(
-            o->study, studies::InputIssue{"/kind",
-                                          "a kind that runs under mpirun; run pulse_design without mpirun, "
-                                          "in threads (--jobs N, --cores N)",
-                                          "'pulse_design' under mpirun (" +
-                                              std::to_string(studies::mpi_world_size()) + " ranks)"});
       require_output_directory(o->db, "--db");
       studies::RunOptions opt;
       opt.db_path = o->db;

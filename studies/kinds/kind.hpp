@@ -77,6 +77,9 @@ class StudyKind {
   // Never called for kinds that start none; the default throws std::logic_error.
   virtual nlohmann::json run_task(const nlohmann::json& task, unsigned threads,
                                   const std::function<bool()>& stop) const;
+  // True for a kind whose runs hand their expensive work to the TaskPool (pulse_design): under
+  // mpirun its runs execute on rank 0 and the worker ranks run their tasks (studies/run/mpi_runner.cpp).
+  virtual bool starts_tasks() const { return false; }
 };
 
 // The registry of kinds (studies/kinds/registry.cpp lists them).

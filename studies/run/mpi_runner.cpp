@@ -1,7 +1,9 @@
 // Distributed runs over MPI (DESIGN §10, docs/database.md). Rank 0 owns the database (the single
 // writer), claims runs as the thread runner does and hands them out one at a time as workers become
 // free; workers execute runs and stream their rows back as JSON messages, so the database sees
-// exactly what the thread executor would write.
+// exactly what the thread executor would write. A kind whose runs start tasks (pulse_design) is
+// scheduled the other way round: its runs execute on rank 0 and the workers run their tasks
+// (MpiTaskPool below).
 //
 // A worker that dies takes the job down with it (MPI without fault tolerance: mpirun then sends
 // SIGTERM to the other ranks, SIGKILL a moment later). Nothing completed is lost: a run is complete
@@ -20,6 +22,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <thread>
@@ -27,6 +34,7 @@
 #include "db/database.hpp"
 #include "db/writer.hpp"
 #include "studies/files/file_cache.hpp"
+#include "studies/run/local_services.hpp"
 #include "studies/run/run_recorder.hpp"
 #include "studies/run/run_session.hpp"
 
@@ -42,7 +50,7 @@ using nlohmann::json;
 
 namespace {
 
-enum class Tag : int { task = 1, stop = 2, rows = 3, finish = 4 };  // MPI message tags
+enum class Tag : int { task = 1, stop = 2, rows = 3, finish = 4, result = 5 };  // MPI message tags
 Tag tag_of(const MPI_Status& st) { return static_cast<Tag>(st.MPI_TAG); }
 
 json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
@@ -264,6 +272,160 @@ void work(const Study& study, const RunOptions& opt) {
   }
 }
 
+// Kinds that start tasks (pulse_design: one coupled pulse per evaluation). Their runs execute in
+// threads of rank 0 — an optimizer between its evaluations costs next to nothing — and every task
+// they hand to the pool (an evaluation, a batch of the GA's children, a finite-difference gradient)
+// goes to an idle worker rank, one task per rank at a time, with --cores flow-solver threads. The
+// evaluation cache stays on rank 0 (LocalEvaluationCache over the single writer), so no point is
+// computed twice whichever rank asks. The runs' threads queue tasks and wait; rank 0's main thread,
+// the only one that calls MPI (MPI_THREAD_FUNNELED), hands them out and delivers the results, which
+// travel as JSON (doubles printed to round-trip), so a run gives what the thread pool gives, bitwise.
+class MpiTaskPool final : public TaskPool {
+ public:
+  struct Mailbox {
+    std::deque<std::pair<std::size_t, json>> results;
+  };
+  struct Queued {
+    json task;
+    std::size_t index = 0;
+    std::shared_ptr<Mailbox> box;
+  };
+
+  explicit MpiTaskPool(unsigned workers) : workers_(workers) {}
+  unsigned width() const override { return workers_; }
+
+  void run(const StudyKind&, const std::vector<json>& tasks,
+           const std::function<void(std::size_t, const json&)>& done) override {
+    if (tasks.empty()) return;
+    auto box = std::make_shared<Mailbox>();
+    std::unique_lock lock(mutex_);
+    for (std::size_t i = 0; i < tasks.size(); ++i) queue_.push_back({tasks[i], i, box});
+    for (std::size_t received = 0; received < tasks.size(); ++received) {
+      ready_.wait(lock, [&] { return !box->results.empty() || closed_; });
+      if (box->results.empty()) break;  // torn down: the results still out never come
+      auto [i, result] = std::move(box->results.front());
+      box->results.pop_front();
+      lock.unlock();
+      try {
+        done(i, result);
+      } catch (...) {  // done failed (the writer): the batch's tasks not yet handed out are dropped
+        lock.lock();
+        drop(box);
+        throw;
+      }
+      lock.lock();
+    }
+    drop(box);
+  }
+
+  // Main thread: the next task to hand out, if any.
+  std::optional<Queued> take() {
+    std::lock_guard lock(mutex_);
+    if (queue_.empty()) return std::nullopt;
+    Queued q = std::move(queue_.front());
+    queue_.pop_front();
+    return q;
+  }
+  // Main thread: a worker's result for a task take() gave.
+  void deliver(const Queued& q, json result) {
+    {
+      std::lock_guard lock(mutex_);
+      q.box->results.emplace_back(q.index, std::move(result));
+    }
+    ready_.notify_all();
+  }
+  // Main thread: no more results will come (the job is torn down); waiting runs return.
+  void close() {
+    {
+      std::lock_guard lock(mutex_);
+      closed_ = true;
+    }
+    ready_.notify_all();
+  }
+
+ private:
+  void drop(const std::shared_ptr<Mailbox>& box) {
+    std::erase_if(queue_, [&](const Queued& q) { return q.box == box; });
+  }
+
+  unsigned workers_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Queued> queue_;
+  bool closed_ = false;
+};
+
+RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
+  MpiTaskPool pool(static_cast<unsigned>(size - 1));
+  RunOptions local = opt;
+  local.task_pool = &pool;
+  std::atomic<bool> finished{false};
+  RunSummary summary;
+  std::exception_ptr error;
+  std::thread runs([&] {
+    try {
+      summary = run_study(study, local);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    finished.store(true);
+  });
+  std::vector<int> idle;
+  for (int w = size - 1; w >= 1; --w) idle.push_back(w);
+  std::map<int, MpiTaskPool::Queued> busy;  // rank -> its task
+  auto stop_requested = [&] { return opt.stop && opt.stop->load(); };
+  std::optional<std::chrono::steady_clock::time_point> grace_end;
+  auto nap = std::chrono::microseconds(50);
+  // Until the runs are done and, unless torn down, every task handed out has come back.
+  while (!finished.load() || (!busy.empty() && !grace_end)) {
+    bool progressed = false;
+    while (!idle.empty() && !grace_end)
+      if (auto q = pool.take()) {
+        send(idle.back(), Tag::task, {{"task", q->task}});
+        busy.emplace(idle.back(), std::move(*q));
+        idle.pop_back();
+        progressed = true;
+      } else {
+        break;
+      }
+    MPI_Status st;
+    if (auto msg = poll(st)) {
+      if (auto it = busy.find(st.MPI_SOURCE); it != busy.end() && tag_of(st) == Tag::result) {
+        pool.deliver(it->second, std::move(msg->at("result")));
+        busy.erase(it);
+        idle.push_back(st.MPI_SOURCE);
+      }
+      progressed = true;
+    }
+    // Torn down (SIGTERM after a rank died, or Ctrl-C): the workers stop their tasks on the same
+    // signal and answer 'interrupted'; what has not come back within the grace never will.
+    if (stop_requested() && !grace_end) grace_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+    if (grace_end && std::chrono::steady_clock::now() > *grace_end) pool.close();
+    if (progressed) {
+      nap = std::chrono::microseconds(50);
+    } else {
+      std::this_thread::sleep_for(nap);
+      nap = std::min(nap * 2, std::chrono::microseconds(20000));
+    }
+  }
+  runs.join();
+  for (int w : idle) send(w, Tag::stop, json());
+  if (error) std::rethrow_exception(error);
+  return summary;
+}
+
+void serve_tasks(const Study& study, const RunOptions& opt) {
+  const unsigned threads = opt.cores ? opt.cores : std::max(1u, std::thread::hardware_concurrency());
+  const auto stop = [&] { return opt.stop && opt.stop->load(); };
+  for (;;) {
+    MPI_Status st;
+    const json msg = receive(st, 0);
+    if (tag_of(st) == Tag::stop) return;
+    send(0, Tag::result, {{"result", run_task_safely(*study.kind_impl, msg.at("task"), threads, stop)}});
+    if (stop()) return;  // the job is being torn down: no more tasks will come
+  }
+}
+
 void ensure_initialised() {
   int initialised = 0;
   MPI_Initialized(&initialised);
@@ -307,7 +469,9 @@ RunSummary run_study_mpi(const Study& study, const RunOptions& opt) {
   if (size < 2) throw std::invalid_argument("an MPI run needs at least 2 ranks (rank 0 schedules and writes)");
   const FileScope files;  // the files the study names are read once for all its runs
   RunSummary summary;
-  if (mpi_rank() == 0) summary = schedule(study, opt, size);
+  const bool tasks = study.kind_impl->starts_tasks();
+  if (mpi_rank() == 0) summary = tasks ? schedule_tasks(study, opt, size) : schedule(study, opt, size);
+  else if (tasks) serve_tasks(study, opt);
   else work(study, opt);
   // A stopped job does not meet again (ranks may be gone); mpirun ends it.
   if (!(opt.stop && opt.stop->load())) MPI_Barrier(MPI_COMM_WORLD);

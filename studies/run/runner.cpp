@@ -33,7 +33,7 @@ RunSummary run_study(const Study& study, const RunOptions& opt) {
     try {
       RunRecorder rec(sink, task.run_id, &stop);
       ThreadTaskPool pool(run_cores, stop);
-      rec.set_services(&cache, &pool);
+      rec.set_services(&cache, opt.task_pool ? opt.task_pool : &pool);
       out = execute_run(*study.kind_impl, *task.spec, rec, stop);
     } catch (const std::exception& e) {  // the writer itself failed: nothing more can be recorded
       out = {"failed", std::string("results database: ") + e.what(), 0};

@@ -9,6 +9,7 @@
 #include "db/writer.hpp"
 #include "studies/run/progress.hpp"
 #include "studies/files/study.hpp"
+#include "studies/kinds/evaluation_services.hpp"
 
 namespace beamride::studies {
 
@@ -28,6 +29,9 @@ struct RunOptions {
   ProgressMode progress = ProgressMode::automatic;
   const std::atomic<bool>* stop = nullptr;  // set by the SIGINT handler
   db::WriterOptions writer;                  // lease and heartbeat
+  // A pool every run shares instead of a ThreadTaskPool of its share of the cores (rank 0 of an
+  // MPI run of a kind that starts tasks: the worker ranks run them). Not owned.
+  TaskPool* task_pool = nullptr;
 };
 
 struct RunSummary {

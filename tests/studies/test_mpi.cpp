@@ -33,14 +33,14 @@ TEST(Mpi, SameResultsAsTheThreadExecutor) {
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs"), 3);
 }
 
-// pulse_design's evaluation cache and task pool have no working MPI implementation
-// (docs/design.md): under mpirun the study is refused before the database is touched, exit 2,
-// the error naming the kind and the thread options, instead of hanging after the first evaluation.
-TEST(Mpi, PulseDesignIsRefusedBeforeAnythingIsWritten) {
+// pulse_design under mpirun: its runs execute on rank 0, every evaluation (a coupled pulse) on a
+// worker rank (studies/run/mpi_runner.cpp). The GA's batches over 2 worker ranks give the history of
+// the thread pool bit for bit, each point computed once, and a rerun computes nothing.
+TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   TempDir t;
   const json study = {
       {"name", "pd"},
-      {"description", "refused under mpirun"},
+      {"description", "pulse_design over MPI ranks"},
       {"kind", "pulse_design"},
       {"pulse",
        {{"vehicle", "type200"},
@@ -51,21 +51,36 @@ TEST(Mpi, PulseDesignIsRefusedBeforeAnythingIsWritten) {
         {"azimuths", 16}}},
       {"design", json::array({{{"name", "shroud_length_m"}, {"lower", 0.012}, {"upper", 0.03}}})},
       {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
-      {"optimizer", {{"kind", "nlopt"}, {"algorithm", "LN_BOBYQA"}, {"max_evals", 3}}},
+      {"optimizer", {{"kind", "ga"}, {"population", 4}, {"children", 2}, {"generations", 2}}},
       {"seeds", {1}}};
   write_file(t.path / "pd.json", study.dump());
-  ASSERT_EQ(run_beamride({"validate", "pd.json"}, t.path).status, 0);  // a valid study: refused for MPI only
+  ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "threads.db", "--progress", "none", "--cores", "2"}, t.path).status, 0);
   const std::string cmd = "cd " + t.path.string() +
-                          " && timeout 120 mpirun --allow-run-as-root --oversubscribe -n 2 " +
-                          BEAMRIDE_BINARY + " run pd.json --db r.db --progress none >mpi.out 2>&1";
-  const int status = std::system(cmd.c_str());
-  const std::string out = read_file(t.path / "mpi.out");
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 2) << out;
-  EXPECT_NE(out.find("pulse_design"), std::string::npos) << out;
-  EXPECT_NE(out.find("--jobs"), std::string::npos) << out;
-  EXPECT_NE(out.find("--cores"), std::string::npos) << out;
-  EXPECT_FALSE(std::filesystem::exists(t.path / "r.db"));
+                          " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " + BEAMRIDE_BINARY +
+                          " run pd.json --db mpi.db --progress none --cores 3 >mpi.out 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "mpi.out");
+  // Every pulse ran on a worker rank with the rank's 3 flow-solver threads (rank 0's thread pool
+  // would have split 3 cores 2 + 1 between a GA batch's two pulses).
+  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads' AND value != 3"), 0);
+  EXPECT_GT(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads'"), 0);
+  const char* history =
+      "SELECT group_concat(e.seq || ':' || printf('%.17g', x.value) || '=' || ifnull(printf('%.17g', e.f), 'null') || "
+      "e.status, ';') FROM evaluations e JOIN evaluation_x x ON x.run_id = e.run_id AND x.seq = e.seq ORDER BY e.seq";
+  EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
+  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluations"), 8);
+  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 1);
+  const long long computed = sql_int(t.path / "threads.db", "SELECT count(*) FROM evaluation_cache");
+  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache"), computed);
+  // The best design and its value are the thread run's.
+  const char* best = "SELECT group_concat(m.name || '=' || printf('%.17g', m.value), ';') FROM metrics m "
+                     "WHERE m.name LIKE 'best%' ORDER BY m.name";
+  EXPECT_EQ(sql_text(t.path / "mpi.db", best), sql_text(t.path / "threads.db", best));
+  // A fresh run of the study over MPI reads every point from the cache: no new entry.
+  const std::string again = "cd " + t.path.string() + " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " +
+                            BEAMRIDE_BINARY + " run pd.json --db mpi.db --fresh --progress none --cores 1 >mpi.out 2>&1";
+  ASSERT_EQ(std::system(again.c_str()), 0) << read_file(t.path / "mpi.out");
+  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache"), computed);
+  EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
 }
 
 namespace {

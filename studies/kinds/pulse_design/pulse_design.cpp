@@ -115,6 +115,8 @@ class PulseDesignKind final : public StudyKind {
   }
 
   // One design point: its pulse, or the reason it cannot be computed.
+  bool starts_tasks() const override { return true; }
+
   json run_task(const json& task, unsigned threads, const std::function<bool()>& stop) const override {
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] {
