@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <optional>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
+#include <thread>
 
 #include "core/impulse/datamap.hpp"
 #include "studies/files/impulse_map_file.hpp"
@@ -278,13 +280,29 @@ TEST(ThreadExecutor, RunsEverythingWhenTheSystemRefusesThreads) {
 }
 
 TEST(ThreadExecutor, AJobThatThrowsStopsTheOthersAndIsRethrownAfterTheJoin) {
+  // One thread: nothing after the failing job.
+  {
+    std::vector<RunSpec> specs(100);
+    std::atomic<std::size_t> next{0};
+    std::atomic<int> done{0};
+    EXPECT_THROW(make_thread_executor(1)->execute(tasks(specs, next),
+                                                  [&](const Task&) {
+                                                    if (++done == 10) throw std::bad_alloc();
+                                                  }),
+                 std::bad_alloc);
+    EXPECT_EQ(done.load(), 10);
+  }
+  // Four threads: the others stop taking jobs. Each job lasts 1 ms, so the 90 jobs left would take
+  // the three others 30 ms, against the microseconds of the throw (with instant jobs the others
+  // could finish all 100 before the failure is seen: this test failed so, at random, before).
   std::vector<RunSpec> specs(100);
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
   EXPECT_THROW(make_thread_executor(4)->execute(tasks(specs, next),
                                                 [&](const Task&) {
                                                   if (++done == 10) throw std::bad_alloc();
+                                                  std::this_thread::sleep_for(std::chrono::milliseconds(1));
                                                 }),
                std::bad_alloc);
-  EXPECT_LT(done.load(), 100);
+  EXPECT_LT(done.load(), 40);
 }
