@@ -200,6 +200,7 @@ std::string million_runs_db() {
     {
       std::ofstream out(file);
       out << R"({"name": "million", "kind": "scaling_theory", "vehicle": "type200", "matrix": {"mass_kg": [)";
+      out.precision(12);  // the default 6 digits made neighbouring masses equal (runs must differ)
       for (int i = 0; i < 1000000; ++i) out << (i ? "," : "") << 0.01 + 1e-5 * i;
       out << "]}, \"seeds\": [1]}";
     }
@@ -207,7 +208,7 @@ std::string million_runs_db() {
     opt.db_path = db.string();
     opt.jobs = std::max(1u, std::thread::hardware_concurrency());
     opt.progress = studies::ProgressMode::none;
-    studies::run_study(studies::load_study(file.string()), opt);
+    studies::run_study(studies::load_study(file.string(), {.max_runs = 1000000}), opt);  // above the default cap
     fs::remove(file);
     return db.string();
   }();
