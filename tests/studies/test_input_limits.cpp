@@ -279,30 +279,26 @@ TEST(ThreadExecutor, RunsEverythingWhenTheSystemRefusesThreads) {
   EXPECT_EQ(started.load(), 3);  // two threads and the refused third; the caller's thread worked too
 }
 
-TEST(ThreadExecutor, AJobThatThrowsStopsTheOthersAndIsRethrownAfterTheJoin) {
-  // One thread: nothing after the failing job.
-  {
-    std::vector<RunSpec> specs(100);
-    std::atomic<std::size_t> next{0};
-    std::atomic<int> done{0};
-    EXPECT_THROW(make_thread_executor(1)->execute(tasks(specs, next),
-                                                  [&](const Task&) {
-                                                    if (++done == 10) throw std::bad_alloc();
-                                                  }),
-                 std::bad_alloc);
-    EXPECT_EQ(done.load(), 10);
-  }
-  // Four threads: the others stop taking jobs. Each job lasts 1 ms, so the 90 jobs left would take
-  // the three others 30 ms, against the microseconds of the throw (with instant jobs the others
-  // could finish all 100 before the failure is seen: this test failed so, at random, before).
+// Jobs begun of 100 when the 10th throws bad_alloc on `threads` threads, each job lasting `job`; the
+// throw must reach the caller.
+int jobs_begun_when_the_tenth_throws(unsigned threads, std::chrono::milliseconds job) {
   std::vector<RunSpec> specs(100);
   std::atomic<std::size_t> next{0};
   std::atomic<int> done{0};
-  EXPECT_THROW(make_thread_executor(4)->execute(tasks(specs, next),
-                                                [&](const Task&) {
-                                                  if (++done == 10) throw std::bad_alloc();
-                                                  std::this_thread::sleep_for(std::chrono::milliseconds(1));
-                                                }),
+  EXPECT_THROW(make_thread_executor(threads)->execute(tasks(specs, next),
+                                                      [&](const Task&) {
+                                                        if (++done == 10) throw std::bad_alloc();
+                                                        std::this_thread::sleep_for(job);
+                                                      }),
                std::bad_alloc);
-  EXPECT_LT(done.load(), 40);
+  return done.load();
+}
+
+TEST(ThreadExecutor, AJobThatThrowsStopsTheOthersAndIsRethrownAfterTheJoin) {
+  // One thread: nothing after the failing job.
+  EXPECT_EQ(jobs_begun_when_the_tenth_throws(1, std::chrono::milliseconds(0)), 10);
+  // Four threads: the others stop taking jobs. Each job lasts 1 ms, so the 90 jobs left would take
+  // the three others 30 ms, against the microseconds of the throw (with instant jobs the others
+  // could finish all 100 before the failure is seen: this test failed so, at random, before).
+  EXPECT_LT(jobs_begun_when_the_tenth_throws(4, std::chrono::milliseconds(1)), 40);
 }
