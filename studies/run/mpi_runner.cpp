@@ -24,6 +24,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <list>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -373,6 +374,21 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
   std::vector<int> idle;
   for (int w = size - 1; w >= 1; --w) idle.push_back(w);
   std::map<int, MpiTaskPool::Queued> busy;  // rank -> its task
+  // Tasks go out with MPI_Isend: a task over the eager limit (a few KiB; a pulse case can be) goes by
+  // rendezvous, and a blocking send to a rank that has just died never returns, so rank 0 missed the
+  // SIGTERM and left its run 'running' (1 in 9 kills of Mpi.PulseDesignWhoseWorkerDies… before).
+  struct Outgoing {
+    std::string text;
+    MPI_Request request;
+  };
+  std::list<Outgoing> sends;
+  auto sent = [&] {
+    std::erase_if(sends, [](Outgoing& o) {
+      int done = 0;
+      MPI_Test(&o.request, &done, MPI_STATUS_IGNORE);
+      return done != 0;
+    });
+  };
   auto stop_requested = [&] { return opt.stop && opt.stop->load(); };
   std::optional<std::chrono::steady_clock::time_point> grace_end;
   auto nap = std::chrono::microseconds(50);
@@ -381,13 +397,16 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
     bool progressed = false;
     while (!idle.empty() && !grace_end)
       if (auto q = pool.take()) {
-        send(idle.back(), Tag::task, {{"task", q->task}});
+        sends.push_back({json{{"task", q->task}}.dump(), MPI_REQUEST_NULL});
+        MPI_Isend(sends.back().text.data(), static_cast<int>(sends.back().text.size()), MPI_CHAR, idle.back(),
+                  static_cast<int>(Tag::task), MPI_COMM_WORLD, &sends.back().request);
         busy.emplace(idle.back(), std::move(*q));
         idle.pop_back();
         progressed = true;
       } else {
         break;
       }
+    sent();
     MPI_Status st;
     if (auto msg = poll(st)) {
       if (auto it = busy.find(st.MPI_SOURCE); it != busy.end() && tag_of(st) == Tag::result) {
@@ -409,7 +428,9 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
     }
   }
   runs.join();
-  for (int w : idle) send(w, Tag::stop, json());
+  if (!grace_end)  // every task came back, so every send has completed
+    while (!sends.empty()) sent();
+  for (int w : idle) send(w, Tag::stop, json());  // empty: eager, never blocks
   if (error) std::rethrow_exception(error);
   return summary;
 }

@@ -36,24 +36,33 @@ TEST(Mpi, SameResultsAsTheThreadExecutor) {
 // pulse_design under mpirun: its runs execute on rank 0, every evaluation (a coupled pulse) on a
 // worker rank (studies/run/mpi_runner.cpp). The GA's batches over 2 worker ranks give the history of
 // the thread pool bit for bit, each point computed once, and a rerun computes nothing.
+// A GA shroud-length design on tiny axisymmetric pulses (0.1 s each at 6 cells per radius).
+json pulse_design_study(int population, int children, int generations) {
+  return {{"name", "pd"},
+          {"description", "pulse_design over MPI ranks"},
+          {"kind", "pulse_design"},
+          {"pulse",
+           {{"vehicle", "type200"},
+            {"resolution", 6},
+            {"mode", "axisymmetric"},
+            {"max_tstar", 8},
+            {"rings", 12},
+            {"azimuths", 16}}},
+          {"design", json::array({{{"name", "shroud_length_m"}, {"lower", 0.012}, {"upper", 0.03}}})},
+          {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
+          {"optimizer",
+           {{"kind", "ga"}, {"population", population}, {"children", children}, {"generations", generations}}},
+          {"seeds", {1}}};
+}
+
+// Every evaluation of the database, exactly: seq, x, f, status.
+const char* const kHistory =
+    "SELECT group_concat(e.seq || ':' || printf('%.17g', x.value) || '=' || ifnull(printf('%.17g', e.f), 'null') || "
+    "e.status, ';') FROM evaluations e JOIN evaluation_x x ON x.run_id = e.run_id AND x.seq = e.seq ORDER BY e.seq";
+
 TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   TempDir t;
-  const json study = {
-      {"name", "pd"},
-      {"description", "pulse_design over MPI ranks"},
-      {"kind", "pulse_design"},
-      {"pulse",
-       {{"vehicle", "type200"},
-        {"resolution", 6},
-        {"mode", "axisymmetric"},
-        {"max_tstar", 8},
-        {"rings", 12},
-        {"azimuths", 16}}},
-      {"design", json::array({{{"name", "shroud_length_m"}, {"lower", 0.012}, {"upper", 0.03}}})},
-      {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
-      {"optimizer", {{"kind", "ga"}, {"population", 4}, {"children", 2}, {"generations", 2}}},
-      {"seeds", {1}}};
-  write_file(t.path / "pd.json", study.dump());
+  write_file(t.path / "pd.json", pulse_design_study(4, 2, 2).dump());
   ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "threads.db", "--progress", "none", "--cores", "2"}, t.path).status, 0);
   const std::string cmd = "cd " + t.path.string() +
                           " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " + BEAMRIDE_BINARY +
@@ -63,9 +72,7 @@ TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   // would have split 3 cores 2 + 1 between a GA batch's two pulses).
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads' AND value != 3"), 0);
   EXPECT_GT(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads'"), 0);
-  const char* history =
-      "SELECT group_concat(e.seq || ':' || printf('%.17g', x.value) || '=' || ifnull(printf('%.17g', e.f), 'null') || "
-      "e.status, ';') FROM evaluations e JOIN evaluation_x x ON x.run_id = e.run_id AND x.seq = e.seq ORDER BY e.seq";
+  const char* history = kHistory;
   EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluations"), 8);
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 1);
@@ -146,6 +153,49 @@ TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
   for (const auto& row : complete)
     if (std::find(after.begin(), after.end(), row) != after.end()) still.push_back(row);
   EXPECT_EQ(still, complete);  // the runs completed under MPI were not redone
+}
+
+// pulse_design over MPI when a worker rank dies in the middle of the optimisation: rank 0 records the
+// run interrupted, every evaluation that came back stays in the cache, and the next `beamride run`
+// (threads) replays them, computes only the rest and ends with the uninterrupted run's history.
+TEST(Mpi, PulseDesignWhoseWorkerDiesResumesFromItsCache) {
+  TempDir t;
+  write_file(t.path / "pd.json", pulse_design_study(6, 4, 6).dump());  // 6 + 6 x 4 points
+  ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "whole.db", "--progress", "none", "--cores", "2"}, t.path).status, 0);
+  const long long computed = sql_int(t.path / "whole.db", "SELECT count(*) FROM evaluation_cache");
+  const std::string db = "pd-dying-rank.db";
+  const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
+                          BEAMRIDE_BINARY + " run pd.json --db " + db + " --cores 1 --progress none >mpi.out 2>&1";
+  std::thread job([&] { std::system(cmd.c_str()); });
+  long long before = 0;
+  for (int i = 0; i < 6000 && before < 4; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+      if (std::filesystem::exists(t.path / db)) before = sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache");
+    } catch (const std::exception&) {
+    }
+  }
+  ASSERT_GE(before, 4) << "no evaluation in 60 s: " << read_file(t.path / "mpi.out");
+  const pid_t rank1 = find_rank(1, db);
+  ASSERT_GT(rank1, 0);
+  kill(rank1, SIGKILL);
+  job.join();
+  const std::string log = read_file(t.path / "mpi.out");
+  const long long kept = sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache");
+  EXPECT_GE(kept, before) << log;
+  EXPECT_LT(kept, computed) << log;  // killed in the middle
+  EXPECT_EQ(sql_text(t.path / db, "SELECT group_concat(status || ': ' || ifnull(error, ''), '; ') FROM runs"),
+            "interrupted: interrupted (SIGINT or SIGTERM)")
+      << log;
+  // The rerun replays the kept evaluations and computes the others, each point once.
+  const auto r = run_beamride({"run", "pd.json", "--db", db, "--progress", "none", "--cores", "2"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(sql_text(t.path / db, kHistory), sql_text(t.path / "whole.db", kHistory));
+  EXPECT_EQ(sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache"), computed);
+  EXPECT_EQ(sql_int(t.path / db,
+                    "SELECT value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status = 'complete' AND "
+                    "m.name = 'computed_evaluations'"),
+            computed - kept);
 }
 
 // A tiny CFD data-map (studies of kind datamap: one coupled pulse per node, docs/datamap.md) over MPI
