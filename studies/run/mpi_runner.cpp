@@ -152,28 +152,62 @@ void apply_rows(db::Writer& w, const json& msg) {
   }
 }
 
-// Receives the message st describes (probed before).
-json take(const MPI_Status& st) {
+// Receives the message st describes (probed before). The receive is polled, and given up when
+// `abandon` says so: a large message is copied out of the sender's memory while it is received, and
+// from a rank killed in the middle of it the receive never completes ("Read -1 … errno = 3" from
+// OpenMPI), so rank 0 would miss the SIGTERM and leave its runs 'running'. Abandoned: nullopt, and
+// the buffer is kept (deliberately never freed: MPI may still write into it).
+std::optional<json> take(const MPI_Status& st, const std::function<bool()>& abandon) {
   int count = 0;
   MPI_Get_count(&st, MPI_CHAR, &count);
-  std::string text(static_cast<std::size_t>(count), '\0');
-  MPI_Recv(text.data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  return text.empty() ? json() : json::parse(text);
+  auto text = std::make_unique<std::string>(static_cast<std::size_t>(count), '\0');
+  MPI_Request request;
+  MPI_Irecv(text->data(), count, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, &request);
+  for (int done = 0;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) break;
+    if (abandon && abandon()) {
+      (void)text.release();
+      return std::nullopt;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(20));
+  }
+  return text->empty() ? json() : json::parse(*text);
 }
 
-// The next message from any worker, without blocking: rank 0 must notice SIGTERM while it waits.
-std::optional<json> poll(MPI_Status& st) {
+// The next message from any worker, without blocking: rank 0 must notice SIGTERM while it waits
+// (`stopped`), also in the middle of a message.
+std::optional<json> poll(MPI_Status& st, const std::function<bool()>& stopped) {
   int flag = 0;
   MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
   if (!flag) return std::nullopt;
-  return take(st);
+  return take(st, stopped);
 }
 
 // The next message from source, whatever its tag (a worker waits for rank 0).
 json receive(MPI_Status& st, int source) {
   MPI_Probe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-  return take(st);
+  return *take(st, {});
 }
+
+// The grace rank 0 gives the job once it is torn down (SIGTERM from mpirun after a rank died, or
+// Ctrl-C): 300 ms from when the stop is first seen, for what the live workers still send (they stop
+// on the same signal), before it records the runs in flight interrupted and commits ahead of mpirun's
+// SIGKILL.
+class Grace {
+ public:
+  explicit Grace(const RunOptions& opt) : opt_(opt) {}
+  bool started() {
+    if (!end_ && opt_.stop && opt_.stop->load())
+      end_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+    return end_.has_value();
+  }
+  bool over() { return started() && std::chrono::steady_clock::now() > *end_; }
+
+ private:
+  const RunOptions& opt_;
+  std::optional<std::chrono::steady_clock::time_point> end_;
+};
 
 RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
   db::Writer writer(opt.db_path, opt.writer);
@@ -221,21 +255,18 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     dispatch(st.MPI_SOURCE);
   };
   for (int w = 1; w < size; ++w) dispatch(w);
+  Grace grace(opt);
   auto nap = std::chrono::microseconds(50);
   while (!running.empty() || !idle.empty()) {
     MPI_Status st;
-    if (auto msg = poll(st)) {
+    if (auto msg = poll(st, [&] { return grace.over(); })) {
       apply(st, *msg);
       nap = std::chrono::microseconds(50);
       continue;
     }
-    if (stop_requested()) {
-      // Torn down (SIGTERM from mpirun after a rank died, or Ctrl-C): keep what arrives within a
-      // short grace (workers stop their runs on the same signal), record the runs still in flight
-      // as interrupted, and commit before mpirun's SIGKILL.
-      const auto grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
-      while (!running.empty() && std::chrono::steady_clock::now() < grace) {
-        if (auto late = poll(st)) apply(st, *late);
+    if (grace.started()) {  // torn down: what arrives within the grace, then the rest interrupted
+      while (!running.empty() && !grace.over()) {
+        if (auto late = poll(st, [&] { return grace.over(); })) apply(st, *late);
         else std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
       for (const auto& [run, f] : running) {
@@ -389,13 +420,12 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
       return done != 0;
     });
   };
-  auto stop_requested = [&] { return opt.stop && opt.stop->load(); };
-  std::optional<std::chrono::steady_clock::time_point> grace_end;
+  Grace grace(opt);
   auto nap = std::chrono::microseconds(50);
   // Until the runs are done and, unless torn down, every task handed out has come back.
-  while (!finished.load() || (!busy.empty() && !grace_end)) {
+  while (!finished.load() || (!busy.empty() && !grace.started())) {
     bool progressed = false;
-    while (!idle.empty() && !grace_end)
+    while (!idle.empty() && !grace.started())
       if (auto q = pool.take()) {
         sends.push_back({json{{"task", q->task}}.dump(), MPI_REQUEST_NULL});
         MPI_Isend(sends.back().text.data(), static_cast<int>(sends.back().text.size()), MPI_CHAR, idle.back(),
@@ -408,7 +438,7 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
       }
     sent();
     MPI_Status st;
-    if (auto msg = poll(st)) {
+    if (auto msg = poll(st, [&] { return grace.over(); })) {
       if (auto it = busy.find(st.MPI_SOURCE); it != busy.end() && tag_of(st) == Tag::result) {
         pool.deliver(it->second, std::move(msg->at("result")));
         busy.erase(it);
@@ -416,10 +446,9 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
       }
       progressed = true;
     }
-    // Torn down (SIGTERM after a rank died, or Ctrl-C): the workers stop their tasks on the same
-    // signal and answer 'interrupted'; what has not come back within the grace never will.
-    if (stop_requested() && !grace_end) grace_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
-    if (grace_end && std::chrono::steady_clock::now() > *grace_end) pool.close();
+    // Torn down: the live workers stop their tasks and answer 'interrupted'; what has not come back
+    // within the grace never will, and the runs waiting for it are let go.
+    if (grace.over()) pool.close();
     if (progressed) {
       nap = std::chrono::microseconds(50);
     } else {
@@ -428,8 +457,10 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
     }
   }
   runs.join();
-  if (!grace_end)  // every task came back, so every send has completed
+  if (!grace.started())  // every task came back, so every send has completed
     while (!sends.empty()) sent();
+  else  // torn down: a send to a dead rank may never complete, and MPI may read its buffer till the end
+    new std::list<Outgoing>(std::move(sends));  // kept (deliberately never freed)
   for (int w : idle) send(w, Tag::stop, json());  // empty: eager, never blocks
   if (error) std::rethrow_exception(error);
   return summary;
