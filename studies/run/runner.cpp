@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "db/database.hpp"
@@ -32,8 +33,9 @@ RunSummary run_study(const Study& study, const RunOptions& opt) {
     RunOutcome out;
     try {
       RunRecorder rec(sink, task.run_id, &stop);
-      ThreadTaskPool pool(run_cores, stop);
-      rec.set_services(&cache, opt.task_pool ? opt.task_pool : &pool);
+      std::optional<ThreadTaskPool> own;  // unless the runs share opt.task_pool
+      if (!opt.task_pool) own.emplace(run_cores, stop);
+      rec.set_services(&cache, opt.task_pool ? opt.task_pool : &*own);
       out = execute_run(*study.kind_impl, *task.spec, rec, stop);
     } catch (const std::exception& e) {  // the writer itself failed: nothing more can be recorded
       out = {"failed", std::string("results database: ") + e.what(), 0};

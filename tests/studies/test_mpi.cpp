@@ -106,6 +106,24 @@ pid_t find_rank(int rank, const std::string& marker) {
   return 0;
 }
 
+// Waits (up to 60 s) until `count_sql` on dir/db gives at least `at_least`, then SIGKILLs MPI rank 1
+// of the job writing db. Returns the count seen (below at_least: it never got there, nothing killed).
+long long kill_rank1_once(const std::filesystem::path& dir, const std::string& db, const std::string& count_sql,
+                          long long at_least) {
+  long long seen = 0;
+  for (int i = 0; i < 6000 && seen < at_least; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+      if (std::filesystem::exists(dir / db)) seen = sql_int(dir / db, count_sql);
+    } catch (const std::exception&) {
+    }
+  }
+  if (seen < at_least) return seen;
+  const pid_t rank1 = find_rank(1, db);
+  if (rank1 > 0) kill(rank1, SIGKILL);
+  return rank1 > 0 ? seen : -1;
+}
+
 }  // namespace
 
 TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
@@ -116,19 +134,9 @@ TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
                           BEAMRIDE_BINARY + " run flights.json --db " + db + " --progress plain >mpi.out 2>&1";
   std::thread job([&] { std::system(cmd.c_str()); });
   // Once some runs are complete, rank 1 dies (SIGKILL) with a run in flight.
-  long long before = 0;
-  for (int i = 0; i < 6000 && before < 2; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    try {
-      if (std::filesystem::exists(t.path / db))
-        before = sql_int(t.path / db, "SELECT count(*) FROM runs WHERE status = 'complete'");
-    } catch (const std::exception&) {
-    }
-  }
-  ASSERT_GE(before, 2) << "no run completed in 60 s: " << read_file(t.path / "mpi.out");
-  const pid_t rank1 = find_rank(1, db);
-  ASSERT_GT(rank1, 0);
-  kill(rank1, SIGKILL);
+  const long long before = kill_rank1_once(t.path, db, "SELECT count(*) FROM runs WHERE status = 'complete'", 2);
+  if (before < 2) job.join();
+  ASSERT_GE(before, 2) << "no run completed in 60 s, or no rank 1 found (-1): " << read_file(t.path / "mpi.out");
   job.join();  // mpirun sends the other ranks SIGTERM, then SIGKILL
   const std::string log = read_file(t.path / "mpi.out");
   // Every run complete before the death is still complete; rank 0 got SIGTERM in time to record
@@ -167,18 +175,9 @@ TEST(Mpi, PulseDesignWhoseWorkerDiesResumesFromItsCache) {
   const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
                           BEAMRIDE_BINARY + " run pd.json --db " + db + " --cores 1 --progress none >mpi.out 2>&1";
   std::thread job([&] { std::system(cmd.c_str()); });
-  long long before = 0;
-  for (int i = 0; i < 6000 && before < 4; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    try {
-      if (std::filesystem::exists(t.path / db)) before = sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache");
-    } catch (const std::exception&) {
-    }
-  }
-  ASSERT_GE(before, 4) << "no evaluation in 60 s: " << read_file(t.path / "mpi.out");
-  const pid_t rank1 = find_rank(1, db);
-  ASSERT_GT(rank1, 0);
-  kill(rank1, SIGKILL);
+  const long long before = kill_rank1_once(t.path, db, "SELECT count(*) FROM evaluation_cache", 4);
+  if (before < 4) job.join();
+  ASSERT_GE(before, 4) << "no evaluation in 60 s, or no rank 1 found (-1): " << read_file(t.path / "mpi.out");
   job.join();
   const std::string log = read_file(t.path / "mpi.out");
   const long long kept = sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache");
