@@ -10,7 +10,10 @@
 namespace beamride::db {
 
 BulkInsert::BulkInsert(Connection& c, std::string head, int columns, int max_rows)
-    : c_(c), head_(std::move(head)), columns_(columns), max_rows_(std::max(1, std::min(max_rows, 32000 / columns))) {
+    : c_(c),
+      head_(std::move(head)),
+      columns_(columns),
+      max_rows_(std::max(1, std::min(max_rows, 32000 / columns))) {
   cells_.reserve(static_cast<std::size_t>(columns_ * max_rows_));
   statements_.resize(static_cast<std::size_t>(max_rows_) + 1);
 }
@@ -22,8 +25,10 @@ BulkInsert& BulkInsert::add(std::int64_t v) {
   return *this;
 }
 BulkInsert& BulkInsert::add(double v) {
-  if (std::isfinite(v)) cells_.push_back({Cell::real, 0, v, {}});
-  else cells_.push_back({});
+  if (std::isfinite(v))
+    cells_.push_back({Cell::real, 0, v, {}});
+  else
+    cells_.push_back({});
   return *this;
 }
 BulkInsert& BulkInsert::add(std::string_view v) {
@@ -65,10 +70,18 @@ void BulkInsert::execute(int rows) {
     const Cell& cell = cells_[k];
     const int idx = static_cast<int>(k) + 1;
     switch (cell.type) {
-      case Cell::null: sqlite3_bind_null(h, idx); break;
-      case Cell::integer: sqlite3_bind_int64(h, idx, cell.i); break;
-      case Cell::real: sqlite3_bind_double(h, idx, cell.d); break;
-      case Cell::text: sqlite3_bind_text(h, idx, cell.s.data(), static_cast<int>(cell.s.size()), SQLITE_STATIC); break;
+      case Cell::null:
+        sqlite3_bind_null(h, idx);
+        break;
+      case Cell::integer:
+        sqlite3_bind_int64(h, idx, cell.i);
+        break;
+      case Cell::real:
+        sqlite3_bind_double(h, idx, cell.d);
+        break;
+      case Cell::text:
+        sqlite3_bind_text(h, idx, cell.s.data(), static_cast<int>(cell.s.size()), SQLITE_STATIC);
+        break;
     }
   }
   cells_.clear();

@@ -32,9 +32,11 @@ class BulkInsert {
   BulkInsert& add(std::string_view v);
   BulkInsert& add(std::nullptr_t);
   BulkInsert& add(const std::optional<double>& v) { return v ? add(*v) : add(nullptr); }
-  BulkInsert& add(const std::optional<std::string>& v) { return v ? add(std::string_view(*v)) : add(nullptr); }
-  void end_row();   // executes a full statement every max_rows rows
-  void flush();     // executes the rows still pending
+  BulkInsert& add(const std::optional<std::string>& v) {
+    return v ? add(std::string_view(*v)) : add(nullptr);
+  }
+  void end_row();  // executes a full statement every max_rows rows
+  void flush();    // executes the rows still pending
   std::size_t rows_written() const { return rows_written_; }
 
  private:

@@ -62,15 +62,19 @@ Statement::Statement(sqlite3* db, const std::string& sql) : db_(db) {
   if (sqlite3_prepare_v2(db, sql.c_str(), static_cast<int>(sql.size()), &stmt_, nullptr) != SQLITE_OK)
     fail(db, "cannot prepare '" + sql.substr(0, 80) + "'");
 }
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  sqlite3_finalize(stmt_);
+}
 
 Statement& Statement::bind(int i, std::int64_t v) {
   sqlite3_bind_int64(stmt_, i, v);
   return *this;
 }
 Statement& Statement::bind(int i, double v) {
-  if (std::isfinite(v)) sqlite3_bind_double(stmt_, i, v);
-  else sqlite3_bind_null(stmt_, i);
+  if (std::isfinite(v))
+    sqlite3_bind_double(stmt_, i, v);
+  else
+    sqlite3_bind_null(stmt_, i);
   return *this;
 }
 Statement& Statement::bind(int i, const std::string& v) {
@@ -103,27 +107,41 @@ void Statement::reset() {
   sqlite3_reset(stmt_);
   sqlite3_clear_bindings(stmt_);
 }
-std::int64_t Statement::column_int(int i) const { return sqlite3_column_int64(stmt_, i); }
-double Statement::column_double(int i) const { return sqlite3_column_double(stmt_, i); }
+std::int64_t Statement::column_int(int i) const {
+  return sqlite3_column_int64(stmt_, i);
+}
+double Statement::column_double(int i) const {
+  return sqlite3_column_double(stmt_, i);
+}
 std::string Statement::column_text(int i) const {
   const auto* p = sqlite3_column_text(stmt_, i);
   return p ? std::string(reinterpret_cast<const char*>(p), sqlite3_column_bytes(stmt_, i)) : std::string();
 }
-bool Statement::column_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+bool Statement::column_null(int i) const {
+  return sqlite3_column_type(stmt_, i) == SQLITE_NULL;
+}
 Value Statement::column_value(int i) const {
   switch (sqlite3_column_type(stmt_, i)) {
-    case SQLITE_INTEGER: return column_int(i);
-    case SQLITE_FLOAT: return column_double(i);
-    case SQLITE_NULL: return nullptr;
-    default: return column_text(i);
+    case SQLITE_INTEGER:
+      return column_int(i);
+    case SQLITE_FLOAT:
+      return column_double(i);
+    case SQLITE_NULL:
+      return nullptr;
+    default:
+      return column_text(i);
   }
 }
-int Statement::column_count() const { return sqlite3_column_count(stmt_); }
-std::string Statement::column_name(int i) const { return sqlite3_column_name(stmt_, i); }
+int Statement::column_count() const {
+  return sqlite3_column_count(stmt_);
+}
+std::string Statement::column_name(int i) const {
+  return sqlite3_column_name(stmt_, i);
+}
 
 Connection::Connection(const std::string& path, Use use, bool uri) {
-  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | (use == Use::one_thread ? SQLITE_OPEN_NOMUTEX : 0) |
-                    (uri ? SQLITE_OPEN_URI : 0);
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
+                    (use == Use::one_thread ? SQLITE_OPEN_NOMUTEX : 0) | (uri ? SQLITE_OPEN_URI : 0);
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     const int code = db_ ? sqlite3_errcode(db_) : SQLITE_NOMEM;
@@ -168,8 +186,12 @@ Statement& Connection::prepare(const std::string& sql) {
   return *slot;
 }
 
-std::int64_t Connection::last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
-int Connection::changes() const { return sqlite3_changes(db_); }
+std::int64_t Connection::last_insert_id() const {
+  return sqlite3_last_insert_rowid(db_);
+}
+int Connection::changes() const {
+  return sqlite3_changes(db_);
+}
 
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();

@@ -16,7 +16,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // How complete a run is; the larger wins.
-const char* kRank = "CASE %s WHEN 'complete' THEN 3 WHEN 'failed' THEN 2 WHEN 'interrupted' THEN 1 ELSE 0 END";
+const char* kRank =
+    "CASE %s WHEN 'complete' THEN 3 WHEN 'failed' THEN 2 WHEN 'interrupted' THEN 1 ELSE 0 END";
 
 std::string rank(const std::string& column) {
   std::string s = kRank;
@@ -38,8 +39,8 @@ std::map<std::string, std::string> studies_of(const std::string& path, int& vers
   ReadOnlyDatabase db(path);
   version = user_version(db);
   if (version > schema_version())
-    throw MergeRefused("'" + path + "' was written by a newer beamride (schema version " + std::to_string(version) +
-                       "): upgrade beamride");
+    throw MergeRefused("'" + path + "' was written by a newer beamride (schema version " +
+                       std::to_string(version) + "): upgrade beamride");
   std::map<std::string, std::string> out;
   for (const auto& row : db.query("SELECT name, file_sha256 FROM studies").rows)
     out[to_text(row[0])] = to_text(row[1]);
@@ -58,7 +59,8 @@ struct MigratedCopy {
       sqlite3* src = nullptr;
       const int rc = sqlite3_open_v2(source.c_str(), &src, SQLITE_OPEN_READONLY, nullptr);
       char* err = nullptr;
-      if (rc != SQLITE_OK || sqlite3_exec(src, ("VACUUM INTO " + quote(path)).c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      if (rc != SQLITE_OK ||
+          sqlite3_exec(src, ("VACUUM INTO " + quote(path)).c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
         const std::string msg = err ? err : src ? sqlite3_errmsg(src) : "out of memory";
         sqlite3_free(err);
         sqlite3_close(src);
@@ -87,25 +89,34 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
   c.exec("CREATE TEMP TABLE study_map (src INTEGER PRIMARY KEY, dst INTEGER)");
   c.exec(
       "INSERT INTO main.studies (name, kind, description, file_path, file_sha256, definition, tool_version, "
-      "git_commit, host, created_at, started_at, finished_at, wall_s, status, error, runs_expected) SELECT name, "
-      "kind, description, file_path, file_sha256, definition, tool_version, git_commit, host, created_at, started_at, "
-      "finished_at, wall_s, status, error, runs_expected FROM src.studies WHERE name NOT IN (SELECT name FROM "
+      "git_commit, host, created_at, started_at, finished_at, wall_s, status, error, runs_expected) SELECT "
+      "name, "
+      "kind, description, file_path, file_sha256, definition, tool_version, git_commit, host, created_at, "
+      "started_at, "
+      "finished_at, wall_s, status, error, runs_expected FROM src.studies WHERE name NOT IN (SELECT name "
+      "FROM "
       "main.studies)");
   c.exec(
-      "INSERT INTO temp.study_map SELECT s.id, m.id FROM src.studies s JOIN main.studies m ON m.name = s.name");
+      "INSERT INTO temp.study_map SELECT s.id, m.id FROM src.studies s JOIN main.studies m ON m.name = "
+      "s.name");
   c.exec(
-      "UPDATE main.studies AS m SET started_at = min(coalesce(m.started_at, s.started_at), coalesce(s.started_at, "
+      "UPDATE main.studies AS m SET started_at = min(coalesce(m.started_at, s.started_at), "
+      "coalesce(s.started_at, "
       "m.started_at)), finished_at = max(coalesce(m.finished_at, s.finished_at), coalesce(s.finished_at, "
-      "m.finished_at)), wall_s = max(coalesce(m.wall_s, s.wall_s), coalesce(s.wall_s, m.wall_s)), runs_expected = coalesce(m.runs_expected, "
+      "m.finished_at)), wall_s = max(coalesce(m.wall_s, s.wall_s), coalesce(s.wall_s, m.wall_s)), "
+      "runs_expected = coalesce(m.runs_expected, "
       "s.runs_expected) FROM src.studies s WHERE s.name = m.name");
 
   // The runs of src that are more complete than OUT's of the same key (or that OUT lacks).
   c.exec("DROP TABLE IF EXISTS temp.pick");
   c.exec("CREATE TEMP TABLE pick (src_id INTEGER PRIMARY KEY, replaced INTEGER)");
-  c.exec("INSERT INTO temp.pick SELECT r.id, m.id FROM src.runs r JOIN temp.study_map sm ON sm.src = "
-         "r.study_id LEFT JOIN main.runs m ON m.study_id = sm.dst AND m.run_key = r.run_key WHERE m.id IS NULL OR " +
-         rank("r.status") + " > " + rank("m.status"));
-  const std::int64_t candidates = scalar(c, "SELECT count(*) FROM src.runs r JOIN temp.study_map sm ON sm.src = r.study_id");
+  c.exec(
+      "INSERT INTO temp.pick SELECT r.id, m.id FROM src.runs r JOIN temp.study_map sm ON sm.src = "
+      "r.study_id LEFT JOIN main.runs m ON m.study_id = sm.dst AND m.run_key = r.run_key WHERE m.id IS NULL "
+      "OR " +
+      rank("r.status") + " > " + rank("m.status"));
+  const std::int64_t candidates =
+      scalar(c, "SELECT count(*) FROM src.runs r JOIN temp.study_map sm ON sm.src = r.study_id");
   const std::int64_t picked = scalar(c, "SELECT count(*) FROM temp.pick");
   const std::int64_t replaced = scalar(c, "SELECT count(*) FROM temp.pick WHERE replaced IS NOT NULL");
   sum.runs_added += static_cast<std::size_t>(picked - replaced);
@@ -121,9 +132,12 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
          " + row_number() OVER (ORDER BY src_id) FROM temp.pick");
 
   c.exec(
-      "INSERT INTO main.runs (id, study_id, run_key, run_index, variant, seed, params, status, error, tool_version, "
-      "git_commit, study_sha256, host, worker, started_at, finished_at, wall_s, attempts, holder) SELECT p.dst_id, "
-      "sm.dst, r.run_key, r.run_index, r.variant, r.seed, r.params, CASE r.status WHEN 'running' THEN 'interrupted' "
+      "INSERT INTO main.runs (id, study_id, run_key, run_index, variant, seed, params, status, error, "
+      "tool_version, "
+      "git_commit, study_sha256, host, worker, started_at, finished_at, wall_s, attempts, holder) SELECT "
+      "p.dst_id, "
+      "sm.dst, r.run_key, r.run_index, r.variant, r.seed, r.params, CASE r.status WHEN 'running' THEN "
+      "'interrupted' "
       "ELSE r.status END, CASE r.status WHEN 'running' THEN " +
       quote("running in " + source + " when it was merged") +
       " ELSE r.error END, r.tool_version, r.git_commit, r.study_sha256, r.host, r.worker, r.started_at, "
@@ -147,25 +161,34 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
   c.exec("INSERT OR IGNORE INTO main.metric_names SELECT name FROM src.metric_names");
   // The statistics of the complete runs taken (a run replaced in OUT was never complete, so it had
   // added nothing to them).
-  c.exec(std::string(
-             "INSERT INTO main.metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) SELECT "
-             "r.study_id, r.variant, m.name, count(*), total(m.value), total(m.value * m.value), min(m.value), "
-             "max(m.value), min(m.seq) FROM temp.idmap p JOIN main.runs r ON r.id = p.dst_id JOIN main.metrics m ON "
-             "m.run_id = r.id WHERE r.status = 'complete' AND m.value IS NOT NULL GROUP BY r.study_id, r.variant, "
-             "m.name ORDER BY 1, 2, 3") +
-         kMetricStatsAccumulate);
+  c.exec(
+      std::string(
+          "INSERT INTO main.metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) SELECT "
+          "r.study_id, r.variant, m.name, count(*), total(m.value), total(m.value * m.value), min(m.value), "
+          "max(m.value), min(m.seq) FROM temp.idmap p JOIN main.runs r ON r.id = p.dst_id JOIN main.metrics "
+          "m ON "
+          "m.run_id = r.id WHERE r.status = 'complete' AND m.value IS NOT NULL GROUP BY r.study_id, "
+          "r.variant, "
+          "m.name ORDER BY 1, 2, 3") +
+      kMetricStatsAccumulate);
 }
 
 // Each merged study's status from its runs.
 void recompute_status(Connection& c) {
   c.exec(
-      "UPDATE main.studies AS s SET status = CASE WHEN n.complete = coalesce(s.runs_expected, n.total) AND n.complete "
-      "= n.total THEN 'complete' WHEN n.complete + n.failed = coalesce(s.runs_expected, n.total) AND n.complete + "
-      "n.failed = n.total THEN 'failed' ELSE 'interrupted' END, error = CASE WHEN n.failed > 0 THEN n.failed || ' of "
+      "UPDATE main.studies AS s SET status = CASE WHEN n.complete = coalesce(s.runs_expected, n.total) AND "
+      "n.complete "
+      "= n.total THEN 'complete' WHEN n.complete + n.failed = coalesce(s.runs_expected, n.total) AND "
+      "n.complete + "
+      "n.failed = n.total THEN 'failed' ELSE 'interrupted' END, error = CASE WHEN n.failed > 0 THEN n.failed "
+      "|| ' of "
       "' || coalesce(s.runs_expected, n.total) || ' runs failed' WHEN n.complete < coalesce(s.runs_expected, "
-      "n.total) THEN (coalesce(s.runs_expected, n.total) - n.complete) || ' of ' || coalesce(s.runs_expected, "
-      "n.total) || ' runs not complete' END FROM (SELECT study_id, count(*) AS total, sum(status = 'complete') AS "
-      "complete, sum(status = 'failed') AS failed FROM main.runs GROUP BY study_id) n WHERE n.study_id = s.id AND "
+      "n.total) THEN (coalesce(s.runs_expected, n.total) - n.complete) || ' of ' || "
+      "coalesce(s.runs_expected, "
+      "n.total) || ' runs not complete' END FROM (SELECT study_id, count(*) AS total, sum(status = "
+      "'complete') AS "
+      "complete, sum(status = 'failed') AS failed FROM main.runs GROUP BY study_id) n WHERE n.study_id = "
+      "s.id AND "
       "s.id IN (SELECT dst FROM temp.study_map)");
 }
 
@@ -178,8 +201,8 @@ MergeSummary merge_databases(const std::string& out, const std::vector<std::stri
     for (const auto& [name, hash] : studies) {
       auto [it, inserted] = hashes.emplace(name, std::make_pair(hash, path));
       if (!inserted && it->second.first != hash)
-        throw MergeRefused("study '" + name + "' has study-file hash " + hash.substr(0, 12) + "… in '" + path +
-                           "' but " + it->second.first.substr(0, 12) + "… in '" + it->second.second +
+        throw MergeRefused("study '" + name + "' has study-file hash " + hash.substr(0, 12) + "… in '" +
+                           path + "' but " + it->second.first.substr(0, 12) + "… in '" + it->second.second +
                            "': only databases of the same study file merge");
     }
   };
@@ -199,7 +222,8 @@ MergeSummary merge_databases(const std::string& out, const std::vector<std::stri
   for (std::size_t k = 0; k < inputs.size(); ++k) {
     std::unique_ptr<MigratedCopy> copy;
     if (versions[k] < schema_version()) copy = std::make_unique<MigratedCopy>(inputs[k]);
-    c.exec("ATTACH DATABASE " + quote(file_uri(fs::absolute(copy ? copy->path : inputs[k]).string(), "mode=ro")) + " AS src");
+    c.exec("ATTACH DATABASE " +
+           quote(file_uri(fs::absolute(copy ? copy->path : inputs[k]).string(), "mode=ro")) + " AS src");
     try {
       c.exec("BEGIN IMMEDIATE");
       merge_one(c, inputs[k], sum);

@@ -27,10 +27,10 @@ struct MergeRefused : std::runtime_error {
 };
 
 struct MergeSummary {
-  std::size_t studies = 0;        // studies in OUT after the merge
-  std::size_t runs_added = 0;     // keys OUT did not have
-  std::size_t runs_replaced = 0;  // runs of OUT replaced by a more complete one
-  std::size_t runs_kept = 0;      // runs of an input not taken (OUT's was as complete)
+  std::size_t studies = 0;              // studies in OUT after the merge
+  std::size_t runs_added = 0;           // keys OUT did not have
+  std::size_t runs_replaced = 0;        // runs of OUT replaced by a more complete one
+  std::size_t runs_kept = 0;            // runs of an input not taken (OUT's was as complete)
   std::size_t complete = 0, total = 0;  // runs in OUT that are complete, and all runs in OUT
 };
 

@@ -19,8 +19,8 @@ namespace {
 // PRAGMAs that read with an argument (PRAGMA table_info(runs)); any other PRAGMA with an
 // argument is an assignment and refused.
 const std::set<std::string> kReadPragmasWithArgument = {
-    "table_info", "table_xinfo", "index_list", "index_info", "index_xinfo", "foreign_key_list",
-    "foreign_key_check", "integrity_check", "quick_check", "table_list"};
+    "table_info",       "table_xinfo",       "index_list",      "index_info",  "index_xinfo",
+    "foreign_key_list", "foreign_key_check", "integrity_check", "quick_check", "table_list"};
 
 int authorize(void*, int action, const char* a1, const char* a2, const char*, const char*) {
   switch (action) {
@@ -136,7 +136,9 @@ ReadOnlyDatabase::ReadOnlyDatabase(const std::string& path) : path_(path) {
   sqlite3_set_authorizer(db_, authorize, nullptr);
 }
 
-ReadOnlyDatabase::~ReadOnlyDatabase() { sqlite3_close(db_); }
+ReadOnlyDatabase::~ReadOnlyDatabase() {
+  sqlite3_close(db_);
+}
 
 QueryResult ReadOnlyDatabase::query(const std::string& sql, const std::vector<Value>& params) const {
   QueryResult out;
@@ -152,7 +154,8 @@ void ReadOnlyDatabase::stream(const std::string& sql, const std::vector<Value>& 
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
   const int rc = sqlite3_prepare_v2(db_, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail);
-  if (rc == SQLITE_AUTH) throw QueryRefused("refused: queries may only read (" + std::string(sqlite3_errmsg(db_)) + ")");
+  if (rc == SQLITE_AUTH)
+    throw QueryRefused("refused: queries may only read (" + std::string(sqlite3_errmsg(db_)) + ")");
   if (rc != SQLITE_OK) throw DbError(std::string("SQL error: ") + sqlite3_errmsg(db_));
   std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> stmt(raw, sqlite3_finalize);
   if (!stmt) throw DbError("SQL error: empty statement");
@@ -164,16 +167,21 @@ void ReadOnlyDatabase::stream(const std::string& sql, const std::vector<Value>& 
   std::size_t first = sql.find_first_not_of(" \t\r\n");
   std::string head = first == std::string::npos ? "" : sql.substr(first, 6);
   for (auto& ch : head) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-  if (head != "PRAGMA" && !sqlite3_stmt_readonly(stmt.get())) throw QueryRefused("refused: queries may only read");
+  if (head != "PRAGMA" && !sqlite3_stmt_readonly(stmt.get()))
+    throw QueryRefused("refused: queries may only read");
   for (std::size_t i = 0; i < params.size(); ++i) {
     const int idx = static_cast<int>(i + 1);
     std::visit(
         [&](const auto& v) {
           using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, std::nullptr_t>) sqlite3_bind_null(stmt.get(), idx);
-          else if constexpr (std::is_same_v<T, std::int64_t>) sqlite3_bind_int64(stmt.get(), idx, v);
-          else if constexpr (std::is_same_v<T, double>) sqlite3_bind_double(stmt.get(), idx, v);
-          else sqlite3_bind_text(stmt.get(), idx, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+          if constexpr (std::is_same_v<T, std::nullptr_t>)
+            sqlite3_bind_null(stmt.get(), idx);
+          else if constexpr (std::is_same_v<T, std::int64_t>)
+            sqlite3_bind_int64(stmt.get(), idx, v);
+          else if constexpr (std::is_same_v<T, double>)
+            sqlite3_bind_double(stmt.get(), idx, v);
+          else
+            sqlite3_bind_text(stmt.get(), idx, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
         },
         params[i]);
   }
@@ -190,9 +198,15 @@ void ReadOnlyDatabase::stream(const std::string& sql, const std::vector<Value>& 
     row.reserve(n);
     for (int i = 0; i < n; ++i) {
       switch (sqlite3_column_type(stmt.get(), i)) {
-        case SQLITE_INTEGER: row.emplace_back(static_cast<std::int64_t>(sqlite3_column_int64(stmt.get(), i))); break;
-        case SQLITE_FLOAT: row.emplace_back(sqlite3_column_double(stmt.get(), i)); break;
-        case SQLITE_NULL: row.emplace_back(nullptr); break;
+        case SQLITE_INTEGER:
+          row.emplace_back(static_cast<std::int64_t>(sqlite3_column_int64(stmt.get(), i)));
+          break;
+        case SQLITE_FLOAT:
+          row.emplace_back(sqlite3_column_double(stmt.get(), i));
+          break;
+        case SQLITE_NULL:
+          row.emplace_back(nullptr);
+          break;
         default: {
           const auto* t = reinterpret_cast<const char*>(sqlite3_column_text(stmt.get(), i));
           row.emplace_back(std::string(t ? t : "", sqlite3_column_bytes(stmt.get(), i)));

@@ -13,8 +13,8 @@ namespace beamride::db {
 // One objective evaluation: a row of `evaluations` (x0..x3 the first components of x, the others
 // in `evaluation_x_rest`; the view `evaluation_x` lists them all), extras in `evaluation_extras`.
 struct EvaluationRow {
-  std::int64_t seq = 0;    // order of evaluation within the run (0-based, strictly increasing)
-  std::int64_t pulse = -1; // for per-pulse optimisations (flight), else -1
+  std::int64_t seq = 0;     // order of evaluation within the run (0-based, strictly increasing)
+  std::int64_t pulse = -1;  // for per-pulse optimisations (flight), else -1
   double f = 0.0;
   std::string status = "ok";  // ok | failed
   std::string message;
@@ -38,12 +38,12 @@ struct EvaluationBatch {
   };
   std::vector<std::int64_t> seq, pulse;
   std::vector<double> f, wall_s;
-  std::vector<std::uint16_t> status;      // index into status_names ("ok", "failed", …)
+  std::vector<std::uint16_t> status;  // index into status_names ("ok", "failed", …)
   std::vector<std::string> status_names;
   std::vector<Text> messages;             // the non-empty messages, in row order
   std::vector<std::uint32_t> x_begin{0};  // evaluation k has x[x_begin[k] .. x_begin[k + 1])
   std::vector<double> x;
-  std::vector<Extra> extras;              // in row order
+  std::vector<Extra> extras;  // in row order
 
   std::size_t size() const { return seq.size(); }
   bool empty() const { return seq.empty(); }
@@ -77,31 +77,31 @@ struct EvaluationBatch {
 struct TrajectoryRow {
   std::int64_t pulse = 0;
   double t_s = 0;
-  double x_m = 0, y_m = 0, z_m = 0;        // x is altitude
-  double vx_mps = 0, vy_mps = 0, vz_mps = 0;  // reference frame
+  double x_m = 0, y_m = 0, z_m = 0;              // x is altitude
+  double vx_mps = 0, vy_mps = 0, vz_mps = 0;     // reference frame
   double p_radps = 0, q_radps = 0, r_radps = 0;  // body rates
-  double qw = 1, qx = 0, qy = 0, qz = 0;   // attitude quaternion body -> reference
-  double lateral_offset_m = 0;   // vehicle distance from the launch axis
-  double angular_offset_rad = 0; // angle between body axis and the beam
-  double beam_y_m = 0, beam_z_m = 0;  // laser aim point chosen for this pulse
+  double qw = 1, qx = 0, qy = 0, qz = 0;         // attitude quaternion body -> reference
+  double lateral_offset_m = 0;                   // vehicle distance from the launch axis
+  double angular_offset_rad = 0;                 // angle between body axis and the beam
+  double beam_y_m = 0, beam_z_m = 0;             // laser aim point chosen for this pulse
   double objective = 0;
   std::int64_t evaluations = 0;
-  double decay_factor = 1;       // Eqs. 10-11 factor applied at this pulse
+  double decay_factor = 1;  // Eqs. 10-11 factor applied at this pulse
 };
 
 // One result of an expensive evaluation kept for reuse (table evaluation_cache, schema v3): any
 // run of any study in the database whose evaluation has the same key reads it instead of
 // computing it again. The key covers the inputs and the code version, so a changed model misses.
 struct CachedEvaluation {
-  std::int64_t id = 0;        // row id, once stored
-  std::string key;            // SHA-256 hex of the canonical JSON {kind, inputs, code_version}
-  std::string kind;           // what was computed (e.g. "coupled_pulse")
-  std::string inputs;         // canonical JSON of everything the result depends on
-  std::string code_version;   // tool version and git commit of the binary that computed it
-  std::string status = "ok";  // ok | failed
-  std::string message;        // the reason of a failure
-  double wall_s = 0.0;        // what computing it took
-  std::string study, run_key; // who computed it (the run may since have been deleted)
+  std::int64_t id = 0;                   // row id, once stored
+  std::string key;                       // SHA-256 hex of the canonical JSON {kind, inputs, code_version}
+  std::string kind;                      // what was computed (e.g. "coupled_pulse")
+  std::string inputs;                    // canonical JSON of everything the result depends on
+  std::string code_version;              // tool version and git commit of the binary that computed it
+  std::string status = "ok";             // ok | failed
+  std::string message;                   // the reason of a failure
+  double wall_s = 0.0;                   // what computing it took
+  std::string study, run_key;            // who computed it (the run may since have been deleted)
   std::map<std::string, double> values;  // the results by name (evaluation_cache_values)
   struct Sample {
     std::string name;
@@ -139,8 +139,8 @@ inline constexpr TrajectoryColumn kTrajectoryColumns[] = {
 
 struct ArtifactRow {
   std::string name;
-  std::string kind;   // datamap | vtk | csv | json …
-  std::string path;   // file written by the run
+  std::string kind;  // datamap | vtk | csv | json …
+  std::string path;  // file written by the run
   std::string description;
 };
 

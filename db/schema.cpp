@@ -327,7 +327,9 @@ bool design_era_v2(Connection& c) {
 
 }  // namespace
 
-int schema_version() { return static_cast<int>(kMigrations.size()); }
+int schema_version() {
+  return static_cast<int>(kMigrations.size());
+}
 
 void migrate(Connection& c) {
   // The version is read inside the write transaction, so two processes opening a new file at
@@ -343,7 +345,8 @@ void migrate(Connection& c) {
     if (current == 2 && design_era_v2(c)) current = 1;
     if (current > schema_version())
       throw DbError("the results database has schema version " + std::to_string(current) +
-                    ", newer than this beamride (" + std::to_string(schema_version()) + "): upgrade beamride");
+                    ", newer than this beamride (" + std::to_string(schema_version()) +
+                    "): upgrade beamride");
     for (int next = current; next < schema_version(); ++next) c.exec(kMigrations[next]);
     if (current < schema_version()) c.exec("PRAGMA user_version=" + std::to_string(schema_version()));
     // Marks the file as beamride's (new files, and files made before the id was set).
@@ -361,7 +364,8 @@ void migrate(Connection& c) {
 }
 
 const char* const kMetricStatsAccumulate =
-    " ON CONFLICT (study_id, variant, name) DO UPDATE SET n = n + excluded.n, sum = sum + excluded.sum, sum_sq = "
+    " ON CONFLICT (study_id, variant, name) DO UPDATE SET n = n + excluded.n, sum = sum + excluded.sum, "
+    "sum_sq = "
     "sum_sq + excluded.sum_sq, min = min(min, excluded.min), max = max(max, excluded.max), seq = min(seq, "
     "excluded.seq)";
 
@@ -397,8 +401,10 @@ void refresh_metrics_view(Connection& c) {
     }
   }
   const std::string sql =
-      "CREATE VIEW metrics_wide AS SELECT s.name AS study, r.id AS run_id, r.variant, r.seed, r.status" + cols +
-      "\nFROM runs r JOIN studies s ON s.id = r.study_id LEFT JOIN metrics m ON m.run_id = r.id GROUP BY r.id";
+      "CREATE VIEW metrics_wide AS SELECT s.name AS study, r.id AS run_id, r.variant, r.seed, r.status" +
+      cols +
+      "\nFROM runs r JOIN studies s ON s.id = r.study_id LEFT JOIN metrics m ON m.run_id = r.id GROUP BY "
+      "r.id";
   {
     // Unchanged names: leave the view (recreating it changes the schema under other connections).
     Statement s(c.handle(), "SELECT sql FROM sqlite_master WHERE type = 'view' AND name = 'metrics_wide'");

@@ -25,7 +25,8 @@ QueryResult metrics_table(const ReadOnlyDatabase& db, const std::string& study_n
       "p.in_matrix = 1 ORDER BY p.name",
       {sid});
   const auto names = db.query(
-      "SELECT m.name, MIN(m.seq) AS first FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.study_id = ?1 "
+      "SELECT m.name, MIN(m.seq) AS first FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.study_id = "
+      "?1 "
       "GROUP BY m.name ORDER BY first",
       {sid});
   const auto params = db.query(
@@ -79,7 +80,8 @@ QueryResult runs_summary(const ReadOnlyDatabase& db, const std::string& study_na
   // Answered from the index runs_study (study_id, status, variant, wall_s) alone.
   return db.query(
       "SELECT status, variant, count(*) AS runs, total(wall_s) AS wall_s_sum, avg(wall_s) AS wall_s_mean, "
-      "max(wall_s) AS wall_s_max FROM runs INDEXED BY runs_study WHERE study_id = ?1 GROUP BY status, variant ORDER "
+      "max(wall_s) AS wall_s_max FROM runs INDEXED BY runs_study WHERE study_id = ?1 GROUP BY status, "
+      "variant ORDER "
       "BY status, variant",
       {sid});
 }
@@ -87,7 +89,8 @@ QueryResult runs_summary(const ReadOnlyDatabase& db, const std::string& study_na
 QueryResult metrics_summary(const ReadOnlyDatabase& db, const std::string& study_name) {
   const std::int64_t sid = study_id(db, study_name);
   return db.query(
-      "SELECT variant, name AS metric, n, sum / n AS mean, min, max FROM metric_stats WHERE study_id = ?1 ORDER BY "
+      "SELECT variant, name AS metric, n, sum / n AS mean, min, max FROM metric_stats WHERE study_id = ?1 "
+      "ORDER BY "
       "variant, seq, name",
       {sid});
 }

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <future>
 
-#include "db/cache.hpp"
 #include "db/bulk_insert.hpp"
+#include "db/cache.hpp"
 #include "db/database.hpp"
 #include "db/writer_inserts.hpp"
 
@@ -35,8 +35,9 @@ Writer::Writer(const std::string& path, WriterOptions options)
   inserts_ = std::make_unique<Inserts>(*conn_);
   host_ = host_name();
   register_holder(*conn_);
-  next_heartbeat_ = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                          std::chrono::duration<double>(options_.heartbeat_s));
+  next_heartbeat_ =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(options_.heartbeat_s));
   thread_ = std::thread([this] { loop(); });
 }
 
@@ -75,8 +76,10 @@ T Writer::call(std::function<T(Connection&)> fn) {
   auto future = promise->get_future();
   enqueue({[fn, result](Connection& c) { *result = fn(c); },
            [promise](std::exception_ptr e) {
-             if (e) promise->set_exception(e);
-             else promise->set_value();
+             if (e)
+               promise->set_exception(e);
+             else
+               promise->set_value();
            }});
   future.get();
   return std::move(*result);
@@ -99,7 +102,8 @@ void Writer::loop() {
       // a stream of small operations (finished trivial runs) becomes few large transactions — each
       // commit rewrites the b-trees' hot pages into the WAL.
       const auto deadline = last_commit_ + kGroupCommit;
-      cv_.wait_until(lock, deadline, [&] { return stopping_ || waiting_calls_ > 0 || queue_.size() >= kGroupOps; });
+      cv_.wait_until(lock, deadline,
+                     [&] { return stopping_ || waiting_calls_ > 0 || queue_.size() >= kGroupOps; });
       batch.swap(queue_);
       waiting_calls_ = 0;
       beat = std::chrono::steady_clock::now() >= next_heartbeat_;
@@ -159,9 +163,9 @@ void Writer::loop() {
       error_ = fatal;
     }
     if (beat && !fatal)
-      next_heartbeat_ = std::chrono::steady_clock::now() +
-                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(options_.heartbeat_s));
+      next_heartbeat_ =
+          std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                 std::chrono::duration<double>(options_.heartbeat_s));
     for (std::size_t k = 0; k < batch.size(); ++k)
       if (batch[k].done) batch[k].done(fatal ? fatal : failed[k]);
   }
@@ -173,17 +177,20 @@ void Writer::mark_failed(const std::string& message) {
   const std::string error = "results database failed: " + message;
   try {
     conn_->exec("BEGIN IMMEDIATE");
-    conn_->prepare(
-             "UPDATE runs SET status = 'failed', error = ?2, finished_at = ?3 WHERE holder = ?1 AND status = "
-             "'running'")
+    conn_
+        ->prepare(
+            "UPDATE runs SET status = 'failed', error = ?2, finished_at = ?3 WHERE holder = ?1 AND status = "
+            "'running'")
         .bind(1, holder_)
         .bind(2, error)
         .bind(3, utc_now())
         .run();
     Statement& s = conn_->prepare(
         "UPDATE studies SET status = 'failed', error = ?2, finished_at = ?3 WHERE id = ?1 AND status = "
-        "'running' AND NOT EXISTS (SELECT 1 FROM runs WHERE study_id = ?1 AND status = 'running' AND holder != ?4)");
-    for (std::int64_t id : open_studies_) s.bind(1, id).bind(2, error).bind(3, utc_now()).bind(4, holder_).run();
+        "'running' AND NOT EXISTS (SELECT 1 FROM runs WHERE study_id = ?1 AND status = 'running' AND holder "
+        "!= ?4)");
+    for (std::int64_t id : open_studies_)
+      s.bind(1, id).bind(2, error).bind(3, utc_now()).bind(4, holder_).run();
     conn_->exec("COMMIT");
     open_studies_.clear();
   } catch (...) {  // the file takes no more transactions: nothing else can be done from here
@@ -250,7 +257,8 @@ void Writer::add_series(std::int64_t run_id, std::vector<SeriesRow> rows) {
 void Writer::add_artifact(std::int64_t run_id, ArtifactRow row) {
   enqueue({[this, run_id, row = std::move(row)](Connection& c) {
              if (!holds(c, run_id)) return;
-             c.prepare("INSERT INTO artifacts (run_id, name, kind, path, description) VALUES (?1, ?2, ?3, ?4, ?5)")
+             c.prepare(
+                  "INSERT INTO artifacts (run_id, name, kind, path, description) VALUES (?1, ?2, ?3, ?4, ?5)")
                  .bind(1, run_id)
                  .bind(2, row.name)
                  .bind(3, row.kind)
@@ -261,15 +269,18 @@ void Writer::add_artifact(std::int64_t run_id, ArtifactRow row) {
            nullptr});
 }
 
-void Writer::finish_run(std::int64_t run_id, const std::string& status, const std::string& error, double wall_s,
-                        std::vector<MetricRow> metrics) {
+void Writer::finish_run(std::int64_t run_id, const std::string& status, const std::string& error,
+                        double wall_s, std::vector<MetricRow> metrics) {
   enqueue({[=, this, metrics = std::move(metrics)](Connection& c) {
              Statement& u = c.prepare(
-                 "UPDATE runs SET status = ?2, error = ?3, wall_s = ?4, finished_at = ?5 WHERE id = ?1 AND holder = ?6 "
+                 "UPDATE runs SET status = ?2, error = ?3, wall_s = ?4, finished_at = ?5 WHERE id = ?1 AND "
+                 "holder = ?6 "
                  "AND status = 'running'");
              u.bind(1, run_id).bind(2, status).bind(4, wall_s).bind(5, utc_now()).bind(6, holder_);
-             if (error.empty()) u.bind(3, nullptr);
-             else u.bind(3, error);
+             if (error.empty())
+               u.bind(3, nullptr);
+             else
+               u.bind(3, error);
              u.run();
              const auto run = claimed_.find(run_id);
              if (c.changes() == 0) {  // taken over by another process while this one stalled
@@ -283,8 +294,10 @@ void Writer::finish_run(std::int64_t run_id, const std::string& status, const st
              for (std::size_t k = 0; k < metrics.size(); ++k) {
                std::size_t j = 0;
                while (j < order.size() && metrics[order[j]].name != metrics[k].name) ++j;
-               if (j == order.size()) order.push_back(k);
-               else order[j] = k;
+               if (j == order.size())
+                 order.push_back(k);
+               else
+                 order[j] = k;
              }
              BulkInsert& m = inserts_->metrics;
              for (std::size_t k = 0; k < order.size(); ++k) {
@@ -331,7 +344,8 @@ void Writer::set_worker(std::int64_t run_id, std::string worker) {
 void Writer::release_runs(std::vector<std::int64_t> run_ids, const std::string& reason) {
   enqueue({[this, run_ids = std::move(run_ids), reason](Connection& c) {
              Statement& u = c.prepare(
-                 "UPDATE runs SET status = 'interrupted', error = ?2, finished_at = ?3 WHERE id = ?1 AND holder = ?4 "
+                 "UPDATE runs SET status = 'interrupted', error = ?2, finished_at = ?3 WHERE id = ?1 AND "
+                 "holder = ?4 "
                  "AND status = 'running'");
              const std::string now = utc_now();
              for (const auto id : run_ids) u.bind(1, id).bind(2, reason).bind(3, now).bind(4, holder_).run();
@@ -342,8 +356,9 @@ void Writer::release_runs(std::vector<std::int64_t> run_ids, const std::string& 
 void Writer::flush_stats(Connection& c) {
   if (stats_.empty()) return;
   Statement& up = c.prepare(
-      std::string("INSERT INTO metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) VALUES (?1, ?2, "
-                  "?3, ?4, ?5, ?6, ?7, ?8, ?9)") +
+      std::string(
+          "INSERT INTO metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) VALUES (?1, ?2, "
+          "?3, ?4, ?5, ?6, ?7, ?8, ?9)") +
       kMetricStatsAccumulate);
   for (const auto& [key, st] : stats_) {
     up.bind(1, std::get<0>(key)).bind(2, std::get<1>(key)).bind(3, std::get<2>(key)).bind(4, st.n);

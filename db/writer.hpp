@@ -44,7 +44,7 @@ class BulkInsert;
 
 struct StudyRecord {
   std::string name, kind, description, file_path, file_sha256;
-  std::string definition;  // canonical JSON
+  std::string definition;          // canonical JSON
   std::int64_t runs_expected = 0;  // runs in the study file (all shards); 0 unknown
 };
 
@@ -111,8 +111,8 @@ class Writer {
   // Registers (or re-opens) the study; fresh deletes its runs, refused (DbError) while another live
   // process holds some.
   std::int64_t open_study(const StudyRecord& study, bool fresh);
-  std::map<std::string, RunState> run_states(std::int64_t study_id);        // run_key -> state
-  std::map<std::string, std::string> run_statuses(std::int64_t study_id);   // run_key -> status
+  std::map<std::string, RunState> run_states(std::int64_t study_id);       // run_key -> state
+  std::map<std::string, std::string> run_statuses(std::int64_t study_id);  // run_key -> status
   // Claims runs[i] given what the session saw of it (seen[i]), all in one transaction. A row that
   // is not complete and not held by a live process is deleted (with its rows) and inserted again
   // 'running', attempts + 1; a failed row is retried only if it is the one the session saw.
@@ -137,7 +137,8 @@ class Writer {
   // Records the study's status; while another live process still holds runs of the study it stays
   // 'running' (the last process to finish closes it), and a 'complete' becomes 'failed' when any
   // run of the study failed.
-  void finish_study(std::int64_t study_id, const std::string& status, const std::string& error, double wall_s);
+  void finish_study(std::int64_t study_id, const std::string& status, const std::string& error,
+                    double wall_s);
 
   // The evaluation cache (db/cache.hpp), synchronous and in the queue's order: a lookup sees every
   // entry added before it; an added entry is committed when add returns.
@@ -190,7 +191,7 @@ class Writer {
   std::int64_t holder_ = 0;
   std::string host_;
   std::pair<std::uint64_t, std::uint64_t> file_{0, 0};  // the database file's device and inode
-  std::set<std::string> metric_names_;  // names known to be in metric_names (writer thread)
+  std::set<std::string> metric_names_;                  // names known to be in metric_names (writer thread)
   bool metric_names_changed_ = false;
   // The writer thread's view of the runs it claimed (study, variant), and the metric statistics of
   // the runs completed in the current transaction, added to metric_stats before it commits.

@@ -50,7 +50,8 @@ std::pair<std::uint64_t, std::uint64_t> file_id(const std::string& path) {
 std::map<std::int64_t, Writer::Holder> Writer::holders(Connection& c) {
   std::map<std::int64_t, Holder> out;
   Statement& s = c.prepare("SELECT id, host, pid, heartbeat_at, lease_s FROM holders");
-  while (s.step()) out[s.column_int(0)] = {s.column_text(1), s.column_int(2), s.column_double(3), s.column_double(4)};
+  while (s.step())
+    out[s.column_int(0)] = {s.column_text(1), s.column_int(2), s.column_double(3), s.column_double(4)};
   s.reset();
   return out;
 }
@@ -78,7 +79,8 @@ void Writer::register_holder(Connection& c) {
     Statement& del = c.prepare("DELETE FROM holders WHERE id = ?1");
     for (const auto& [id, h] : hs)
       if (!live(hs, id)) del.bind(1, id).run();
-    c.prepare("INSERT INTO holders (host, pid, started_at, heartbeat_at, lease_s) VALUES (?1, ?2, ?3, ?4, ?5)")
+    c.prepare(
+         "INSERT INTO holders (host, pid, started_at, heartbeat_at, lease_s) VALUES (?1, ?2, ?3, ?4, ?5)")
         .bind(1, host_)
         .bind(2, static_cast<std::int64_t>(::getpid()))
         .bind(3, utc_now())
@@ -104,11 +106,16 @@ void Writer::unregister_holder(Connection& c) {
 }
 
 void Writer::heartbeat(Connection& c) {
-  c.prepare("UPDATE holders SET heartbeat_at = ?2 WHERE id = ?1").bind(1, holder_).bind(2, unix_time_s()).run();
+  c.prepare("UPDATE holders SET heartbeat_at = ?2 WHERE id = ?1")
+      .bind(1, holder_)
+      .bind(2, unix_time_s())
+      .run();
   if (c.changes() > 0) return;
   // Another process found this one stalled past its lease and removed it; register again under
   // the same id (runs it still holds stay its own; runs taken over are counted lost when they end).
-  c.prepare("INSERT INTO holders (id, host, pid, started_at, heartbeat_at, lease_s) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")
+  c.prepare(
+       "INSERT INTO holders (id, host, pid, started_at, heartbeat_at, lease_s) VALUES (?1, ?2, ?3, ?4, ?5, "
+       "?6)")
       .bind(1, holder_)
       .bind(2, host_)
       .bind(3, static_cast<std::int64_t>(::getpid()))
@@ -123,17 +130,24 @@ std::int64_t Writer::open_study(const StudyRecord& s, bool fresh) {
     // One statement for a new study and a study run again (resume, or a changed file): the
     // provenance describes the latest run, created_at the first.
     Statement& up = c.prepare(
-        "INSERT INTO studies (name, kind, description, file_path, file_sha256, definition, tool_version, git_commit, "
-        "host, created_at, started_at, status, runs_expected) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?10, "
-        "'running', ?11) ON CONFLICT (name) DO UPDATE SET kind = excluded.kind, description = excluded.description, "
-        "file_path = excluded.file_path, file_sha256 = excluded.file_sha256, definition = excluded.definition, "
-        "tool_version = excluded.tool_version, git_commit = excluded.git_commit, host = excluded.host, started_at = "
+        "INSERT INTO studies (name, kind, description, file_path, file_sha256, definition, tool_version, "
+        "git_commit, "
+        "host, created_at, started_at, status, runs_expected) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
+        "?10, ?10, "
+        "'running', ?11) ON CONFLICT (name) DO UPDATE SET kind = excluded.kind, description = "
+        "excluded.description, "
+        "file_path = excluded.file_path, file_sha256 = excluded.file_sha256, definition = "
+        "excluded.definition, "
+        "tool_version = excluded.tool_version, git_commit = excluded.git_commit, host = excluded.host, "
+        "started_at = "
         "excluded.started_at, finished_at = NULL, status = 'running', error = NULL, runs_expected = "
         "excluded.runs_expected RETURNING id");
     up.bind(1, s.name).bind(2, s.kind).bind(3, s.description).bind(4, s.file_path).bind(5, s.file_sha256);
     up.bind(6, s.definition).bind(7, tool_version()).bind(8, git_commit()).bind(9, host_).bind(10, utc_now());
-    if (s.runs_expected > 0) up.bind(11, s.runs_expected);
-    else up.bind(11, nullptr);
+    if (s.runs_expected > 0)
+      up.bind(11, s.runs_expected);
+    else
+      up.bind(11, nullptr);
     up.step();
     const std::int64_t id = up.column_int(0);
     up.reset();
@@ -194,13 +208,19 @@ std::vector<Claim> Writer::claim(Connection& c, std::int64_t study_id, const std
     const std::int64_t holder = find.column_null(2) ? 0 : find.column_int(2);
     find.reset();
     bool take = false;
-    if (status == "complete") out[i].outcome = ClaimOutcome::complete;
-    else if (status == "running") take = holder != holder_ && !live(hs, holder);
-    else if (status == "interrupted") take = true;
-    else take = !seen || ((*seen)[i].id == id && (*seen)[i].attempts == attempts);  // failed: once per session
+    if (status == "complete")
+      out[i].outcome = ClaimOutcome::complete;
+    else if (status == "running")
+      take = holder != holder_ && !live(hs, holder);
+    else if (status == "interrupted")
+      take = true;
+    else
+      take = !seen || ((*seen)[i].id == id && (*seen)[i].attempts == attempts);  // failed: once per session
     if (!take) {
-      if (status == "failed") out[i].outcome = ClaimOutcome::done;
-      else if (status == "running") out[i].outcome = ClaimOutcome::held;
+      if (status == "failed")
+        out[i].outcome = ClaimOutcome::done;
+      else if (status == "running")
+        out[i].outcome = ClaimOutcome::held;
       continue;
     }
     delete_runs(c, "id = ?1", id);  // the previous attempt and every row it left
@@ -218,8 +238,12 @@ std::vector<Claim> Writer::claim(Connection& c, std::int64_t study_id, const std
     out[i] = {ClaimOutcome::claimed, next++};
     claimed_[out[i].run_id] = {study_id, run.variant};
     r.add(out[i].run_id).add(study_id).add(std::string_view(run.run_key)).add(run.index);
-    r.add(std::string_view(run.variant)).add(static_cast<std::int64_t>(run.seed)).add(std::string_view(run.params));
-    r.add(std::string_view("running")).add(std::string_view(tool_version())).add(std::string_view(git_commit()));
+    r.add(std::string_view(run.variant))
+        .add(static_cast<std::int64_t>(run.seed))
+        .add(std::string_view(run.params));
+    r.add(std::string_view("running"))
+        .add(std::string_view(tool_version()))
+        .add(std::string_view(git_commit()));
     r.add(std::string_view(run.study_sha256)).add(std::string_view(host_)).add(std::string_view(run.worker));
     r.add(std::string_view(now)).add(attempts).add(holder_);
     r.end_row();
@@ -228,7 +252,9 @@ std::vector<Claim> Writer::claim(Connection& c, std::int64_t study_id, const std
   BulkInsert& p = inserts_->params;
   for (const auto& [i, attempts] : inserts)
     for (const auto& row : runs[i].param_rows) {
-      p.add(out[i].run_id).add(std::string_view(row.name)).add(static_cast<std::int64_t>(row.in_matrix ? 1 : 0));
+      p.add(out[i].run_id)
+          .add(std::string_view(row.name))
+          .add(static_cast<std::int64_t>(row.in_matrix ? 1 : 0));
       p.add(row.value).add(row.text).end_row();
     }
   p.flush();
@@ -251,19 +277,22 @@ std::int64_t Writer::begin_run(std::int64_t study_id, const RunRecord& run) {
   });
 }
 
-void Writer::finish_study(std::int64_t study_id, const std::string& status, const std::string& error, double wall_s) {
+void Writer::finish_study(std::int64_t study_id, const std::string& status, const std::string& error,
+                          double wall_s) {
   enqueue({[=, this](Connection& c) {
              pending_.emplace_back(Change::study_finished, study_id);
              const auto hs = holders(c);
              Statement& q = c.prepare(
-                 "SELECT DISTINCT holder FROM runs WHERE study_id = ?1 AND status = 'running' AND holder IS NOT NULL");
+                 "SELECT DISTINCT holder FROM runs WHERE study_id = ?1 AND status = 'running' AND holder IS "
+                 "NOT NULL");
              q.bind(1, study_id);
              bool others = false;
              while (!others && q.step()) others = q.column_int(0) != holder_ && live(hs, q.column_int(0));
              q.reset();
              std::string final_status = status, final_error = error;
              if (final_status == "complete") {
-               Statement& f = c.prepare("SELECT count(*) FROM runs WHERE study_id = ?1 AND status = 'failed'");
+               Statement& f =
+                   c.prepare("SELECT count(*) FROM runs WHERE study_id = ?1 AND status = 'failed'");
                f.bind(1, study_id).step();
                const std::int64_t failed = f.column_int(0);
                f.reset();
@@ -275,10 +304,14 @@ void Writer::finish_study(std::int64_t study_id, const std::string& status, cons
              Statement& u = c.prepare(
                  "UPDATE studies SET status = ?2, error = ?3, wall_s = ?4, finished_at = ?5 WHERE id = ?1");
              u.bind(1, study_id).bind(2, others ? std::string("running") : final_status).bind(4, wall_s);
-             if (others) u.bind(5, nullptr);
-             else u.bind(5, utc_now());
-             if (others || final_error.empty()) u.bind(3, nullptr);
-             else u.bind(3, final_error);
+             if (others)
+               u.bind(5, nullptr);
+             else
+               u.bind(5, utc_now());
+             if (others || final_error.empty())
+               u.bind(3, nullptr);
+             else
+               u.bind(3, final_error);
              u.run();
              if (metric_names_changed_) refresh_metrics_view(c);
              metric_names_changed_ = false;

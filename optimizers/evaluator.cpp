@@ -129,7 +129,8 @@ EvaluationRecord Evaluator::compute(const Vector& x) const {
   return rec;
 }
 
-std::vector<EvaluationRecord> Evaluator::evaluate_batch(const std::vector<Vector>& points, std::size_t threads) {
+std::vector<EvaluationRecord> Evaluator::evaluate_batch(const std::vector<Vector>& points,
+                                                        std::size_t threads) {
   std::vector<Vector> xs = points;
   if (xs.size() > remaining()) xs.resize(remaining());
   std::vector<EvaluationRecord> out(xs.size());
@@ -140,8 +141,8 @@ std::vector<EvaluationRecord> Evaluator::evaluate_batch(const std::vector<Vector
     const double share = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
                          static_cast<double>(xs.size());
     if (evals.size() != xs.size())
-      throw std::runtime_error("evaluate_batch returned " + std::to_string(evals.size()) + " evaluations for " +
-                               std::to_string(xs.size()) + " points");
+      throw std::runtime_error("evaluate_batch returned " + std::to_string(evals.size()) +
+                               " evaluations for " + std::to_string(xs.size()) + " points");
     for (std::size_t k = 0; k < xs.size(); ++k) {
       out[k].x = xs[k];
       out[k].eval = std::move(evals[k]);
@@ -248,7 +249,8 @@ bool finite_difference(Evaluator& ev, const Vector& x, const Evaluation& fx, Fin
     }
     grad_f[i] = (a->f - b->f) / diffs[i].denom;
     if (grad_g)
-      for (std::size_t j = 0; j < m; ++j) (*grad_g)[j][i] = (a->constraints[j] - b->constraints[j]) / diffs[i].denom;
+      for (std::size_t j = 0; j < m; ++j)
+        (*grad_g)[j][i] = (a->constraints[j] - b->constraints[j]) / diffs[i].denom;
   }
   return ok;
 }

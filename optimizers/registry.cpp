@@ -194,7 +194,8 @@ void check_dlib_budget(const Kind&, const json& spec, const std::string& path) {
     return it != spec.end() && it->is_number() && it->get<double>() > 0;
   };
   if (!positive("max_evals") && !positive("max_time_s"))
-    throw SpecError(path + "/max_evals", "an evaluation budget > 0 (or max_time_s > 0): dlib's search never stops by itself",
+    throw SpecError(path + "/max_evals",
+                    "an evaluation budget > 0 (or max_time_s > 0): dlib's search never stops by itself",
                     spec.contains("max_evals") ? describe(spec.at("max_evals")) : "nothing");
 }
 
@@ -209,15 +210,17 @@ Kind dlib_kind() {
        {{"required", {"max_time_s"}}, {"properties", {{"max_time_s", {{"exclusiveMinimum", 0}}}}}}});
   k.options.insert(
       k.options.end(),
-      {dlib.integer("batch", &DlibOptions::batch, at_least(1),
-                    "points requested before they are evaluated, together (1 = find_min_global's serial loop)"),
+      {dlib.integer(
+           "batch", &DlibOptions::batch, at_least(1),
+           "points requested before they are evaluated, together (1 = find_min_global's serial loop)"),
        dlib.number("solver_epsilon", &DlibOptions::solver_epsilon, at_least(0.0),
                    "find_min_global's solver_epsilon: trust-region steps stop improving below it"),
        dlib.number("relative_noise_magnitude", &DlibOptions::relative_noise_magnitude, at_least(0.0),
                    "noise term of the LIPO upper bound, relative to |f|"),
-       dlib.integer("monte_carlo_samples", &DlibOptions::monte_carlo_samples, at_least(1),
-                    "random points searched for the upper bound's maximum (find_min_global tunes it by timing; "
-                    "fixed here so that runs are reproducible)"),
+       dlib.integer(
+           "monte_carlo_samples", &DlibOptions::monte_carlo_samples, at_least(1),
+           "random points searched for the upper bound's maximum (find_min_global tunes it by timing; "
+           "fixed here so that runs are reproducible)"),
        dlib.number("pure_random_probability", &DlibOptions::pure_random_probability, between(0.0, 1.0),
                    "probability of a uniform random point instead of the model's"),
        dlib.choice("log_scale", &DlibOptions::log_scale,

@@ -20,11 +20,20 @@ std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -56,8 +65,9 @@ std::string read_js(const std::string& relative) {
   const auto path = dir / relative;
   std::ifstream in(path, std::ios::binary);
   if (!in)
-    throw std::runtime_error("cannot read " + path.string() +
-                             ": the report's JavaScript is missing (run scripts/setup.sh, which runs npm ci)");
+    throw std::runtime_error(
+        "cannot read " + path.string() +
+        ": the report's JavaScript is missing (run scripts/setup.sh, which runs npm ci)");
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -112,9 +122,16 @@ std::string md_escape(const std::string& s) {
 std::string provenance_rows(const Report& r, bool markdown) {
   std::string out;
   for (const auto& s : r.studies) {
-    const std::vector<std::string> cells = {s.name, s.kind, std::to_string(s.complete) + "/" + std::to_string(s.runs),
-                                            std::to_string(s.failed), s.tool_version, s.git_commit, s.host,
-                                            s.created_at, s.file_path, s.file_hash.substr(0, 16)};
+    const std::vector<std::string> cells = {s.name,
+                                            s.kind,
+                                            std::to_string(s.complete) + "/" + std::to_string(s.runs),
+                                            std::to_string(s.failed),
+                                            s.tool_version,
+                                            s.git_commit,
+                                            s.host,
+                                            s.created_at,
+                                            s.file_path,
+                                            s.file_hash.substr(0, 16)};
     if (markdown) {
       out += "|";
       for (const auto& c : cells) out += " " + md_escape(c) + " |";
@@ -128,22 +145,24 @@ std::string provenance_rows(const Report& r, bool markdown) {
   return out;
 }
 
-const char* kProvenanceColumns[] = {"study", "kind", "complete/runs", "failed", "version", "git commit",
-                                    "host", "created", "file", "file sha256"};
+const char* kProvenanceColumns[] = {"study",      "kind", "complete/runs", "failed", "version",
+                                    "git commit", "host", "created",       "file",   "file sha256"};
 
 }  // namespace
 
 std::string render_html(const Report& r) {
   std::string h;
-  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + html_escape(r.title) +
-       "</title>\n<style>\n"
-       "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}\n"
-       "table{border-collapse:collapse;margin:0.8em 0;font-size:0.85em}\n"
-       "th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f0f0f0}\n"
-       "td:first-child,th:first-child{text-align:left}caption{text-align:left;font-weight:600;padding:4px 0}\n"
-       ".figure{margin:1em 0}.caption{font-size:0.85em;color:#555}\n"
-       "</style>\n";
-  for (const char* js : {"vega/build/vega.min.js", "vega-lite/build/vega-lite.min.js", "vega-embed/build/vega-embed.min.js"})
+  h +=
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + html_escape(r.title) +
+      "</title>\n<style>\n"
+      "body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1100px;color:#222;padding:0 1em}\n"
+      "table{border-collapse:collapse;margin:0.8em 0;font-size:0.85em}\n"
+      "th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f0f0f0}\n"
+      "td:first-child,th:first-child{text-align:left}caption{text-align:left;font-weight:600;padding:4px 0}\n"
+      ".figure{margin:1em 0}.caption{font-size:0.85em;color:#555}\n"
+      "</style>\n";
+  for (const char* js :
+       {"vega/build/vega.min.js", "vega-lite/build/vega-lite.min.js", "vega-embed/build/vega-embed.min.js"})
     h += "<script>" + script_safe(read_js(js)) + "</script>\n";
   h += "</head><body>\n<h1>" + html_escape(r.title) + "</h1>\n";
   h += "<h2>Provenance</h2>\n<table><tr>";
@@ -161,7 +180,8 @@ std::string render_html(const Report& r) {
     for (const auto& p : s.paragraphs) h += "<p>" + html_escape(p) + "</p>\n";
     for (const auto& f : s.figures) {
       const std::string id = "fig" + std::to_string(fig++);
-      h += "<div class=\"figure\"><h3>" + html_escape(f.title) + "</h3><div id=\"" + id + "\" class=\"vega\"></div>";
+      h += "<div class=\"figure\"><h3>" + html_escape(f.title) + "</h3><div id=\"" + id +
+           "\" class=\"vega\"></div>";
       if (!f.caption.empty()) h += "<div class=\"caption\">" + html_escape(f.caption) + "</div>";
       h += "</div>\n";
       scripts += "vegaEmbed('#" + id + "', " + script_safe(f.vega_lite.dump()) +

@@ -30,13 +30,15 @@ void add_run_summary(const db::ReadOnlyDatabase& db, const StudyInfo& s, Report&
   sec.title = s.name + ": runs by variant";
   const auto runs = db.query(
       "SELECT variant, count(*), sum(status = 'complete'), sum(status = 'failed'), sum(status NOT IN "
-      "('complete','failed')), sum(wall_s) FROM runs WHERE study_id = ?1 GROUP BY variant ORDER BY min(run_index)",
+      "('complete','failed')), sum(wall_s) FROM runs WHERE study_id = ?1 GROUP BY variant ORDER BY "
+      "min(run_index)",
       {s.id});
   Table t = table_from_query(runs, "Runs");
   t.columns = {"variant", "runs", "complete", "failed", "other", "wall_s (sum)"};
   sec.tables.push_back(std::move(t));
   const auto m = db.query(
-      "SELECT r.variant, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.study_id = ?1 AND "
+      "SELECT r.variant, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.study_id = ?1 "
+      "AND "
       "r.status = 'complete' AND m.value IS NOT NULL ORDER BY r.run_index, m.seq",
       {s.id});
   std::vector<std::pair<std::string, std::string>> order;
@@ -58,7 +60,8 @@ void add_run_summary(const db::ReadOnlyDatabase& db, const StudyInfo& s, Report&
   }
   if (!stats.rows.empty()) sec.tables.push_back(std::move(stats));
   const auto failures = db.query(
-      "SELECT variant, seed, status, error FROM runs WHERE study_id = ?1 AND status != 'complete' ORDER BY run_index",
+      "SELECT variant, seed, status, error FROM runs WHERE study_id = ?1 AND status != 'complete' ORDER BY "
+      "run_index",
       {s.id});
   if (!failures.rows.empty()) sec.tables.push_back(table_from_query(failures, "Runs that did not complete"));
   report.sections.push_back(std::move(sec));
@@ -136,8 +139,10 @@ json rows_to_values(const db::QueryResult& result) {
 Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names) {
   Report report;
   const auto all = db.query(
-      "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, s.created_at, "
-      "s.definition, count(r.id), sum(r.status = 'complete'), sum(r.status = 'failed') FROM studies s LEFT JOIN "
+      "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, "
+      "s.created_at, "
+      "s.definition, count(r.id), sum(r.status = 'complete'), sum(r.status = 'failed') FROM studies s LEFT "
+      "JOIN "
       "runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");
   std::map<std::string, StudyInfo> by_name;
   std::vector<std::string> order;
@@ -170,9 +175,11 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
     }
     report.studies.push_back(it->second);
   }
-  if (report.studies.empty()) throw std::invalid_argument("the database " + db.path() + " has no studies to report");
-  report.title = report.studies.size() == 1 ? "beamride report: " + report.studies[0].name
-                                            : "beamride report: " + std::to_string(report.studies.size()) + " studies";
+  if (report.studies.empty())
+    throw std::invalid_argument("the database " + db.path() + " has no studies to report");
+  report.title = report.studies.size() == 1
+                     ? "beamride report: " + report.studies[0].name
+                     : "beamride report: " + std::to_string(report.studies.size()) + " studies";
   // Kind sections, one builder call per kind with all of its studies (for comparisons).
   std::vector<std::string> kinds;
   std::map<std::string, std::vector<StudyInfo>> of_kind;

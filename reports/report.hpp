@@ -56,9 +56,9 @@ const std::map<std::string, SectionBuilder>& section_builders();
 // Builds the report of the named studies (all studies when empty); throws for an unknown name.
 Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names);
 
-std::string render_html(const Report& report);      // self-contained, offline
+std::string render_html(const Report& report);  // self-contained, offline
 std::string render_markdown(const Report& report);
-std::string render_csv(const Report& report);       // every table, each preceded by its title
+std::string render_csv(const Report& report);  // every table, each preceded by its title
 
 // Helpers for kinds.
 Table table_from_query(const db::QueryResult& result, std::string title);

@@ -100,8 +100,8 @@ Primitive farfield_state(const Primitive& q, const Primitive& inf, const Vec3& n
   const double ci = std::sqrt(gamma * q.p / q.rho), cinf = std::sqrt(gamma * inf.p / inf.rho);
   const double uni = dot(q.velocity, n), uninf = dot(inf.velocity, n);
   // the interior's normal velocity decides whether the boundary is supersonic
-  if (uni >= ci) return q;           // supersonic outflow
-  if (uni <= -ci) return inf;        // supersonic inflow
+  if (uni >= ci) return q;     // supersonic outflow
+  if (uni <= -ci) return inf;  // supersonic inflow
   const double rp = uni + 2.0 * ci / gm1, rm = uninf - 2.0 * cinf / gm1;
   const double un = 0.5 * (rp + rm), c = 0.25 * gm1 * (rp - rm);
   const bool in = un < 0.0;

@@ -99,7 +99,8 @@ void ImmersedBoundary::classify(const Grid& grid, const SolidShape& shape) {
             --q[d];
             // traced from both ends, so that mirror-image faces get the same answer
             const Vec3 a = grid.center(q[0], q[1], q[2]), b = grid.center(i, j, k);
-            wall = segment_meets_solid(shape, a, b, phi[lo], phi[c]) || segment_meets_solid(shape, b, a, phi[c], phi[lo]);
+            wall = segment_meets_solid(shape, a, b, phi[lo], phi[c]) ||
+                   segment_meets_solid(shape, b, a, phi[c], phi[lo]);
             if (wall) ++thin_count_;
           }
           if (wall) {

@@ -26,10 +26,12 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   validate(boundaries_, e);
   for (int d = 0; d < 3; ++d) {
     const bool periodic = boundaries_.side[d][0].kind == BoundaryKind::kPeriodic;
-    if (periodic && e.n(d) > 1 && e.n(d) < e.ng)  // one cell: an inactive direction, the copy is the cell itself
+    if (periodic && e.n(d) > 1 &&
+        e.n(d) < e.ng)  // one cell: an inactive direction, the copy is the cell itself
       throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells (or 1: inactive)");
     for (int s = 0; s < 2; ++s)
-      if (boundaries_.side[d][s].kind == BoundaryKind::kAxis && !(grid_.is_axisymmetric() && d == 1 && s == 0))
+      if (boundaries_.side[d][s].kind == BoundaryKind::kAxis &&
+          !(grid_.is_axisymmetric() && d == 1 && s == 0))
         throw std::invalid_argument("Solver: the axis boundary belongs at y-lower of an axisymmetric block");
   }
   if (options_.viscous) {
@@ -81,7 +83,9 @@ void Solver::set_body(const SolidShape& shape) {
   prepared_ = false;
 }
 
-void Solver::set_body(const BodyOfRevolution& body) { set_body(SolidShape::of(body)); }
+void Solver::set_body(const BodyOfRevolution& body) {
+  set_body(SolidShape::of(body));
+}
 
 void Solver::set_wall_motion(const RigidMotion& motion) {
   if (!body_) throw std::logic_error("Solver::set_wall_motion: no immersed body");
@@ -192,7 +196,9 @@ double Solver::cons_to_prim(const Field& u, bool want_rate) {
   return rate;
 }
 
-void Solver::fill_boundaries(Field& w) const { fill_ghost_cells(grid_, boundaries_, options_.gamma, w, threads_); }
+void Solver::fill_boundaries(Field& w) const {
+  fill_ghost_cells(grid_, boundaries_, options_.gamma, w, threads_);
+}
 
 void Solver::detect_shocks() {
   // A shock between cells a and b (b upper) in direction d: a compressive sonic point,
@@ -290,14 +296,16 @@ void Solver::step(double dt) {
     if (!current) cons_to_prim(uin, false);
     if (!(current && prepared_)) prepare_stage();
     // the turbulence variable is advanced once per step, segregated, from the step's initial state
-    if (sa_ && s == 0) sa_->residual(grid_, w_, *viscous_, body_ ? body_->fluid_mask().data() : nullptr, threads_);
+    if (sa_ && s == 0)
+      sa_->residual(grid_, w_, *viscous_, body_ ? body_->fluid_mask().data() : nullptr, threads_);
     // shocks are located once per step, on the step's initial state: within a step (CFL <= 1) a shock
     // moves by less than a cell, and the flags only select which transverse faces get Haenel's flux
     if (shock_fix && s == 0) detect_shocks();
     sweep_and_update(uin, u_, uout, tab.a[s], tab.b[s], tab.c[s] * dt);
     if (body_) {
       ForceMoment stage;
-      for (const ForceMoment& p : stage_loads_) stage.force = stage.force + p.force, stage.moment = stage.moment + p.moment;
+      for (const ForceMoment& p : stage_loads_)
+        stage.force = stage.force + p.force, stage.moment = stage.moment + p.moment;
       // rescale the stages recorded so far by b_s and add this one with c_s
       load.force = tab.b[s] * load.force + tab.c[s] * stage.force;
       load.moment = tab.b[s] * load.moment + tab.c[s] * stage.moment;
@@ -379,7 +387,8 @@ std::size_t Solver::memory_bytes() const {
   std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + sound_.size() * sizeof(double) +
                   grid_.metric_bytes();
   if (body_)
-    b += body_->fluid_mask().size() * (sizeof(double) + 1) + body_->ghosts().size() * (sizeof(GhostCell) + sizeof(Vec3));
+    b += body_->fluid_mask().size() * (sizeof(double) + 1) +
+         body_->ghosts().size() * (sizeof(GhostCell) + sizeof(Vec3));
   if (viscous_) b += viscous_->memory_bytes();
   if (sa_) b += sa_->memory_bytes() + eddy_.size() * sizeof(double);
   return b + scratch_bytes_;

@@ -47,7 +47,6 @@ struct SolverOptions {
   Vec3 momentum_source{0, 0, 0};
 };
 
-
 struct Totals {
   double mass = 0.0;
   Vec3 momentum{0, 0, 0};
@@ -132,9 +131,10 @@ class Solver {
   // Ghost cells, immersed ghosts and the viscous (and turbulence) preparation of the primitives w_.
   void prepare_stage();
   void prepare_viscous();
-  double viscous_rate();                               // largest explicit diffusion rate (after prepare)
-  void local_rates(std::vector<double>& rate);         // per-cell sum of convective and diffusive rates
-  void evaluate_residual(const Field& u, Field& r, std::vector<BoundaryFaceFlux>* faces, int face_dir, int face_side);
+  double viscous_rate();                        // largest explicit diffusion rate (after prepare)
+  void local_rates(std::vector<double>& rate);  // per-cell sum of convective and diffusive rates
+  void evaluate_residual(const Field& u, Field& r, std::vector<BoundaryFaceFlux>* faces, int face_dir,
+                         int face_side);
   [[noreturn]] void throw_bad_cell(const std::string& what, const Field& u, std::size_t cell) const;
 
   Grid grid_;
@@ -146,7 +146,7 @@ class Solver {
   std::optional<ImmersedBoundary> body_;
   std::optional<ViscousTerms> viscous_;
   std::optional<SpalartAllmaras> sa_;
-  std::vector<double> eddy_;              // mu_t per cell (turbulent flows)
+  std::vector<double> eddy_;  // mu_t per cell (turbulent flows)
   // residual mode of the sweep (residual, steady marching): R instead of an update, and optionally the
   // fluxes of one side's boundary faces
   Field* residual_out_ = nullptr;

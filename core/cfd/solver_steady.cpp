@@ -99,7 +99,8 @@ SteadyResult Solver::solve_steady(const SteadyOptions& o,
     rec.turbulence = sa_ ? sa_residual_norm(grid_, *sa_, mask) : 0.0;
     rec.cfl = cfl;
     if (body_)
-      for (const ForceMoment& l : stage_loads_) rec.wall_force = rec.wall_force + l.force, rec.wall_moment = rec.wall_moment + l.moment;
+      for (const ForceMoment& l : stage_loads_)
+        rec.wall_force = rec.wall_force + l.force, rec.wall_moment = rec.wall_moment + l.moment;
     if (!std::isfinite(rec.density) || !std::isfinite(rec.energy))
       throw SolverError("steady march: residual not finite", {-1, -1, -1}, {0, 0, 0}, time_, it,
                         {rec.density, rec.energy, 0, 0, 0});
@@ -112,7 +113,8 @@ SteadyResult Solver::solve_steady(const SteadyOptions& o,
       if (peak[q] > 0.0) drop = std::max(drop, norms[q] / peak[q]);
     }
     res.drop = drop;
-    const bool converged = drop <= o.tolerance || (o.absolute_tolerance > 0.0 && rec.density <= o.absolute_tolerance);
+    const bool converged =
+        drop <= o.tolerance || (o.absolute_tolerance > 0.0 && rec.density <= o.absolute_tolerance);
     if (it % o.history_every == 0 || converged || it == o.max_iterations) {
       res.history.push_back(rec);
       if (monitor) monitor(rec);

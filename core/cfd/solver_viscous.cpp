@@ -149,7 +149,8 @@ ForceMoment Solver::current_wall_load() {
   if (!body_) return load;
   Field r(grid_.extent(), kNumVars);
   evaluate_residual(u_, r, nullptr, -1, 0);
-  for (const ForceMoment& p : stage_loads_) load.force = load.force + p.force, load.moment = load.moment + p.moment;
+  for (const ForceMoment& p : stage_loads_)
+    load.force = load.force + p.force, load.moment = load.moment + p.moment;
   return load;
 }
 

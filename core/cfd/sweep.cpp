@@ -189,7 +189,8 @@ class RowSweep {
   void add_axisymmetric_source(std::size_t o, const Row& du) const {
     const int j = int((o / std::size_t(e.si())) % e.sj()) - e.ng;
     const double inv_r = 1.0 / A.grid.ring_radius(j);
-    const double *rho = A.w.var(IDN) + o, *vr = A.w.var(IVY) + o, *vs = A.w.var(IVZ) + o, *p = A.w.var(IPR) + o;
+    const double *rho = A.w.var(IDN) + o, *vr = A.w.var(IVY) + o, *vs = A.w.var(IVZ) + o,
+                 *p = A.w.var(IPR) + o;
     double* __restrict dr = du.v[IM2];
     double* __restrict dt = du.v[IM3];
 #pragma omp simd
@@ -575,7 +576,8 @@ class RowSweep {
     if constexpr (kCurv) return norm(face_area_vector(d, face));
     if (!axisym) return A.grid.spacing((d + 1) % 3) * A.grid.spacing((d + 2) % 3);
     const int si = e.si(), sj = e.sj();
-    const int i = int(face % si) - e.ng, j = int((face / si) % sj) - e.ng, k = int(face / (std::size_t(si) * sj)) - e.ng;
+    const int i = int(face % si) - e.ng, j = int((face / si) % sj) - e.ng,
+              k = int(face / (std::size_t(si) * sj)) - e.ng;
     return norm(A.grid.face_area(d, i, j, k));
   }
 
@@ -744,7 +746,8 @@ double Solver::wall_face_area(const WallCorrection& c, double* volume) const {
   if (!grid_.is_uniform()) return 1.0;
   const Extent& e = grid_.extent();
   const int si = e.si(), sj = e.sj();
-  const int i = int(c.cell % si) - e.ng, j = int((c.cell / si) % sj) - e.ng, k = int(c.cell / (std::size_t(si) * sj)) - e.ng;
+  const int i = int(c.cell % si) - e.ng, j = int((c.cell / si) % sj) - e.ng,
+            k = int(c.cell / (std::size_t(si) * sj)) - e.ng;
   if (volume) *volume = grid_.volume(i, j, k);
   if (!grid_.is_axisymmetric()) return grid_.spacing((c.dir + 1) % 3) * grid_.spacing((c.dir + 2) % 3);
   return norm(grid_.face_area(c.dir, i, j, k));

@@ -34,12 +34,11 @@ struct WallCorrection {
 // The flux through one boundary face of the block, recorded by Solver::boundary_faces: global frame,
 // along +index, integrated over the face (N for momentum, W for energy, kg/s for mass).
 struct BoundaryFaceFlux {
-  Vec3 center;                // face centre
-  Vec3 area;                  // area vector along +index, m^2
-  double total[kNumVars];     // inviscid minus viscous: what crosses the face
-  double viscous[kNumVars];   // the viscous part F_v (subtracted in total)
+  Vec3 center;               // face centre
+  Vec3 area;                 // area vector along +index, m^2
+  double total[kNumVars];    // inviscid minus viscous: what crosses the face
+  double viscous[kNumVars];  // the viscous part F_v (subtracted in total)
 };
-
 
 struct SweepScratch {
   std::vector<WallCorrection> corrections;
@@ -53,7 +52,7 @@ struct SweepScratch {
     std::size_t b = 0;
     for (const RowBuffer* r : {&xlo,        &xhi,   &xflux, &ylo,      &yhi,      &yhi_prev,   &yflux,
                                &yflux_prev, &zlo,   &du,    &zhi_prev, &zhi_cur,  &zflux_prev, &zflux_cur,
-                               &rot_m,      &rot_0, &rot_p, &basis_n,  &basis_t1, &basis_t2, &vflux})
+                               &rot_m,      &rot_0, &rot_p, &basis_n,  &basis_t1, &basis_t2,   &vflux})
       b += r->data.size() * sizeof(double);
     return b;
   }

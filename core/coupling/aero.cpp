@@ -26,7 +26,8 @@ void AeroSetup::validate() const {
     throw std::invalid_argument(field + ": " + what);
   };
   if (body) {
-    if (!(body->x_max_m > body->x_min_m && body->radius_m > 0.0)) bad("body", "an axial range and a positive radius");
+    if (!(body->x_max_m > body->x_min_m && body->radius_m > 0.0))
+      bad("body", "an axial range and a positive radius");
   } else {
     geometry.validate();
   }
@@ -38,7 +39,8 @@ void AeroSetup::validate() const {
   if (cells_per_radius < 2) bad("resolution", "at least 2 cells per radius");
   for (double m : {margins.lateral, margins.upstream, margins.downstream})
     if (!(m > 0.0)) bad("domain", "margins must be positive");
-  if (!(ambient_density_kgm3 > 0.0) || !(ambient_pressure_Pa > 0.0)) bad("altitude_m", "an atmosphere with air");
+  if (!(ambient_density_kgm3 > 0.0) || !(ambient_pressure_Pa > 0.0))
+    bad("altitude_m", "an atmosphere with air");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
   if (average_iterations < 1) bad("average_iterations", "at least 1");
   if (method == AeroMethod::time_accurate &&
@@ -60,19 +62,21 @@ PulseEstimate estimate_aero(const AeroSetup& s) {
   const double body_hi = s.body ? s.body->x_max_m : g.body_x(g.nose_station_m);
   const double body_r = s.body ? s.body->radius_m : g.shroud_outer_radius_m;
   // the stream lies in the x-y plane: z -> -z is a symmetry
-  return detail::block_layout(mode, mode == PulseMode::three_d && s.symmetry_plane, body_lo - s.margins.downstream * r,
-                              body_hi + s.margins.upstream * r, body_r + s.margins.lateral * r,
-                              r / s.cells_per_radius);
+  return detail::block_layout(mode, mode == PulseMode::three_d && s.symmetry_plane,
+                              body_lo - s.margins.downstream * r, body_hi + s.margins.upstream * r,
+                              body_r + s.margins.lateral * r, r / s.cells_per_radius);
 }
 
 cfd::Primitive aero_freestream(const AeroSetup& s) {
   const double a = std::sqrt(s.solver.gamma * s.ambient_pressure_Pa / s.ambient_density_kgm3);
   const double v = s.mach * a;
-  return {s.ambient_density_kgm3, {-v * std::cos(s.alpha_rad), -v * std::sin(s.alpha_rad), 0.0}, s.ambient_pressure_Pa};
+  return {s.ambient_density_kgm3,
+          {-v * std::cos(s.alpha_rad), -v * std::sin(s.alpha_rad), 0.0},
+          s.ambient_pressure_Pa};
 }
 
-AeroCoefficients aero_coefficients(const Eigen::Vector3d& f, const Eigen::Vector3d& m, double alpha, double qs,
-                                   double qsl) {
+AeroCoefficients aero_coefficients(const Eigen::Vector3d& f, const Eigen::Vector3d& m, double alpha,
+                                   double qs, double qsl) {
   const double ca = std::cos(alpha), sa = std::sin(alpha);
   AeroCoefficients c;
   c.drag = -(f.x() * ca + f.y() * sa) / qs;
@@ -102,7 +106,8 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
     solver.set_body(detail::vehicle_shape(s.geometry, axisym));
   const double t_inf = stream.p / (stream.rho * sopt.gas.gas_constant);
   const double mu = sopt.gas.viscosity(t_inf);
-  if (s.turbulence) solver.set_turbulence(cfd::SaVariant::kSaNeg, 3.0 * mu / stream.rho, 3.0 * mu / stream.rho);
+  if (s.turbulence)
+    solver.set_turbulence(cfd::SaVariant::kSaNeg, 3.0 * mu / stream.rho, 3.0 * mu / stream.rho);
 
   const double r = s.vehicle.reference_radius_m;
   res.speed_mps = cfd::norm(stream.velocity);
@@ -130,7 +135,8 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
     // average_iterations, never reaching into the march's first half (the start-up transient).
     const auto monitor = [&](const cfd::ResidualRecord& rec) {
       const auto [f, m] = whole(rec.wall_force, rec.wall_moment);
-      res.history.push_back({rec.iteration, double(rec.iteration), rec.density, aero_coefficients(f, m, s.alpha_rad, qs, qsl)});
+      res.history.push_back(
+          {rec.iteration, double(rec.iteration), rec.density, aero_coefficients(f, m, s.alpha_rad, qs, qsl)});
       window.push_back({rec.iteration, 1.0, f, m});
       const long keep_from = std::max(rec.iteration - s.average_iterations + 1, rec.iteration / 2);
       while (window.size() > 1 && window.front().n < keep_from) window.pop_front();
@@ -139,7 +145,8 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
     res.march = solver.solve_steady(s.steady, monitor);
     if (window.empty()) throw std::logic_error("run_aero: the march recorded no iterate");
     if (res.march.converged) window.erase(window.begin(), window.end() - 1);
-    res.cell_updates_per_s = res.march.wall_s > 0.0 ? fluid * double(res.march.iterations) / res.march.wall_s : 0.0;
+    res.cell_updates_per_s =
+        res.march.wall_s > 0.0 ? fluid * double(res.march.iterations) / res.march.wall_s : 0.0;
   } else {
     // Time accurate from the impulsive start: the loads of every step, averaged in time over the last
     // average_lengths of travel (L/V each).
@@ -148,7 +155,8 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
     const auto tf = Clock::now();
     solver.advance(t_end, s.max_steps, [&] {
       const auto [f, m] = whole(solver.wall_load().force, solver.wall_load().moment);
-      res.history.push_back({solver.steps(), solver.time(), 0.0, aero_coefficients(f, m, s.alpha_rad, qs, qsl)});
+      res.history.push_back(
+          {solver.steps(), solver.time(), 0.0, aero_coefficients(f, m, s.alpha_rad, qs, qsl)});
       if (solver.time() > t_avg) window.push_back({solver.steps(), solver.last_dt(), f, m});
       if (should_stop && should_stop()) throw PulseStopped();
     });

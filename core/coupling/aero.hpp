@@ -12,8 +12,9 @@
 // converged (a bluff body's wake need not settle: the band of the window says how far it is from
 // steady), and reduced to coefficients on the vehicle's S (π r² unless its file says) and L = 2r (r the
 // reference radius), moments about the centre of mass:
-//   wind axes:  C_D = −F·v̂/(q S),  C_L = F·e_L/(q S) with e_L = (sin α, −cos α, 0) (against the lateral motion);
-//   body axes:  C_A = −F_x/(q S),  C_N = −F_y/(q S);  C_m = −M_z/(q S L) (negative: the nose turns into
+//   wind axes:  C_D = −F·v̂/(q S),  C_L = F·e_L/(q S) with e_L = (sin α, −cos α, 0) (against the lateral
+//   motion); body axes:  C_A = −F_x/(q S),  C_N = −F_y/(q S);  C_m = −M_z/(q S L) (negative: the nose turns
+//   into
 //               the wind, the sign of core/dynamics/aerodynamics.hpp).
 // Inviscid (Euler, slip walls) by default; `viscous` adds Navier-Stokes with no-slip walls at rest
 // (the non-spinning vehicle) and optionally Spalart-Allmaras.
@@ -60,7 +61,7 @@ struct AeroSetup {
   vehicle::LightcraftGeometry geometry;  // at the vehicle's scale
   std::optional<AeroBody> body;          // instead of the geometry's solids
   double mach = 0.3;
-  double alpha_rad = 0.0;  // total angle of attack, 0 ... 90°
+  double alpha_rad = 0.0;                 // total angle of attack, 0 ... 90°
   PulseMode mode = PulseMode::automatic;  // automatic: axisymmetric at α = 0, 3-D otherwise
   bool symmetry_plane = true;             // 3-D: the half block z >= 0
   int cells_per_radius = 8;
@@ -109,18 +110,18 @@ struct AeroResult {
   PulseEstimate grid;
   double speed_mps = 0, dynamic_pressure_Pa = 0, reynolds = 0;  // Re on L = 2r and the free stream's μ(T)
   double reference_area_m2 = 0, reference_length_m = 0;
-  AeroCoefficients mean;    // over the averaging window
-  AeroCoefficients spread;  // max − min over the window
-  AeroCoefficients last;    // of the last iterate
+  AeroCoefficients mean;         // over the averaging window
+  AeroCoefficients spread;       // max − min over the window
+  AeroCoefficients last;         // of the last iterate
   long averaged_iterations = 0;  // iterates or steps in the averaging window
   double averaged_time_s = 0;    // time accurate: the window's length (the sum of its steps)
   long steps = 0;                // time accurate: steps taken, flow time reached
   double time_s = 0;
-  bool reached_end = true;       // time accurate: false when max_steps stopped it
-  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();   // mean whole-vehicle load, body axes
+  bool reached_end = true;                              // time accurate: false when max_steps stopped it
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();    // mean whole-vehicle load, body axes
   Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();  // about the centre of mass
-  cfd::SteadyResult march;  // steady: the march; time accurate: only wall_s
-  std::vector<AeroSample> history;  // every iteration of the march, or every time step
+  cfd::SteadyResult march;                              // steady: the march; time accurate: only wall_s
+  std::vector<AeroSample> history;                      // every iteration of the march, or every time step
   std::size_t solid_cells = 0, wall_faces = 0;
   int threads = 1;
   double wall_s = 0, cell_updates_per_s = 0;
@@ -133,8 +134,8 @@ PulseEstimate estimate_aero(const AeroSetup& setup);
 cfd::Primitive aero_freestream(const AeroSetup& setup);
 
 // Coefficients of a whole-vehicle load (body axes, moment about the centre of mass) at α on S, L, q.
-AeroCoefficients aero_coefficients(const Eigen::Vector3d& force_N, const Eigen::Vector3d& moment_Nm, double alpha_rad,
-                                   double q_S, double q_S_L);
+AeroCoefficients aero_coefficients(const Eigen::Vector3d& force_N, const Eigen::Vector3d& moment_Nm,
+                                   double alpha_rad, double q_S, double q_S_L);
 
 // Marches the steady flow and returns its coefficients; throws PulseStopped when should_stop() turns
 // true (checked every iteration), std::invalid_argument for a bad setup or a block over the memory limit.

@@ -16,7 +16,8 @@ Eigen::Vector3d RigidBody::advance(const Eigen::Vector3d& force, const Eigen::Ve
 }
 
 CoupledBody::CoupledBody(cfd::Solver& solver, RigidBody body,
-                         std::function<cfd::ForceMoment(const cfd::ForceMoment&)> whole_body, bool rotate_walls)
+                         std::function<cfd::ForceMoment(const cfd::ForceMoment&)> whole_body,
+                         bool rotate_walls)
     : solver_(solver), body_(body), whole_(std::move(whole_body)), rotate_walls_(rotate_walls) {
   if (!solver_.body()) throw std::invalid_argument("CoupledBody: the solver has no immersed body");
 }

@@ -47,7 +47,8 @@ int cells_per_radius(const std::string& preset) {
     if (preset == r.name) return r.cells_per_radius;
   std::string names;
   for (const auto& r : kResolutions) names += std::string(names.empty() ? "" : ", ") + r.name;
-  throw std::invalid_argument("unknown resolution '" + preset + "' (expected " + names + " or a number of cells)");
+  throw std::invalid_argument("unknown resolution '" + preset + "' (expected " + names +
+                              " or a number of cells)");
 }
 
 void PulseSetup::validate() const {
@@ -58,23 +59,30 @@ void PulseSetup::validate() const {
   if (!(vehicle.mass_kg > 0.0)) bad("mass_kg", "must be positive");
   for (double i : vehicle.inertia_kgm2)
     if (!(i > 0.0)) bad("inertia_kgm2", "must be positive");
-  if (!(vehicle.pulse.energy_J > 0.0) || !std::isfinite(vehicle.pulse.energy_J)) bad("energy_J", "must be positive");
-  if (!(vehicle.pulse.absorption > 0.0 && vehicle.pulse.absorption <= 1.0)) bad("absorption", "must lie in (0, 1]");
+  if (!(vehicle.pulse.energy_J > 0.0) || !std::isfinite(vehicle.pulse.energy_J))
+    bad("energy_J", "must be positive");
+  if (!(vehicle.pulse.absorption > 0.0 && vehicle.pulse.absorption <= 1.0))
+    bad("absorption", "must lie in (0, 1]");
   if (!(vehicle.pulse.internal_fraction >= 0.0 && vehicle.pulse.internal_fraction <= 1.0))
     bad("internal_fraction", "must lie in [0, 1]");
   if (!(vehicle.reference_radius_m > 0.0)) bad("reference_radius_m", "must be positive");
   if (cells_per_radius < 4 || cells_per_radius > 1024) bad("resolution", "4 to 1024 cells per radius");
-  if (!(margins.lateral > 0.0 && margins.aft > 0.0 && margins.fore > 0.0)) bad("domain", "margins must be positive");
-  if (!(ambient_density_kgm3 > 0.0 && ambient_pressure_Pa > 0.0)) bad("ambient", "density and pressure must be positive");
-  if (!(end_force_fraction > 0.0 && end_force_fraction < 1.0)) bad("end_force_fraction", "must lie in (0, 1)");
+  if (!(margins.lateral > 0.0 && margins.aft > 0.0 && margins.fore > 0.0))
+    bad("domain", "margins must be positive");
+  if (!(ambient_density_kgm3 > 0.0 && ambient_pressure_Pa > 0.0))
+    bad("ambient", "density and pressure must be positive");
+  if (!(end_force_fraction > 0.0 && end_force_fraction < 1.0))
+    bad("end_force_fraction", "must lie in (0, 1)");
   if (!(end_quiet_tstar > 0.0)) bad("end_quiet_tstar", "must be positive");
   if (!(max_tstar > end_quiet_tstar)) bad("max_tstar", "must exceed end_quiet_tstar");
   if (!std::isfinite(placement.offset_y_m) || !std::isfinite(placement.offset_z_m) ||
       !(placement.tilt_rad >= 0.0 && placement.tilt_rad <= 80.0 * M_PI / 180.0))
     bad("placement", "offsets finite, tilt in [0, 80] deg");
-  if (rays_rings < 1 || rays_azimuths < 2 || rays_azimuths % 2) bad("rays", "rings >= 1 and an even azimuth count");
+  if (rays_rings < 1 || rays_azimuths < 2 || rays_azimuths % 2)
+    bad("rays", "rings >= 1 and an even azimuth count");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
-  if (steady_initial && !viscous) bad("steady_initial", "needs viscous flow (an inviscid vehicle at rest in still air is steady)");
+  if (steady_initial && !viscous)
+    bad("steady_initial", "needs viscous flow (an inviscid vehicle at rest in still air is steady)");
   if (steady_initial && !(steady.tolerance > 0.0 && steady.tolerance < 1.0 && steady.max_iterations >= 1))
     bad("steady", "tolerance in (0, 1) and max_iterations >= 1");
 }
@@ -95,15 +103,18 @@ double seconds_since(Clock::time_point t0) {
 // its final value (the blast's positive phase and the suction after it both count).
 double settling_time(const std::vector<PulseSample>& h, double tolerance) {
   std::vector<double> run(h.size(), 0.0);
-  for (std::size_t n = 1; n < h.size(); ++n) run[n] = run[n - 1] + h[n].force_N.x() * (h[n].t_s - h[n - 1].t_s);
+  for (std::size_t n = 1; n < h.size(); ++n)
+    run[n] = run[n - 1] + h[n].force_N.x() * (h[n].t_s - h[n - 1].t_s);
   const double total = run.back();
   for (std::size_t n = h.size(); n-- > 0;)
-    if (std::fabs(run[n] - total) > tolerance * std::fabs(total)) return n + 1 < h.size() ? h[n + 1].t_s : h[n].t_s;
+    if (std::fabs(run[n] - total) > tolerance * std::fabs(total))
+      return n + 1 < h.size() ? h[n + 1].t_s : h[n].t_s;
   return 0.0;
 }
 
 // Everything the steady spinning flow depends on (steady_cache.hpp).
-std::uint64_t steady_key(const cfd::Solver& solver, const PulseSetup& s, const PulseEstimate& plan, double spin) {
+std::uint64_t steady_key(const cfd::Solver& solver, const PulseSetup& s, const PulseEstimate& plan,
+                         double spin) {
   FnvHash h;
   for (int d = 0; d < 3; ++d) {
     h.add(long(plan.cells[d]));
@@ -119,7 +130,8 @@ std::uint64_t steady_key(const cfd::Solver& solver, const PulseSetup& s, const P
   h.add(long(s.turbulence));
   const cfd::SteadyOptions& m = s.steady;
   h.add(long(m.method)), h.add(m.cfl), h.add(m.cfl_start), h.add(m.cfl_growth), h.add(m.beta);
-  h.add(long(m.viscous_offdiagonal)), h.add(m.max_iterations), h.add(m.tolerance), h.add(m.absolute_tolerance);
+  h.add(long(m.viscous_offdiagonal)), h.add(m.max_iterations), h.add(m.tolerance),
+      h.add(m.absolute_tolerance);
   const cfd::Extent& e = solver.grid().extent();
   const auto& dist = solver.body()->shape().distance;
   for (int k = -e.ng; k < e.nk + e.ng; ++k)
@@ -209,7 +221,8 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   res.wall_faces = solver.body()->wall_faces();
   res.thin_wall_faces = solver.body()->thin_wall_faces();
   res.threads = solver.threads();
-  res.tstar_s = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3, v.pulse.absorption * v.pulse.energy_J);
+  res.tstar_s = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3,
+                                      v.pulse.absorption * v.pulse.energy_J);
   res.setup_wall_s = seconds_since(t0);
 
   // flow and body together
@@ -218,8 +231,9 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   rigid.inertia = {v.inertia_kgm2[0], v.inertia_kgm2[1], v.inertia_kgm2[2]};
   if (setup.gravity) rigid.gravity = {-dynamics::Earth{}.g0_mps2, 0, 0};
   if (setup.spin_coupling) rigid.spin = spin;
-  CoupledBody coupled(solver, rigid, [&](const cfd::ForceMoment& l) { return detail::whole_vehicle_load(l, plan); },
-                      !axisym && setup.rotation_feedback);
+  CoupledBody coupled(
+      solver, rigid, [&](const cfd::ForceMoment& l) { return detail::whole_vehicle_load(l, plan); },
+      !axisym && setup.rotation_feedback);
   const auto tf = Clock::now();
   const double t_max = setup.max_tstar * res.tstar_s, quiet = setup.end_quiet_tstar * res.tstar_s;
   double quiet_since = -1.0;
@@ -253,15 +267,16 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   res.dOmega_radps = body.rates;
   // body axes at the end: the frame turned by ∫(0, q, r) dt
   const double angle = body.turned.norm();
-  const Eigen::Matrix3d turn =
-      angle > 0.0 ? Eigen::AngleAxisd(angle, body.turned / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d turn = angle > 0.0 ? Eigen::AngleAxisd(angle, body.turned / angle).toRotationMatrix()
+                                           : Eigen::Matrix3d::Identity();
   res.dU_body_mps = turn.transpose() * res.dU_mps;
   res.dOmega_body_radps = turn.transpose() * res.dOmega_radps;
   res.interaction_time_s = settling_time(res.history, 0.01);
   res.interaction_time_90_s = settling_time(res.history, 0.10);
   res.kb_NsJ = res.impulse_Ns.x() / v.pulse.energy_J;
   res.wall_s = seconds_since(t0);
-  res.cell_updates_per_s = res.flow_wall_s > 0.0 ? double(plan.cell_count) * res.steps / res.flow_wall_s : 0.0;
+  res.cell_updates_per_s =
+      res.flow_wall_s > 0.0 ? double(plan.cell_count) * res.steps / res.flow_wall_s : 0.0;
   return res;
 }
 

@@ -8,7 +8,8 @@
 //      energy is resampled onto the flow cells (`rays`), or put at the densest point of each azimuth
 //      bin of the focal grid and spread over the cells within 1.5 cells of it (`max_point`, the
 //      paper's "maximum energy density point in the ring plane"; one energy-weighted point on an
-//      axisymmetric block), and deposited at once, internal:kinetic = 5:2, the kinetic share away from the focal ring.
+//      axisymmetric block), and deposited at once, internal:kinetic = 5:2, the kinetic share away from the
+//      focal ring.
 //   3. Flow and body advance together, every flow step: the wall load (the momentum the walls take out
 //      of the fluid, exact in the impulse balance) and gravity drive the rigid body; the body's motion
 //      goes back to the flow. The flow is solved in the frame that translates with the centre of mass
@@ -23,8 +24,8 @@
 //      `end_quiet_tstar` t* after the peak, or at `max_tstar` t*.
 //
 // Modes: `three_d` (with the z → −z symmetry plane when the beam offset and tilt lie in the x–y plane and
-// the walls do not spin: half the cells), `axisymmetric` (on-axis beam: the (x, r) half-plane, per-radian block, swirl
-// supported), `automatic` (axisymmetric on axis, three_d otherwise).
+// the walls do not spin: half the cells), `axisymmetric` (on-axis beam: the (x, r) half-plane, per-radian
+// block, swirl supported), `automatic` (axisymmetric on axis, three_d otherwise).
 #pragma once
 
 #include <Eigen/Dense>
@@ -47,7 +48,7 @@ enum class PulseMode { three_d, axisymmetric, automatic };
 const char* to_string(SourceModel s);
 const char* to_string(PulseMode m);
 SourceModel source_model_from_string(const std::string& s);  // throws std::invalid_argument
-PulseMode pulse_mode_from_string(const std::string& s);     // "3d", "axisymmetric", "auto"
+PulseMode pulse_mode_from_string(const std::string& s);      // "3d", "axisymmetric", "auto"
 
 // Resolution presets: cells across the vehicle's reference radius.
 struct ResolutionPreset {
@@ -65,7 +66,7 @@ struct DomainMargins {
 };
 
 struct PulseSetup {
-  vehicle::Vehicle vehicle;               // mass, inertia, spin, pulse (energy, μ, internal fraction), beam
+  vehicle::Vehicle vehicle;              // mass, inertia, spin, pulse (energy, μ, internal fraction), beam
   vehicle::LightcraftGeometry geometry;  // at the vehicle's scale
   optics::BeamPlacement placement;       // tilt-aligned frame (DESIGN §4.6)
   SourceModel source = SourceModel::rays;
@@ -129,10 +130,10 @@ PulseEstimate estimate(const PulseSetup& setup);
 
 struct PulseSample {
   double t_s = 0;
-  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();    // blast load (wall faces), tilt-aligned frame
-  Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();  // about the centre of mass
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();    // U(t) - U(0)
-  Eigen::Vector3d rates_radps = Eigen::Vector3d::Zero();     // Ω(t) - Ω(0), axial spin excluded
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();       // blast load (wall faces), tilt-aligned frame
+  Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();     // about the centre of mass
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();  // U(t) - U(0)
+  Eigen::Vector3d rates_radps = Eigen::Vector3d::Zero();   // Ω(t) - Ω(0), axial spin excluded
 };
 
 struct PulseResult {

@@ -29,19 +29,22 @@ PulseEstimate plan(const PulseSetup& s) {
   const bool axis = on_axis(s.placement);
   if (s.mode == PulseMode::axisymmetric && !axis)
     throw std::invalid_argument("mode: axisymmetric needs an on-axis beam (offsets and tilt 0)");
-  const PulseMode mode = s.mode == PulseMode::automatic ? (axis ? PulseMode::axisymmetric : PulseMode::three_d) : s.mode;
+  const PulseMode mode =
+      s.mode == PulseMode::automatic ? (axis ? PulseMode::axisymmetric : PulseMode::three_d) : s.mode;
   const vehicle::LightcraftGeometry& g = s.geometry;
   const double r = s.vehicle.reference_radius_m;
   // Walls spinning about the axis break the z -> -z symmetry (the mirror image of a spin is the
   // opposite spin): a viscous 3-D pulse of a spinning vehicle takes the whole box.
   const bool spinning_walls = s.viscous && s.vehicle.spin_rpm != 0.0;
-  return block_layout(mode,
-                      mode == PulseMode::three_d && s.symmetry_plane && s.placement.offset_z_m == 0.0 && !spinning_walls,
-                      g.body_x(g.spike_tip_station_m()) - s.margins.aft * r, g.body_x(g.nose_station_m) + s.margins.fore * r,
-                      g.shroud_outer_radius_m + s.margins.lateral * r, r / s.cells_per_radius);
+  return block_layout(
+      mode,
+      mode == PulseMode::three_d && s.symmetry_plane && s.placement.offset_z_m == 0.0 && !spinning_walls,
+      g.body_x(g.spike_tip_station_m()) - s.margins.aft * r, g.body_x(g.nose_station_m) + s.margins.fore * r,
+      g.shroud_outer_radius_m + s.margins.lateral * r, r / s.cells_per_radius);
 }
 
-PulseEstimate block_layout(PulseMode mode, bool symmetric, double x_lo, double x_hi, double half_width, double h) {
+PulseEstimate block_layout(PulseMode mode, bool symmetric, double x_lo, double x_hi, double half_width,
+                           double h) {
   PulseEstimate p;
   p.mode = mode;
   p.spacing_m = h;
@@ -68,12 +71,14 @@ void check_memory(const PulseEstimate& p, double max_bytes) {
   if (p.memory_bytes <= max_bytes) return;
   std::ostringstream os;
   os << "resolution: the flow block of " << p.cells[0] << " x " << p.cells[1] << " x " << p.cells[2]
-     << " cells needs about " << p.memory_bytes / 1e9 << " GB, over the limit of " << max_bytes / 1e9 << " GB";
+     << " cells needs about " << p.memory_bytes / 1e9 << " GB, over the limit of " << max_bytes / 1e9
+     << " GB";
   throw std::invalid_argument(os.str());
 }
 
 cfd::Grid make_grid(const PulseEstimate& p) {
-  if (p.mode == PulseMode::axisymmetric) return cfd::Grid::axisymmetric(p.cells[0], p.cells[1], p.box[0], p.box[1]);
+  if (p.mode == PulseMode::axisymmetric)
+    return cfd::Grid::axisymmetric(p.cells[0], p.cells[1], p.box[0], p.box[1]);
   return cfd::Grid::uniform(p.cells, p.box);
 }
 
@@ -88,8 +93,10 @@ cfd::Boundaries make_boundaries(const PulseEstimate& p, const cfd::Primitive& am
 
 cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymmetric) {
   if (axisymmetric)  // the meridional half-plane: y is the radius
-    return {[g](const cfd::Vec3& p) { return vehicle::profile_signed_distance(g, p[1], g.station(p[0])); }, {}};
-  return {[g](const cfd::Vec3& p) { return vehicle::signed_distance(g, Eigen::Vector3d(p[0], p[1], p[2])); }, {}};
+    return {[g](const cfd::Vec3& p) { return vehicle::profile_signed_distance(g, p[1], g.station(p[0])); },
+            {}};
+  return {[g](const cfd::Vec3& p) { return vehicle::signed_distance(g, Eigen::Vector3d(p[0], p[1], p[2])); },
+          {}};
 }
 
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g) {
@@ -102,7 +109,8 @@ namespace {
 std::vector<double> rays_on_box(const cfd::Grid& grid, const PulseEstimate& p, const optics::TraceResult& t) {
   const cfd::Extent& e = grid.extent();
   const Eigen::Vector3d origin(p.box[0][0], p.box[1][0], p.box[2][0]);
-  const optics::CartesianEnergy c = optics::resample_to_cartesian(t.deposition, origin, p.spacing_m, p.cells, 2);
+  const optics::CartesianEnergy c =
+      optics::resample_to_cartesian(t.deposition, origin, p.spacing_m, p.cells, 2);
   std::vector<double> f(e.cells_with_ghosts(), 0.0);
   for (int k = 0; k < e.nk; ++k)
     for (int j = 0; j < e.nj; ++j)
@@ -112,7 +120,8 @@ std::vector<double> rays_on_box(const cfd::Grid& grid, const PulseEstimate& p, c
 
 // rays, axisymmetric: the focal grid summed over azimuth, its (r, x) cells split into sub-cells
 // weighted by their volume (∝ r), per radian
-std::vector<double> rays_on_meridian(const cfd::Grid& grid, const PulseEstimate& p, const optics::TraceResult& t) {
+std::vector<double> rays_on_meridian(const cfd::Grid& grid, const PulseEstimate& p,
+                                     const optics::TraceResult& t) {
   const cfd::Extent& e = grid.extent();
   const optics::DepositionGrid& d = t.deposition;
   std::vector<double> f(e.cells_with_ghosts(), 0.0);
@@ -130,7 +139,8 @@ std::vector<double> rays_on_meridian(const cfd::Grid& grid, const PulseEstimate&
         for (int b = 0; b < sub; ++b) {
           const double r = r0 + (a + 0.5) * d.dr() / sub, x = x0 + (b + 0.5) * d.dx() / sub;
           const int i = int(std::floor((x - p.box[0][0]) / h)), j = int(std::floor((r - p.box[1][0]) / h));
-          if (i < 0 || i >= e.ni || j < 0 || j >= e.nj) continue;  // outside the block: lost (none in practice)
+          if (i < 0 || i >= e.ni || j < 0 || j >= e.nj)
+            continue;  // outside the block: lost (none in practice)
           f[e.index(i, j, 0)] += energy / kTwoPi * (r / wsum) / sub;
         }
     }
@@ -140,7 +150,8 @@ std::vector<double> rays_on_meridian(const cfd::Grid& grid, const PulseEstimate&
 // max_point: each azimuth bin's energy at its densest cell, spread evenly over the flow cells within
 // 1.5 cells of it. With the symmetry plane, the cells a source would have below z = 0 are counted
 // (they belong to its mirror image), so that the half block holds exactly half the energy.
-std::vector<double> points_on_cells(const cfd::Grid& grid, const PulseEstimate& p, const optics::TraceResult& t) {
+std::vector<double> points_on_cells(const cfd::Grid& grid, const PulseEstimate& p,
+                                    const optics::TraceResult& t) {
   const cfd::Extent& e = grid.extent();
   std::vector<double> f(e.cells_with_ghosts(), 0.0);
   const double radius = 1.5 * p.spacing_m;
@@ -180,13 +191,14 @@ std::vector<double> points_on_cells(const cfd::Grid& grid, const PulseEstimate& 
 
 }  // namespace
 
-std::vector<double> energy_on_cells(const cfd::Grid& grid, const PulseEstimate& p, const optics::TraceResult& t,
-                                    SourceModel source) {
+std::vector<double> energy_on_cells(const cfd::Grid& grid, const PulseEstimate& p,
+                                    const optics::TraceResult& t, SourceModel source) {
   if (source == SourceModel::max_point) return points_on_cells(grid, p, t);
   return p.mode == PulseMode::axisymmetric ? rays_on_meridian(grid, p, t) : rays_on_box(grid, p, t);
 }
 
-double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape, std::vector<double>& energy) {
+double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape,
+                              std::vector<double>& energy) {
   const cfd::Grid& g = solver.grid();
   const cfd::Extent& e = g.extent();
   const cfd::ImmersedBoundary& body = *solver.body();
@@ -215,7 +227,8 @@ double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& 
               wsum += w;
             }
         if (targets.empty())
-          throw std::invalid_argument("the deposited energy lies in the solid, with no fluid cell within two cells");
+          throw std::invalid_argument(
+              "the deposited energy lies in the solid, with no fluid cell within two cells");
         for (const auto& [n, w] : targets) energy[n] += energy[c] * w / wsum;
         moved += energy[c];
         energy[c] = 0.0;

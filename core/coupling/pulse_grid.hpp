@@ -19,7 +19,8 @@ PulseEstimate plan(const PulseSetup& setup);
 // to ceil(half_width/h) h: the (x, r) half-plane of one radian (axisymmetric), the half z >= 0 behind a
 // symmetry plane, or the whole box; with its cell count and memory estimate (the pulse's and the aero
 // case's blocks).
-PulseEstimate block_layout(PulseMode mode, bool symmetric, double x_lo, double x_hi, double half_width, double h);
+PulseEstimate block_layout(PulseMode mode, bool symmetric, double x_lo, double x_hi, double half_width,
+                           double h);
 // Throws std::invalid_argument ("resolution: ...") when the block's estimate is over max_bytes.
 void check_memory(const PulseEstimate& p, double max_bytes);
 cfd::Grid make_grid(const PulseEstimate& plan);
@@ -36,8 +37,10 @@ std::vector<double> energy_on_cells(const cfd::Grid& grid, const PulseEstimate& 
                                     const optics::TraceResult& trace, SourceModel source);
 
 // Moves the energy that fell on solid cells to the fluid cells within two cells of each, weighted by
-// clearance over squared distance (a rule symmetric under the block's mirrors); returns the energy moved. Throws std::invalid_argument when a solid cell has no fluid nearby.
-double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape, std::vector<double>& energy);
+// clearance over squared distance (a rule symmetric under the block's mirrors); returns the energy moved.
+// Throws std::invalid_argument when a solid cell has no fluid nearby.
+double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape,
+                              std::vector<double>& energy);
 
 // The block's share of the whole vehicle: 2π (axisymmetric, per radian), 2 (mirrored half), 1.
 double block_share(const PulseEstimate& p);

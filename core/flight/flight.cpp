@@ -160,7 +160,8 @@ CandidateOutcome evaluate_candidate(const FlightSetup& setup, const dynamics::St
     // The on-axis increment under the same decay: what a centred, aligned beam would give here.
     const auto axis = impulse::interpolate(setup.map, 0.0, 0.0, 0.0);
     if (axis)
-      out.objective += thrust_penalty(setup.objective, e.applied_body.dU_mps[0], axis->dU_mps[0] * e.decay_factor);
+      out.objective +=
+          thrust_penalty(setup.objective, e.applied_body.dU_mps[0], axis->dU_mps[0] * e.decay_factor);
   }
   return out;
 }

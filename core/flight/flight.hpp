@@ -57,7 +57,8 @@ struct ObjectiveOptions {
 };
 double objective_value(const ObjectiveOptions& o, double r_pre_m, double r_next_m, double alpha_next_rad);
 // The thrust term alone: thrust_weight · max(0, 1 − axial_increment / axial_increment_on_axis).
-double thrust_penalty(const ObjectiveOptions& o, double axial_increment_mps, double axial_increment_on_axis_mps);
+double thrust_penalty(const ObjectiveOptions& o, double axial_increment_mps,
+                      double axial_increment_on_axis_mps);
 
 struct FlightSetup {
   dynamics::Model model;

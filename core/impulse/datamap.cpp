@@ -35,7 +35,8 @@ const char* to_string(Interpolation i) {
 Interpolation interpolation_from_string(const std::string& s) {
   if (s == "trilinear") return Interpolation::trilinear;
   if (s == "monotone_cubic") return Interpolation::monotone_cubic;
-  throw std::invalid_argument("impulse map: 'interpolation' must be trilinear or monotone_cubic, got '" + s + "'");
+  throw std::invalid_argument("impulse map: 'interpolation' must be trilinear or monotone_cubic, got '" + s +
+                              "'");
 }
 
 std::size_t node_count(std::size_t ny, std::size_t nz, std::size_t nt) {
@@ -132,7 +133,8 @@ std::optional<Increment> interpolate(const DataMap& map, double y_m, double z_m,
     if (map.outside == Outside::beam_lost) return std::nullopt;
     if (map.outside == Outside::zero) return Increment{};
   }
-  if (map.interpolation == Interpolation::monotone_cubic) return interpolate_monotone_cubic(map, y_m, z_m, tilt_rad);
+  if (map.interpolation == Interpolation::monotone_cubic)
+    return interpolate_monotone_cubic(map, y_m, z_m, tilt_rad);
   const Bracket by = bracket(map.axes.y_m, y_m);
   const Bracket bz = bracket(map.axes.z_m, z_m);
   const Bracket bt = bracket(map.axes.tilt_rad, tilt_rad);

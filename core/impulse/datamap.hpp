@@ -48,7 +48,7 @@ enum class Interpolation {
   trilinear,       // linear along each axis (default)
   monotone_cubic,  // tensor product of monotone piecewise-cubic Hermite (Fritsch–Carlson, PCHIP) curves
 };
-const char* to_string(Interpolation i);                       // "trilinear", "monotone_cubic"
+const char* to_string(Interpolation i);                         // "trilinear", "monotone_cubic"
 Interpolation interpolation_from_string(const std::string& s);  // throws std::invalid_argument
 
 // Node coordinates, each strictly increasing. An axis with a single node means "independent of this

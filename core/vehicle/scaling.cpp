@@ -12,13 +12,14 @@ double blast_time_s(double radius_m, double density_kgm3, double absorbed_energy
 
 ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& e) {
   if (!(mass_kg > 0) || !std::isfinite(mass_kg))
-    throw std::invalid_argument("scaling: mass must be a finite number > 0 kg, got " + std::to_string(mass_kg));
+    throw std::invalid_argument("scaling: mass must be a finite number > 0 kg, got " +
+                                std::to_string(mass_kg));
   ScaledVehicle s;
   const double k = mass_kg / ref.mass_kg;
   s.mass_kg = mass_kg;
   s.mass_ratio = k;
   s.radius_m = std::pow(k, e.length) * ref.reference_radius_m;  // Eq. 14
-  s.area_m2 = std::pow(k, e.area) * ref.reference_area_m2;    // Eq. 14 (β = 2/3)
+  s.area_m2 = std::pow(k, e.area) * ref.reference_area_m2;      // Eq. 14 (β = 2/3)
   s.energy_J = std::pow(k, e.energy) * ref.pulse.energy_J;      // Eq. 22
   for (int i = 0; i < 3; ++i) s.inertia_kgm2[i] = std::pow(k, e.inertia) * ref.inertia_kgm2[i];  // Eq. 15
   const double rho = ref.reference_density_kgm3;
@@ -29,8 +30,8 @@ ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& 
   const double impulse = ref.pulse.impulse_coupling_Ns_per_J * s.energy_J;  // Eq. 30
   s.limit_velocity_mps =
       std::sqrt(impulse / (s.interaction_time_s * 0.5 * rho * s.area_m2 * ref.drag_coefficient));  // Eq. 29
-  s.drag_term_ratio = std::pow(k, e.area - 1.0);                // Eq. 37 generalised
-  s.thrust_term_ratio = std::pow(k, e.energy - 1.0);            // Eq. 20
+  s.drag_term_ratio = std::pow(k, e.area - 1.0);                       // Eq. 37 generalised
+  s.thrust_term_ratio = std::pow(k, e.energy - 1.0);                   // Eq. 20
   s.moment_term_ratio = std::pow(k, e.energy + e.length - e.inertia);  // Eq. 21
   return s;
 }

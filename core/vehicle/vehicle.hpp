@@ -20,8 +20,8 @@ enum class BeamProfile { uniform, gaussian };
 
 struct Beam {
   BeamProfile profile = BeamProfile::uniform;
-  double radius_m = 0.072;      // uniform: radius of the disc; gaussian: w0 (1/e² radius)
-  double wavelength_m = 1.0e-6; // for the Gaussian beam spread w(h) (Section II.F)
+  double radius_m = 0.072;       // uniform: radius of the disc; gaussian: w0 (1/e² radius)
+  double wavelength_m = 1.0e-6;  // for the Gaussian beam spread w(h) (Section II.F)
 };
 
 struct Pulse {
@@ -37,7 +37,7 @@ struct Vehicle {
   std::string name = "type200";
   double mass_kg = 0.0325;
   std::array<double, 3> inertia_kgm2{4.65e-5, 6.03e-5, 6.03e-5};  // Ixx, Iyy, Izz
-  double reference_radius_m = 0.0612;   // r0, the length scale (offsets, beam, t*)
+  double reference_radius_m = 0.0612;                             // r0, the length scale (offsets, beam, t*)
   double reference_area_m2 = 0.011767;  // S0 on which C_D is given; π r0² unless the file says
   double drag_coefficient = 0.731;      // C_D on S
   double spin_rpm = 10000.0;            // initial axial spin (Section II.C)

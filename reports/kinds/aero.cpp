@@ -28,24 +28,27 @@ double get(const CompleteRun& r, const std::string& k) {
 
 std::string curve(const CompleteRun& r) {
   char buf[120];
-  std::snprintf(buf, sizeof buf, "%s%sM %.3g, %s cells/r, %s", r.variant.c_str(), r.variant.empty() ? "" : " ",
-                get(r, "mach"), r.text("resolution").c_str(), r.text("method").c_str());
+  std::snprintf(buf, sizeof buf, "%s%sM %.3g, %s cells/r, %s", r.variant.c_str(),
+                r.variant.empty() ? "" : " ", get(r, "mach"), r.text("resolution").c_str(),
+                r.text("method").c_str());
   return buf;
 }
 
 Table points_table(const std::vector<CompleteRun>& runs) {
   Table t;
   t.title = "Coefficients";
-  t.columns = {"curve", "alpha deg", "C_D", "C_D band", "C_D / 0.731", "C_L", "C_A", "C_N", "C_m", "C_m band",
-               "Re", "mode", "cells", "wall s"};
+  t.columns = {"curve", "alpha deg", "C_D",      "C_D band", "C_D / 0.731", "C_L",   "C_A",
+               "C_N",   "C_m",       "C_m band", "Re",       "mode",        "cells", "wall s"};
   for (const CompleteRun& r : runs)
     t.rows.push_back({curve(r), num(get(r, "alpha_deg")), num(get(r, "CD")), num(get(r, "CD_band")),
                       num(get(r, "CD") / kPaperDrag), num(get(r, "CL")), num(get(r, "CA")), num(get(r, "CN")),
                       num(get(r, "Cm")), num(get(r, "Cm_band")), num(get(r, "reynolds")), r.text("mode"),
                       num(get(r, "cells")), num(get(r, "wall_s"))});
   t.caption =
-      "On the vehicle's reference area S and length L = 2r, moments about the centre of mass; C_N pushes against "
-      "the lateral velocity, C_m < 0 turns the nose into the wind (core/dynamics/aerodynamics.hpp). The band is max "
+      "On the vehicle's reference area S and length L = 2r, moments about the centre of mass; C_N pushes "
+      "against "
+      "the lateral velocity, C_m < 0 turns the nose into the wind (core/dynamics/aerodynamics.hpp). The band "
+      "is max "
       "- min over the averaging window (a wake that keeps moving has a wide one). The paper uses C_D = 0.731 "
       "(source not given).";
   return t;
@@ -58,8 +61,10 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
     Section sec;
     sec.title = s.name + ": aerodynamic coefficients of the non-spinning lightcraft";
     sec.paragraphs.push_back(
-        "Each run is the flow around the immersed vehicle in a free stream at one Mach number and angle of attack "
-        "(core/coupling/aero.hpp, docs/aero.md): the loads on its walls averaged in time (time-accurate) or over "
+        "Each run is the flow around the immersed vehicle in a free stream at one Mach number and angle of "
+        "attack "
+        "(core/coupling/aero.hpp, docs/aero.md): the loads on its walls averaged in time (time-accurate) or "
+        "over "
         "the last iterations of an LU-SGS march, reduced to coefficients. `beamride aero --from-study " +
         s.name + "` writes them as the flight's tables.");
     const std::vector<CompleteRun> runs = complete_runs(db, s.name);
@@ -72,18 +77,23 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
     json values = json::array();
     for (const CompleteRun& r : runs)
       for (const char* c : {"CD", "CN", "Cm"})
-        values.push_back({{"curve", curve(r)}, {"coefficient", c}, {"alpha_deg", get(r, "alpha_deg")},
-                          {"value", get(r, c)}, {"band", get(r, std::string(c) + "_band")}});
+        values.push_back({{"curve", curve(r)},
+                          {"coefficient", c},
+                          {"alpha_deg", get(r, "alpha_deg")},
+                          {"value", get(r, c)},
+                          {"band", get(r, std::string(c) + "_band")}});
     json spec = vega_lite(values, 260, 220);
     spec["mark"] = {{"type", "line"}, {"point", true}};
-    spec["encoding"] = {{"x", {{"field", "alpha_deg"}, {"type", "quantitative"}, {"title", "angle of attack (deg)"}}},
-                        {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "coefficient"}}},
-                        {"color", {{"field", "curve"}, {"type", "nominal"}}},
-                        {"column", {{"field", "coefficient"}, {"type", "nominal"}}}};
+    spec["encoding"] = {
+        {"x", {{"field", "alpha_deg"}, {"type", "quantitative"}, {"title", "angle of attack (deg)"}}},
+        {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "coefficient"}}},
+        {"color", {{"field", "curve"}, {"type", "nominal"}}},
+        {"column", {{"field", "coefficient"}, {"type", "nominal"}}}};
     spec["resolve"] = {{"scale", {{"y", "independent"}}}};
-    sec.figures.push_back({"C_D, C_N and C_m against the angle of attack", spec,
-                           "One curve per Mach number, resolution and method; the flight interpolates the tables "
-                           "linearly in the angle."});
+    sec.figures.push_back(
+        {"C_D, C_N and C_m against the angle of attack", spec,
+         "One curve per Mach number, resolution and method; the flight interpolates the tables "
+         "linearly in the angle."});
     json hist = json::array();
     for (const CompleteRun& r : runs) {
       const auto rows =
@@ -93,13 +103,20 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
       std::snprintf(label, sizeof label, "%s, alpha %.3g", curve(r).c_str(), get(r, "alpha_deg"));
       for (std::size_t k = 0; k < n; ++k)
         if (k % every == 0 || k + 1 == n)
-          hist.push_back({{"point", label}, {"n", db::to_double(rows.rows[k][0])}, {"CD", db::to_double(rows.rows[k][1])}});
+          hist.push_back({{"point", label},
+                          {"n", db::to_double(rows.rows[k][0])},
+                          {"CD", db::to_double(rows.rows[k][1])}});
     }
     json h = vega_lite(hist, 560, 260);
     h["mark"] = {{"type", "line"}, {"strokeWidth", 1.2}};
-    h["encoding"] = {{"x", {{"field", "n"}, {"type", "quantitative"}, {"title", "step (time-accurate) or iteration"}}},
-                     {"y", {{"field", "CD"}, {"type", "quantitative"}, {"title", "C_D"}, {"scale", {{"domain", {0, 2}}, {"clamp", true}}}}},
-                     {"color", {{"field", "point"}, {"type", "nominal"}}}};
+    h["encoding"] = {
+        {"x", {{"field", "n"}, {"type", "quantitative"}, {"title", "step (time-accurate) or iteration"}}},
+        {"y",
+         {{"field", "CD"},
+          {"type", "quantitative"},
+          {"title", "C_D"},
+          {"scale", {{"domain", {0, 2}}, {"clamp", true}}}}},
+        {"color", {{"field", "point"}, {"type", "nominal"}}}};
     sec.figures.push_back({"C_D during each run", h,
                            "From the impulsive start; the average is taken over the last part of each run."});
     report.sections.push_back(std::move(sec));

@@ -35,16 +35,16 @@ std::string problem_text(const json& d) {
   }
   if (!cons.empty()) s += ", subject to " + cons;
   const json& pulse = d.value("pulse", json::object());
-  s +=
-      ". Reference design: the vehicle file " + pulse.value("vehicle", std::string("?")) + " at resolution " +
-      pulse.value("resolution", json("coarse")).dump() + ", source " +
-      pulse.value("source", std::string("rays")) +
-      ". The objective f is the quantity (negated when maximised) divided by " +
-      (o.value("scale", 0.0) > 0 ? "the study's scale " + o.at("scale").dump()
-                                  : std::string("its magnitude at the reference design (so f = -1 or +1 there; 1 "
-                                                "when that magnitude is 0)")) +
-      "; the reference's f is the metric reference_objective. Every evaluation is one coupled flow-solver "
-      "pulse, read from the evaluation cache when the same design was computed before.";
+  s += ". Reference design: the vehicle file " + pulse.value("vehicle", std::string("?")) +
+       " at resolution " + pulse.value("resolution", json("coarse")).dump() + ", source " +
+       pulse.value("source", std::string("rays")) +
+       ". The objective f is the quantity (negated when maximised) divided by " +
+       (o.value("scale", 0.0) > 0
+            ? "the study's scale " + o.at("scale").dump()
+            : std::string("its magnitude at the reference design (so f = -1 or +1 there; 1 "
+                          "when that magnitude is 0)")) +
+       "; the reference's f is the metric reference_objective. Every evaluation is one coupled flow-solver "
+       "pulse, read from the evaluation cache when the same design was computed before.";
   return s;
 }
 

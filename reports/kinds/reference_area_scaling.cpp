@@ -12,9 +12,7 @@ namespace beamride::reports {
 
 using nlohmann::json;
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
                                      Report& report) {
@@ -65,9 +63,8 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
                           {"variant", variant}});
       // The objective along beta: every evaluation of runs whose only design variable is beta.
       if (db::to_text(row[9]) != "area") continue;
-      const auto ev = db.query(
-          "SELECT x0, f FROM evaluations WHERE run_id = ?1 AND nx > 0 ORDER BY x0",
-          {std::get<std::int64_t>(row[0])});
+      const auto ev = db.query("SELECT x0, f FROM evaluations WHERE run_id = ?1 AND nx > 0 ORDER BY x0",
+                               {std::get<std::int64_t>(row[0])});
       for (const auto& e : ev.rows)
         curve.push_back({{"beta", db::to_double(e[0])},
                          {"mismatch", std::max(db::to_double(e[1]), 1e-12)},

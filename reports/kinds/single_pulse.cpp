@@ -31,8 +31,8 @@ struct Run {
   std::string label() const {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s%s%s, E = %.4g J, y = %.3g mm, tilt = %.3g deg", variant.c_str(),
-                  variant.empty() ? "" : " ", mass_label(get("mass_kg")).c_str(), get("energy_J"), 1e3 * get("offset_y_m"),
-                  get("tilt_deg"));
+                  variant.empty() ? "" : " ", mass_label(get("mass_kg")).c_str(), get("energy_J"),
+                  1e3 * get("offset_y_m"), get("tilt_deg"));
     return buf;
   }
 };
@@ -40,7 +40,8 @@ struct Run {
 std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
   std::vector<Run> runs;
   for (auto& c : complete_runs(db, study))
-    runs.push_back({c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c.numbers)});
+    runs.push_back(
+        {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c.numbers)});
   return runs;
 }
 
@@ -51,32 +52,38 @@ db::Value num(double x) {
 Table runs_table(const std::vector<Run>& runs) {
   Table t;
   t.title = "Pulses";
-  t.columns = {"run", "mode", "resolution", "source", "dU_x m/s", "dU_y m/s", "dOmega_z rad/s", "impulse_x N s",
-               "k_b N s/J", "dt_b us", "end t*", "cells", "steps", "wall s"};
+  t.columns = {"run",           "mode",      "resolution", "source", "dU_x m/s", "dU_y m/s", "dOmega_z rad/s",
+               "impulse_x N s", "k_b N s/J", "dt_b us",    "end t*", "cells",    "steps",    "wall s"};
   for (const Run& r : runs)
-    t.rows.push_back({r.label(), r.mode, r.resolution, r.source, num(r.get("dU_x_mps")), num(r.get("dU_y_mps")),
-                      num(r.get("dOmega_z_radps")), num(r.get("impulse_x_Ns")), num(r.get("kb_NsJ")),
-                      num(1e6 * r.get("interaction_time_s")), num(r.get("end_time_tstar")), num(r.get("cells")),
-                      num(r.get("steps")), num(r.get("wall_s"))});
+    t.rows.push_back({r.label(), r.mode, r.resolution, r.source, num(r.get("dU_x_mps")),
+                      num(r.get("dU_y_mps")), num(r.get("dOmega_z_radps")), num(r.get("impulse_x_Ns")),
+                      num(r.get("kb_NsJ")), num(1e6 * r.get("interaction_time_s")),
+                      num(r.get("end_time_tstar")), num(r.get("cells")), num(r.get("steps")),
+                      num(r.get("wall_s"))});
   t.caption =
-      "dU, dOmega in the tilt-aligned frame (docs/datamap.md); k_b = axial impulse / beam energy (Eq. 30); dt_b: the "
+      "dU, dOmega in the tilt-aligned frame (docs/datamap.md); k_b = axial impulse / beam energy (Eq. 30); "
+      "dt_b: the "
       "time after which the running axial impulse stays within 1 % of its final value (docs/coupling.md).";
   return t;
 }
 
 // The histories of the runs, thinned to about 400 points per curve, with t in units of t*.
-json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, const std::vector<std::string>& names) {
+json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs,
+               const std::vector<std::string>& names) {
   json values = json::array();
   for (const Run& r : runs) {
     const double tstar = r.get("tstar_s");
     for (const std::string& name : names) {
-      const auto rows = db.query("SELECT t, value FROM series WHERE run_id = ?1 AND name = ?2 ORDER BY i",
-                                 {r.id, name});
+      const auto rows =
+          db.query("SELECT t, value FROM series WHERE run_id = ?1 AND name = ?2 ORDER BY i", {r.id, name});
       const std::size_t n = rows.rows.size(), every = std::max<std::size_t>(1, n / 400);
       for (std::size_t k = 0; k < n; ++k) {
         if (k % every != 0 && k + 1 != n) continue;
         const double t = db::to_double(rows.rows[k][0]);
-        values.push_back({{"run", r.label()}, {"quantity", name}, {"t_us", 1e6 * t}, {"tstar", t / tstar},
+        values.push_back({{"run", r.label()},
+                          {"quantity", name},
+                          {"t_us", 1e6 * t},
+                          {"tstar", t / tstar},
                           {"value", db::to_double(rows.rows[k][1])}});
       }
     }
@@ -97,11 +104,13 @@ json line_chart(json values, const char* x, const char* x_title, const char* qua
 // Fig. 1: the increments against t* for every run (the masses of the study).
 void fig1(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section& sec) {
   const json v = histories(db, runs, {"Ux_mps", "Uy_mps", "r_radps", "Fx_N"});
-  sec.figures.push_back({"Fig. 1a: axial velocity increment against t*", line_chart(v, "tstar", "t / t*", "Ux_mps", "dU_x (m/s)"),
+  sec.figures.push_back({"Fig. 1a: axial velocity increment against t*",
+                         line_chart(v, "tstar", "t / t*", "Ux_mps", "dU_x (m/s)"),
                          "Dynamical equivalence (Eqs. 14, 22): scaled vehicles give the same curve."});
-  sec.figures.push_back({"Fig. 1b: lateral velocity increment against t*", line_chart(v, "tstar", "t / t*", "Uy_mps", "dU_y (m/s)"), ""});
-  sec.figures.push_back(
-      {"Fig. 1c: angular velocity increment (pitch about z) against t*", line_chart(v, "tstar", "t / t*", "r_radps", "dOmega_z (rad/s)"), ""});
+  sec.figures.push_back({"Fig. 1b: lateral velocity increment against t*",
+                         line_chart(v, "tstar", "t / t*", "Uy_mps", "dU_y (m/s)"), ""});
+  sec.figures.push_back({"Fig. 1c: angular velocity increment (pitch about z) against t*",
+                         line_chart(v, "tstar", "t / t*", "r_radps", "dOmega_z (rad/s)"), ""});
   sec.figures.push_back({"Blast load on the vehicle", line_chart(v, "tstar", "t / t*", "Fx_N", "F_x (N)"),
                          "The wall-face load (pressure on the staircase surface), whole vehicle."});
 }
@@ -116,7 +125,9 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
     sie += i * e, see += e * e;
     ratio.push_back(i / e);
     e0 = r.get("reference_energy_J");
-    points.push_back({{"energy_J", e}, {"impulse_Ns", i}, {"dt_b_us", 1e6 * r.get("interaction_time_s")},
+    points.push_back({{"energy_J", e},
+                      {"impulse_Ns", i},
+                      {"dt_b_us", 1e6 * r.get("interaction_time_s")},
                       {"dt_b90_us", 1e6 * r.get("interaction_time_90_s")}});
   }
   const double kb = sie / see;
@@ -132,7 +143,8 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
   const double dtb0 = num_ / den;
   json fit = json::array();
   double emin = INFINITY, emax = 0;
-  for (const Run& r : runs) emax = std::max(emax, r.get("energy_J")), emin = std::min(emin, r.get("energy_J"));
+  for (const Run& r : runs)
+    emax = std::max(emax, r.get("energy_J")), emin = std::min(emin, r.get("energy_J"));
   for (int k = 0; k <= 40; ++k) {
     const double e = emin * 0.9 + (emax * 1.05 - emin * 0.9) * k / 40;
     fit.push_back({{"energy_J", e},
@@ -142,39 +154,48 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
   }
   char buf[600];
   std::snprintf(buf, sizeof buf,
-                "Fitted k_b = %.4g N s/J (least squares through the origin; I/E from %.4g to %.4g over the runs; the paper: "
-                "1.1e-4, Fig. 2a). Fitted Dt_b0 = %.4g us at E0 = %.4g J (the paper: about 1000 us, Fig. 2b), by Eq. 31, "
-                "Dt_b = Dt_b0 (r/r0)^(5/2) (E0/E)^(1/2): at one vehicle size the blast time scales as t*, E^(-1/2); Eq. 32's "
-                "E^(1/3) is the same law for vehicles scaled with the energy (Eqs. 14, 22), drawn dotted for comparison.",
+                "Fitted k_b = %.4g N s/J (least squares through the origin; I/E from %.4g to %.4g over the "
+                "runs; the paper: "
+                "1.1e-4, Fig. 2a). Fitted Dt_b0 = %.4g us at E0 = %.4g J (the paper: about 1000 us, Fig. "
+                "2b), by Eq. 31, "
+                "Dt_b = Dt_b0 (r/r0)^(5/2) (E0/E)^(1/2): at one vehicle size the blast time scales as t*, "
+                "E^(-1/2); Eq. 32's "
+                "E^(1/3) is the same law for vehicles scaled with the energy (Eqs. 14, 22), drawn dotted for "
+                "comparison.",
                 kb, ratio.front(), ratio.back(), 1e6 * dtb0, e0);
   sec.paragraphs.push_back(buf);
   auto layered = [&](const char* y, const char* title) {
-    return json{{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-                {"width", 520},
-                {"height", 260},
-                {"layer",
-                 json::array({{{"data", {{"values", points}}},
-                               {"mark", {{"type", "point"}, {"filled", true}, {"size", 60}}},
-                               {"encoding",
-                                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}, {"title", "beam energy E (J)"}}},
-                                 {"y", {{"field", y}, {"type", "quantitative"}, {"title", title}}}}}},
-                              {{"data", {{"values", fit}}},
-                               {"mark", {{"type", "line"}, {"strokeDash", {4, 3}}}},
-                               {"encoding",
-                                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
-                                 {"y", {{"field", y}, {"type", "quantitative"}}}}}}})}};
+    return json{
+        {"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+        {"width", 520},
+        {"height", 260},
+        {"layer",
+         json::array(
+             {{{"data", {{"values", points}}},
+               {"mark", {{"type", "point"}, {"filled", true}, {"size", 60}}},
+               {"encoding",
+                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}, {"title", "beam energy E (J)"}}},
+                 {"y", {{"field", y}, {"type", "quantitative"}, {"title", title}}}}}},
+              {{"data", {{"values", fit}}},
+               {"mark", {{"type", "line"}, {"strokeDash", {4, 3}}}},
+               {"encoding",
+                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
+                 {"y", {{"field", y}, {"type", "quantitative"}}}}}}})}};
   };
-  sec.figures.push_back({"Fig. 2a: axial impulse against energy", layered("impulse_Ns", "axial impulse (N s)"),
+  sec.figures.push_back({"Fig. 2a: axial impulse against energy",
+                         layered("impulse_Ns", "axial impulse (N s)"),
                          "Dashed: k_b E with the fitted k_b (Eq. 30)."});
-  sec.figures.push_back({"Fig. 2b: thrust history", line_chart(histories(db, runs, {"Fx_N"}), "t_us", "t (us)", "Fx_N", "F_x (N)"), ""});
+  sec.figures.push_back({"Fig. 2b: thrust history",
+                         line_chart(histories(db, runs, {"Fx_N"}), "t_us", "t (us)", "Fx_N", "F_x (N)"), ""});
   json dtb = layered("dt_b_us", "interaction time (us)");
   dtb["layer"].push_back({{"data", {{"values", fit}}},
                           {"mark", {{"type", "line"}, {"strokeDash", {1, 2}}}},
                           {"encoding",
                            {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
                             {"y", {{"field", "dt_b32_us"}, {"type", "quantitative"}}}}}});
-  sec.figures.push_back({"Fig. 2c: interaction time against energy", dtb,
-                         "Dashed: Eq. 31 at this vehicle's size with the fitted Dt_b0; dotted: Eq. 32, Dt_b0 (E/E0)^(1/3)."});
+  sec.figures.push_back(
+      {"Fig. 2c: interaction time against energy", dtb,
+       "Dashed: Eq. 31 at this vehicle's size with the fitted Dt_b0; dotted: Eq. 32, Dt_b0 (E/E0)^(1/3)."});
 }
 
 Table map_table(const std::vector<Run>& runs) {
@@ -184,20 +205,25 @@ Table map_table(const std::vector<Run>& runs) {
   for (const Run& r : runs)
     if (!std::isnan(r.get("map_dU_x_mps")))
       t.rows.push_back({r.label(), num(r.get("dU_x_mps")), num(r.get("map_dU_x_mps")), num(r.get("dU_y_mps")),
-                        num(r.get("map_dU_y_mps")), num(r.get("dOmega_z_radps")), num(r.get("map_dOmega_z_radps"))});
-  t.caption = "The map's increments interpolated at the pulse's placement (the map scaled to the pulse's vehicle).";
+                        num(r.get("map_dU_y_mps")), num(r.get("dOmega_z_radps")),
+                        num(r.get("map_dOmega_z_radps"))});
+  t.caption =
+      "The map's increments interpolated at the pulse's placement (the map scaled to the pulse's vehicle).";
   return t;
 }
 
 }  // namespace
 
-void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies, Report& report) {
+void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
+                           Report& report) {
   for (const auto& s : studies) {
     Section sec;
     sec.title = s.name + ": coupled single pulses (flow solver + 6-DOF)";
     sec.paragraphs.push_back(
-        "Each run is one laser pulse computed by the flow solver on the immersed lightcraft coupled to the 6-DOF rigid "
-        "body (paper Section II.C, docs/coupling.md): the beam is ray traced, the absorbed energy deposited in the gas, "
+        "Each run is one laser pulse computed by the flow solver on the immersed lightcraft coupled to the "
+        "6-DOF rigid "
+        "body (paper Section II.C, docs/coupling.md): the beam is ray traced, the absorbed energy deposited "
+        "in the gas, "
         "and flow and body advance together until the blast load has died away.");
     const std::vector<Run> runs = load_runs(db, s.name);
     if (runs.empty()) {

@@ -9,8 +9,8 @@
 
 #include "core/impulse/ray_impulse.hpp"
 #include "core/impulse/table_builder.hpp"
-#include "studies/builders/cfd_map_builder.hpp"
 #include "db/provenance.hpp"
+#include "studies/builders/cfd_map_builder.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/vehicle_geometry.hpp"
 
@@ -144,7 +144,8 @@ impulse::DataMap build_cfd(const MapBuildRequest& r) {
       throw InputError("datamap options", InputIssue{"/" + key, "study | db | variant", "unknown option"});
   }
   if (c.study.empty())
-    throw InputError("command line", InputIssue{"--from-study", "the datamap study whose runs are the nodes", "none"});
+    throw InputError("command line",
+                     InputIssue{"--from-study", "the datamap study whose runs are the nodes", "none"});
   return build_cfd_map(c);
 }
 

@@ -101,10 +101,11 @@ int show(const std::string& path, double tilt_deg, double z_m, const std::string
   }
   if (format == Format::table) {
     fmt::print("impulse map {}\n", path);
-    fmt::print("  vehicle {}  builder {}  mass {} kg  energy {} J  reference radius {} m  outside: {}  "
-               "interpolation: {}\n",
-               m.vehicle, m.builder, m.mass_kg, m.energy_J, m.reference_radius_m, impulse::to_string(m.outside),
-               impulse::to_string(m.interpolation));
+    fmt::print(
+        "  vehicle {}  builder {}  mass {} kg  energy {} J  reference radius {} m  outside: {}  "
+        "interpolation: {}\n",
+        m.vehicle, m.builder, m.mass_kg, m.energy_J, m.reference_radius_m, impulse::to_string(m.outside),
+        impulse::to_string(m.interpolation));
     fmt::print("  y_m      ({:2} nodes): {}\n", m.ny(), axis_line(m.axes.y_m, 1.0));
     fmt::print("  z_m      ({:2} nodes): {}\n", m.nz(), axis_line(m.axes.z_m, 1.0));
     fmt::print("  tilt_deg ({:2} nodes): {}\n", m.nt(), axis_line(m.axes.tilt_rad, deg));
@@ -138,7 +139,8 @@ void add_datamap_command(CLI::App& app, Action& action) {
   build->add_option("--y-m", b->y, "y axis LO:HI:N in metres (default: the builder's)");
   build->add_option("--z-m", b->z, "z axis LO:HI:N in metres");
   build->add_option("--tilt-deg", b->tilt, "tilt axis LO:HI:N in degrees");
-  build->add_option("--from-study", b->from_study, "cfd: the datamap study whose complete runs are the nodes");
+  build->add_option("--from-study", b->from_study,
+                    "cfd: the datamap study whose complete runs are the nodes");
   build->add_option("--db", b->db, "cfd: the results database")->capture_default_str();
   build->add_option("--variant", b->variant, "cfd: the study's variant (one map per variant)");
   build->add_option("--interpolation", b->interpolation, "trilinear or monotone_cubic: the map's interpolant")
@@ -157,32 +159,37 @@ void add_datamap_command(CLI::App& app, Action& action) {
       try {
         interpolation = impulse::interpolation_from_string(b->interpolation);
       } catch (const std::invalid_argument&) {
-        throw studies::InputError("command line", studies::InputIssue{"--interpolation", "trilinear or monotone_cubic",
-                                                                      "'" + b->interpolation + "'"});
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--interpolation", "trilinear or monotone_cubic",
+                                                      "'" + b->interpolation + "'"});
       }
       studies::MapBuildRequest request;
       const bool cfd = builder->name == "cfd";
       if (cfd != b->from_study.has_value() || (!cfd && b->variant))
         throw studies::InputError(
-            "command line", studies::InputIssue{cfd ? "--from-study" : "--from-study/--variant",
-                                                cfd ? "the datamap study whose runs are the nodes (the cfd builder)"
-                                                    : "only with --builder cfd",
-                                                cfd ? "none" : "given with --builder " + b->builder});
+            "command line",
+            studies::InputIssue{cfd ? "--from-study" : "--from-study/--variant",
+                                cfd ? "the datamap study whose runs are the nodes (the cfd builder)"
+                                    : "only with --builder cfd",
+                                cfd ? "none" : "given with --builder " + b->builder});
       if (cfd) {
         if (b->y || b->z || b->tilt || !b->options.empty())
-          throw studies::InputError("command line",
-                                    studies::InputIssue{"--option/--y-m/--z-m/--tilt-deg",
-                                                        "none with --builder cfd (the study defines the map)", "some"});
+          throw studies::InputError(
+              "command line",
+              studies::InputIssue{"--option/--y-m/--z-m/--tilt-deg",
+                                  "none with --builder cfd (the study defines the map)", "some"});
         request.options = {{"study", *b->from_study}, {"db", b->db}};
         if (b->variant) request.options["variant"] = *b->variant;
         impulse::DataMap map = builder->build(request);
         map.interpolation = interpolation;
         studies::save_impulse_map(map, b->output);
-        fmt::print("wrote {} (cfd builder, {} x {} x {} nodes from {} runs of study {})\n", b->output, map.ny(),
-                   map.nz(), map.nt(), static_cast<long>(map.resolution.at("computed_nodes")), *b->from_study);
+        fmt::print("wrote {} (cfd builder, {} x {} x {} nodes from {} runs of study {})\n", b->output,
+                   map.ny(), map.nz(), map.nt(), static_cast<long>(map.resolution.at("computed_nodes")),
+                   *b->from_study);
         return 0;
       }
-      request.vehicle = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(b->vehicle); });
+      request.vehicle =
+          studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(b->vehicle); });
       for (const std::string& kv : b->options) {
         const auto eq = kv.find('=');
         if (eq == std::string::npos || eq == 0)

@@ -13,8 +13,8 @@
 #include "studies/cli/commands.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
-#include "studies/kinds/optics/optics_case.hpp"
 #include "studies/files/validator.hpp"
+#include "studies/kinds/optics/optics_case.hpp"
 
 namespace beamride::cli {
 

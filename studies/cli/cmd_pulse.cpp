@@ -18,9 +18,12 @@ void add_pulse_command(CLI::App& app, Action& action) {
     std::string file, out = "pulse_out";
   };
   auto o = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("pulse", "Run one laser pulse on the lightcraft: flow solver coupled to the 6-DOF body "
-                                          "(docs/coupling.md)");
-  cmd->add_option("case", o->file, "case file (JSON, studies/kinds/single_pulse/single_pulse.schema.json)")->required();
+  auto* cmd =
+      app.add_subcommand("pulse",
+                         "Run one laser pulse on the lightcraft: flow solver coupled to the 6-DOF body "
+                         "(docs/coupling.md)");
+  cmd->add_option("case", o->file, "case file (JSON, studies/kinds/single_pulse/single_pulse.schema.json)")
+      ->required();
   cmd->add_option("--out", o->out, "output directory (summary.json, history.csv)")->capture_default_str();
   cmd->callback([o, &action] {
     action = [o] {
@@ -28,20 +31,23 @@ void add_pulse_command(CLI::App& app, Action& action) {
       namespace fs = std::filesystem;
       std::error_code ec;
       if (fs::exists(o->out, ec) && !fs::is_directory(o->out, ec))
-        throw studies::InputError("command line", studies::InputIssue{"--out", "a directory", o->out + " is a file"});
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--out", "a directory", o->out + " is a file"});
       const coupling::PulseEstimate e = coupling::estimate(c.setup);
-      fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n", coupling::to_string(e.mode),
-                 e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m, e.memory_bytes / 1e9);
+      fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
+                 coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
+                 e.memory_bytes / 1e9);
       const coupling::PulseResult r = coupling::run_pulse(c.setup);
       fs::create_directories(o->out);
       const nlohmann::json s = studies::pulse_summary(c, r);
       std::ofstream(fs::path(o->out) / "summary.json") << s.dump(2) << "\n";
       std::ofstream hist(fs::path(o->out) / "history.csv");
       studies::write_pulse_history(hist, r);
-      fmt::print("dU = ({:.5g}, {:.5g}, {:.5g}) m/s, dOmega = ({:.5g}, {:.5g}, {:.5g}) rad/s, k_b = {:.4g} N s/J, "
-                 "interaction time {:.4g} us\n",
-                 r.dU_mps.x(), r.dU_mps.y(), r.dU_mps.z(), r.dOmega_radps.x(), r.dOmega_radps.y(), r.dOmega_radps.z(),
-                 r.kb_NsJ, 1e6 * r.interaction_time_s);
+      fmt::print(
+          "dU = ({:.5g}, {:.5g}, {:.5g}) m/s, dOmega = ({:.5g}, {:.5g}, {:.5g}) rad/s, k_b = {:.4g} N s/J, "
+          "interaction time {:.4g} us\n",
+          r.dU_mps.x(), r.dU_mps.y(), r.dU_mps.z(), r.dOmega_radps.x(), r.dOmega_radps.y(),
+          r.dOmega_radps.z(), r.kb_NsJ, 1e6 * r.interaction_time_s);
       fmt::print("{} steps to {:.4g} t* ({}) in {:.3g} s ({:.3g} cell updates/s); results in {}\n", r.steps,
                  r.end_time_s / r.tstar_s, r.end_reason, r.wall_s, r.cell_updates_per_s, o->out);
       return 0;

@@ -1,4 +1,5 @@
-// beamride studies | runs --study NAME | metrics --study NAME | query "SQL"   [--db F] [--format table|csv|json]
+// beamride studies | runs --study NAME | metrics --study NAME | query "SQL"   [--db F] [--format
+// table|csv|json]
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -33,7 +34,8 @@ std::function<int()> printing(std::shared_ptr<QueryOptions> o,
     try {
       f(*database, printer);
     } catch (const std::invalid_argument& e) {
-      throw studies::InputError(o->db, studies::InputIssue{"--study", "the name of a study in the database", e.what()});
+      throw studies::InputError(
+          o->db, studies::InputIssue{"--study", "the name of a study in the database", e.what()});
     }
     printer.finish();
     return 0;
@@ -91,7 +93,8 @@ void add_query_commands(CLI::App& app, Action& action) {
   }
   {
     auto o = std::make_shared<QueryOptions>();
-    auto* cmd = app.add_subcommand("metrics", "One row per run of a study: variant, matrix values, seed, metrics");
+    auto* cmd =
+        app.add_subcommand("metrics", "One row per run of a study: variant, matrix values, seed, metrics");
     add_common(cmd, *o);
     cmd->add_option("--study", o->study, "study name")->required();
     cmd->add_flag("--summary", o->summary, "n, mean, min and max of each metric per variant (complete runs)");

@@ -18,11 +18,13 @@ void add_report_command(CLI::App& app, Action& action) {
     std::string db = "results.db", output, format;
   };
   auto o = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("report", "Comparison report of one or more studies (HTML, Markdown or CSV)");
+  auto* cmd =
+      app.add_subcommand("report", "Comparison report of one or more studies (HTML, Markdown or CSV)");
   cmd->add_option("study", o->studies, "study names (default: every study in the database)");
   cmd->add_option("--db", o->db, "results database")->capture_default_str();
   cmd->add_option("-o,--output", o->output, "output file (default report.html / report.md / report.csv)");
-  cmd->add_option("--format", o->format, "html, md or csv (default: from the output file's extension, else html)");
+  cmd->add_option("--format", o->format,
+                  "html, md or csv (default: from the output file's extension, else html)");
   cmd->callback([o, &action] {
     action = [o] {
       std::string format = o->format;
@@ -31,7 +33,8 @@ void add_report_command(CLI::App& app, Action& action) {
         format = ext == ".md" ? "md" : ext == ".csv" ? "csv" : "html";
       }
       if (format != "html" && format != "md" && format != "csv")
-        throw studies::InputError("command line", studies::InputIssue{"--format", "html, md or csv", "'" + format + "'"});
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--format", "html, md or csv", "'" + format + "'"});
       const std::string out = o->output.empty() ? "report." + format : o->output;
       require_output_directory(out, "-o");
       const auto database = open_results_database(o->db);
@@ -39,7 +42,8 @@ void add_report_command(CLI::App& app, Action& action) {
       try {
         report = reports::build_report(*database, o->studies);
       } catch (const std::invalid_argument& e) {
-        throw studies::InputError(o->db, studies::InputIssue{"study", "the name of a study in the database", e.what()});
+        throw studies::InputError(
+            o->db, studies::InputIssue{"study", "the name of a study in the database", e.what()});
       }
       const std::string text = format == "md"    ? reports::render_markdown(report)
                                : format == "csv" ? reports::render_csv(report)
@@ -63,7 +67,8 @@ void add_report_command(CLI::App& app, Action& action) {
         std::filesystem::remove(tmp, ignored);
         throw std::runtime_error("cannot write " + out + ": " + ec.message());
       }
-      fmt::print(stderr, "report of {} stud{} -> {}\n", report.studies.size(), report.studies.size() == 1 ? "y" : "ies", out);
+      fmt::print(stderr, "report of {} stud{} -> {}\n", report.studies.size(),
+                 report.studies.size() == 1 ? "y" : "ies", out);
       return 0;
     };
   });

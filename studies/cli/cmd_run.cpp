@@ -30,7 +30,8 @@ studies::ProgressMode parse_progress(const std::string& s) {
   if (s == "bar") return studies::ProgressMode::bar;
   if (s == "plain") return studies::ProgressMode::plain;
   if (s == "none") return studies::ProgressMode::none;
-  throw studies::InputError("command line", studies::InputIssue{"--progress", "auto, bar, plain or none", "'" + s + "'"});
+  throw studies::InputError("command line",
+                            studies::InputIssue{"--progress", "auto, bar, plain or none", "'" + s + "'"});
 }
 
 // More threads than this is a typing error, not a machine.
@@ -46,7 +47,8 @@ void add_max_runs_option(CLI::App* cmd, std::size_t& max_runs) {
 // "K/N" with 0 <= K < N.
 studies::Shard parse_shard(const std::string& s) {
   const auto bad = [&] {
-    return studies::InputError("command line", studies::InputIssue{"--shard", "K/N with 0 <= K < N (e.g. 0/8)", "'" + s + "'"});
+    return studies::InputError(
+        "command line", studies::InputIssue{"--shard", "K/N with 0 <= K < N (e.g. 0/8)", "'" + s + "'"});
   };
   const auto slash = s.find('/');
   if (slash == std::string::npos) throw bad();
@@ -79,7 +81,8 @@ void add_run_command(CLI::App& app, Action& action) {
                   "cores shared by the runs' parallel evaluations and flow-solver threads (default: this "
                   "machine's; under mpirun: per rank)");
   cmd->add_flag("--fresh", o->fresh, "delete this study's previous runs first");
-  cmd->add_option("--shard", o->shard, "run only slice K of N (0 <= K < N) of the study's runs, by run key (job arrays)");
+  cmd->add_option("--shard", o->shard,
+                  "run only slice K of N (0 <= K < N) of the study's runs, by run key (job arrays)");
   cmd->add_option("--progress", o->progress, "auto, bar, plain or none")->capture_default_str();
   add_max_runs_option(cmd, o->max_runs);
   cmd->callback([o, &action] {
@@ -95,7 +98,8 @@ void add_run_command(CLI::App& app, Action& action) {
       if (o->cores < 0 || o->cores > kMaxJobs)
         throw studies::InputError(
             "command line",
-            studies::InputIssue{"--cores", "a number from 1 to " + std::to_string(kMaxJobs) + " (0: every core)",
+            studies::InputIssue{"--cores",
+                                "a number from 1 to " + std::to_string(kMaxJobs) + " (0: every core)",
                                 std::to_string(o->cores)});
       // all validation before the DB is touched
       const studies::Study study = studies::load_study(o->study, {o->max_runs});
@@ -104,7 +108,8 @@ void add_run_command(CLI::App& app, Action& action) {
       require_output_directory(o->db, "--db");
       studies::RunOptions opt;
       opt.db_path = o->db;
-      opt.jobs = o->jobs > 0 ? static_cast<unsigned>(o->jobs) : std::max(1u, std::thread::hardware_concurrency());
+      opt.jobs =
+          o->jobs > 0 ? static_cast<unsigned>(o->jobs) : std::max(1u, std::thread::hardware_concurrency());
       opt.cores = static_cast<unsigned>(o->cores);
       opt.fresh = o->fresh;
       opt.shard = shard;
@@ -121,9 +126,11 @@ void add_run_command(CLI::App& app, Action& action) {
       }
       if (distributed && studies::mpi_rank() != 0) return 0;
       if (mode != studies::ProgressMode::none)
-        fmt::print(stderr, "study {}{}: {} runs, {} complete now, {} skipped (already complete), {} failed, {} interrupted{}{}; {:.2f} s -> {}\n",
-                   study.name, shard.count > 1 ? fmt::format(" shard {}/{}", shard.index, shard.count) : "", s.total,
-                   s.complete, s.skipped, s.failed, s.interrupted,
+        fmt::print(stderr,
+                   "study {}{}: {} runs, {} complete now, {} skipped (already complete), {} failed, {} "
+                   "interrupted{}{}; {:.2f} s -> {}\n",
+                   study.name, shard.count > 1 ? fmt::format(" shard {}/{}", shard.index, shard.count) : "",
+                   s.total, s.complete, s.skipped, s.failed, s.interrupted,
                    s.elsewhere ? fmt::format(", {} done by another process", s.elsewhere) : "",
                    s.lost ? fmt::format(", {} taken over by another process", s.lost) : "", s.wall_s, o->db);
       if (s.interrupted) return 130;

@@ -25,35 +25,46 @@ void add_scaling_command(CLI::App& app, Action& action) {
     std::string from_study, db = "results.db";
   };
   auto o = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("scaling", "Scaled vehicle quantities of the paper's scaling theory (Eqs. 14-37)");
+  auto* cmd =
+      app.add_subcommand("scaling", "Scaled vehicle quantities of the paper's scaling theory (Eqs. 14-37)");
   cmd->add_option("--mass", o->masses, "vehicle mass in kg (repeatable)")->required();
   cmd->add_option("--vehicle", o->vehicle, "reference vehicle file or name")->capture_default_str();
   cmd->add_option("--length-exponent", o->a, "a in r = k^a r0");
   cmd->add_option("--area-exponent", o->beta, "beta in S = k^beta S0");
   cmd->add_option("--inertia-exponent", o->xi, "xi in I = k^xi I0");
   cmd->add_option("--energy-exponent", o->eps, "epsilon in E = k^epsilon E0");
-  cmd->add_option("--from-study", o->from_study, "take k_b and the interaction time from this single_pulse study");
+  cmd->add_option("--from-study", o->from_study,
+                  "take k_b and the interaction time from this single_pulse study");
   cmd->add_option("--db", o->db, "results database of --from-study")->capture_default_str();
   cmd->add_option("--format", o->format, "table or json")->capture_default_str();
   cmd->callback([o, &action] {
     action = [o] {
       if (o->format != "table" && o->format != "json")
-        throw studies::InputError("command line", studies::InputIssue{"--format", "table or json", "'" + o->format + "'"});
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--format", "table or json", "'" + o->format + "'"});
       for (std::size_t i = 0; i < o->masses.size(); ++i)
         if (!(o->masses[i] > 0) || !std::isfinite(o->masses[i]))
-          throw studies::InputError("command line", studies::InputIssue{"--mass", "a finite mass > 0 kg", fmt::format("{}", o->masses[i])});
-      for (const auto& [flag, v] : {std::pair{"--length-exponent", o->a}, {"--area-exponent", o->beta},
-                                    {"--inertia-exponent", o->xi}, {"--energy-exponent", o->eps}})
+          throw studies::InputError("command line", studies::InputIssue{"--mass", "a finite mass > 0 kg",
+                                                                        fmt::format("{}", o->masses[i])});
+      for (const auto& [flag, v] : {std::pair{"--length-exponent", o->a},
+                                    {"--area-exponent", o->beta},
+                                    {"--inertia-exponent", o->xi},
+                                    {"--energy-exponent", o->eps}})
         if (v && !std::isfinite(*v))
-          throw studies::InputError("command line", studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
+          throw studies::InputError("command line",
+                                    studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
       auto file = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(o->vehicle); });
       if (!o->from_study.empty()) {
         const auto db = open_results_database(o->db);
         const studies::PulseConstants pc = studies::pulse_constants(*db, o->from_study);
         file.vehicle.pulse.impulse_coupling_Ns_per_J = pc.kb_NsJ;
-        file.vehicle.pulse.interaction_time_s = pc.interaction_time_s * std::pow(file.vehicle.pulse.energy_J / pc.reference_energy_J, 1.0 / 3.0);
-        fmt::print(stderr, "from study {} ({} runs): k_b = {:.4g} N s/J (runs {:.4g} to {:.4g}), interaction time {:.4g} us at {} J\n",
-                   o->from_study, pc.runs, pc.kb_NsJ, pc.kb_min, pc.kb_max, 1e6 * pc.interaction_time_s, pc.reference_energy_J);
+        file.vehicle.pulse.interaction_time_s =
+            pc.interaction_time_s * std::pow(file.vehicle.pulse.energy_J / pc.reference_energy_J, 1.0 / 3.0);
+        fmt::print(stderr,
+                   "from study {} ({} runs): k_b = {:.4g} N s/J (runs {:.4g} to {:.4g}), interaction time "
+                   "{:.4g} us at {} J\n",
+                   o->from_study, pc.runs, pc.kb_NsJ, pc.kb_min, pc.kb_max, 1e6 * pc.interaction_time_s,
+                   pc.reference_energy_J);
       }
       vehicle::ScalingExponents e = file.vehicle.scaling;
       if (o->a) e.length = *o->a;
@@ -62,13 +73,15 @@ void add_scaling_command(CLI::App& app, Action& action) {
       if (o->eps) e.energy = *o->eps;
       nlohmann::json rows = nlohmann::json::array();
       db::QueryResult table;
-      table.columns = {"mass_kg", "mass_ratio", "radius_m", "area_m2", "energy_J", "Ixx_kgm2", "Iyy_kgm2", "Izz_kgm2",
-                       "tstar_s", "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
+      table.columns = {"mass_kg",  "mass_ratio",         "radius_m",           "area_m2",
+                       "energy_J", "Ixx_kgm2",           "Iyy_kgm2",           "Izz_kgm2",
+                       "tstar_s",  "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
       for (double m : o->masses) {
         const auto s = vehicle::scale(file.vehicle, m, e);
-        const std::vector<double> values = {s.mass_kg, s.mass_ratio, s.radius_m, s.area_m2, s.energy_J,
-                                            s.inertia_kgm2[0], s.inertia_kgm2[1], s.inertia_kgm2[2], s.tstar_s,
-                                            s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
+        const std::vector<double> values = {
+            s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
+            s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
+            s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
         nlohmann::json row = nlohmann::json::object();
         std::vector<db::Value> cells;
         for (std::size_t i = 0; i < values.size(); ++i) {
@@ -78,8 +91,10 @@ void add_scaling_command(CLI::App& app, Action& action) {
         rows.push_back(row);
         table.rows.push_back(cells);
       }
-      if (o->format == "json") fmt::print("{}\n", rows.dump(2));
-      else fmt::print("{}", format_result(table, Format::table));
+      if (o->format == "json")
+        fmt::print("{}\n", rows.dump(2));
+      else
+        fmt::print("{}", format_result(table, Format::table));
       return 0;
     };
   });

@@ -17,7 +17,8 @@ Format parse_format(const std::string& s) {
   if (s == "table") return Format::table;
   if (s == "csv") return Format::csv;
   if (s == "json") return Format::json;
-  throw studies::InputError("command line", studies::InputIssue{"--format", "table, csv or json", "'" + s + "'"});
+  throw studies::InputError("command line",
+                            studies::InputIssue{"--format", "table, csv or json", "'" + s + "'"});
 }
 
 void require_output_directory(const std::string& path, const std::string& flag) {

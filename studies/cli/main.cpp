@@ -1,7 +1,7 @@
 // beamride: the command line (DESIGN §9). Exit status: 0 success, 1 a run or command failed,
 // 2 bad usage or bad input.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <exception>

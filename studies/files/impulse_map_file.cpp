@@ -48,7 +48,8 @@ json map_to_json(const impulse::DataMap& m) {
       "with the beam's lateral direction along +y; offsets of the beam centre from the vehicle axis";
   d["order"] = "y slowest, then z, tilt fastest: index = (iy * nz + iz) * nt + it";
   d["outside"] = impulse::to_string(m.outside);
-  if (m.interpolation != impulse::Interpolation::trilinear) d["interpolation"] = impulse::to_string(m.interpolation);
+  if (m.interpolation != impulse::Interpolation::trilinear)
+    d["interpolation"] = impulse::to_string(m.interpolation);
   d["axes"] = {{"y_m", m.axes.y_m}, {"z_m", m.axes.z_m}, {"tilt_rad", m.axes.tilt_rad}};
   d["values"] = {{"dU_mps", triples(m.values, true)}, {"dOmega_radps", triples(m.values, false)}};
   d["resolution"] = json::object();
@@ -57,7 +58,8 @@ json map_to_json(const impulse::DataMap& m) {
   for (const auto& [k, v] : m.provenance) d["provenance"][k] = v;
   if (!m.node_provenance.empty()) {
     json nodes = json::array();
-    for (const auto& n : m.node_provenance) nodes.push_back({{"run_key", n.run_key}, {"how", n.how}, {"wall_s", n.wall_s}});
+    for (const auto& n : m.node_provenance)
+      nodes.push_back({{"run_key", n.run_key}, {"how", n.how}, {"wall_s", n.wall_s}});
     d["node_provenance"] = std::move(nodes);
   }
   return d;
@@ -108,11 +110,12 @@ impulse::DataMap map_from_json(const json& d, const std::string& source) {
   if (d.contains("node_provenance")) {
     const json& nodes = d.at("node_provenance");
     if (nodes.size() != m.values.size())
-      throw InputError(source, InputIssue{"/node_provenance", std::to_string(m.values.size()) + " entries (one per node)",
-                                          std::to_string(nodes.size())});
+      throw InputError(
+          source, InputIssue{"/node_provenance", std::to_string(m.values.size()) + " entries (one per node)",
+                             std::to_string(nodes.size())});
     for (const auto& n : nodes)
-      m.node_provenance.push_back({n.at("run_key").get<std::string>(), n.at("how").get<std::string>(),
-                                   n.value("wall_s", 0.0)});
+      m.node_provenance.push_back(
+          {n.at("run_key").get<std::string>(), n.at("how").get<std::string>(), n.value("wall_s", 0.0)});
   }
   try {
     m.validate();
@@ -142,12 +145,14 @@ FileCache<impulse::DataMap>& map_cache() {
 }  // namespace
 
 std::shared_ptr<const impulse::DataMap> shared_impulse_map(const std::string& path) {
-  return map_cache().get(resolve_map_path(path),
-                         [](const std::string& resolved) { return map_from_json(load_json_file(resolved), resolved); });
+  return map_cache().get(resolve_map_path(path), [](const std::string& resolved) {
+    return map_from_json(load_json_file(resolved), resolved);
+  });
 }
 
-impulse::DataMap load_impulse_map(const std::string& path) { return *shared_impulse_map(path); }
-
+impulse::DataMap load_impulse_map(const std::string& path) {
+  return *shared_impulse_map(path);
+}
 
 void save_impulse_map(const impulse::DataMap& map, const std::string& path) {
   std::ofstream out(path);

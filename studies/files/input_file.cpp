@@ -217,8 +217,6 @@ class LimitedDomBuilder {
 
 }  // namespace
 
-
-
 bool path_exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;

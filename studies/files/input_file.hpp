@@ -30,7 +30,6 @@ inline constexpr char kNonFiniteMarker[] =
 // name the system refuses (too long). `what` says what the file is for ("a study file").
 std::string read_input_file(const std::string& path, const std::string& what = "a readable file");
 
-
 // True when `path` names something that exists; false for a missing file and for names the system
 // cannot look up (too long, …). Never throws, unlike std::filesystem::exists.
 bool path_exists(const std::string& path);

@@ -11,12 +11,14 @@ namespace beamride::studies {
 PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study) {
   const auto kind = db.query("SELECT kind FROM studies WHERE name = ?1", {study});
   if (kind.rows.empty())
-    throw InputError("command line", InputIssue{"--from-study", "the name of a study in the database", "'" + study + "'"});
+    throw InputError("command line",
+                     InputIssue{"--from-study", "the name of a study in the database", "'" + study + "'"});
   if (db::to_text(kind.rows[0][0]) != "single_pulse")
     throw InputError("command line", InputIssue{"--from-study", "a single_pulse study",
                                                 "'" + study + "' of kind " + db::to_text(kind.rows[0][0])});
   const auto rows = db.query(
-      "SELECT m.run_id, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id JOIN studies st ON st.id = "
+      "SELECT m.run_id, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id JOIN studies st ON "
+      "st.id = "
       "r.study_id WHERE st.name = ?1 AND r.status = 'complete' AND m.name IN ('energy_J', 'impulse_x_Ns', "
       "'interaction_time_s', 'radius_ratio', 'reference_energy_J')",
       {study});
@@ -36,7 +38,8 @@ PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string
     ++c.runs;
   }
   if (c.runs == 0)
-    throw InputError("command line", InputIssue{"--from-study", "a single_pulse study with complete runs", "'" + study + "' has none"});
+    throw InputError("command line", InputIssue{"--from-study", "a single_pulse study with complete runs",
+                                                "'" + study + "' has none"});
   c.kb_NsJ = sie / see;
   c.interaction_time_s = st / ss;
   return c;

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <optional>
 #include <set>
-#include <unordered_set>
 #include <sstream>
+#include <unordered_set>
 
 #include "studies/files/file_cache.hpp"
 #include "studies/files/impulse_map_file.hpp"
@@ -202,7 +202,8 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
     const auto& v = variants[i];
     const std::string name = v.at("name").get<std::string>();
     if (!names.insert(name).second)
-      issues.push_back({"/variants/" + std::to_string(i) + "/name", "a unique variant name", describe(v.at("name"))});
+      issues.push_back(
+          {"/variants/" + std::to_string(i) + "/name", "a unique variant name", describe(v.at("name"))});
     for (const auto& [key, value] : v.items()) {
       if (key == "name" || key == "description") continue;
       if (matrix.contains(key))
@@ -218,7 +219,8 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
     if (base.contains(key) || matrix.contains(key)) continue;
     bool in_all = !variants.empty();
     for (const auto& v : variants) in_all = in_all && v.contains(key);
-    if (!in_all) issues.push_back({"/" + key, "a value (required parameter of kind " + study.kind + ")", "nothing"});
+    if (!in_all)
+      issues.push_back({"/" + key, "a value (required parameter of kind " + study.kind + ")", "nothing"});
   }
   if (!issues.empty()) throw InputError(source, issues);
 

@@ -24,15 +24,23 @@ bool is_non_finite_marker(const json& v, std::string* literal = nullptr) {
 std::string type_name(const json& v) {
   if (is_non_finite_marker(v)) return "a non-finite number";
   switch (v.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
+    case json::value_t::null:
+      return "null";
+    case json::value_t::boolean:
+      return "a boolean";
     case json::value_t::number_integer:
-    case json::value_t::number_unsigned: return "an integer";
-    case json::value_t::number_float: return "a number";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    default: return "a value";
+    case json::value_t::number_unsigned:
+      return "an integer";
+    case json::value_t::number_float:
+      return "a number";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::object:
+      return "an object";
+    default:
+      return "a value";
   }
 }
 
@@ -56,9 +64,12 @@ bool has_type(const json& v, const std::string& t) {
 std::string escape_pointer_token(const std::string& key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -124,14 +135,15 @@ class Validator {
     }
     if (auto it = schema.find("type"); it != schema.end()) {
       std::vector<std::string> types;
-      if (it->is_string()) types.push_back(it->get<std::string>());
-      else for (const auto& t : *it) types.push_back(t.get<std::string>());
+      if (it->is_string())
+        types.push_back(it->get<std::string>());
+      else
+        for (const auto& t : *it) types.push_back(t.get<std::string>());
       bool ok = false;
       for (const auto& t : types) ok = ok || has_type(v, t);
       if (!ok) {
         std::string expected;
-        for (std::size_t i = 0; i < types.size(); ++i)
-          expected += (i ? " or " : "") + article(types[i]);
+        for (std::size_t i = 0; i < types.size(); ++i) expected += (i ? " or " : "") + article(types[i]);
         issues.push_back({path, expected, type_name(v) + " " + describe(v)});
         return;  // the other keywords would only repeat the same problem
       }
@@ -164,7 +176,8 @@ class Validator {
   }
 
   const json& resolve(const std::string& ref, const std::string& path) {
-    if (ref.rfind("#", 0) != 0) throw std::logic_error("schema $ref '" + ref + "' at " + path + " is not local");
+    if (ref.rfind("#", 0) != 0)
+      throw std::logic_error("schema $ref '" + ref + "' at " + path + " is not local");
     const json::json_pointer ptr(ref.substr(1));
     if (!root_.contains(ptr)) throw std::logic_error("schema $ref '" + ref + "' does not resolve");
     return root_.at(ptr);
@@ -198,7 +211,8 @@ class Validator {
     std::size_t length = 0;  // in code points, as JSON Schema counts
     for (unsigned char c : x) length += (c & 0xC0) != 0x80;
     if (auto it = s.find("minLength"); it != s.end() && length < it->get<std::size_t>())
-      issues.push_back({path, "a string of at least " + std::to_string(it->get<std::size_t>()) + " characters",
+      issues.push_back({path,
+                        "a string of at least " + std::to_string(it->get<std::size_t>()) + " characters",
                         describe(json(x))});
     if (auto it = s.find("maxLength"); it != s.end() && length > it->get<std::size_t>())
       issues.push_back({path, "a string of at most " + std::to_string(it->get<std::size_t>()) + " characters",
@@ -234,8 +248,8 @@ class Validator {
     if (auto it = s.find("required"); it != s.end())
       for (const auto& key : *it)
         if (!v.contains(key.get<std::string>()))
-          issues.push_back({path + "/" + escape_pointer_token(key.get<std::string>()), "a value (required field)",
-                            "nothing"});
+          issues.push_back({path + "/" + escape_pointer_token(key.get<std::string>()),
+                            "a value (required field)", "nothing"});
     const json* props = nullptr;
     if (auto it = s.find("properties"); it != s.end()) props = &*it;
     const auto additional = s.find("additionalProperties");
@@ -272,7 +286,8 @@ class Validator {
       for (const auto& sub : list) {
         Validator inner(root_);
         inner.check(sub, v, path);
-        if (inner.issues.empty()) ++valid;
+        if (inner.issues.empty())
+          ++valid;
         else if (inner.issues.size() < fewest) {
           fewest = inner.issues.size();
           *best = inner.issues;
@@ -287,8 +302,10 @@ class Validator {
     if (auto it = s.find("oneOf"); it != s.end()) {
       std::vector<InputIssue> best;
       const std::size_t n = count_valid(*it, &best);
-      if (n == 0) issues.insert(issues.end(), best.begin(), best.end());
-      else if (n > 1) issues.push_back({path, "a value matching exactly one alternative", describe(v)});
+      if (n == 0)
+        issues.insert(issues.end(), best.begin(), best.end());
+      else if (n > 1)
+        issues.push_back({path, "a value matching exactly one alternative", describe(v)});
     }
     if (auto it = s.find("if"); it != s.end()) {
       Validator inner(root_);

@@ -25,8 +25,7 @@ namespace beamride::studies {
 // Validates doc against schema; returns every issue found (empty = valid). Paths are JSON
 // pointers prefixed by base_path. $ref resolves against root (defaults to schema).
 std::vector<InputIssue> validate(const nlohmann::json& schema, const nlohmann::json& doc,
-                                 const std::string& base_path = "",
-                                 const nlohmann::json* root = nullptr);
+                                 const std::string& base_path = "", const nlohmann::json* root = nullptr);
 
 // Throws InputError(source, issues) when validate finds anything.
 void validate_or_throw(const nlohmann::json& schema, const nlohmann::json& doc, const std::string& source);

@@ -27,8 +27,9 @@ std::string resolve_vehicle_path(const std::string& name_or_path) {
     const fs::path p = d / (name_or_path + ".json");
     if (path_exists(p.string())) return p.string();
   }
-  throw InputError("vehicle '" + name_or_path + "'",
-                   InputIssue{"", "a vehicle file studies/vehicles/" + name_or_path + ".json", "no such file"});
+  throw InputError(
+      "vehicle '" + name_or_path + "'",
+      InputIssue{"", "a vehicle file studies/vehicles/" + name_or_path + ".json", "no such file"});
 }
 
 VehicleFile parse_vehicle(const json& document, const std::string& path) {
@@ -42,7 +43,8 @@ VehicleFile parse_vehicle(const json& document, const std::string& path) {
   v.mass_kg = d.at("mass_kg").get<double>();
   for (int i = 0; i < 3; ++i) v.inertia_kgm2[i] = d.at("inertia_kgm2").at(i).get<double>();
   v.reference_radius_m = d.at("reference_radius_m").get<double>();
-  v.reference_area_m2 = d.value("reference_area_m2", std::numbers::pi * v.reference_radius_m * v.reference_radius_m);
+  v.reference_area_m2 =
+      d.value("reference_area_m2", std::numbers::pi * v.reference_radius_m * v.reference_radius_m);
   v.drag_coefficient = d.at("drag_coefficient").get<double>();
   v.spin_rpm = d.value("spin_rpm", v.spin_rpm);
   v.reference_density_kgm3 = d.value("reference_density_kgm3", v.reference_density_kgm3);
@@ -55,7 +57,7 @@ VehicleFile parse_vehicle(const json& document, const std::string& path) {
   v.pulse.internal_fraction = p.value("internal_fraction", v.pulse.internal_fraction);
   const json& b = d.at("beam");
   v.beam.profile = b.value("profile", "uniform") == "gaussian" ? vehicle::BeamProfile::gaussian
-                                                                : vehicle::BeamProfile::uniform;
+                                                               : vehicle::BeamProfile::uniform;
   v.beam.radius_m = b.at("radius_m").get<double>();
   v.beam.wavelength_m = b.value("wavelength_m", v.beam.wavelength_m);
   if (d.contains("scaling")) {
@@ -70,7 +72,9 @@ VehicleFile parse_vehicle(const json& document, const std::string& path) {
 
 namespace {
 
-VehicleFile read_vehicle(const std::string& path) { return parse_vehicle(load_json_file(path), path); }
+VehicleFile read_vehicle(const std::string& path) {
+  return parse_vehicle(load_json_file(path), path);
+}
 
 FileCache<VehicleFile>& vehicle_cache() {
   static FileCache<VehicleFile> cache;
@@ -105,9 +109,13 @@ std::shared_ptr<const VehicleFile> shared_vehicle(const std::string& name_or_pat
   return vehicle_cache().get(path, read_vehicle);
 }
 
-VehicleFile load_vehicle(const std::string& name_or_path) { return *shared_vehicle(name_or_path); }
+VehicleFile load_vehicle(const std::string& name_or_path) {
+  return *shared_vehicle(name_or_path);
+}
 
-std::size_t vehicle_file_loads() { return vehicle_cache().loads(); }
+std::size_t vehicle_file_loads() {
+  return vehicle_cache().loads();
+}
 
 std::shared_ptr<const VehicleFile> shared_vehicle_parameter(const json& params) {
   return load_at_field("/vehicle", [&] { return shared_vehicle(params.at("vehicle").get<std::string>()); });

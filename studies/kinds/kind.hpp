@@ -13,20 +13,20 @@
 #include <vector>
 
 #include "db/records.hpp"
-#include "studies/kinds/evaluation_services.hpp"
 #include "studies/files/schemas.hpp"  // embedded_schema, for schema()
+#include "studies/kinds/evaluation_services.hpp"
 
 namespace beamride::studies {
 
 // One run: a variant × one point of the matrix × one seed, fully resolved.
 struct RunSpec {
-  std::string study;    // study name
+  std::string study;  // study name
   std::string kind;
   std::string variant;  // "" when the study has no variants
   std::uint64_t seed = 0;
   nlohmann::json matrix = nlohmann::json::object();  // this run's matrix values, by key
   nlohmann::json params = nlohmann::json::object();  // study parameters ⊕ variant ⊕ matrix values
-  std::string run_key;  // hash of the canonical JSON of {kind, variant, params, seed}
+  std::string run_key;    // hash of the canonical JSON of {kind, variant, params, seed}
   std::size_t index = 0;  // position in the expansion
 };
 

@@ -51,5 +51,4 @@ std::vector<std::string> kind_names() {
   return out;
 }
 
-
 }  // namespace beamride::studies

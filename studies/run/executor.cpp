@@ -18,7 +18,8 @@ class ThreadExecutor final : public Executor {
     if (!start_) start_ = [](std::function<void()> fn) { return std::thread(std::move(fn)); };
   }
 
-  void execute(const std::function<std::optional<Task>()>& next, const std::function<void(const Task&)>& job) override {
+  void execute(const std::function<std::optional<Task>()>& next,
+               const std::function<void(const Task&)>& job) override {
     std::atomic<bool> failed{false};
     std::exception_ptr error;
     std::mutex error_mutex;

@@ -18,7 +18,8 @@ class Executor {
   virtual ~Executor() = default;
   // Calls job(task) for every task next() hands out, possibly concurrently, until next() has none.
   // job never throws (the runner records failures itself).
-  virtual void execute(const std::function<std::optional<Task>()>& next, const std::function<void(const Task&)>& job) = 0;
+  virtual void execute(const std::function<std::optional<Task>()>& next,
+                       const std::function<void(const Task&)>& job) = 0;
 };
 
 // Starts a thread running fn; throws (std::system_error, std::bad_alloc) when the system refuses, as

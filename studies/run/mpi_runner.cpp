@@ -52,10 +52,16 @@ using nlohmann::json;
 namespace {
 
 enum class Tag : int { task = 1, stop = 2, rows = 3, finish = 4, result = 5 };  // MPI message tags
-Tag tag_of(const MPI_Status& st) { return static_cast<Tag>(st.MPI_TAG); }
+Tag tag_of(const MPI_Status& st) {
+  return static_cast<Tag>(st.MPI_TAG);
+}
 
-json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-double number(const json& j) { return j.is_null() ? std::nan("") : j.get<double>(); }
+json number(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+double number(const json& j) {
+  return j.is_null() ? std::nan("") : j.get<double>();
+}
 
 json numbers(const std::vector<double>& v) {
   json out = json::array();
@@ -81,10 +87,20 @@ class MpiSink final : public ResultSink {
     json messages = json::array(), extras = json::array();
     for (const auto& m : b.messages) messages.push_back({m.row, m.value});
     for (const auto& e : b.extras) extras.push_back({e.row, e.name, number(e.value)});
-    send(0, Tag::rows, {{"run", run}, {"type", "evaluations"},
-                    {"rows", {{"seq", b.seq}, {"pulse", b.pulse}, {"f", numbers(b.f)}, {"wall_s", numbers(b.wall_s)},
-                              {"status", b.status}, {"status_names", b.status_names}, {"messages", messages},
-                              {"x_begin", b.x_begin}, {"x", numbers(b.x)}, {"extras", extras}}}});
+    send(0, Tag::rows,
+         {{"run", run},
+          {"type", "evaluations"},
+          {"rows",
+           {{"seq", b.seq},
+            {"pulse", b.pulse},
+            {"f", numbers(b.f)},
+            {"wall_s", numbers(b.wall_s)},
+            {"status", b.status},
+            {"status_names", b.status_names},
+            {"messages", messages},
+            {"x_begin", b.x_begin},
+            {"x", numbers(b.x)},
+            {"extras", extras}}}});
   }
   void add_trajectory(std::int64_t run, std::vector<db::TrajectoryRow> rows) override {
     json out = json::array();
@@ -101,14 +117,20 @@ class MpiSink final : public ResultSink {
     send(0, Tag::rows, {{"run", run}, {"type", "series"}, {"rows", out}});
   }
   void add_artifact(std::int64_t run, db::ArtifactRow row) override {
-    send(0, Tag::rows, {{"run", run}, {"type", "artifact"},
-                    {"row", {{"name", row.name}, {"kind", row.kind}, {"path", row.path}, {"description", row.description}}}});
+    send(0, Tag::rows,
+         {{"run", run},
+          {"type", "artifact"},
+          {"row",
+           {{"name", row.name}, {"kind", row.kind}, {"path", row.path}, {"description", row.description}}}});
   }
   void finish_run(std::int64_t run, const std::string& status, const std::string& error, double wall_s,
                   std::vector<db::MetricRow> metrics) override {
     json m = json::array();
-    for (const auto& r : metrics) m.push_back({r.name, r.value ? number(*r.value) : json(nullptr), r.text ? json(*r.text) : json(nullptr)});
-    send(0, Tag::finish, {{"run", run}, {"status", status}, {"error", error}, {"wall_s", wall_s}, {"metrics", m}});
+    for (const auto& r : metrics)
+      m.push_back(
+          {r.name, r.value ? number(*r.value) : json(nullptr), r.text ? json(*r.text) : json(nullptr)});
+    send(0, Tag::finish,
+         {{"run", run}, {"status", status}, {"error", error}, {"wall_s", wall_s}, {"metrics", m}});
   }
 };
 
@@ -125,7 +147,8 @@ void apply_rows(db::Writer& w, const json& msg) {
     b.wall_s = numbers(j.at("wall_s"));
     b.status = j.at("status").get<std::vector<std::uint16_t>>();
     b.status_names = j.at("status_names").get<std::vector<std::string>>();
-    for (const auto& m : j.at("messages")) b.messages.push_back({m.at(0).get<std::uint32_t>(), m.at(1).get<std::string>()});
+    for (const auto& m : j.at("messages"))
+      b.messages.push_back({m.at(0).get<std::uint32_t>(), m.at(1).get<std::string>()});
     b.x_begin = j.at("x_begin").get<std::vector<std::uint32_t>>();
     b.x = numbers(j.at("x"));
     for (const auto& e : j.at("extras"))
@@ -144,7 +167,8 @@ void apply_rows(db::Writer& w, const json& msg) {
   } else if (type == "series") {
     std::vector<db::SeriesRow> rows;
     for (const auto& j : msg.at("rows"))
-      rows.push_back({j.at(0).get<std::string>(), j.at(1).get<std::int64_t>(), number(j.at(2)), number(j.at(3))});
+      rows.push_back(
+          {j.at(0).get<std::string>(), j.at(1).get<std::int64_t>(), number(j.at(2)), number(j.at(3))});
     w.add_series(run, std::move(rows));
   } else if (type == "artifact") {
     const auto& j = msg.at("row");
@@ -229,8 +253,10 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
         send(worker, Tag::task, {{"index", task->spec->index}, {"run", task->run_id}});
         return;
       }
-    if (session.finished() || stop_requested()) send(worker, Tag::stop, json());
-    else idle.insert(worker);
+    if (session.finished() || stop_requested())
+      send(worker, Tag::stop, json());
+    else
+      idle.insert(worker);
   };
   auto apply = [&](const MPI_Status& st, const json& msg) {
     if (tag_of(st) == Tag::rows) {
@@ -241,9 +267,10 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     const std::int64_t run = msg.at("run").get<std::int64_t>();
     std::vector<db::MetricRow> metrics;
     for (const auto& m : msg.at("metrics"))
-      metrics.push_back({m.at(0).get<std::string>(),
-                         m.at(1).is_null() ? std::nullopt : std::optional<double>(m.at(1).get<double>()),
-                         m.at(2).is_null() ? std::nullopt : std::optional<std::string>(m.at(2).get<std::string>())});
+      metrics.push_back(
+          {m.at(0).get<std::string>(),
+           m.at(1).is_null() ? std::nullopt : std::optional<double>(m.at(1).get<double>()),
+           m.at(2).is_null() ? std::nullopt : std::optional<std::string>(m.at(2).get<std::string>())});
     const std::string status = msg.at("status").get<std::string>();
     const double wall_s = msg.at("wall_s").get<double>();
     writer.finish_run(run, status, msg.at("error").get<std::string>(), wall_s, std::move(metrics));
@@ -266,12 +293,16 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     }
     if (grace.started()) {  // torn down: what arrives within the grace, then the rest interrupted
       while (!running.empty() && !grace.over()) {
-        if (auto late = poll(st, [&] { return grace.over(); })) apply(st, *late);
-        else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        if (auto late = poll(st, [&] { return grace.over(); }))
+          apply(st, *late);
+        else
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
       for (const auto& [run, f] : running) {
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - f.started).count();
-        writer.finish_run(run, "interrupted", "the MPI job was stopped while the run was in flight", wall, {});
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - f.started).count();
+        writer.finish_run(run, "interrupted", "the MPI job was stopped while the run was in flight", wall,
+                          {});
         session.count("interrupted");
       }
       running.clear();
@@ -460,7 +491,7 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
   if (!grace.started())  // every task came back, so every send has completed
     while (!sends.empty()) sent();
   else  // torn down: a send to a dead rank may never complete, and MPI may read its buffer till the end
-    new std::list<Outgoing>(std::move(sends));  // kept (deliberately never freed)
+    new std::list<Outgoing>(std::move(sends));    // kept (deliberately never freed)
   for (int w : idle) send(w, Tag::stop, json());  // empty: eager, never blocks
   if (error) std::rethrow_exception(error);
   return summary;
@@ -494,7 +525,9 @@ void ensure_initialised() {
 
 }  // namespace
 
-bool mpi_available() { return true; }
+bool mpi_available() {
+  return true;
+}
 
 int mpi_world_size() {
   // Only processes started by an MPI launcher use MPI; a plain `beamride run` never initialises it.
@@ -518,13 +551,17 @@ int mpi_rank() {
 
 RunSummary run_study_mpi(const Study& study, const RunOptions& opt) {
   const int size = mpi_world_size();
-  if (size < 2) throw std::invalid_argument("an MPI run needs at least 2 ranks (rank 0 schedules and writes)");
+  if (size < 2)
+    throw std::invalid_argument("an MPI run needs at least 2 ranks (rank 0 schedules and writes)");
   const FileScope files;  // the files the study names are read once for all its runs
   RunSummary summary;
   const bool tasks = study.kind_impl->starts_tasks();
-  if (mpi_rank() == 0) summary = tasks ? schedule_tasks(study, opt, size) : schedule(study, opt, size);
-  else if (tasks) serve_tasks(study, opt);
-  else work(study, opt);
+  if (mpi_rank() == 0)
+    summary = tasks ? schedule_tasks(study, opt, size) : schedule(study, opt, size);
+  else if (tasks)
+    serve_tasks(study, opt);
+  else
+    work(study, opt);
   // A stopped job does not meet again (ranks may be gone); mpirun ends it.
   if (!(opt.stop && opt.stop->load())) MPI_Barrier(MPI_COMM_WORLD);
   return summary;
@@ -535,9 +572,15 @@ RunSummary run_study_mpi(const Study& study, const RunOptions& opt) {
 #else
 
 namespace beamride::studies {
-bool mpi_available() { return false; }
-int mpi_world_size() { return 1; }
-int mpi_rank() { return 0; }
+bool mpi_available() {
+  return false;
+}
+int mpi_world_size() {
+  return 1;
+}
+int mpi_rank() {
+  return 0;
+}
 RunSummary run_study_mpi(const Study&, const RunOptions&) {
   throw std::runtime_error("this beamride was built without MPI (BEAMRIDE_WITH_MPI=OFF)");
 }

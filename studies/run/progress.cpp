@@ -9,15 +9,18 @@
 
 namespace beamride::studies {
 
-Progress::Progress(ProgressMode mode, std::size_t total, std::size_t skipped) : total_(total), done_(skipped) {
-  if (mode == ProgressMode::automatic) mode = isatty(fileno(stderr)) ? ProgressMode::bar : ProgressMode::plain;
+Progress::Progress(ProgressMode mode, std::size_t total, std::size_t skipped)
+    : total_(total), done_(skipped) {
+  if (mode == ProgressMode::automatic)
+    mode = isatty(fileno(stderr)) ? ProgressMode::bar : ProgressMode::plain;
   mode_ = mode;
   if (mode_ == ProgressMode::plain)
     fmt::print(stderr, "{} runs, {} already complete, {} to run\n", total, skipped, total - skipped);
   draw("");
 }
 
-void Progress::finished(const RunSpec& r, const std::string& status, double wall_s, const std::string& error) {
+void Progress::finished(const RunSpec& r, const std::string& status, double wall_s,
+                        const std::string& error) {
   std::lock_guard lock(mutex_);
   ++done_;
   if (mode_ == ProgressMode::plain) {
@@ -42,8 +45,8 @@ void Progress::draw(const std::string& last) {
   if (mode_ != ProgressMode::bar) return;
   const int width = 30;
   const int filled = total_ ? static_cast<int>(width * done_ / total_) : width;
-  fmt::print(stderr, "\r\033[K[{}{}] {}/{} {}", std::string(filled, '#'), std::string(width - filled, '.'), done_,
-             total_, last.substr(0, 40));
+  fmt::print(stderr, "\r\033[K[{}{}] {}/{} {}", std::string(filled, '#'), std::string(width - filled, '.'),
+             done_, total_, last.substr(0, 40));
   std::fflush(stderr);
 }
 

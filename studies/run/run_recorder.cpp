@@ -10,14 +10,20 @@ void WriterSink::add_evaluations(std::int64_t run, db::EvaluationBatch rows) {
 void WriterSink::add_trajectory(std::int64_t run, std::vector<db::TrajectoryRow> rows) {
   w_.add_trajectory(run, std::move(rows));
 }
-void WriterSink::add_series(std::int64_t run, std::vector<db::SeriesRow> rows) { w_.add_series(run, std::move(rows)); }
-void WriterSink::add_artifact(std::int64_t run, db::ArtifactRow row) { w_.add_artifact(run, std::move(row)); }
-void WriterSink::finish_run(std::int64_t run, const std::string& status, const std::string& error, double wall_s,
-                            std::vector<db::MetricRow> metrics) {
+void WriterSink::add_series(std::int64_t run, std::vector<db::SeriesRow> rows) {
+  w_.add_series(run, std::move(rows));
+}
+void WriterSink::add_artifact(std::int64_t run, db::ArtifactRow row) {
+  w_.add_artifact(run, std::move(row));
+}
+void WriterSink::finish_run(std::int64_t run, const std::string& status, const std::string& error,
+                            double wall_s, std::vector<db::MetricRow> metrics) {
   w_.finish_run(run, status, error, wall_s, std::move(metrics));
 }
 
-void RunRecorder::metric(const std::string& name, double value) { metrics_.push_back({name, value, std::nullopt}); }
+void RunRecorder::metric(const std::string& name, double value) {
+  metrics_.push_back({name, value, std::nullopt});
+}
 void RunRecorder::text_metric(const std::string& name, const std::string& value) {
   metrics_.push_back({name, std::nullopt, value});
 }
@@ -34,7 +40,9 @@ void RunRecorder::series(const std::string& name, std::int64_t i, double t, doub
   series_.push_back({name, i, t, value});
   if (series_.size() >= kBatch) sink_.add_series(run_id_, std::exchange(series_, {}));
 }
-void RunRecorder::artifact(const db::ArtifactRow& row) { artifacts_.push_back(row); }
+void RunRecorder::artifact(const db::ArtifactRow& row) {
+  artifacts_.push_back(row);
+}
 
 void RunRecorder::finish(const std::string& status, const std::string& error, double wall_s) {
   if (status == "complete") {
@@ -48,7 +56,8 @@ void RunRecorder::finish(const std::string& status, const std::string& error, do
   sink_.finish_run(run_id_, status, error, wall_s, std::move(metrics_));
 }
 
-RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& rec, const std::atomic<bool>& stop) {
+RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& rec,
+                       const std::atomic<bool>& stop) {
   const auto start = std::chrono::steady_clock::now();
   RunOutcome out{"complete", "", 0};
   try {
@@ -66,16 +75,22 @@ RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& 
 }
 
 db::RunRecord run_record(const RunSpec& spec, const std::string& study_sha256, const std::string& worker) {
-  db::RunRecord r{spec.run_key, static_cast<std::int64_t>(spec.index), spec.variant, spec.seed, spec.params.dump(),
-                  {}, study_sha256, worker};
+  db::RunRecord r{spec.run_key,       static_cast<std::int64_t>(spec.index),
+                  spec.variant,       spec.seed,
+                  spec.params.dump(), {},
+                  study_sha256,       worker};
   for (const auto& [name, value] : spec.params.items()) {
     db::ParamRow p;
     p.name = name;
     p.in_matrix = spec.matrix.contains(name);
-    if (value.is_number()) p.value = value.get<double>();
-    else if (value.is_boolean()) p.value = value.get<bool>() ? 1.0 : 0.0;
-    else if (value.is_string()) p.text = value.get<std::string>();
-    else p.text = value.dump();
+    if (value.is_number())
+      p.value = value.get<double>();
+    else if (value.is_boolean())
+      p.value = value.get<bool>() ? 1.0 : 0.0;
+    else if (value.is_string())
+      p.text = value.get<std::string>();
+    else
+      p.text = value.dump();
     r.param_rows.push_back(std::move(p));
   }
   return r;

@@ -18,8 +18,8 @@ class ResultSink {
   virtual void add_trajectory(std::int64_t run_id, std::vector<db::TrajectoryRow> rows) = 0;
   virtual void add_series(std::int64_t run_id, std::vector<db::SeriesRow> rows) = 0;
   virtual void add_artifact(std::int64_t run_id, db::ArtifactRow row) = 0;
-  virtual void finish_run(std::int64_t run_id, const std::string& status, const std::string& error, double wall_s,
-                          std::vector<db::MetricRow> metrics) = 0;
+  virtual void finish_run(std::int64_t run_id, const std::string& status, const std::string& error,
+                          double wall_s, std::vector<db::MetricRow> metrics) = 0;
 };
 
 class WriterSink final : public ResultSink {
@@ -81,7 +81,8 @@ struct RunOutcome {
 };
 
 // Executes one run of a kind into its recorder and finishes it; never throws for a failing run.
-RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& recorder, const std::atomic<bool>& stop);
+RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& recorder,
+                       const std::atomic<bool>& stop);
 
 // The DB record of a run about to start.
 db::RunRecord run_record(const RunSpec& spec, const std::string& study_sha256, const std::string& worker);

@@ -25,17 +25,24 @@ bool in_shard(const std::string& run_key, const Shard& shard) {
 }
 
 RunSession::RunSession(db::Writer& writer, const Study& study, const RunOptions& opt, std::size_t workers)
-    : writer_(writer), study_(study), stop_(opt.stop), batch_(std::max<std::size_t>(1, workers)), min_batch_(batch_) {
-  study_id_ = writer.open_study({study.name, study.kind, study.description, study.source_path, study.file_sha256,
-                                 study.definition.dump(), static_cast<std::int64_t>(study.runs.size())},
-                                opt.fresh);
+    : writer_(writer),
+      study_(study),
+      stop_(opt.stop),
+      batch_(std::max<std::size_t>(1, workers)),
+      min_batch_(batch_) {
+  study_id_ =
+      writer.open_study({study.name, study.kind, study.description, study.source_path, study.file_sha256,
+                         study.definition.dump(), static_cast<std::int64_t>(study.runs.size())},
+                        opt.fresh);
   seen_ = writer.run_states(study_id_);
   for (const auto& r : study.runs) {
     if (!in_shard(r.run_key, opt.shard)) continue;
     ++summary_.total;
     auto it = seen_.find(r.run_key);
-    if (it != seen_.end() && it->second.status == "complete") ++summary_.skipped;
-    else todo_.push_back(&r);
+    if (it != seen_.end() && it->second.status == "complete")
+      ++summary_.skipped;
+    else
+      todo_.push_back(&r);
   }
 }
 
@@ -53,10 +60,16 @@ void RunSession::claim(std::vector<const RunSpec*> specs) {
   const auto claims = writer_.claim_runs(study_id_, records, seen);
   for (std::size_t i = 0; i < specs.size(); ++i) {
     switch (claims[i].outcome) {
-      case db::ClaimOutcome::claimed: ready_.push_back({specs[i], claims[i].run_id}); break;
-      case db::ClaimOutcome::held: waiting_.push_back(specs[i]); break;
+      case db::ClaimOutcome::claimed:
+        ready_.push_back({specs[i], claims[i].run_id});
+        break;
+      case db::ClaimOutcome::held:
+        waiting_.push_back(specs[i]);
+        break;
       case db::ClaimOutcome::complete:
-      case db::ClaimOutcome::done: ++summary_.elsewhere; break;
+      case db::ClaimOutcome::done:
+        ++summary_.elsewhere;
+        break;
     }
   }
 }
@@ -74,8 +87,10 @@ std::optional<Task> RunSession::next(bool wait) {
     if (cursor_ < todo_.size()) {
       // Trivial runs use up a batch at once: claim more at a time; slow runs keep batches small.
       if (last_claim_ != std::chrono::steady_clock::time_point{}) {
-        if (now - last_claim_ < kFastBatch) batch_ = std::min(kMaxBatch, batch_ * 2);
-        else batch_ = std::max(min_batch_, batch_ / 2);
+        if (now - last_claim_ < kFastBatch)
+          batch_ = std::min(kMaxBatch, batch_ * 2);
+        else
+          batch_ = std::max(min_batch_, batch_ / 2);
       }
       last_claim_ = now;
       const std::size_t n = std::min(batch_, todo_.size() - cursor_);
@@ -105,9 +120,12 @@ bool RunSession::finished() const {
 
 void RunSession::count(const std::string& status) {
   std::lock_guard lock(mutex_);
-  if (status == "complete") ++summary_.complete;
-  else if (status == "interrupted") ++summary_.interrupted;
-  else ++summary_.failed;
+  if (status == "complete")
+    ++summary_.complete;
+  else if (status == "interrupted")
+    ++summary_.interrupted;
+  else
+    ++summary_.failed;
 }
 
 RunSummary RunSession::summary() const {
@@ -123,13 +141,15 @@ RunSummary RunSession::close() {
     writer_.release_runs(std::move(ids), "interrupted before it started");
     ready_.clear();
   }
-  const std::size_t accounted = summary_.complete + summary_.failed + summary_.interrupted + summary_.elsewhere;
+  const std::size_t accounted =
+      summary_.complete + summary_.failed + summary_.interrupted + summary_.elsewhere;
   summary_.interrupted += todo_.size() > accounted ? todo_.size() - accounted : 0;
   summary_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const std::string status = summary_.interrupted ? "interrupted" : summary_.failed ? "failed" : "complete";
-  writer_.finish_study(study_id_, status,
-                       summary_.failed ? fmt::format("{} of {} runs failed", summary_.failed, summary_.total) : "",
-                       summary_.wall_s);
+  writer_.finish_study(
+      study_id_, status,
+      summary_.failed ? fmt::format("{} of {} runs failed", summary_.failed, summary_.total) : "",
+      summary_.wall_s);
   writer_.flush();
   summary_.lost = writer_.lost_runs();
   return summary_;

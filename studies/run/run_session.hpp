@@ -37,7 +37,7 @@ class RunSession {
   // done (or stop is set). With wait, a run held by another live process is waited for (polled
   // every half second); without, next returns nothing while only such runs remain.
   std::optional<Task> next(bool wait = true);
-  bool finished() const;  // nothing left to claim or wait for
+  bool finished() const;                  // nothing left to claim or wait for
   void count(const std::string& status);  // complete | failed | interrupted; thread-safe
   RunSummary summary() const;
   // Releases the runs claimed and never started ('interrupted'), counts the runs never run as
@@ -53,10 +53,10 @@ class RunSession {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::int64_t study_id_ = 0;
   std::map<std::string, db::RunState> seen_;  // the runs' rows when the session started
-  std::vector<const RunSpec*> todo_;           // not complete when the session started
-  std::size_t cursor_ = 0;                      // todo_[cursor_..] not claimed yet
-  std::deque<Task> ready_;                      // claimed, not started
-  std::vector<const RunSpec*> waiting_;         // held by another live process
+  std::vector<const RunSpec*> todo_;          // not complete when the session started
+  std::size_t cursor_ = 0;                    // todo_[cursor_..] not claimed yet
+  std::deque<Task> ready_;                    // claimed, not started
+  std::vector<const RunSpec*> waiting_;       // held by another live process
   std::chrono::steady_clock::time_point last_claim_{}, last_poll_{};
   std::size_t batch_, min_batch_;
   mutable std::mutex mutex_;

@@ -27,7 +27,8 @@ RunSummary run_study(const Study& study, const RunOptions& opt) {
   // Expensive evaluations: one cache for all runs; each run's tasks share its part of the cores.
   LocalEvaluationCache cache(writer);
   const unsigned cores = opt.cores ? opt.cores : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t at_once = std::max<std::size_t>(1, std::min<std::size_t>(jobs, start.total - start.skipped));
+  const std::size_t at_once =
+      std::max<std::size_t>(1, std::min<std::size_t>(jobs, start.total - start.skipped));
   const unsigned run_cores = std::max(1u, static_cast<unsigned>(cores / at_once));
   auto job = [&](const Task& task) {
     RunOutcome out;

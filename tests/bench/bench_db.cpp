@@ -8,8 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <thread>
 #include <fstream>
+#include <thread>
 
 #include "db/database.hpp"
 #include "db/query.hpp"
@@ -32,7 +32,9 @@ struct TempDir {
   }
 };
 
-db::StudyRecord study_record() { return {"bench", "flight", "", "bench.json", "0", "{}", 1}; }
+db::StudyRecord study_record() {
+  return {"bench", "flight", "", "bench.json", "0", "{}", 1};
+}
 
 db::RunRecord run_record(std::int64_t i) {
   db::RunRecord r;
@@ -83,7 +85,12 @@ void BM_WriterEvaluations(benchmark::State& st) {
   }
   st.SetItemsProcessed(total);
 }
-BENCHMARK(BM_WriterEvaluations)->Arg(1000000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(3);
+BENCHMARK(BM_WriterEvaluations)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(3);
 
 // Runs claimed in batches and finished with 18 metrics each (a scaling_theory run's rows).
 void BM_WriterRuns(benchmark::State& st) {
@@ -98,7 +105,8 @@ void BM_WriterRuns(benchmark::State& st) {
       const auto claims = w.claim_runs(sid, records, std::vector<db::RunState>(records.size()));
       for (const auto& c : claims) {
         std::vector<db::MetricRow> metrics;
-        for (int m = 0; m < 18; ++m) metrics.push_back({"metric_" + std::to_string(m), 1.0 + m, std::nullopt});
+        for (int m = 0; m < 18; ++m)
+          metrics.push_back({"metric_" + std::to_string(m), 1.0 + m, std::nullopt});
         w.finish_run(c.run_id, "complete", "", 1e-6, std::move(metrics));
       }
     }
@@ -107,7 +115,12 @@ void BM_WriterRuns(benchmark::State& st) {
   }
   st.SetItemsProcessed(runs * static_cast<std::int64_t>(st.iterations()));
 }
-BENCHMARK(BM_WriterRuns)->Arg(30000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(3);
+BENCHMARK(BM_WriterRuns)
+    ->Arg(30000)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(3);
 
 // The whole of `beamride run` for a trivial study: the file read, validated and expanded (30,000
 // run keys), every run executed (scaling theory: ~1 µs of work) and recorded.
@@ -132,10 +145,16 @@ void BM_TrivialStudy(benchmark::State& st) {
   }
   st.SetItemsProcessed(runs * static_cast<std::int64_t>(st.iterations()));
   // Seconds per run, printed with an SI prefix (33.3u = 33.3 µs).
-  st.counters["s_per_run"] = benchmark::Counter(static_cast<double>(runs * static_cast<std::int64_t>(st.iterations())),
-                                                benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["s_per_run"] =
+      benchmark::Counter(static_cast<double>(runs * static_cast<std::int64_t>(st.iterations())),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_TrivialStudy)->Arg(30000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(3);
+BENCHMARK(BM_TrivialStudy)
+    ->Arg(30000)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->Iterations(3);
 
 // The 32.5-g GA flight to 100 m (paper-fig3's lightest vehicle; 840,180 evaluations) run through
 // run_study with record_evaluations_every = the argument: 0 records none, 100 one pulse in 100, 1
@@ -192,7 +211,8 @@ std::string million_runs_db() {
       db::ReadOnlyDatabase existing(db.string());
       const auto v = existing.query("PRAGMA user_version").rows.at(0).at(0);
       const auto n = existing.query("SELECT count(*) FROM runs WHERE status = 'complete'").rows.at(0).at(0);
-      if (std::get<std::int64_t>(v) == db::schema_version() && std::get<std::int64_t>(n) == 1000000) return db.string();
+      if (std::get<std::int64_t>(v) == db::schema_version() && std::get<std::int64_t>(n) == 1000000)
+        return db.string();
     } catch (const std::exception&) {
     }
     for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
@@ -208,7 +228,8 @@ std::string million_runs_db() {
     opt.db_path = db.string();
     opt.jobs = std::max(1u, std::thread::hardware_concurrency());
     opt.progress = studies::ProgressMode::none;
-    studies::run_study(studies::load_study(file.string(), {.max_runs = 1000000}), opt);  // above the default cap
+    studies::run_study(studies::load_study(file.string(), {.max_runs = 1000000}),
+                       opt);  // above the default cap
     fs::remove(file);
     return db.string();
   }();
@@ -226,13 +247,20 @@ void BM_SummaryOfAMillionRuns(benchmark::State& st) {
       case 0:  // beamride studies
         r = d.query(
             "SELECT s.name, s.kind, s.status, count(r.id) AS runs, sum(r.status = 'complete') AS complete, "
-            "sum(r.status = 'failed') AS failed FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP BY s.id");
+            "sum(r.status = 'failed') AS failed FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP "
+            "BY s.id");
         break;
-      case 1: r = db::runs_summary(d, "million"); break;     // beamride runs --summary
-      case 2: r = db::metrics_summary(d, "million"); break;  // beamride metrics --summary
-      case 3:  // beamride query: runs by status
-        r = d.query("SELECT status, count(*) FROM runs WHERE study_id = (SELECT id FROM studies WHERE name = 'million') "
-                    "GROUP BY status");
+      case 1:
+        r = db::runs_summary(d, "million");
+        break;  // beamride runs --summary
+      case 2:
+        r = db::metrics_summary(d, "million");
+        break;  // beamride metrics --summary
+      case 3:   // beamride query: runs by status
+        r = d.query(
+            "SELECT status, count(*) FROM runs WHERE study_id = (SELECT id FROM studies WHERE name = "
+            "'million') "
+            "GROUP BY status");
         break;
     }
     rows = r.rows.size();

@@ -120,7 +120,7 @@ TEST(Axisymmetric, ResidualIsTheExplicitUpdateOverItsStep) {
     const char* name;
     SolidShape shape;
   };
-  const double h = 0.05;  // 20 x 16 cells over 1.0 x 0.8
+  const double h = 0.05;                // 20 x 16 cells over 1.0 x 0.8
   auto sheet = [&](int d, double at) {  // a wall 0.6 cells thick across direction d, between two cell centres
     return SolidShape{[=](const Vec3& p) { return std::fabs(p[d] - at) - 0.3 * h; },
                       [=](const Vec3& p) {
@@ -129,7 +129,8 @@ TEST(Axisymmetric, ResidualIsTheExplicitUpdateOverItsStep) {
                         return n;
                       }};
   };
-  const Wall walls[] = {{"disc across r", sheet(0, 0.55 + 0.1 * h)}, {"cylinder along x", sheet(1, 0.40 + 0.1 * h)}};
+  const Wall walls[] = {{"disc across r", sheet(0, 0.55 + 0.1 * h)},
+                        {"cylinder along x", sheet(1, 0.40 + 0.1 * h)}};
   for (const Wall& w : walls) {
     SolverOptions o;
     o.threads = 1;
@@ -138,7 +139,9 @@ TEST(Axisymmetric, ResidualIsTheExplicitUpdateOverItsStep) {
     Solver s(Grid::axisymmetric(20, 16, {0.0, 1.0}, {0.0, 0.8}), o, axis_box(BoundaryKind::kSlipWall));
     s.initialize([](const Vec3& x) {
       const double d2 = (x[0] - 0.3) * (x[0] - 0.3) + x[1] * x[1];
-      return Primitive{1.0 + 0.5 * std::exp(-d2 / 0.02), {10.0 * x[1], -5.0 * x[0], 3.0}, 1e5 * (1.0 + std::exp(-d2 / 0.02))};
+      return Primitive{1.0 + 0.5 * std::exp(-d2 / 0.02),
+                       {10.0 * x[1], -5.0 * x[0], 3.0},
+                       1e5 * (1.0 + std::exp(-d2 / 0.02))};
     });
     s.set_body(w.shape);
     ASSERT_GT(s.body()->thin_wall_faces(), 0u) << w.name;

@@ -139,7 +139,6 @@ TEST(AxisymmetricViscous, TaylorCouetteBetweenCylinders) {
   }
 }
 
-
 // The same flow with the inner cylinder an immersed solid spinning at w1 (the spinning vehicle's walls,
 // docs/viscous.md) and the outer one a block wall at rest: the immersed wall's ghost states and its
 // stress mu r d(w/r)/dn over the distance from the cell centre to the surface. The cylinder's radius
@@ -179,7 +178,8 @@ TEST(AxisymmetricViscous, TaylorCouetteAroundAnImmersedSpinningCylinder) {
     const double exact = -2.0 * gas.viscosity_Pa_s * B * dx;
     const double torque_err = std::fabs(torque / exact - 1.0);
     std::printf(
-        "immersed Taylor-Couette n=%d: iterations %ld, max |u - exact| %.3e of w1 r1, torque %.5e vs %.5e N m "
+        "immersed Taylor-Couette n=%d: iterations %ld, max |u - exact| %.3e of w1 r1, torque %.5e vs %.5e N "
+        "m "
         "(%+.2f %%)\n",
         n, r.iterations, err / (w1 * r1), torque, exact, 100.0 * (torque / exact - 1.0));
     // measured: swirl 0.59 % / 1.37 % of w1 r1, torque -3.74 % / -3.10 % (16 / 32 cells). The swirl

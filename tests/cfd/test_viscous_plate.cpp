@@ -84,7 +84,6 @@ TEST(FlatPlate, SpalartAllmarasMatchesTmr) {
   EXPECT_NEAR(cf / 0.0027056, 1.0, 0.03);
 }
 
-
 // Sphere drag at Re = 50 against the standard drag curve (Clift, Grace & Weber's fit: C_D = 1.574), a
 // sanity check of the viscous solver on a body-fitted spherical shell (40 radial x 24 polar x 8
 // azimuthal cells, outer radius 20 D, first cell 0.01 D) at M = 0.3, LU-SGS to a 1e-6 drop. Measured
@@ -100,10 +99,11 @@ TEST(Sphere, DragAtReynolds50IsNearTheStandardCurve) {
   ASSERT_TRUE(r.converged) << r.iterations;
   const DragCoefficient cd = sphere_drag(solver, s);
   const double standard = sphere_drag_standard(s.reynolds);
-  std::printf("sphere Re %.0f M %.1f: %ld LU-SGS iterations (%.1f s): C_D %.4f (pressure %.4f, viscous %.4f), "
-              "standard curve %.4f (%+.1f %%)\n",
-              s.reynolds, s.mach, r.iterations, r.wall_s, cd.total, cd.pressure, cd.viscous, standard,
-              100.0 * (cd.total / standard - 1.0));
+  std::printf(
+      "sphere Re %.0f M %.1f: %ld LU-SGS iterations (%.1f s): C_D %.4f (pressure %.4f, viscous %.4f), "
+      "standard curve %.4f (%+.1f %%)\n",
+      s.reynolds, s.mach, r.iterations, r.wall_s, cd.total, cd.pressure, cd.viscous, standard,
+      100.0 * (cd.total / standard - 1.0));
   EXPECT_NEAR(cd.total / standard, 1.0, 0.15);
   EXPECT_NEAR(cd.pressure + cd.viscous, cd.total, 1e-12 * cd.total);
   EXPECT_GT(cd.pressure, 0.0);

@@ -45,7 +45,8 @@ TEST(Walls, ThinWallIsTight) {
     for (const Vec3& normal : {Vec3{1, 0, 0}, Vec3{std::cos(0.5), std::sin(0.5), 0.0}}) {
       SolverOptions o;
       o.threads = 1;
-      Solver s(Grid::uniform({n, n, 4}, {{{0, 1}, {0, 1}, {0, 4 * h}}}), o, Boundaries::all(BoundaryKind::kSlipWall));
+      Solver s(Grid::uniform({n, n, 4}, {{{0, 1}, {0, 1}, {0, 4 * h}}}), o,
+               Boundaries::all(BoundaryKind::kSlipWall));
       const Vec3 c{0.5 + 0.17 * h, 0.5, 0.0};  // off the cell faces
       s.initialize([&](const Vec3& x) {
         return dot(x - c, normal) < 0 ? Primitive{1.0, {0, 0, 0}, 10.0} : Primitive{0.125, {0, 0, 0}, 1.0};
@@ -65,8 +66,8 @@ TEST(Walls, ThinWallIsTight) {
 }
 
 // Fluid and solid in a periodic box (no boundary carries momentum): the fluid's momentum change and
-// the wall impulse sum to zero to round-off, step by step, for a sphere and a disc thinner than a cell hit by an
-// off-centre blast, with SSP-RK2 and SSP-RK3 (the load's stage weights).
+// the wall impulse sum to zero to round-off, step by step, for a sphere and a disc thinner than a cell hit by
+// an off-centre blast, with SSP-RK2 and SSP-RK3 (the load's stage weights).
 TEST(Walls, FluidMomentumAndWallImpulseBalance) {
   for (TimeScheme ts : {TimeScheme::kSspRk2, TimeScheme::kSspRk3})
     for (int shape = 0; shape < 2; ++shape) {
@@ -74,7 +75,8 @@ TEST(Walls, FluidMomentumAndWallImpulseBalance) {
       o.threads = 1;
       o.time = ts;
       const int n = 24;
-      Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, Boundaries::all(BoundaryKind::kPeriodic));
+      Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+               Boundaries::all(BoundaryKind::kPeriodic));
       s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
       if (shape == 0)
         s.set_body(BodyOfRevolution::sphere({0.1, 0.05, 0.0}, 0.3, 64));
@@ -98,7 +100,8 @@ TEST(Walls, FluidMomentumAndWallImpulseBalance) {
         EXPECT_GT(s.body()->thin_wall_faces(), 10u);
       }
       for (int m2 = 0; m2 < 3; ++m2)
-        EXPECT_NEAR(dp[m2] + impulse[m2], 0.0, 1e-12 * norm(impulse)) << m2 << " shape " << shape << " impulse " << impulse[m2];
+        EXPECT_NEAR(dp[m2] + impulse[m2], 0.0, 1e-12 * norm(impulse))
+            << m2 << " shape " << shape << " impulse " << impulse[m2];
     }
 }
 
@@ -113,9 +116,11 @@ TEST(Walls, ReflectedShockPressureOnImmersedWall) {
   const double p2 = p1 * (1 + 2 * gamma / (gamma + 1) * (ms * ms - 1));
   const double rho2 = rho1 * (gamma + 1) * ms * ms / ((gamma - 1) * ms * ms + 2);
   const double u2 = ms * a1 * (1 - rho1 / rho2);
-  // reflected shock: Mach number MR from MR/(MR^2-1) = Ms/(Ms^2-1) sqrt(1 + 2(g-1)/(g+1)^2 (Ms^2-1)(g + 1/Ms^2))
+  // reflected shock: Mach number MR from MR/(MR^2-1) = Ms/(Ms^2-1) sqrt(1 + 2(g-1)/(g+1)^2 (Ms^2-1)(g +
+  // 1/Ms^2))
   const double rhs =
-      ms / (ms * ms - 1) * std::sqrt(1 + 2 * (gamma - 1) / ((gamma + 1) * (gamma + 1)) * (ms * ms - 1) * (gamma + 1 / (ms * ms)));
+      ms / (ms * ms - 1) *
+      std::sqrt(1 + 2 * (gamma - 1) / ((gamma + 1) * (gamma + 1)) * (ms * ms - 1) * (gamma + 1 / (ms * ms)));
   const double mr = (1 + std::sqrt(1 + 4 * rhs * rhs)) / (2 * rhs);
   const double p5 = p2 * (1 + 2 * gamma / (gamma + 1) * (mr * mr - 1));
   // independent check of MR: the reflected shock brings the gas behind it to rest, so its velocity
@@ -126,7 +131,8 @@ TEST(Walls, ReflectedShockPressureOnImmersedWall) {
   const int n = 400;
   SolverOptions o;
   o.threads = 1;
-  Solver s(Grid::uniform({n, 1, 1}, {{{0, 1}, {0, 1.0 / n}, {0, 1.0 / n}}}), o, Boundaries::all(BoundaryKind::kOutflow));
+  Solver s(Grid::uniform({n, 1, 1}, {{{0, 1}, {0, 1.0 / n}, {0, 1.0 / n}}}), o,
+           Boundaries::all(BoundaryKind::kOutflow));
   s.initialize([&](const Vec3& x) {
     return x[0] < 0.5 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1};
   });
@@ -148,7 +154,8 @@ TEST(Walls, LoadsIndependentOfThreads) {
   for (int t = 0; t < 2; ++t) {
     SolverOptions o;
     o.threads = t + 1;
-    Solver s(Grid::uniform({20, 18, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, Boundaries::all(BoundaryKind::kOutflow));
+    Solver s(Grid::uniform({20, 18, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+             Boundaries::all(BoundaryKind::kOutflow));
     s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
     s.set_body(slab({0.1, 0.0, 0.05}, {0.0, 0.6, 0.8}, 0.03));
     const DepositionSource src{{-0.3, -0.4, -0.3}, {0, 0, 0}};

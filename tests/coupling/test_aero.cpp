@@ -46,8 +46,8 @@ TEST(AeroCoefficients, WindAndBodyAxesAreOneForce) {
   }
   // the air comes along -(cos a, sin a, 0): a force along it is drag only
   const double a = 20.0 * kDeg;
-  const AeroCoefficients d =
-      coupling::aero_coefficients(Eigen::Vector3d(-std::cos(a), -std::sin(a), 0.0), Eigen::Vector3d::Zero(), a, 1.0, 1.0);
+  const AeroCoefficients d = coupling::aero_coefficients(Eigen::Vector3d(-std::cos(a), -std::sin(a), 0.0),
+                                                         Eigen::Vector3d::Zero(), a, 1.0, 1.0);
   EXPECT_NEAR(d.drag, 1.0, 1e-15);
   EXPECT_NEAR(d.lift, 0.0, 1e-15);
 }

@@ -36,7 +36,8 @@ TEST(AeroCli, WritesCoefficientsTablesAndAVehicleTheFlightFlies) {
   EXPECT_EQ(points[0]["method"], "time-accurate");
   for (const json& p : points) {
     EXPECT_GT(p["CD"].get<double>(), 0.0);
-    EXPECT_NEAR(p["reynolds"].get<double>(), 1.225 * p["speed_mps"].get<double>() * 0.1224 / 1.789e-5, 0.01 * 8.5e5);
+    EXPECT_NEAR(p["reynolds"].get<double>(), 1.225 * p["speed_mps"].get<double>() * 0.1224 / 1.789e-5,
+                0.01 * 8.5e5);
   }
   EXPECT_GT(points[1]["CN"].get<double>(), 0.0);
 
@@ -50,7 +51,8 @@ TEST(AeroCli, WritesCoefficientsTablesAndAVehicleTheFlightFlies) {
   EXPECT_DOUBLE_EQ(tables["aerodynamics"]["pitching_moment"][1].get<double>(), points[1]["Cm"].get<double>());
   const json vehicle = json::parse(read_file(dir.path / "out" / "vehicle.json"));
   EXPECT_EQ(vehicle["aerodynamics"], tables["aerodynamics"]);
-  EXPECT_NE(vehicle["basis"]["aerodynamics"].get<std::string>().find("beamride aero case.json"), std::string::npos);
+  EXPECT_NE(vehicle["basis"]["aerodynamics"].get<std::string>().find("beamride aero case.json"),
+            std::string::npos);
   std::istringstream csv(read_file(dir.path / "out" / "coefficients.csv"));
   std::string line;
   long lines = 0;
@@ -77,9 +79,12 @@ TEST(AeroCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "mach": -1, "alpha_deg": 0})", "/mach"},
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 120})", "/alpha_deg"},
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "table_mach": 0.5})", "/table_mach"},
-      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "turbulence": "spalart-allmaras"})", "/turbulence"},
-      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 5, "resolution": 1024, "max_memory_GB": 1})", "/resolution"},
-      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "duration_lengths": 10, "average_lengths": 20})", "/average_lengths"},
+      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "turbulence": "spalart-allmaras"})",
+       "/turbulence"},
+      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 5, "resolution": 1024, "max_memory_GB": 1})",
+       "/resolution"},
+      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "duration_lengths": 10, "average_lengths": 20})",
+       "/average_lengths"},
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "method": "fast"})", "/method"},
       {R"({"vehicle": "no-such-vehicle", "mach": 0.3, "alpha_deg": 0})", "/vehicle"},
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "bogus": 1})", "bogus"},
@@ -103,16 +108,19 @@ TEST(AeroCli, BadCasesExitWithStatus2NamingTheField) {
 TEST(AeroCli, StudyRunsOnePointPerRunAndFromStudyGivesTheCaseTables) {
   TempDir dir;
   write_file(dir.path / "case.json", std::string("{") + kSmall + "}");
-  write_file(dir.path / "study.json", std::string(R"({"name": "aero-small", "kind": "aero", )") + kSmall + "}");
+  write_file(dir.path / "study.json",
+             std::string(R"({"name": "aero-small", "kind": "aero", )") + kSmall + "}");
   ASSERT_EQ(run_beamride({"aero", "case.json", "--out", "case"}, dir.path).status, 0);
-  const auto r = run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none", "--jobs", "2"}, dir.path);
+  const auto r =
+      run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none", "--jobs", "2"}, dir.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto db = dir.path / "r.db";
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM runs WHERE status = 'complete'"), 2);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM metrics WHERE name = 'CD'"), 2);
   EXPECT_GT(sql_int(db, "SELECT count(*) FROM series WHERE name = 'CD'"), 4);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM run_params WHERE name = 'alpha_deg'"), 2);
-  const auto b = run_beamride({"aero", "--from-study", "aero-small", "--db", "r.db", "--out", "study"}, dir.path);
+  const auto b =
+      run_beamride({"aero", "--from-study", "aero-small", "--db", "r.db", "--out", "study"}, dir.path);
   ASSERT_EQ(b.status, 0) << b.err;
   const json from_case = json::parse(read_file(dir.path / "case" / "tables.json"));
   const json from_study = json::parse(read_file(dir.path / "study" / "tables.json"));
@@ -127,7 +135,8 @@ TEST(AeroCli, StudyRunsOnePointPerRunAndFromStudyGivesTheCaseTables) {
   // a rerun computes nothing; the wrong kind of study is refused
   EXPECT_EQ(run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path).status, 0);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM runs"), 2);
-  EXPECT_EQ(run_beamride({"aero", "--from-study", "nonesuch", "--db", "r.db", "--out", "x"}, dir.path).status, 2);
+  EXPECT_EQ(run_beamride({"aero", "--from-study", "nonesuch", "--db", "r.db", "--out", "x"}, dir.path).status,
+            2);
 }
 
 // A study whose angles change is a new set of points: adding an angle moves the 0-deg point from the
@@ -135,7 +144,8 @@ TEST(AeroCli, StudyRunsOnePointPerRunAndFromStudyGivesTheCaseTables) {
 // now, not the earlier run left in the database (it refused them as two runs at one point before).
 TEST(AeroCli, FromStudyTakesThePointsOfTheCurrentDefinition) {
   TempDir dir;
-  const std::string common = R"("name": "grow", "kind": "aero", "vehicle": "type200", "mach": 0.3, "resolution": 4,
+  const std::string common =
+      R"("name": "grow", "kind": "aero", "vehicle": "type200", "mach": 0.3, "resolution": 4,
     "domain": {"lateral": 2, "upstream": 2, "downstream": 4}, "duration_lengths": 3, "average_lengths": 1, "threads": 1)";
   write_file(dir.path / "study.json", "{" + common + R"(, "alpha_deg": 0})");
   ASSERT_EQ(run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path).status, 0);

@@ -48,7 +48,9 @@ TEST(CoupledBody, FreeSlabFollowsTheReflectedShockPiston) {
   o.threads = 1;
   cfd::Solver s(cfd::Grid::uniform({n, 1, 1}, {{{0, 1}, {0, 1.0 / n}, {0, 1.0 / n}}}), o,
                 cfd::Boundaries::all(cfd::BoundaryKind::kOutflow));
-  s.initialize([&](const Vec3& x) { return x[0] < 0.5 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1}; });
+  s.initialize([&](const Vec3& x) {
+    return x[0] < 0.5 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1};
+  });
   s.set_body(slab(wall, 1.5 / n));
   RigidBody body;
   body.mass = mass;
@@ -57,7 +59,8 @@ TEST(CoupledBody, FreeSlabFollowsTheReflectedShockPiston) {
   const double dp = p5 - p1;
   const double exact = dp / z * (1 - std::exp(-z * area * (t_end - t_hit) / mass));
   EXPECT_NEAR(coupled.body().velocity.x() / exact, 1.0, 0.02)
-      << "V " << coupled.body().velocity.x() << " exact " << exact << " linear " << dp * area * (t_end - t_hit) / mass;
+      << "V " << coupled.body().velocity.x() << " exact " << exact << " linear "
+      << dp * area * (t_end - t_hit) / mass;
 }
 
 // A free sphere in a periodic box hit by an off-centre blast: in the lab frame the gas momentum

@@ -75,7 +75,8 @@ TEST(DatamapCli, KilledBuildResumesToTheSameMapAndJobsDoNotMatter) {
   EXPECT_EQ(a["resolution"]["cells_per_radius"], 6);
 
   // one thread, killed (SIGKILL) after two nodes, then resumed
-  const pid_t pid = spawn_beamride({"run", "tiny.json", "--db", "b.db", "--jobs", "1", "--progress", "none"}, t.path);
+  const pid_t pid =
+      spawn_beamride({"run", "tiny.json", "--db", "b.db", "--jobs", "1", "--progress", "none"}, t.path);
   wait_for_complete_runs(t.path / "b.db", 2, pid);
   kill(pid, SIGKILL);
   const int status = wait_for_exit(pid);

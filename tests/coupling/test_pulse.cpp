@@ -65,8 +65,8 @@ TEST(Pulse, AxisymmetricAndThreeDConvergeTogether) {
     s.mode = PulseMode::three_d;
     const double d3 = run_pulse(s).impulse_Ns.x();
     gap[level] = std::fabs(d3 - axi) / axi;
-    std::printf("%d cells per radius: axial impulse axisymmetric %.5g, 3-D %.5g N s (gap %.3g)\n", s.cells_per_radius,
-                axi, d3, gap[level]);
+    std::printf("%d cells per radius: axial impulse axisymmetric %.5g, 3-D %.5g N s (gap %.3g)\n",
+                s.cells_per_radius, axi, d3, gap[level]);
   }
   EXPECT_LT(gap[1], 0.7 * gap[0]);
 }
@@ -81,8 +81,12 @@ std::pair<double, double> history_gap(const PulseResult& ra, const PulseResult& 
     while (k + 1 < rb.history.size() && rb.history[k].t_s / rb.tstar_s < tau) ++k;
     const auto &h0 = rb.history[k - 1], &h1 = rb.history[k];
     const double f = (tau - h0.t_s / rb.tstar_s) / ((h1.t_s - h0.t_s) / rb.tstar_s);
-    du = std::max(du, (ra.history[n].velocity_mps - (h0.velocity_mps + f * (h1.velocity_mps - h0.velocity_mps))).norm());
-    dw = std::max(dw, (ra.history[n].rates_radps - (h0.rates_radps + f * (h1.rates_radps - h0.rates_radps))).tail<2>().norm());
+    du = std::max(
+        du,
+        (ra.history[n].velocity_mps - (h0.velocity_mps + f * (h1.velocity_mps - h0.velocity_mps))).norm());
+    dw = std::max(dw, (ra.history[n].rates_radps - (h0.rates_radps + f * (h1.rates_radps - h0.rates_radps)))
+                          .tail<2>()
+                          .norm());
   }
   return {du, dw};
 }
@@ -106,8 +110,8 @@ TEST(Pulse, ScaledVehiclesAreDynamicallyEquivalent) {
     ASSERT_GT(std::fabs(ra.dOmega_radps.z()), 1e-3);
     const auto [du, dw] = history_gap(ra, rb);
     const double u = ra.dU_mps.norm(), w = ra.dOmega_radps.tail<2>().norm();
-    std::printf("rotation feedback %d: max |dU| gap %.3g of %.3g m/s, max |dOmega| gap %.3g of %.3g rad/s\n", rotation,
-                du, u, dw, w);
+    std::printf("rotation feedback %d: max |dU| gap %.3g of %.3g m/s, max |dOmega| gap %.3g of %.3g rad/s\n",
+                rotation, du, u, dw, w);
     EXPECT_LT(du, (rotation ? 1e-2 : 1e-10) * u);
     if (!rotation) {
       EXPECT_LT(dw, 1e-10 * w);
@@ -138,7 +142,8 @@ TEST(Pulse, ShroudWallsFoundOnBothFaces) {
           bool crosses = false;
           for (int t = 0; t <= 200 && !crosses; ++t) {
             const double f = t / 200.0;
-            crosses = shape.distance({a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])}) < 0;
+            crosses = shape.distance(
+                          {a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])}) < 0;
           }
           const bool wall = ib.wall_flags()[e.index(i, j, k)] & (1u << d);
           const bool both_solid = !ib.is_fluid(e.index(i, j, k)) && !ib.is_fluid(e.index(q[0], q[1], q[2]));

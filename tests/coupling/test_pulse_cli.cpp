@@ -17,7 +17,8 @@ using nlohmann::json;
 
 namespace {
 // A small axisymmetric pulse: 8 cells per radius, 3 t*, a 24 x 32 ray pattern.
-const char* kSmall = R"("vehicle": "type200", "resolution": 8, "max_tstar": 3, "end_quiet_tstar": 1, "rings": 24, "azimuths": 32)";
+const char* kSmall =
+    R"("vehicle": "type200", "resolution": 8, "max_tstar": 3, "end_quiet_tstar": 1, "rings": 24, "azimuths": 32)";
 }  // namespace
 
 TEST(PulseCli, WritesSummaryAndHistory) {
@@ -26,8 +27,9 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   const auto r = run_beamride({"pulse", "case.json", "--out", "out"}, dir.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json s = json::parse(read_file(dir.path / "out" / "summary.json"));
-  for (const char* k : {"dU_mps", "dOmega_radps", "impulse_Ns", "angular_impulse_Nms", "interaction_time_s",
-                        "energy_deposited_J", "kb_NsJ", "tstar_s", "cells", "steps", "wall_s", "cell_updates_per_s"})
+  for (const char* k :
+       {"dU_mps", "dOmega_radps", "impulse_Ns", "angular_impulse_Nms", "interaction_time_s",
+        "energy_deposited_J", "kb_NsJ", "tstar_s", "cells", "steps", "wall_s", "cell_updates_per_s"})
     EXPECT_TRUE(s.contains(k)) << k;
   EXPECT_EQ(s["mode"], "axisymmetric");
   EXPECT_GT(s["dU_mps"][0].get<double>(), 0.0);
@@ -36,7 +38,8 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   std::istringstream hist(read_file(dir.path / "out" / "history.csv"));
   std::string header;
   std::getline(hist, header);
-  EXPECT_EQ(header, "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps");
+  EXPECT_EQ(header,
+            "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps");
   long lines = 0;
   for (std::string l; std::getline(hist, l);) ++lines;
   EXPECT_EQ(lines, s["steps"].get<long>() + 1);  // the start and every step
@@ -48,7 +51,7 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
     const char* json;
     const char* field;
   } cases[] = {
-      {R"({"vehicle": "type200", "offset_y_m": 0.5})", "/offset_y_m"},   // the beam misses the mirror
+      {R"({"vehicle": "type200", "offset_y_m": 0.5})", "/offset_y_m"},  // the beam misses the mirror
       {R"({"vehicle": "type200", "resolution": 1024, "max_memory_GB": 1})", "/resolution"},
       {R"({"vehicle": "type200", "resolution": "huge"})", "/resolution"},
       {R"({"vehicle": "type200", "source": "laser"})", "/source"},
@@ -84,7 +87,8 @@ TEST(PulseCli, EnergySweepStudyReportsAndFeedsTheScalingTheory) {
   const std::string md = read_file(dir.path / "report.md");
   EXPECT_NE(md.find(R"(Fitted k\_b)"), std::string::npos);  // Markdown-escaped, as all report text
   EXPECT_NE(md.find("Fig. 2a"), std::string::npos);
-  r = run_beamride({"scaling", "--mass", "0.0325", "--from-study", "sweep", "--db", "r.db", "--format", "json"}, dir.path);
+  r = run_beamride(
+      {"scaling", "--mass", "0.0325", "--from-study", "sweep", "--db", "r.db", "--format", "json"}, dir.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const double u_file = 103.646;  // with the file's k_b = 1.1e-4 and 1 ms
   const double u = json::parse(r.out)[0]["limit_velocity_mps"].get<double>();

@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct TempDir {
-  fs::path dir = fs::temp_directory_path() / ("beamride-claims-" + std::to_string(::getpid()) + "-" +
-                                              std::to_string(counter++));
+  fs::path dir = fs::temp_directory_path() /
+                 ("beamride-claims-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   TempDir() { fs::create_directories(dir); }
   ~TempDir() { fs::remove_all(dir); }
   std::string db(const std::string& name) const { return (dir / name).string(); }
@@ -32,16 +32,21 @@ std::int64_t count(const std::string& path, const std::string& sql) {
   return std::get<std::int64_t>(ReadOnlyDatabase(path).query(sql).rows.at(0).at(0));
 }
 
-StudyRecord study(const std::string& hash = "abc") { return {"s", "scaling_theory", "", "s.json", hash, "{}", 4}; }
+StudyRecord study(const std::string& hash = "abc") {
+  return {"s", "scaling_theory", "", "s.json", hash, "{}", 4};
+}
 
 std::vector<RunRecord> runs(int first, int n) {
   std::vector<RunRecord> out;
   for (int i = first; i < first + n; ++i)
-    out.push_back({"k" + std::to_string(i), i, "", 1, "{}", {{"mass_kg", true, 1.0 * i, std::nullopt}}, "abc", "w"});
+    out.push_back(
+        {"k" + std::to_string(i), i, "", 1, "{}", {{"mass_kg", true, 1.0 * i, std::nullopt}}, "abc", "w"});
   return out;
 }
 
-std::vector<RunState> unseen(std::size_t n) { return std::vector<RunState>(n); }
+std::vector<RunState> unseen(std::size_t n) {
+  return std::vector<RunState>(n);
+}
 
 std::size_t outcomes(const std::vector<Claim>& claims, ClaimOutcome o) {
   std::size_t n = 0;
@@ -125,13 +130,22 @@ TEST(Claims, AHeartbeatTellsALiveRemoteHolderFromADeadOne) {
   {
     Connection c(path);
     // Holders on another machine: one beating, one silent for longer than its lease.
-    c.exec("INSERT INTO holders (id, host, pid, started_at, heartbeat_at, lease_s) VALUES (1000, 'elsewhere', 1, "
-           "'2026-01-01T00:00:00Z', " + std::to_string(unix_time_s()) + ", 60), (1001, 'elsewhere', 2, "
-           "'2026-01-01T00:00:00Z', " + std::to_string(unix_time_s() - 61) + ", 60)");
-    c.exec("INSERT INTO runs (study_id, run_key, run_index, variant, seed, params, status, tool_version, git_commit, "
-           "study_sha256, host, started_at, holder) VALUES (" + std::to_string(sid) +
-           ", 'k0', 0, '', 1, '{}', 'running', 'v', 'c', 'abc', 'elsewhere', 'now', 1000), (" + std::to_string(sid) +
-           ", 'k1', 1, '', 1, '{}', 'running', 'v', 'c', 'abc', 'elsewhere', 'now', 1001)");
+    c.exec(
+        "INSERT INTO holders (id, host, pid, started_at, heartbeat_at, lease_s) VALUES (1000, 'elsewhere', "
+        "1, "
+        "'2026-01-01T00:00:00Z', " +
+        std::to_string(unix_time_s()) +
+        ", 60), (1001, 'elsewhere', 2, "
+        "'2026-01-01T00:00:00Z', " +
+        std::to_string(unix_time_s() - 61) + ", 60)");
+    c.exec(
+        "INSERT INTO runs (study_id, run_key, run_index, variant, seed, params, status, tool_version, "
+        "git_commit, "
+        "study_sha256, host, started_at, holder) VALUES (" +
+        std::to_string(sid) +
+        ", 'k0', 0, '', 1, '{}', 'running', 'v', 'c', 'abc', 'elsewhere', 'now', 1000), (" +
+        std::to_string(sid) +
+        ", 'k1', 1, '', 1, '{}', 'running', 'v', 'c', 'abc', 'elsewhere', 'now', 1001)");
   }
   const auto claims = b.claim_runs(sid, runs(0, 2), unseen(2));
   EXPECT_EQ(claims[0].outcome, ClaimOutcome::held);
@@ -287,13 +301,15 @@ TEST(Merge, KeepsTheMostCompleteRunOfEachKeyAndIsIdempotent) {
   EXPECT_EQ(count(out, "SELECT count(*) FROM evaluation_extras"), 1);
   EXPECT_EQ(count(out, "SELECT count(*) FROM metrics"), 2);
   EXPECT_EQ(count(out, "SELECT count(*) FROM runs WHERE holder IS NOT NULL"), 0);
-  EXPECT_EQ(count(out, "SELECT status = 'interrupted' FROM studies"), 1);  // 2 of 4 runs complete
+  EXPECT_EQ(count(out, "SELECT status = 'interrupted' FROM studies"), 1);   // 2 of 4 runs complete
   EXPECT_EQ(count(out, "SELECT n FROM metric_stats WHERE name = 'm'"), 2);  // a's k0 and b's k1
   EXPECT_EQ(count(out, "SELECT sum = 3 AND min = 1 AND max = 2 FROM metric_stats WHERE name = 'm'"), 1);
   const auto dump = [&] {
     return ReadOnlyDatabase(out)
-        .query("SELECT r.id, r.run_key, r.status, m.name, m.value FROM runs r LEFT JOIN metrics m ON m.run_id = r.id "
-               "ORDER BY r.id, m.name")
+        .query(
+            "SELECT r.id, r.run_key, r.status, m.name, m.value FROM runs r LEFT JOIN metrics m ON m.run_id = "
+            "r.id "
+            "ORDER BY r.id, m.name")
         .rows;
   };
   const auto before = dump();

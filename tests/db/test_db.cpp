@@ -30,8 +30,12 @@ std::int64_t count(const ReadOnlyDatabase& db, const std::string& sql) {
   return std::get<std::int64_t>(db.query(sql).rows.at(0).at(0));
 }
 
-StudyRecord study(const std::string& name) { return {name, "scaling_theory", "", "s.json", "abc", "{}"}; }
-RunRecord run(const std::string& key) { return {key, 0, "v", 1, "{}", {{"mass_kg", true, 1.0, std::nullopt}}, "abc", "w"}; }
+StudyRecord study(const std::string& name) {
+  return {name, "scaling_theory", "", "s.json", "abc", "{}"};
+}
+RunRecord run(const std::string& key) {
+  return {key, 0, "v", 1, "{}", {{"mass_kg", true, 1.0, std::nullopt}}, "abc", "w"};
+}
 
 }  // namespace
 
@@ -65,7 +69,8 @@ TEST(Database, RunLifecycleAndResume) {
     e.x = {1, 2, 3};
     e.extras = {{"g", 0.5}};
     w.add_evaluations(r1, {e});
-    w.finish_run(r1, "complete", "", 0.1, {{"best", 1.5, std::nullopt}, {"status", std::nullopt, "converged"}});
+    w.finish_run(r1, "complete", "", 0.1,
+                 {{"best", 1.5, std::nullopt}, {"status", std::nullopt, "converged"}});
     // A run left 'running' (a killed process) with partial rows.
     const auto r2 = w.begin_run(sid, run("k2"));
     w.add_evaluations(r2, {e});
@@ -89,12 +94,18 @@ TEST(Database, RunLifecycleAndResume) {
   EXPECT_EQ(count(db, "SELECT count(*) FROM evaluations"), 1);
   EXPECT_EQ(count(db, "SELECT count(*) FROM evaluation_x"), 3);
   EXPECT_EQ(count(db, "SELECT attempts FROM runs WHERE run_key = 'k2'"), 2);
-  EXPECT_EQ(count(db, "SELECT count(*) FROM evaluation_x x LEFT JOIN evaluations e USING (run_id, seq) WHERE e.f IS NULL"), 0);
+  EXPECT_EQ(count(db,
+                  "SELECT count(*) FROM evaluation_x x LEFT JOIN evaluations e USING (run_id, seq) WHERE e.f "
+                  "IS NULL"),
+            0);
   // The wide view has one column per metric.
   const auto wide = db.query("SELECT best, status FROM metrics_wide WHERE best IS NOT NULL");
   ASSERT_EQ(wide.rows.size(), 1u);
   EXPECT_DOUBLE_EQ(std::get<double>(wide.rows[0][0]), 1.5);
-  EXPECT_EQ(count(db, "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE r.git_commit = s.git_commit AND r.tool_version != ''"), 2);
+  EXPECT_EQ(count(db,
+                  "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE r.git_commit = "
+                  "s.git_commit AND r.tool_version != ''"),
+            2);
 }
 
 TEST(Database, FreshDeletesTheStudysRuns) {
@@ -162,11 +173,11 @@ TEST(ReadOnlyQuery, RefusesEveryWrite) {
     w.open_study(study("s"), false);
   }
   ReadOnlyDatabase db(t.path);
-  for (const char* sql : {"INSERT INTO studies (name) VALUES ('x')", "UPDATE studies SET name = 'y'",
-                          "DELETE FROM studies", "DROP TABLE runs", "CREATE TABLE t (x)",
-                          "ATTACH DATABASE ':memory:' AS other", "PRAGMA user_version = 7",
-                          "PRAGMA journal_mode = DELETE", "SELECT 1; DELETE FROM studies", "BEGIN",
-                          "ALTER TABLE runs ADD COLUMN z"}) {
+  for (const char* sql :
+       {"INSERT INTO studies (name) VALUES ('x')", "UPDATE studies SET name = 'y'", "DELETE FROM studies",
+        "DROP TABLE runs", "CREATE TABLE t (x)", "ATTACH DATABASE ':memory:' AS other",
+        "PRAGMA user_version = 7", "PRAGMA journal_mode = DELETE", "SELECT 1; DELETE FROM studies", "BEGIN",
+        "ALTER TABLE runs ADD COLUMN z"}) {
     EXPECT_THROW(db.query(sql), std::runtime_error) << sql;
   }
   EXPECT_EQ(count(db, "SELECT count(*) FROM studies"), 1);

@@ -19,12 +19,13 @@ namespace {
 
 struct Fixture {
   static inline int counter = 0;
-  fs::path dir =
-      fs::temp_directory_path() / ("beamride-migration-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  fs::path dir = fs::temp_directory_path() /
+                 ("beamride-migration-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::string path = (dir / "v1.db").string();
   Fixture() {
     fs::create_directories(dir);
-    fs::copy_file(BEAMRIDE_SOURCE_DIR "/tests/db/fixtures/schema-v1.db", path, fs::copy_options::overwrite_existing);
+    fs::copy_file(BEAMRIDE_SOURCE_DIR "/tests/db/fixtures/schema-v1.db", path,
+                  fs::copy_options::overwrite_existing);
   }
   ~Fixture() { fs::remove_all(dir); }
 };
@@ -44,12 +45,14 @@ struct Contents {
 Contents read(const std::string& path, const std::string& metric_order) {
   Contents c;
   c.studies = rows(path, "SELECT id, name, kind, file_sha256, definition, status FROM studies ORDER BY id");
-  c.runs = rows(path,
-                "SELECT id, study_id, run_key, run_index, variant, seed, params, status, error, attempts FROM runs "
-                "ORDER BY id");
+  c.runs = rows(
+      path,
+      "SELECT id, study_id, run_key, run_index, variant, seed, params, status, error, attempts FROM runs "
+      "ORDER BY id");
   c.params = rows(path, "SELECT run_id, name, in_matrix, value, text FROM run_params ORDER BY run_id, name");
   c.metrics = rows(path, "SELECT run_id, name, value, text FROM metrics ORDER BY run_id, " + metric_order);
-  c.evaluations = rows(path, "SELECT run_id, seq, pulse, f, status, message, wall_s FROM evaluations ORDER BY run_id, seq");
+  c.evaluations = rows(
+      path, "SELECT run_id, seq, pulse, f, status, message, wall_s FROM evaluations ORDER BY run_id, seq");
   c.x = rows(path, "SELECT run_id, seq, i, value FROM evaluation_x ORDER BY run_id, seq, i");
   c.extras = rows(path, "SELECT run_id, seq, name, value FROM evaluation_extras ORDER BY run_id, seq, name");
   c.trajectory = rows(path, "SELECT * FROM trajectory ORDER BY run_id, pulse");
@@ -84,25 +87,33 @@ TEST(Migration, EveryValueSurvivesInTheNewLayout) {
   EXPECT_EQ(before.x.size(), 820u);
 
   // The new layout itself: 2-D x in the columns, the 6-D run's components 4 and 5 in the rest table.
-  EXPECT_EQ(count(f.path, "SELECT count(*) FROM evaluations WHERE nx = 2 AND x0 IS NOT NULL AND x1 IS NOT NULL AND x2 IS NULL"),
+  EXPECT_EQ(count(f.path,
+                  "SELECT count(*) FROM evaluations WHERE nx = 2 AND x0 IS NOT NULL AND x1 IS NOT NULL AND "
+                  "x2 IS NULL"),
             count(f.path, "SELECT count(*) FROM evaluations WHERE nx = 2"));
   EXPECT_EQ(count(f.path, "SELECT count(*) FROM evaluation_x_rest"),
             2 * count(f.path, "SELECT count(*) FROM evaluations WHERE nx = 6"));
   EXPECT_GT(count(f.path, "SELECT count(*) FROM evaluations WHERE nx = 6"), 0);
-  EXPECT_EQ(count(f.path, "SELECT count(*) FROM metric_names"), count(f.path, "SELECT count(DISTINCT name) FROM metrics"));
+  EXPECT_EQ(count(f.path, "SELECT count(*) FROM metric_names"),
+            count(f.path, "SELECT count(DISTINCT name) FROM metrics"));
   for (const char* table : {"evaluations", "evaluation_x_rest", "evaluation_extras", "metrics", "run_params",
                             "trajectory", "series"})
     EXPECT_NE(std::get<std::string>(
-                  rows(f.path, std::string("SELECT sql FROM sqlite_master WHERE name = '") + table + "'").at(0).at(0))
+                  rows(f.path, std::string("SELECT sql FROM sqlite_master WHERE name = '") + table + "'")
+                      .at(0)
+                      .at(0))
                   .find("WITHOUT ROWID"),
               std::string::npos)
         << table;
   // The statistics of the complete runs' metrics, per study and variant.
-  EXPECT_EQ(count(f.path, "SELECT count(*) FROM metric_stats"),
-            count(f.path, "SELECT count(*) FROM (SELECT DISTINCT r.study_id, r.variant, m.name FROM metrics m JOIN runs r "
-                          "ON r.id = m.run_id WHERE r.status = 'complete' AND m.value IS NOT NULL)"));
-  EXPECT_EQ(count(f.path, "SELECT n FROM metric_stats s JOIN studies t ON t.id = s.study_id WHERE t.name = "
-                          "'quickstart' AND s.name = 'energy_J'"),
+  EXPECT_EQ(
+      count(f.path, "SELECT count(*) FROM metric_stats"),
+      count(f.path,
+            "SELECT count(*) FROM (SELECT DISTINCT r.study_id, r.variant, m.name FROM metrics m JOIN runs r "
+            "ON r.id = m.run_id WHERE r.status = 'complete' AND m.value IS NOT NULL)"));
+  EXPECT_EQ(count(f.path,
+                  "SELECT n FROM metric_stats s JOIN studies t ON t.id = s.study_id WHERE t.name = "
+                  "'quickstart' AND s.name = 'energy_J'"),
             3);
   // metrics_wide was rebuilt from metric_names.
   EXPECT_EQ(count(f.path, "SELECT count(*) FROM metrics_wide"), 10);
@@ -112,7 +123,8 @@ TEST(Migration, MigratedFileResumes) {
   Fixture f;
   { Writer w(f.path); }
   Writer w(f.path);
-  const std::int64_t study = std::get<std::int64_t>(rows(f.path, "SELECT id FROM studies WHERE name = 'v1-killed'").at(0).at(0));
+  const std::int64_t study =
+      std::get<std::int64_t>(rows(f.path, "SELECT id FROM studies WHERE name = 'v1-killed'").at(0).at(0));
   const auto states = w.run_states(study);
   ASSERT_EQ(states.size(), 1u);
   const auto& [key, state] = *states.begin();
@@ -124,9 +136,11 @@ TEST(Migration, MigratedFileResumes) {
   ASSERT_EQ(claims.at(0).outcome, ClaimOutcome::claimed);
   w.flush();
   // The old attempt's rows went with it; the new attempt counts as the second.
-  EXPECT_EQ(count(f.path, "SELECT count(*) FROM evaluations e JOIN runs r ON r.id = e.run_id JOIN studies s ON s.id = "
-                          "r.study_id WHERE s.name = 'v1-killed'"),
-            0);
+  EXPECT_EQ(
+      count(f.path,
+            "SELECT count(*) FROM evaluations e JOIN runs r ON r.id = e.run_id JOIN studies s ON s.id = "
+            "r.study_id WHERE s.name = 'v1-killed'"),
+      0);
   EXPECT_EQ(count(f.path, "SELECT attempts FROM runs WHERE id = " + std::to_string(claims[0].run_id)), 2);
 }
 

@@ -159,14 +159,16 @@ TEST(FlightStudy, QuickstartFlightOnTheRayTracedMap) {
                 db.string() + " --jobs 2 --progress none"),
             0);
   const beamride::db::ReadOnlyDatabase rdb(db.string());
-  const auto rows = rdb.query(
-      "SELECT variant, max_altitude_m, max_angular_offset_deg FROM metrics_wide ORDER BY variant").rows;
+  const auto rows =
+      rdb.query("SELECT variant, max_altitude_m, max_angular_offset_deg FROM metrics_wide ORDER BY variant")
+          .rows;
   ASSERT_EQ(rows.size(), 4u);
   std::map<std::string, std::array<double, 2>> m;
-  for (const auto& r : rows) m[std::get<std::string>(r[0])] = {std::get<double>(r[1]), std::get<double>(r[2])};
+  for (const auto& r : rows)
+    m[std::get<std::string>(r[0])] = {std::get<double>(r[1]), std::get<double>(r[2])};
   EXPECT_GT(m["ga-thrust"][0], 0.99 * m["tracking"][0]);
   EXPECT_LT(m["ga"][0], 0.5 * m["ga-thrust"][0]);
-  EXPECT_GT(m["fixed"][1], 0.5);                    // degrees
+  EXPECT_GT(m["fixed"][1], 0.5);  // degrees
   EXPECT_LT(m["ga-thrust"][1], 0.1 * m["fixed"][1]);
 }
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <filesystem>
 
-#include "tests/support/cli_helpers.hpp"
 #include "core/impulse/datamap.hpp"
 #include "studies/files/impulse_map_file.hpp"
+#include "tests/support/cli_helpers.hpp"
 
 using beamride::testing::read_file;
 using beamride::testing::run_beamride;

@@ -70,8 +70,8 @@ TEST(Registry, TakesConstraintsAsNloptSays) {
   for (const char* a : {"LN_COBYLA", "GN_ISRES", "LD_MMA", "LD_CCSAQ", "LD_SLSQP", "GN_ORIG_DIRECT",
                         "GN_ORIG_DIRECT_L", "AUGLAG", "LN_AUGLAG", "LD_AUGLAG_EQ"})
     EXPECT_TRUE(takes_constraints(json{{"kind", "nlopt"}, {"algorithm", a}})) << a;
-  for (const char* a : {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "GN_DIRECT_L", "GN_CRS2_LM", "LD_LBFGS",
-                        "GN_ESCH"})
+  for (const char* a :
+       {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "GN_DIRECT_L", "GN_CRS2_LM", "LD_LBFGS", "GN_ESCH"})
     EXPECT_FALSE(takes_constraints(json{{"kind", "nlopt"}, {"algorithm", a}})) << a;
 }
 

@@ -44,7 +44,8 @@ TEST(ReportCli, HtmlReportRendersInHeadlessChromium) {
   const std::string cmd = chromium +
                           " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
                           "--disable-background-networking --disable-component-update --disable-sync "
-                          "--user-data-dir=" + (t.path / "profile").string() +
+                          "--user-data-dir=" +
+                          (t.path / "profile").string() +
                           " --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom file://" +
                           (t.path / "report.html").string() + " >" + (t.path / "dom.html").string() + " 2>" +
                           (t.path / "console.txt").string();

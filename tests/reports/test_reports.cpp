@@ -205,5 +205,6 @@ TEST(Markdown, TextFromTheDatabaseCannotInjectHeadingsOrCells) {
   }
   EXPECT_EQ(table_rows, 2);
   EXPECT_EQ(provenance_rows, 1);
-  EXPECT_NE(md.find("first line second \\| line with &lt;b&gt;html&lt;/b&gt; third"), std::string::npos) << md;
+  EXPECT_NE(md.find("first line second \\| line with &lt;b&gt;html&lt;/b&gt; third"), std::string::npos)
+      << md;
 }

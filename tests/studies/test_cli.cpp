@@ -1,28 +1,28 @@
 // End-to-end tests of the beamride command line: run, resume, kill, bad input, queries (reports:
 // tests/reports/test_report_cli.cpp).
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 
 #include <chrono>
-#include <sstream>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "tests/support/cli_helpers.hpp"
 
 using beamride::testing::expect_consistent;
 using beamride::testing::many_masses_study;
+using beamride::testing::read_file;
 using beamride::testing::run_beamride;
 using beamride::testing::spawn_beamride;
-using beamride::testing::wait_for_complete_runs;
-using beamride::testing::read_file;
 using beamride::testing::sql_int;
 using beamride::testing::TempDir;
+using beamride::testing::wait_for_complete_runs;
 using beamride::testing::write_file;
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -30,7 +30,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
-
 
 }  // namespace
 
@@ -56,21 +55,25 @@ TEST(Cli, QuickstartRunsQueriesAndResumes) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 3);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 18);
-  r = run_beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db", "--format", "json"}, t.path);
+  r = run_beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db",
+                    "--format", "json"},
+                   t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(json::parse(r.out), json::parse(R"([{"n": 3}])"));
   r = run_beamride({"studies", "--db", "r.db"}, t.path);
   EXPECT_NE(r.out.find("quickstart"), std::string::npos);
   // Provenance: tool version, git commit and the file's hash on study and runs.
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE "
-                                     "length(r.git_commit) > 0 AND r.study_sha256 = s.file_sha256 AND length(s.file_sha256) = 64 "
-                                     "AND r.wall_s >= 0 AND r.finished_at IS NOT NULL"),
-            3);
+  EXPECT_EQ(
+      sql_int(t.path / "r.db",
+              "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE "
+              "length(r.git_commit) > 0 AND r.study_sha256 = s.file_sha256 AND length(s.file_sha256) = 64 "
+              "AND r.wall_s >= 0 AND r.finished_at IS NOT NULL"),
+      3);
   expect_consistent(t.path / "r.db");
 }
 
-// Every study shipped in studies/examples, studies/maps and studies/aero validates (paper-fig1.json shipped with
-// variant names the name rule refuses, and nothing ran it before its first real run).
+// Every study shipped in studies/examples, studies/maps and studies/aero validates (paper-fig1.json shipped
+// with variant names the name rule refuses, and nothing ran it before its first real run).
 TEST(Cli, EveryShippedStudyValidates) {
   TempDir dir;
   int checked = 0;
@@ -92,13 +95,15 @@ TEST(Cli, EveryShippedStudyValidates) {
 
 TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
   TempDir t;
-  const auto r = run_beamride({"scaling", "--mass", "0.0325", "--mass", "1", "--mass", "10", "--format", "json"}, t.path);
+  const auto r = run_beamride(
+      {"scaling", "--mass", "0.0325", "--mass", "1", "--mass", "10", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json rows = json::parse(r.out);
   ASSERT_EQ(rows.size(), 3u);
-  const std::set<std::string> expected = {"mass_kg", "mass_ratio", "radius_m", "area_m2", "energy_J", "Ixx_kgm2",
-                                          "Iyy_kgm2", "Izz_kgm2", "tstar_s", "interaction_time_s",
-                                          "limit_velocity_mps", "drag_term_ratio"};
+  const std::set<std::string> expected = {
+      "mass_kg",  "mass_ratio",         "radius_m",           "area_m2",
+      "energy_J", "Ixx_kgm2",           "Iyy_kgm2",           "Izz_kgm2",
+      "tstar_s",  "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
   for (const auto& row : rows) {
     std::set<std::string> keys;
     for (const auto& [k, _] : row.items()) keys.insert(k);
@@ -107,7 +112,8 @@ TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
   EXPECT_NEAR(rows[2].at("Ixx_kgm2").get<double>(), 9.66e-2, 0.005e-2);
   EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
   // Exponents overridable by flags: β = 1 gives drag ratio 1.
-  const auto b = run_beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);
+  const auto b =
+      run_beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);
   EXPECT_NEAR(json::parse(b.out)[0].at("drag_term_ratio").get<double>(), 1.0, 1e-12);
   EXPECT_EQ(run_beamride({"scaling", "--mass", "-1"}, t.path).status, 2);
   EXPECT_EQ(run_beamride({"scaling", "--mass", "0"}, t.path).status, 2);
@@ -129,20 +135,28 @@ TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   const std::vector<Case> cases = {
       {"malformed", R"({"name": "b", "kind": "scaling_theory", )", "well-formed JSON"},
       {"unknown-kind", R"({"name": "b", "kind": "warp_drive", "vehicle": "type200", "mass_kg": 1})", "/kind"},
-      {"unknown-field", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "masss": 2})", "/masss"},
-      {"wrong-type", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": "1 kg"})", "/mass_kg"},
-      {"negative-mass", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "matrix": {"mass_kg": [1, -0.5]}})", "/matrix/mass_kg/1"},
-      {"zero-mass", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 0})", "/mass_kg"},
+      {"unknown-field",
+       R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "masss": 2})",
+       "/masss"},
+      {"wrong-type", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": "1 kg"})",
+       "/mass_kg"},
+      {"negative-mass",
+       R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "matrix": {"mass_kg": [1, -0.5]}})",
+       "/matrix/mass_kg/1"},
+      {"zero-mass", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 0})",
+       "/mass_kg"},
       {"nan", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": NaN})", "/mass_kg"},
-      {"unknown-vehicle", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type999", "mass_kg": 1})", "type999"},
+      {"unknown-vehicle", R"({"name": "b", "kind": "scaling_theory", "vehicle": "type999", "mass_kg": 1})",
+       "type999"},
   };
   const std::string before = read_file(t.path / "r.db");
   const auto wal_before = fs::exists(t.path / "r.db-wal") ? fs::file_size(t.path / "r.db-wal") : 0;
   for (const auto& c : cases) {
     write_file(t.path / (c.name + ".json"), c.text);
     for (const char* cmd : {"run", "validate"}) {
-      const auto r = cmd == std::string("run") ? run_beamride({"run", c.name + ".json", "--db", "r.db"}, t.path)
-                                               : run_beamride({"validate", c.name + ".json"}, t.path);
+      const auto r = cmd == std::string("run")
+                         ? run_beamride({"run", c.name + ".json", "--db", "r.db"}, t.path)
+                         : run_beamride({"validate", c.name + ".json"}, t.path);
       EXPECT_EQ(r.status, 2) << c.name << ": " << r.err;
       EXPECT_NE(r.err.find(c.path_in_message), std::string::npos) << c.name << ": " << r.err;
       EXPECT_NE(r.err.find("expected"), std::string::npos) << c.name << ": " << r.err;
@@ -163,7 +177,8 @@ TEST(Cli, BadInputExitsTwoNamesThePathAndLeavesTheDatabaseUntouched) {
   const auto no_dir = run_beamride({"run", kQuickstart, "--db", "no/such/dir/r.db"}, t.path);
   EXPECT_EQ(no_dir.status, 2) << no_dir.err;
   EXPECT_NE(no_dir.err.find("--db"), std::string::npos) << no_dir.err;
-  EXPECT_EQ(run_beamride({"report", "quickstart", "--db", "r.db", "-o", "no/such/dir/r.html"}, t.path).status, 2);
+  EXPECT_EQ(run_beamride({"report", "quickstart", "--db", "r.db", "-o", "no/such/dir/r.html"}, t.path).status,
+            2);
   const auto no_vehicle = run_beamride({"scaling", "--mass", "1", "--vehicle", "type999"}, t.path);
   EXPECT_EQ(no_vehicle.status, 2) << no_vehicle.err;
   EXPECT_NE(no_vehicle.err.find("--vehicle"), std::string::npos) << no_vehicle.err;
@@ -173,9 +188,10 @@ TEST(Cli, QueryRefusesWrites) {
   TempDir t;
   ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
   const long long version = sql_int(t.path / "r.db", "PRAGMA user_version");
-  for (const char* sql : {"INSERT INTO metrics (run_id, name, value) VALUES (1, 'x', 1)", "UPDATE runs SET seed = 9",
-                          "DELETE FROM runs", "DROP TABLE runs", "ATTACH DATABASE 'other.db' AS o",
-                          "PRAGMA user_version = 99", "PRAGMA journal_mode = DELETE"}) {
+  for (const char* sql :
+       {"INSERT INTO metrics (run_id, name, value) VALUES (1, 'x', 1)", "UPDATE runs SET seed = 9",
+        "DELETE FROM runs", "DROP TABLE runs", "ATTACH DATABASE 'other.db' AS o", "PRAGMA user_version = 99",
+        "PRAGMA journal_mode = DELETE"}) {
     const auto r = run_beamride({"query", sql, "--db", "r.db"}, t.path);
     EXPECT_EQ(r.status, 2) << sql;
     EXPECT_NE(r.err.find("refused"), std::string::npos) << sql << ": " << r.err;
@@ -190,7 +206,8 @@ TEST(Cli, KilledRunResumesToACompleteConsistentDatabase) {
   TempDir t;
   const int n = 3000;
   write_file(t.path / "many.json", many_masses_study(n));
-  const pid_t pid = spawn_beamride({"run", "many.json", "--db", "r.db", "--jobs", "2", "--progress", "none"}, t.path);
+  const pid_t pid =
+      spawn_beamride({"run", "many.json", "--db", "r.db", "--jobs", "2", "--progress", "none"}, t.path);
   wait_for_complete_runs(t.path / "r.db", 100, pid);
   kill(pid, SIGKILL);
   int status = 0;
@@ -204,14 +221,18 @@ TEST(Cli, KilledRunResumesToACompleteConsistentDatabase) {
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), n * 18LL);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"), 0);
+  EXPECT_EQ(
+      sql_int(t.path / "r.db",
+              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"),
+      0);
   expect_consistent(t.path / "r.db");
 }
 
 TEST(Cli, InterruptStopsCleanly) {
   TempDir t;
   write_file(t.path / "many.json", many_masses_study(3000));
-  const pid_t pid = spawn_beamride({"run", "many.json", "--db", "r.db", "--jobs", "2", "--progress", "none"}, t.path);
+  const pid_t pid =
+      spawn_beamride({"run", "many.json", "--db", "r.db", "--jobs", "2", "--progress", "none"}, t.path);
   wait_for_complete_runs(t.path / "r.db", 50, pid);
   kill(pid, SIGINT);
   int status = 0;

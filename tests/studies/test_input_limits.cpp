@@ -7,10 +7,10 @@
 
 #include <atomic>
 #include <chrono>
-#include <functional>
-#include <optional>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 #include <thread>

@@ -2,9 +2,9 @@
 // with rank 0 the only writer and the runs executed by the worker ranks; a rank that dies loses
 // no completed run.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/wait.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -23,10 +23,14 @@ TEST(Mpi, SameResultsAsTheThreadExecutor) {
   const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
                           BEAMRIDE_BINARY + " run " + study + " --db mpi.db --progress none >mpi.out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "mpi.out");
-  const auto a = run_beamride({"metrics", "--study", "quickstart", "--db", "threads.db", "--format", "json"}, t.path);
-  const auto b = run_beamride({"metrics", "--study", "quickstart", "--db", "mpi.db", "--format", "json"}, t.path);
+  const auto a =
+      run_beamride({"metrics", "--study", "quickstart", "--db", "threads.db", "--format", "json"}, t.path);
+  const auto b =
+      run_beamride({"metrics", "--study", "quickstart", "--db", "mpi.db", "--format", "json"}, t.path);
   EXPECT_EQ(json::parse(a.out), json::parse(b.out));
-  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs WHERE status = 'complete' AND worker LIKE '%/rank%'"), 3);
+  EXPECT_EQ(sql_int(t.path / "mpi.db",
+                    "SELECT count(*) FROM runs WHERE status = 'complete' AND worker LIKE '%/rank%'"),
+            3);
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs WHERE worker LIKE '%/rank0'"), 0);
   // Resume under MPI: nothing left to do.
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "mpi.out");
@@ -38,40 +42,49 @@ TEST(Mpi, SameResultsAsTheThreadExecutor) {
 // the thread pool bit for bit, each point computed once, and a rerun computes nothing.
 // A GA shroud-length design on tiny axisymmetric pulses (0.1 s each at 6 cells per radius).
 json pulse_design_study(int population, int children, int generations) {
-  return {{"name", "pd"},
-          {"description", "pulse_design over MPI ranks"},
-          {"kind", "pulse_design"},
-          {"pulse",
-           {{"vehicle", "type200"},
-            {"resolution", 6},
-            {"mode", "axisymmetric"},
-            {"max_tstar", 8},
-            {"rings", 12},
-            {"azimuths", 16}}},
-          {"design", json::array({{{"name", "shroud_length_m"}, {"lower", 0.012}, {"upper", 0.03}}})},
-          {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
-          {"optimizer",
-           {{"kind", "ga"}, {"population", population}, {"children", children}, {"generations", generations}}},
-          {"seeds", {1}}};
+  return {
+      {"name", "pd"},
+      {"description", "pulse_design over MPI ranks"},
+      {"kind", "pulse_design"},
+      {"pulse",
+       {{"vehicle", "type200"},
+        {"resolution", 6},
+        {"mode", "axisymmetric"},
+        {"max_tstar", 8},
+        {"rings", 12},
+        {"azimuths", 16}}},
+      {"design", json::array({{{"name", "shroud_length_m"}, {"lower", 0.012}, {"upper", 0.03}}})},
+      {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
+      {"optimizer",
+       {{"kind", "ga"}, {"population", population}, {"children", children}, {"generations", generations}}},
+      {"seeds", {1}}};
 }
 
 // Every evaluation of the database, exactly: seq, x, f, status.
 const char* const kHistory =
-    "SELECT group_concat(e.seq || ':' || printf('%.17g', x.value) || '=' || ifnull(printf('%.17g', e.f), 'null') || "
-    "e.status, ';') FROM evaluations e JOIN evaluation_x x ON x.run_id = e.run_id AND x.seq = e.seq ORDER BY e.seq";
+    "SELECT group_concat(e.seq || ':' || printf('%.17g', x.value) || '=' || ifnull(printf('%.17g', e.f), "
+    "'null') || "
+    "e.status, ';') FROM evaluations e JOIN evaluation_x x ON x.run_id = e.run_id AND x.seq = e.seq ORDER BY "
+    "e.seq";
 
 TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   TempDir t;
   write_file(t.path / "pd.json", pulse_design_study(4, 2, 2).dump());
-  ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "threads.db", "--progress", "none", "--cores", "2"}, t.path).status, 0);
-  const std::string cmd = "cd " + t.path.string() +
-                          " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " + BEAMRIDE_BINARY +
-                          " run pd.json --db mpi.db --progress none --cores 3 >mpi.out 2>&1";
+  ASSERT_EQ(
+      run_beamride({"run", "pd.json", "--db", "threads.db", "--progress", "none", "--cores", "2"}, t.path)
+          .status,
+      0);
+  const std::string cmd =
+      "cd " + t.path.string() + " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " +
+      BEAMRIDE_BINARY + " run pd.json --db mpi.db --progress none --cores 3 >mpi.out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "mpi.out");
   // Every pulse ran on a worker rank with the rank's 3 flow-solver threads (rank 0's thread pool
   // would have split 3 cores 2 + 1 between a GA batch's two pulses).
-  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads' AND value != 3"), 0);
-  EXPECT_GT(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads'"), 0);
+  EXPECT_EQ(sql_int(t.path / "mpi.db",
+                    "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads' AND value != 3"),
+            0);
+  EXPECT_GT(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache_values WHERE name = 'threads'"),
+            0);
   const char* history = kHistory;
   EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluations"), 8);
@@ -79,12 +92,14 @@ TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   const long long computed = sql_int(t.path / "threads.db", "SELECT count(*) FROM evaluation_cache");
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache"), computed);
   // The best design and its value are the thread run's.
-  const char* best = "SELECT group_concat(m.name || '=' || printf('%.17g', m.value), ';') FROM metrics m "
-                     "WHERE m.name LIKE 'best%' ORDER BY m.name";
+  const char* best =
+      "SELECT group_concat(m.name || '=' || printf('%.17g', m.value), ';') FROM metrics m "
+      "WHERE m.name LIKE 'best%' ORDER BY m.name";
   EXPECT_EQ(sql_text(t.path / "mpi.db", best), sql_text(t.path / "threads.db", best));
   // A fresh run of the study over MPI reads every point from the cache: no new entry.
-  const std::string again = "cd " + t.path.string() + " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " +
-                            BEAMRIDE_BINARY + " run pd.json --db mpi.db --fresh --progress none --cores 1 >mpi.out 2>&1";
+  const std::string again =
+      "cd " + t.path.string() + " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n 3 " +
+      BEAMRIDE_BINARY + " run pd.json --db mpi.db --fresh --progress none --cores 1 >mpi.out 2>&1";
   ASSERT_EQ(std::system(again.c_str()), 0) << read_file(t.path / "mpi.out");
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM evaluation_cache"), computed);
   EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
@@ -98,7 +113,8 @@ pid_t find_rank(int rank, const std::string& marker) {
     const std::string name = entry.path().filename();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
     std::ifstream cmd(entry.path() / "cmdline"), env(entry.path() / "environ");
-    std::string cmdline((std::istreambuf_iterator<char>(cmd)), {}), environ((std::istreambuf_iterator<char>(env)), {});
+    std::string cmdline((std::istreambuf_iterator<char>(cmd)), {}),
+        environ((std::istreambuf_iterator<char>(env)), {});
     if (cmdline.find(marker) == std::string::npos || cmdline.find("mpirun") != std::string::npos) continue;
     if (environ.find(std::string("OMPI_COMM_WORLD_RANK=") + std::to_string(rank) + '\0') != std::string::npos)
       return static_cast<pid_t>(std::stol(name));
@@ -108,8 +124,8 @@ pid_t find_rank(int rank, const std::string& marker) {
 
 // Waits (up to 60 s) until `count_sql` on dir/db gives at least `at_least`, then SIGKILLs MPI rank 1
 // of the job writing db. Returns the count seen (below at_least: it never got there, nothing killed).
-long long kill_rank1_once(const std::filesystem::path& dir, const std::string& db, const std::string& count_sql,
-                          long long at_least) {
+long long kill_rank1_once(const std::filesystem::path& dir, const std::string& db,
+                          const std::string& count_sql, long long at_least) {
   long long seen = 0;
   for (int i = 0; i < 6000 && seen < at_least; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -131,12 +147,15 @@ TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
   write_file(t.path / "flights.json", ga_flights_study(16));
   const std::string db = "dying-rank.db";
   const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
-                          BEAMRIDE_BINARY + " run flights.json --db " + db + " --progress plain >mpi.out 2>&1";
+                          BEAMRIDE_BINARY + " run flights.json --db " + db +
+                          " --progress plain >mpi.out 2>&1";
   std::thread job([&] { std::system(cmd.c_str()); });
   // Once some runs are complete, rank 1 dies (SIGKILL) with a run in flight.
-  const long long before = kill_rank1_once(t.path, db, "SELECT count(*) FROM runs WHERE status = 'complete'", 2);
+  const long long before =
+      kill_rank1_once(t.path, db, "SELECT count(*) FROM runs WHERE status = 'complete'", 2);
   if (before < 2) job.join();
-  ASSERT_GE(before, 2) << "no run completed in 60 s, or no rank 1 found (-1): " << read_file(t.path / "mpi.out");
+  ASSERT_GE(before, 2) << "no run completed in 60 s, or no rank 1 found (-1): "
+                       << read_file(t.path / "mpi.out");
   job.join();  // mpirun sends the other ranks SIGTERM, then SIGKILL
   const std::string log = read_file(t.path / "mpi.out");
   // Every run complete before the death is still complete; rank 0 got SIGTERM in time to record
@@ -144,8 +163,9 @@ TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
   EXPECT_GE(sql_int(t.path / db, "SELECT count(*) FROM runs WHERE status = 'complete'"), before) << log;
   EXPECT_LT(sql_int(t.path / db, "SELECT count(*) FROM runs WHERE status = 'complete'"), 16) << log;
   EXPECT_EQ(sql_int(t.path / db, "SELECT count(*) FROM runs WHERE status = 'running'"), 0) << log;
-  EXPECT_EQ(sql_int(t.path / db, "SELECT count(*) FROM runs WHERE status = 'interrupted' AND error LIKE '%MPI job%' AND "
-                                 "worker LIKE '%/rank1'"),
+  EXPECT_EQ(sql_int(t.path / db,
+                    "SELECT count(*) FROM runs WHERE status = 'interrupted' AND error LIKE '%MPI job%' AND "
+                    "worker LIKE '%/rank1'"),
             1)
       << log;
   EXPECT_EQ(sql_int(t.path / db, "SELECT status = 'interrupted' FROM studies"), 1) << log;
@@ -169,11 +189,14 @@ TEST(Mpi, AWorkerThatDiesLosesNoCompletedRun) {
 TEST(Mpi, PulseDesignWhoseWorkerDiesResumesFromItsCache) {
   TempDir t;
   write_file(t.path / "pd.json", pulse_design_study(6, 4, 6).dump());  // 6 + 6 x 4 points
-  ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "whole.db", "--progress", "none", "--cores", "2"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", "pd.json", "--db", "whole.db", "--progress", "none", "--cores", "2"}, t.path)
+                .status,
+            0);
   const long long computed = sql_int(t.path / "whole.db", "SELECT count(*) FROM evaluation_cache");
   const std::string db = "pd-dying-rank.db";
   const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
-                          BEAMRIDE_BINARY + " run pd.json --db " + db + " --cores 1 --progress none >mpi.out 2>&1";
+                          BEAMRIDE_BINARY + " run pd.json --db " + db +
+                          " --cores 1 --progress none >mpi.out 2>&1";
   std::thread job([&] { std::system(cmd.c_str()); });
   const long long before = kill_rank1_once(t.path, db, "SELECT count(*) FROM evaluation_cache", 4);
   if (before < 4) job.join();
@@ -191,30 +214,39 @@ TEST(Mpi, PulseDesignWhoseWorkerDiesResumesFromItsCache) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_text(t.path / db, kHistory), sql_text(t.path / "whole.db", kHistory));
   EXPECT_EQ(sql_int(t.path / db, "SELECT count(*) FROM evaluation_cache"), computed);
-  EXPECT_EQ(sql_int(t.path / db,
-                    "SELECT value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status = 'complete' AND "
-                    "m.name = 'computed_evaluations'"),
-            computed - kept);
+  EXPECT_EQ(
+      sql_int(t.path / db,
+              "SELECT value FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status = 'complete' AND "
+              "m.name = 'computed_evaluations'"),
+      computed - kept);
 }
 
 // A tiny CFD data-map (studies of kind datamap: one coupled pulse per node, docs/datamap.md) over MPI
 // ranks gives the same map as the thread executor, bitwise.
 TEST(Mpi, DatamapBuildEqualsTheThreadBuild) {
   TempDir t;
-  const json study = {{"name", "tiny"},       {"kind", "datamap"},    {"vehicle", "type200"},
-                      {"resolution", 6},      {"max_tstar", 3},       {"end_quiet_tstar", 1},
-                      {"rings", 24},          {"azimuths", 32},       {"threads", 1},
-                      {"axes", {{"y_m", {-0.03, 0.0, 0.03}}, {"z_m", {0.0}}, {"tilt_deg", {0, 2}}}}};
+  const json study = {
+      {"name", "tiny"},       {"kind", "datamap"},
+      {"vehicle", "type200"}, {"resolution", 6},
+      {"max_tstar", 3},       {"end_quiet_tstar", 1},
+      {"rings", 24},          {"azimuths", 32},
+      {"threads", 1},         {"axes", {{"y_m", {-0.03, 0.0, 0.03}}, {"z_m", {0.0}}, {"tilt_deg", {0, 2}}}}};
   write_file(t.path / "tiny.json", study.dump());
-  ASSERT_EQ(run_beamride({"run", "tiny.json", "--db", "threads.db", "--jobs", "2", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(
+      run_beamride({"run", "tiny.json", "--db", "threads.db", "--jobs", "2", "--progress", "none"}, t.path)
+          .status,
+      0);
   const std::string cmd = "cd " + t.path.string() + " && mpirun --allow-run-as-root --oversubscribe -n 3 " +
                           BEAMRIDE_BINARY + " run tiny.json --db mpi.db --progress none >mpi.out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "mpi.out");
-  EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs WHERE status = 'complete' AND worker LIKE '%/rank%'"), 5);
+  EXPECT_EQ(sql_int(t.path / "mpi.db",
+                    "SELECT count(*) FROM runs WHERE status = 'complete' AND worker LIKE '%/rank%'"),
+            5);
   json maps[2];
   for (int i = 0; i < 2; ++i) {
     const std::string db = i == 0 ? "threads.db" : "mpi.db", out = "m" + std::to_string(i) + ".json";
-    const auto r = run_beamride({"datamap", "build", "--builder", "cfd", "--from-study", "tiny", "--db", db, "-o", out}, t.path);
+    const auto r = run_beamride(
+        {"datamap", "build", "--builder", "cfd", "--from-study", "tiny", "--db", db, "-o", out}, t.path);
     ASSERT_EQ(r.status, 0) << r.err;
     maps[i] = json::parse(read_file(t.path / out));
   }

@@ -116,7 +116,8 @@ TEST(PulseDesign, TheSamePointIsComputedOnceAndAChangedResolutionMisses) {
 // Starts beamride, kills it (SIGKILL) once `entries` evaluations are in the cache.
 long long run_and_kill(const fs::path& dir, const std::string& file, const std::string& db,
                        long long entries) {
-  const pid_t pid = spawn_beamride({"run", file, "--db", db, "--progress", "none", "--cores", "1"}, dir, ".killed");
+  const pid_t pid =
+      spawn_beamride({"run", file, "--db", db, "--progress", "none", "--cores", "1"}, dir, ".killed");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
   long long n = 0;
   while (std::chrono::steady_clock::now() < deadline) {

@@ -2,8 +2,8 @@
 // process writes, a killed 30,000-run study resumed, two processes sharing one study on one
 // database, and merge's refusals.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signal.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <set>
@@ -24,18 +24,25 @@ std::vector<std::string> results(const fs::path& db) {
   auto add = [&](const std::string& sql) {
     for (auto& row : sql_rows(db, sql)) out.push_back(std::move(row));
   };
-  add("SELECT s.name, s.kind, s.file_sha256, s.definition, s.runs_expected, s.status FROM studies s ORDER BY s.name");
-  add("SELECT r.run_key, r.run_index, r.variant, r.seed, r.params, r.status, r.error, r.study_sha256 FROM runs r "
+  add("SELECT s.name, s.kind, s.file_sha256, s.definition, s.runs_expected, s.status FROM studies s ORDER BY "
+      "s.name");
+  add("SELECT r.run_key, r.run_index, r.variant, r.seed, r.params, r.status, r.error, r.study_sha256 FROM "
+      "runs r "
       "ORDER BY r.run_key");
-  add("SELECT r.run_key, p.name, p.in_matrix, p.value, p.text FROM run_params p JOIN runs r ON r.id = p.run_id ORDER "
+  add("SELECT r.run_key, p.name, p.in_matrix, p.value, p.text FROM run_params p JOIN runs r ON r.id = "
+      "p.run_id ORDER "
       "BY r.run_key, p.name");
-  add("SELECT r.run_key, m.name, m.value, m.text, m.seq FROM metrics m JOIN runs r ON r.id = m.run_id WHERE m.name "
+  add("SELECT r.run_key, m.name, m.value, m.text, m.seq FROM metrics m JOIN runs r ON r.id = m.run_id WHERE "
+      "m.name "
       "NOT LIKE '%wall%' ORDER BY r.run_key, m.name");
-  add("SELECT r.run_key, e.seq, e.pulse, e.f, e.status, e.message, e.nx, e.x0, e.x1, e.x2, e.x3 FROM evaluations e "
+  add("SELECT r.run_key, e.seq, e.pulse, e.f, e.status, e.message, e.nx, e.x0, e.x1, e.x2, e.x3 FROM "
+      "evaluations e "
       "JOIN runs r ON r.id = e.run_id ORDER BY r.run_key, e.seq");
-  add("SELECT r.run_key, x.seq, x.i, x.value FROM evaluation_x_rest x JOIN runs r ON r.id = x.run_id ORDER BY "
+  add("SELECT r.run_key, x.seq, x.i, x.value FROM evaluation_x_rest x JOIN runs r ON r.id = x.run_id ORDER "
+      "BY "
       "r.run_key, x.seq, x.i");
-  add("SELECT r.run_key, x.seq, x.name, x.value FROM evaluation_extras x JOIN runs r ON r.id = x.run_id ORDER BY "
+  add("SELECT r.run_key, x.seq, x.name, x.value FROM evaluation_extras x JOIN runs r ON r.id = x.run_id "
+      "ORDER BY "
       "r.run_key, x.seq, x.name");
   return out;
 }
@@ -69,7 +76,8 @@ TEST(Shards, TheShardsOfAStudyMergeIntoWhatOneProcessWrites) {
   EXPECT_EQ(wait_for_exit(tasks[1]), 128 + SIGKILL);
   EXPECT_EQ(wait_for_exit(tasks[0]), 0);
   EXPECT_EQ(wait_for_exit(tasks[2]), 0);
-  const long long partial = sql_int(t.path / "shard-1.db", "SELECT count(*) FROM runs WHERE status = 'complete'");
+  const long long partial =
+      sql_int(t.path / "shard-1.db", "SELECT count(*) FROM runs WHERE status = 'complete'");
   const long long slice = sql_int(t.path / "single.db", "SELECT count(*) FROM runs") -
                           sql_int(t.path / "shard-0.db", "SELECT count(*) FROM runs") -
                           sql_int(t.path / "shard-2.db", "SELECT count(*) FROM runs");
@@ -77,9 +85,10 @@ TEST(Shards, TheShardsOfAStudyMergeIntoWhatOneProcessWrites) {
   // Merging now gives an incomplete study; the rerun task completes it; merging again fills it in.
   ASSERT_EQ(run_beamride({"merge", "merged.db", "shard-0.db", "shard-1.db", "shard-2.db"}, t.path).status, 0);
   EXPECT_EQ(sql_int(t.path / "merged.db", "SELECT status = 'interrupted' FROM studies"), 1);
-  ASSERT_EQ(run_beamride({"run", "many.json", "--shard", "1/3", "--db", "shard-1.db", "--progress", "none"}, t.path)
-                .status,
-            0);
+  ASSERT_EQ(
+      run_beamride({"run", "many.json", "--shard", "1/3", "--db", "shard-1.db", "--progress", "none"}, t.path)
+          .status,
+      0);
   ASSERT_EQ(run_beamride({"merge", "merged.db", "shard-0.db", "shard-1.db", "shard-2.db"}, t.path).status, 0);
   // Disjoint slices of about a third each, together the whole study.
   for (int k = 0; k < 3; ++k) {
@@ -162,15 +171,20 @@ TEST(Scale, AKilledStudyOf30000RunsResumesToEveryRunExactlyOnce) {
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 18LL * n);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"), 0);
+  EXPECT_EQ(
+      sql_int(t.path / "r.db",
+              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"),
+      0);
   // The runs completed before the kill were not redone.
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts = 1"), n - (sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1")));
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts = 1"),
+            n - (sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1")));
   EXPECT_GE(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts = 1"), done);
   // ... row for row: every run complete before the kill is still there, unchanged, and only the runs
   // left open by the kill were attempted again.
   const auto after = sql_rows(t.path / "r.db", kept);
   const std::set<std::string> now(after.begin(), after.end());
-  EXPECT_EQ(std::count_if(complete.begin(), complete.end(), [&](const std::string& row) { return now.count(row) == 1; }),
+  EXPECT_EQ(std::count_if(complete.begin(), complete.end(),
+                          [&](const std::string& row) { return now.count(row) == 1; }),
             static_cast<std::ptrdiff_t>(complete.size()));
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1"), open);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT status = 'complete' FROM studies"), 1);
@@ -181,13 +195,17 @@ TEST(Claiming, TwoProcessesOnOneStudyCompleteItExactlyOnce) {
   TempDir t;
   // Flights of a few hundred milliseconds: each process claims a run or two at a time.
   write_file(t.path / "flights.json", ga_flights_study(12));
-  const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"}, t.path, "a");
-  const pid_t b = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"}, t.path, "b");
+  const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
+                                 t.path, "a");
+  const pid_t b = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
+                                 t.path, "b");
   EXPECT_EQ(wait_for_exit(a), 0) << read_file(t.path / "a.err");
   EXPECT_EQ(wait_for_exit(b), 0) << read_file(t.path / "b.err");
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 12);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete' AND attempts = 1"), 12);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(DISTINCT holder) FROM runs"), 2) << "both processes ran some";
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete' AND attempts = 1"),
+            12);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(DISTINCT holder) FROM runs"), 2)
+      << "both processes ran some";
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM holders"), 0);  // both unregistered
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT status = 'complete' FROM studies"), 1);
   expect_consistent(t.path / "r.db");
@@ -196,12 +214,16 @@ TEST(Claiming, TwoProcessesOnOneStudyCompleteItExactlyOnce) {
 TEST(Claiming, WhenOneOfTwoProcessesDiesTheOtherTakesItsRunsOver) {
   TempDir t;
   write_file(t.path / "flights.json", ga_flights_study(8));
-  const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"}, t.path, "a");
+  const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
+                                 t.path, "a");
   wait_for_complete_runs(t.path / "r.db", 1, a);
-  const pid_t b = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"}, t.path, "b");
+  const pid_t b = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
+                                 t.path, "b");
   // Kill a while it holds a run in flight (and maybe one claimed ahead).
-  const std::string held = "SELECT count(*) FROM runs r JOIN holders h ON h.id = r.holder WHERE r.status = 'running' AND h.pid = " +
-                           std::to_string(a);
+  const std::string held =
+      "SELECT count(*) FROM runs r JOIN holders h ON h.id = r.holder WHERE r.status = 'running' AND h.pid "
+      "= " +
+      std::to_string(a);
   long long holding = 0;
   for (int i = 0; i < 3000 && holding == 0; ++i) {
     holding = sql_int(t.path / "r.db", held);
@@ -213,7 +235,8 @@ TEST(Claiming, WhenOneOfTwoProcessesDiesTheOtherTakesItsRunsOver) {
   EXPECT_EQ(wait_for_exit(b), 0) << read_file(t.path / "b.err");
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 8);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 8);
-  EXPECT_GE(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1"), 1) << "b took over a's run";
+  EXPECT_GE(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1"), 1)
+      << "b took over a's run";
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT status = 'complete' FROM studies"), 1);
   expect_consistent(t.path / "r.db");
 }
@@ -242,19 +265,20 @@ fi
   fs::permissions(t.path / "bin" / "sbatch", fs::perms::owner_all);
   const std::string cmd = "cd " + t.path.string() + " && PATH=" + (t.path / "bin").string() + ":$PATH bash " +
                           BEAMRIDE_SOURCE_DIR "/scripts/slurm-array.sh --beamride " BEAMRIDE_BINARY
-                          " many.json 4 merged.db -- --time=00:10:00 >script.out 2>&1";
+                                              " many.json 4 merged.db -- --time=00:10:00 >script.out 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(t.path / "script.out");
   const std::string calls = read_file(t.path / "bin" / "calls");
   EXPECT_NE(calls.find("--array=0-3 --time=00:10:00"), std::string::npos) << calls;
   EXPECT_NE(calls.find("--dependency=afterany:1001 --time=00:10:00"), std::string::npos) << calls;
-  for (int k = 0; k < 4; ++k) EXPECT_TRUE(fs::exists(t.path / "merged.shards" / ("shard-" + std::to_string(k) + ".db")));
+  for (int k = 0; k < 4; ++k)
+    EXPECT_TRUE(fs::exists(t.path / "merged.shards" / ("shard-" + std::to_string(k) + ".db")));
   EXPECT_EQ(results(t.path / "merged.db"), results(t.path / "single.db"));
   // Bad input is refused before anything is submitted.
   write_file(t.path / "bin" / "calls", "");
   write_file(t.path / "bad.json", R"({"name": "bad", "kind": "scaling_theory"})");
   const std::string bad = "cd " + t.path.string() + " && PATH=" + (t.path / "bin").string() + ":$PATH bash " +
                           BEAMRIDE_SOURCE_DIR "/scripts/slurm-array.sh --beamride " BEAMRIDE_BINARY
-                          " bad.json 4 bad.db >bad.out 2>&1";
+                                              " bad.json 4 bad.db >bad.out 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
   EXPECT_EQ(read_file(t.path / "bin" / "calls"), "");
 }

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "studies/files/input_error.hpp"
-#include "studies/files/vehicle_file.hpp"
-#include "studies/files/validator.hpp"
 #include "studies/files/study.hpp"
+#include "studies/files/validator.hpp"
+#include "studies/files/vehicle_file.hpp"
 #include "studies/kinds/datamap/map_study.hpp"
 #include "studies/kinds/evaluation_services.hpp"
 
@@ -27,7 +27,9 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-Study parse(const std::string& text) { return parse_study(parse_json_text(text, "t.json"), "t.json", "h"); }
+Study parse(const std::string& text) {
+  return parse_study(parse_json_text(text, "t.json"), "t.json", "h");
+}
 
 // The issues of an invalid study, or an empty list.
 std::vector<InputIssue> issues_of(const std::string& text) {
@@ -90,7 +92,8 @@ TEST(Study, BadInputNamesThePath) {
   };
   const Case cases[] = {
       {R"({"name": "x", "kind": "nope", "vehicle": "type200", "mass_kg": 1})", "/kind"},
-      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "colour": 2})", "/colour"},
+      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "colour": 2})",
+       "/colour"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": "heavy"})", "/mass_kg"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "matrix": {"mass_kg": [1, -2]}})",
        "/matrix/mass_kg/1"},
@@ -99,19 +102,25 @@ TEST(Study, BadInputNamesThePath) {
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": NaN})", "/mass_kg"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1e999})", "/mass_kg"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200"})", "/mass_kg"},
-      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "seeds": [1.5]})", "/seeds/0"},
+      {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, "seeds": [1.5]})",
+       "/seeds/0"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,
-           "variants": [{"name": "a", "area_exponent": "big"}]})", "/variants/0/area_exponent"},
+           "variants": [{"name": "a", "area_exponent": "big"}]})",
+       "/variants/0/area_exponent"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,
-           "variants": [{"name": "a"}, {"name": "a"}]})", "/variants/1/name"},
+           "variants": [{"name": "a"}, {"name": "a"}]})",
+       "/variants/1/name"},
       // Files a study names, and checks made per run, are reported at the field of the study file.
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "no-such-vehicle", "mass_kg": 1})", "/vehicle"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,
-           "variants": [{"name": "a"}, {"name": "b", "vehicle": "no-such-vehicle"}]})", "/variants/1/vehicle"},
+           "variants": [{"name": "a"}, {"name": "b", "vehicle": "no-such-vehicle"}]})",
+       "/variants/1/vehicle"},
       {R"({"name": "x", "kind": "flight", "vehicle": "type200", "map": "no-such.map.json",
-           "controller": {"kind": "fixed"}})", "/map"},
+           "controller": {"kind": "fixed"}})",
+       "/map"},
       {R"({"name": "x", "kind": "optimizer_benchmark", "function": "sphere", "dimension": 3,
-           "variants": [{"name": "a", "optimizer": {"kind": "ga"}, "start": [1, 2]}]})", "/variants/0/start"},
+           "variants": [{"name": "a", "optimizer": {"kind": "ga"}, "start": [1, 2]}]})",
+       "/variants/0/start"},
       {R"({"kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1})", "/name"},
       {R"({"name": "x", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1,)", ""},
   };
@@ -124,8 +133,8 @@ TEST(Study, BadInputNamesThePath) {
 }
 
 TEST(Study, SeveralErrorsAtOnce) {
-  const auto issues = issues_of(
-      R"({"name": "x", "kind": "scaling_theory", "vehicle": 3, "mass_kg": -1, "extra": true})");
+  const auto issues =
+      issues_of(R"({"name": "x", "kind": "scaling_theory", "vehicle": 3, "mass_kg": -1, "extra": true})");
   EXPECT_TRUE(has_path(issues, "/vehicle"));
   EXPECT_TRUE(has_path(issues, "/mass_kg"));
   EXPECT_TRUE(has_path(issues, "/extra"));
@@ -170,7 +179,8 @@ TEST(EmbeddedSchema, ReferencesToOtherSchemaFilesAreInlined) {
   ASSERT_TRUE(s.contains("$defs"));
   EXPECT_TRUE(s["$defs"].contains("optimizer"));
   // A bad optimizer inside a study is reported at its path through the inlined schema.
-  const auto issues = issues_of(R"({"name": "b", "kind": "optimizer_benchmark", "function": "sphere", "dimension": 2,
+  const auto issues =
+      issues_of(R"({"name": "b", "kind": "optimizer_benchmark", "function": "sphere", "dimension": 2,
     "optimizer": {"kind": "nlopt", "algorithm": 7}})");
   ASSERT_FALSE(issues.empty());
   EXPECT_TRUE(has_path(issues, "/optimizer/algorithm")) << issues[0].to_string();
@@ -195,10 +205,11 @@ TEST(Study, RunKeysAreThoseOfEarlierVersions) {
   // Keys written by beamride before issue 16 (tests/db/fixtures/schema-v1.db): resume depends on them.
   const Study s = parse(kGood);
   EXPECT_EQ(s.runs[0].run_key, "6753242267516dceb1cfeed551eb34c6");
-  EXPECT_EQ(make_run_key("optimizer_benchmark", "nm",
-                         json::parse(R"({"dimension":2,"function":"sphere","optimizer":{"algorithm":"LN_NELDERMEAD",)"
-                                     R"("kind":"nlopt","max_evals":25}})"),
-                         1),
+  EXPECT_EQ(make_run_key(
+                "optimizer_benchmark", "nm",
+                json::parse(R"({"dimension":2,"function":"sphere","optimizer":{"algorithm":"LN_NELDERMEAD",)"
+                            R"("kind":"nlopt","max_evals":25}})"),
+                1),
             "5e494941791d3574c517aaae8c0ef210");
 }
 
@@ -207,11 +218,15 @@ TEST(Study, TheVehicleFileIsReadOncePerStudy) {
   const fs::path dir = fs::temp_directory_path() / ("beamride-cache-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path vehicle = dir / "v.json";
-  fs::copy_file(BEAMRIDE_SOURCE_DIR "/studies/vehicles/type200.json", vehicle, fs::copy_options::overwrite_existing);
+  fs::copy_file(BEAMRIDE_SOURCE_DIR "/studies/vehicles/type200.json", vehicle,
+                fs::copy_options::overwrite_existing);
   json masses = json::array();
   for (int i = 0; i < 1000; ++i) masses.push_back(0.01 + 0.001 * i);
-  const json doc = {{"name", "many"}, {"kind", "scaling_theory"}, {"vehicle", vehicle.string()},
-                    {"matrix", {{"mass_kg", masses}}}, {"seeds", {1}}};
+  const json doc = {{"name", "many"},
+                    {"kind", "scaling_theory"},
+                    {"vehicle", vehicle.string()},
+                    {"matrix", {{"mass_kg", masses}}},
+                    {"seeds", {1}}};
   const std::size_t before = vehicle_file_loads();
   EXPECT_EQ(parse_study(doc, "t.json", "h").runs.size(), 1000u);
   EXPECT_EQ(vehicle_file_loads(), before + 1);
@@ -234,8 +249,9 @@ TEST(Study, TheVehicleFileIsReadOncePerStudy) {
 // spin_coupling or with viscous walls spinning with the vehicle (the mirror image of a spin is the
 // opposite spin) every z node is computed (before, a viscous map took the z < 0 nodes as mirrors).
 TEST(DatamapStudy, NoMirroredNodesWhenTheWallsSpin) {
-  const nlohmann::json base = {{"vehicle", "type200"},
-                               {"axes", {{"y_m", {-0.01, 0.0, 0.01}}, {"z_m", {-0.01, 0.0, 0.01}}, {"tilt_deg", {0, 2}}}}};
+  const nlohmann::json base = {
+      {"vehicle", "type200"},
+      {"axes", {{"y_m", {-0.01, 0.0, 0.01}}, {"z_m", {-0.01, 0.0, 0.01}}, {"tilt_deg", {0, 2}}}}};
   const auto computed = [&](const nlohmann::json& extra) {
     nlohmann::json p = base;
     p.update(extra);

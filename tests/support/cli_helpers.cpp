@@ -2,17 +2,17 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <spawn.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <fstream>
-#include <thread>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 extern char** environ;
 
@@ -33,7 +33,9 @@ TempDir::TempDir() {
   std::filesystem::remove_all(path);
   std::filesystem::create_directories(path);
 }
-TempDir::~TempDir() { std::filesystem::remove_all(path); }
+TempDir::~TempDir() {
+  std::filesystem::remove_all(path);
+}
 
 void write_file(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p, std::ios::binary);
@@ -54,8 +56,10 @@ CommandResult run_beamride(const std::vector<std::string>& args, const std::file
   cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
   const int raw = std::system(cmd.c_str());
   CommandResult r;
-  if (WIFEXITED(raw)) r.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw)) r.status = 128 + WTERMSIG(raw);
+  if (WIFEXITED(raw))
+    r.status = WEXITSTATUS(raw);
+  else if (WIFSIGNALED(raw))
+    r.status = 128 + WTERMSIG(raw);
   r.out = read_file(out);
   r.err = read_file(err);
   return r;
@@ -117,7 +121,8 @@ std::string sql_text(const std::filesystem::path& db, const std::string& sql) {
   return v;
 }
 
-pid_t spawn_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir, const std::string& log) {
+pid_t spawn_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir,
+                     const std::string& log) {
   std::vector<std::string> argv_s = {BEAMRIDE_BINARY};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -126,8 +131,10 @@ pid_t spawn_beamride(const std::vector<std::string>& args, const std::filesystem
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, (dir / (log + ".out")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, (dir / (log + ".err")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, (dir / (log + ".out")).c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_addopen(&fa, 2, (dir / (log + ".err")).c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   const auto cwd = std::filesystem::current_path();
   std::filesystem::current_path(dir);
   pid_t pid = -1;
@@ -164,41 +171,53 @@ int wait_for_exit(pid_t pid) {
 std::string many_masses_study(int n, const std::string& name) {
   nlohmann::json masses = nlohmann::json::array();
   for (int i = 0; i < n; ++i) masses.push_back(0.01 + 0.001 * i);
-  return nlohmann::json{{"name", name}, {"kind", "scaling_theory"}, {"vehicle", "type200"},
-                        {"matrix", {{"mass_kg", masses}}}, {"seeds", {1}}}
+  return nlohmann::json{{"name", name},
+                        {"kind", "scaling_theory"},
+                        {"vehicle", "type200"},
+                        {"matrix", {{"mass_kg", masses}}},
+                        {"seeds", {1}}}
       .dump();
 }
 
 std::string ga_flights_study(int seeds) {
   nlohmann::json list = nlohmann::json::array();
   for (int i = 1; i <= seeds; ++i) list.push_back(i);
-  return nlohmann::json{{"name", "flights"},
-                        {"kind", "flight"},
-                        {"vehicle", "type200"},
-                        {"map", "studies/vehicles/type200-linear.map.json"},
-                        {"initial_offset_m", {0.0, 0.005, 0.0}},
-                        {"stop", {{"duration_s", 1.5}}},
-                        {"controller", {{"kind", "optimized"}, {"optimizer", {{"kind", "ga"}, {"generations", 30}}}}},
-                        {"record_evaluations_every", 5},
-                        {"seeds", list}}
+  return nlohmann::json{
+      {"name", "flights"},
+      {"kind", "flight"},
+      {"vehicle", "type200"},
+      {"map", "studies/vehicles/type200-linear.map.json"},
+      {"initial_offset_m", {0.0, 0.005, 0.0}},
+      {"stop", {{"duration_s", 1.5}}},
+      {"controller", {{"kind", "optimized"}, {"optimizer", {{"kind", "ga"}, {"generations", 30}}}}},
+      {"record_evaluations_every", 5},
+      {"seeds", list}}
       .dump();
 }
 
 void expect_consistent(const std::filesystem::path& db) {
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM pragma_integrity_check WHERE integrity_check != 'ok'"), 0);
-  EXPECT_EQ(sql_int(db, "SELECT count(*) FROM (SELECT run_key FROM runs GROUP BY study_id, run_key HAVING count(*) > 1)"), 0);
+  EXPECT_EQ(
+      sql_int(
+          db,
+          "SELECT count(*) FROM (SELECT run_key FROM runs GROUP BY study_id, run_key HAVING count(*) > 1)"),
+      0);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM metrics WHERE run_id NOT IN (SELECT id FROM runs)"), 0);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM run_params WHERE run_id NOT IN (SELECT id FROM runs)"), 0);
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM pragma_foreign_key_check"), 0);
   // metric_stats is what the complete runs' metrics add up to.
-  EXPECT_EQ(sql_int(db,
-                    "WITH a AS (SELECT r.study_id, r.variant, m.name, count(*) AS n, total(m.value) AS sum, min(m.value) "
-                    "AS mn, max(m.value) AS mx FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status = 'complete' "
-                    "AND m.value IS NOT NULL GROUP BY 1, 2, 3) SELECT (SELECT count(*) FROM a LEFT JOIN metric_stats s "
-                    "USING (study_id, variant, name) WHERE s.n IS NOT a.n OR s.min IS NOT a.mn OR s.max IS NOT a.mx OR "
-                    "abs(s.sum - a.sum) > 1e-9 * (1 + abs(a.sum))) + (SELECT count(*) FROM metric_stats) - (SELECT "
-                    "count(*) FROM a)"),
-            0);
+  EXPECT_EQ(
+      sql_int(
+          db,
+          "WITH a AS (SELECT r.study_id, r.variant, m.name, count(*) AS n, total(m.value) AS sum, "
+          "min(m.value) "
+          "AS mn, max(m.value) AS mx FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.status = "
+          "'complete' "
+          "AND m.value IS NOT NULL GROUP BY 1, 2, 3) SELECT (SELECT count(*) FROM a LEFT JOIN metric_stats s "
+          "USING (study_id, variant, name) WHERE s.n IS NOT a.n OR s.min IS NOT a.mn OR s.max IS NOT a.mx OR "
+          "abs(s.sum - a.sum) > 1e-9 * (1 + abs(a.sum))) + (SELECT count(*) FROM metric_stats) - (SELECT "
+          "count(*) FROM a)"),
+      0);
 }
 
 }  // namespace beamride::testing

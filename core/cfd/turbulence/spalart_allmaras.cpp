@@ -119,7 +119,8 @@ void SpalartAllmaras::residual(const Grid& grid, const Field& w, const ViscousTe
         auto gv = [&](int q, int m) { return vg.var(grad_index(q, m))[c]; };
         // (axisymmetric blocks: the axial vorticity also has the swirl's w / r)
         const double hoop = grid.is_axisymmetric() ? w.var(IVZ)[c] / grid.ring_radius(j) : 0.0;
-        const double ox = gv(GW, 1) - gv(GV, 2) + hoop, oy = gv(GU, 2) - gv(GW, 0), oz = gv(GV, 0) - gv(GU, 1);
+        const double ox = gv(GW, 1) - gv(GV, 2) + hoop, oy = gv(GU, 2) - gv(GW, 0),
+                     oz = gv(GV, 0) - gv(GU, 1);
         const double om = std::sqrt(ox * ox + oy * oy + oz * oz);
         const SaSource s = sa_source(k_, ft2, nt_[c], mu[c] / rho[c], om, d_[c]);
         const double g2 = g[0][c] * g[0][c] + g[1][c] * g[1][c] + g[2][c] * g[2][c];

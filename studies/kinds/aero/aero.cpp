@@ -4,7 +4,8 @@
 // a kill and runs on threads or MPI ranks, and every point is a row of `runs` with its Mach number
 // and angle in `run_params`. Metrics: the point's summary (coefficients, their band over the
 // averaging window, free stream, march, cost); series: the density residual (steady) and C_D, C_N,
-// C_m against the iteration or the time step (t: the iteration, or the flow time). `beamride aero --from-study NAME` writes the flight's tables from its runs.
+// C_m against the iteration or the time step (t: the iteration, or the flow time). `beamride aero
+// --from-study NAME` writes the flight's tables from its runs.
 #include <fmt/format.h>
 
 #include <memory>
@@ -43,7 +44,9 @@ class AeroKind final : public StudyKind {
     return points;
   }
 
-  void check(const RunSpec& spec) const override { aero_case_from_params(spec.params, "study " + spec.study); }
+  void check(const RunSpec& spec) const override {
+    aero_case_from_params(spec.params, "study " + spec.study);
+  }
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
     const AeroCase c = aero_case_from_params(spec.params, "study " + spec.study);
@@ -63,7 +66,8 @@ class AeroKind final : public StudyKind {
       if (k % c.history_every != 0 && k + 1 != n) continue;
       const coupling::AeroSample& h = r.history[k];
       const auto i = static_cast<std::int64_t>(h.iteration);
-      if (c.base.method == coupling::AeroMethod::steady) rec.series("density_residual", i, h.t_s, h.density_residual);
+      if (c.base.method == coupling::AeroMethod::steady)
+        rec.series("density_residual", i, h.t_s, h.density_residual);
       rec.series("CD", i, h.t_s, h.c.drag);
       rec.series("CN", i, h.t_s, h.c.normal);
       rec.series("Cm", i, h.t_s, h.c.pitching_moment);

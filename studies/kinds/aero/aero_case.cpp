@@ -41,7 +41,8 @@ AeroCase aero_case_from_params(const nlohmann::json& p, const std::string& sourc
   coupling::AeroSetup& s = c.base;
   s.vehicle = c.file.vehicle;
   if (p.contains("mass_kg"))
-    s.vehicle = vehicle::scaled_vehicle(c.file.vehicle, p.at("mass_kg").get<double>(), c.file.vehicle.scaling);
+    s.vehicle =
+        vehicle::scaled_vehicle(c.file.vehicle, p.at("mass_kg").get<double>(), c.file.vehicle.scaling);
   s.geometry = load_at_field("/vehicle", [&] { return load_geometry(c.file, s.vehicle.reference_radius_m); });
   c.mach = number_or_list(p.at("mach"));
   c.alpha_deg = number_or_list(p.at("alpha_deg"));
@@ -71,20 +72,24 @@ AeroCase aero_case_from_params(const nlohmann::json& p, const std::string& sourc
   const bool all_zero = c.alpha_deg.back() == 0.0;
   const std::string mode = p.value("mode", std::string("auto"));
   if (mode == "axisymmetric" && !all_zero)
-    throw InputError(source, InputIssue{"/mode", "3d or auto when an angle of attack is not 0", "axisymmetric"});
-  s.mode = mode == "3d" || (mode == "auto" && !all_zero) ? coupling::PulseMode::three_d : coupling::PulseMode::axisymmetric;
+    throw InputError(source,
+                     InputIssue{"/mode", "3d or auto when an angle of attack is not 0", "axisymmetric"});
+  s.mode = mode == "3d" || (mode == "auto" && !all_zero) ? coupling::PulseMode::three_d
+                                                         : coupling::PulseMode::axisymmetric;
   s.viscous = p.value("viscous", false);
   s.turbulence = p.value("turbulence", std::string("none")) == "spalart-allmaras";
   if (!s.viscous && s.turbulence)
     throw InputError(source, InputIssue{"/turbulence", "none unless viscous is true", "spalart-allmaras"});
   s.solver.flux = cfd::parse_flux(p.value("flux", std::string("ausmdv")));
-  s.solver.reconstruction = cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
+  s.solver.reconstruction =
+      cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
   s.solver.threads = p.value("threads", 0);
   s.method = coupling::aero_method_from_string(p.value("method", std::string("time-accurate")));
   s.duration_lengths = p.value("duration_lengths", s.duration_lengths);
   s.average_lengths = p.value("average_lengths", s.average_lengths);
   if (!(s.average_lengths < s.duration_lengths))
-    throw InputError(source, InputIssue{"/average_lengths", fmt::format("less than duration_lengths ({})", s.duration_lengths),
+    throw InputError(source, InputIssue{"/average_lengths",
+                                        fmt::format("less than duration_lengths ({})", s.duration_lengths),
                                         fmt::format("{}", s.average_lengths)});
   s.steady.cfl = p.value("cfl", s.steady.cfl);
   s.steady.cfl_start = std::min(s.steady.cfl_start, s.steady.cfl);
@@ -191,7 +196,8 @@ nlohmann::json aero_tables(const std::vector<AeroPoint>& points, double table_ma
   if (at.empty())
     throw InputError("aero tables", InputIssue{"/table_mach", "a Mach number with computed points",
                                                fmt::format("{}", table_mach)});
-  std::sort(at.begin(), at.end(), [](const AeroPoint& a, const AeroPoint& b) { return a.alpha_deg < b.alpha_deg; });
+  std::sort(at.begin(), at.end(),
+            [](const AeroPoint& a, const AeroPoint& b) { return a.alpha_deg < b.alpha_deg; });
   const double cd = at.front().drag;
   nlohmann::json alpha = nlohmann::json::array(), cn = nlohmann::json::array(), cm = nlohmann::json::array();
   for (const AeroPoint& p : at) {
@@ -203,7 +209,8 @@ nlohmann::json aero_tables(const std::vector<AeroPoint>& points, double table_ma
           {"aerodynamics", {{"alpha_deg", alpha}, {"normal_force", cn}, {"pitching_moment", cm}}}};
 }
 
-nlohmann::json vehicle_with_tables(const VehicleFile& file, const nlohmann::json& tables, const std::string& basis) {
+nlohmann::json vehicle_with_tables(const VehicleFile& file, const nlohmann::json& tables,
+                                   const std::string& basis) {
   nlohmann::json v = file.document;
   v["drag_coefficient"] = tables.at("drag_coefficient");
   v["aerodynamics"] = tables.at("aerodynamics");
@@ -216,9 +223,9 @@ nlohmann::json vehicle_with_tables(const VehicleFile& file, const nlohmann::json
 std::string aero_points_csv(const std::vector<AeroPoint>& points) {
   std::string out = "mach,alpha_deg,CD,CL,CA,CN,Cm,CD_band,Cm_band,converged\n";
   for (const AeroPoint& p : points)
-    out += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.3g},{:.3g},{}\n", p.mach, p.alpha_deg, p.drag,
-                       p.lift, p.axial, p.normal, p.pitching_moment, p.drag_band, p.pitching_moment_band,
-                       p.converged ? 1 : 0);
+    out += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.3g},{:.3g},{}\n", p.mach, p.alpha_deg,
+                       p.drag, p.lift, p.axial, p.normal, p.pitching_moment, p.drag_band,
+                       p.pitching_moment_band, p.converged ? 1 : 0);
   return out;
 }
 

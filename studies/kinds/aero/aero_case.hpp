@@ -19,7 +19,7 @@ struct AeroCase {
   coupling::AeroSetup base;  // every field but mach and alpha_rad
   VehicleFile file;
   std::string vehicle_name;
-  std::string resolution;  // the preset's name, or the number of cells per radius
+  std::string resolution;               // the preset's name, or the number of cells per radius
   std::vector<double> mach, alpha_deg;  // the points are their product
   double table_mach = 0;                // the Mach number of the flight's tables
   int history_every = 10;
@@ -54,7 +54,8 @@ nlohmann::json aero_tables(const std::vector<AeroPoint>& points, double table_ma
 
 // The vehicle file with the tables in it (drag_coefficient and aerodynamics replaced, their basis
 // saying where they came from): loadable by the flight kinds as "vehicle": "<path>".
-nlohmann::json vehicle_with_tables(const VehicleFile& file, const nlohmann::json& tables, const std::string& basis);
+nlohmann::json vehicle_with_tables(const VehicleFile& file, const nlohmann::json& tables,
+                                   const std::string& basis);
 
 // coefficients.csv: one row per point.
 std::string aero_points_csv(const std::vector<AeroPoint>& points);

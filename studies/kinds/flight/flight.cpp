@@ -6,10 +6,10 @@
 #include <cmath>
 #include <memory>
 
-#include "studies/kinds/flight/flight_case.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/kinds/evaluation_row.hpp"
+#include "studies/kinds/flight/flight_case.hpp"
 #include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {

@@ -101,8 +101,7 @@ void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& ae
 
 FlightCase make_flight_case(const json& p) {
   const auto file = shared_vehicle_parameter(p);
-  const auto map =
-      load_at_field("/map", [&] { return shared_impulse_map(p.at("map").get<std::string>()); });
+  const auto map = load_at_field("/map", [&] { return shared_impulse_map(p.at("map").get<std::string>()); });
   return make_flight_case(p, *file, *map);
 }
 

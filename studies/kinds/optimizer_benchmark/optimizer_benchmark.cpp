@@ -9,9 +9,9 @@
 #include "optimizers/registry.hpp"
 #include "optimizers/test_functions.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/validator.hpp"
 #include "studies/kinds/evaluation_row.hpp"
 #include "studies/kinds/kind.hpp"
-#include "studies/files/validator.hpp"
 
 namespace beamride::studies {
 

@@ -11,9 +11,9 @@
 
 #include "core/flight/equivalence.hpp"
 #include "optimizers/registry.hpp"
-#include "studies/kinds/flight/flight_case.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/flight/flight_case.hpp"
 #include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
@@ -23,7 +23,6 @@ namespace {
 using nlohmann::json;
 
 const char* const exponent_names[] = {"length", "area", "inertia", "energy"};
-
 
 struct Design {
   std::vector<std::string> names;  // in the order of exponent_names
@@ -58,10 +57,7 @@ Design design_of(const json& p) {
 class Objective {
  public:
   explicit Objective(const json& p)
-      : params_(p),
-        file_(load_vehicle_parameter(p)),
-        map_(load_map_parameter(p)),
-        design_(design_of(p)) {
+      : params_(p), file_(load_vehicle_parameter(p)), map_(load_map_parameter(p)), design_(design_of(p)) {
     if (p.contains("scales")) {
       const json& s = p.at("scales");
       scales_.altitude_m = s.value("altitude_m", scales_.altitude_m);

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "core/vehicle/scaling.hpp"
-#include "studies/kinds/kind.hpp"
 #include "studies/files/vehicle_file.hpp"
+#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 
@@ -46,6 +46,8 @@ class ScalingTheoryKind final : public StudyKind {
 
 }  // namespace
 
-std::unique_ptr<StudyKind> make_scaling_theory_kind() { return std::make_unique<ScalingTheoryKind>(); }
+std::unique_ptr<StudyKind> make_scaling_theory_kind() {
+  return std::make_unique<ScalingTheoryKind>();
+}
 
 }  // namespace beamride::studies

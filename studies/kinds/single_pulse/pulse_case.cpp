@@ -40,7 +40,8 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
     nlohmann::json g = file.document.value("geometry", nlohmann::json::object());
     load_at_field("/vehicle", [&] { return geometry_from_json(g, file.path); });
     for (const auto& [key, value] : p.at("geometry").items()) g[key] = value;
-    s.geometry = geometry_from_json(g, source).scaled(s.vehicle.reference_radius_m / file.vehicle.reference_radius_m);
+    s.geometry =
+        geometry_from_json(g, source).scaled(s.vehicle.reference_radius_m / file.vehicle.reference_radius_m);
   } else {
     s.geometry = load_at_field("/vehicle", [&] { return load_geometry(file, s.vehicle.reference_radius_m); });
   }
@@ -69,10 +70,12 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
   s.rotation_feedback = p.value("rotation_feedback", true);
   if (p.contains("domain")) {
     const auto& d = p.at("domain");
-    s.margins = {d.value("lateral", s.margins.lateral), d.value("aft", s.margins.aft), d.value("fore", s.margins.fore)};
+    s.margins = {d.value("lateral", s.margins.lateral), d.value("aft", s.margins.aft),
+                 d.value("fore", s.margins.fore)};
   }
   s.solver.flux = cfd::parse_flux(p.value("flux", std::string("ausmdv")));
-  s.solver.reconstruction = cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
+  s.solver.reconstruction =
+      cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
   s.solver.time = cfd::parse_time_scheme(p.value("time", std::string("ssp-rk2")));
   s.solver.cfl = p.value("cfl", 0.5);
   s.solver.threads = p.value("threads", 0);
@@ -88,23 +91,28 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
   s.rays_rings = p.value("rings", 48);
   s.rays_azimuths = p.value("azimuths", 64);
   if (s.rays_azimuths % 2 != 0)
-    throw InputError(source, InputIssue{"/azimuths", "an even number of rays per ring", std::to_string(s.rays_azimuths)});
+    throw InputError(
+        source, InputIssue{"/azimuths", "an even number of rays per ring", std::to_string(s.rays_azimuths)});
   s.end_force_fraction = p.value("end_force_fraction", 1e-3);
   s.end_quiet_tstar = p.value("end_quiet_tstar", 2.0);
   s.max_tstar = p.value("max_tstar", 40.0);
   if (!(s.max_tstar > s.end_quiet_tstar))
-    throw InputError(source, InputIssue{"/max_tstar", "more than end_quiet_tstar (" + fmt::format("{}", s.end_quiet_tstar) + ")",
-                                        fmt::format("{}", s.max_tstar)});
+    throw InputError(
+        source,
+        InputIssue{"/max_tstar", "more than end_quiet_tstar (" + fmt::format("{}", s.end_quiet_tstar) + ")",
+                   fmt::format("{}", s.max_tstar)});
   s.max_memory_bytes = p.value("max_memory_GB", 8.0) * 1e9;
   c.history_every = p.value("history_every", 1);
   c.reference_energy_J = file.vehicle.pulse.energy_J;
   c.radius_ratio = s.vehicle.reference_radius_m / file.vehicle.reference_radius_m;
   if (p.contains("compare_map")) {
     c.compare_map = p.at("compare_map").get<std::string>();
-    const impulse::DataMap map = load_at_field("/compare_map", [&] { return load_impulse_map(c.compare_map); });
+    const impulse::DataMap map =
+        load_at_field("/compare_map", [&] { return load_impulse_map(c.compare_map); });
     const impulse::DataMap scaled =
         impulse::scale_map(map, s.vehicle.mass_kg, s.vehicle.pulse.energy_J, s.vehicle.reference_radius_m);
-    c.map_increment = impulse::interpolate(scaled, s.placement.offset_y_m, s.placement.offset_z_m, s.placement.tilt_rad);
+    c.map_increment =
+        impulse::interpolate(scaled, s.placement.offset_y_m, s.placement.offset_z_m, s.placement.tilt_rad);
   }
   coupling::PulseEstimate e;
   try {
@@ -116,7 +124,8 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
   optics::TraceOptions topt;
   topt.absorption = s.vehicle.pulse.absorption;
   topt.pattern = {s.rays_rings, s.rays_azimuths};
-  if (!(optics::trace(s.geometry, optics::BeamSpec::from_vehicle(s.vehicle), s.placement, topt).deposited_J > 0.0))
+  if (!(optics::trace(s.geometry, optics::BeamSpec::from_vehicle(s.vehicle), s.placement, topt).deposited_J >
+        0.0))
     throw InputError(source, InputIssue{"/offset_y_m", "a beam placement whose light reaches the mirror",
                                         fmt::format("offset ({}, {}) m, tilt {} deg: no energy captured",
                                                     s.placement.offset_y_m, s.placement.offset_z_m,
@@ -201,7 +210,8 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   return j;
 }
 
-void for_each_pulse_number(const nlohmann::json& summary, const std::function<void(const std::string&, double)>& fn) {
+void for_each_pulse_number(const nlohmann::json& summary,
+                           const std::function<void(const std::string&, double)>& fn) {
   static const char* axes[3] = {"x", "y", "z"};
   for (const auto& [key, value] : summary.items()) {
     if (value.is_number()) {
@@ -210,7 +220,8 @@ void for_each_pulse_number(const nlohmann::json& summary, const std::function<vo
       // The axis goes before the unit: dU_mps -> dU_x_mps, map_dOmega_radps -> map_dOmega_x_radps; a key
       // without one takes the axis at its end (grid -> grid_x).
       const auto unit = std::min(key.rfind('_'), key.size());
-      for (int m = 0; m < 3; ++m) fn(key.substr(0, unit) + "_" + axes[m] + key.substr(unit), value[m].get<double>());
+      for (int m = 0; m < 3; ++m)
+        fn(key.substr(0, unit) + "_" + axes[m] + key.substr(unit), value[m].get<double>());
     }
   }
 }
@@ -218,10 +229,11 @@ void for_each_pulse_number(const nlohmann::json& summary, const std::function<vo
 void write_pulse_history(std::ostream& out, const coupling::PulseResult& r) {
   out << "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps\n";
   for (const auto& h : r.history)
-    out << fmt::format("{:.9g},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-                       h.t_s, h.t_s / r.tstar_s, h.force_N.x(), h.force_N.y(), h.force_N.z(), h.moment_Nm.x(),
-                       h.moment_Nm.y(), h.moment_Nm.z(), h.velocity_mps.x(), h.velocity_mps.y(), h.velocity_mps.z(),
-                       h.rates_radps.x(), h.rates_radps.y(), h.rates_radps.z());
+    out << fmt::format(
+        "{:.9g},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+        h.t_s, h.t_s / r.tstar_s, h.force_N.x(), h.force_N.y(), h.force_N.z(), h.moment_Nm.x(),
+        h.moment_Nm.y(), h.moment_Nm.z(), h.velocity_mps.x(), h.velocity_mps.y(), h.velocity_mps.z(),
+        h.rates_radps.x(), h.rates_radps.y(), h.rates_radps.z());
 }
 
 }  // namespace beamride::studies

@@ -38,7 +38,8 @@ PulseCase load_pulse_case(const std::string& path);
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
 // The summary's numbers in its order, as metrics name them: scalars by their key, 3-vectors by
 // component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps); strings and other arrays are left out.
-void for_each_pulse_number(const nlohmann::json& summary, const std::function<void(const std::string&, double)>& fn);
+void for_each_pulse_number(const nlohmann::json& summary,
+                           const std::function<void(const std::string&, double)>& fn);
 void write_pulse_history(std::ostream& out, const coupling::PulseResult& r);
 
 }  // namespace beamride::studies

@@ -19,7 +19,9 @@ class SinglePulseKind final : public StudyKind {
   const nlohmann::json& schema() const override { return embedded_schema("single_pulse.schema.json"); }
 
   // The vehicle file, the placement (the beam must reach the mirror) and the memory estimate.
-  void check(const RunSpec& spec) const override { pulse_case_from_params(spec.params, "study " + spec.study); }
+  void check(const RunSpec& spec) const override {
+    pulse_case_from_params(spec.params, "study " + spec.study);
+  }
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
     const PulseCase c = pulse_case_from_params(spec.params, "study " + spec.study);
@@ -31,8 +33,11 @@ class SinglePulseKind final : public StudyKind {
     }
     const nlohmann::json s = pulse_summary(c, r);
     for (const auto& [key, value] : s.items()) {
-      if (value.is_string()) rec.text_metric(key, value.get<std::string>());
-      else for_each_pulse_number({{key, value}}, [&](const std::string& name, double v) { rec.metric(name, v); });
+      if (value.is_string())
+        rec.text_metric(key, value.get<std::string>());
+      else
+        for_each_pulse_number({{key, value}},
+                              [&](const std::string& name, double v) { rec.metric(name, v); });
     }
     record_histories(c, r, rec);
   }
