@@ -1,4 +1,4 @@
-// The rows the results database stores for a run (DESIGN §7). Plain values: study kinds fill
+// The rows the results database stores for a run (docs/database.md). Plain values: study kinds fill
 // them, the single writer inserts them.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The results database schema (DESIGN §7) and its migrations. PRAGMA user_version holds the
+// The results database schema (docs/database.md) and its migrations. PRAGMA user_version holds the
 // schema version; each migration moves the file one version forward inside a transaction.
 #include <sqlite3.h>
 
@@ -126,16 +126,15 @@ CREATE VIEW run_summary AS
   FROM runs r JOIN studies s ON s.id = r.study_id;
 )sql";
 
-// Version 2 (issue 16: studies at scale). The per-run tables become WITHOUT ROWID tables keyed by
-// run (one b-tree each, a run's rows contiguous, no separate primary-key index); x of an
-// evaluation is stored in columns x0..x3 with its dimension nx (components from 4 on in
-// evaluation_x_rest) and the view evaluation_x lists every component as the table did; metrics
-// keep their recording order in seq; processes that run a study register in holders with a
-// heartbeat, and runs.holder names the one that claimed a run, so that several processes can
-// share a study; metric_names lists the metric names once (the metrics_wide view is built from it
-// without scanning metrics); studies.runs_expected is the study file's run count; metric_stats
-// keeps n, sum, sum of squares, min and max of each metric per study and variant over the complete
-// runs (the writer adds a run's metrics when it completes; complete runs are never deleted but with
+// Version 2 (studies at scale, docs/database.md#layout-schema-version-3). The per-run tables become WITHOUT
+// ROWID tables keyed by run (one b-tree each, a run's rows contiguous, no separate primary-key index); x of
+// an evaluation is stored in columns x0..x3 with its dimension nx (components from 4 on in evaluation_x_rest)
+// and the view evaluation_x lists every component as the table did; metrics keep their recording order in
+// seq; processes that run a study register in holders with a heartbeat, and runs.holder names the one that
+// claimed a run, so that several processes can share a study; metric_names lists the metric names once (the
+// metrics_wide view is built from it without scanning metrics); studies.runs_expected is the study file's run
+// count; metric_stats keeps n, sum, sum of squares, min and max of each metric per study and variant over the
+// complete runs (the writer adds a run's metrics when it completes; complete runs are never deleted but with
 // --fresh, which clears the study's statistics too), so that a study's summary takes milliseconds
 // on 10^6 runs; runs_study covers the summary of runs by status and variant. Columns are appended
 // at the end, so SELECT * keeps its first columns. Every table a run owns still cascades from runs.
@@ -273,11 +272,11 @@ DROP TABLE series;
 ALTER TABLE series_v2 RENAME TO series;
 )sql";
 
-// Version 3: the evaluation cache (issue 14). Results of expensive evaluations (a coupled pulse of
-// seconds to minutes) kept by key. An entry belongs to no run: a resumed run, a rerun, another
-// variant or another study reads it instead of computing the same point again. IF NOT EXISTS: a
-// database written by the design branch before the merge with issue 16 has these tables already
-// under user_version 2 (see design_era_v2()).
+// Version 3: the evaluation cache (docs/pulse_design.md#the-evaluation-cache). Results of expensive
+// evaluations (a coupled pulse of seconds to minutes) kept by key. An entry belongs to no run: a resumed run,
+// a rerun, another variant or another study reads it instead of computing the same point again. IF NOT
+// EXISTS: a database written by a pre-release build whose cache was numbered version 2 has these tables
+// already under user_version 2 (see design_era_v2()).
 const char* kSchemaV3 = R"sql(
 CREATE TABLE IF NOT EXISTS evaluation_cache (
   id            INTEGER PRIMARY KEY,
@@ -312,8 +311,8 @@ CREATE TABLE IF NOT EXISTS evaluation_cache_series (
 
 const std::vector<const char*> kMigrations = {kSchemaV1, kSchemaV2, kSchemaV3};
 
-// The design branch (issue 14) numbered its evaluation cache version 2 before it was merged with
-// issue 16, whose version 2 is the layout above: such a file says user_version 2 but has the
+// A pre-release build numbered its evaluation cache version 2 before the layout above became
+// version 2: such a file says user_version 2 but has the
 // version-1 tables plus the cache (no holders table). It is migrated as version 1; version 3 then
 // finds its cache tables in place.
 bool design_era_v2(Connection& c) {

@@ -1,4 +1,4 @@
-// The single writer of a results database (DESIGN §7): one thread owns the connection and
+// The single writer of a results database (docs/database.md): one thread owns the connection and
 // applies queued operations in batched transactions. Workers never touch SQLite.
 //
 // Consistency: a run is claimed 'running' (claim_runs / begin_run, committed before the run

@@ -1,6 +1,6 @@
-// The real-coded genetic algorithm of the reference paper (Section II.G; physics-notes §8):
-// BLX-α crossover (Eshelman & Schaffer, FOGA 2, 1993) and Minimal Generation Gap alternation
-// (Satoh, Yamamura & Kobayashi, IIZUKA'96, 1996), no mutation by default.
+// The real-coded genetic algorithm of the reference paper (Section II.G;
+// docs/models.md#the-optimizer-of-the-paper): BLX-α crossover (Eshelman & Schaffer, FOGA 2, 1993) and Minimal
+// Generation Gap alternation (Satoh, Yamamura & Kobayashi, IIZUKA'96, 1996), no mutation by default.
 //
 // One generation: two distinct parents drawn at random from the population; `children` BLX-α
 // children; family = parents + children; the elite of the family and one more chosen by roulette

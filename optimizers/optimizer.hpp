@@ -1,4 +1,4 @@
-// The optimisation interfaces every study kind programs against (DESIGN §5).
+// The optimisation interfaces every study kind programs against (docs/optimizers.md).
 // A Problem is a plain value: a dimension, bounds and an objective. An Optimizer is
 // configured by value and reports what it did; every evaluation can be streamed to a callback.
 #pragma once

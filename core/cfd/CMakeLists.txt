@@ -1,4 +1,4 @@
-# The finite-volume flow solver (DESIGN §4.4): one file per scheme.
+# The finite-volume flow solver (docs/cfd.md): one file per scheme.
 set(cfd_sources
   grid.cpp
   block_grids.cpp

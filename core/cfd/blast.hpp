@@ -5,7 +5,7 @@
 
 namespace beamride::cfd {
 
-// Sedov-Taylor strong-blast radius R = xi0 (E t^2 / rho0)^(1/5) (physics-notes §4; xi0 = 1.033 for
+// Sedov-Taylor strong-blast radius R = xi0 (E t^2 / rho0)^(1/5) (docs/models.md#blast-waves; xi0 = 1.033 for
 // gamma = 1.4, spherical).
 double sedov_radius(double energy_J, double rho0, double t, double xi0 = 1.033);
 

@@ -1,7 +1,8 @@
-// Energy deposition at an instant (physics-notes §4, DESIGN §4.3): a given energy field, e.g. from ray
-// tracing, is added to the flow with an internal:kinetic split, the kinetic part as a velocity directed
-// away from the source (a point, or a line through a point). Each cell's total energy rises by exactly
-// its deposited energy, so the total is conserved to round-off whatever the split.
+// Energy deposition at an instant (docs/models.md#blast-waves, docs/models.md#beam-optics-and-thrust-decay):
+// a given energy field, e.g. from ray tracing, is added to the flow with an internal:kinetic split, the
+// kinetic part as a velocity directed away from the source (a point, or a line through a point). Each cell's
+// total energy rises by exactly its deposited energy, so the total is conserved to round-off whatever the
+// split.
 #pragma once
 
 #include <functional>

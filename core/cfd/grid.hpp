@@ -1,4 +1,4 @@
-// Structured block geometry: cell centres, volumes and face area vectors (DESIGN §4.4).
+// Structured block geometry: cell centres, volumes and face area vectors (docs/cfd.md).
 // A uniform Cartesian block stores only its origin and spacing (the fast path); a curvilinear block
 // computes metrics from its node coordinates. Ghost-layer nodes are extrapolated linearly, so every
 // cell including ghosts has a geometry.
@@ -20,12 +20,12 @@ class Grid {
   // Curvilinear block from (ni+1)(nj+1)(nk+1) interior nodes, i fastest. Throws on a cell of
   // non-positive volume, naming the cell.
   static Grid curvilinear(const std::array<int, 3>& cells, const std::vector<Vec3>& nodes, int ghosts = 2);
-  // Axisymmetric block (physics-notes §13.2): a uniform lattice in x along the axis and y the radius
-  // r >= 0, z the azimuth (one inactive cell of one radian; its velocity is the swirl). Metrics per
-  // radian from the radius of each row: volume r_c Δr Δx, x-faces r_c Δr, r-faces r_f Δx (zero on
-  // the axis); ghost rows below r = 0 mirror those above it. The solver weights the radial fluxes by
-  // r_f/(r_c Δr) and adds the geometric source (p + ρw², −ρvw)/r_c to the radial and swirl momenta; the
-  // axis needs BoundaryKind::kAxis at y-lower.
+  // Axisymmetric block (docs/models.md#the-flow-solvers-numerics): a uniform lattice in x along the axis and
+  // y the radius r >= 0, z the azimuth (one inactive cell of one radian; its velocity is the swirl). Metrics
+  // per radian from the radius of each row: volume r_c Δr Δx, x-faces r_c Δr, r-faces r_f Δx (zero on the
+  // axis); ghost rows below r = 0 mirror those above it. The solver weights the radial fluxes by r_f/(r_c Δr)
+  // and adds the geometric source (p + ρw², −ρvw)/r_c to the radial and swirl momenta; the axis needs
+  // BoundaryKind::kAxis at y-lower.
   static Grid axisymmetric(int nx, int nr, const std::array<double, 2>& x_m, const std::array<double, 2>& r_m,
                            int ghosts = 2);
 

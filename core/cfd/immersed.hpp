@@ -1,4 +1,4 @@
-// Immersed solids on a block with a uniform cell lattice (DESIGN §4.4; docs/cfd.md, "Immersed solids").
+// Immersed solids on a block with a uniform cell lattice (docs/cfd.md, "Immersed solids").
 // A solid region is given by its signed distance (negative inside): any number of disjoint solids,
 // of any shape (the lightcraft's centre body and shroud, a sphere, a slab).
 //

@@ -202,8 +202,8 @@ void Solver::fill_boundaries(Field& w) const {
 
 void Solver::detect_shocks() {
   // A shock between cells a and b (b upper) in direction d: a compressive sonic point,
-  // (u-c)_a > 0 > (u-c)_b or (u+c)_a > 0 > (u+c)_b (physics-notes §3.1). Each cell records, per
-  // direction, whether one of its two faces in that direction carries a shock.
+  // (u-c)_a > 0 > (u-c)_b or (u+c)_a > 0 > (u+c)_b (docs/models.md#the-flow-solvers-numerics). Each cell
+  // records, per direction, whether one of its two faces in that direction carries a shock.
   const Extent& e = grid_.extent();
   const double gamma = options_.gamma;
   const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};

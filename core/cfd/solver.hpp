@@ -1,5 +1,5 @@
 // The finite-volume solver of the compressible Euler or Navier-Stokes equations on one structured block
-// (DESIGN §4.4; paper Section II.A): reconstruction + flux per pencil, viscous fluxes as an extra row
+// (docs/cfd.md; paper Section II.A): reconstruction + flux per pencil, viscous fluxes as an extra row
 // per face direction (viscous/viscous.hpp), SSP Runge-Kutta stages as weight tables, CFL step,
 // boundary ghost layers, an optional immersed body, the Spalart-Allmaras model as an extra transported
 // scalar, LU-SGS steady marching (steady.hpp), OpenMP over k with results independent of the thread

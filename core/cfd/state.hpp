@@ -1,4 +1,4 @@
-// Variables of the compressible Euler equations, stored as structure of arrays (DESIGN §4.4).
+// Variables of the compressible Euler equations, stored as structure of arrays (docs/cfd.md).
 // Conserved: (rho, rho u, rho v, rho w, E); primitive: (rho, u, v, w, p); ideal gas, p = (gamma-1)(E -
 // rho|V|^2/2).
 #pragma once

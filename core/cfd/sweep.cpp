@@ -184,8 +184,8 @@ class RowSweep {
     }
   }
 
-  // The geometric source of the axisymmetric equations (physics-notes §13.2), per unit volume of
-  // row j: radial momentum (p + ρw²)/r_c, swirl momentum −ρvw/r_c (v radial, w swirl velocity).
+  // The geometric source of the axisymmetric equations (docs/models.md#the-flow-solvers-numerics), per unit
+  // volume of row j: radial momentum (p + ρw²)/r_c, swirl momentum −ρvw/r_c (v radial, w swirl velocity).
   void add_axisymmetric_source(std::size_t o, const Row& du) const {
     const int j = int((o / std::size_t(e.si())) % e.sj()) - e.ng;
     const double inv_r = 1.0 / A.grid.ring_radius(j);

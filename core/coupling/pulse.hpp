@@ -1,5 +1,5 @@
 // One laser pulse on the lightcraft, computed by the flow solver and the 6-DOF rigid body together
-// (paper Section II.C, DESIGN §4.5; docs/coupling.md).
+// (paper Section II.C; docs/coupling.md).
 //
 //   1. The vehicle's two solids (centre body with mirror and forebody, ring shroud; core/vehicle/geometry)
 //      are immersed in a Cartesian block by their signed distance, in the data-map's tilt-aligned body
@@ -68,7 +68,7 @@ struct DomainMargins {
 struct PulseSetup {
   vehicle::Vehicle vehicle;              // mass, inertia, spin, pulse (energy, μ, internal fraction), beam
   vehicle::LightcraftGeometry geometry;  // at the vehicle's scale
-  optics::BeamPlacement placement;       // tilt-aligned frame (DESIGN §4.6)
+  optics::BeamPlacement placement;       // tilt-aligned frame (docs/datamap.md)
   SourceModel source = SourceModel::rays;
   PulseMode mode = PulseMode::automatic;
   int cells_per_radius = 16;

@@ -1,5 +1,5 @@
-// Aerodynamics of the non-spinning vehicle (paper Section II.C; DESIGN §4.1): drag C_D on the
-// reference area S opposite to the air-relative velocity, and optional tables against the total
+// Aerodynamics of the non-spinning vehicle (paper Section II.C; docs/models.md#the-reference-vehicle): drag
+// C_D on the reference area S opposite to the air-relative velocity, and optional tables against the total
 // angle of attack α (angle between body x and the air-relative velocity) of
 //   C_N(α)  normal force, pushing against the lateral velocity,
 //   C_m(α)  pitching moment on S·L (negative: the nose turns into the wind, i.e. statically stable),

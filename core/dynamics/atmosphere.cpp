@@ -23,7 +23,8 @@ struct Layer {
   double base_Pa;    // p_b
 };
 
-// physics-notes §6; base pressures are re-derived from the layer formulas and agree with the table.
+// docs/models.md#beam-optics-and-thrust-decay; base pressures are re-derived from the layer formulas and
+// agree with the table.
 constexpr Layer layers[] = {
     {0.0, 288.15, -0.0065, 101325.0},     {11000.0, 216.65, 0.0, 22632.06},
     {20000.0, 216.65, 0.0010, 5474.889},  {32000.0, 228.65, 0.0028, 868.0187},

@@ -1,6 +1,6 @@
-// U.S. Standard Atmosphere 1976, 0–86 km geometric altitude (physics-notes §6, after the NOAA/NASA/USAF
-// 1976 report): seven layers of linear temperature in geopotential altitude, hydrostatic pressure,
-// ideal-gas density, sound speed and Sutherland viscosity.
+// U.S. Standard Atmosphere 1976, 0–86 km geometric altitude (docs/models.md#beam-optics-and-thrust-decay,
+// after the NOAA/NASA/USAF 1976 report): seven layers of linear temperature in geopotential altitude,
+// hydrostatic pressure, ideal-gas density, sound speed and Sutherland viscosity.
 #pragma once
 
 namespace beamride::dynamics {

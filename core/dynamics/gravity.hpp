@@ -1,6 +1,7 @@
-// Gravity of a spherical Earth (DESIGN §3): g(h) = g0 (R_E/(R_E+h))² along -X_E, and the
-// gravity-gradient torque τ = (3 μ_E/|r|⁵) r_b × (J r_b) (physics-notes §7), r the position of the
-// centre of mass from the Earth's centre.
+// Gravity of a spherical Earth (docs/models.md#frames-state-and-units): g(h) = g0 (R_E/(R_E+h))² along -X_E,
+// and the gravity-gradient torque τ = (3 μ_E/|r|⁵) r_b × (J r_b)
+// (docs/models.md#beam-optics-and-thrust-decay), r the position of the centre of mass from the Earth's
+// centre.
 #pragma once
 
 #include <Eigen/Dense>

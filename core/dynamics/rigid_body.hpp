@@ -1,4 +1,4 @@
-// 6-DOF rigid body in body axes (DESIGN §3, paper Eqs. 2–7):
+// 6-DOF rigid body in body axes (docs/models.md#frames-state-and-units, paper Eqs. 2–7):
 //   m (U' + QW − RV) = X_g + X_a        Ixx P' + (Izz − Iyy) QR = L_g + L_a
 //   m (V' + RU − PW) = Y_g + Y_a        Iyy Q' + (Ixx − Izz) RP = M_g + M_a
 //   m (W' + PV − QU) = Z_g + Z_a        Izz R' + (Iyy − Ixx) PQ = N_g + N_a

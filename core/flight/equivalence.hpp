@@ -1,4 +1,4 @@
-// Dynamical equivalence of two multi-pulse flights (issue 7; paper Section III.C): a scaled vehicle
+// Dynamical equivalence of two multi-pulse flights (paper Section III.C): a scaled vehicle
 // and the reference, flown with the same deterministic controller from offsets scaled by r/r0, are
 // equivalent when their histories agree in the quantities the scaling theory keeps invariant —
 // altitude, vertical velocity, lateral offset in units of r, angular offset — pulse by pulse.

@@ -1,4 +1,4 @@
-// Multi-pulse flight (DESIGN §4.7, paper Section II.E–G). At each pulse t_k = k/f the controller
+// Multi-pulse flight (docs/flight.md, paper Section II.E–G). At each pulse t_k = k/f the controller
 // chooses where the laser beam (a vertical line, parallel to X_E, at lateral position aim) hits the
 // vehicle; the incidence relative to the vehicle (offset and tilt, core/impulse/incidence.hpp) is
 // looked up in the data-map; the increments times the decay factor of Eqs. 10–11 are added to the

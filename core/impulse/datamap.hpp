@@ -1,4 +1,4 @@
-// Impulse data-map (DESIGN §4.6, paper Section II.E): the vehicle's velocity and angular-velocity
+// Impulse data-map (docs/datamap.md, paper Section II.E): the vehicle's velocity and angular-velocity
 // increments for one pulse, tabulated against the incidence of the beam.
 //
 // Axes: y_m, z_m are the lateral offsets of the beam centre from the vehicle axis, measured in the

@@ -1,7 +1,7 @@
-// Thrust decay with altitude (DESIGN §4.3, paper Section II.F, Eqs. 10–11): the map's increments
-// are multiplied by (ρ(h)/ρ0)^{1/2} (w0/w(h)), with the Gaussian beam radius
-// w(h) = w0 sqrt(1 + (h/z_R)²), z_R = π w0²/λ. The exact-capture variant (physics-notes §5) replaces
-// w0/w by sqrt(f(w)/f(w0)), f(w) = 1 - exp(-2a²/w²) the fraction of a Gaussian beam caught by a
+// Thrust decay with altitude (docs/models.md#beam-optics-and-thrust-decay, paper Section II.F, Eqs. 10–11):
+// the map's increments are multiplied by (ρ(h)/ρ0)^{1/2} (w0/w(h)), with the Gaussian beam radius w(h) = w0
+// sqrt(1 + (h/z_R)²), z_R = π w0²/λ. The exact-capture variant (docs/models.md#beam-optics-and-thrust-decay)
+// replaces w0/w by sqrt(f(w)/f(w0)), f(w) = 1 - exp(-2a²/w²) the fraction of a Gaussian beam caught by a
 // mirror of radius a.
 #pragma once
 

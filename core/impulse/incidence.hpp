@@ -1,4 +1,4 @@
-// Rotation in and out of the data-map's tilt-aligned frame (DESIGN §4.6).
+// Rotation in and out of the data-map's tilt-aligned frame (docs/datamap.md).
 // The incidence of a beam on the vehicle, given in body axes, is rotated about body x by the roll
 // angle φ that brings the beam's lateral direction onto +y; the map is looked up there and its
 // increments are rotated back by -φ. Rotation about x is an exact symmetry of the spinning

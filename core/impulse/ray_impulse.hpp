@@ -1,11 +1,11 @@
-// The `ray-impulse` data-map builder (DESIGN §4.6): a reduced-order impulse model driven by the
+// The `ray-impulse` data-map builder (docs/datamap.md): a reduced-order impulse model driven by the
 // ray-traced deposition (core/optics/ray_tracer.hpp), fast enough to fill a map in seconds.
 //
 // Model (docs/optics.md, "The ray-impulse model"). The deposition is lumped into one blast source per
 // azimuth bin of the focal grid: the bin's densest cell s_j carrying the bin's absorbed energy E_j.
 // Each source loads every surface panel k it sees (line of sight not blocked by the vehicle, panel
 // facing it) with the specific impulse of a strong spherical blast, whose Sedov scaling at distance R
-// is i ∝ (ρ E)^{1/2} R^{-1/2} (physics-notes §4), shared among the sources in proportion to E_j and
+// is i ∝ (ρ E)^{1/2} R^{-1/2} (docs/models.md#blast-waves), shared among the sources in proportion to E_j and
 // projected on the panel by the obliquity cos θ_jk:
 //
 //   i_jk = K E_j R_jk^{-n} cos θ_jk,    J = -Σ_jk i_jk A_k n_k,    L = Σ_jk p_k × (-i_jk A_k n_k)

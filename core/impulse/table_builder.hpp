@@ -1,6 +1,6 @@
-// The `table` data-map builder: a map filled from a linear-response model of one pulse (DESIGN §4.6,
-// physics-notes §2 "[ASSUMPTION] linear restoring impulse"). In the tilt-aligned frame, with the beam
-// centre at offset o = (0, y, z) from the vehicle axis and the beam tilted by θ towards +y:
+// The `table` data-map builder: a map filled from a linear-response model of one pulse (docs/datamap.md,
+// docs/models.md#the-reference-vehicle: an assumed linear restoring impulse). In the tilt-aligned frame, with
+// the beam centre at offset o = (0, y, z) from the vehicle axis and the beam tilted by θ towards +y:
 //
 //   ΔU = ( k_b E / m,  c_uo y + c_ut θ,  c_uo z )              (axial impulse k_b E, Eq. 30)
 //   ΔΩ = c_wo (e_x × o) + c_wt θ e_z = ( 0,  −c_wo z,  c_wo y + c_wt θ )

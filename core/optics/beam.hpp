@@ -1,15 +1,14 @@
-// The laser beam as rays (DESIGN §4.3, paper Section II.D: ~3,000 rays over a uniform circular
-// cross-section of 7.2 cm radius). The rays sample the vehicle's aperture, not the beam: a disc in
-// the beam's cross-section plane, centred on the line through the centre of mass along the beam,
-// just wide enough to cover the vehicle's silhouette. The disc carries a deterministic polar pattern
-// of `rings` equal-area rings (each ray at its ring's mid-area radius) and `azimuths` rays per ring
-// at φ_j = (j + ½) 2π / azimuths (φ from +y towards +z). Each ray's energy is the beam fluence at
-// its position times its area element: fixed positions with smoothly varying weights, so the
-// deposition varies smoothly with the offset (a pattern that moved with the beam would re-sample
-// the mirror at every offset). The uniform beam's edge is anti-aliased over one pattern cell. The
-// beam energy falling outside the aperture disc cannot reach the vehicle and is counted as missed.
-// An even azimuth count keeps the pattern symmetric under y → −y and z → −z, which makes those
-// symmetries of the traced deposition exact to round-off.
+// The laser beam as rays (docs/models.md#beam-optics-and-thrust-decay, paper Section II.D: ~3,000 rays over a
+// uniform circular cross-section of 7.2 cm radius). The rays sample the vehicle's aperture, not the beam: a
+// disc in the beam's cross-section plane, centred on the line through the centre of mass along the beam, just
+// wide enough to cover the vehicle's silhouette. The disc carries a deterministic polar pattern of `rings`
+// equal-area rings (each ray at its ring's mid-area radius) and `azimuths` rays per ring at φ_j = (j + ½) 2π
+// / azimuths (φ from +y towards +z). Each ray's energy is the beam fluence at its position times its area
+// element: fixed positions with smoothly varying weights, so the deposition varies smoothly with the offset
+// (a pattern that moved with the beam would re-sample the mirror at every offset). The uniform beam's edge is
+// anti-aliased over one pattern cell. The beam energy falling outside the aperture disc cannot reach the
+// vehicle and is counted as missed. An even azimuth count keeps the pattern symmetric under y → −y and z →
+// −z, which makes those symmetries of the traced deposition exact to round-off.
 #pragma once
 
 #include <Eigen/Dense>
@@ -29,13 +28,14 @@ struct BeamSpec {
   // From a vehicle file's beam and pulse.
   static BeamSpec from_vehicle(const vehicle::Vehicle& v);
   // The same beam after propagating distance_m from its waist: a Gaussian beam's radius grows as
-  // w0 sqrt(1 + (z/z_R)²), z_R = π w0²/λ (physics-notes §5); a uniform beam is left unchanged.
+  // w0 sqrt(1 + (z/z_R)²), z_R = π w0²/λ (docs/models.md#beam-optics-and-thrust-decay); a uniform beam is
+  // left unchanged.
   BeamSpec propagated(double distance_m) const;
   // Fraction of the beam power inside radius a of the beam axis.
   double power_fraction_within(double a_m) const;
 };
 
-// Where the beam meets the vehicle, in the data-map's tilt-aligned body frame (DESIGN §4.6):
+// Where the beam meets the vehicle, in the data-map's tilt-aligned body frame (docs/datamap.md):
 // the beam travels along d = (cos tilt, sin tilt, 0) and its axis crosses the body y–z plane through
 // the centre of mass at (0, offset_y_m, offset_z_m).
 struct BeamPlacement {

@@ -26,7 +26,7 @@ struct Hit {
 std::optional<Hit> first_hit(const vehicle::LightcraftGeometry& g, const Eigen::Vector3d& origin,
                              const Eigen::Vector3d& direction, double t_min, double t_max);
 
-// Specular reflection d' = d - 2 (d·n) n (physics-notes §1.2).
+// Specular reflection d' = d - 2 (d·n) n (docs/models.md#the-reference-vehicle).
 inline Eigen::Vector3d reflect(const Eigen::Vector3d& d, const Eigen::Vector3d& n) {
   return d - 2.0 * d.dot(n) * n;
 }

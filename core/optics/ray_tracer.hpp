@@ -1,5 +1,5 @@
-// Ray tracing through the lightcraft's optics (DESIGN §4.3, paper Section II.D).
-// Each ray of the beam (core/optics/beam.hpp; the beam outside the aperture disc is missed) is
+// Ray tracing through the lightcraft's optics (docs/models.md#beam-optics-and-thrust-decay, paper Section
+// II.D). Each ray of the beam (core/optics/beam.hpp; the beam outside the aperture disc is missed) is
 // followed from below the vehicle:
 //   - no surface hit                         -> missed (passes the vehicle);
 //   - first hit not on the mirror            -> shadowed (shroud aft face, forebody base, cone, …);

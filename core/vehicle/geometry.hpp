@@ -1,12 +1,12 @@
-// Parametric geometry of the type-200 lightcraft (physics-notes §1.2, every value an assumption
-// unless the vehicle file says otherwise; docs/optics.md): a surface of revolution about body x made
-// of two solids,
+// Parametric geometry of the type-200 lightcraft (docs/models.md#the-reference-vehicle, every value an
+// assumption unless the vehicle file says otherwise; docs/optics.md): a surface of revolution about body x
+// made of two solids,
 //   centre body: the primary mirror (an off-axis parabola revolved about x, focusing rays parallel
 //                to +x onto the focal ring), a flat base annulus, and a conical forebody;
 //   shroud:      an annulus of rectangular cross-section around the focal ring (struts ignored).
 // Meridional coordinates (r, s): r = sqrt(y² + z²), s = axial station measured from the focal-ring
-// plane (+ towards the nose). Body coordinates (DESIGN §3): x = s - cg_station_m, origin at the
-// centre of mass on the axis.
+// plane (+ towards the nose). Body coordinates (docs/models.md#frames-state-and-units): x = s - cg_station_m,
+// origin at the centre of mass on the axis.
 //
 // Products for the flow solver and the force integration, both plain values:
 //   signed_distance(): exact Euclidean signed distance to the revolved profile (< 0 inside solid);

@@ -1,5 +1,6 @@
 // The vehicle as the physics sees it: mass properties, reference size, the laser pulse it rides
-// and the beam (DESIGN §4.1). Values come from a vehicle file (studies/vehicles/*.json).
+// and the beam (docs/models.md#the-reference-vehicle). Values come from a vehicle file
+// (studies/vehicles/*.json).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Report sections of `pulse_design` studies (issue 14; docs/design.md): the design problem; the
+// Report sections of `pulse_design` studies (docs/pulse_design.md): the design problem; the
 // objective against the evaluation for each optimizer (every evaluation and the best feasible so
 // far); a table of each optimizer's best design, its cost and its use of the evaluation cache; the
 // best designs' parameters and pulse results beside the reference design's; and the best design's

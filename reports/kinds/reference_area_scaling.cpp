@@ -1,4 +1,4 @@
-// Report sections of `reference_area_scaling` studies (issue 7): the mismatch against β with each
+// Report sections of `reference_area_scaling` studies: the mismatch against β with each
 // optimizer's optimum and the analytic β = 1 (Eq. 36); vertical velocity and altitude histories of
 // the reference and of each mass under geometric scaling and under the found law (the paper's
 // Fig. 3b, then corrected); a table of optima per optimizer with the evaluations used.

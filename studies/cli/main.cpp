@@ -1,4 +1,4 @@
-// beamride: the command line (DESIGN §9). Exit status: 0 success, 1 a run or command failed,
+// beamride: the command line (README.md#commands). Exit status: 0 success, 1 a run or command failed,
 // 2 bad usage or bad input.
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>

@@ -1,5 +1,5 @@
-// Study files (DESIGN §6): load, validate against the common schema and the kind's schema,
-// expand matrix × variants × seeds into run specs with stable run keys.
+// Study files (docs/architecture.md#a-run-from-study-file-to-rows): load, validate against the common schema
+// and the kind's schema, expand matrix × variants × seeds into run specs with stable run keys.
 //
 // Expansion rules: a run's params are the study's top-level kind parameters, then the variant's
 // fields replace those of the same name (whole values, no deep merge), then the matrix values.

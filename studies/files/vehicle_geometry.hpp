@@ -1,6 +1,6 @@
 // The `geometry` section of a vehicle file (studies/files/vehicle.schema.json) as the core's
 // parametric lightcraft geometry (core/vehicle/geometry.hpp). Absent fields, or an absent section,
-// take the physics-notes §1.2 defaults.
+// take the docs/models.md#the-reference-vehicle defaults.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,4 +1,4 @@
-// What the runner offers a kind whose evaluations are expensive (issue 14; docs/design.md): the
+// What the runner offers a kind whose evaluations are expensive (docs/pulse_design.md): the
 // results database's evaluation cache, read and written without touching SQLite, and a pool that
 // runs independent evaluations at once on threads or MPI ranks. A kind finds them through its
 // Recorder (Recorder::evaluation_cache, Recorder::task_pool); both may be absent (nullptr), and
@@ -53,7 +53,7 @@ std::string cache_key(const std::string& kind, const nlohmann::json& inputs, con
 
 // Runs independent tasks of a kind at once: a task is JSON that the kind's run_task() turns into a
 // result (so that it can travel to another MPI rank). The pool gives each task its share of the
-// cores as flow-solver threads (docs/design.md, "Parallel evaluations").
+// cores as flow-solver threads (docs/pulse_design.md, "Parallel evaluations").
 class TaskPool {
  public:
   virtual ~TaskPool() = default;

@@ -1,6 +1,6 @@
-// A study kind turns one resolved run spec into results (DESIGN §2). Kinds build their objective
-// from core, call an optimizer when they have one, and stream what they produce to the Recorder.
-// Kinds never touch SQLite: the runner's single writer does.
+// A study kind turns one resolved run spec into results (docs/architecture.md#a-run-from-study-file-to-rows).
+// Kinds build their objective from core, call an optimizer when they have one, and stream what they produce
+// to the Recorder. Kinds never touch SQLite: the runner's single writer does.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
-// Executors run a study's runs on this machine (DESIGN §10): the thread executor runs N at a time.
-// Runs over MPI ranks do not go through an Executor: run_study_mpi (studies/run/runner.hpp,
-// mpi_runner.cpp) schedules them itself, and both write through the same ResultSink.
+// Executors run a study's runs on this machine (docs/architecture.md#parallel-and-distributed-runs): the
+// thread executor runs N at a time. Runs over MPI ranks do not go through an Executor: run_study_mpi
+// (studies/run/runner.hpp, mpi_runner.cpp) schedules them itself, and both write through the same ResultSink.
 #pragma once
 
 #include <functional>

@@ -37,7 +37,7 @@ class LocalEvaluationCache final : public EvaluationCache {
   std::set<std::string> claimed_;
 };
 
-// How a run's cores are shared between evaluations and flow-solver threads (docs/design.md): a batch
+// How a run's cores are shared between evaluations and flow-solver threads (docs/pulse_design.md): a batch
 // of n tasks on a pool of `cores` runs w = min(n, cores) at once, each with cores / w solver threads
 // (the remainder to the first ones), so that all of the run's cores stay busy whether the batch is
 // one evaluation or forty.

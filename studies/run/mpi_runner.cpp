@@ -1,7 +1,7 @@
-// Distributed runs over MPI (DESIGN §10, docs/database.md). Rank 0 owns the database (the single
-// writer), claims runs as the thread runner does and hands them out one at a time as workers become
-// free; workers execute runs and stream their rows back as JSON messages, so the database sees
-// exactly what the thread executor would write. A kind whose runs start tasks (pulse_design) is
+// Distributed runs over MPI (docs/architecture.md#parallel-and-distributed-runs, docs/database.md). Rank 0
+// owns the database (the single writer), claims runs as the thread runner does and hands them out one at a
+// time as workers become free; workers execute runs and stream their rows back as JSON messages, so the
+// database sees exactly what the thread executor would write. A kind whose runs start tasks (pulse_design) is
 // scheduled the other way round: its runs execute on rank 0 and the workers run their tasks
 // (MpiTaskPool below).
 //

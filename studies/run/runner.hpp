@@ -46,9 +46,9 @@ struct RunSummary {
 // Runs the study on this machine with opt.jobs worker threads.
 RunSummary run_study(const Study& study, const RunOptions& options);
 
-// Runs the study over MPI ranks (DESIGN §10): rank 0 opens the database, schedules runs
-// dynamically and is the only writer; ranks 1… execute runs and send their rows back. Every rank
-// calls it; only rank 0's summary is meaningful. Requires an MPI build and at least 2 ranks.
+// Runs the study over MPI ranks (docs/architecture.md#parallel-and-distributed-runs): rank 0 opens the
+// database, schedules runs dynamically and is the only writer; ranks 1… execute runs and send their rows
+// back. Every rank calls it; only rank 0's summary is meaningful. Requires an MPI build and at least 2 ranks.
 RunSummary run_study_mpi(const Study& study, const RunOptions& options);
 bool mpi_available();  // built with MPI
 int mpi_world_size();  // 1 when not launched by mpirun (or MPI not built)

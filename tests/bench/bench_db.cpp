@@ -1,4 +1,4 @@
-// Study machinery at scale (issue 16, docs/database.md): the writer's throughput for evaluations
+// Study machinery at scale (docs/database.md): the writer's throughput for evaluations
 // (2-D x) and for runs, the end-to-end overhead of a trivial study — a 30,000-run
 // scaling_theory study loaded, validated, run and recorded — per run, the cost of recording every
 // evaluation of a GA flight, and the summaries of a 10^6-run study. Wall time (UseRealTime): the

@@ -1,7 +1,7 @@
-// Axisymmetric blocks (physics-notes §13.2): a uniform state stays uniform (the geometric source
-// balances the unequal radial faces), a solid-body rotation with its centrifugal pressure is an
-// equilibrium (the swirl source), and a point blast on the axis expands at the Sedov-Taylor rate of
-// the spherical blast it is.
+// Axisymmetric blocks (docs/models.md#the-flow-solvers-numerics): a uniform state stays uniform (the
+// geometric source balances the unequal radial faces), a solid-body rotation with its centrifugal pressure is
+// an equilibrium (the swirl source), and a point blast on the axis expands at the Sedov-Taylor rate of the
+// spherical blast it is.
 #include <gtest/gtest.h>
 
 #include <algorithm>

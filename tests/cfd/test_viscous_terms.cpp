@@ -32,8 +32,9 @@ Field field_of(const Grid& g, const std::function<Primitive(const Vec3&)>& f) {
   return w;
 }
 
-// USSA-1976 constants: 1.716e-5 Pa s at 273.15 K (physics-notes §3.3) and 1.846e-5 Pa s at 300 K (the
-// value the NASA TMR flat-plate set-ups quote, e.g. Nalu-Wind's 2DZP input), to the 4 digits given.
+// USSA-1976 constants: 1.716e-5 Pa s at 273.15 K (docs/models.md#the-flow-solvers-numerics) and 1.846e-5 Pa s
+// at 300 K (the value the NASA TMR flat-plate set-ups quote, e.g. Nalu-Wind's 2DZP input), to the 4 digits
+// given.
 TEST(Sutherland, ReproducesReferenceViscosities) {
   GasTransport gas;
   EXPECT_NEAR(gas.viscosity(273.15), 1.716e-5, 0.0005e-5);

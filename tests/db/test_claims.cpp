@@ -1,7 +1,7 @@
-// Several writers on one database (issue 12): runs are claimed atomically, a live holder's runs are
-// left to it, a dead holder's (its process gone, or its heartbeat older than its lease) are taken
-// over, and a writer never writes rows of a run it no longer holds. Also the multi-row inserts the
-// writer uses, and the study-file check of merges.
+// Several writers on one database (docs/database.md#several-processes-on-one-study): runs are claimed
+// atomically, a live holder's runs are left to it, a dead holder's (its process gone, or its heartbeat older
+// than its lease) are taken over, and a writer never writes rows of a run it no longer holds. Also the
+// multi-row inserts the writer uses, and the study-file check of merges.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

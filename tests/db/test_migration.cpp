@@ -1,8 +1,8 @@
 // The forward migrations: from schema version 1, on a database written by beamride at version 1
 // (tests/db/fixtures/README.md): every value is still there and queryable, in the new layout, and
-// the file resumes like any other; from version 2 (issue 16's layout) to 3 (the evaluation cache);
-// and from the design branch's "version 2" (version 1 plus the cache, before the merge with issue
-// 16) to 3.
+// the file resumes like any other; from version 2 (the layout of docs/database.md#layout-schema-version-3
+// without the cache) to 3 (the evaluation cache); and from the design branch's "version 2" (version 1 plus
+// the cache, before the merge with issue 16) to 3.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -175,7 +175,7 @@ TEST(Migration, Version2GainsTheEvaluationCache) {
   Fixture f;
   { Writer w(f.path); }
   const auto v3 = schema_names(f.path);
-  {  // back to issue 16's version 2: its layout without the cache tables
+  {  // back to version 2: its layout without the cache tables
     Connection c(f.path);
     c.exec(
         "DROP TABLE evaluation_cache_series; DROP TABLE evaluation_cache_values; DROP TABLE evaluation_cache;"

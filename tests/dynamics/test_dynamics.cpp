@@ -113,8 +113,8 @@ TEST(RigidBody, SymmetryAxisConesAboutAngularMomentumAtAnalyticRate) {
 }
 
 TEST(Atmosphere, LayerBasesMatchTabulatedUSSA1976) {
-  // physics-notes §6: base values at the geopotential layer boundaries, printed to 5–6 digits;
-  // agreement to 2e-5 relative is what the printed digits allow.
+  // docs/models.md#beam-optics-and-thrust-decay: base values at the geopotential layer boundaries, printed to
+  // 5–6 digits; agreement to 2e-5 relative is what the printed digits allow.
   struct Row {
     double h_geopotential, t, p, rho;
   };
@@ -148,7 +148,7 @@ TEST(Atmosphere, GeometricAltitudesMatchPublishedTable) {
     EXPECT_NEAR(a.pressure_Pa / row.p, 1.0, 1e-4) << "z = " << row.z;
     EXPECT_NEAR(a.density_kgm3 / row.rho, 1.0, 1e-4) << "z = " << row.z;
   }
-  // physics-notes §5: sqrt(ρ/ρ0) = 0.953 at 1 km, 0.581 at 10 km (3 digits).
+  // docs/models.md#beam-optics-and-thrust-decay: sqrt(ρ/ρ0) = 0.953 at 1 km, 0.581 at 10 km (3 digits).
   EXPECT_NEAR(std::sqrt(bd::ussa1976_density_kgm3(1000) / 1.225), 0.953, 5e-4);
   EXPECT_NEAR(std::sqrt(bd::ussa1976_density_kgm3(10000) / 1.225), 0.581, 5e-4);
   EXPECT_THROW(bd::ussa1976(86001.0), std::out_of_range);

@@ -157,7 +157,8 @@ TEST(TableBuilder, ReproducesTheLinearModelAndItsMirrorSymmetry) {
   const bi::DataMap m = bi::build_table_map(c, v, bi::linear_model_axes(c));
   EXPECT_EQ(m.builder, "table");
   EXPECT_EQ(m.ny(), 13u);
-  // Axial increment k_b E / m = 1.1e-4 · 420 / 0.0325 = 1.4215 m/s (physics-notes §2: 1.42).
+  // Axial increment k_b E / m = 1.1e-4 · 420 / 0.0325 = 1.4215 m/s
+  // (docs/models.md#the-reference-vehicle: 1.42).
   const auto centre = bi::interpolate(m, 0, 0, 0);
   ASSERT_TRUE(centre);
   EXPECT_NEAR(centre->dU_mps[0], 1.1e-4 * 420 / 0.0325, 1e-12);
@@ -194,14 +195,15 @@ TEST(Decay, MatchesEquations10And11) {
     const double expected = std::sqrt(rho / 1.225) / std::sqrt(1.0 + (h / zr) * (h / zr));
     EXPECT_NEAR(bi::decay_factor(p, h, rho), expected, 1e-15) << h;
   }
-  // physics-notes §5 values of w/w0 (1 µm): 1.0019 at 1 km, 1.17 at 10 km; of sqrt(ρ/ρ0): 0.953 at 1 km.
+  // docs/models.md#beam-optics-and-thrust-decay values of w/w0 (1 µm): 1.0019 at 1 km, 1.17 at 10 km; of
+  // sqrt(ρ/ρ0): 0.953 at 1 km.
   EXPECT_NEAR(bi::beam_radius_m(0.072, 1e-6, 1000) / 0.072, 1.0019, 1e-4);
   EXPECT_NEAR(bi::beam_radius_m(0.072, 1e-6, 10000) / 0.072, 1.17, 5e-3);
   EXPECT_NEAR(bi::decay_factor(p, 1000, beamride::dynamics::ussa1976_density_kgm3(1000)), 0.953 / 1.0019,
               1e-3);
   EXPECT_DOUBLE_EQ(bi::decay_factor(p, 0.0, 1.225), 1.0);
-  // Exact capture: f = 1 − exp(−2a²/w²); 0.762 at w0 for a = 6.1 cm (physics-notes §5), and
-  // f(2w0)/f(w0) = 0.396.
+  // Exact capture: f = 1 − exp(−2a²/w²); 0.762 at w0 for a = 6.1 cm
+  // (docs/models.md#beam-optics-and-thrust-decay), and f(2w0)/f(w0) = 0.396.
   EXPECT_NEAR(bi::capture_fraction(0.072, 0.061), 0.762, 1e-3);
   EXPECT_NEAR(bi::capture_fraction(0.144, 0.061) / bi::capture_fraction(0.072, 0.061), 0.396, 1e-3);
   p.model = bi::DecayModel::exact_capture;

@@ -111,7 +111,7 @@ TEST(RayImpulse, SameInputsGiveTheSameMapWhateverTheThreads) {
 
 TEST(RayImpulse, ScaledVehicleGivesTheSameResponseAtScaledOffsets) {
   // Geometric scaling by k with E ∝ m (ε = 1): the calibrated axial increment k_b E/m is unchanged,
-  // and so is the lateral response at offsets scaled by k (DESIGN §4.6: offsets scale with r/r0).
+  // and so is the lateral response at offsets scaled by k (docs/datamap.md: offsets scale with r/r0).
   const vehicle::Vehicle v = gaussian_vehicle();
   const double mass_ratio = 10.0 / v.mass_kg, k = std::cbrt(mass_ratio);
   vehicle::Vehicle big = v;

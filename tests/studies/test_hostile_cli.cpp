@@ -1,4 +1,4 @@
-// The command line against hostile input and resource limits (issue 12), end to end through
+// The command line against hostile input and resource limits, end to end through
 // build/beamride: every case that crashed, hung or exited 1 now exits 2 (bad input) naming the flag
 // or JSON path, writes nothing, and leaves no run or study 'running'.
 #include <gtest/gtest.h>

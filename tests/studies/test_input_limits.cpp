@@ -1,4 +1,4 @@
-// Hostile input at the parsers (issue 12): files that are not regular files, nesting, duplicate
+// Hostile input at the parsers: files that are not regular files, nesting, duplicate
 // keys, long names, out-of-range integers, oversized studies and maps, file caches, and thread
 // creation that fails. Each case ends in a clean InputError naming the place, never a crash.
 #include <gtest/gtest.h>

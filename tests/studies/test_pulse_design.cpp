@@ -1,10 +1,10 @@
-// Study kind pulse_design through build/beamride (issue 14): the evaluation cache computes a point
-// once (within a run, in a rerun) and misses on a changed resolution; a study killed in the middle
-// of an optimisation resumes by replaying its recorded evaluations and ends where an uninterrupted
-// run ends, with no point computed twice (GA, NLopt BOBYQA and DIRECT-L, Ipopt); invalid geometry is
-// a failed evaluation with its reason while the optimizer goes on; parallel evaluations give the
-// serial history. The pulses are tiny (6 cells per radius, axisymmetric, 8 t*: about 0.1 s each):
-// the properties tested do not depend on the resolution.
+// Study kind pulse_design through build/beamride (docs/pulse_design.md): the evaluation cache computes a
+// point once (within a run, in a rerun) and misses on a changed resolution; a study killed in the middle of
+// an optimisation resumes by replaying its recorded evaluations and ends where an uninterrupted run ends,
+// with no point computed twice (GA, NLopt BOBYQA and DIRECT-L, Ipopt); invalid geometry is a failed
+// evaluation with its reason while the optimizer goes on; parallel evaluations give the serial history. The
+// pulses are tiny (6 cells per radius, axisymmetric, 8 t*: about 0.1 s each): the properties tested do not
+// depend on the resolution.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>

@@ -1,6 +1,6 @@
-// Studies at scale through the command line (issue 16): shards for job arrays merged into what one
-// process writes, a killed 30,000-run study resumed, two processes sharing one study on one
-// database, and merge's refusals.
+// Studies at scale through the command line (docs/database.md#shards-and-merging): shards for job arrays
+// merged into what one process writes, a killed 30,000-run study resumed, two processes sharing one study on
+// one database, and merge's refusals.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <nlohmann/json.hpp>

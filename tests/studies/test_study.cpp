@@ -202,7 +202,7 @@ TEST(EvaluationCache, KeyCoversKindInputsAndCodeVersion) {
 }
 
 TEST(Study, RunKeysAreThoseOfEarlierVersions) {
-  // Keys written by beamride before issue 16 (tests/db/fixtures/schema-v1.db): resume depends on them.
+  // Keys written by beamride at schema version 1 (tests/db/fixtures/schema-v1.db): resume depends on them.
   const Study s = parse(kGood);
   EXPECT_EQ(s.runs[0].run_key, "6753242267516dceb1cfeed551eb34c6");
   EXPECT_EQ(make_run_key(

@@ -22,7 +22,8 @@ double mesh_volume(const beamride::vehicle::SurfaceMesh& m) {
 TEST(Geometry, DefaultsMatchPhysicsNotes) {
   const LightcraftGeometry g;
   EXPECT_NO_THROW(g.validate());
-  // Aft spike length l = r_f²/(4f) - f = 6.02 cm below the focal-ring plane (physics-notes §1.2).
+  // Aft spike length l = r_f²/(4f) - f = 6.02 cm below the focal-ring plane
+  // (docs/models.md#the-reference-vehicle).
   EXPECT_NEAR(-g.spike_tip_station_m(), 0.060225, 1e-15);
   EXPECT_DOUBLE_EQ(g.mirror_station(g.focal_ring_radius_m), g.focal_length_m);
   EXPECT_NEAR(g.mirror_radius(g.mirror_station(0.02)), 0.02, 1e-15);

@@ -1,5 +1,5 @@
-// AUSM-DV, transcribed from physics-notes §3.1 (after gdtk/Eilmer's ausmdv(), P. A. Jacobs, which
-// cites Wada & Liou AIAA-94-0083; equation numbers of that paper in parentheses).
+// AUSM-DV, transcribed from docs/models.md#the-flow-solvers-numerics (after gdtk/Eilmer's ausmdv(), P. A.
+// Jacobs, which cites Wada & Liou AIAA-94-0083; equation numbers of that paper in parentheses).
 #include <cmath>
 
 #include "core/cfd/flux/flux.hpp"

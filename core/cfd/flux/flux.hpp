@@ -1,4 +1,4 @@
-// Numerical fluxes through a face, in the face-normal frame (DESIGN §4.4). One file per scheme.
+// Numerical fluxes through a face, in the face-normal frame (docs/cfd.md). One file per scheme.
 #pragma once
 
 #include <string>
@@ -10,7 +10,7 @@ namespace beamride::cfd {
 enum class Flux { kAusmdv, kHllc };
 
 // AUSM-DV (Wada & Liou, SIAM J. Sci. Comput. 18(3):633-657, 1997) with its entropy fix
-// (physics-notes §3.1).
+// (docs/models.md#the-flow-solvers-numerics).
 void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux);
 // HLLC (Toro, Spruce & Speares, Shock Waves 4:25-34, 1994) with Einfeldt's wave-speed estimates.
 void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux);

@@ -1,6 +1,6 @@
 // Haenel's flux-vector splitting: van Leer's Mach-number splitting of the mass flux and pressure,
 // with the energy flux carried by the total enthalpy H, so that F^+/- = m^+/- (1, u, v, w, H) + (0, p^+/-, 0,
-// 0, 0). Used by AUSM-DV's shock fix (physics-notes §3.1).
+// 0, 0). Used by AUSM-DV's shock fix (docs/models.md#the-flow-solvers-numerics).
 #include <cmath>
 
 #include "core/cfd/flux/flux.hpp"

@@ -1,5 +1,5 @@
 // LU-SSOR (LU-SGS) implicit relaxation for steady states (Yoon & Jameson, AIAA J. 26(9):1025, 1988;
-// physics-notes §3.5), matrix-free in delta form:
+// docs/models.md#the-flow-solvers-numerics), matrix-free in delta form:
 //   (D + L) D^-1 (D + U) dU = R,   R = V dU/dt = sum_faces (F_lower - F_upper) . S  (the residual)
 // with the Jacobian split A^+- = (A +- beta rho_A I)/2, rho_A = |V . S| + c |S|, so that
 //   D = V/dt + (beta/2) sum_f rho_A(U_c, S_f) + sum_f rho_v,f                (a scalar per cell),

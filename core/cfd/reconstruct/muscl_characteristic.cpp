@@ -1,6 +1,6 @@
-// MUSCL on characteristic variables with the minmod limiter (physics-notes §3.2; the paper's scheme).
-// The one-sided differences of the primitive variables are projected on the left eigenvectors of the
-// cell's own state in the sweep direction, limited wave by wave, and projected back:
+// MUSCL on characteristic variables with the minmod limiter (docs/models.md#the-flow-solvers-numerics; the
+// paper's scheme). The one-sided differences of the primitive variables are projected on the left
+// eigenvectors of the cell's own state in the sweep direction, limited wave by wave, and projected back:
 //   dw1 = (dp - rho a du)/(2a^2)  (u - a),  dw2 = drho - dp/a^2  (entropy),  dw3 = dv, dw4 = dw  (shear),
 //   dw5 = (dp + rho a du)/(2a^2)  (u + a);
 //   drho = s1 + s2 + s5,  du = (a/rho)(s5 - s1),  dv = s3,  dw = s4,  dp = a^2 (s1 + s5).

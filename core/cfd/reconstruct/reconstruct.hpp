@@ -1,4 +1,5 @@
-// Reconstructions of face states from cell averages (physics-notes §3.2). One file per scheme.
+// Reconstructions of face states from cell averages (docs/models.md#the-flow-solvers-numerics). One file per
+// scheme.
 #pragma once
 
 #include <string>
@@ -15,7 +16,8 @@ void reconstruct_first_order(const ConstRow& wm, const ConstRow& w0, const Const
 // MUSCL (van Leer 1979) on primitive variables, minmod slope limiter (Roe 1986).
 void reconstruct_muscl_primitive(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,
                                  double gamma, const Row& lo, const Row& hi);
-// MUSCL on characteristic variables of the cell's state, minmod limited (physics-notes §3.2).
+// MUSCL on characteristic variables of the cell's state, minmod limited
+// (docs/models.md#the-flow-solvers-numerics).
 void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,
                                       double gamma, const Row& lo, const Row& hi);
 

@@ -1,5 +1,5 @@
-// Cell-centre gradients by Green-Gauss with face values averaged from the two cells (physics-notes
-// §3.3; Blazek, Computational Fluid Dynamics, §5.3): grad q_c = (1/V) sum_f (q_f - q_c) S_f,out. The
+// Cell-centre gradients by Green-Gauss with face values averaged from the two cells
+// (Blazek, Computational Fluid Dynamics, §5.3): grad q_c = (1/V) sum_f (q_f - q_c) S_f,out. The
 // q_c term vanishes because a cell's area vectors sum to zero (grid.hpp), and it makes an inactive
 // direction (one cell) contribute nothing. On a uniform block this is the central difference
 // (q_{i+1} - q_{i-1}) / (2 dx).

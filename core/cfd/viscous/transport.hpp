@@ -1,5 +1,5 @@
-// Molecular transport of an ideal gas (physics-notes §3.3): viscosity by Sutherland's law in the
-// USSA-1976 form mu = beta T^{3/2} / (T + S), beta = 1.458e-6 kg m^-1 s^-1 K^-1/2, S = 110.4 K
+// Molecular transport of an ideal gas (docs/models.md#the-flow-solvers-numerics): viscosity by Sutherland's
+// law in the USSA-1976 form mu = beta T^{3/2} / (T + S), beta = 1.458e-6 kg m^-1 s^-1 K^-1/2, S = 110.4 K
 // (equivalently mu_ref = 1.716e-5 Pa s at 273.15 K), or a constant viscosity (exact verification
 // cases); heat conductivity k = c_p mu / Pr with a constant Prandtl number, Pr = 0.72, and the eddy
 // conductivity c_p mu_t / Pr_t, Pr_t = 0.9 (NASA Turbulence Modeling Resource, "Implementing

@@ -1,4 +1,4 @@
-// Study kind `flight` (laser pointing, DESIGN §4.7, docs/flight.md): one multi-pulse 6-DOF flight per
+// Study kind `flight` (laser pointing, docs/flight.md): one multi-pulse 6-DOF flight per
 // run — a vehicle scaled to mass_kg, an initial offset, a controller (fixed, tracking, or any
 // optimizer minimising the paper's Π per pulse) — with the trajectory recorded per pulse, the
 // optimizer's evaluations every k-th pulse, and the flight's metrics.

@@ -1,4 +1,4 @@
-// A flight as the studies see it (studies/kinds/flight/flight.cpp; issue 7's reference_area_scaling):
+// A flight as the studies see it (studies/kinds/flight/flight.cpp and the reference_area_scaling kind):
 // the study parameters of studies/kinds/flight/flight.schema.json turned into the core's FlightSetup,
 // initial state and controller. Vehicles of other masses follow the scaling theory
 // (vehicle::scaled_vehicle) with the study's exponents.

@@ -1,4 +1,4 @@
-// Evaluations of design points that cost seconds to minutes each (issue 14; docs/design.md): each
+// Evaluations of design points that cost seconds to minutes each (docs/pulse_design.md): each
 // point is looked up in the evaluation cache first (a hit costs nothing and says where it came
 // from), the points nobody has computed yet are claimed and computed at once on the runner's task
 // pool, and every result is recorded in the cache as soon as it is known — so a killed run loses

@@ -1,4 +1,4 @@
-// The design space of a pulse_design study (pulse_design.schema.json; docs/design.md): the
+// The design space of a pulse_design study (pulse_design.schema.json; docs/pulse_design.md): the
 // reference pulse case, the design variables that override it, and the objective and constraints
 // made of the pulse's results. Pure JSON in and out, so that a design point is a single_pulse case
 // (`beamride pulse` reruns it) and its cache inputs are the case itself.

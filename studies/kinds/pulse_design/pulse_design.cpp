@@ -1,4 +1,4 @@
-// Study kind `pulse_design` (issue 14; docs/design.md): an optimizer of the registry on the coupled
+// Study kind `pulse_design` (docs/pulse_design.md): an optimizer of the registry on the coupled
 // pulse itself. A run evaluates the reference design (the `pulse` case), then minimises the
 // objective made of the pulse's results over the design variables (placement, energy, the
 // lightcraft's geometry), with the constraints native or as a penalty. Every evaluation is one

@@ -1,10 +1,11 @@
-// Study kind `reference_area_scaling` (issue 7; paper Section III.C, Eq. 37): the scaling exponents
-// — at least β (reference area) — that make a heavier vehicle's multi-pulse flight dynamically
-// equivalent to the 32.5-g reference's. One objective evaluation flies the vehicle scaled with the
-// candidate exponents for a fixed number of pulses with a deterministic controller and returns the
-// mismatch of its history against the reference's (core/flight/equivalence.hpp). Mode `optimize`:
-// any registry optimizer; mode `sweep`: a grid over one or two exponents. Every evaluation is
-// recorded; the histories of the reference, of geometric scaling and of the found law are series.
+// Study kind `reference_area_scaling` (paper Section III.C, Eq. 37;
+// docs/flight.md#reference-area-law-study-kind-reference_area_scaling): the scaling exponents — at least β
+// (reference area) — that make a heavier vehicle's multi-pulse flight dynamically equivalent to the 32.5-g
+// reference's. One objective evaluation flies the vehicle scaled with the candidate exponents for a fixed
+// number of pulses with a deterministic controller and returns the mismatch of its history against the
+// reference's (core/flight/equivalence.hpp). Mode `optimize`: any registry optimizer; mode `sweep`: a grid
+// over one or two exponents. Every evaluation is recorded; the histories of the reference, of geometric
+// scaling and of the found law are series.
 #include <chrono>
 #include <cmath>
 #include <memory>
