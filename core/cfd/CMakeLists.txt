@@ -2,7 +2,6 @@
 set(cfd_sources
   grid.cpp
   block_grids.cpp
-  viscous_cases.cpp
   boundary.cpp
   body_of_revolution.cpp
   immersed.cpp

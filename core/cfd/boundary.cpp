@@ -19,7 +19,7 @@ struct GhostSite {
   std::size_t periodic;  // the cell g layers in from the opposite side
   std::size_t face;      // index of the boundary face's upper cell (face arrays)
   std::size_t ghost1;    // the first ghost of the column
-  std::size_t polar;     // kPolarAxis: the mirror cell half a turn away along direction 2
+  std::size_t polar;     // polar_axis: the mirror cell half a turn away along direction 2
 };
 
 // Calls fn(site, condition) for every ghost of side (d, side). Directions filled earlier (dd < d)
@@ -126,23 +126,23 @@ Primitive farfield_state(const Primitive& q, const Primitive& inf, const Vec3& n
 void validate(const Boundaries& b, const Extent& e) {
   const char* names[3][2] = {{"x_lo", "x_hi"}, {"y_lo", "y_hi"}, {"z_lo", "z_hi"}};
   for (int d = 0; d < 3; ++d) {
-    const bool lo = b.side[d][0].kind == BoundaryKind::kPeriodic;
-    const bool hi = b.side[d][1].kind == BoundaryKind::kPeriodic;
+    const bool lo = b.side[d][0].kind == BoundaryKind::periodic;
+    const bool hi = b.side[d][1].kind == BoundaryKind::periodic;
     if (lo != hi)
       throw std::invalid_argument("boundaries: periodic must be set on both sides of a direction");
     for (int s = 0; s < 2; ++s) {
       const BoundarySide& bs = b.side[d][s];
       auto check = [&](const BoundaryCondition& c, const std::string& where) {
-        if ((c.kind == BoundaryKind::kInflow || c.kind == BoundaryKind::kFarField ||
-             c.kind == BoundaryKind::kPressureOutlet) &&
+        if ((c.kind == BoundaryKind::inflow || c.kind == BoundaryKind::far_field ||
+             c.kind == BoundaryKind::pressure_outlet) &&
             !(c.inflow.rho > 0.0 && c.inflow.p > 0.0 && std::isfinite(norm(c.inflow.velocity))))
           throw std::invalid_argument("boundaries: " + where + " inflow state needs rho > 0 and p > 0");
-        if (c.kind == BoundaryKind::kNoSlipWall && c.thermal == WallThermal::kIsothermal &&
+        if (c.kind == BoundaryKind::no_slip_wall && c.thermal == WallThermal::isothermal &&
             !(c.wall_temperature_K > 0.0 && std::isfinite(c.wall_temperature_K)))
           throw std::invalid_argument("boundaries: " + where + " wall temperature must be positive");
       };
       check(bs, names[d][s]);
-      if (bs.has(BoundaryKind::kPolarAxis) && (d != 1 || e.nk < 2 || e.nk % 2 != 0))
+      if (bs.has(BoundaryKind::polar_axis) && (d != 1 || e.nk < 2 || e.nk % 2 != 0))
         throw std::invalid_argument(
             std::string("boundaries: ") + names[d][s] +
             ": polar-axis needs direction 1 (y) on the axis and an even number of cells "
@@ -151,7 +151,7 @@ void validate(const Boundaries& b, const Extent& e) {
       for (std::size_t p = 0; p < bs.patches.size(); ++p) {
         const BoundaryPatch& pa = bs.patches[p];
         const std::string where = std::string(names[d][s]) + " patch " + std::to_string(p);
-        if (pa.condition.kind == BoundaryKind::kPeriodic || lo)
+        if (pa.condition.kind == BoundaryKind::periodic || lo)
           throw std::invalid_argument("boundaries: " + where + ": periodic sides cannot have patches");
         if (!(pa.a[0] >= 0 && pa.a[0] < pa.a[1] && pa.a[1] <= n1 && pa.b[0] >= 0 && pa.b[0] < pa.b[1] &&
               pa.b[1] <= n2))
@@ -179,25 +179,25 @@ void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Fie
               wv[IPR][s.dst] = q.p;
             };
             switch (bc.kind) {
-              case BoundaryKind::kPolarAxis:
+              case BoundaryKind::polar_axis:
                 copy(s.polar);
                 break;
-              case BoundaryKind::kOutflow:
+              case BoundaryKind::outflow:
                 copy(s.edge);
                 break;
-              case BoundaryKind::kInflow:
+              case BoundaryKind::inflow:
                 set(bc.inflow);
                 break;
-              case BoundaryKind::kPeriodic:
+              case BoundaryKind::periodic:
                 copy(s.periodic);
                 break;
-              case BoundaryKind::kAxis:  // mirror image across the axis: radial and swirl velocities odd in r
+              case BoundaryKind::axis:  // mirror image across the axis: radial and swirl velocities odd in r
                 copy(s.mirror);
                 wv[IVY][s.dst] = -wv[IVY][s.dst];
                 wv[IVZ][s.dst] = -wv[IVZ][s.dst];
                 break;
-              case BoundaryKind::kSlipWall:
-              case BoundaryKind::kSymmetry:
+              case BoundaryKind::slip_wall:
+              case BoundaryKind::symmetry:
                 copy(s.mirror);
                 if (grid.is_uniform()) {
                   wv[IVX + d][s.dst] = -wv[IVX + d][s.dst];
@@ -208,14 +208,14 @@ void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Fie
                   for (int c = 0; c < 3; ++c) wv[IVX + c][s.dst] = v[c] - 2.0 * vn * nn[c];
                 }
                 break;
-              case BoundaryKind::kNoSlipWall: {
+              case BoundaryKind::no_slip_wall: {
                 copy(s.mirror);
                 const Vec3 xf = 0.5 * (center_of(grid, s.edge) + center_of(grid, s.ghost1));
                 const Vec3 vw = bc.wall.at(xf);
                 for (int c = 0; c < 3; ++c) wv[IVX + c][s.dst] = 2.0 * vw[c] - wv[IVX + c][s.mirror];
                 break;
               }
-              case BoundaryKind::kPressureOutlet: {
+              case BoundaryKind::pressure_outlet: {
                 copy(s.edge);
                 const double c2 = gamma * wv[IPR][s.edge] / wv[IDN][s.edge];
                 double vn = wv[IVX + d][s.edge];
@@ -226,7 +226,7 @@ void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Fie
                 if (sign * vn * std::fabs(vn) < c2) wv[IPR][s.dst] = bc.inflow.p;  // not supersonic outflow
                 break;
               }
-              case BoundaryKind::kFarField: {
+              case BoundaryKind::far_field: {
                 if (s.g > 1) {  // every ghost layer takes the state of the one boundary cell: computed once
                   copy(s.ghost1);
                   break;
@@ -251,9 +251,9 @@ void fill_wall_temperature(const Grid& grid, const Boundaries& bnd, double* temp
   for (int d = 0; d < 3; ++d)
     for (int side = 0; side < 2; ++side) {
       const BoundarySide& bs = bnd.side[d][side];
-      if (!bs.has(BoundaryKind::kNoSlipWall)) continue;
+      if (!bs.has(BoundaryKind::no_slip_wall)) continue;
       for_each_ghost(e, bs, d, side, 1, [&](const GhostSite& s, const BoundaryCondition& bc) {
-        if (bc.kind == BoundaryKind::kNoSlipWall && bc.thermal == WallThermal::kIsothermal)
+        if (bc.kind == BoundaryKind::no_slip_wall && bc.thermal == WallThermal::isothermal)
           temperature[s.dst] = 2.0 * bc.wall_temperature_K - temperature[s.mirror];
       });
     }
@@ -267,28 +267,28 @@ void fill_scalar_ghosts(const Grid& grid, const Boundaries& bnd, const Field& w,
       const double sign = side == 0 ? -1.0 : 1.0;
       for_each_ghost(e, bnd.side[d][side], d, side, 1, [&](const GhostSite& s, const BoundaryCondition& bc) {
         switch (bc.kind) {
-          case BoundaryKind::kPolarAxis:
+          case BoundaryKind::polar_axis:
             q[s.dst] = q[s.polar];
             break;
-          case BoundaryKind::kOutflow:
+          case BoundaryKind::outflow:
             q[s.dst] = q[s.edge];
             break;
-          case BoundaryKind::kPeriodic:
+          case BoundaryKind::periodic:
             q[s.dst] = q[s.periodic];
             break;
-          case BoundaryKind::kSlipWall:
-          case BoundaryKind::kSymmetry:
-          case BoundaryKind::kAxis:
+          case BoundaryKind::slip_wall:
+          case BoundaryKind::symmetry:
+          case BoundaryKind::axis:
             q[s.dst] = q[s.mirror];
             break;
-          case BoundaryKind::kNoSlipWall:
+          case BoundaryKind::no_slip_wall:
             q[s.dst] = -q[s.mirror];
             break;
-          case BoundaryKind::kPressureOutlet:
+          case BoundaryKind::pressure_outlet:
             q[s.dst] = q[s.edge];
             break;
-          case BoundaryKind::kInflow:
-          case BoundaryKind::kFarField: {
+          case BoundaryKind::inflow:
+          case BoundaryKind::far_field: {
             // inflow where the ghost state (already filled) moves into the block
             Vec3 nn{0, 0, 0};
             if (grid.is_uniform())
@@ -306,16 +306,16 @@ void fill_scalar_ghosts(const Grid& grid, const Boundaries& bnd, const Field& w,
 }
 
 BoundaryKind parse_boundary_kind(const std::string& name) {
-  if (name == "outflow") return BoundaryKind::kOutflow;
-  if (name == "inflow") return BoundaryKind::kInflow;
-  if (name == "slip-wall") return BoundaryKind::kSlipWall;
-  if (name == "symmetry") return BoundaryKind::kSymmetry;
-  if (name == "periodic") return BoundaryKind::kPeriodic;
-  if (name == "axis") return BoundaryKind::kAxis;
-  if (name == "no-slip-wall") return BoundaryKind::kNoSlipWall;
-  if (name == "far-field") return BoundaryKind::kFarField;
-  if (name == "polar-axis") return BoundaryKind::kPolarAxis;
-  if (name == "pressure-outlet") return BoundaryKind::kPressureOutlet;
+  if (name == "outflow") return BoundaryKind::outflow;
+  if (name == "inflow") return BoundaryKind::inflow;
+  if (name == "slip-wall") return BoundaryKind::slip_wall;
+  if (name == "symmetry") return BoundaryKind::symmetry;
+  if (name == "periodic") return BoundaryKind::periodic;
+  if (name == "axis") return BoundaryKind::axis;
+  if (name == "no-slip-wall") return BoundaryKind::no_slip_wall;
+  if (name == "far-field") return BoundaryKind::far_field;
+  if (name == "polar-axis") return BoundaryKind::polar_axis;
+  if (name == "pressure-outlet") return BoundaryKind::pressure_outlet;
   throw std::invalid_argument("unknown boundary '" + name +
                               "' (expected outflow, inflow, slip-wall, symmetry, periodic, axis, "
                               "no-slip-wall, far-field, pressure-outlet or polar-axis)");
@@ -323,25 +323,25 @@ BoundaryKind parse_boundary_kind(const std::string& name) {
 
 std::string to_string(BoundaryKind kind) {
   switch (kind) {
-    case BoundaryKind::kOutflow:
+    case BoundaryKind::outflow:
       return "outflow";
-    case BoundaryKind::kInflow:
+    case BoundaryKind::inflow:
       return "inflow";
-    case BoundaryKind::kSlipWall:
+    case BoundaryKind::slip_wall:
       return "slip-wall";
-    case BoundaryKind::kSymmetry:
+    case BoundaryKind::symmetry:
       return "symmetry";
-    case BoundaryKind::kPeriodic:
+    case BoundaryKind::periodic:
       return "periodic";
-    case BoundaryKind::kAxis:
+    case BoundaryKind::axis:
       return "axis";
-    case BoundaryKind::kNoSlipWall:
+    case BoundaryKind::no_slip_wall:
       return "no-slip-wall";
-    case BoundaryKind::kFarField:
+    case BoundaryKind::far_field:
       return "far-field";
-    case BoundaryKind::kPolarAxis:
+    case BoundaryKind::polar_axis:
       return "polar-axis";
-    case BoundaryKind::kPressureOutlet:
+    case BoundaryKind::pressure_outlet:
       return "pressure-outlet";
   }
   return "?";

@@ -33,16 +33,16 @@
 namespace beamride::cfd {
 
 enum class BoundaryKind {
-  kOutflow,         // zero-gradient extrapolation
-  kInflow,          // a fixed (supersonic) state
-  kSlipWall,        // inviscid wall: normal velocity mirrored
-  kSymmetry,        // mirror plane (for inviscid flow the same ghost states as a slip wall)
-  kPeriodic,        // copies from the opposite side; both sides of a direction must be periodic
-  kNoSlipWall,      // viscous wall moving with WallMotion; adiabatic or isothermal
-  kFarField,        // characteristic free-stream condition (state in `inflow`)
-  kPressureOutlet,  // subsonic outflow at the pressure of `inflow` (velocity, density extrapolated)
-  kAxis,       // the axis r = 0 of an axisymmetric block (y-lower): mirror, radial and swirl velocity odd
-  kPolarAxis,  // a direction-1 side on the axis of an O-grid whose direction 2 is the closed azimuth
+  outflow,          // zero-gradient extrapolation
+  inflow,           // a fixed (supersonic) state
+  slip_wall,        // inviscid wall: normal velocity mirrored
+  symmetry,         // mirror plane (for inviscid flow the same ghost states as a slip wall)
+  periodic,         // copies from the opposite side; both sides of a direction must be periodic
+  no_slip_wall,     // viscous wall moving with WallMotion; adiabatic or isothermal
+  far_field,        // characteristic free-stream condition (state in `inflow`)
+  pressure_outlet,  // subsonic outflow at the pressure of `inflow` (velocity, density extrapolated)
+  axis,        // the axis r = 0 of an axisymmetric block (y-lower): mirror, radial and swirl velocity odd
+  polar_axis,  // a direction-1 side on the axis of an O-grid whose direction 2 is the closed azimuth
                // (even cell count): the ghost across the axis is the cell half a turn away
 };
 
@@ -54,15 +54,15 @@ struct WallMotion {
   Vec3 at(const Vec3& x) const { return velocity + cross(omega, x - axis_point); }
 };
 
-enum class WallThermal { kAdiabatic, kIsothermal };
+enum class WallThermal { adiabatic, isothermal };
 
 struct BoundaryCondition {
-  BoundaryKind kind = BoundaryKind::kOutflow;
-  Primitive inflow{};  // kInflow: the fixed state; kFarField: the free stream
-  WallMotion wall{};   // kNoSlipWall
-  WallThermal thermal = WallThermal::kAdiabatic;
-  double wall_temperature_K = 300.0;  // kIsothermal
-  bool is_wall() const { return kind == BoundaryKind::kNoSlipWall; }
+  BoundaryKind kind = BoundaryKind::outflow;
+  Primitive inflow{};  // inflow: the fixed state; far_field: the free stream
+  WallMotion wall{};   // no_slip_wall
+  WallThermal thermal = WallThermal::adiabatic;
+  double wall_temperature_K = 300.0;  // isothermal
+  bool is_wall() const { return kind == BoundaryKind::no_slip_wall; }
 };
 
 // Cells [a0, a1) x [b0, b1) of a side, a along direction (d+1)%3 and b along (d+2)%3.

@@ -25,7 +25,7 @@ class Grid {
   // per radian from the radius of each row: volume r_c Δr Δx, x-faces r_c Δr, r-faces r_f Δx (zero on the
   // axis); ghost rows below r = 0 mirror those above it. The solver weights the radial fluxes by r_f/(r_c Δr)
   // and adds the geometric source (p + ρw², −ρvw)/r_c to the radial and swirl momenta; the axis needs
-  // BoundaryKind::kAxis at y-lower.
+  // BoundaryKind::axis at y-lower.
   static Grid axisymmetric(int nx, int nr, const std::array<double, 2>& x_m, const std::array<double, 2>& r_m,
                            int ghosts = 2);
 

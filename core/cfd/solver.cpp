@@ -25,18 +25,17 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   // the grid is checked here
   validate(boundaries_, e);
   for (int d = 0; d < 3; ++d) {
-    const bool periodic = boundaries_.side[d][0].kind == BoundaryKind::kPeriodic;
+    const bool periodic = boundaries_.side[d][0].kind == BoundaryKind::periodic;
     if (periodic && e.n(d) > 1 &&
         e.n(d) < e.ng)  // one cell: an inactive direction, the copy is the cell itself
       throw std::invalid_argument("Solver: a periodic direction needs at least 2 cells (or 1: inactive)");
     for (int s = 0; s < 2; ++s)
-      if (boundaries_.side[d][s].kind == BoundaryKind::kAxis &&
-          !(grid_.is_axisymmetric() && d == 1 && s == 0))
+      if (boundaries_.side[d][s].kind == BoundaryKind::axis && !(grid_.is_axisymmetric() && d == 1 && s == 0))
         throw std::invalid_argument("Solver: the axis boundary belongs at y-lower of an axisymmetric block");
   }
   if (options_.viscous) {
     viscous_.emplace(grid_, options_.gas, options_.gamma);
-  } else if (boundaries_.has(BoundaryKind::kNoSlipWall)) {
+  } else if (boundaries_.has(BoundaryKind::no_slip_wall)) {
     throw std::invalid_argument("Solver: a no-slip wall needs viscous flow (options.viscous)");
   }
   if (!std::isfinite(norm(options_.momentum_source)))
@@ -45,7 +44,7 @@ Solver::Solver(Grid grid, const SolverOptions& options, const Boundaries& bounda
   stage_ = Field(e, kNumVars);
   w_ = Field(e, kNumVars);
   shock_.assign(e.cells_with_ghosts(), 0);
-  if (options_.shock_fix && options_.flux == Flux::kAusmdv) sound_.assign(e.cells_with_ghosts(), 0.0);
+  if (options_.shock_fix && options_.flux == Flux::ausmdv) sound_.assign(e.cells_with_ghosts(), 0.0);
   // explicit thread count, or OpenMP's default for blocks large enough to amortise the fork/join of
   // the ~10 parallel regions of a stage (a 1-D tube on 2 threads would spend most of its time there)
   threads_ = options_.threads > 0          ? options_.threads
@@ -285,7 +284,7 @@ void Solver::step(double dt) {
     throw SolverError("time step not positive and finite", {-1, -1, -1}, {0, 0, 0}, time_, steps_,
                       {dt, 0, 0, 0, 0});
   const RkTable tab = rk_table(options_.time);
-  const bool shock_fix = options_.shock_fix && options_.flux == Flux::kAusmdv;
+  const bool shock_fix = options_.shock_fix && options_.flux == Flux::ausmdv;
   // The step's wall load is sum_s beta_s L_s, beta_s the weight with which stage s's L enters the
   // final U = U_0 + dt sum_s beta_s L_s (U_s = a U_0 + b U_{s-1} + c dt L_{s-1}, with a + b = 1).
   ForceMoment load;

@@ -30,9 +30,9 @@ namespace beamride::cfd {
 
 struct SolverOptions {
   double gamma = 1.4;
-  Flux flux = Flux::kAusmdv;
-  Reconstruction reconstruction = Reconstruction::kMusclCharacteristic;
-  TimeScheme time = TimeScheme::kSspRk2;
+  Flux flux = Flux::ausmdv;
+  Reconstruction reconstruction = Reconstruction::muscl_characteristic;
+  TimeScheme time = TimeScheme::ssp_rk2;
   double cfl = 0.5;
   bool shock_fix = true;  // AUSM-DV: Haenel's FVS on faces transverse to a detected shock
   int threads = 0;        // 0: OpenMP's default (1 for blocks under 32768 cells)

@@ -10,14 +10,8 @@
 
 namespace beamride::cfd {
 
-SteadyMethod parse_steady_method(const std::string& name) {
-  if (name == "explicit") return SteadyMethod::kExplicit;
-  if (name == "lu-sgs") return SteadyMethod::kLuSgs;
-  throw std::invalid_argument("unknown steady method '" + name + "' (expected explicit or lu-sgs)");
-}
-
 std::string to_string(SteadyMethod m) {
-  return m == SteadyMethod::kExplicit ? "explicit" : "lu-sgs";
+  return m == SteadyMethod::explicit_rk ? "explicit" : "lu-sgs";
 }
 
 namespace {
@@ -64,7 +58,7 @@ SteadyResult Solver::solve_steady(const SteadyOptions& o,
     throw std::invalid_argument(
         "Solver::solve_steady: cfl, cfl_start > 0, cfl_growth >= 1, tolerances >= 0 and "
         "max_iterations, history_every >= 1 required");
-  if (o.method == SteadyMethod::kExplicit && o.cfl > 1.0)
+  if (o.method == SteadyMethod::explicit_rk && o.cfl > 1.0)
     throw std::invalid_argument("Solver::solve_steady: the explicit scheme needs cfl <= 1");
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
@@ -76,7 +70,7 @@ SteadyResult Solver::solve_steady(const SteadyOptions& o,
   LuSgs lusgs(grid_, options_.gamma, {o.beta, o.viscous_offdiagonal});
   const RkTable tab = rk_table(options_.time);
   SteadyResult res;
-  double cfl = o.method == SteadyMethod::kLuSgs ? std::min(o.cfl_start, o.cfl) : o.cfl;
+  double cfl = o.method == SteadyMethod::lu_sgs ? std::min(o.cfl_start, o.cfl) : o.cfl;
   double peak[4] = {0.0, 0.0, 0.0, 0.0};
   auto elapsed = [&] { return std::chrono::duration<double>(clock::now() - t0).count(); };
   auto for_fluid = [&](auto&& fn) {
@@ -126,7 +120,7 @@ SteadyResult Solver::solve_steady(const SteadyOptions& o,
     }
     if (it == o.max_iterations) break;
     local_rates(rate);
-    if (o.method == SteadyMethod::kExplicit) {
+    if (o.method == SteadyMethod::explicit_rk) {
       for_fluid([&](int, int, int, std::size_t c) { dt[c] = cfl / rate[c]; });
       // Runge-Kutta stages with the per-cell step: U_s = a U_0 + b U_{s-1} + c dt_c R(U_{s-1}) / V
       Field u0 = u_;

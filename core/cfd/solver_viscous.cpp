@@ -122,7 +122,7 @@ void Solver::evaluate_residual(const Field& u, Field& r, std::vector<BoundaryFac
   prim_current_ = &u == &u_;
   prepare_stage();
   prepared_ = prim_current_;
-  if (options_.shock_fix && options_.flux == Flux::kAusmdv) detect_shocks();
+  if (options_.shock_fix && options_.flux == Flux::ausmdv) detect_shocks();
   struct Reset {
     Solver& s;
     ~Reset() {

@@ -24,12 +24,11 @@
 
 namespace beamride::cfd {
 
-enum class SteadyMethod { kExplicit, kLuSgs };
-SteadyMethod parse_steady_method(const std::string& name);  // "explicit", "lu-sgs"
+enum class SteadyMethod { explicit_rk, lu_sgs };  // to_string: "explicit" (a C++ keyword), "lu-sgs"
 std::string to_string(SteadyMethod m);
 
 struct SteadyOptions {
-  SteadyMethod method = SteadyMethod::kLuSgs;
+  SteadyMethod method = SteadyMethod::lu_sgs;
   double cfl = 1e3;        // final CFL number of the local time step (explicit: the scheme's stable CFL)
   double cfl_start = 5.0;  // LU-SGS: first iteration's CFL, multiplied by cfl_growth per iteration
   double cfl_growth = 1.1;
@@ -40,6 +39,22 @@ struct SteadyOptions {
   double absolute_tolerance = 0.0;  // or this absolute value of the L2 density residual (kg m^-3 s^-1)
   int history_every = 1;
 };
+
+// The LU-SGS march the vehicle's flows start from (core/coupling: the spinning vehicle before a
+// pulse, the aero coefficients): the CFL number ramped from 2 by 5 % an iteration up to `cfl`.
+inline SteadyOptions lusgs_ramp(double cfl, double tolerance, long max_iterations, int history_every,
+                                double beta = 1.0) {
+  SteadyOptions o;
+  o.method = SteadyMethod::lu_sgs;
+  o.beta = beta;
+  o.cfl = cfl;
+  o.cfl_start = 2.0;
+  o.cfl_growth = 1.05;
+  o.tolerance = tolerance;
+  o.max_iterations = max_iterations;
+  o.history_every = history_every;
+  return o;
+}
 
 struct ResidualRecord {
   long iteration = 0;

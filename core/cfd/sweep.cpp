@@ -65,7 +65,7 @@ class RowSweep {
         act{e.ni > 1, e.nj > 1, e.nk > 1},
         recon(reconstruction_row(args.options.reconstruction)),
         flux(flux_row(args.options.flux)),
-        shock_fix(args.options.shock_fix && args.options.flux == Flux::kAusmdv &&
+        shock_fix(args.options.shock_fix && args.options.flux == Flux::ausmdv &&
                   (act[0] + act[1] + act[2] > 1)),
         axisym(args.grid.is_axisymmetric()),
         inv_d{1.0 / args.grid.spacing(0), 1.0 / args.grid.spacing(1), 1.0 / args.grid.spacing(2)} {}

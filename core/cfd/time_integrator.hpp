@@ -8,7 +8,7 @@
 
 namespace beamride::cfd {
 
-enum class TimeScheme { kEuler, kSspRk2, kSspRk3 };
+enum class TimeScheme { euler, ssp_rk2, ssp_rk3 };
 
 struct RkTable {
   int stages;
@@ -17,25 +17,25 @@ struct RkTable {
 
 inline RkTable rk_table(TimeScheme s) {
   switch (s) {
-    case TimeScheme::kEuler:
+    case TimeScheme::euler:
       return {1, {0.0}, {1.0}, {1.0}};
-    case TimeScheme::kSspRk2:
+    case TimeScheme::ssp_rk2:
       return {2, {0.0, 0.5}, {1.0, 0.5}, {1.0, 0.5}};
-    case TimeScheme::kSspRk3:
+    case TimeScheme::ssp_rk3:
       return {3, {0.0, 0.75, 1.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}, {1.0, 0.25, 2.0 / 3.0}};
   }
   throw std::invalid_argument("unknown time scheme");
 }
 
 inline TimeScheme parse_time_scheme(const std::string& name) {
-  if (name == "euler") return TimeScheme::kEuler;
-  if (name == "ssp-rk2") return TimeScheme::kSspRk2;
-  if (name == "ssp-rk3") return TimeScheme::kSspRk3;
+  if (name == "euler") return TimeScheme::euler;
+  if (name == "ssp-rk2") return TimeScheme::ssp_rk2;
+  if (name == "ssp-rk3") return TimeScheme::ssp_rk3;
   throw std::invalid_argument("unknown time scheme '" + name + "' (expected euler, ssp-rk2 or ssp-rk3)");
 }
 
 inline std::string to_string(TimeScheme s) {
-  return s == TimeScheme::kEuler ? "euler" : s == TimeScheme::kSspRk2 ? "ssp-rk2" : "ssp-rk3";
+  return s == TimeScheme::euler ? "euler" : s == TimeScheme::ssp_rk2 ? "ssp-rk2" : "ssp-rk3";
 }
 
 }  // namespace beamride::cfd

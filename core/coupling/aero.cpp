@@ -107,7 +107,7 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
   const double t_inf = stream.p / (stream.rho * sopt.gas.gas_constant);
   const double mu = sopt.gas.viscosity(t_inf);
   if (s.turbulence)
-    solver.set_turbulence(cfd::SaVariant::kSaNeg, 3.0 * mu / stream.rho, 3.0 * mu / stream.rho);
+    solver.set_turbulence(cfd::SaVariant::sa_neg, 3.0 * mu / stream.rho, 3.0 * mu / stream.rho);
 
   const double r = s.vehicle.reference_radius_m;
   res.speed_mps = cfd::norm(stream.velocity);

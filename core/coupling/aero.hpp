@@ -72,25 +72,13 @@ struct AeroSetup {
   bool viscous = false;       // Navier-Stokes, no-slip walls at rest
   bool turbulence = false;    // Spalart-Allmaras (SA-neg), fully turbulent (viscous only)
   AeroMethod method = AeroMethod::time_accurate;
-  cfd::SteadyOptions steady = default_steady();
+  cfd::SteadyOptions steady = cfd::lusgs_ramp(100.0, 1e-6, 4000, 1, 1.5);
   long average_iterations = 500;  // steady: the loads are the mean over the march's last iterations
   // time_accurate: the run lasts duration_lengths travel times L/V of the free stream and the loads are
   // averaged over the last average_lengths of them (from the impulsive start)
   double duration_lengths = 80.0, average_lengths = 50.0;
   long max_steps = 10000000;
   double max_memory_bytes = 8e9;
-  static cfd::SteadyOptions default_steady() {
-    cfd::SteadyOptions o;
-    o.method = cfd::SteadyMethod::kLuSgs;
-    o.beta = 1.5;
-    o.cfl = 100.0;
-    o.cfl_start = 2.0;
-    o.cfl_growth = 1.05;
-    o.tolerance = 1e-6;
-    o.max_iterations = 4000;
-    o.history_every = 1;
-    return o;
-  }
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };

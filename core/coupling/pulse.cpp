@@ -206,7 +206,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     if (setup.turbulence) {
       const double t_amb = ambient.p / (ambient.rho * sopt.gas.gas_constant);
       const double nu = sopt.gas.viscosity(t_amb) / ambient.rho;
-      solver.set_turbulence(cfd::SaVariant::kSaNeg, 3.0 * nu, 3.0 * nu);  // fully turbulent (TMR)
+      solver.set_turbulence(cfd::SaVariant::sa_neg, 3.0 * nu, 3.0 * nu);  // fully turbulent (TMR)
     }
     if (setup.steady_initial) steady_initial_flow(solver, setup, plan, spin, res);
   }

@@ -92,18 +92,7 @@ struct PulseSetup {
   // The steady flow around the spinning vehicle as the initial flow (viscous only), by the steady
   // march below; kept in memory for the next pulse of the same vehicle (steady_cache.hpp).
   bool steady_initial = false;
-  cfd::SteadyOptions steady = default_steady();
-  static cfd::SteadyOptions default_steady() {
-    cfd::SteadyOptions o;
-    o.method = cfd::SteadyMethod::kLuSgs;
-    o.cfl = 200.0;
-    o.cfl_start = 2.0;
-    o.cfl_growth = 1.05;
-    o.tolerance = 1e-5;
-    o.max_iterations = 20000;
-    o.history_every = 10;
-    return o;
-  }
+  cfd::SteadyOptions steady = cfd::lusgs_ramp(200.0, 1e-5, 20000, 10);
   // End of the pulse.
   double end_force_fraction = 1e-3;
   double end_quiet_tstar = 2.0;

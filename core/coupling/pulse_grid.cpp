@@ -83,11 +83,11 @@ cfd::Grid make_grid(const PulseEstimate& p) {
 }
 
 cfd::Boundaries make_boundaries(const PulseEstimate& p, const cfd::Primitive& ambient) {
-  cfd::Boundaries b = cfd::Boundaries::all(cfd::BoundaryKind::kFarField);
+  cfd::Boundaries b = cfd::Boundaries::all(cfd::BoundaryKind::far_field);
   for (auto& d : b.side)
     for (auto& s : d) s.inflow = ambient;
-  if (p.mode == PulseMode::axisymmetric) b.side[1][0].kind = cfd::BoundaryKind::kAxis;
-  if (p.symmetric) b.side[2][0].kind = cfd::BoundaryKind::kSymmetry;
+  if (p.mode == PulseMode::axisymmetric) b.side[1][0].kind = cfd::BoundaryKind::axis;
+  if (p.symmetric) b.side[2][0].kind = cfd::BoundaryKind::symmetry;
   return b;
 }
 

@@ -222,10 +222,6 @@ double signed_distance(const LightcraftGeometry& g, const Eigen::Vector3d& q) {
   return profile_signed_distance(g, std::hypot(q.y(), q.z()), g.station(q.x()));
 }
 
-bool inside_solid(const LightcraftGeometry& g, const Eigen::Vector3d& q) {
-  return signed_distance(g, q) < 0;
-}
-
 Eigen::Vector3d SurfaceMesh::centroid(std::size_t t) const {
   const auto& tri = triangles.at(t);
   return (vertices[tri[0]] + vertices[tri[1]] + vertices[tri[2]]) / 3.0;

@@ -67,8 +67,6 @@ const char* to_string(SurfacePart part);
 double profile_signed_distance(const LightcraftGeometry& g, double r_m, double station_m);
 // Signed distance at a body-frame point (m).
 double signed_distance(const LightcraftGeometry& g, const Eigen::Vector3d& body_point);
-// True when the body-frame point is inside a solid (signed distance < 0).
-bool inside_solid(const LightcraftGeometry& g, const Eigen::Vector3d& body_point);
 
 struct MeshResolution {
   int azimuthal_segments = 64;

@@ -59,7 +59,7 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
     c.left = state(doc.at("left"));
     c.right = state(doc.at("right"));
     if (doc.value("boundary", std::string("outflow")) == "slip-wall")
-      c.boundaries.side[c.axis][0].kind = c.boundaries.side[c.axis][1].kind = cfd::BoundaryKind::kSlipWall;
+      c.boundaries.side[c.axis][0].kind = c.boundaries.side[c.axis][1].kind = cfd::BoundaryKind::slip_wall;
   } else {
     for (int d = 0; d < 3; ++d) {
       c.cells[d] = doc.at("cells")[d].get<int>();
@@ -80,8 +80,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
           if (doc["boundaries"].contains(names[d][s]))
             c.boundaries.side[d][s].kind =
                 cfd::parse_boundary_kind(doc["boundaries"][names[d][s]].get<std::string>());
-        if ((c.boundaries.side[d][0].kind == cfd::BoundaryKind::kPeriodic) !=
-            (c.boundaries.side[d][1].kind == cfd::BoundaryKind::kPeriodic))
+        if ((c.boundaries.side[d][0].kind == cfd::BoundaryKind::periodic) !=
+            (c.boundaries.side[d][1].kind == cfd::BoundaryKind::periodic))
           issues.push_back({std::string("/boundaries/") + names[d][1],
                             "periodic on both sides of a direction", "periodic on one side only"});
       }

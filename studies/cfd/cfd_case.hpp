@@ -31,7 +31,7 @@ struct CfdCase {
   // grid (shock_tube: cells along `axis`, one cell across)
   std::array<int, 3> cells{1, 1, 1};
   std::array<std::array<double, 2>, 3> box{{{0, 1}, {0, 1}, {0, 1}}};
-  cfd::Boundaries boundaries = cfd::Boundaries::all(cfd::BoundaryKind::kOutflow);
+  cfd::Boundaries boundaries = cfd::Boundaries::all(cfd::BoundaryKind::outflow);
   // shock_tube
   int axis = 0;
   double x0 = 0.5;

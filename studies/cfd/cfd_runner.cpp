@@ -66,7 +66,7 @@ double energy_share(const CfdCase& c) {
   for (int d = 0; d < 3; ++d)
     for (int side = 0; side < 2; ++side) {
       const cfd::BoundaryKind k = c.boundaries.side[d][side].kind;
-      if ((k == cfd::BoundaryKind::kSymmetry || k == cfd::BoundaryKind::kSlipWall) &&
+      if ((k == cfd::BoundaryKind::symmetry || k == cfd::BoundaryKind::slip_wall) &&
           c.center[d] == c.box[d][side])
         share *= 0.5;
     }

@@ -25,12 +25,12 @@ struct Scheme {
 };
 
 const Scheme kSchemes[] = {
-    {Flux::kAusmdv, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk2},  // the paper's, target
-    {Flux::kAusmdv, Reconstruction::kMusclPrimitive, TimeScheme::kSspRk2},
-    {Flux::kAusmdv, Reconstruction::kFirstOrder, TimeScheme::kSspRk2},
-    {Flux::kHllc, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk2},
-    {Flux::kAusmdv, Reconstruction::kMusclCharacteristic, TimeScheme::kEuler},
-    {Flux::kAusmdv, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk3},
+    {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk2},  // the paper's, target
+    {Flux::ausmdv, Reconstruction::muscl_primitive, TimeScheme::ssp_rk2},
+    {Flux::ausmdv, Reconstruction::first_order, TimeScheme::ssp_rk2},
+    {Flux::hllc, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk2},
+    {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::euler},
+    {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk3},
 };
 
 // args: cells per side, threads, scheme index
@@ -45,7 +45,7 @@ void Sedov(benchmark::State& state) {
   o.cfl = 0.4;
   o.threads = threads;
   Solver s(Grid::uniform({n, n, n}, {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}}), o,
-           Boundaries::all(BoundaryKind::kOutflow));
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
   const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
   deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 3.5 / n, src), 1.0, src);
@@ -80,19 +80,19 @@ Solver boundary_layer(int n, int threads, int model) {
   o.threads = threads;
   o.viscous = model > 0;
   const Primitive inf{1.16, {60.0, 0.0, 0.0}, 1e5};
-  Boundaries b = Boundaries::all(BoundaryKind::kFarField);
+  Boundaries b = Boundaries::all(BoundaryKind::far_field);
   for (auto& d : b.side)
     for (auto& s : d) s.inflow = inf;
-  b.side[1][0] = BoundarySide(model > 0 ? BoundaryKind::kNoSlipWall : BoundaryKind::kSlipWall);
-  b.side[2][0] = BoundarySide(BoundaryKind::kSymmetry);
-  b.side[2][1] = BoundarySide(BoundaryKind::kSymmetry);
+  b.side[1][0] = BoundarySide(model > 0 ? BoundaryKind::no_slip_wall : BoundaryKind::slip_wall);
+  b.side[2][0] = BoundarySide(BoundaryKind::symmetry);
+  b.side[2][1] = BoundarySide(BoundaryKind::symmetry);
   Solver s(Grid::uniform({n, n, n}, {{{0.0, 0.1}, {0.0, 0.1}, {0.0, 0.1}}}), o, b);
   s.initialize([&](const Vec3& x) {
     Primitive q = inf;
     q.velocity[0] = 60.0 * std::tanh(x[1] / 0.01) * (1.0 + 0.1 * std::sin(60.0 * x[2]));
     return q;
   });
-  if (model == 2) s.set_turbulence(SaVariant::kSaNeg, 3.0 * 1.6e-5, 3.0 * 1.6e-5);
+  if (model == 2) s.set_turbulence(SaVariant::sa_neg, 3.0 * 1.6e-5, 3.0 * 1.6e-5);
   return s;
 }
 

@@ -17,7 +17,7 @@ namespace {
 
 Boundaries axis_box(BoundaryKind outer) {
   Boundaries b = Boundaries::all(outer);
-  b.side[1][0].kind = BoundaryKind::kAxis;
+  b.side[1][0].kind = BoundaryKind::axis;
   return b;
 }
 
@@ -25,12 +25,12 @@ Boundaries axis_box(BoundaryKind outer) {
 // after 40 steps (1e-12; the per-radian face areas of neighbouring rings differ by Δr Δx, which the
 // source p Δr Δx cancels exactly only up to round-off in p (r_hi - r_lo) Δx).
 TEST(Axisymmetric, UniformStateStaysUniform) {
-  for (Reconstruction rec : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic})
+  for (Reconstruction rec : {Reconstruction::first_order, Reconstruction::muscl_characteristic})
     for (double u : {0.0, 80.0}) {
       SolverOptions o;
       o.reconstruction = rec;
       o.threads = 1;
-      Solver s(Grid::axisymmetric(20, 16, {0.0, 1.0}, {0.0, 0.8}), o, axis_box(BoundaryKind::kOutflow));
+      Solver s(Grid::axisymmetric(20, 16, {0.0, 1.0}, {0.0, 0.8}), o, axis_box(BoundaryKind::outflow));
       const Primitive q{1.2, {u, 0, 0}, 1e5};
       s.initialize([&](const Vec3&) { return q; });
       s.advance(1.0, 40);
@@ -58,8 +58,8 @@ TEST(Axisymmetric, SolidBodyRotationIsAnEquilibrium) {
     const int nr = 16 << level;
     SolverOptions o;
     o.threads = 1;
-    Boundaries b = axis_box(BoundaryKind::kPeriodic);
-    b.side[1][1].kind = BoundaryKind::kSlipWall;
+    Boundaries b = axis_box(BoundaryKind::periodic);
+    b.side[1][1].kind = BoundaryKind::slip_wall;
     Solver s(Grid::axisymmetric(4, nr, {0.0, 0.1}, {0.0, R}), o, b);
     s.initialize([&](const Vec3& x) {
       const double r = x[1];
@@ -87,7 +87,7 @@ TEST(Axisymmetric, AxisBlastFollowsSedov) {
   SolverOptions o;
   o.threads = 1;
   o.cfl = 0.4;
-  Solver s(Grid::axisymmetric(2 * n, n, {-0.5, 0.5}, {0.0, 0.5}), o, axis_box(BoundaryKind::kOutflow));
+  Solver s(Grid::axisymmetric(2 * n, n, {-0.5, 0.5}, {0.0, 0.5}), o, axis_box(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
   const double h = 0.5 / n;
   const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
@@ -134,9 +134,9 @@ TEST(Axisymmetric, ResidualIsTheExplicitUpdateOverItsStep) {
   for (const Wall& w : walls) {
     SolverOptions o;
     o.threads = 1;
-    o.reconstruction = Reconstruction::kFirstOrder;
-    o.time = TimeScheme::kEuler;
-    Solver s(Grid::axisymmetric(20, 16, {0.0, 1.0}, {0.0, 0.8}), o, axis_box(BoundaryKind::kSlipWall));
+    o.reconstruction = Reconstruction::first_order;
+    o.time = TimeScheme::euler;
+    Solver s(Grid::axisymmetric(20, 16, {0.0, 1.0}, {0.0, 0.8}), o, axis_box(BoundaryKind::slip_wall));
     s.initialize([](const Vec3& x) {
       const double d2 = (x[0] - 0.3) * (x[0] - 0.3) + x[1] * x[1];
       return Primitive{1.0 + 0.5 * std::exp(-d2 / 0.02),

@@ -55,7 +55,7 @@ Solver box_with_sphere(int n, const Boundaries& b, const Primitive& q, const Bod
 // stays at rest around the body (ghost cells mirror a state at rest): zero to round-off (1e-12 p A).
 TEST(Immersed, UniformPressureGivesZeroForce) {
   const BodyOfRevolution body = BodyOfRevolution::sphere({0.05, -0.03, 0.02}, 0.4, 96);
-  Solver s = box_with_sphere(24, Boundaries::all(BoundaryKind::kSlipWall), {1.0, {0, 0, 0}, 2.5}, body);
+  Solver s = box_with_sphere(24, Boundaries::all(BoundaryKind::slip_wall), {1.0, {0, 0, 0}, 2.5}, body);
   EXPECT_GT(s.body()->ghosts().size(), 100u);
   s.advance(10.0, 10);
   const Surface surf = body.triangulate(96);
@@ -69,8 +69,8 @@ TEST(Immersed, UniformPressureGivesZeroForce) {
 // broken only by the staircase of the cells about the sphere, which is symmetric too, and by round-off).
 TEST(Immersed, SphereInUniformFlowHasSymmetricDrag) {
   const Primitive inflow{1.0, {2.0 * std::sqrt(1.4), 0, 0}, 1.0};  // Mach 2
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
-  b.side[0][0] = {BoundaryKind::kInflow, inflow};
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[0][0] = {BoundaryKind::inflow, inflow};
   const BodyOfRevolution body = BodyOfRevolution::sphere({0, 0, 0}, 0.3, 96);
   Solver s = box_with_sphere(20, b, inflow, body);
   s.advance(0.6, 150);  // the bow shock stands in front of the sphere by then
@@ -85,7 +85,7 @@ TEST(Immersed, SphereInUniformFlowHasSymmetricDrag) {
 // sphere at the origin gives F_x > 0 and no lateral force (same symmetry argument).
 TEST(Immersed, BlastPushesBodyAway) {
   const BodyOfRevolution body = BodyOfRevolution::sphere({0, 0, 0}, 0.3, 96);
-  Solver s = box_with_sphere(20, Boundaries::all(BoundaryKind::kOutflow), {1.0, {0, 0, 0}, 0.01}, body);
+  Solver s = box_with_sphere(20, Boundaries::all(BoundaryKind::outflow), {1.0, {0, 0, 0}, 0.01}, body);
   const DepositionSource src{{-0.6, 0.0, 0.0}, {0, 0, 0}};
   deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 0.2, src), 5.0 / 7.0, src);
   const Surface surf = body.triangulate(96);
@@ -105,7 +105,7 @@ TEST(EnergyDeposition, ExactTotalAndSplit) {
   SolverOptions o;
   o.threads = 1;
   Solver s(Grid::uniform({16, 16, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
-           Boundaries::all(BoundaryKind::kOutflow));
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.2, {0.1, 0.0, 0.0}, 1.0}; });
   const Totals before = s.totals();
   const DepositionSource line{{0.0, 0.0, 0.0}, {0, 0, 1}};

@@ -24,8 +24,8 @@ struct SedovCase {
 // through the blast centre: 32^3 cells here are the resolution of the 64^3 full box
 // (dx = 1/64, R ~ 20 cells). The octant holds E/8, deposited as heat within 3.5 cells of the centre.
 SedovRun run_octant(int n, Flux flux, Reconstruction rec, int threads, SedovCase c = {}) {
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
-  for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::kSymmetry;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::symmetry;
   SolverOptions o;
   o.flux = flux;
   o.reconstruction = rec;
@@ -45,7 +45,7 @@ SedovRun run_octant(int n, Flux flux, Reconstruction rec, int threads, SedovCase
 // A density field with a known peak radius R0: rho = 1 + 2 exp(-((r - R0) / w)^2).
 Solver shell_field(int n, double peak_radius, double width) {
   Solver s(Grid::uniform({n, n, n}, {{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}}), SolverOptions{},
-           Boundaries::all(BoundaryKind::kOutflow));
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([&](const Vec3& x) {
     const double r = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
     return Primitive{1.0 + 2.0 * std::exp(-std::pow((r - peak_radius) / width, 2)), {0, 0, 0}, 1.0};
@@ -61,8 +61,8 @@ Solver shell_field(int n, double peak_radius, double width) {
 // outer boundary sees the ambient gas at rest, so the total must be conserved to round-off: 1e-13
 // relative allows for the summation of ~1e5 cells over ~250 steps.
 TEST(Sedov, ShockRadiusAndEnergy) {
-  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
-    const SedovRun r = run_octant(32, f, Reconstruction::kMusclCharacteristic, 1);
+  for (Flux f : {Flux::ausmdv, Flux::hllc}) {
+    const SedovRun r = run_octant(32, f, Reconstruction::muscl_characteristic, 1);
     const double err = r.radius / r.exact - 1.0;
     std::printf("sedov 64^3-equivalent %s: R = %.5f, exact %.5f, error %+.2f %%, energy drift %.2e\n",
                 to_string(f).c_str(), r.radius, r.exact, 100 * err, r.energy1 / r.energy0 - 1.0);
@@ -95,7 +95,7 @@ TEST(Sedov, ShockRadiusEstimatorFindsThePeakOfTheShellProfile) {
 // with -1.32 % (32^3) and -1.06 % (40^3): the peak of the smeared shell sits slightly behind the
 // front (docs/cfd.md). Same 2 % criterion.
 TEST(Sedov, ShockRadiusAtAnotherEnergyDensityTimeAndResolution) {
-  const SedovRun r = run_octant(24, Flux::kAusmdv, Reconstruction::kMusclCharacteristic, 1, {4.0, 2.0, 0.03});
+  const SedovRun r = run_octant(24, Flux::ausmdv, Reconstruction::muscl_characteristic, 1, {4.0, 2.0, 0.03});
   const double err = r.radius / r.exact - 1.0;
   std::printf(
       "sedov E=4 rho=2 t=0.03 48^3-equivalent: R = %.5f, exact %.5f, error %+.2f %%, energy drift %.2e\n",
@@ -114,7 +114,7 @@ TEST(Sedov, SymmetricUnderBoxSymmetries) {
   o.cfl = 0.4;
   o.threads = 2;
   Solver s(Grid::uniform({n, n, n}, {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}}), o,
-           Boundaries::all(BoundaryKind::kOutflow));
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
   const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
   deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 2.5 / n, src), 1.0, src);

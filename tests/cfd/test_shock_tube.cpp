@@ -54,7 +54,7 @@ Solver make_tube(const RiemannCase& c, int n, int axis, Flux flux, Reconstructio
   opt.time = ts;
   opt.cfl = cfl;
   opt.threads = 1;
-  Solver s(Grid::uniform(cells, box), opt, Boundaries::all(BoundaryKind::kOutflow));
+  Solver s(Grid::uniform(cells, box), opt, Boundaries::all(BoundaryKind::outflow));
   s.initialize([&](const Vec3& x) {
     const State1D& q = x[axis] < c.x0 ? c.left : c.right;
     Primitive p;
@@ -80,7 +80,7 @@ double l1_density_error(Solver& s, const RiemannCase& c, int axis) {
 }
 
 double run_l1(const RiemannCase& c, int n, Flux flux, Reconstruction rec) {
-  Solver s = make_tube(c, n, 0, flux, rec, TimeScheme::kSspRk2, c.cfl);
+  Solver s = make_tube(c, n, 0, flux, rec, TimeScheme::ssp_rk2, c.cfl);
   s.advance(c.t_end, 100000);
   EXPECT_DOUBLE_EQ(s.time(), c.t_end);
   return l1_density_error(s, c, 0);
@@ -107,9 +107,9 @@ TEST(ExactRiemann, SodStarState) {
 class ShockTube : public ::testing::TestWithParam<int> {};
 
 TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
-  const Flux fluxes[] = {Flux::kAusmdv, Flux::kHllc};
-  const Reconstruction recs[] = {Reconstruction::kFirstOrder, Reconstruction::kMusclPrimitive,
-                                 Reconstruction::kMusclCharacteristic};
+  const Flux fluxes[] = {Flux::ausmdv, Flux::hllc};
+  const Reconstruction recs[] = {Reconstruction::first_order, Reconstruction::muscl_primitive,
+                                 Reconstruction::muscl_characteristic};
   const RiemannCase& c = kCases[GetParam()];
   for (Flux f : fluxes) {
     double e400_first = 0.0;
@@ -118,11 +118,11 @@ TEST_P(ShockTube, L1ErrorsAndOrderAllSchemes) {
       const double order = 0.5 * std::log2(e100 / e400);
       std::printf("%-6s %-7s %-21s L1(100)=%.4e L1(200)=%.4e L1(400)=%.4e order=%.2f\n", c.name,
                   to_string(f).c_str(), to_string(r).c_str(), e100, e200, e400, order);
-      EXPECT_GT(order, r == Reconstruction::kFirstOrder ? 0.4 : 0.6)
+      EXPECT_GT(order, r == Reconstruction::first_order ? 0.4 : 0.6)
           << c.name << " " << to_string(f) << " " << to_string(r);
       EXPECT_LT(e400, e200) << c.name;
       EXPECT_LT(e400, c.ceiling[int(r)]) << c.name << " " << to_string(f) << " " << to_string(r);
-      if (r == Reconstruction::kFirstOrder)
+      if (r == Reconstruction::first_order)
         e400_first = e400;
       else
         EXPECT_LT(e400, e400_first) << c.name << " second order must beat first order";

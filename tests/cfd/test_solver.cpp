@@ -13,7 +13,7 @@ namespace {
 
 const std::array<std::array<double, 2>, 3> kUnitBox{{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}};
 
-SolverOptions options(Flux f, Reconstruction r, TimeScheme t = TimeScheme::kSspRk2, int threads = 1) {
+SolverOptions options(Flux f, Reconstruction r, TimeScheme t = TimeScheme::ssp_rk2, int threads = 1) {
   SolverOptions o;
   o.flux = f;
   o.reconstruction = r;
@@ -26,9 +26,9 @@ SolverOptions options(Flux f, Reconstruction r, TimeScheme t = TimeScheme::kSspR
 // equal pressures on both sides every face flux is the pressure alone, so the density jump must stay
 // where it is to round-off (1e-13: a few ulps of the unit pressure in the momentum update).
 TEST(StationaryContact, AusmdvKeepsItSharp) {
-  for (Reconstruction r : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic}) {
-    Solver s(Grid::uniform({100, 1, 1}, kUnitBox), options(Flux::kAusmdv, r),
-             Boundaries::all(BoundaryKind::kOutflow));
+  for (Reconstruction r : {Reconstruction::first_order, Reconstruction::muscl_characteristic}) {
+    Solver s(Grid::uniform({100, 1, 1}, kUnitBox), options(Flux::ausmdv, r),
+             Boundaries::all(BoundaryKind::outflow));
     s.initialize([](const Vec3& x) { return Primitive{x[0] < 0.5 ? 1.0 : 0.1, {0, 0, 0}, 1.0}; });
     s.advance(0.5, 100000);
     for (int i = 0; i < 100; ++i) {
@@ -44,13 +44,13 @@ TEST(StationaryContact, AusmdvKeepsItSharp) {
 // the same arithmetic is done; the rows differ only in length (vector body vs. remainder of a loop),
 // which may contract multiply-adds differently, hence a 1e-12 tolerance instead of bitwise equality.
 TEST(Directions, SodAlongXYZAgrees) {
-  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
+  for (Flux f : {Flux::ausmdv, Flux::hllc}) {
     std::vector<double> ref;
     for (int axis = 0; axis < 3; ++axis) {
       std::array<int, 3> cells{1, 1, 1};
       cells[axis] = 200;
-      Solver s(Grid::uniform(cells, kUnitBox), options(f, Reconstruction::kMusclCharacteristic),
-               Boundaries::all(BoundaryKind::kOutflow));
+      Solver s(Grid::uniform(cells, kUnitBox), options(f, Reconstruction::muscl_characteristic),
+               Boundaries::all(BoundaryKind::outflow));
       s.initialize([axis](const Vec3& x) {
         return x[axis] < 0.5 ? Primitive{1.0, {0, 0, 0}, 1.0} : Primitive{0.125, {0, 0, 0}, 0.1};
       });
@@ -81,12 +81,12 @@ TEST(Directions, SodAlongXYZAgrees) {
 // A 3-D blast with oblique shocks (so the shock fix is active) on 1 and 2 threads: each thread owns a
 // fixed k range and recomputes the fluxes of its first face plane, so the results must be bitwise equal.
 TEST(Threads, OneAndTwoThreadsIdentical) {
-  for (Flux f : {Flux::kAusmdv, Flux::kHllc}) {
+  for (Flux f : {Flux::ausmdv, Flux::hllc}) {
     std::vector<double> result[2];
     for (int nt = 1; nt <= 2; ++nt) {
       Solver s(Grid::uniform({20, 18, 17}, kUnitBox),
-               options(f, Reconstruction::kMusclCharacteristic, TimeScheme::kSspRk3, nt),
-               Boundaries::all(BoundaryKind::kSlipWall));
+               options(f, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk3, nt),
+               Boundaries::all(BoundaryKind::slip_wall));
       s.initialize([](const Vec3& x) {
         const double r = norm(x - Vec3{0.4, 0.55, 0.5});
         return Primitive{1.0, {0.1, 0.0, -0.05}, r < 0.15 ? 50.0 : 0.1};
@@ -115,11 +115,11 @@ TEST(Curvilinear, FreeStreamPreservation) {
                          z + 0.03 * std::sin(2 * pi * (x + y))});
       }
   const Primitive free{1.2, {0.9, -0.4, 0.3}, 1.0};
-  Boundaries b = Boundaries::all(BoundaryKind::kInflow);
+  Boundaries b = Boundaries::all(BoundaryKind::inflow);
   for (auto& d : b.side)
     for (auto& s : d) s.inflow = free;
-  for (Flux f : {Flux::kAusmdv, Flux::kHllc})
-    for (Reconstruction r : {Reconstruction::kMusclCharacteristic, Reconstruction::kMusclPrimitive}) {
+  for (Flux f : {Flux::ausmdv, Flux::hllc})
+    for (Reconstruction r : {Reconstruction::muscl_characteristic, Reconstruction::muscl_primitive}) {
       Solver s(Grid::curvilinear({ni, nj, nk}, nodes), options(f, r), b);
       s.initialize([&](const Vec3&) { return free; });
       s.advance(10.0, 20);
@@ -148,10 +148,10 @@ TEST(Curvilinear, MatchesCartesianOnUniformNodes) {
   auto init = [](const Vec3& x) {
     return x[0] < 0.5 ? Primitive{1.0, {0, 0, 0}, 1.0} : Primitive{0.125, {0, 0, 0}, 0.1};
   };
-  Solver c(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::kAusmdv, Reconstruction::kMusclCharacteristic),
-           Boundaries::all(BoundaryKind::kOutflow));
-  Solver v(Grid::curvilinear({n, 1, 1}, all), options(Flux::kAusmdv, Reconstruction::kMusclCharacteristic),
-           Boundaries::all(BoundaryKind::kOutflow));
+  Solver c(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::ausmdv, Reconstruction::muscl_characteristic),
+           Boundaries::all(BoundaryKind::outflow));
+  Solver v(Grid::curvilinear({n, 1, 1}, all), options(Flux::ausmdv, Reconstruction::muscl_characteristic),
+           Boundaries::all(BoundaryKind::outflow));
   c.initialize(init);
   v.initialize(init);
   c.advance(0.15, 1000);
@@ -168,12 +168,12 @@ TEST(Curvilinear, MatchesCartesianOnUniformNodes) {
 // MUSCL schemes converges at second order away from extrema (minmod clips the two extrema, so the
 // observed order over 32 -> 128 cells is above 1.5; measured in docs/cfd.md), first order at ~1.
 TEST(Periodic, AdvectedWaveReturnsAndConverges) {
-  for (Reconstruction r : {Reconstruction::kFirstOrder, Reconstruction::kMusclCharacteristic}) {
+  for (Reconstruction r : {Reconstruction::first_order, Reconstruction::muscl_characteristic}) {
     double err[2];
     int m = 0;
     for (int n : {32, 128}) {
-      Solver s(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::kAusmdv, r, TimeScheme::kSspRk3),
-               Boundaries::all(BoundaryKind::kPeriodic));
+      Solver s(Grid::uniform({n, 1, 1}, kUnitBox), options(Flux::ausmdv, r, TimeScheme::ssp_rk3),
+               Boundaries::all(BoundaryKind::periodic));
       auto rho = [](double x) { return 1.0 + 0.2 * std::sin(2 * std::numbers::pi * x); };
       s.initialize([&](const Vec3& x) { return Primitive{rho(x[0]), {1.0, 0, 0}, 1.0}; });
       const double m0 = s.totals().mass;
@@ -191,14 +191,14 @@ TEST(Periodic, AdvectedWaveReturnsAndConverges) {
     const double order = std::log2(err[0] / err[1]) / 2.0;
     std::printf("periodic wave %s: L1(32)=%.3e L1(128)=%.3e order=%.2f\n", to_string(r).c_str(), err[0],
                 err[1], order);
-    EXPECT_GT(order, r == Reconstruction::kFirstOrder ? 0.8 : 1.5) << to_string(r);
+    EXPECT_GT(order, r == Reconstruction::first_order ? 0.8 : 1.5) << to_string(r);
   }
 }
 
 // Robustness: a non-physical state is an error that names the cell, the time and the values.
 TEST(Robustness, NegativePressureIsAnErrorNamingTheCell) {
-  Solver s(Grid::uniform({10, 1, 1}, kUnitBox), options(Flux::kAusmdv, Reconstruction::kFirstOrder),
-           Boundaries::all(BoundaryKind::kOutflow));
+  Solver s(Grid::uniform({10, 1, 1}, kUnitBox), options(Flux::ausmdv, Reconstruction::first_order),
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
   s.conserved()(IEN, 7, 0, 0) = -1.0;
   try {
@@ -217,8 +217,8 @@ TEST(Robustness, NegativePressureIsAnErrorNamingTheCell) {
 }
 
 TEST(Robustness, CollapsingTimeStepIsAnError) {
-  Solver s(Grid::uniform({20, 1, 1}, kUnitBox), options(Flux::kHllc, Reconstruction::kFirstOrder),
-           Boundaries::all(BoundaryKind::kOutflow));
+  Solver s(Grid::uniform({20, 1, 1}, kUnitBox), options(Flux::hllc, Reconstruction::first_order),
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
   s.advance(1.0, 1);
   // the sound speed jumps by 1e8: the next CFL step is 1e-8 of the first

@@ -18,14 +18,14 @@ constexpr double kGamma = 1.4;
 
 GasTransport constant_viscosity(double mu) {
   GasTransport g;
-  g.law = ViscosityLaw::kConstant;
+  g.law = ViscosityLaw::constant;
   g.viscosity_Pa_s = mu;
   return g;
 }
 
 SteadyOptions lusgs(double tol) {
   SteadyOptions o;
-  o.method = SteadyMethod::kLuSgs;
+  o.method = SteadyMethod::lu_sgs;
   o.cfl = 1e4;
   o.cfl_start = 10.0;
   o.cfl_growth = 1.2;
@@ -36,8 +36,8 @@ SteadyOptions lusgs(double tol) {
 }
 
 BoundarySide isothermal_wall(double Tw) {
-  BoundarySide w(BoundaryKind::kNoSlipWall);
-  w.thermal = WallThermal::kIsothermal;
+  BoundarySide w(BoundaryKind::no_slip_wall);
+  w.thermal = WallThermal::isothermal;
   w.wall_temperature_K = Tw;
   return w;
 }
@@ -51,8 +51,8 @@ TEST(AxisymmetricViscous, HagenPoiseuillePipe) {
   const double R = 0.01, Tw = 300.0, p = 1e5, G = 4.0 * mu * 50.0 / (R * R);  // centre-line 50 m/s
   double eu_prev = 0.0, et_prev = 0.0;
   for (int n : {8, 16}) {
-    Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
-    b.side[1][0] = BoundarySide(BoundaryKind::kAxis);
+    Boundaries b = Boundaries::all(BoundaryKind::periodic);
+    b.side[1][0] = BoundarySide(BoundaryKind::axis);
     b.side[1][1] = isothermal_wall(Tw);
     SolverOptions o;
     o.viscous = true;
@@ -100,7 +100,7 @@ TEST(AxisymmetricViscous, TaylorCouetteBetweenCylinders) {
   double err_prev = 0.0;
   for (int n : {8, 16}) {
     const double dx = (r2 - r1) / n;
-    Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
+    Boundaries b = Boundaries::all(BoundaryKind::periodic);
     b.side[1][0] = isothermal_wall(Tw);
     b.side[1][1] = isothermal_wall(Tw);
     b.side[1][0].wall.omega = {w1, 0.0, 0.0};
@@ -151,8 +151,8 @@ TEST(AxisymmetricViscous, TaylorCouetteAroundAnImmersedSpinningCylinder) {
   const double B = w1 * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
   for (int n : {16, 32}) {  // cells over 0 <= r <= r2: 8 and 16 across the gap
     const double dx = r2 / n;
-    Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
-    b.side[1][0].kind = BoundaryKind::kAxis;  // inside the solid
+    Boundaries b = Boundaries::all(BoundaryKind::periodic);
+    b.side[1][0].kind = BoundaryKind::axis;  // inside the solid
     b.side[1][1] = isothermal_wall(Tw);
     SolverOptions o;
     o.viscous = true;

@@ -18,7 +18,7 @@ constexpr double kGamma = 1.4;
 
 GasTransport constant_viscosity(double mu) {
   GasTransport g;
-  g.law = ViscosityLaw::kConstant;
+  g.law = ViscosityLaw::constant;
   g.viscosity_Pa_s = mu;
   return g;
 }
@@ -39,11 +39,11 @@ struct Channel {
 };
 
 Solver channel_solver(const Channel& c, const SolverOptions& o) {
-  Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
+  Boundaries b = Boundaries::all(BoundaryKind::periodic);
   for (int s = 0; s < 2; ++s) {
     BoundarySide& w = b.side[1][s];
-    w = BoundarySide(BoundaryKind::kNoSlipWall);
-    w.thermal = WallThermal::kIsothermal;
+    w = BoundarySide(BoundaryKind::no_slip_wall);
+    w.thermal = WallThermal::isothermal;
     w.wall_temperature_K = c.Tw;
   }
   b.side[1][1].wall.velocity = {c.U, 0.0, 0.0};
@@ -55,7 +55,7 @@ Solver channel_solver(const Channel& c, const SolverOptions& o) {
 
 SteadyOptions lusgs(double tol = 1e-10) {
   SteadyOptions o;
-  o.method = SteadyMethod::kLuSgs;
+  o.method = SteadyMethod::lu_sgs;
   o.cfl = 1e4;
   o.cfl_start = 10.0;
   o.cfl_growth = 1.2;
@@ -152,10 +152,10 @@ TEST(StokesFirstProblem, ErfcProfile) {
   const double nu = gas.viscosity_Pa_s / rho;
   double err_prev = 0.0;
   for (int n : {40, 80}) {
-    Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
-    b.side[1][0] = BoundarySide(BoundaryKind::kNoSlipWall);
+    Boundaries b = Boundaries::all(BoundaryKind::periodic);
+    b.side[1][0] = BoundarySide(BoundaryKind::no_slip_wall);
     b.side[1][0].wall.velocity = {U, 0.0, 0.0};
-    b.side[1][1] = BoundarySide(BoundaryKind::kSlipWall);
+    b.side[1][1] = BoundarySide(BoundaryKind::slip_wall);
     const double H = 0.1;  // 5 boundary-layer thicknesses 2 sqrt(nu t)
     Solver s(Grid::uniform({1, n, 1}, {{{0.0, H}, {0.0, H}, {0.0, H}}}), viscous_options(gas), b);
     s.initialize([&](const Vec3&) { return Primitive{rho, {0.0, 0.0, 0.0}, p}; });
@@ -186,12 +186,12 @@ TEST(TaylorCouette, RotatingCylindersOnAnnulus) {
   const double B = (w1 - w2) * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
   double err_prev = 0.0;
   for (int n : {8, 16}) {
-    Boundaries b = Boundaries::all(BoundaryKind::kSymmetry);
-    b.side[1][0].kind = b.side[1][1].kind = BoundaryKind::kPeriodic;
+    Boundaries b = Boundaries::all(BoundaryKind::symmetry);
+    b.side[1][0].kind = b.side[1][1].kind = BoundaryKind::periodic;
     for (int s = 0; s < 2; ++s) {
       BoundarySide& w = b.side[0][s];
-      w = BoundarySide(BoundaryKind::kNoSlipWall);
-      w.thermal = WallThermal::kIsothermal;
+      w = BoundarySide(BoundaryKind::no_slip_wall);
+      w.thermal = WallThermal::isothermal;
       w.wall_temperature_K = Tw;
       w.wall.omega = {0.0, 0.0, s == 0 ? w1 : w2};
     }
@@ -249,7 +249,7 @@ TEST(SteadyMarch, LuSgsReachesTheExplicitSteadyState) {
   Solver a = channel_solver(c, o), b = channel_solver(c, o);
   const SteadyResult ri = a.solve_steady(lusgs(1e-8));
   SteadyOptions ex;
-  ex.method = SteadyMethod::kExplicit;
+  ex.method = SteadyMethod::explicit_rk;
   ex.cfl = 0.5;
   ex.tolerance = 1e-8;
   ex.max_iterations = 1000000;
@@ -291,11 +291,11 @@ TEST(ImmersedNoSlip, CouetteUnderASlidingSlab) {
   double err_prev = 0.0;
   for (int n : {8, 16}) {
     const double dy = h / n;
-    Boundaries b = Boundaries::all(BoundaryKind::kPeriodic);
-    b.side[1][0] = BoundarySide(BoundaryKind::kNoSlipWall);
-    b.side[1][0].thermal = WallThermal::kIsothermal;
+    Boundaries b = Boundaries::all(BoundaryKind::periodic);
+    b.side[1][0] = BoundarySide(BoundaryKind::no_slip_wall);
+    b.side[1][0].thermal = WallThermal::isothermal;
     b.side[1][0].wall_temperature_K = Tw;
-    b.side[1][1] = BoundarySide(BoundaryKind::kSlipWall);
+    b.side[1][1] = BoundarySide(BoundaryKind::slip_wall);
     Solver s(Grid::uniform({1, n + 4, 1}, {{{0.0, dy}, {0.0, h + 4 * dy}, {0.0, dy}}}), viscous_options(gas),
              b);
     const double rho = p / (gas.gas_constant * Tw);

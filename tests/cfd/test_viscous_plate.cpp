@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/cfd/viscous_cases.hpp"
+#include "tests/cfd/viscous_cases.hpp"
 
 namespace beamride::cfd {
 namespace {
@@ -38,7 +38,7 @@ TEST(FlatPlate, LaminarSkinFrictionMatchesBlasius) {
   s.cells_normal = 32;
   s.first_spacing_m = 1e-4;
   s.leading_edge_spacing_m = 3e-3;
-  s.base.reconstruction = Reconstruction::kMusclPrimitive;
+  s.base.reconstruction = Reconstruction::muscl_primitive;
   Solver solver = make_flat_plate(s);
   const SteadyResult r = solver.solve_steady(march(1e-4, 20000));
   ASSERT_TRUE(r.converged) << r.iterations;
@@ -69,7 +69,7 @@ TEST(FlatPlate, SpalartAllmarasMatchesTmr) {
   s.cells_normal = 24;
   s.first_spacing_m = 8e-6;
   s.leading_edge_spacing_m = 2e-3;
-  s.base.reconstruction = Reconstruction::kMusclPrimitive;
+  s.base.reconstruction = Reconstruction::muscl_primitive;
   Solver solver = make_flat_plate(s);
   const SteadyResult r = solver.solve_steady(march(1e-8, 6000));
   const FreeStream fs = flat_plate_freestream(s);

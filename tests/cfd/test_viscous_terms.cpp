@@ -40,7 +40,7 @@ TEST(Sutherland, ReproducesReferenceViscosities) {
   EXPECT_NEAR(gas.viscosity(273.15), 1.716e-5, 0.0005e-5);
   EXPECT_NEAR(gas.viscosity(300.0), 1.846e-5, 0.0005e-5);
   EXPECT_NEAR(gas.cp(1.4), 1004.675, 1e-9);
-  gas.law = ViscosityLaw::kConstant;
+  gas.law = ViscosityLaw::constant;
   gas.viscosity_Pa_s = 2e-5;
   EXPECT_EQ(gas.viscosity(1000.0), 2e-5);
   gas.prandtl = -1.0;
@@ -53,7 +53,7 @@ void expect_exact_linear_flux(const Grid& grid) {
   const double G[3][3] = {{0.3, -1.2, 0.7}, {2.1, 0.4, -0.5}, {-0.8, 1.5, -0.2}};  // du_i/dx_j
   const Vec3 gradT{40.0, -25.0, 10.0}, u0{5.0, -3.0, 2.0};
   GasTransport gas;
-  gas.law = ViscosityLaw::kConstant;
+  gas.law = ViscosityLaw::constant;
   gas.viscosity_Pa_s = 1.5e-3;
   const double gamma = 1.4, rgas = gas.gas_constant;
   const double k = gas.cp(gamma) * gas.viscosity_Pa_s / gas.prandtl;
@@ -66,7 +66,7 @@ void expect_exact_linear_flux(const Grid& grid) {
   auto temp = [&](const Vec3& x) { return 300.0 + dot(gradT, x); };
   const Field w = field_of(grid, [&](const Vec3& x) { return Primitive{1.2, vel(x), 1.2 * rgas * temp(x)}; });
   ViscousTerms vt(grid, gas, gamma);
-  vt.prepare(grid, w, Boundaries::all(BoundaryKind::kOutflow), nullptr, 1);
+  vt.prepare(grid, w, Boundaries::all(BoundaryKind::outflow), nullptr, 1);
   const Extent& e = grid.extent();
   const double mu = gas.viscosity_Pa_s, div = G[0][0] + G[1][1] + G[2][2];
   for (int d = 0; d < 3; ++d) {
@@ -119,9 +119,9 @@ TEST(ViscousFlux, ExactForLinearFieldsOnAffineCurvilinearBlock) {
 // wall velocity at the face centre; density and pressure are mirrored.
 TEST(NoSlipWall, GhostAverageIsTheWallVelocity) {
   const Grid g = Grid::uniform({4, 5, 3}, {{{0.0, 0.4}, {1.0, 1.5}, {0.0, 0.3}}});
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
   BoundarySide& wall = b.side[1][0];
-  wall.kind = BoundaryKind::kNoSlipWall;
+  wall.kind = BoundaryKind::no_slip_wall;
   wall.wall.velocity = {0.5, 0.0, -0.2};
   wall.wall.omega = {0.0, 0.0, 30.0};
   wall.wall.axis_point = {0.1, 0.0, 0.0};
@@ -149,9 +149,9 @@ TEST(NoSlipWall, GhostAverageIsTheWallVelocity) {
 // Isothermal wall: the temperature ghosts make the face temperature the wall's.
 TEST(NoSlipWall, IsothermalTemperatureGhosts) {
   const Grid g = Grid::uniform({3, 4, 1}, {{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}});
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
-  b.side[1][1].kind = BoundaryKind::kNoSlipWall;
-  b.side[1][1].thermal = WallThermal::kIsothermal;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[1][1].kind = BoundaryKind::no_slip_wall;
+  b.side[1][1].thermal = WallThermal::isothermal;
   b.side[1][1].wall_temperature_K = 250.0;
   std::vector<double> T(g.extent().cells_with_ghosts(), 0.0);
   for (int j = -2; j < 6; ++j)
@@ -168,7 +168,7 @@ TEST(NoSlipWall, IsothermalTemperatureGhosts) {
 TEST(Farfield, CharacteristicGhostStates) {
   const double gamma = 1.4;
   const Grid g = Grid::uniform({3, 3, 1}, {{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}});
-  Boundaries b = Boundaries::all(BoundaryKind::kFarField);
+  Boundaries b = Boundaries::all(BoundaryKind::far_field);
   const Primitive inf{1.2, {60.0, 5.0, 0.0}, 1e5};
   for (auto& d : b.side)
     for (auto& s : d) s.inflow = inf;
@@ -210,12 +210,12 @@ TEST(GhostCells, SameAsSolverForInviscidKinds) {
   for (bool curv : {false, true}) {
     Grid g = curv ? Grid::curvilinear(n, nodes) : Grid::uniform(n, {{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}});
     Boundaries b;
-    b.side[0][0].kind = BoundaryKind::kInflow;
+    b.side[0][0].kind = BoundaryKind::inflow;
     b.side[0][0].inflow = {1.3, {2.0, 0.1, 0.0}, 2.0};
-    b.side[0][1].kind = BoundaryKind::kOutflow;
-    b.side[1][0].kind = BoundaryKind::kSlipWall;
-    b.side[1][1].kind = BoundaryKind::kSymmetry;
-    b.side[2][0].kind = b.side[2][1].kind = BoundaryKind::kPeriodic;
+    b.side[0][1].kind = BoundaryKind::outflow;
+    b.side[1][0].kind = BoundaryKind::slip_wall;
+    b.side[1][1].kind = BoundaryKind::symmetry;
+    b.side[2][0].kind = b.side[2][1].kind = BoundaryKind::periodic;
     SolverOptions o;
     Solver s(g, o, b);
     s.initialize([](const Vec3& x) {
@@ -238,12 +238,12 @@ TEST(GhostCells, SameAsSolverForInviscidKinds) {
 // Patches: symmetry ahead of a plate and a no-slip wall along it on the same side.
 TEST(GhostCells, SidePatches) {
   const Grid g = Grid::uniform({8, 4, 1}, {{{-0.4, 1.2}, {0.0, 0.4}, {0.0, 0.1}}});
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
-  b.side[1][0].kind = BoundaryKind::kSymmetry;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[1][0].kind = BoundaryKind::symmetry;
   BoundaryPatch plate;
   plate.a = {0, 1};  // z: the only cell
   plate.b = {2, 8};  // x: cells from x = 0
-  plate.condition.kind = BoundaryKind::kNoSlipWall;
+  plate.condition.kind = BoundaryKind::no_slip_wall;
   b.side[1][0].patches.push_back(plate);
   validate(b, g.extent());
   Field w = field_of(g, [](const Vec3&) { return Primitive{1.0, {10.0, 2.0, 0.0}, 1e5}; });
@@ -262,12 +262,12 @@ TEST(GhostCells, SidePatches) {
 // distance to the leading edge ahead of it (the TMR's true minimum distance).
 TEST(WallDistance, FlatPlateWithLeadingEdge) {
   const Grid g = Grid::uniform({16, 8, 1}, {{{-0.4, 1.2}, {0.0, 0.4}, {0.0, 0.1}}});
-  Boundaries b = Boundaries::all(BoundaryKind::kOutflow);
-  b.side[1][0].kind = BoundaryKind::kSymmetry;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[1][0].kind = BoundaryKind::symmetry;
   BoundaryPatch plate;
   plate.a = {0, 1};
   plate.b = {4, 16};
-  plate.condition.kind = BoundaryKind::kNoSlipWall;
+  plate.condition.kind = BoundaryKind::no_slip_wall;
   b.side[1][0].patches.push_back(plate);
   const std::vector<double> d = wall_distance(g, b);
   for (int j = 0; j < 8; ++j)
@@ -323,16 +323,16 @@ TEST(SpalartAllmaras, LogLayerBalance) {
   const double y0 = 0.05, y1 = 0.1, ut = 1.0, kappa = 0.41, nu = 1e-7;
   const Grid g = Grid::uniform({1, n, 1}, {{{0.0, 0.01}, {y0, y1}, {0.0, 0.01}}});
   GasTransport gas;
-  gas.law = ViscosityLaw::kConstant;
+  gas.law = ViscosityLaw::constant;
   gas.viscosity_Pa_s = nu;  // rho = 1
   const Field w = field_of(g, [&](const Vec3& x) {
     return Primitive{1.0, {ut / kappa * std::log(x[1]), 0.0, 0.0}, gas.gas_constant * 300.0};
   });
   ViscousTerms vt(g, gas, 1.4);
-  vt.prepare(g, w, Boundaries::all(BoundaryKind::kOutflow), nullptr, 1);
+  vt.prepare(g, w, Boundaries::all(BoundaryKind::outflow), nullptr, 1);
   std::vector<double> d(g.extent().cells_with_ghosts());
   for (int j = -2; j < n + 2; ++j) d[g.extent().index(0, j, 0)] = g.center(0, j, 0)[1];
-  for (SaVariant var : {SaVariant::kSaNeg, SaVariant::kSaNegNoft2}) {
+  for (SaVariant var : {SaVariant::sa_neg, SaVariant::sa_neg_noft2}) {
     SpalartAllmaras sa(g, var, d);
     for (int j = -2; j < n + 2; ++j)
       sa.nu_tilde()[g.extent().index(0, j, 0)] = kappa * ut * g.center(0, j, 0)[1];
@@ -361,7 +361,7 @@ TEST(SpalartAllmaras, NegativeBranch) {
   EXPECT_NEAR(s.destruction, -k.cw1() * 4e-6, 1e-15);
   EXPECT_GT(s.jacobian_diag, 0.0);
   const Grid g = Grid::uniform({2, 1, 1}, {{{0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}}});
-  SpalartAllmaras sa(g, SaVariant::kSaNeg, std::vector<double>(g.extent().cells_with_ghosts(), 1.0));
+  SpalartAllmaras sa(g, SaVariant::sa_neg, std::vector<double>(g.extent().cells_with_ghosts(), 1.0));
   const Field w = field_of(g, [](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e5}; });
   std::vector<double> mu(g.extent().cells_with_ghosts(), 1.8e-5), mut(mu.size());
   sa.nu_tilde()[g.extent().index(0, 0, 0)] = -1e-4;

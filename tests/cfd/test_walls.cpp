@@ -46,7 +46,7 @@ TEST(Walls, ThinWallIsTight) {
       SolverOptions o;
       o.threads = 1;
       Solver s(Grid::uniform({n, n, 4}, {{{0, 1}, {0, 1}, {0, 4 * h}}}), o,
-               Boundaries::all(BoundaryKind::kSlipWall));
+               Boundaries::all(BoundaryKind::slip_wall));
       const Vec3 c{0.5 + 0.17 * h, 0.5, 0.0};  // off the cell faces
       s.initialize([&](const Vec3& x) {
         return dot(x - c, normal) < 0 ? Primitive{1.0, {0, 0, 0}, 10.0} : Primitive{0.125, {0, 0, 0}, 1.0};
@@ -69,14 +69,14 @@ TEST(Walls, ThinWallIsTight) {
 // the wall impulse sum to zero to round-off, step by step, for a sphere and a disc thinner than a cell hit by
 // an off-centre blast, with SSP-RK2 and SSP-RK3 (the load's stage weights).
 TEST(Walls, FluidMomentumAndWallImpulseBalance) {
-  for (TimeScheme ts : {TimeScheme::kSspRk2, TimeScheme::kSspRk3})
+  for (TimeScheme ts : {TimeScheme::ssp_rk2, TimeScheme::ssp_rk3})
     for (int shape = 0; shape < 2; ++shape) {
       SolverOptions o;
       o.threads = 1;
       o.time = ts;
       const int n = 24;
       Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
-               Boundaries::all(BoundaryKind::kPeriodic));
+               Boundaries::all(BoundaryKind::periodic));
       s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
       if (shape == 0)
         s.set_body(BodyOfRevolution::sphere({0.1, 0.05, 0.0}, 0.3, 64));
@@ -132,7 +132,7 @@ TEST(Walls, ReflectedShockPressureOnImmersedWall) {
   SolverOptions o;
   o.threads = 1;
   Solver s(Grid::uniform({n, 1, 1}, {{{0, 1}, {0, 1.0 / n}, {0, 1.0 / n}}}), o,
-           Boundaries::all(BoundaryKind::kOutflow));
+           Boundaries::all(BoundaryKind::outflow));
   s.initialize([&](const Vec3& x) {
     return x[0] < 0.5 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1};
   });
@@ -155,7 +155,7 @@ TEST(Walls, LoadsIndependentOfThreads) {
     SolverOptions o;
     o.threads = t + 1;
     Solver s(Grid::uniform({20, 18, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
-             Boundaries::all(BoundaryKind::kOutflow));
+             Boundaries::all(BoundaryKind::outflow));
     s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
     s.set_body(slab({0.1, 0.0, 0.05}, {0.0, 0.6, 0.8}, 0.03));
     const DepositionSource src{{-0.3, -0.4, -0.3}, {0, 0, 0}};

@@ -47,7 +47,7 @@ TEST(CoupledBody, FreeSlabFollowsTheReflectedShockPiston) {
   cfd::SolverOptions o;
   o.threads = 1;
   cfd::Solver s(cfd::Grid::uniform({n, 1, 1}, {{{0, 1}, {0, 1.0 / n}, {0, 1.0 / n}}}), o,
-                cfd::Boundaries::all(cfd::BoundaryKind::kOutflow));
+                cfd::Boundaries::all(cfd::BoundaryKind::outflow));
   s.initialize([&](const Vec3& x) {
     return x[0] < 0.5 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1};
   });
@@ -72,7 +72,7 @@ TEST(CoupledBody, PeriodicBoxConservesGasPlusBodyMomentum) {
   o.threads = 1;
   const int n = 20;
   cfd::Solver s(cfd::Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
-                cfd::Boundaries::all(cfd::BoundaryKind::kPeriodic));
+                cfd::Boundaries::all(cfd::BoundaryKind::periodic));
   s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
   s.set_body(cfd::BodyOfRevolution::sphere({0.05, 0.1, -0.05}, 0.35, 64));
   const cfd::DepositionSource src{{-0.45, -0.3, 0.25}, {0, 0, 0}};
@@ -121,7 +121,7 @@ GalileanGap galilean_gap(int n) {
     cfd::SolverOptions o;
     o.threads = 1;
     auto s = std::make_unique<cfd::Solver>(cfd::Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
-                                           cfd::Boundaries::all(cfd::BoundaryKind::kPeriodic));
+                                           cfd::Boundaries::all(cfd::BoundaryKind::periodic));
     s->initialize([&](const Vec3&) { return Primitive{1.0, gas, 1.0}; });
     s->set_body(cfd::BodyOfRevolution::sphere(center, radius, 64));
     cfd::RigidMotion m;

@@ -13,21 +13,9 @@ constexpr double kEntropyFix = 0.125;  // C_EFIX of the entropy fix (section 3.5
 }  // namespace
 
 void flux_ausmdv(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux) {
-  const double* __restrict rl_ = wl.v[0];
-  const double* __restrict ul_ = wl.v[1];
-  const double* __restrict vl_ = wl.v[2];
-  const double* __restrict zl_ = wl.v[3];
-  const double* __restrict pl_ = wl.v[4];
-  const double* __restrict rr_ = wr.v[0];
-  const double* __restrict ur_ = wr.v[1];
-  const double* __restrict vr_ = wr.v[2];
-  const double* __restrict zr_ = wr.v[3];
-  const double* __restrict pr_ = wr.v[4];
-  double* __restrict f0 = flux.v[0];
-  double* __restrict f1 = flux.v[1];
-  double* __restrict f2 = flux.v[2];
-  double* __restrict f3 = flux.v[3];
-  double* __restrict f4 = flux.v[4];
+  BEAMRIDE_RESTRICT_ROW(wl, rl_, ul_, vl_, zl_, pl_);
+  BEAMRIDE_RESTRICT_ROW(wr, rr_, ur_, vr_, zr_, pr_);
+  BEAMRIDE_RESTRICT_ROW(flux, f0, f1, f2, f3, f4);
   const double gm1_inv = gamma / (gamma - 1.0);
 #pragma omp simd
   for (int i = 0; i < n; ++i) {

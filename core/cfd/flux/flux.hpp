@@ -7,7 +7,7 @@
 
 namespace beamride::cfd {
 
-enum class Flux { kAusmdv, kHllc };
+enum class Flux { ausmdv, hllc };
 
 // AUSM-DV (Wada & Liou, SIAM J. Sci. Comput. 18(3):633-657, 1997) with its entropy fix
 // (docs/models.md#the-flow-solvers-numerics).
@@ -18,7 +18,6 @@ void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, cons
 // Seider, AIAA-87-1105, 1987): AUSM-DV's shock fix on faces transverse to a detected shock.
 void flux_hanel_face(const double wl[kNumVars], const double wr[kNumVars], double gamma,
                      double flux[kNumVars]);
-void flux_hanel(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux);
 
 FluxRowFn flux_row(Flux f);
 Flux parse_flux(const std::string& name);  // "ausmdv", "hllc"

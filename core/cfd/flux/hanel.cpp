@@ -35,13 +35,4 @@ void flux_hanel_face(const double wl[kNumVars], const double wr[kNumVars], doubl
   f[4] = sp.m * hl + sm.m * hr;
 }
 
-void flux_hanel(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux) {
-  for (int i = 0; i < n; ++i) {
-    double a[kNumVars], b[kNumVars], f[kNumVars];
-    for (int v = 0; v < kNumVars; ++v) a[v] = wl.v[v][i], b[v] = wr.v[v][i];
-    flux_hanel_face(a, b, gamma, f);
-    for (int v = 0; v < kNumVars; ++v) flux.v[v][i] = f[v];
-  }
-}
-
 }  // namespace beamride::cfd

@@ -9,21 +9,9 @@
 namespace beamride::cfd {
 
 void flux_hllc(const ConstRow& wl, const ConstRow& wr, int n, double gamma, const Row& flux) {
-  const double* __restrict rl_ = wl.v[0];
-  const double* __restrict ul_ = wl.v[1];
-  const double* __restrict vl_ = wl.v[2];
-  const double* __restrict zl_ = wl.v[3];
-  const double* __restrict pl_ = wl.v[4];
-  const double* __restrict rr_ = wr.v[0];
-  const double* __restrict ur_ = wr.v[1];
-  const double* __restrict vr_ = wr.v[2];
-  const double* __restrict zr_ = wr.v[3];
-  const double* __restrict pr_ = wr.v[4];
-  double* __restrict f0 = flux.v[0];
-  double* __restrict f1 = flux.v[1];
-  double* __restrict f2 = flux.v[2];
-  double* __restrict f3 = flux.v[3];
-  double* __restrict f4 = flux.v[4];
+  BEAMRIDE_RESTRICT_ROW(wl, rl_, ul_, vl_, zl_, pl_);
+  BEAMRIDE_RESTRICT_ROW(wr, rr_, ur_, vr_, zr_, pr_);
+  BEAMRIDE_RESTRICT_ROW(flux, f0, f1, f2, f3, f4);
   const double gm1 = gamma - 1.0;
 #pragma omp simd
   for (int i = 0; i < n; ++i) {

@@ -7,22 +7,22 @@ namespace beamride::cfd {
 
 FluxRowFn flux_row(Flux f) {
   switch (f) {
-    case Flux::kAusmdv:
+    case Flux::ausmdv:
       return &flux_ausmdv;
-    case Flux::kHllc:
+    case Flux::hllc:
       return &flux_hllc;
   }
   throw std::invalid_argument("unknown flux");
 }
 
 Flux parse_flux(const std::string& name) {
-  if (name == "ausmdv") return Flux::kAusmdv;
-  if (name == "hllc") return Flux::kHllc;
+  if (name == "ausmdv") return Flux::ausmdv;
+  if (name == "hllc") return Flux::hllc;
   throw std::invalid_argument("unknown flux '" + name + "' (expected ausmdv or hllc)");
 }
 
 std::string to_string(Flux f) {
-  return f == Flux::kAusmdv ? "ausmdv" : "hllc";
+  return f == Flux::ausmdv ? "ausmdv" : "hllc";
 }
 
 }  // namespace beamride::cfd

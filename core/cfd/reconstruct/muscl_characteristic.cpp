@@ -25,31 +25,11 @@ inline double bounded(double x, double a, double b) {
 
 void reconstruct_muscl_characteristic(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n,
                                       double gamma, const Row& lo, const Row& hi) {
-  const double* __restrict rm = wm.v[0];
-  const double* __restrict um = wm.v[1];
-  const double* __restrict vm = wm.v[2];
-  const double* __restrict zm = wm.v[3];
-  const double* __restrict pm = wm.v[4];
-  const double* __restrict r0 = w0.v[0];
-  const double* __restrict u0 = w0.v[1];
-  const double* __restrict v0 = w0.v[2];
-  const double* __restrict z0 = w0.v[3];
-  const double* __restrict p0 = w0.v[4];
-  const double* __restrict rp = wp.v[0];
-  const double* __restrict up = wp.v[1];
-  const double* __restrict vp = wp.v[2];
-  const double* __restrict zp = wp.v[3];
-  const double* __restrict pp = wp.v[4];
-  double* __restrict lr = lo.v[0];
-  double* __restrict lu = lo.v[1];
-  double* __restrict lv = lo.v[2];
-  double* __restrict lz = lo.v[3];
-  double* __restrict lp = lo.v[4];
-  double* __restrict hr = hi.v[0];
-  double* __restrict hu = hi.v[1];
-  double* __restrict hv = hi.v[2];
-  double* __restrict hz = hi.v[3];
-  double* __restrict hp = hi.v[4];
+  BEAMRIDE_RESTRICT_ROW(wm, rm, um, vm, zm, pm);
+  BEAMRIDE_RESTRICT_ROW(w0, r0, u0, v0, z0, p0);
+  BEAMRIDE_RESTRICT_ROW(wp, rp, up, vp, zp, pp);
+  BEAMRIDE_RESTRICT_ROW(lo, lr, lu, lv, lz, lp);
+  BEAMRIDE_RESTRICT_ROW(hi, hr, hu, hv, hz, hp);
 #pragma omp simd
   for (int i = 0; i < n; ++i) {
     const double rho = r0[i];

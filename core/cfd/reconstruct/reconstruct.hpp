@@ -8,7 +8,7 @@
 
 namespace beamride::cfd {
 
-enum class Reconstruction { kFirstOrder, kMusclPrimitive, kMusclCharacteristic };
+enum class Reconstruction { first_order, muscl_primitive, muscl_characteristic };
 
 // Godunov's first-order: face values equal the cell average.
 void reconstruct_first_order(const ConstRow& wm, const ConstRow& w0, const ConstRow& wp, int n, double gamma,

@@ -8,15 +8,8 @@
 
 namespace beamride::cfd {
 
-SaVariant parse_sa_variant(const std::string& name) {
-  if (name == "sa-neg") return SaVariant::kSaNeg;
-  if (name == "sa-neg-noft2") return SaVariant::kSaNegNoft2;
-  throw std::invalid_argument("unknown Spalart-Allmaras variant '" + name +
-                              "' (expected sa-neg or sa-neg-noft2)");
-}
-
 std::string to_string(SaVariant v) {
-  return v == SaVariant::kSaNeg ? "sa-neg" : "sa-neg-noft2";
+  return v == SaVariant::sa_neg ? "sa-neg" : "sa-neg-noft2";
 }
 
 SaSource sa_source(const SaConstants& k, bool ft2, double nt, double nu, double om, double d) {
@@ -87,7 +80,7 @@ void SpalartAllmaras::residual(const Grid& grid, const Field& w, const ViscousTe
   const Extent& e = grid.extent();
   double* const g[3] = {grad_.var(0), grad_.var(1), grad_.var(2)};
   cell_gradients(grid, nt_.data(), g, threads);
-  const bool ft2 = variant_ == SaVariant::kSaNeg;
+  const bool ft2 = variant_ == SaVariant::sa_neg;
   const Field& vg = vt.gradients();
   const std::vector<double>& mu = vt.viscosity();
   const double* rho = w.var(IDN);

@@ -39,8 +39,7 @@ struct SaConstants {
   double cw1() const { return cb1 / (kappa * kappa) + (1.0 + cb2) / sigma; }
 };
 
-enum class SaVariant { kSaNeg, kSaNegNoft2 };
-SaVariant parse_sa_variant(const std::string& name);  // "sa-neg", "sa-neg-noft2"
+enum class SaVariant { sa_neg, sa_neg_noft2 };
 std::string to_string(SaVariant v);
 
 // Source terms of one cell: s = production - destruction (the right-hand side without transport),

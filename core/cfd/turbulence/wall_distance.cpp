@@ -23,10 +23,10 @@ std::vector<double> wall_distance(const Grid& grid, const Boundaries& b, const S
     const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
     for (int side = 0; side < 2; ++side) {
       const BoundarySide& bs = b.side[d][side];
-      if (!bs.has(BoundaryKind::kNoSlipWall)) continue;
+      if (!bs.has(BoundaryKind::no_slip_wall)) continue;
       for (int bb = 0; bb < e.n(d2); ++bb)
         for (int a = 0; a < e.n(d1); ++a) {
-          if (bs.at(a, bb).kind != BoundaryKind::kNoSlipWall) continue;
+          if (bs.at(a, bb).kind != BoundaryKind::no_slip_wall) continue;
           int in[3], gh[3], fc[3];
           in[d] = side == 0 ? 0 : e.n(d) - 1, gh[d] = side == 0 ? -1 : e.n(d), fc[d] = side == 0 ? 0 : e.n(d);
           in[d1] = gh[d1] = fc[d1] = a;

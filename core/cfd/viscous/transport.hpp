@@ -14,19 +14,19 @@
 
 namespace beamride::cfd {
 
-enum class ViscosityLaw { kSutherland, kConstant };
+enum class ViscosityLaw { sutherland, constant };
 
 struct GasTransport {
   double gas_constant = 287.05;  // J kg^-1 K^-1 (dry air)
-  ViscosityLaw law = ViscosityLaw::kSutherland;
+  ViscosityLaw law = ViscosityLaw::sutherland;
   double sutherland_beta = 1.458e-6;  // kg m^-1 s^-1 K^-1/2
   double sutherland_s_K = 110.4;
-  double viscosity_Pa_s = 1.8e-5;  // kConstant
+  double viscosity_Pa_s = 1.8e-5;  // constant
   double prandtl = 0.72;
   double prandtl_turbulent = 0.9;
 
   double viscosity(double temperature_K) const {
-    if (law == ViscosityLaw::kConstant) return viscosity_Pa_s;
+    if (law == ViscosityLaw::constant) return viscosity_Pa_s;
     return sutherland_beta * temperature_K * std::sqrt(temperature_K) / (temperature_K + sutherland_s_K);
   }
   double cp(double gamma) const { return gamma * gas_constant / (gamma - 1.0); }
@@ -39,20 +39,15 @@ struct GasTransport {
     positive(gas_constant, "gas_constant");
     positive(prandtl, "prandtl");
     positive(prandtl_turbulent, "prandtl_turbulent");
-    if (law == ViscosityLaw::kConstant)
+    if (law == ViscosityLaw::constant)
       positive(viscosity_Pa_s, "viscosity_Pa_s");
     else
       positive(sutherland_beta, "sutherland_beta"), positive(sutherland_s_K, "sutherland_s_K");
   }
 };
 
-inline ViscosityLaw parse_viscosity_law(const std::string& name) {
-  if (name == "sutherland") return ViscosityLaw::kSutherland;
-  if (name == "constant") return ViscosityLaw::kConstant;
-  throw std::invalid_argument("unknown viscosity law '" + name + "' (expected sutherland or constant)");
-}
 inline std::string to_string(ViscosityLaw l) {
-  return l == ViscosityLaw::kSutherland ? "sutherland" : "constant";
+  return l == ViscosityLaw::sutherland ? "sutherland" : "constant";
 }
 
 }  // namespace beamride::cfd

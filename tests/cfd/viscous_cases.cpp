@@ -1,4 +1,4 @@
-#include "core/cfd/viscous_cases.hpp"
+#include "tests/cfd/viscous_cases.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -38,18 +38,18 @@ Solver make_flat_plate(const FlatPlateSetup& s) {
   x.insert(x.end(), down.begin(), down.end());
   const std::vector<double> y = geometric_nodes(0.0, s.height_m, s.cells_normal, s.first_spacing_m);
   const std::vector<double> z{0.0, 0.1};
-  Boundaries b = Boundaries::all(BoundaryKind::kFarField);
+  Boundaries b = Boundaries::all(BoundaryKind::far_field);
   const Primitive inf{fs.rho, {fs.u, 0.0, 0.0}, fs.p};
   for (auto& d : b.side)
     for (auto& side : d) side.inflow = inf;
-  b.side[0][1] = BoundarySide(BoundaryKind::kPressureOutlet, inf);  // the boundary layer leaves here
-  b.side[2][0] = BoundarySide(BoundaryKind::kSymmetry);
-  b.side[2][1] = BoundarySide(BoundaryKind::kSymmetry);
-  b.side[1][0] = BoundarySide(BoundaryKind::kSymmetry);
+  b.side[0][1] = BoundarySide(BoundaryKind::pressure_outlet, inf);  // the boundary layer leaves here
+  b.side[2][0] = BoundarySide(BoundaryKind::symmetry);
+  b.side[2][1] = BoundarySide(BoundaryKind::symmetry);
+  b.side[1][0] = BoundarySide(BoundaryKind::symmetry);
   BoundaryPatch plate;
   plate.a = {0, 1};                                                // z
   plate.b = {s.cells_upstream, s.cells_upstream + s.cells_plate};  // x: the plate's cells
-  plate.condition.kind = BoundaryKind::kNoSlipWall;
+  plate.condition.kind = BoundaryKind::no_slip_wall;
   b.side[1][0].patches.push_back(plate);
   SolverOptions o = s.base;
   o.viscous = true;
@@ -102,12 +102,12 @@ Solver make_sphere(const SphereSetup& s) {
   const std::vector<double> rn = geometric_nodes(r, s.outer_radius_diameters * s.diameter_m, s.cells_radial,
                                                  s.first_spacing_diameters * s.diameter_m);
   Boundaries b;
-  b.side[0][0] = BoundarySide(BoundaryKind::kNoSlipWall);
-  b.side[0][1] = BoundarySide(BoundaryKind::kFarField, Primitive{fs.rho, {fs.u, 0.0, 0.0}, fs.p});
-  b.side[1][0] = BoundarySide(BoundaryKind::kPolarAxis);
-  b.side[1][1] = BoundarySide(BoundaryKind::kPolarAxis);
-  b.side[2][0] = BoundarySide(BoundaryKind::kPeriodic);
-  b.side[2][1] = BoundarySide(BoundaryKind::kPeriodic);
+  b.side[0][0] = BoundarySide(BoundaryKind::no_slip_wall);
+  b.side[0][1] = BoundarySide(BoundaryKind::far_field, Primitive{fs.rho, {fs.u, 0.0, 0.0}, fs.p});
+  b.side[1][0] = BoundarySide(BoundaryKind::polar_axis);
+  b.side[1][1] = BoundarySide(BoundaryKind::polar_axis);
+  b.side[2][0] = BoundarySide(BoundaryKind::periodic);
+  b.side[2][1] = BoundarySide(BoundaryKind::periodic);
   SolverOptions o = s.base;
   o.viscous = true;
   o.threads = s.threads;

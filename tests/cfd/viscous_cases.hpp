@@ -1,4 +1,4 @@
-// Set-ups of the viscous verification cases shared by the tests, `beamride cfd` and the docs runs:
+// Set-ups of the viscous verification cases of tests/cfd/test_viscous_plate.cpp (docs/viscous.md):
 //   the zero-pressure-gradient flat plate of the NASA Turbulence Modeling Resource ("2DZP",
 //   https://turbmodels.larc.nasa.gov/flatplate.html: M = 0.2, Re = 5e6 per m, T = 300 K, plate
 //   0 <= x <= 2 behind a symmetry plane from x = -0.33333, domain height 1 m), laminar (Blasius) or with
@@ -19,7 +19,7 @@ struct FlatPlateSetup {
   double first_spacing_m = 1e-5;         // wall-normal spacing at the plate
   double leading_edge_spacing_m = 2e-3;  // streamwise spacing at x = 0, both ways
   bool turbulent = false;                // Spalart-Allmaras (SA-neg), nu~ = 3 nu_inf in and at the inflow
-  SaVariant variant = SaVariant::kSaNeg;
+  SaVariant variant = SaVariant::sa_neg;
   int threads = 1;
   SolverOptions base{};  // scheme choices (viscous and gas are set here)
 };
