@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libsqlite3-dev sqlite3 libnlopt-dev libnlopt-cxx-dev coinor-libipopt-dev libdlib-dev
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev libssl-dev
   libopenmpi-dev openmpi-bin
-  clang libclang-rt-dev
+  clang libclang-rt-dev clang-format
   nodejs npm chromium
 )
 missing=()

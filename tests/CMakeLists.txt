@@ -1,7 +1,11 @@
 # One test executable per component (tests/<component>/), each registered with ctest.
-# beamride_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [LIBRARY_OPTIMIZATION])
+# beamride_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [SLOW pattern ...] [LIBRARY_OPTIMIZATION])
+# Every test is labelled `quick` or `slow` besides its LABELS, with a timeout of 300 s (quick) or
+# 900 s (slow). SLOW lists the executable's slow tests as GoogleTest filter patterns (Suite.Name,
+# Suite.*): those that take more than ~5 s in Release on 2 cores. scripts/test.sh runs every test in
+# the Release pass and only the quick ones under the sanitizers (docs/architecture.md, "Tests").
 function(beamride_add_test name)
-  cmake_parse_arguments(T "LIBRARY_OPTIMIZATION" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "LIBRARY_OPTIMIZATION" "" "SOURCES;LIBS;LABELS;SLOW" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -16,7 +20,15 @@ function(beamride_add_test name)
     BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BEAMRIDE_BINARY="$<TARGET_FILE:beamride>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   include(GoogleTest)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  if(T_SLOW)
+    list(JOIN T_SLOW ":" slow_filter)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow_filter}" TEST_LIST ${name}_quick
+      PROPERTIES LABELS "quick;${T_LABELS}" TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow_filter}" TEST_LIST ${name}_slow
+      PROPERTIES LABELS "slow;${T_LABELS}" TIMEOUT 900)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "quick;${T_LABELS}" TIMEOUT 300)
+  endif()
 endfunction()
 
 # beamride_add_bench(NAME SOURCES ... LIBS ...): Google Benchmark executables in build/bench.
@@ -59,4 +71,13 @@ add_test(NAME layers.check_sees_violations
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/support/layer_violations
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
 set_tests_properties(layers.check_sees_violations PROPERTIES PASS_REGULAR_EXPRESSION "3 include\\(s\\) break the layers")
-set_tests_properties(layers.include_rules layers.check_sees_violations PROPERTIES LABELS unit)
+set_tests_properties(layers.include_rules layers.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)
+
+# The tree's own rules (scripts/check-tree.sh, also the first stage of scripts/test.sh): formatted
+# sources and no citation outside the repository; and a fixture that breaks each rule once.
+add_test(NAME tree.rules COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-tree.sh)
+add_test(NAME tree.check_sees_violations
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-tree.sh ${CMAKE_CURRENT_SOURCE_DIR}/support/tree_violations)
+set_tests_properties(tree.check_sees_violations PROPERTIES
+  PASS_REGULAR_EXPRESSION "unformatted.cpp: not formatted.*cites_(design|issue).*cites_(design|issue).*breaks its rules")
+set_tests_properties(tree.rules tree.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)

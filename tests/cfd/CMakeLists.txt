@@ -4,5 +4,6 @@ beamride_add_test(test_cfd
   SOURCES test_shock_tube.cpp test_solver.cpp test_sedov.cpp test_immersed.cpp test_walls.cpp test_axisymmetric.cpp test_cfd_cli.cpp
     test_viscous_terms.cpp test_viscous_flows.cpp test_viscous_plate.cpp test_viscous_axisymmetric.cpp viscous_cases.cpp
   LIBS beamride_core nlohmann_json::nlohmann_json
-  LABELS cfd)
+  LABELS cfd
+  SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov)
 add_dependencies(test_cfd beamride)

@@ -1,8 +1,8 @@
 // The forward migrations: from schema version 1, on a database written by beamride at version 1
 // (tests/db/fixtures/README.md): every value is still there and queryable, in the new layout, and
-// the file resumes like any other; from version 2 (the layout of docs/database.md#layout-schema-version-3
-// without the cache) to 3 (the evaluation cache); and from the design branch's "version 2" (version 1 plus
-// the cache, before the merge with issue 16) to 3.
+// the file resumes like any other; from version 2 (the layout of docs/database.md without the cache)
+// to 3 (the evaluation cache); and from a pre-release build's "version 2" (version 1 plus the cache)
+// to 3 (docs/database.md#version-3-the-evaluation-cache).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -28,7 +28,7 @@ foreach(line IN LISTS harness_lines)
   add_test(NAME ${target}_run
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh $<TARGET_FILE:${target}> ${corpus} ${BEAMRIDE_FUZZ_SECONDS})
   # From the source tree, as the CLI is run from a checkout: seeds name studies/vehicles/... files.
-  set_tests_properties(${target}_corpus ${target}_run PROPERTIES LABELS fuzz WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${target}_corpus ${target}_run PROPERTIES LABELS fuzz TIMEOUT 300 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # The run starts from what the replay checked.
   set_tests_properties(${target}_run PROPERTIES DEPENDS ${target}_corpus)
 endforeach()

@@ -3,7 +3,8 @@
 beamride_add_test(test_study SOURCES test_study.cpp test_optimizer_schema.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_cli SOURCES test_cli.cpp
-  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration
+  SLOW Cli.EveryShippedStudyValidates)
 beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
 # Shards, merge, claims and a killed 30,000-run study, through build/beamride.
@@ -16,7 +17,8 @@ add_dependencies(test_scale beamride)
 if(BEAMRIDE_WITH_MPI)
   # Label mpi: OpenMPI's runtime is not clean under LeakSanitizer, so the sanitizer job skips it.
   beamride_add_test(test_mpi SOURCES test_mpi.cpp
-    LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS mpi)
+    LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS mpi
+  SLOW Mpi.*)
   add_dependencies(test_mpi beamride)
 endif()
 # pulse_design through build/beamride: the evaluation cache, kill and resume, failed designs,

@@ -1,0 +1,2 @@
+// The solver of the design card (DESIGN §4.4).
+int g();
