@@ -53,9 +53,12 @@ void require_results_database(const DatabaseIdentity& id, const std::string& pat
   if (id.application_id == 0 && id.user_version >= 1 && id.beamride_tables) return;
   char hex[16];
   std::snprintf(hex, sizeof hex, "0x%08x", static_cast<unsigned>(id.application_id));
-  throw BadDatabaseFile("'" + path + "' is an SQLite database of another program (application_id " + hex +
-                        ", " + std::to_string(id.objects) +
-                        " schema objects, no beamride tables): refusing to add beamride's tables to it");
+  // A writer would create its tables in the file; a reader only opens it (read-only) and changes nothing.
+  throw BadDatabaseFile(
+      "'" + path + "' is an SQLite database of another program, not a beamride results " +
+      "database (application_id " + hex + ", " + std::to_string(id.objects) +
+      " schema objects, no beamride tables): " +
+      (allow_empty ? "refusing to add beamride's tables to it" : "opened read-only, nothing was changed"));
 }
 
 Statement::Statement(sqlite3* db, const std::string& sql) : db_(db) {
@@ -150,6 +153,7 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
     throw BadDatabaseFile("cannot open results database '" + path + "': " + msg, code);
   }
   sqlite3_busy_timeout(db_, 10000);
+  disable_fts3_tokenizer(db_);
   try {
     // Before anything is written (journal_mode=WAL rewrites the header): is the file ours?
     require_results_database(identify_database(db_, path), path, true);

@@ -91,7 +91,8 @@ class Connection {
 };
 
 // What a file holds, read without changing it; and the check that it is (or may become) a results
-// database: BadDatabaseFile otherwise. allow_empty: an empty file (a new database) passes.
+// database: BadDatabaseFile otherwise. allow_empty: an empty file (a new database) passes — the
+// writer's check (a reader's message says it opened the file read-only).
 struct DatabaseIdentity {
   std::int32_t application_id = 0;
   int user_version = 0;

@@ -58,6 +58,7 @@ struct MigratedCopy {
     {
       sqlite3* src = nullptr;
       const int rc = sqlite3_open_v2(source.c_str(), &src, SQLITE_OPEN_READONLY, nullptr);
+      if (rc == SQLITE_OK) disable_fts3_tokenizer(src);
       char* err = nullptr;
       if (rc != SQLITE_OK ||
           sqlite3_exec(src, ("VACUUM INTO " + quote(path)).c_str(), nullptr, nullptr, &err) != SQLITE_OK) {

@@ -81,6 +81,10 @@ std::string file_uri(const std::string& path, const char* query) {
   return out + "?" + query;
 }
 
+void disable_fts3_tokenizer(sqlite3* db) {
+  sqlite3_db_config(db, SQLITE_DBCONFIG_ENABLE_FTS3_TOKENIZER, 0, nullptr);
+}
+
 namespace {
 
 sqlite3* open_read_only(const std::string& path, bool immutable) {
@@ -95,6 +99,7 @@ sqlite3* open_read_only(const std::string& path, bool immutable) {
     throw BadDatabaseFile("cannot open results database '" + path + "': " + msg, code);
   }
   sqlite3_busy_timeout(db, 10000);
+  disable_fts3_tokenizer(db);
   return db;
 }
 

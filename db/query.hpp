@@ -27,6 +27,10 @@ struct QueryResult {
 // SQLITE_OPEN_URI or ATTACH (RFC 3986 escapes).
 std::string file_uri(const std::string& path, const char* query);
 
+// Every connection the project opens calls this first: fts3_tokenizer() would hand SQL a pointer
+// into the process (and, with two arguments, take one), https://sqlite.org/fts3.html#f3tknzr.
+void disable_fts3_tokenizer(sqlite3* db);
+
 class ReadOnlyDatabase {
  public:
   // Throws BadDatabaseFile (db/database.hpp) for a missing file, a directory, a file that is not an

@@ -29,6 +29,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -46,6 +47,11 @@ struct StudyRecord {
   std::string name, kind, description, file_path, file_sha256;
   std::string definition;          // canonical JSON
   std::int64_t runs_expected = 0;  // runs in the study file (all shards); 0 unknown
+};
+
+// The study's name is recorded with another definition (bad input: exit status 2).
+struct StudyConflict : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 struct ParamRow {
@@ -108,9 +114,13 @@ class Writer {
   Writer& operator=(const Writer&) = delete;
 
   // Synchronous: they return once committed.
-  // Registers (or re-opens) the study; fresh deletes its runs, refused (DbError) while another live
-  // process holds some.
-  std::int64_t open_study(const StudyRecord& study, bool fresh);
+  // Registers (or re-opens) the study. A study name holds one definition: a definition other than
+  // the recorded one is refused (StudyConflict) unless fresh, which replaces it. fresh deletes the
+  // study's runs — only those whose key is in fresh_keys when it is given and the definition is
+  // unchanged (one shard) — and is refused (DbError) while another live process holds one of them.
+  // The check and the registration are one transaction, so two processes cannot both register.
+  std::int64_t open_study(const StudyRecord& study, bool fresh,
+                          const std::set<std::string>* fresh_keys = nullptr);
   std::map<std::string, RunState> run_states(std::int64_t study_id);       // run_key -> state
   std::map<std::string, std::string> run_statuses(std::int64_t study_id);  // run_key -> status
   // Claims runs[i] given what the session saw of it (seen[i]), all in one transaction. A row that

@@ -125,10 +125,28 @@ void Writer::heartbeat(Connection& c) {
       .run();
 }
 
-std::int64_t Writer::open_study(const StudyRecord& s, bool fresh) {
+std::int64_t Writer::open_study(const StudyRecord& s, bool fresh, const std::set<std::string>* fresh_keys) {
   return call<std::int64_t>([&](Connection& c) {
-    // One statement for a new study and a study run again (resume, or a changed file): the
-    // provenance describes the latest run, created_at the first.
+    // Runs inside the writer's BEGIN IMMEDIATE: the check below and the upsert are one transaction,
+    // so of two processes registering different definitions at once the second sees the first's.
+    bool replaced = false;
+    Statement& old = c.prepare("SELECT definition, file_sha256, file_path FROM studies WHERE name = ?1");
+    old.bind(1, s.name);
+    if (old.step() && old.column_text(0) != s.definition) {
+      const std::string hash = old.column_text(1), path = old.column_text(2);
+      old.reset();
+      if (!fresh)
+        throw StudyConflict("study '" + s.name + "' is recorded in " + path_ + " with another definition (" +
+                            (path.empty() ? "" : "'" + path + "', ") + "study-file hash " +
+                            hash.substr(0, 12) + "…) than '" + s.file_path + "' (study-file hash " +
+                            s.file_sha256.substr(0, 12) +
+                            "…): a study name holds one definition; --fresh replaces the old "
+                            "definition and deletes its runs, or give this study another name");
+      replaced = true;
+    }
+    old.reset();
+    // One statement for a new study and a study run again (resume, or a definition replaced by
+    // --fresh): the provenance describes the latest run, created_at the first.
     Statement& up = c.prepare(
         "INSERT INTO studies (name, kind, description, file_path, file_sha256, definition, tool_version, "
         "git_commit, "
@@ -152,20 +170,39 @@ std::int64_t Writer::open_study(const StudyRecord& s, bool fresh) {
     const std::int64_t id = up.column_int(0);
     up.reset();
     if (fresh) {
+      // The runs to delete: all of them, or (same definition, one shard) those of fresh_keys.
+      const bool some = fresh_keys && !replaced;
+      std::vector<std::int64_t> doomed;
       const auto hs = holders(c);
-      Statement& q = c.prepare("SELECT DISTINCT holder FROM runs WHERE study_id = ?1 AND status = 'running'");
+      Statement& q = c.prepare("SELECT id, run_key, status, holder FROM runs WHERE study_id = ?1");
       q.bind(1, id);
       while (q.step()) {
-        const std::int64_t h = q.column_int(0);
-        if (h == holder_ || q.column_null(0) || !live(hs, h)) continue;
+        if (some && !fresh_keys->count(q.column_text(1))) continue;
+        doomed.push_back(q.column_int(0));
+        if (q.column_text(2) != "running" || q.column_null(3)) continue;
+        const std::int64_t h = q.column_int(3);
+        if (h == holder_ || !live(hs, h)) continue;
         const Holder& other = hs.at(h);
         q.reset();
         throw DbError("study '" + s.name + "' is being run by another process (" + other.host + ", pid " +
                       std::to_string(other.pid) + "): --fresh would delete its runs");
       }
       q.reset();
-      delete_runs(c, "study_id = ?1", id);
-      c.prepare("DELETE FROM metric_stats WHERE study_id = ?1").bind(1, id).run();
+      if (!some) {
+        delete_runs(c, "study_id = ?1", id);
+        c.prepare("DELETE FROM metric_stats WHERE study_id = ?1").bind(1, id).run();
+      } else if (!doomed.empty()) {
+        for (const std::int64_t run : doomed) delete_runs(c, "id = ?1", run);
+        // The statistics of the runs that stay (min and max cannot be taken out of them).
+        c.prepare("DELETE FROM metric_stats WHERE study_id = ?1").bind(1, id).run();
+        c.prepare(
+             "INSERT INTO metric_stats (study_id, variant, name, n, sum, sum_sq, min, max, seq) SELECT "
+             "r.study_id, r.variant, m.name, count(*), total(m.value), total(m.value * m.value), "
+             "min(m.value), max(m.value), min(m.seq) FROM runs r JOIN metrics m ON m.run_id = r.id WHERE "
+             "r.study_id = ?1 AND r.status = 'complete' AND m.value IS NOT NULL GROUP BY r.variant, m.name")
+            .bind(1, id)
+            .run();
+      }
     }
     pending_.emplace_back(Change::study_opened, id);
     return id;
@@ -299,6 +336,21 @@ void Writer::finish_study(std::int64_t study_id, const std::string& status, cons
                if (failed > 0) {
                  final_status = "failed";
                  final_error = std::to_string(failed) + " runs failed";
+               }
+             }
+             if (final_status == "complete") {
+               // Complete only when every run of the study file is (a shard holds a slice of them).
+               Statement& n = c.prepare(
+                   "SELECT runs_expected, (SELECT count(*) FROM runs WHERE study_id = ?1 AND status = "
+                   "'complete') FROM studies WHERE id = ?1");
+               n.bind(1, study_id).step();
+               const bool known = !n.column_null(0);
+               const std::int64_t expected = known ? n.column_int(0) : 0, complete = n.column_int(1);
+               n.reset();
+               if (known && complete < expected) {
+                 final_status = "interrupted";
+                 final_error = std::to_string(expected - complete) + " of " + std::to_string(expected) +
+                               " runs not complete";
                }
              }
              Statement& u = c.prepare(

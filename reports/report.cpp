@@ -141,7 +141,8 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
   const auto all = db.query(
       "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, "
       "s.created_at, "
-      "s.definition, count(r.id), sum(r.status = 'complete'), sum(r.status = 'failed') FROM studies s LEFT "
+      "s.definition, max(coalesce(s.runs_expected, 0), count(r.id)), sum(r.status = 'complete'), "
+      "sum(r.status = 'failed') FROM studies s LEFT "
       "JOIN "
       "runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");
   std::map<std::string, StudyInfo> by_name;
@@ -164,7 +165,10 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
     order.push_back(s.name);
     by_name.emplace(s.name, std::move(s));
   }
-  const std::vector<std::string>& wanted = names.empty() ? order : names;
+  // A study named twice is reported once, where it was first named.
+  std::vector<std::string> wanted;
+  for (const auto& n : names.empty() ? order : names)
+    if (std::find(wanted.begin(), wanted.end(), n) == wanted.end()) wanted.push_back(n);
   for (const auto& n : wanted) {
     auto it = by_name.find(n);
     if (it == by_name.end()) {

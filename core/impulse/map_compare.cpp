@@ -5,6 +5,19 @@
 
 namespace beamride::impulse {
 
+namespace {
+constexpr double kSameNode_m = 1e-9;  // nodes closer than this are one (a node written -0.02 or
+                                      // -0.020000000000000004 by a builder's arithmetic)
+
+// y moved onto the map's nearest node when it is within kSameNode_m of it: a node of the other map
+// just outside this map's range is this map's end node, not a point where the beam is lost.
+double on_node(double y, const std::vector<double>& axis) {
+  for (double node : axis)
+    if (std::abs(y - node) <= kSameNode_m) return node;
+  return y;
+}
+}  // namespace
+
 SliceComparison compare_slice(const DataMap& a, const DataMap& b, double z_m, double tilt_rad) {
   SliceComparison s;
   s.z_m = z_m;
@@ -19,13 +32,13 @@ SliceComparison compare_slice(const DataMap& a, const DataMap& b, double z_m, do
   std::sort(all.begin(), all.end());
   std::vector<double> inside;
   for (double y : all)
-    if (y >= lo - 1e-12 && y <= hi + 1e-12) inside.push_back(y);
+    if (y >= lo - kSameNode_m && y <= hi + kSameNode_m) inside.push_back(y);
   if (inside.empty()) inside = all;
   for (double y : inside)
-    if (s.y_m.empty() || y - s.y_m.back() > 1e-9) s.y_m.push_back(y);
+    if (s.y_m.empty() || y - s.y_m.back() > kSameNode_m) s.y_m.push_back(y);
   for (double y : s.y_m) {
-    s.a.push_back(interpolate(a, y, z_m, tilt_rad));
-    s.b.push_back(interpolate(b, y, z_m, tilt_rad));
+    s.a.push_back(interpolate(a, on_node(y, ya), z_m, tilt_rad));
+    s.b.push_back(interpolate(b, on_node(y, yb), z_m, tilt_rad));
     if (!s.a.back() || !s.b.back()) continue;
     ++s.common;
     for (int c = 0; c < 6; ++c)

@@ -119,10 +119,11 @@ int aero_from_study(const std::string& db_path, const std::string& study,
   // the runs of the study as it is defined now (a run of an earlier definition, e.g. before a case's
   // angles changed its discretisation, is not one of its points)
   std::set<std::string> keys;
-  for (const studies::RunSpec& r : studies::parse_study(json::parse(db::to_text(st.rows[0][3])),
-                                                        "study " + study, db::to_text(st.rows[0][2]))
-                                       .runs)
-    keys.insert(r.run_key);
+  const std::vector<studies::RunSpec> points =
+      studies::parse_study(json::parse(db::to_text(st.rows[0][3])), "study " + study,
+                           db::to_text(st.rows[0][2]))
+          .runs;
+  for (const studies::RunSpec& r : points) keys.insert(r.run_key);
   const db::QueryResult vr =
       db.query("SELECT DISTINCT variant FROM runs WHERE study_id = ?1 AND status = 'complete'", {id});
   std::set<std::string> variants;
@@ -141,6 +142,24 @@ int aero_from_study(const std::string& db_path, const std::string& study,
                                                                  : "one of the study's variants",
                                                 variants.empty() ? "none complete" : "none named"});
   }
+  // Every point of the chosen variant must be complete, as datamap build requires every node: a
+  // table with a missing angle would be interpolated across it without a word.
+  std::map<std::string, std::string> state;  // run key -> status (and error)
+  for (const auto& r : db.query("SELECT run_key, status, error FROM runs WHERE study_id = ?1", {id}).rows)
+    state[db::to_text(r[0])] =
+        db::to_text(r[1]) + (db::to_text(r[2]).empty() ? "" : ": " + db::to_text(r[2]));
+  std::vector<InputIssue> missing;
+  for (const studies::RunSpec& r : points) {
+    if (r.variant != chosen) continue;
+    const auto found = state.find(r.run_key);
+    if (found != state.end() && found->second == "complete") continue;
+    missing.push_back({"--from-study",
+                       "a complete run for every point (beamride run the study file, which resumes)",
+                       fmt::format("Mach {}, alpha {} deg (run {}) {}", r.params.value("mach", 0.0),
+                                   r.params.value("alpha_deg", 0.0), r.run_key,
+                                   found == state.end() ? "not run" : found->second)});
+  }
+  if (!missing.empty()) throw InputError("study " + study, missing);
   const db::QueryResult rr = db.query(
       "SELECT id, params, git_commit, run_key FROM runs WHERE study_id = ?1 AND status = 'complete' AND "
       "variant = ?2 "

@@ -132,7 +132,9 @@ void add_datamap_command(CLI::App& app, Action& action) {
   auto b = std::make_shared<BuildOptions>();
   auto* build = cmd->add_subcommand("build", "Build a map with a named builder and write it as JSON");
   build->add_option("--builder", b->builder, "builder name (beamride datamap builders)")->required();
-  build->add_option("--vehicle", b->vehicle, "vehicle file or name")->capture_default_str();
+  CLI::Option* vehicle_option =
+      build->add_option("--vehicle", b->vehicle, "vehicle file or name (not with cfd: the study names it)")
+          ->capture_default_str();
   build->add_option("-o,--output", b->output, "output file")->required();
   build->add_option("--option", b->options,
                     "builder option KEY=VALUE (VALUE is JSON or a string; repeatable)");
@@ -145,8 +147,9 @@ void add_datamap_command(CLI::App& app, Action& action) {
   build->add_option("--variant", b->variant, "cfd: the study's variant (one map per variant)");
   build->add_option("--interpolation", b->interpolation, "trilinear or monotone_cubic: the map's interpolant")
       ->capture_default_str();
-  build->callback([b, &action] {
-    action = [b] {
+  build->callback([b, vehicle_option, &action] {
+    const bool vehicle_given = vehicle_option->count() > 0;
+    action = [b, vehicle_given] {
       const studies::MapBuilderInfo* builder = studies::find_map_builder(b->builder);
       if (!builder) {
         std::string names;
@@ -178,6 +181,11 @@ void add_datamap_command(CLI::App& app, Action& action) {
               "command line",
               studies::InputIssue{"--option/--y-m/--z-m/--tilt-deg",
                                   "none with --builder cfd (the study defines the map)", "some"});
+        if (vehicle_given)
+          throw studies::InputError(
+              "command line",
+              studies::InputIssue{"--vehicle", "none with --builder cfd (the study's runs name the vehicle)",
+                                  "'" + b->vehicle + "'"});
         request.options = {{"study", *b->from_study}, {"db", b->db}};
         if (b->variant) request.options["variant"] = *b->variant;
         impulse::DataMap map = builder->build(request);

@@ -66,7 +66,9 @@ void add_query_commands(CLI::App& app, Action& action) {
       action = printing(o, [](const db::ReadOnlyDatabase& d, RowPrinter& p) {
         stream_into(
             d, p,
-            "SELECT s.name, s.kind, s.status, count(r.id) AS runs, sum(r.status = 'complete') AS complete, "
+            // runs: the study file's (a shard's database holds a slice of them)
+            "SELECT s.name, s.kind, s.status, max(coalesce(s.runs_expected, 0), count(r.id)) AS runs, "
+            "sum(r.status = 'complete') AS complete, "
             "sum(r.status = 'failed') AS failed, s.started_at, s.finished_at, s.wall_s, s.tool_version, "
             "s.git_commit, "
             "s.file_sha256 FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");

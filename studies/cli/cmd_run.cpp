@@ -4,10 +4,12 @@
 #include <fmt/core.h>
 
 #include <atomic>
+#include <charconv>
 #include <csignal>
 #include <thread>
 
 #include "db/database.hpp"
+#include "db/writer.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
@@ -41,7 +43,15 @@ void add_max_runs_option(CLI::App* cmd, std::size_t& max_runs) {
   cmd->add_option("--max-runs", max_runs,
                   "refuse a study that expands to more runs than this (its memory estimate must also fit)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            // CLI::PositiveNumber's message would print its range up to the largest double.
+            std::size_t n = 0;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+            if (ec == std::errc{} && end == v.data() + v.size() && n >= 1) return "";
+            return "expected a whole number of runs, at least 1; found '" + v + "'";
+          },
+          "N >= 1"));
 }
 
 // "K/N" with 0 <= K < N.
@@ -123,6 +133,12 @@ void add_run_command(CLI::App& app, Action& action) {
       } catch (const db::BadDatabaseFile& e) {  // refused before anything was written
         throw studies::InputError(
             o->db, studies::InputIssue{"--db", "a beamride results database or a new file", e.what()});
+      } catch (const db::StudyConflict& e) {  // another definition under the same name: nothing written
+        throw studies::InputError(
+            o->study,
+            studies::InputIssue{
+                "/name", "a name not recorded with another definition (--fresh replaces the recorded one)",
+                e.what()});
       }
       if (distributed && studies::mpi_rank() != 0) return 0;
       if (mode != studies::ProgressMode::none)

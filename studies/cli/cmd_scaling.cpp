@@ -82,6 +82,14 @@ void add_scaling_command(CLI::App& app, Action& action) {
             s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
             s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
             s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
+        // A mass (or exponent) whose scaled quantities overflow a double has no answer to print.
+        for (std::size_t i = 0; i < values.size(); ++i)
+          if (!std::isfinite(values[i]))
+            throw studies::InputError(
+                "command line",
+                studies::InputIssue{"--mass",
+                                    "a mass whose scaled quantities are finite numbers with these exponents",
+                                    fmt::format("{} kg ({} = {})", m, table.columns[i], values[i])});
         nlohmann::json row = nlohmann::json::object();
         std::vector<db::Value> cells;
         for (std::size_t i = 0; i < values.size(); ++i) {

@@ -1,5 +1,7 @@
 #include "studies/files/pulse_constants.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -42,6 +44,17 @@ PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string
                                                 "'" + study + "' has none"});
   c.kb_NsJ = sie / see;
   c.interaction_time_s = st / ss;
+  // The scaling laws take powers and roots of both (Eqs. 30-32): only positive values have them.
+  if (!(c.kb_NsJ > 0) || !std::isfinite(c.kb_NsJ))
+    throw InputError(
+        "command line",
+        InputIssue{"--from-study", "a single_pulse study whose fitted k_b is a number > 0",
+                   fmt::format("k_b = {} N s/J from the {} complete runs of '{}'", c.kb_NsJ, c.runs, study)});
+  if (!(c.interaction_time_s > 0) || !std::isfinite(c.interaction_time_s) || !(c.reference_energy_J > 0))
+    throw InputError("command line",
+                     InputIssue{"--from-study", "a single_pulse study whose fitted interaction time is > 0",
+                                fmt::format("{} s at {} J from the {} complete runs of '{}'",
+                                            c.interaction_time_s, c.reference_energy_J, c.runs, study)});
   return c;
 }
 

@@ -1,8 +1,10 @@
 #include "studies/files/validator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace beamride::studies {
@@ -74,6 +76,26 @@ std::string escape_pointer_token(const std::string& key) {
   return out;
 }
 
+// A literal JSON does not have (NaN, Infinity) or a number beyond a double's range (1e400).
+InputIssue non_finite_issue(const std::string& path, const std::string& literal) {
+  const bool word = literal.find_first_of("aAiI") != std::string::npos;
+  if (word) return {path, "a number (" + literal + " is not a number JSON allows)", literal};
+  return {path, "a number a double can hold (at most about 1.8e308 in magnitude)", literal};
+}
+
+// Every marker of doc at its JSON pointer.
+void find_non_finite(const json& v, const std::string& path, std::vector<InputIssue>& out) {
+  std::string literal;
+  if (is_non_finite_marker(v, &literal)) {
+    out.push_back(non_finite_issue(path, literal));
+  } else if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) find_non_finite(v[i], path + "/" + std::to_string(i), out);
+  } else if (v.is_object()) {
+    for (const auto& [key, value] : v.items())
+      find_non_finite(value, path + "/" + escape_pointer_token(key), out);
+  }
+}
+
 std::string number_text(const json& v) {
   if (v.is_number_integer()) return v.dump();
   std::ostringstream os;
@@ -123,7 +145,7 @@ class Validator {
     if (!schema.is_object()) return;
     std::string literal;
     if (is_non_finite_marker(v, &literal)) {
-      issues.push_back({path, "a finite number", literal});
+      issues.push_back(non_finite_issue(path, literal));
       return;
     }
     if (v.is_number_float() && !std::isfinite(v.get<double>())) {
@@ -235,6 +257,18 @@ class Validator {
     if (auto it = s.find("maxItems"); it != s.end() && v.size() > it->get<std::size_t>())
       issues.push_back({path, "an array of at most " + std::to_string(it->get<std::size_t>()) + " items",
                         std::to_string(v.size()) + " items"});
+    if (auto it = s.find("uniqueItems"); it != s.end() && it->get<bool>()) {
+      // Equal as JSON values (1 and 1.0 are equal): a value given twice, e.g. an angle computed twice.
+      std::map<json, std::size_t> first_at;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        auto [at, inserted] = first_at.emplace(v[i], i);
+        if (!inserted) {
+          issues.push_back({path + "/" + std::to_string(i), "an array of distinct items",
+                            describe(v[i]) + ", already item " + std::to_string(at->second)});
+          break;
+        }
+      }
+    }
     std::size_t first = 0;
     if (auto it = s.find("prefixItems"); it != s.end()) {
       for (; first < it->size() && first < v.size(); ++first)
@@ -280,16 +314,24 @@ class Validator {
   void check_combinators(const json& s, const json& v, const std::string& path) {
     if (auto it = s.find("allOf"); it != s.end())
       for (const auto& sub : *it) check(sub, v, path);
+    // The issues of the closest alternative: one that takes the value's shape and fails only inside
+    // it (an array of numbers with an item out of range or repeated) before one that refuses the
+    // value itself ("a number, found an array"); then the fewest issues.
     auto count_valid = [&](const json& list, std::vector<InputIssue>* best) {
       std::size_t valid = 0;
-      std::size_t fewest = SIZE_MAX;
+      std::pair<bool, std::size_t> closest{true, SIZE_MAX};
       for (const auto& sub : list) {
         Validator inner(root_);
         inner.check(sub, v, path);
-        if (inner.issues.empty())
+        if (inner.issues.empty()) {
           ++valid;
-        else if (inner.issues.size() < fewest) {
-          fewest = inner.issues.size();
+          continue;
+        }
+        const bool at_value = std::any_of(inner.issues.begin(), inner.issues.end(),
+                                          [&](const InputIssue& i) { return i.path == path; });
+        const std::pair<bool, std::size_t> rank{at_value, inner.issues.size()};
+        if (rank < closest) {
+          closest = rank;
           *best = inner.issues;
         }
       }
@@ -325,12 +367,23 @@ std::string describe(const json& v) {
   std::string literal;
   if (is_non_finite_marker(v, &literal)) return literal;
   std::string s = v.dump();
+  // Markers inside an array or object are shown as the literal that was written.
+  const std::string quoted = "\"\\u0001" + kNonFinitePrefix.substr(1);
+  for (std::size_t at; (at = s.find(quoted)) != std::string::npos;) {
+    const std::size_t end = s.find('"', at + quoted.size());
+    s = s.substr(0, at) + s.substr(at + quoted.size(), end - at - quoted.size()) + s.substr(end + 1);
+  }
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return s;
 }
 
 std::vector<InputIssue> validate(const json& schema, const json& doc, const std::string& base_path,
                                  const json* root) {
+  // A literal that is not JSON is reported where it is, and alone: the schema's alternatives
+  // (a number or an array of numbers) would only describe the value around it.
+  std::vector<InputIssue> non_finite;
+  find_non_finite(doc, base_path, non_finite);
+  if (!non_finite.empty()) return non_finite;
   Validator v(root ? *root : schema);
   v.check(schema, doc, base_path);
   return std::move(v.issues);

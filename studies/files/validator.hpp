@@ -1,5 +1,5 @@
 // A JSON Schema validator for the subset of draft 2020-12 the project's schemas use:
-// type, properties, required, additionalProperties, items, prefixItems, minItems, maxItems,
+// type, properties, required, additionalProperties, items, prefixItems, minItems, maxItems, uniqueItems,
 // enum, const, minimum, maximum, exclusiveMinimum, exclusiveMaximum, minLength, maxLength,
 // format "name", oneOf, anyOf, allOf, if/then/else, $ref to "#/$defs/...",
 // description/default/title (ignored).

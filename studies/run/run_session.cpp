@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <charconv>
+#include <set>
 #include <thread>
 
 #include "db/database.hpp"
@@ -30,10 +31,15 @@ RunSession::RunSession(db::Writer& writer, const Study& study, const RunOptions&
       stop_(opt.stop),
       batch_(std::max<std::size_t>(1, workers)),
       min_batch_(batch_) {
+  // --fresh with --shard deletes only the shard's runs: the other tasks of a job array keep theirs.
+  std::set<std::string> shard_keys;
+  if (opt.fresh && opt.shard.count > 1)
+    for (const auto& r : study.runs)
+      if (in_shard(r.run_key, opt.shard)) shard_keys.insert(r.run_key);
   study_id_ =
       writer.open_study({study.name, study.kind, study.description, study.source_path, study.file_sha256,
                          study.definition.dump(), static_cast<std::int64_t>(study.runs.size())},
-                        opt.fresh);
+                        opt.fresh, opt.shard.count > 1 ? &shard_keys : nullptr);
   seen_ = writer.run_states(study_id_);
   for (const auto& r : study.runs) {
     if (!in_shard(r.run_key, opt.shard)) continue;

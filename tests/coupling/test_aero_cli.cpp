@@ -2,6 +2,7 @@
 // tables), bad cases exit 2 naming the field and write nothing, and an `aero` study whose runs
 // `beamride aero --from-study` turns into the same tables.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -140,8 +141,9 @@ TEST(AeroCli, StudyRunsOnePointPerRunAndFromStudyGivesTheCaseTables) {
 }
 
 // A study whose angles change is a new set of points: adding an angle moves the 0-deg point from the
-// axisymmetric to the 3-D block (a new run), and --from-study takes the points of the study as it is
-// now, not the earlier run left in the database (it refused them as two runs at one point before).
+// axisymmetric to the 3-D block (a new run). The changed file is another definition of the study,
+// refused under the same name unless --fresh replaces the old one (README, "beamride run"), and
+// --from-study takes the points of the study as it is now.
 TEST(AeroCli, FromStudyTakesThePointsOfTheCurrentDefinition) {
   TempDir dir;
   const std::string common =
@@ -150,11 +152,62 @@ TEST(AeroCli, FromStudyTakesThePointsOfTheCurrentDefinition) {
   write_file(dir.path / "study.json", "{" + common + R"(, "alpha_deg": 0})");
   ASSERT_EQ(run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path).status, 0);
   write_file(dir.path / "study.json", "{" + common + R"(, "alpha_deg": [0, 6]})");
-  ASSERT_EQ(run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path).status, 0);
-  EXPECT_EQ(sql_int(dir.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 3);
+  const auto refused = run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--fresh"), std::string::npos) << refused.err;
+  ASSERT_EQ(
+      run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none", "--fresh"}, dir.path).status,
+      0);
+  EXPECT_EQ(sql_int(dir.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 2);
   const auto b = run_beamride({"aero", "--from-study", "grow", "--db", "r.db", "--out", "t"}, dir.path);
   ASSERT_EQ(b.status, 0) << b.err;
   const json points = json::parse(read_file(dir.path / "t" / "points.json"));
   ASSERT_EQ(points.size(), 2u);
   for (const json& p : points) EXPECT_GT(p["grid_z"].get<double>(), 1.0);  // both on the 3-D block
+}
+
+// A case file is validated by the study path's validator: uniqueItems refuses an angle given twice
+// (it would be computed twice, and the vehicle file written from it refused by a flight).
+TEST(AeroCli, AnAngleGivenTwiceIsRefusedInACaseAsInAStudy) {
+  TempDir dir;
+  const std::string body =
+      R"("vehicle": "type200", "mach": 0.3, "alpha_deg": [0, 0], "resolution": 4,
+    "domain": {"lateral": 2, "upstream": 2, "downstream": 4}, "duration_lengths": 3, "average_lengths": 1, "threads": 1)";
+  write_file(dir.path / "case.json", "{" + body + "}");
+  auto r = run_beamride({"aero", "case.json", "--out", "out"}, dir.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/alpha_deg/1"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "out" / "points.json"));
+  write_file(dir.path / "study.json", R"({"name": "twice", "kind": "aero", )" + body + "}");
+  r = run_beamride({"validate", "study.json"}, dir.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/alpha_deg/1"), std::string::npos) << r.err;
+}
+
+// A point that did not complete is named, exit 2, nothing written: as datamap build does for a node
+// (the tables would interpolate across the missing Mach number without a word).
+TEST(AeroCli, FromStudyRefusesAStudyWithAPointThatDidNotComplete) {
+  TempDir dir;
+  write_file(dir.path / "study.json",
+             R"({"name": "two", "kind": "aero", "vehicle": "type200", "mach": [0.3, 0.5], "alpha_deg": 0,
+    "resolution": 4, "domain": {"lateral": 2, "upstream": 2, "downstream": 4}, "duration_lengths": 3,
+    "average_lengths": 1, "threads": 1})");
+  ASSERT_EQ(run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, dir.path).status, 0);
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open((dir.path / "r.db").c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(h,
+                     "UPDATE runs SET status = 'failed', error = 'boom' WHERE id = (SELECT r.id FROM runs r "
+                     "JOIN run_params p ON p.run_id = r.id WHERE p.name = 'mach' AND p.value = 0.5)",
+                     nullptr, nullptr, nullptr),
+        SQLITE_OK);
+    sqlite3_close(h);
+  }
+  ASSERT_EQ(sql_int(dir.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'failed'"), 1);
+  const auto r = run_beamride({"aero", "--from-study", "two", "--db", "r.db", "--out", "t"}, dir.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("Mach 0.5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("failed: boom"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "t" / "tables.json"));
 }

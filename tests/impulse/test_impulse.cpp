@@ -10,6 +10,7 @@
 #include "core/impulse/datamap.hpp"
 #include "core/impulse/decay.hpp"
 #include "core/impulse/incidence.hpp"
+#include "core/impulse/map_compare.hpp"
 #include "core/impulse/table_builder.hpp"
 
 namespace bi = beamride::impulse;
@@ -235,4 +236,20 @@ TEST(DataMap, NodeCountIsCheckedAgainstTheCap) {
   bi::LinearImpulseModel model;
   model.offset_nodes = std::size_t{1} << 40;
   EXPECT_THROW(bi::linear_model_axes(model), std::invalid_argument);
+}
+
+// Two maps whose end nodes differ by the last bit (a builder's arithmetic writes -0.02 as
+// -0.020000000000000004): the node is one point of the comparison, where both maps have values,
+// not a point where the map with the rounder end node has lost the beam.
+TEST(MapCompare, NodesThatDifferByRoundingAreOnePointWithBothValues) {
+  const bi::DataMap a = random_map(7);
+  bi::DataMap b = random_map(8);
+  b.axes.y_m.front() = -0.020000000000000004;
+  ASSERT_NE(b.axes.y_m.front(), a.axes.y_m.front());
+  const bi::SliceComparison s = bi::compare_slice(a, b, 0.0, 0.0);
+  ASSERT_EQ(s.y_m.size(), a.axes.y_m.size());  // the same five y nodes
+  EXPECT_EQ(s.common, a.axes.y_m.size());      // every one with both maps' values
+  ASSERT_TRUE(s.a.front() && s.b.front());
+  EXPECT_EQ(s.a.front()->dU_mps[0], bi::interpolate(a, -0.02, 0.0, 0.0)->dU_mps[0]);
+  EXPECT_EQ(s.b.front()->dU_mps[0], bi::interpolate(b, b.axes.y_m.front(), 0.0, 0.0)->dU_mps[0]);
 }

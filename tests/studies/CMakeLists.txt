@@ -24,3 +24,8 @@ endif()
 beamride_add_test(test_pulse_design SOURCES test_pulse_design.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(test_pulse_design beamride)
+# One study name one definition, shards' status and --fresh, and the messages of read-only commands,
+# merge and the validator, through build/beamride.
+beamride_add_test(test_identity_cli SOURCES test_identity_cli.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(test_identity_cli beamride)

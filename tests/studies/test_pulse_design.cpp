@@ -7,6 +7,7 @@
 // the properties tested do not depend on the resolution.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -257,6 +258,70 @@ TEST(PulseDesign, BadDesignsAreRefusedNamingTheField) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("/optimizer"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d.path / "r.db"));
+}
+
+// Bounds whose width overflows a double make every point the optimizer proposes NaN.
+TEST(PulseDesign, BoundsOfNoFiniteWidthAreRefused) {
+  TempDir d;
+  write_file(d.path / "s.json",
+             study("huge", {{"kind", "nlopt"}, {"algorithm", "LN_BOBYQA"}, {"max_evals", 3}},
+                   json::array({{{"name", "offset_y_m"}, {"lower", -1e308}, {"upper", 1e308}}}))
+                 .dump());
+  const CommandResult r = run(d.path, "s.json", "r.db");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/design/0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("finite"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d.path / "r.db"));
+}
+
+// With "cache": false every point is computed, but a run that did not complete (killed, here marked
+// so) replays the evaluations it recorded itself when it runs again, as with the cache.
+TEST(PulseDesign, WithoutTheCacheAResumedRunReplaysItsOwnEvaluations) {
+  TempDir d;
+  json s = study("nocache", {{"kind", "nlopt"}, {"algorithm", "LN_BOBYQA"}, {"max_evals", 3}}, kLength);
+  s["cache"] = false;
+  write_file(d.path / "s.json", s.dump());
+  ASSERT_EQ(run(d.path, "s.json", "r.db").status, 0);
+  const fs::path db = d.path / "r.db";
+  const double computed = metric(db, "computed_evaluations");
+  ASSERT_GE(computed, 2);
+  const std::string first = history(db);
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "UPDATE runs SET status = 'interrupted'", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(h);
+  }
+  ASSERT_EQ(run(d.path, "s.json", "r.db").status, 0);
+  EXPECT_EQ(metric(db, "computed_evaluations"), 0);
+  EXPECT_EQ(metric(db, "replayed_evaluations"), computed);
+  EXPECT_EQ(history(db), first);
+  EXPECT_EQ(sql_int(db, "SELECT max(computations) FROM evaluation_cache"), 1);
+}
+
+// A cache entry without the objective's value (a damaged file) fails the run with a message that
+// names the value, not the container's ("map::at").
+TEST(PulseDesign, ACacheEntryMissingAValueIsNamed) {
+  TempDir d;
+  write_file(
+      d.path / "s.json",
+      study("damaged", {{"kind", "nlopt"}, {"algorithm", "LN_BOBYQA"}, {"max_evals", 2}}, kLength).dump());
+  ASSERT_EQ(run(d.path, "s.json", "r.db").status, 0);
+  const fs::path db = d.path / "r.db";
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(h, "DELETE FROM evaluation_cache_values WHERE name = 'dU_x_mps'", nullptr, nullptr,
+                           nullptr),
+              SQLITE_OK);
+    sqlite3_close(h);
+  }
+  const CommandResult r = run(d.path, "s.json", "r.db", {"--fresh"});
+  EXPECT_EQ(r.status, 1) << r.err;
+  const std::string error = sql_text(db, "SELECT error FROM runs");
+  EXPECT_NE(error.find("no value 'dU_x_mps'"), std::string::npos) << error;
+  EXPECT_EQ(error.find("map::at"), std::string::npos) << error;
 }
 
 }  // namespace

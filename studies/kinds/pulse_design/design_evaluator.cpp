@@ -151,11 +151,23 @@ std::vector<PointResult> DesignEvaluator::evaluate(const std::vector<DesignPoint
       continue;
     }
     pending.insert(k);
-    if (!cache_ || !read_cache_) {
+    if (!cache_) {
       claimed.push_back(i);
       continue;
     }
     EvaluationCache::Lookup l = cache_->lookup(k, false);
+    if (!read_cache_) {
+      // cache: false computes every point, except those this very run recorded before it was killed:
+      // a resumed run replays them (docs/design.md), as with the cache.
+      if (l.state == EvaluationCache::State::hit && from_entry(*l.entry).source == ResultSource::replay) {
+        found[k] = from_entry(*l.entry);
+        memo_[k] = found[k];
+        pending.erase(k);
+      } else {
+        claimed.push_back(i);
+      }
+      continue;
+    }
     if (l.state == EvaluationCache::State::hit) {
       found[k] = from_entry(*l.entry);
       memo_[k] = found[k];

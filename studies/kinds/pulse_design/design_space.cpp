@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "core/coupling/pulse.hpp"
 #include "studies/files/input_error.hpp"
@@ -26,6 +27,16 @@ const char* const kDerivedKeys[] = {"shroud_thickness_m", "shroud_length_m", "sh
 
 bool is_one_of(const std::string& name, const auto& list) {
   return std::find(std::begin(list), std::end(list), name) != std::end(list);
+}
+
+// A quantity of a pulse's results (computed, or read from the evaluation cache).
+double result_value(const std::map<std::string, double>& r, const std::string& name) {
+  const auto it = r.find(name);
+  if (it == r.end())
+    throw std::runtime_error("the pulse's results have no value '" + name +
+                             "' (an evaluation-cache entry without it is damaged: delete the entry, or "
+                             "rerun with \"cache\": false)");
+  return it->second;
 }
 
 // The geometry a case flies: the vehicle file's section (its defaults filled in) with the case's
@@ -77,6 +88,10 @@ DesignSpace::DesignSpace(const json& p, const std::string& source) {
     const std::string path = "/design/" + std::to_string(i);
     DesignVariable v{design[i].at("name").get<std::string>(), design[i].at("lower").get<double>(),
                      design[i].at("upper").get<double>()};
+    // Optimizers scale x by the width: one that overflows a double (±1e308) makes every point NaN.
+    if (!std::isfinite(v.upper - v.lower))
+      throw InputError(source, InputIssue{path, "bounds whose width upper - lower is a finite number",
+                                          fmt::format("[{}, {}]", v.lower, v.upper)});
     if (!(v.lower < v.upper))
       throw InputError(source, InputIssue{path + "/upper", fmt::format("a bound above lower ({})", v.lower),
                                           fmt::format("{}", v.upper)});
@@ -192,14 +207,14 @@ opt::Vector DesignSpace::reference_point(double reference_energy_J) const {
 }
 
 void DesignSpace::set_reference(const std::map<std::string, double>& ref) {
-  const double q_obj = ref.at(objective_quantity_);
+  const double q_obj = result_value(ref, objective_quantity_);
   if (objective_scale_ <= 0) objective_scale_ = magnitude_or_one(q_obj);
   constraints_.clear();
   for (const auto& c : constraint_specs_) {
     DesignConstraint d;
     d.quantity = c.at("quantity").get<std::string>();
     d.absolute = c.value("absolute", false);
-    double q_ref = ref.at(d.quantity);
+    double q_ref = result_value(ref, d.quantity);
     if (d.absolute) q_ref = std::abs(q_ref);
     if (c.contains("min")) d.bound = c.at("min").get<double>();
     if (c.contains("max")) d.bound = c.at("max").get<double>(), d.lower_bound = false;
@@ -214,11 +229,11 @@ void DesignSpace::set_reference(const std::map<std::string, double>& ref) {
 
 DesignValues DesignSpace::values(const std::map<std::string, double>& r) const {
   DesignValues v;
-  v.quantity = r.at(objective_quantity_);
+  v.quantity = result_value(r, objective_quantity_);
   const double q = objective_absolute_ ? std::abs(v.quantity) : v.quantity;
   v.objective = (maximize_ ? -q : q) / objective_scale_;
   for (const auto& c : constraints_) {
-    double qc = r.at(c.quantity);
+    double qc = result_value(r, c.quantity);
     if (c.absolute) qc = std::abs(qc);
     const double g = (c.lower_bound ? c.bound - qc : qc - c.bound) / c.scale;
     v.constraints.push_back(g);
