@@ -30,6 +30,12 @@ struct BadDatabaseFile : DbError {
   using DbError::DbError;
 };
 
+// The study's name is recorded with another definition than the one opened (Writer::open_study
+// without fresh). Bad input (exit status 2): nothing was written.
+struct StudyConflict : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the
 // id existed) belongs to another program and is refused.

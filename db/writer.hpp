@@ -29,7 +29,6 @@
 #include <mutex>
 #include <optional>
 #include <set>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <tuple>
@@ -47,11 +46,6 @@ struct StudyRecord {
   std::string name, kind, description, file_path, file_sha256;
   std::string definition;          // canonical JSON
   std::int64_t runs_expected = 0;  // runs in the study file (all shards); 0 unknown
-};
-
-// The study's name is recorded with another definition (bad input: exit status 2).
-struct StudyConflict : std::runtime_error {
-  using std::runtime_error::runtime_error;
 };
 
 struct ParamRow {
@@ -115,8 +109,8 @@ class Writer {
 
   // Synchronous: they return once committed.
   // Registers (or re-opens) the study. A study name holds one definition: a definition other than
-  // the recorded one is refused (StudyConflict) unless fresh, which replaces it. fresh deletes the
-  // study's runs — only those whose key is in fresh_keys when it is given and the definition is
+  // the recorded one is refused (StudyConflict, db/database.hpp) unless fresh, which replaces it. fresh
+  // deletes the study's runs — only those whose key is in fresh_keys when it is given and the definition is
   // unchanged (one shard) — and is refused (DbError) while another live process holds one of them.
   // The check and the registration are one transaction, so two processes cannot both register.
   std::int64_t open_study(const StudyRecord& study, bool fresh,

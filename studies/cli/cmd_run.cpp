@@ -9,7 +9,6 @@
 #include <thread>
 
 #include "db/database.hpp"
-#include "db/writer.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
