@@ -233,9 +233,26 @@ class Grace {
   std::optional<std::chrono::steady_clock::time_point> end_;
 };
 
+// Refused before any run went out (another definition of the study, a refused --fresh, a file that
+// is not a results database): the workers, all waiting for their first message, are stopped and
+// meet rank 0 at the barrier, so that the job ends with rank 0's error instead of hanging.
+[[noreturn]] void stop_workers_and_rethrow(int size) {
+  for (int w = 1; w < size; ++w) send(w, Tag::stop, json());  // empty: eager, never blocks
+  MPI_Barrier(MPI_COMM_WORLD);
+  throw;
+}
+
 RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
-  db::Writer writer(opt.db_path, opt.writer);
-  RunSession session(writer, study, opt, static_cast<std::size_t>(size - 1));
+  std::optional<db::Writer> opened;
+  std::optional<RunSession> opened_session;
+  try {
+    opened.emplace(opt.db_path, opt.writer);
+    opened_session.emplace(*opened, study, opt, static_cast<std::size_t>(size - 1));
+  } catch (...) {
+    stop_workers_and_rethrow(size);
+  }
+  db::Writer& writer = *opened;
+  RunSession& session = *opened_session;
   const RunSummary start = session.summary();
   Progress progress(opt.progress, start.total, start.skipped);
   struct InFlight {
@@ -493,7 +510,12 @@ RunSummary schedule_tasks(const Study& study, const RunOptions& opt, int size) {
   else  // torn down: a send to a dead rank may never complete, and MPI may read its buffer till the end
     new std::list<Outgoing>(std::move(sends));    // kept (deliberately never freed)
   for (int w : idle) send(w, Tag::stop, json());  // empty: eager, never blocks
-  if (error) std::rethrow_exception(error);
+  if (error) {
+    // Every task came back and every worker is stopped: they wait at the barrier (a torn-down job
+    // does not meet again).
+    if (!grace.started()) MPI_Barrier(MPI_COMM_WORLD);
+    std::rethrow_exception(error);
+  }
   return summary;
 }
 

@@ -105,6 +105,31 @@ TEST(Mpi, PulseDesignOverRanksGivesTheThreadHistory) {
   EXPECT_EQ(sql_text(t.path / "mpi.db", history), sql_text(t.path / "threads.db", history));
 }
 
+// A study rank 0 refuses (another definition under the study's name) ends the job with exit status 2,
+// in both schedules (runs handed to ranks; evaluations handed to ranks), instead of leaving the
+// worker ranks waiting for a first message that never comes.
+TEST(Mpi, AStudyRefusedOnRankZeroEndsTheJobWithStatus2) {
+  TempDir t;
+  // The names "sp" and "pd" recorded with other definitions (a scaling study is instant).
+  write_file(t.path / "sp2.json", many_masses_study(2, "sp"));
+  write_file(t.path / "pd-other.json", many_masses_study(1, "pd"));
+  for (const char* f : {"sp2.json", "pd-other.json"})
+    ASSERT_EQ(run_beamride({"run", f, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  write_file(t.path / "sp3.json", many_masses_study(3, "sp"));
+  write_file(t.path / "pd.json", pulse_design_study(4, 2, 2).dump());
+  for (const char* f : {"sp3.json", "pd.json"}) {
+    const std::string cmd =
+        "cd " + t.path.string() + " && timeout 120 mpirun --allow-run-as-root --oversubscribe -n 2 " +
+        BEAMRIDE_BINARY + " run " + f + " --db r.db --progress none --cores 1 >mpi.out 2>&1";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc)) << f;
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << f << "\n" << read_file(t.path / "mpi.out");  // 124: timed out
+    EXPECT_NE(read_file(t.path / "mpi.out").find("--fresh"), std::string::npos)
+        << read_file(t.path / "mpi.out");
+  }
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 3);  // nothing added
+}
+
 namespace {
 
 // The pid of the process with MPI rank `rank` whose command line mentions `marker` (0 when none).
