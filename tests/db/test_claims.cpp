@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "db/bulk_insert.hpp"
 #include "db/database.hpp"
@@ -185,6 +186,43 @@ TEST(Claims, FreshIsRefusedWhileAnotherProcessRunsTheStudy) {
   EXPECT_EQ(count(path, "SELECT count(*) FROM runs"), 2);
   // The refused call failed alone: b still works.
   EXPECT_EQ(b.run_states(sid).size(), 2u);
+}
+
+// One study name, one definition: a second writer opening another definition is refused in the same
+// transaction that would register it, whatever the file hash; fresh replaces it and deletes the runs.
+TEST(Claims, AStudyNameHoldsOneDefinition) {
+  TempDir t;
+  const std::string path = t.db("r.db");
+  Writer a(path), b(path);
+  const auto sid = a.open_study(study("aaa"), false);
+  const auto c = a.claim_runs(sid, runs(0, 2), unseen(2));
+  StudyRecord other = study("bbb");
+  other.definition = R"({"mass_kg":2})";
+  EXPECT_THROW(b.open_study(other, false), StudyConflict);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM studies WHERE file_sha256 = 'aaa' AND definition = '{}'"), 1);
+  EXPECT_EQ(b.open_study(study("ccc"), false), sid);  // the same definition, another file hash: resumes
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs"), 2);
+  for (const auto& claim : c) a.finish_run(claim.run_id, "complete", "", 0, {});
+  a.flush();
+  EXPECT_EQ(b.open_study(other, true), sid);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs"), 0);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM studies WHERE definition = '{\"mass_kg\":2}'"), 1);
+}
+
+// fresh with the keys of a shard deletes only those runs (the definition unchanged).
+TEST(Claims, FreshOfAShardDeletesOnlyItsRuns) {
+  TempDir t;
+  const std::string path = t.db("r.db");
+  Writer w(path);
+  const auto sid = w.open_study(study(), false);
+  const auto c = w.claim_runs(sid, runs(0, 4), unseen(4));
+  for (const auto& claim : c) w.finish_run(claim.run_id, "complete", "", 0, {{"m", 1.0, std::nullopt}});
+  w.flush();
+  const std::set<std::string> shard{"k1", "k3"};
+  w.open_study(study(), true, &shard);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs WHERE run_key IN ('k0', 'k2')"), 2);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs"), 2);
+  EXPECT_EQ(count(path, "SELECT n FROM metric_stats WHERE name = 'm'"), 2);
 }
 
 TEST(Claims, TheLastProcessToFinishClosesTheStudy) {
