@@ -171,6 +171,27 @@ TEST(Validator, SchemaKeywords) {
   EXPECT_TRUE(has_path(validate(schema, json::object()), "/a"));
 }
 
+// uniqueItems: a value given twice is named at its second place (1 and 1.0 are the same number);
+// of a oneOf's alternatives, the one that takes the value's shape and fails inside it is reported.
+TEST(Validator, UniqueItemsAndTheClosestAlternative) {
+  const json schema = json::parse(R"({"type": "object", "properties": {
+      "u": {"type": "array", "uniqueItems": true},
+      "m": {"oneOf": [{"type": "number"}, {"type": "array", "uniqueItems": true, "items": {"type": "number"}}]}
+    }})");
+  EXPECT_TRUE(validate(schema, json::parse(R"({"u": [0, 5, "0", [0]], "m": [0, 5]})")).empty());
+  const auto bad = validate(schema, json::parse(R"({"u": [0, 5, 0.0], "m": [0.3, 0.3]})"));
+  ASSERT_EQ(bad.size(), 2u);
+  EXPECT_EQ(bad[0].path, "/m/1");
+  EXPECT_EQ(bad[0].expected, "an array of distinct items");
+  EXPECT_EQ(bad[1].path, "/u/2");
+  // A literal JSON does not allow is reported alone, where it is, without the schema's alternatives.
+  const auto nan = validate(schema, parse_json_text(R"({"m": [0.3, NaN]})", "t"));
+  ASSERT_EQ(nan.size(), 1u);
+  EXPECT_EQ(nan[0].path, "/m/1");
+  EXPECT_EQ(nan[0].found, "NaN");
+  EXPECT_NE(nan[0].expected.find("NaN is not a number JSON allows"), std::string::npos);
+}
+
 TEST(EmbeddedSchema, ReferencesToOtherSchemaFilesAreInlined) {
   // The flight and benchmark schemas refer to optimizer.schema.json; the embedded copy is self-contained.
   const json& s = embedded_schema("optimizer_benchmark.schema.json");
