@@ -30,6 +30,12 @@ struct BadDatabaseFile : DbError {
   using DbError::DbError;
 };
 
+// The study's name is recorded with another definition than the one opened (Writer::open_study
+// without fresh). Bad input (exit status 2): nothing was written.
+struct StudyConflict : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the
 // id existed) belongs to another program and is refused.
@@ -91,7 +97,8 @@ class Connection {
 };
 
 // What a file holds, read without changing it; and the check that it is (or may become) a results
-// database: BadDatabaseFile otherwise. allow_empty: an empty file (a new database) passes.
+// database: BadDatabaseFile otherwise. allow_empty: an empty file (a new database) passes — the
+// writer's check (a reader's message says it opened the file read-only).
 struct DatabaseIdentity {
   std::int32_t application_id = 0;
   int user_version = 0;
