@@ -2,7 +2,7 @@
 # The tree's own rules, checked in seconds before anything is built (the first stage of scripts/test.sh):
 #  1. every C++ source is formatted as .clang-format says (clang-format --dry-run --Werror);
 #  2. no file cites anything outside the repository but the paper and published references: no design
-#     card or physics-notes sections, no shared/ paths, no tracker issue numbers (docs/architecture.md,
+#     card or the physics notes, no paths into the shared folder, no tracker issue numbers (docs/architecture.md,
 #     "What the repository cites").
 # Usage: scripts/check-tree.sh [TREE]   (default: this repository; a TREE that is not a git checkout is
 # searched with find). Prints every problem and exits 1 when there is one.
