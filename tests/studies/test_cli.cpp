@@ -72,12 +72,13 @@ TEST(Cli, QuickstartRunsQueriesAndResumes) {
   expect_consistent(t.path / "r.db");
 }
 
-// Every study shipped in studies/examples, studies/maps and studies/aero validates (paper-fig1.json shipped
-// with variant names the name rule refuses, and nothing ran it before its first real run).
+// Every study shipped in studies/examples, studies/examples/maps and studies/examples/aero validates
+// (paper-fig1.json shipped with variant names the name rule refuses, and nothing ran it before its first real
+// run).
 TEST(Cli, EveryShippedStudyValidates) {
   TempDir dir;
   int checked = 0;
-  for (const char* folder : {"/studies/examples", "/studies/maps", "/studies/aero"}) {
+  for (const char* folder : {"/studies/examples", "/studies/examples/maps", "/studies/examples/aero"}) {
     const fs::path root = fs::path(BEAMRIDE_SOURCE_DIR) / fs::path(folder).relative_path();
     ASSERT_TRUE(fs::exists(root)) << root;
     int here = 0;
