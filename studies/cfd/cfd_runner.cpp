@@ -20,6 +20,7 @@
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/vtk.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::studies {
 
@@ -31,22 +32,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::ofstream open_out(const fs::path& p) {
-  std::ofstream f(p, std::ios::binary);
-  if (!f) throw std::runtime_error("cannot write " + p.string());
-  return f;
-}
-
 void write_vtk_file(cfd::Solver& s, const fs::path& p) {
-  auto f = open_out(p);
-  cfd::write_vtk(s, f, fmt::format("beamride cfd t={:.9g} step={}", s.time(), s.steps()));
+  OutputFile f(p);
+  cfd::write_vtk(s, f.stream(), fmt::format("beamride cfd t={:.9g} step={}", s.time(), s.steps()));
+  f.commit();
 }
 
 // Samples along a line: n points from a to b, coordinate along the line measured from s0.
 void write_profile(cfd::Solver& s, const cfd::Vec3& a, const cfd::Vec3& b, int n, double s0,
                    const fs::path& p) {
   const cfd::Field& w = s.primitives();
-  auto f = open_out(p);
+  OutputFile file(p);
+  std::ostream& f = file.stream();
   f << "x,rho,u,v,w,p\n";
   const double len = cfd::norm(b - a);
   for (int m = 0; m < n; ++m) {
@@ -57,6 +54,7 @@ void write_profile(cfd::Solver& s, const cfd::Vec3& a, const cfd::Vec3& b, int n
                      cfd::interpolate(s.grid(), w, cfd::IVY, x), cfd::interpolate(s.grid(), w, cfd::IVZ, x),
                      cfd::interpolate(s.grid(), w, cfd::IPR, x));
   }
+  file.commit();
 }
 
 // The share of the whole-space blast energy the box holds: a symmetry plane (or slip wall) through the
@@ -99,7 +97,7 @@ double initialize_blast(cfd::Solver& s, const CfdCase& c) {
 class ForceHistory {
  public:
   ForceHistory(cfd::Solver& s, const CfdCase& c, const fs::path& file)
-      : case_(c), surface_(c.body->triangulate(c.surface_segments)), out_(open_out(file)) {
+      : case_(c), surface_(c.body->triangulate(c.surface_segments)), file_(file), out_(file_.stream()) {
     out_ << "step,t_s,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm\n";
     last_ = cfd::integrate_pressure(s.grid(), s.primitives(), surface_, c.moment_point);
     out_ << fmt::format("0,0,{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", last_.force[0],
@@ -118,6 +116,9 @@ class ForceHistory {
                         fm.force[0], fm.force[1], fm.force[2], fm.moment[0], fm.moment[1], fm.moment[2]);
   }
 
+  // forces.csv is written whole when the run has ended.
+  void commit() { file_.commit(); }
+
   void summarize(json& summary) const {
     summary["impulse_Ns"] = impulse_;
     summary["peak_force_N"] = peak_force_;
@@ -130,7 +131,8 @@ class ForceHistory {
  private:
   const CfdCase& case_;
   cfd::Surface surface_;
-  std::ofstream out_;
+  OutputFile file_;
+  std::ostream& out_;
   cfd::Vec3 impulse_{0, 0, 0}, peak_force_{0, 0, 0};
   double last_t_ = 0.0;
   cfd::ForceMoment last_;
@@ -261,11 +263,12 @@ json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
     sedov_results(s, c, summary, dir);
   } else {
     forces->summarize(summary);
+    forces->commit();
     summary["solid_cells"] = s.body()->solid_cells();
     body_profile(s, c, dir);
   }
   if (c.vtk) write_vtk_file(s, dir / "flow.vtk");
-  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
+  write_output_file(dir / "summary.json", summary.dump(2) + "\n");
   return summary;
 }
 

@@ -9,7 +9,6 @@
 #include <fmt/core.h>
 
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -20,6 +19,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 #include "studies/files/study.hpp"
 #include "studies/kinds/aero/aero_case.hpp"
 
@@ -30,17 +30,20 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void check_aero_out_dir(const std::string& out) {
+// The files DIR receives, none of which may be an input of the command (the case, its vehicle file,
+// the database).
+void check_aero_out_dir(const std::string& out, const std::vector<studies::NamedPath>& inputs) {
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw studies::InputError("command line",
                               studies::InputIssue{"--out", "a directory", out + " is a file"});
+  studies::require_writable_directory(out, "--out");
+  for (const char* name : {"coefficients.csv", "points.json", "tables.json", "vehicle.json"})
+    studies::refuse_output_over_input({"--out", (fs::path(out) / name).string()}, inputs);
 }
 
 void write_aero_text(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  if (!f) throw std::runtime_error("cannot write " + path.string());
+  studies::write_output_file(path, text);
 }
 
 void write_aero_outputs(const std::string& out, const studies::VehicleFile& vehicle, const json& summaries,
@@ -64,7 +67,7 @@ void write_aero_outputs(const std::string& out, const studies::VehicleFile& vehi
 
 int run_aero_case(const std::string& file, const std::string& out) {
   const studies::AeroCase c = studies::load_aero_case(file);
-  check_aero_out_dir(out);
+  check_aero_out_dir(out, {{"CASE", file}, {"vehicle", c.file.path}});
   json summaries = json::array();
   fs::create_directories(out);
   int n = 0;
@@ -105,7 +108,7 @@ int aero_from_study(const std::string& db_path, const std::string& study,
                     const std::string& out) {
   using studies::InputError;
   using studies::InputIssue;
-  check_aero_out_dir(out);
+  check_aero_out_dir(out, {{"--db", db_path}});
   const std::unique_ptr<db::ReadOnlyDatabase> opened = open_results_database(db_path);
   const db::ReadOnlyDatabase& db = *opened;
   const db::QueryResult st =

@@ -19,6 +19,7 @@
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -155,6 +156,9 @@ void add_datamap_command(CLI::App& app, Action& action) {
                                   studies::InputIssue{"--builder", names, "'" + b->builder + "'"});
       }
       require_output_directory(b->output, "-o");
+      // The cfd builder reads --db; the others read --vehicle.
+      studies::refuse_output_over_input({"-o", b->output}, {{builder->name == "cfd" ? "--db" : "--vehicle",
+                                                             builder->name == "cfd" ? b->db : b->vehicle}});
       impulse::Interpolation interpolation = impulse::Interpolation::trilinear;
       try {
         interpolation = impulse::interpolation_from_string(b->interpolation);

@@ -3,12 +3,12 @@
 #include <fmt/core.h>
 
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include "core/coupling/pulse.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
 namespace beamride::cli {
@@ -33,6 +33,11 @@ void add_pulse_command(CLI::App& app, Action& action) {
       if (fs::exists(o->out, ec) && !fs::is_directory(o->out, ec))
         throw studies::InputError("command line",
                                   studies::InputIssue{"--out", "a directory", o->out + " is a file"});
+      studies::require_writable_directory(o->out, "--out");  // before the pulse, not after it
+      studies::refuse_output_over_input({"--out", (fs::path(o->out) / "summary.json").string()},
+                                        {{"CASE", o->file}});
+      studies::refuse_output_over_input({"--out", (fs::path(o->out) / "history.csv").string()},
+                                        {{"CASE", o->file}});
       const coupling::PulseEstimate e = coupling::estimate(c.setup);
       fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
                  coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
@@ -40,9 +45,10 @@ void add_pulse_command(CLI::App& app, Action& action) {
       const coupling::PulseResult r = coupling::run_pulse(c.setup);
       fs::create_directories(o->out);
       const nlohmann::json s = studies::pulse_summary(c, r);
-      std::ofstream(fs::path(o->out) / "summary.json") << s.dump(2) << "\n";
-      std::ofstream hist(fs::path(o->out) / "history.csv");
-      studies::write_pulse_history(hist, r);
+      studies::OutputFile hist(fs::path(o->out) / "history.csv");
+      studies::write_pulse_history(hist.stream(), r);
+      hist.commit();
+      studies::write_output_file(fs::path(o->out) / "summary.json", s.dump(2) + "\n");
       fmt::print(
           "dU = ({:.5g}, {:.5g}, {:.5g}) m/s, dOmega = ({:.5g}, {:.5g}, {:.5g}) rad/s, k_b = {:.4g} N s/J, "
           "interaction time {:.4g} us\n",

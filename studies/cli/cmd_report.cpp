@@ -2,13 +2,13 @@
 #include <fmt/core.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "db/query.hpp"
 #include "reports/report.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -37,6 +37,7 @@ void add_report_command(CLI::App& app, Action& action) {
                                   studies::InputIssue{"--format", "html, md or csv", "'" + format + "'"});
       const std::string out = o->output.empty() ? "report." + format : o->output;
       require_output_directory(out, "-o");
+      studies::refuse_output_over_input({"-o", out}, {{"--db", o->db}});
       const auto database = open_results_database(o->db);
       reports::Report report;
       try {
@@ -48,25 +49,7 @@ void add_report_command(CLI::App& app, Action& action) {
       const std::string text = format == "md"    ? reports::render_markdown(report)
                                : format == "csv" ? reports::render_csv(report)
                                                  : reports::render_html(report);
-      // Write to a temporary file first so that a failure never leaves half a report, and remove it
-      // when anything fails.
-      const std::string tmp = out + ".tmp";
-      std::error_code ec;
-      {
-        std::ofstream f(tmp, std::ios::binary);
-        if (f) f << text;
-        if (f) f.close();
-        if (!f) {
-          std::filesystem::remove(tmp, ec);
-          throw std::runtime_error("cannot write " + tmp);
-        }
-      }
-      std::filesystem::rename(tmp, out, ec);
-      if (ec) {
-        std::error_code ignored;
-        std::filesystem::remove(tmp, ignored);
-        throw std::runtime_error("cannot write " + out + ": " + ec.message());
-      }
+      studies::write_output_file(out, text);
       fmt::print(stderr, "report of {} stud{} -> {}\n", report.studies.size(),
                  report.studies.size() == 1 ? "y" : "ies", out);
       return 0;

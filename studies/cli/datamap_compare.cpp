@@ -10,7 +10,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 
 #include "core/impulse/cross_validation.hpp"
@@ -19,6 +18,7 @@
 #include "studies/cli/format.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -63,16 +63,6 @@ nlohmann::json slice_plot(const impulse::SliceComparison& s, const std::string& 
               {"color", {{"field", "map"}, {"type", "nominal"}}}}}}}};
 }
 
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 struct CompareOptions {
   std::string a, b, format = "table", report;
   double tilt_deg = 0, z_m = 0;
@@ -90,6 +80,7 @@ int compare(const CompareOptions& o) {
   if (!o.report.empty()) {
     report_format = std::filesystem::path(o.report).extension() == ".md" ? "md" : "html";
     require_output_directory(o.report, "--report");
+    studies::refuse_output_over_input({"--report", o.report}, {{"A", o.a}, {"B", o.b}});
   }
   const impulse::DataMap a = studies::load_impulse_map(o.a);
   impulse::DataMap b = studies::load_impulse_map(o.b);
@@ -166,7 +157,8 @@ int compare(const CompareOptions& o) {
         {"Angular-velocity increments against the beam offset", slice_plot(s, la, lb, 3, "rad/s"),
          "dP about the axis, dQ and dR about the lateral axes (dR turns the vehicle in the tilt plane)."});
     r.sections.push_back(std::move(sec));
-    write_atomically(o.report, report_format == "md" ? reports::render_markdown(r) : reports::render_html(r));
+    studies::write_output_file(o.report,
+                               report_format == "md" ? reports::render_markdown(r) : reports::render_html(r));
     fmt::print(stderr, "report -> {}\n", o.report);
   }
   return 0;

@@ -7,6 +7,7 @@
 #include "studies/files/file_cache.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
+#include "studies/files/output_file.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 
@@ -155,8 +156,8 @@ impulse::DataMap load_impulse_map(const std::string& path) {
 }
 
 void save_impulse_map(const impulse::DataMap& map, const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write impulse map " + path);
+  OutputFile file(path);
+  std::ostream& out = file.stream();
   // One key per line, one node per line in the value arrays: diff-able and readable.
   const json d = map_to_json(map);
   out << "{\n";
@@ -187,7 +188,7 @@ void save_impulse_map(const impulse::DataMap& map, const std::string& path) {
     out << "\n  }";
   }
   out << "\n}\n";
-  if (!out) throw std::runtime_error("error writing impulse map " + path);
+  file.commit();
 }
 
 impulse::DataMap load_map_parameter(const json& params) {

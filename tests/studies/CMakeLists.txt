@@ -6,6 +6,14 @@ beamride_add_test(test_cli SOURCES test_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
 beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+# Outputs written whole or not at all (studies/files/output_file), unit-level on /dev/full; and
+# through build/beamride with the write-failure seams: full disks, outputs over inputs, read-only
+# media, merge's evaluation cache.
+beamride_add_test(test_output_file SOURCES test_output_file.cpp
+  LIBS beamride_studies beamride_test_support LABELS unit)
+beamride_add_test(test_output_reliability_cli SOURCES test_output_reliability_cli.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+add_dependencies(test_output_reliability_cli beamride)
 # Shards, merge, claims and a killed 30,000-run study, through build/beamride.
 beamride_add_test(test_scale SOURCES test_scale.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
