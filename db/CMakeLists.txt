@@ -9,6 +9,7 @@ add_library(beamride_db STATIC
   query.cpp
   tables.cpp
   cache.cpp
+  fault_vfs.cpp
   ${BEAMRIDE_PROVENANCE_CPP})
 add_dependencies(beamride_db beamride_provenance_gen)
 target_include_directories(beamride_db PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,10 +3,15 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <filesystem>
+
+#include "db/fault_vfs.hpp"
 
 namespace beamride::db {
 
@@ -25,11 +30,54 @@ std::int64_t read_int(sqlite3* db, const std::string& path, const char* sql) {
   const std::string msg = sqlite3_errmsg(db);
   const int code = sqlite3_errcode(db);
   sqlite3_finalize(s);
+  if (rc != SQLITE_ROW && environment_failure(code)) throw environment_error(path, "cannot read", code);
   if (rc != SQLITE_ROW)
     throw BadDatabaseFile("'" + path + "' cannot be read as an SQLite database: " + msg, code);
   return v;
 }
+
+// Why `p` cannot be written, or "" when it can (or does not exist).
+std::string not_writable(const std::filesystem::path& p) {
+  if (::access(p.c_str(), F_OK) != 0 || ::access(p.c_str(), W_OK) == 0) return "";
+  return std::strerror(errno);
+}
 }  // namespace
+
+bool environment_failure(int sqlite_code) {
+  switch (sqlite_code & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_PERM:
+    case SQLITE_NOMEM:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_PROTOCOL:
+      return true;
+    default:
+      return false;
+  }
+}
+
+DbError environment_error(const std::string& path, const std::string& what, int sqlite_code) {
+  std::string msg = what + " results database '" + path + "': " + sqlite3_errstr(sqlite_code);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::absolute(path, ec).parent_path();
+  // A WAL database needs its -wal and -shm files beside it: a directory that cannot be written is
+  // read-only media for it even when the file itself could be.
+  if (const std::string why = not_writable(path); !why.empty())
+    msg += " (the file is read-only: " + why + ")";
+  else if (const std::string why_dir = not_writable(dir); !why_dir.empty())
+    msg += " (its directory " + dir.string() + " is read-only: " + why_dir + ")";
+  return DbError(msg, sqlite_code & 0xff);
+}
+
+void remove_database_files(const std::string& path) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
+}
 
 DatabaseIdentity identify_database(sqlite3* db, const std::string& path) {
   DatabaseIdentity id;
@@ -140,6 +188,9 @@ std::string Statement::column_name(int i) const {
 }
 
 Connection::Connection(const std::string& path, Use use, bool uri) {
+  install_fault_vfs_from_environment();
+  std::error_code ec;
+  created_ = !std::filesystem::exists(path, ec) && !ec;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
                     (use == Use::one_thread ? SQLITE_OPEN_NOMUTEX : 0) | (uri ? SQLITE_OPEN_URI : 0);
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
@@ -147,6 +198,8 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
     const int code = db_ ? sqlite3_errcode(db_) : SQLITE_NOMEM;
     sqlite3_close(db_);
     db_ = nullptr;
+    if (created_) remove_database_files(path);
+    if (environment_failure(code)) throw environment_error(path, "cannot open", code);
     throw BadDatabaseFile("cannot open results database '" + path + "': " + msg, code);
   }
   sqlite3_busy_timeout(db_, 10000);
@@ -156,13 +209,12 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
     exec("PRAGMA journal_mode=WAL");
     exec("PRAGMA synchronous=NORMAL");
     exec("PRAGMA foreign_keys=ON");
-  } catch (const BadDatabaseFile&) {
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw;
   } catch (const DbError& e) {
     sqlite3_close(db_);
     db_ = nullptr;
+    if (created_) remove_database_files(path);
+    if (dynamic_cast<const BadDatabaseFile*>(&e)) throw;
+    if (environment_failure(e.code)) throw environment_error(path, "cannot write", e.code);
     throw BadDatabaseFile("results database '" + path + "': " + e.what(), e.code);
   }
 }
@@ -178,6 +230,10 @@ void Connection::exec(const std::string& sql) {
     sqlite3_free(err);
     throw DbError("SQLite: " + msg + " in '" + sql.substr(0, 80) + "'", sqlite3_errcode(db_));
   }
+}
+
+void Connection::rollback() noexcept {
+  if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
 }
 
 Statement& Connection::prepare(const std::string& sql) {

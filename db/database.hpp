@@ -30,6 +30,18 @@ struct BadDatabaseFile : DbError {
   using DbError::DbError;
 };
 
+// SQLite could not write or read for a reason of the machine, not of the file's contents: a full
+// disk (SQLITE_FULL), an I/O error, read-only media, permissions, a lock, memory. A run or command
+// failure (exit status 1), never bad input.
+bool environment_failure(int sqlite_code);
+// The DbError for such a failure on `path`: the path, SQLite's reason and, when the file or its
+// directory cannot be written, that it is read-only and why.
+DbError environment_error(const std::string& path, const std::string& what, int sqlite_code);
+
+// Removes a database file with its -wal, -shm and -journal files (a database this process created
+// and could not finish creating: nothing of it is left).
+void remove_database_files(const std::string& path);
+
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the
 // id existed) belongs to another program and is refused.
@@ -70,7 +82,9 @@ class Connection {
  public:
   // Opens or creates the file read-write, WAL mode, foreign keys on, busy timeout. Throws
   // BadDatabaseFile, before changing anything, for a file that is not empty and not a beamride
-  // results database (see kApplicationId), or that SQLite cannot open or read. one_thread: the
+  // results database (see kApplicationId), or that SQLite cannot read as one; DbError for a failure
+  // of the machine (environment_failure: a full disk, read-only media). A file the constructor
+  // created is removed when it fails. one_thread: the
   // connection is used by one thread at a time (the writer's), so SQLite's per-call mutex is off.
   enum class Use { shared, one_thread };
   // uri: names like "file:x.db?mode=ro" are URIs (ATTACH of a read-only input).
@@ -80,13 +94,18 @@ class Connection {
   Connection& operator=(const Connection&) = delete;
 
   void exec(const std::string& sql);
+  // Rolls back the open transaction, if any: SQLite has rolled it back itself after some errors
+  // (SQLITE_FULL, SQLITE_IOERR), when a ROLLBACK would fail and hide the error being handled.
+  void rollback() noexcept;
   Statement& prepare(const std::string& sql);  // cached for the connection's lifetime
   std::int64_t last_insert_id() const;
   int changes() const;  // rows changed by the last INSERT, UPDATE or DELETE
   sqlite3* handle() const { return db_; }
+  bool created() const { return created_; }  // the file did not exist before this connection
 
  private:
   sqlite3* db_ = nullptr;
+  bool created_ = false;
   std::map<std::string, std::unique_ptr<Statement>> cache_;
 };
 

@@ -82,6 +82,35 @@ std::int64_t scalar(Connection& c, const std::string& sql) {
   return s.column_int(0);
 }
 
+// The evaluation cache of src (db/schema.cpp, version 3): entries OUT lacks are copied under new ids,
+// an entry OUT has already (same cache_key) is kept; temp.cache_map maps every src id to OUT's, so
+// the cache_entry extras of the runs taken can be renumbered.
+void merge_cache(Connection& c) {
+  c.exec("DROP TABLE IF EXISTS temp.cache_map");
+  c.exec("CREATE TEMP TABLE cache_map (src_id INTEGER PRIMARY KEY, dst_id INTEGER)");
+  const std::int64_t base = scalar(c, "SELECT coalesce(max(id), 0) FROM main.evaluation_cache");
+  c.exec("INSERT INTO temp.cache_map SELECT s.id, " + std::to_string(base) +
+         " + row_number() OVER (ORDER BY s.id) FROM src.evaluation_cache s WHERE s.cache_key NOT IN (SELECT "
+         "cache_key FROM main.evaluation_cache)");
+  c.exec(
+      "INSERT INTO main.evaluation_cache (id, cache_key, kind, inputs, code_version, status, message, "
+      "wall_s, "
+      "study, run_key, host, created_at, computations) SELECT m.dst_id, s.cache_key, s.kind, s.inputs, "
+      "s.code_version, s.status, s.message, s.wall_s, s.study, s.run_key, s.host, s.created_at, "
+      "s.computations FROM temp.cache_map m JOIN src.evaluation_cache s ON s.id = m.src_id ORDER BY "
+      "m.dst_id");
+  c.exec(
+      "INSERT INTO main.evaluation_cache_values (entry_id, name, value) SELECT m.dst_id, v.name, v.value "
+      "FROM "
+      "temp.cache_map m JOIN src.evaluation_cache_values v ON v.entry_id = m.src_id");
+  c.exec(
+      "INSERT INTO main.evaluation_cache_series (entry_id, name, i, t, value) SELECT m.dst_id, v.name, v.i, "
+      "v.t, v.value FROM temp.cache_map m JOIN src.evaluation_cache_series v ON v.entry_id = m.src_id");
+  c.exec(
+      "INSERT INTO temp.cache_map SELECT s.id, m.id FROM src.evaluation_cache s JOIN main.evaluation_cache m "
+      "ON m.cache_key = s.cache_key WHERE s.id NOT IN (SELECT src_id FROM temp.cache_map)");
+}
+
 // Merges the attached database `src` into main, in the caller's transaction.
 void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
   // Studies: new ones copied, known ones mapped by name.
@@ -158,6 +187,10 @@ void merge_one(Connection& c, const std::string& source, MergeSummary& sum) {
     c.exec(std::string("INSERT INTO main.") + table + " (run_id, " + cols + ") SELECT p.dst_id, " + prefixed +
            " FROM temp.idmap p JOIN src." + table + " x ON x.run_id = p.src_id ORDER BY p.dst_id");
   }
+  // An evaluation's cache_entry extra names an evaluation_cache row: OUT's id of the same entry.
+  c.exec(
+      "UPDATE main.evaluation_extras AS x SET value = m.dst_id FROM temp.cache_map m WHERE x.name = "
+      "'cache_entry' AND x.value = m.src_id AND x.run_id IN (SELECT dst_id FROM temp.idmap)");
   c.exec("INSERT OR IGNORE INTO main.metric_names SELECT name FROM src.metric_names");
   // The statistics of the complete runs taken (a run replaced in OUT was never complete, so it had
   // added nothing to them).
@@ -192,6 +225,47 @@ void recompute_status(Connection& c) {
       "s.id IN (SELECT dst FROM temp.study_map)");
 }
 
+// The URI that attaches an input read-only. A database on read-only media (its directory cannot be
+// written, so no -shm can be made) without a -wal file has every row in the main file: immutable
+// reads it without the -shm, as ReadOnlyDatabase does.
+std::string input_uri(const std::string& path) {
+  const std::string abs = fs::absolute(path).string();
+  const bool read_only_dir = ::access(fs::path(abs).parent_path().c_str(), W_OK) != 0;
+  std::error_code ec;
+  return file_uri(abs, read_only_dir && !fs::exists(path + "-wal", ec) ? "immutable=1" : "mode=ro");
+}
+
+void merge_into(Connection& c, const std::vector<std::string>& inputs, const std::vector<int>& versions,
+                MergeSummary& sum) {
+  migrate(c);
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    std::unique_ptr<MigratedCopy> copy;
+    if (versions[k] < schema_version()) copy = std::make_unique<MigratedCopy>(inputs[k]);
+    c.exec("ATTACH DATABASE " +
+           quote(copy ? file_uri(fs::absolute(copy->path).string(), "mode=ro") : input_uri(inputs[k])) +
+           " AS src");
+    try {
+      c.exec("BEGIN IMMEDIATE");
+      merge_cache(c);
+      merge_one(c, inputs[k], sum);
+      recompute_status(c);
+      refresh_metrics_view(c);
+      c.exec("COMMIT");
+    } catch (...) {
+      c.rollback();
+      try {
+        c.exec("DETACH DATABASE src");
+      } catch (...) {  // the error being handled is the one to report
+      }
+      throw;
+    }
+    c.exec("DETACH DATABASE src");
+  }
+  sum.studies = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM studies"));
+  sum.total = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM runs"));
+  sum.complete = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM runs WHERE status = 'complete'"));
+}
+
 }  // namespace
 
 MergeSummary merge_databases(const std::string& out, const std::vector<std::string>& inputs) {
@@ -217,32 +291,26 @@ MergeSummary merge_databases(const std::string& out, const std::vector<std::stri
   }
 
   MergeSummary sum;
-  Connection c(out, Connection::Use::shared, true);
-  migrate(c);
-  for (std::size_t k = 0; k < inputs.size(); ++k) {
-    std::unique_ptr<MigratedCopy> copy;
-    if (versions[k] < schema_version()) copy = std::make_unique<MigratedCopy>(inputs[k]);
-    c.exec("ATTACH DATABASE " +
-           quote(file_uri(fs::absolute(copy ? copy->path : inputs[k]).string(), "mode=ro")) + " AS src");
-    try {
-      c.exec("BEGIN IMMEDIATE");
-      merge_one(c, inputs[k], sum);
-      recompute_status(c);
-      refresh_metrics_view(c);
-      c.exec("COMMIT");
-    } catch (...) {
-      try {
-        c.exec("ROLLBACK");
-      } catch (...) {
-      }
-      c.exec("DETACH DATABASE src");
-      throw;
-    }
-    c.exec("DETACH DATABASE src");
+  auto c = std::make_unique<Connection>(out, Connection::Use::shared, true);
+  try {
+    merge_into(*c, inputs, versions, sum);
+  } catch (const DbError& e) {
+    // An OUT this merge created is removed whole (the inputs still hold every row); a full disk or
+    // read-only media is named with OUT's path.
+    const bool created = c->created();
+    c.reset();
+    if (created) remove_database_files(out);
+    if (environment_failure(e.code) && !dynamic_cast<const BadDatabaseFile*>(&e))
+      throw DbError(
+          std::string(environment_error(out, "cannot merge into", e.code).what()) + " (" + e.what() + ")",
+          e.code);
+    throw;
+  } catch (...) {
+    const bool created = c->created();
+    c.reset();
+    if (created) remove_database_files(out);
+    throw;
   }
-  sum.studies = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM studies"));
-  sum.total = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM runs"));
-  sum.complete = static_cast<std::size_t>(scalar(c, "SELECT count(*) FROM runs WHERE status = 'complete'"));
   return sum;
 }
 

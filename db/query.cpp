@@ -109,7 +109,7 @@ ReadOnlyDatabase::ReadOnlyDatabase(const std::string& path) : path_(path) {
   DatabaseIdentity id;
   try {
     id = identify_database(db_, path);
-  } catch (const BadDatabaseFile& e) {
+  } catch (const DbError& e) {
     sqlite3_close(db_);
     db_ = nullptr;
     // A WAL database needs its -shm file; in a directory we cannot write, SQLite cannot create it.

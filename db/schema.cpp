@@ -358,7 +358,7 @@ void migrate(Connection& c) {
     refresh_metrics_view(c);
     c.exec("COMMIT");
   } catch (...) {
-    c.exec("ROLLBACK");
+    c.rollback();
     throw;
   }
 }

@@ -21,20 +21,30 @@ Writer::Writer(const std::string& path, WriterOptions options)
   conn_->exec("PRAGMA cache_size=-16384");
   try {
     migrate(*conn_);
-  } catch (const BadDatabaseFile&) {
-    throw;
+    // The writer inserts rows only of runs it holds (checked per operation) and deletes runs with
+    // delete_runs: SQLite's check of every row's parent would cost a fifth of each insert.
+    conn_->exec("PRAGMA foreign_keys=OFF");
+    inserts_ = std::make_unique<Inserts>(*conn_);
+    host_ = host_name();
+    register_holder(*conn_);
   } catch (const DbError& e) {
-    // Nothing was written (the migration is one transaction): a file SQLite cannot read is bad input.
+    inserts_.reset();
+    // Nothing was written (the migration is one transaction); a file this writer created is
+    // removed, so a full disk leaves no empty database behind.
+    if (conn_->created()) {
+      conn_.reset();
+      remove_database_files(path);
+    }
+    if (dynamic_cast<const BadDatabaseFile*>(&e)) throw;
+    // A file SQLite cannot read is bad input; a full disk or read-only media is a failure (exit 1).
     if (e.code == SQLITE_CORRUPT || e.code == SQLITE_NOTADB)
       throw BadDatabaseFile("results database '" + path + "': " + e.what(), e.code);
+    if (environment_failure(e.code))
+      throw DbError(
+          std::string(environment_error(path, "cannot write", e.code).what()) + " (" + e.what() + ")",
+          e.code);
     throw;
   }
-  // The writer inserts rows only of runs it holds (checked per operation) and deletes runs with
-  // delete_runs: SQLite's check of every row's parent would cost a fifth of each insert.
-  conn_->exec("PRAGMA foreign_keys=OFF");
-  inserts_ = std::make_unique<Inserts>(*conn_);
-  host_ = host_name();
-  register_holder(*conn_);
   next_heartbeat_ =
       std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                              std::chrono::duration<double>(options_.heartbeat_s));
@@ -130,6 +140,7 @@ void Writer::loop() {
         } catch (...) {
           failed[k] = std::current_exception();
           pending_.resize(pending_before);  // what the call recorded was rolled back with it
+          if (sqlite3_get_autocommit(conn_->handle())) throw;  // SQLite ended the transaction itself
           conn_->exec("ROLLBACK TO call");
           conn_->exec("RELEASE call");
         }
@@ -147,8 +158,15 @@ void Writer::loop() {
     } catch (...) {
       fatal = std::current_exception();
       pending_.clear();
+      conn_->rollback();
+      // A full disk or read-only media names the database.
       try {
-        conn_->exec("ROLLBACK");
+        std::rethrow_exception(fatal);
+      } catch (const DbError& e) {
+        if (environment_failure(e.code))
+          fatal = std::make_exception_ptr(DbError(
+              std::string(environment_error(path_, "cannot write", e.code).what()) + " (" + e.what() + ")",
+              e.code));
       } catch (...) {
       }
       std::string message = "unknown error";

@@ -92,7 +92,7 @@ void Writer::register_holder(Connection& c) {
     std::lock_guard lock(g_registry_mutex);
     g_registry.insert({file_.first, file_.second, holder_});
   } catch (...) {
-    c.exec("ROLLBACK");
+    c.rollback();
     throw;
   }
 }

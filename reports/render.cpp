@@ -50,6 +50,27 @@ std::string script_safe(std::string s) {
   return s;
 }
 
+// JSON that goes inside <script> as data: every '<', '>' and '&' written as the JSON escape \u003c,
+// \u003e, \u0026. Outside strings JSON has none of them, inside one the escape is the same character,
+// and the HTML parser then sees no "</script", no "<!--" and no "<script" at all: a label holding
+// "<!--<script>" cannot hide the closing tag (HTML Living Standard, 4.12.1.3 "Restrictions for
+// contents of script elements").
+std::string json_script_safe(const std::string& json) {
+  std::string out;
+  out.reserve(json.size());
+  for (char c : json) {
+    if (c == '<')
+      out += "\\u003c";
+    else if (c == '>')
+      out += "\\u003e";
+    else if (c == '&')
+      out += "\\u0026";
+    else
+      out += c;
+  }
+  return out;
+}
+
 std::string cell(const db::Value& v) {
   if (std::holds_alternative<double>(v)) {
     const double x = std::get<double>(v);
@@ -184,7 +205,7 @@ std::string render_html(const Report& r) {
            "\" class=\"vega\"></div>";
       if (!f.caption.empty()) h += "<div class=\"caption\">" + html_escape(f.caption) + "</div>";
       h += "</div>\n";
-      scripts += "vegaEmbed('#" + id + "', " + script_safe(f.vega_lite.dump()) +
+      scripts += "vegaEmbed('#" + id + "', " + json_script_safe(f.vega_lite.dump()) +
                  ", {actions: false, renderer: 'svg'}).catch(function (e) { console.error(e); });\n";
     }
     for (const auto& t : s.tables) {

@@ -8,6 +8,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -31,6 +32,10 @@ void add_merge_command(CLI::App& app, Action& action) {
               "command line",
               studies::InputIssue{"IN " + std::to_string(k + 1), "an existing results database",
                                   "no such file '" + o->inputs[k] + "'"});
+      std::vector<studies::NamedPath> inputs;
+      for (std::size_t k = 0; k < o->inputs.size(); ++k)
+        inputs.push_back({"IN " + std::to_string(k + 1), o->inputs[k]});
+      studies::refuse_output_over_input({"OUT", o->out}, inputs);
       db::MergeSummary s;
       try {
         s = db::merge_databases(o->out, o->inputs);

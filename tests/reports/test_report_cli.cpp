@@ -14,6 +14,27 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t pos = 0; (pos = text.find(what, pos)) != std::string::npos; pos += what.size()) ++n;
+  return n;
+}
+
+// The DOM of an HTML file after headless Chromium ran its scripts; the console in dir/console.txt.
+std::string render_in_chromium(const fs::path& html, const fs::path& dir) {
+  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
+  const std::string cmd = chromium +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--user-data-dir=" +
+                          (dir / "profile").string() +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom 'file://" +
+                          html.string() + "' >" + (dir / "dom.html").string() + " 2>" +
+                          (dir / "console.txt").string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << "chromium failed: " << read_file(dir / "console.txt");
+  return read_file(dir / "dom.html");
+}
 }  // namespace
 
 TEST(ReportCli, FormatsAndAnUnknownStudy) {
@@ -40,26 +61,32 @@ TEST(ReportCli, HtmlReportRendersInHeadlessChromium) {
   ASSERT_EQ(run_beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path).status, 0);
   const std::string html = read_file(t.path / "report.html");
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // no network resources beyond namespaces
-  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
-  const std::string cmd = chromium +
-                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-                          "--disable-background-networking --disable-component-update --disable-sync "
-                          "--user-data-dir=" +
-                          (t.path / "profile").string() +
-                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom file://" +
-                          (t.path / "report.html").string() + " >" + (t.path / "dom.html").string() + " 2>" +
-                          (t.path / "console.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed: " << read_file(t.path / "console.txt");
-  const std::string dom = read_file(t.path / "dom.html");
-  std::size_t figures = 0, pos = 0;
-  while ((pos = html.find("class=\"vega\"", pos)) != std::string::npos) ++figures, ++pos;
-  std::size_t plots = 0;
-  pos = 0;
-  while ((pos = dom.find("class=\"marks\"", pos)) != std::string::npos) ++plots, ++pos;
+  const std::size_t figures = count(html, "class=\"vega\"");
   EXPECT_GE(figures, 1u);
-  EXPECT_EQ(plots, figures) << "every figure must render an SVG";
+  EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
+      << "every figure must render an SVG";
   const std::string console = read_file(t.path / "console.txt");
   std::istringstream lines(console);
   for (std::string line; std::getline(lines, line);)
     if (line.find("CONSOLE") != std::string::npos) ADD_FAILURE() << "console message: " << line;
+}
+
+// Script data holding "<!--<script>" (a map's file name is its label in the figure): before, only
+// "</script" was escaped, the HTML parser took the closing tag for text and no figure rendered.
+TEST(ReportCli, ScriptDataCannotSwallowTheClosingTag) {
+  TempDir t;
+  for (const char* name : {"ok.map.json", "x<!--<script>.map.json"}) {
+    const auto r = run_beamride({"datamap", "build", "--builder", "table", "-o", name, "--y-m",
+                                 "-0.02:0.02:3", "--z-m", "0:0:1", "--tilt-deg", "0:4:2"},
+                                t.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const auto r = run_beamride(
+      {"datamap", "compare", "ok.map.json", "x<!--<script>.map.json", "--report", "c.html"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "c.html");
+  const std::size_t figures = count(html, "class=\"vega\"");
+  EXPECT_GE(figures, 1u);
+  EXPECT_EQ(count(render_in_chromium(t.path / "c.html", t.path), "class=\"marks\""), figures)
+      << "every figure must render an SVG";
 }
