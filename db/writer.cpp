@@ -184,8 +184,10 @@ void Writer::loop() {
       next_heartbeat_ =
           std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                  std::chrono::duration<double>(options_.heartbeat_s));
-    for (std::size_t k = 0; k < batch.size(); ++k)
+    for (std::size_t k = 0; k < batch.size(); ++k) {
       if (batch[k].done) batch[k].done(fatal ? fatal : failed[k]);
+      if (batch[k].committed) batch[k].committed(!fatal);
+    }
   }
 }
 
@@ -288,7 +290,8 @@ void Writer::add_artifact(std::int64_t run_id, ArtifactRow row) {
 }
 
 void Writer::finish_run(std::int64_t run_id, const std::string& status, const std::string& error,
-                        double wall_s, std::vector<MetricRow> metrics) {
+                        double wall_s, std::vector<MetricRow> metrics,
+                        std::function<void(bool)> on_recorded) {
   enqueue({[=, this, metrics = std::move(metrics)](Connection& c) {
              Statement& u = c.prepare(
                  "UPDATE runs SET status = ?2, error = ?3, wall_s = ?4, finished_at = ?5 WHERE id = ?1 AND "
@@ -345,7 +348,7 @@ void Writer::finish_run(std::int64_t run_id, const std::string& status, const st
                }
              claimed_.erase(run);
            },
-           nullptr});
+           nullptr, std::move(on_recorded)});
 }
 
 void Writer::set_worker(std::int64_t run_id, std::string worker) {

@@ -128,8 +128,10 @@ class Writer {
   void add_trajectory(std::int64_t run_id, std::vector<TrajectoryRow> rows);
   void add_series(std::int64_t run_id, std::vector<SeriesRow> rows);
   void add_artifact(std::int64_t run_id, ArtifactRow row);
+  // on_recorded (when given) is called from the writer's thread once the run's status is committed
+  // (true) or its transaction failed (false): what a progress display may then call the run.
   void finish_run(std::int64_t run_id, const std::string& status, const std::string& error, double wall_s,
-                  std::vector<MetricRow> metrics);
+                  std::vector<MetricRow> metrics, std::function<void(bool recorded)> on_recorded = nullptr);
   // The worker that executes a claimed run (MPI: host/rankK), when it is not the claiming host.
   void set_worker(std::int64_t run_id, std::string worker);
   // Runs claimed but never started (the process is stopping): recorded 'interrupted'.
@@ -154,6 +156,9 @@ class Writer {
   struct Op {
     std::function<void(Connection&)> apply;
     std::function<void(std::exception_ptr)> done;  // called after commit (nullptr) or on failure
+    // Called after the commit or the failure like done, but nobody waits for it: the group commit
+    // is not cut short.
+    std::function<void(bool committed)> committed = nullptr;
   };
   struct Inserts;  // the prepared multi-row inserts, owned by the writer thread
   struct Holder {

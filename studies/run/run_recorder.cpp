@@ -18,7 +18,12 @@ void WriterSink::add_artifact(std::int64_t run, db::ArtifactRow row) {
 }
 void WriterSink::finish_run(std::int64_t run, const std::string& status, const std::string& error,
                             double wall_s, std::vector<db::MetricRow> metrics) {
-  w_.finish_run(run, status, error, wall_s, std::move(metrics));
+  if (!on_recorded) return w_.finish_run(run, status, error, wall_s, std::move(metrics));
+  w_.finish_run(run, status, error, wall_s, std::move(metrics),
+                // a copy: the writer's thread may call it after this sink is gone
+                [told = on_recorded, run, status, error, wall_s](bool recorded) {
+                  told(run, status, error, wall_s, recorded);
+                });
 }
 
 void RunRecorder::metric(const std::string& name, double value) {

@@ -31,6 +31,11 @@ class WriterSink final : public ResultSink {
   void add_artifact(std::int64_t run, db::ArtifactRow row) override;
   void finish_run(std::int64_t run, const std::string& status, const std::string& error, double wall_s,
                   std::vector<db::MetricRow> metrics) override;
+  // Told, from the writer's thread, of each finished run once its status is committed (recorded
+  // true) or its transaction failed (false): progress reports a run only as it is in the file.
+  std::function<void(std::int64_t run, const std::string& status, const std::string& error, double wall_s,
+                     bool recorded)>
+      on_recorded;
 
  private:
   db::Writer& w_;

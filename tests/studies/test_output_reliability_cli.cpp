@@ -55,6 +55,12 @@ int next_n(int n) {
   return n < 16 ? n + 1 : n + 5;
 }
 
+long long count_lines_with(const std::string& text, const std::string& what) {
+  long long n = 0;
+  for (std::size_t p = 0; (p = text.find(what, p)) != std::string::npos; p += what.size()) ++n;
+  return n;
+}
+
 void table_map(const fs::path& dir, const std::string& name) {
   const auto r = run_beamride({"datamap", "build", "--builder", "table", "-o", name, "--y-m", "-0.02:0.02:3",
                                "--z-m", "0:0:1", "--tilt-deg", "0:4:2"},
@@ -124,14 +130,21 @@ TEST(OutputReliabilityCli, RunOnAFullDiskFailsCleanlyAndResumes) {
   for (; n <= 400; n = next_n(n)) {
     for (const char* s : {"", "-wal", "-shm"}) fs::remove(t.path / (std::string("r.db") + s));
     const auto r = run_with("BEAMRIDE_SQLITE_FAIL_AT", n,
-                            {"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
+                            {"run", kQuickstart, "--db", "r.db", "--progress", "plain"}, t.path);
     if (r.status == 0) break;
     ASSERT_EQ(r.status, 1) << "N = " << n << ": " << r.err;
     EXPECT_NE(r.err.find("r.db"), std::string::npos) << "N = " << n << ": " << r.err;
     EXPECT_NE(r.err.find("full"), std::string::npos) << "N = " << n << ": " << r.err;
+    // Progress calls complete only the runs the file has complete (before: every run that ended,
+    // whether or not its status could be written).
+    const long long printed = count_lines_with(r.err, "] complete ");
     if (fs::exists(t.path / "r.db")) {
       EXPECT_GT(fs::file_size(t.path / "r.db"), 0u) << "N = " << n;
       EXPECT_EQ(sql_text(t.path / "r.db", "PRAGMA integrity_check"), "ok") << "N = " << n;
+      EXPECT_EQ(printed, sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"))
+          << "N = " << n << ": " << r.err;
+    } else {
+      EXPECT_EQ(printed, 0) << "N = " << n << ": " << r.err;
     }
     const auto resumed = run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
     ASSERT_EQ(resumed.status, 0) << "N = " << n << ": " << resumed.err;
