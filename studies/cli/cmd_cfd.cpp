@@ -11,6 +11,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/memory.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -60,6 +61,10 @@ void add_cfd_command(CLI::App& app, Action& action) {
         throw studies::InputError("command line",
                                   studies::InputIssue{"--out", "a directory that can be made",
                                                       "'" + o->out + "' (" + ec.message() + ")"});
+      studies::require_writable_directory(o->out, "--out");  // before the flow is computed
+      for (const char* name : {"summary.json", "profile.csv", "forces.csv", "flow.vtk"})
+        studies::refuse_output_over_input({"--out", (std::filesystem::path(o->out) / name).string()},
+                                          {{"CASE", o->file}});
       const nlohmann::json s = studies::run_cfd_case(c, o->out);
       fmt::print(
           "{}: {} cells, {} steps to t = {:.6g} s in {:.3g} s ({:.3g} cell updates/s); results in {}\n",

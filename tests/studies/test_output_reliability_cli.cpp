@@ -122,6 +122,31 @@ TEST(OutputReliabilityCli, DatamapBuildAndReportOutputsAreWholeOrAbsent) {
       4);
 }
 
+// cfd writes profile.csv and summary.json through the same facility (before: std::ofstream unchecked).
+TEST(OutputReliabilityCli, CfdOutputsAreWholeOrAbsent) {
+  TempDir t;
+  write_file(t.path / "sedov.json",
+             R"({"case": "sedov", "cells": [8, 8, 8], "box": [[-0.5, 0.5], [-0.5, 0.5], [-0.5, 0.5]],
+                 "energy": 1, "rho": 1, "p_ambient": 1e-5, "steps": 2, "vtk": false})");
+  EXPECT_EQ(fail_outputs_until_success({"cfd", "sedov.json", "--out", "o"},
+                                       {"o/profile.csv", "o/summary.json"}, t.path, 12),
+            8);
+}
+
+// The SQLite seam's other code: an I/O error is a failure of the command too (exit 1), named.
+TEST(OutputReliabilityCli, AnIoErrorOfTheDatabaseIsExit1) {
+  TempDir t;
+  for (int n : {1, 3, 40}) {
+    for (const char* s : {"", "-wal", "-shm"}) fs::remove(t.path / (std::string("r.db") + s));
+    ScopedEnv code("BEAMRIDE_SQLITE_FAIL_CODE", "ioerr");
+    const auto r = run_with("BEAMRIDE_SQLITE_FAIL_AT", n,
+                            {"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
+    EXPECT_EQ(r.status, 1) << "N = " << n << ": " << r.err;
+    EXPECT_NE(r.err.find("r.db"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("disk I/O error"), std::string::npos) << r.err;
+  }
+}
+
 // `run` on a full disk: exit 1 naming the database and the reason, never 2 ("invalid input"), no
 // 0-byte database, a database that still opens, and a next run that resumes and completes.
 TEST(OutputReliabilityCli, RunOnAFullDiskFailsCleanlyAndResumes) {
