@@ -133,6 +133,21 @@ TEST(OutputReliabilityCli, CfdOutputsAreWholeOrAbsent) {
             8);
 }
 
+// aero writes its five files through the same facility (before: std::ofstream, checked without
+// the system's reason). One axisymmetric point at 4 cells per radius: 0.3 s a run.
+TEST(OutputReliabilityCli, AeroOutputsAreWholeOrAbsent) {
+  TempDir t;
+  write_file(
+      t.path / "case.json",
+      R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": [0], "resolution": 4, "domain": {"lateral": 2,
+                 "upstream": 2, "downstream": 4}, "duration_lengths": 3, "average_lengths": 1, "threads": 1})");
+  EXPECT_EQ(fail_outputs_until_success(
+                {"aero", "case.json", "--out", "o"},
+                {"o/history-0.csv", "o/coefficients.csv", "o/points.json", "o/tables.json", "o/vehicle.json"},
+                t.path, 25),
+            20);
+}
+
 // The SQLite seam's other code: an I/O error is a failure of the command too (exit 1), named.
 TEST(OutputReliabilityCli, AnIoErrorOfTheDatabaseIsExit1) {
   TempDir t;
