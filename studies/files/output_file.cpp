@@ -56,13 +56,14 @@ void write_output_file(const fs::path& path, std::string_view content) {
   const std::string target = path.string();
   const std::string tmp = target + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(serial++);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) fail("create", tmp, errno);
-  const auto discard = [&](int error, const std::string& what, const std::string& where) {
+  // Every message names the target (the temporary file is gone by then) and the step that failed.
+  if (fd < 0) fail("write", target + " (creating " + tmp + ")", errno);
+  const auto discard = [&](int error, const std::string& step) {
     ::unlink(tmp.c_str());
-    fail(what, where, error);
+    fail("write", target + " (" + step + ")", error);
   };
   try {
-    write_all(fd, content, tmp);
+    write_all(fd, content, target);
   } catch (const OutputError&) {
     ::close(fd);
     ::unlink(tmp.c_str());
@@ -71,16 +72,16 @@ void write_output_file(const fs::path& path, std::string_view content) {
   if (injected_failure() || ::fsync(fd) != 0) {
     const int error = errno;
     ::close(fd);
-    discard(error, "sync", tmp);
+    discard(error, "fsync");
   }
   // close() can report a deferred write error (NFS, quotas): checked like a write.
   if (injected_failure()) {
     const int error = errno;
     ::close(fd);
-    discard(error, "close", tmp);
+    discard(error, "close");
   }
-  if (::close(fd) != 0) discard(errno, "close", tmp);
-  if (injected_failure() || ::rename(tmp.c_str(), target.c_str()) != 0) discard(errno, "rename to", target);
+  if (::close(fd) != 0) discard(errno, "close");
+  if (injected_failure() || ::rename(tmp.c_str(), target.c_str()) != 0) discard(errno, "rename from " + tmp);
   // The rename itself reaches the disk with the directory; a directory that cannot be synced
   // (some file systems refuse) leaves the file whole all the same.
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
