@@ -74,6 +74,11 @@ DbError environment_error(const std::string& path, const std::string& what, int 
   return DbError(msg, sqlite_code & 0xff);
 }
 
+bool may_remove_created(int sqlite_code) {
+  const int primary = sqlite_code & 0xff;
+  return primary != SQLITE_BUSY && primary != SQLITE_LOCKED;
+}
+
 void remove_database_files(const std::string& path) {
   std::error_code ec;
   for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
@@ -198,7 +203,7 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
     const int code = db_ ? sqlite3_errcode(db_) : SQLITE_NOMEM;
     sqlite3_close(db_);
     db_ = nullptr;
-    if (created_) remove_database_files(path);
+    if (created_ && may_remove_created(code)) remove_database_files(path);
     if (environment_failure(code)) throw environment_error(path, "cannot open", code);
     throw BadDatabaseFile("cannot open results database '" + path + "': " + msg, code);
   }
@@ -212,7 +217,7 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
   } catch (const DbError& e) {
     sqlite3_close(db_);
     db_ = nullptr;
-    if (created_) remove_database_files(path);
+    if (created_ && may_remove_created(e.code)) remove_database_files(path);
     if (dynamic_cast<const BadDatabaseFile*>(&e)) throw;
     if (environment_failure(e.code)) throw environment_error(path, "cannot write", e.code);
     throw BadDatabaseFile("results database '" + path + "': " + e.what(), e.code);

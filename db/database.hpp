@@ -41,6 +41,10 @@ DbError environment_error(const std::string& path, const std::string& what, int 
 // Removes a database file with its -wal, -shm and -journal files (a database this process created
 // and could not finish creating: nothing of it is left).
 void remove_database_files(const std::string& path);
+// Whether a file this process created may be removed after a failure with this code: not after
+// SQLITE_BUSY or SQLITE_LOCKED, which mean that another process has the file open (it may have
+// created it an instant after this one looked) and is writing to it.
+bool may_remove_created(int sqlite_code);
 
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the

@@ -297,7 +297,7 @@ MergeSummary merge_databases(const std::string& out, const std::vector<std::stri
   } catch (const DbError& e) {
     // An OUT this merge created is removed whole (the inputs still hold every row); a full disk or
     // read-only media is named with OUT's path.
-    const bool created = c->created();
+    const bool created = c->created() && may_remove_created(e.code);
     c.reset();
     if (created) remove_database_files(out);
     if (environment_failure(e.code) && !dynamic_cast<const BadDatabaseFile*>(&e))
