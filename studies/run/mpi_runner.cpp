@@ -13,6 +13,7 @@
 // outright they stay 'running' with a dead holder. Either way the next `beamride run` redoes them.
 #include "studies/run/runner.hpp"
 
+#include <cstdio>
 #include <cstdlib>
 
 #ifdef BEAMRIDE_WITH_MPI
@@ -238,6 +239,21 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
   RunSession session(writer, study, opt, static_cast<std::size_t>(size - 1));
   const RunSummary start = session.summary();
   Progress progress(opt.progress, start.total, start.skipped);
+  // Progress tells of a run once the writer has committed its status (as run_study does); the
+  // writer's thread may still be telling when this function unwinds, so `detach` cuts it off first.
+  struct Told {
+    std::mutex mutex;
+    Progress* progress = nullptr;
+  };
+  const auto told = std::make_shared<Told>();
+  told->progress = &progress;
+  struct Detach {
+    std::shared_ptr<Told> told;
+    ~Detach() {
+      std::lock_guard lock(told->mutex);
+      told->progress = nullptr;
+    }
+  } detach{told};
   struct InFlight {
     const RunSpec* spec;
     std::chrono::steady_clock::time_point started;
@@ -273,12 +289,21 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
            m.at(2).is_null() ? std::nullopt : std::optional<std::string>(m.at(2).get<std::string>())});
     const std::string status = msg.at("status").get<std::string>();
     const double wall_s = msg.at("wall_s").get<double>();
-    writer.finish_run(run, status, msg.at("error").get<std::string>(), wall_s, std::move(metrics));
+    const std::string error = msg.at("error").get<std::string>();
+    const auto it = running.find(run);
+    const RunSpec* spec = it != running.end() ? it->second.spec : nullptr;
+    writer.finish_run(run, status, error, wall_s, std::move(metrics),
+                      [told, spec, status, error, wall_s](bool recorded) {
+                        std::lock_guard lock(told->mutex);
+                        if (!told->progress || !spec) return;
+                        if (recorded)
+                          told->progress->finished(*spec, status, wall_s, error);
+                        else
+                          told->progress->finished(*spec, "failed", wall_s,
+                                                   "its results could not be written to the database");
+                      });
     session.count(status);
-    if (auto it = running.find(run); it != running.end()) {
-      progress.finished(*it->second.spec, status, wall_s, msg.at("error").get<std::string>());
-      running.erase(it);
-    }
+    if (it != running.end()) running.erase(it);
     dispatch(st.MPI_SOURCE);
   };
   for (int w = 1; w < size; ++w) dispatch(w);
@@ -315,6 +340,10 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     }
     std::this_thread::sleep_for(nap);
     nap = std::min(nap * 2, std::chrono::microseconds(20000));
+  }
+  try {
+    writer.flush();                  // the last runs' commits, so that progress has told of every run
+  } catch (const std::exception&) {  // the writer failed: session.close() reports it
   }
   progress.close();
   return session.close();
@@ -556,9 +585,18 @@ RunSummary run_study_mpi(const Study& study, const RunOptions& opt) {
   const FileScope files;  // the files the study names are read once for all its runs
   RunSummary summary;
   const bool tasks = study.kind_impl->starts_tasks();
-  if (mpi_rank() == 0)
-    summary = tasks ? schedule_tasks(study, opt, size) : schedule(study, opt, size);
-  else if (tasks)
+  if (mpi_rank() == 0) {
+    try {
+      summary = tasks ? schedule_tasks(study, opt, size) : schedule(study, opt, size);
+    } catch (const std::exception& e) {
+      // The workers wait for rank 0's next message, which will not come (a full disk, a database
+      // that is not one): the job ends here, with the exit status main would give.
+      fmt::print(stderr, "{}{}\n",
+                 dynamic_cast<const db::BadDatabaseFile*>(&e) ? "invalid input: " : "error: ", e.what());
+      std::fflush(stderr);
+      MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const db::BadDatabaseFile*>(&e) ? 2 : 1);
+    }
+  } else if (tasks)
     serve_tasks(study, opt);
   else
     work(study, opt);

@@ -37,6 +37,36 @@ TEST(Mpi, SameResultsAsTheThreadExecutor) {
   EXPECT_EQ(sql_int(t.path / "mpi.db", "SELECT count(*) FROM runs"), 3);
 }
 
+// Rank 0's database on a full disk (BEAMRIDE_SQLITE_FAIL_AT, docs/database.md): the job ends with
+// exit 1 naming the database, and progress calls complete only the runs the file has complete.
+// Before: the workers waited for rank 0 forever (the job hung) and progress had printed every run
+// complete whose status the disk then refused.
+TEST(Mpi, RankZerosFullDiskEndsTheJobWithExit1) {
+  TempDir t;
+  const std::string study = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
+  for (int n : {1, 30, 85, 95, 105}) {
+    for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(t.path / (std::string("m.db") + s));
+    const std::string cmd =
+        "cd " + t.path.string() + " && BEAMRIDE_SQLITE_FAIL_AT=" + std::to_string(n) +
+        " timeout 60 mpirun --allow-run-as-root --oversubscribe -x BEAMRIDE_SQLITE_FAIL_AT -n 3 " +
+        BEAMRIDE_BINARY + " run " + study + " --db m.db --progress plain >mpi.out 2>&1";
+    const int raw = std::system(cmd.c_str());
+    const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    const std::string out = read_file(t.path / "mpi.out");
+    ASSERT_NE(status, 124) << "N = " << n << ": the job hung\n" << out;
+    if (status == 0) continue;
+    EXPECT_EQ(status, 1) << "N = " << n << ": " << out;
+    EXPECT_NE(out.find("m.db"), std::string::npos) << "N = " << n << ": " << out;
+    long long printed = 0;
+    for (std::size_t p = 0; (p = out.find("] complete ", p)) != std::string::npos; ++p) ++printed;
+    const long long complete =
+        std::filesystem::exists(t.path / "m.db")
+            ? sql_int(t.path / "m.db", "SELECT count(*) FROM runs WHERE status = 'complete'")
+            : 0;
+    EXPECT_EQ(printed, complete) << "N = " << n << ": " << out;
+  }
+}
+
 // pulse_design under mpirun: its runs execute on rank 0, every evaluation (a coupled pulse) on a
 // worker rank (studies/run/mpi_runner.cpp). The GA's batches over 2 worker ranks give the history of
 // the thread pool bit for bit, each point computed once, and a rerun computes nothing.
