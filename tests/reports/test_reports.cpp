@@ -114,10 +114,11 @@ TEST(Render, HtmlEscapesTextAndKeepsItsScriptsClosed) {
   const std::string html = reports::render_html(r);
   EXPECT_NE(html.find("<p>x &lt; y &amp; &quot;z&quot;</p>"), std::string::npos);
   EXPECT_NE(html.find("<td>&lt;b&gt;&amp;</td>"), std::string::npos);
-  // Only "</script" ends a script element: the three inlined libraries and the figures' script end,
-  // the data's does not ("<\/script" is the same string in JavaScript and JSON).
+  // The three inlined libraries and the figures' script end, the data's does not: every '<', '>' and
+  // '&' of the figures' JSON is a JSON escape, so the data holds no "</script", "<!--" or "<script".
   EXPECT_EQ(count(html, "</script>"), 4u);
-  EXPECT_NE(html.find("<\\/script><script>alert(1)<\\/script>"), std::string::npos);
+  EXPECT_NE(html.find("\\u003c/script\\u003e\\u003cscript\\u003ealert(1)\\u003c/script\\u003e"),
+            std::string::npos);
   EXPECT_EQ(count(html, "class=\"vega\""), 1u);
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // no network resources: works offline
 }
