@@ -357,7 +357,7 @@ void migrate(Connection& c) {
     refresh_metrics_view(c);
     c.exec("COMMIT");
   } catch (...) {
-    c.exec("ROLLBACK");
+    c.rollback();
     throw;
   }
 }

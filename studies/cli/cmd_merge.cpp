@@ -9,6 +9,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/output_file.hpp"
 
 namespace beamride::cli {
 
@@ -41,6 +42,10 @@ void add_merge_command(CLI::App& app, Action& action) {
           throw studies::InputError(
               "command line",
               studies::InputIssue{"IN " + std::to_string(k + 1), "an existing results database", what});
+      std::vector<studies::NamedPath> inputs;
+      for (std::size_t k = 0; k < o->inputs.size(); ++k)
+        inputs.push_back({"IN " + std::to_string(k + 1), o->inputs[k]});
+      studies::refuse_output_over_input({"OUT", o->out}, inputs);
       // OUT, when it is there, must be a results database (read-only check: nothing is written yet).
       std::error_code ec;
       if (fs::exists(fs::symlink_status(o->out, ec))) {

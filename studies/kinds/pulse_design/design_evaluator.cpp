@@ -158,7 +158,7 @@ std::vector<PointResult> DesignEvaluator::evaluate(const std::vector<DesignPoint
     EvaluationCache::Lookup l = cache_->lookup(k, false);
     if (!read_cache_) {
       // cache: false computes every point, except those this very run recorded before it was killed:
-      // a resumed run replays them (docs/design.md), as with the cache.
+      // a resumed run replays them (docs/pulse_design.md), as with the cache.
       if (l.state == EvaluationCache::State::hit && from_entry(*l.entry).source == ResultSource::replay) {
         found[k] = from_entry(*l.entry);
         memo_[k] = found[k];
