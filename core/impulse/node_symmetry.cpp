@@ -35,15 +35,23 @@ std::vector<Element> group(double tilt_rad, NodeSymmetry s, bool mirrors) {
   return {d4[0], d4[3], d4[4], d4[5]};  // the rotations C4
 }
 
-bool contains(const std::vector<double>& axis, double x) {
-  return std::find(axis.begin(), axis.end(), x) != axis.end();
-}
+// The lateral axes' values, sorted once: whether a placement is a node in O(log n) (a map of 201 x
+// 201 x 91 nodes asks it for every image of every node).
+struct LateralNodes {
+  std::vector<double> y, z;
+  explicit LateralNodes(const Axes& axes) : y(axes.y_m), z(axes.z_m) {
+    std::sort(y.begin(), y.end());
+    std::sort(z.begin(), z.end());
+  }
+  bool contains(double py, double pz) const {
+    return std::binary_search(y.begin(), y.end(), py) && std::binary_search(z.begin(), z.end(), pz);
+  }
+};
 
 // Preference among the placements of one orbit: z = 0 first (the pulse then has its symmetry plane:
 // half the cells), then z > 0, y >= 0, a node of the map, then by coordinates.
-auto preference(const Axes& axes, double y, double z) {
-  const bool on_map = contains(axes.y_m, y) && contains(axes.z_m, z);
-  return std::make_tuple(z != 0.0, z < 0.0, y < 0.0, !on_map, y, z);
+auto preference(const LateralNodes& nodes, double y, double z) {
+  return std::make_tuple(z != 0.0, z < 0.0, y < 0.0, !nodes.contains(y, z), y, z);
 }
 
 }  // namespace
@@ -79,12 +87,15 @@ NodeSymmetry node_symmetry_from_string(const std::string& s) {
 
 NodePlan plan_nodes(const Axes& axes, NodeSymmetry symmetry, bool mirrors) {
   NodePlan plan;
+  const LateralNodes nodes(axes);
+  const std::vector<Element> at_zero = group(0.0, symmetry, mirrors), tilted = group(1.0, symmetry, mirrors);
   std::map<std::tuple<double, double, std::size_t>, std::size_t> index;  // placement -> computed node
+  std::map<std::pair<std::size_t, double>, std::size_t> radii;  // rotation: (tilt, r) -> computed node
   auto computed_at = [&](double y, double z, std::size_t it) {
     const auto key = std::make_tuple(y, z, it);
     auto found = index.find(key);
     if (found != index.end()) return found->second;
-    plan.computed.push_back({y, z, it, contains(axes.y_m, y) && contains(axes.z_m, z)});
+    plan.computed.push_back({y, z, it, nodes.contains(y, z)});
     index.emplace(key, plan.computed.size() - 1);
     return plan.computed.size() - 1;
   };
@@ -95,13 +106,16 @@ NodePlan plan_nodes(const Axes& axes, NodeSymmetry symmetry, bool mirrors) {
         if (symmetry == NodeSymmetry::rotation && tilt == 0.0) {
           // the pulse at (r, 0): rotated by φ = atan2(z, y) it is this node; radii equal to round-off
           // are one pulse
-          const double r = std::hypot(y, z);
+          const double r = std::hypot(y, z), tol = 1e-12 * std::max(r, 1e-3);
+          // the latest computed pulse at (r', 0) of this tilt with |r' - r| <= tol
           std::size_t k = plan.computed.size();
-          for (std::size_t c = 0; c < plan.computed.size(); ++c) {
-            const ComputedNode& n = plan.computed[c];
-            if (n.it == it && n.z_m == 0.0 && std::abs(n.y_m - r) <= 1e-12 * std::max(r, 1e-3)) k = c;
+          for (auto c = radii.lower_bound({it, r - tol});
+               c != radii.end() && c->first.first == it && c->first.second <= r + tol; ++c)
+            if (k == plan.computed.size() || c->second > k) k = c->second;
+          if (k == plan.computed.size()) {
+            k = computed_at(r, 0.0, it);
+            radii.emplace(std::make_pair(it, r), k);
           }
-          if (k == plan.computed.size()) k = computed_at(r, 0.0, it);
           const double rc = plan.computed[k].y_m;
           LateralMap L;
           std::string how = "computed";
@@ -114,13 +128,13 @@ NodePlan plan_nodes(const Axes& axes, NodeSymmetry symmetry, bool mirrors) {
           plan.sources.push_back({k, L, how});
           continue;
         }
-        const std::vector<Element> g = group(tilt, symmetry, mirrors);
+        const std::vector<Element>& g = tilt > 0.0 ? tilted : at_zero;
         // the orbit's preferred placement c = g0(node); the node is then g(c) for the first g that
         // maps c onto it
         std::array<double, 2> best = g[0].map.apply(y, z);
         for (const Element& e : g) {
           const auto p = e.map.apply(y, z);
-          if (preference(axes, p[0], p[1]) < preference(axes, best[0], best[1])) best = p;
+          if (preference(nodes, p[0], p[1]) < preference(nodes, best[0], best[1])) best = p;
         }
         best = {best[0] + 0.0, best[1] + 0.0};  // no -0.0: the placement goes into run parameters
         const std::size_t k = computed_at(best[0], best[1], it);

@@ -3,6 +3,7 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -98,43 +99,66 @@ std::optional<std::size_t> multiply(std::size_t a, std::size_t b) {
   return p;
 }
 
-// Refuses, before anything is expanded, a study of more runs than the limit or whose runs would not
-// fit in memory. One run holds its parameters as a JSON object (base ⊕ variant ⊕ matrix point):
-// about 8 bytes of memory per byte of their text (nlohmann::json's map nodes and strings, measured:
-// docs in README, "Limits"), plus ~1 KiB of run key, labels and bookkeeping.
-void check_size(const json& base, const json& variants, const json& matrix, std::size_t seeds,
-                const StudyLimits& limits, std::vector<InputIssue>& issues) {
-  std::optional<std::size_t> runs = std::max<std::size_t>(1, variants.size());
-  std::string shape = std::to_string(std::max<std::size_t>(1, variants.size())) + " variant(s)";
-  std::size_t text = base.dump().size();
+// The study's shape from the sizes of its lists ("2 variant(s) x 3 (mass_kg) x 1 seed(s)"), the runs
+// it has before its kind expands them (nothing when the product overflows) and the longest text of
+// one run's parameters.
+struct StudyShape {
+  std::optional<std::size_t> runs;
+  std::string text;
+  std::size_t param_text = 0;
+};
+StudyShape study_shape(const json& base, const json& variants, const json& matrix, std::size_t seeds) {
+  StudyShape s;
+  s.runs = std::max<std::size_t>(1, variants.size());
+  s.text = std::to_string(std::max<std::size_t>(1, variants.size())) + " variant(s)";
+  s.param_text = base.dump().size();
   std::size_t variant_text = 0;
   for (const auto& v : variants) variant_text = std::max(variant_text, v.dump().size());
-  text += variant_text;
+  s.param_text += variant_text;
   for (const auto& [key, values] : matrix.items()) {
-    runs = runs ? multiply(*runs, values.size()) : std::nullopt;
-    shape += " x " + std::to_string(values.size()) + " (" + key + ")";
+    s.runs = s.runs ? multiply(*s.runs, values.size()) : std::nullopt;
+    s.text += " x " + std::to_string(values.size()) + " (" + key + ")";
     std::size_t longest = 0;
     for (const auto& v : values) longest = std::max(longest, v.dump().size());
-    text += key.size() + longest;
+    s.param_text += key.size() + longest;
   }
-  runs = runs ? multiply(*runs, seeds) : std::nullopt;
-  shape += " x " + std::to_string(seeds) + " seed(s)";
+  s.runs = s.runs ? multiply(*s.runs, seeds) : std::nullopt;
+  s.text += " x " + std::to_string(seeds) + " seed(s)";
+  return s;
+}
+
+// Refuses a study of more runs than the limit or whose runs would not fit in memory. One run holds
+// its parameters as a JSON object (base ⊕ variant ⊕ matrix point): about 8 bytes of memory per byte
+// of their text (nlohmann::json's map nodes and strings, measured: docs in README, "Limits"), plus
+// ~1 KiB of run key, labels and bookkeeping. `runs` is nothing when the count overflows.
+void check_size(std::optional<std::size_t> runs, const StudyShape& shape, const StudyLimits& limits,
+                std::vector<InputIssue>& issues) {
   if (!runs || *runs > limits.max_runs) {
     issues.push_back(
         {"",
          "a study of at most " + std::to_string(limits.max_runs) + " runs (--max-runs N raises the limit)",
-         (runs ? std::to_string(*runs) : std::string("more than 2^64")) + " runs = " + shape});
+         (runs ? std::to_string(*runs) : std::string("more than 2^64")) + " runs = " + shape.text});
     return;
   }
-  const double estimate = static_cast<double>(*runs) * (1024.0 + 8.0 * static_cast<double>(text));
+  const double estimate = static_cast<double>(*runs) * (1024.0 + 8.0 * static_cast<double>(shape.param_text));
   const double allowed = 0.5 * static_cast<double>(memory_limit_bytes());
   if (estimate > allowed)
     issues.push_back({"",
                       "a study whose runs fit in half of this machine's memory (" +
                           byte_size_text(static_cast<std::uint64_t>(allowed)) + ")",
                       std::to_string(*runs) + " runs needing about " +
-                          byte_size_text(static_cast<std::uint64_t>(estimate)) + " (" + shape + ")"});
+                          byte_size_text(static_cast<std::uint64_t>(estimate)) + " (" + shape.text + ")"});
 }
+
+// One point of the expansion (a variant × a matrix point; its seeds share it) before its runs are
+// built: its parameters, their problems, and how many runs the kind makes of it.
+struct Point {
+  std::string variant;
+  json matrix, params;
+  std::vector<InputIssue> issues;  // schema problems (the point is not expanded) or the kind's
+  bool valid = false;              // against the kind's schema: expand() may read it
+  std::size_t runs = 1;
+};
 
 }  // namespace
 
@@ -224,16 +248,29 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
   }
   if (!issues.empty()) throw InputError(source, issues);
 
-  // Expansion.
+  // Expansion: the list sizes first (a lower bound: a kind's expansion only adds runs), then every
+  // point's count of runs (StudyKind::count), both before a run is built.
   std::vector<std::uint64_t> seeds;
   for (const auto& s : doc.value("seeds", json::array({1}))) seeds.push_back(s.get<std::uint64_t>());
-  check_size(base, variants, matrix, seeds.size(), limits, issues);
+  const StudyShape shape = study_shape(base, variants, matrix, seeds.size());
+  check_size(shape.runs, shape, limits, issues);
   if (!issues.empty()) throw InputError(source, issues);
   if (variants.empty()) variants.push_back(json{{"name", ""}});
   std::vector<std::string> keys;
   for (const auto& [k, _] : matrix.items()) keys.push_back(k);
-  std::unordered_set<std::string> seen_keys;
-  std::vector<std::size_t> to_check;  // runs whose files and kind checks stand for their point
+  auto spec = [&](const Point& p, std::uint64_t seed) {
+    RunSpec r;
+    r.study = study.name;
+    r.kind = study.kind;
+    r.variant = p.variant;
+    r.seed = seed;
+    r.matrix = p.matrix;
+    r.params = p.params;
+    r.run_key = make_run_key(r.kind, r.variant, r.params, r.seed);
+    return r;
+  };
+  std::vector<Point> points;
+  std::optional<std::size_t> total = 0;
   for (const auto& v : variants) {
     json vparams = base;
     for (const auto& [key, value] : v.items())
@@ -248,63 +285,83 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
       return false;
     };
     do {
-      json point = json::object();
-      json params = vparams;
+      Point p;
+      p.variant = v.at("name").get<std::string>();
+      p.matrix = json::object();
+      p.params = vparams;
       for (std::size_t k = 0; k < keys.size(); ++k) {
-        point[keys[k]] = matrix[keys[k]][idx[k]];
-        params[keys[k]] = matrix[keys[k]][idx[k]];
+        p.matrix[keys[k]] = matrix[keys[k]][idx[k]];
+        p.params[keys[k]] = matrix[keys[k]][idx[k]];
       }
-      // The seeds of a point share its parameters: validated, expanded and checked once (no kind's
-      // expand or check reads the seed), reported at the first seed's run.
-      bool first_seed = true, point_valid = true;  // a point with invalid params is not expanded
-      std::vector<StudyKind::RunPoint> points;
-      for (std::uint64_t seed : seeds) {
-        RunSpec r;
-        r.study = study.name;
-        r.kind = study.kind;
-        r.variant = v.at("name").get<std::string>();
-        r.seed = seed;
-        r.matrix = point;
-        r.params = params;
-        r.run_key = make_run_key(r.kind, r.variant, r.params, r.seed);
-        if (first_seed) {
-          auto more = validate(ks, r.params, "", &ks);
-          point_valid = more.empty();
-          for (auto& issue : more) {
+      // The seeds of a point share its parameters: validated, counted, expanded and checked once (no
+      // kind's count, expand or check reads the seed), reported at the first seed's run.
+      const RunSpec first = spec(p, seeds.front());
+      p.issues = validate(ks, p.params, "", &ks);
+      p.valid = p.issues.empty();
+      for (auto& issue : p.issues) {
+        issue.path = path_in_study(doc, first, issue.path);
+        issue.expected += " (in the run " + describe_run(first) + ")";
+      }
+      if (p.valid) {
+        try {
+          p.runs = std::max<std::size_t>(1, study.kind_impl->count(first));
+        } catch (const InputError& e) {
+          for (InputIssue issue : e.issues()) {
+            issue.path = path_in_study(doc, first, issue.path);
+            p.issues.push_back(issue);
+          }
+        }
+      }
+      const auto n = multiply(p.runs, seeds.size());
+      total = total && n && *total <= SIZE_MAX - *n ? std::optional<std::size_t>(*total + *n) : std::nullopt;
+      points.push_back(std::move(p));
+    } while (advance());
+  }
+  for (const Point& p : points) issues.insert(issues.end(), p.issues.begin(), p.issues.end());
+  if (!issues.empty()) throw InputError(source, issues);
+  if (total != shape.runs) {
+    StudyShape expanded = shape;
+    expanded.text += ", expanded by kind " + study.kind;
+    check_size(total, expanded, limits, issues);
+    if (!issues.empty()) throw InputError(source, issues);
+  }
+  std::unordered_set<std::string> seen_keys;
+  std::vector<std::size_t> to_check;  // runs whose files and kind checks stand for their point
+  study.runs.reserve(*total);
+  for (Point& p : points) {
+    std::vector<StudyKind::RunPoint> runs_of_point;
+    bool first_seed = true;
+    for (std::uint64_t seed : seeds) {
+      RunSpec r = spec(p, seed);
+      if (first_seed) {
+        try {
+          runs_of_point = study.kind_impl->expand(r);
+        } catch (const InputError& e) {
+          for (InputIssue issue : e.issues()) {
             issue.path = path_in_study(doc, r, issue.path);
-            issue.expected += " (in the run " + describe_run(r) + ")";
             issues.push_back(issue);
           }
-          if (point_valid) {
-            try {
-              points = study.kind_impl->expand(r);
-            } catch (const InputError& e) {
-              for (InputIssue issue : e.issues()) {
-                issue.path = path_in_study(doc, r, issue.path);
-                issues.push_back(issue);
-              }
-            }
-          }
         }
-        std::vector<RunSpec> expanded;
-        for (const auto& p : points) {
-          RunSpec x = r;
-          x.params = p.params;
-          for (const auto& [k, v] : p.matrix.items()) x.matrix[k] = v;
-          x.run_key = make_run_key(x.kind, x.variant, x.params, x.seed);
-          expanded.push_back(std::move(x));
-        }
-        if (expanded.empty()) expanded.push_back(std::move(r));
-        for (RunSpec& x : expanded) {
-          x.index = study.runs.size();
-          if (!seen_keys.insert(x.run_key).second)
-            issues.push_back({"", "runs that differ", "two identical runs (" + describe_run(x) + ")"});
-          if (first_seed) to_check.push_back(x.index);
-          study.runs.push_back(std::move(x));
-        }
-        first_seed = false;
       }
-    } while (advance());
+      std::vector<RunSpec> expanded;
+      for (const auto& q : runs_of_point) {
+        RunSpec x = r;
+        x.params = q.params;
+        for (const auto& [k, v] : q.matrix.items()) x.matrix[k] = v;
+        x.run_key = make_run_key(x.kind, x.variant, x.params, x.seed);
+        expanded.push_back(std::move(x));
+      }
+      if (expanded.empty()) expanded.push_back(std::move(r));
+      for (RunSpec& x : expanded) {
+        x.index = study.runs.size();
+        if (!seen_keys.insert(x.run_key).second)
+          issues.push_back({"", "runs that differ", "two identical runs (" + describe_run(x) + ")"});
+        if (first_seed) to_check.push_back(x.index);
+        study.runs.push_back(std::move(x));
+      }
+      first_seed = false;
+    }
+    p.params = json();  // the runs hold it now
   }
   if (!issues.empty()) throw InputError(source, issues);
   const auto file_params = file_parameters(ks);

@@ -71,6 +71,10 @@ class StudyKind {
     nlohmann::json matrix = nlohmann::json::object();
   };
   virtual std::vector<RunPoint> expand(const RunSpec&) const { return {}; }
+  // How many runs expand() makes of this run (1 when it keeps the run), without building them: the
+  // study's run limit is checked against the expanded total before anything is expanded. A kind
+  // that overrides expand() overrides this too; throws InputError as expand() does.
+  virtual std::size_t count(const RunSpec&) const { return 1; }
   virtual void execute(const RunSpec& spec, Recorder& recorder) const = 0;
   // One task of a TaskPool batch this kind started (an evaluation), on any thread or MPI rank:
   // threads is the flow-solver threads it may use, stop() turns true when the run is to stop.

@@ -44,6 +44,15 @@ class AeroKind final : public StudyKind {
     return points;
   }
 
+  // one run per (mach, alpha_deg): the lengths of the two lists (a number is a list of one)
+  std::size_t count(const RunSpec& spec) const override {
+    const auto size = [&](const char* key) {
+      const nlohmann::json& v = spec.params.at(key);
+      return v.is_array() ? v.size() : std::size_t{1};
+    };
+    return size("mach") * size("alpha_deg");
+  }
+
   void check(const RunSpec& spec) const override {
     aero_case_from_params(spec.params, "study " + spec.study);
   }

@@ -45,6 +45,10 @@ class DatamapKind final : public StudyKind {
     return points;
   }
 
+  std::size_t count(const RunSpec& spec) const override {
+    return map_study_node_count(spec.params, "study " + spec.study);
+  }
+
   // A node's pulse case: the vehicle file, the beam reaching the mirror, the memory estimate. A
   // placement's problem is reported at /axes.
   void check(const RunSpec& spec) const override {

@@ -28,7 +28,10 @@ std::vector<double> strictly_increasing(const json& axes, const char* name, cons
 
 }  // namespace
 
-MapStudy map_study_from_params(const json& params, const std::string& source) {
+namespace {
+
+// The axes, symmetry, outside and node plan of a map study: everything but the nodes' parameters.
+MapStudy map_plan(const json& params, const std::string& source) {
   MapStudy m;
   const json& axes = params.at("axes");
   m.axes.y_m = strictly_increasing(axes, "y_m", source);
@@ -41,7 +44,17 @@ MapStudy map_study_from_params(const json& params, const std::string& source) {
   // (spin_coupling) and viscous walls spinning with the vehicle turn into the opposite spin's.
   m.mirrors = !params.value("spin_coupling", false) && !params.value("viscous", false);
   m.plan = impulse::plan_nodes(m.axes, m.symmetry, m.mirrors);
+  return m;
+}
 
+}  // namespace
+
+std::size_t map_study_node_count(const json& params, const std::string& source) {
+  return map_plan(params, source).plan.computed.size();
+}
+
+MapStudy map_study_from_params(const json& params, const std::string& source) {
+  MapStudy m = map_plan(params, source);
   json base = params;
   for (const char* k : kMapOnlyParams) base.erase(k);
   if (!base.contains("history_every")) base["history_every"] = kDefaultHistoryEvery;

@@ -35,6 +35,8 @@ struct MapStudy {
 // From a datamap run's parameters (valid against the kind's schema); InputError (source) for axes
 // that are not strictly increasing.
 MapStudy map_study_from_params(const nlohmann::json& params, const std::string& source);
+// The number of nodes map_study_from_params computes (its node_params' size), without building them.
+std::size_t map_study_node_count(const nlohmann::json& params, const std::string& source);
 
 // The map's parameters for one variant of a study definition ("" when it has none): the top-level
 // kind parameters, then the variant's fields (the study expansion's rule, studies/files/study.hpp).
