@@ -51,6 +51,13 @@ void AeroSetup::validate() const {
     bad("steady", "tolerance in (0, 1) and max_iterations >= 1");
 }
 
+double minimum_aero_steps(const AeroSetup& s, const PulseEstimate& e) {
+  if (s.method == AeroMethod::steady) return double(s.steady.max_iterations);
+  const double c0 = std::sqrt(s.solver.gamma * s.ambient_pressure_Pa / s.ambient_density_kgm3);
+  const double speed = s.mach * c0, length = 2.0 * s.vehicle.reference_radius_m;
+  return s.duration_lengths * (length / speed) * (speed + c0) / (s.solver.cfl * e.spacing_m);
+}
+
 PulseEstimate estimate_aero(const AeroSetup& s) {
   s.validate();
   const PulseMode mode = s.mode == PulseMode::automatic
@@ -160,10 +167,14 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
       if (solver.time() > t_avg) window.push_back({solver.steps(), solver.last_dt(), f, m});
       if (should_stop && should_stop()) throw PulseStopped();
     });
-    if (window.empty()) throw std::logic_error("run_aero: no step in the averaging window");
     res.steps = solver.steps();
     res.time_s = solver.time();
     res.reached_end = solver.time() >= t_end;
+    if (!res.reached_end)
+      throw std::runtime_error("max_steps: the flow took " + std::to_string(res.steps) + " steps to " +
+                               std::to_string(solver.time() / t_ref) + " passage times L/V of its " +
+                               std::to_string(s.duration_lengths) + " (duration_lengths)");
+    if (window.empty()) throw std::logic_error("run_aero: no step in the averaging window");
     res.march.wall_s = std::chrono::duration<double>(Clock::now() - tf).count();
     res.cell_updates_per_s = res.march.wall_s > 0.0 ? fluid * double(res.steps) / res.march.wall_s : 0.0;
   }

@@ -77,7 +77,7 @@ struct AeroSetup {
   // time_accurate: the run lasts duration_lengths travel times L/V of the free stream and the loads are
   // averaged over the last average_lengths of them (from the impulsive start)
   double duration_lengths = 80.0, average_lengths = 50.0;
-  long max_steps = 10000000;
+  long max_steps = 10000000;  // time accurate: a flow that has not reached its duration by then is an error
   double max_memory_bytes = 8e9;
   static cfd::SteadyOptions default_steady() {
     cfd::SteadyOptions o;
@@ -129,6 +129,10 @@ struct AeroResult {
 
 // The block of a case (no allocation): box, cells, mode, memory.
 PulseEstimate estimate_aero(const AeroSetup& setup);
+// A lower bound of the flow's steps (time accurate) or its iteration limit (steady), before it
+// runs: duration_lengths passage times L/V over the longest step the CFL condition allows in the
+// free stream, cfl dx / (V + c0). run_aero stops at max_steps with an error.
+double minimum_aero_steps(const AeroSetup& setup, const PulseEstimate& e);
 
 // The free stream of a case: velocity in body axes (the air relative to the vehicle), ρ, p.
 cfd::Primitive aero_freestream(const AeroSetup& setup);

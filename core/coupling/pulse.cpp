@@ -92,6 +92,14 @@ PulseEstimate estimate(const PulseSetup& setup) {
   return detail::plan(setup);
 }
 
+double minimum_steps(const PulseSetup& setup, const PulseEstimate& e) {
+  const vehicle::Vehicle& v = setup.vehicle;
+  const double tstar = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3,
+                                             v.pulse.absorption * v.pulse.energy_J);
+  const double c0 = std::sqrt(setup.solver.gamma * setup.ambient_pressure_Pa / setup.ambient_density_kgm3);
+  return setup.max_tstar * tstar * c0 / (setup.solver.cfl * e.spacing_m);
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -259,6 +267,10 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     }
     if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();
   }
+  if (res.end_reason != "force" && coupled.time() < t_max)
+    throw std::runtime_error("max_steps: the pulse took " + std::to_string(res.steps) +
+                             " flow steps to t = " + std::to_string(coupled.time() / res.tstar_s) +
+                             " t* of its " + std::to_string(setup.max_tstar) + " (max_tstar) without ending");
   const RigidBody& body = coupled.body();
   const double t = coupled.time();
   res.flow_wall_s = seconds_since(tf);

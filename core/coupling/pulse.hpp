@@ -108,7 +108,7 @@ struct PulseSetup {
   double end_force_fraction = 1e-3;
   double end_quiet_tstar = 2.0;
   double max_tstar = 40.0;
-  long max_steps = 2000000;
+  long max_steps = 2000000;  // a pulse that has not ended after so many flow steps is an error
   // Memory the flow block may take (bytes); a larger case is refused before anything is allocated.
   double max_memory_bytes = 8e9;
 
@@ -127,6 +127,11 @@ struct PulseEstimate {
   std::array<std::array<double, 2>, 3> box{};
 };
 PulseEstimate estimate(const PulseSetup& setup);
+// A lower bound of the pulse's flow steps, before it runs: its time limit max_tstar t* (Eq. 25)
+// over the longest step the CFL condition allows anywhere in the block, cfl dx / c0 with c0 the
+// ambient speed of sound (gas at rest: the blast only shortens the steps). run_pulse stops at
+// max_steps with an error.
+double minimum_steps(const PulseSetup& setup, const PulseEstimate& e);
 
 struct PulseSample {
   double t_s = 0;

@@ -1,5 +1,5 @@
-// A flow block over the case's memory limit as the input problem the pulse and aero kinds report at
-// /resolution (before anything is allocated).
+// A flow block over the case's memory limit, or a flow whose cost is over its bounds, as the input
+// problems the pulse and aero kinds report (before anything is allocated or run).
 #pragma once
 
 #include <fmt/format.h>
@@ -20,6 +20,29 @@ inline void check_flow_block_memory(const coupling::PulseEstimate& e, double max
       InputIssue{"/resolution", fmt::format("a flow block within max_memory_GB = {} GB", max_bytes / 1e9),
                  fmt::format("{} x {} x {} cells, about {:.3g} GB", e.cells[0], e.cells[1], e.cells[2],
                              e.memory_bytes / 1e9)});
+}
+
+// The most cell updates (steps x cells) a case may cost: about 12 days of one core at the flow
+// solver's 10 M cell updates a second (README, "Limits").
+inline constexpr double kMaxCellUpdates = 1e13;
+
+// Throws InputError (source) when the flow's lower bound of steps (min_steps: coupling::minimum_steps
+// or minimum_aero_steps) is over max_steps (at /max_steps) or its steps x cells over kMaxCellUpdates
+// (at /resolution); `why` says where the steps come from.
+inline void check_flow_cost(const coupling::PulseEstimate& e, double min_steps, long max_steps,
+                            const std::string& why, const std::string& source) {
+  if (!(min_steps <= static_cast<double>(max_steps)))
+    throw InputError(
+        source,
+        InputIssue{"/max_steps", fmt::format("a flow that ends within max_steps = {} steps", max_steps),
+                   fmt::format("at least {:.3g} steps ({})", min_steps, why)});
+  const double updates = min_steps * static_cast<double>(e.cell_count);
+  if (!(updates <= kMaxCellUpdates))
+    throw InputError(source, InputIssue{"/resolution",
+                                        fmt::format("a flow of at most {:.0e} cell updates (steps x cells)",
+                                                    kMaxCellUpdates),
+                                        fmt::format("at least {:.3g} steps x {} cells = {:.3g} ({})",
+                                                    min_steps, e.cell_count, updates, why)});
 }
 
 }  // namespace beamride::studies

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -11,6 +12,7 @@
 #include "core/vehicle/scaling.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
+#include "studies/files/memory.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_geometry.hpp"
@@ -96,7 +98,12 @@ AeroCase aero_case_from_params(const nlohmann::json& p, const std::string& sourc
   s.steady.tolerance = p.value("steady_tolerance", s.steady.tolerance);
   s.steady.max_iterations = p.value("steady_max_iterations", s.steady.max_iterations);
   s.average_iterations = p.value("average_iterations", s.average_iterations);
-  s.max_memory_bytes = p.value("max_memory_GB", 8.0) * 1e9;
+  s.max_steps = p.value("max_steps", s.max_steps);
+  s.max_memory_bytes = case_memory_limit_bytes(
+      p.contains("max_memory_GB") ? std::optional<double>(p.at("max_memory_GB").get<double>() * 1e9)
+                                  : std::nullopt,
+      s.max_memory_bytes, source, "/max_memory_GB",
+      p.contains("max_memory_GB") ? p.at("max_memory_GB").dump() + " GB" : "");
   c.history_every = p.value("history_every", 10);
   s.steady.history_every = 1;  // every iterate's loads feed the average; history_every thins what is recorded
   // every point has the same block (its mode is the case's, its box does not depend on the stream)
@@ -106,7 +113,17 @@ AeroCase aero_case_from_params(const nlohmann::json& p, const std::string& sourc
   } catch (const std::invalid_argument& err) {
     throw InputError(source, InputIssue{"", "a consistent aero case", err.what()});
   }
-  check_flow_block_memory(e, s.max_memory_bytes, source);
+  // the lowest Mach number's flow takes the most steps
+  const coupling::AeroSetup slowest = c.point(c.mach.front(), c.alpha_deg.back());
+  // max_steps bounds the time-accurate march; a steady one has steady_max_iterations
+  const long max_steps = s.method == coupling::AeroMethod::steady ? LONG_MAX : s.max_steps;
+  check_flow_cost(e, coupling::minimum_aero_steps(slowest, e), max_steps,
+                  s.method == coupling::AeroMethod::steady
+                      ? fmt::format("steady_max_iterations {}", s.steady.max_iterations)
+                      : fmt::format("duration_lengths {} x L/V at mach {} over a step of at most cfl {} x dx "
+                                    "{:.3g} m / (V + c0)",
+                                    s.duration_lengths, c.mach.front(), s.solver.cfl, e.spacing_m),
+                  source);
   return c;
 }
 

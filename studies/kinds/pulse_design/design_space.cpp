@@ -8,6 +8,7 @@
 
 #include "core/coupling/pulse.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
@@ -85,8 +86,13 @@ DesignSpace::DesignSpace(const json& p, const std::string& source) {
     if (v.name == "tilt_deg" && (v.lower < 0 || v.upper > 80))
       throw InputError(source, InputIssue{path, "tilt bounds within [0, 80] deg",
                                           fmt::format("[{}, {}]", v.lower, v.upper)});
-    if (v.name == "energy_J" && v.lower <= 0)
-      throw InputError(source, InputIssue{path + "/lower", "an energy > 0", fmt::format("{}", v.lower)});
+    if (v.name == "energy_J") {  // within the pulse case's range (single_pulse.schema.json)
+      const json& range = embedded_schema("single_pulse.schema.json").at("properties").at("energy_J");
+      const double lo = range.at("minimum").get<double>(), hi = range.at("maximum").get<double>();
+      if (!(v.lower >= lo && v.upper <= hi))
+        throw InputError(source, InputIssue{path, fmt::format("energy bounds within [{}, {}] J", lo, hi),
+                                            fmt::format("[{}, {}]", v.lower, v.upper)});
+    }
     variables_.push_back(v);
   }
   const bool shroud_stations = seen.count("shroud_aft_station_m") || seen.count("shroud_fore_station_m");

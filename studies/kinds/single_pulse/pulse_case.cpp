@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 #include <ostream>
 
@@ -11,6 +12,7 @@
 #include "core/vehicle/scaling.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/memory.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/files/vehicle_geometry.hpp"
@@ -96,12 +98,17 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
   s.end_force_fraction = p.value("end_force_fraction", 1e-3);
   s.end_quiet_tstar = p.value("end_quiet_tstar", 2.0);
   s.max_tstar = p.value("max_tstar", 40.0);
+  s.max_steps = p.value("max_steps", s.max_steps);
   if (!(s.max_tstar > s.end_quiet_tstar))
     throw InputError(
         source,
         InputIssue{"/max_tstar", "more than end_quiet_tstar (" + fmt::format("{}", s.end_quiet_tstar) + ")",
                    fmt::format("{}", s.max_tstar)});
-  s.max_memory_bytes = p.value("max_memory_GB", 8.0) * 1e9;
+  s.max_memory_bytes = case_memory_limit_bytes(
+      p.contains("max_memory_GB") ? std::optional<double>(p.at("max_memory_GB").get<double>() * 1e9)
+                                  : std::nullopt,
+      s.max_memory_bytes, source, "/max_memory_GB",
+      p.contains("max_memory_GB") ? p.at("max_memory_GB").dump() + " GB" : "");
   c.history_every = p.value("history_every", 1);
   c.reference_energy_J = file.vehicle.pulse.energy_J;
   c.radius_ratio = s.vehicle.reference_radius_m / file.vehicle.reference_radius_m;
@@ -120,6 +127,20 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
   } catch (const std::invalid_argument& err) {
     throw InputError(source, InputIssue{"", "a consistent pulse case", err.what()});
   }
+  // The blast's strength, absorbed energy over the ambient air's in the vehicle's volume r^3: the
+  // paper's pulse has 10.9 at any mass (Eqs. 14, 22 keep it); the first flow step of a much stronger
+  // one fails (README, "Limits").
+  const double strength = s.vehicle.pulse.absorption * s.vehicle.pulse.energy_J /
+                          (s.ambient_pressure_Pa * std::pow(s.vehicle.reference_radius_m, 3));
+  if (!(strength <= kMaxBlastStrength))
+    throw InputError(
+        source, InputIssue{p.contains("altitude_m") && !p.contains("energy_J") ? "/altitude_m" : "/energy_J",
+                           fmt::format("a blast of strength mu E / (p0 r^3) at most {} (energy_J "
+                                       "lower, or altitude_m lower)",
+                                       kMaxBlastStrength),
+                           fmt::format("{:.3g} (mu E = {:.4g} J, p0 = {:.4g} Pa, r = {:.4g} m)", strength,
+                                       s.vehicle.pulse.absorption * s.vehicle.pulse.energy_J,
+                                       s.ambient_pressure_Pa, s.vehicle.reference_radius_m)});
   // the beam must reach the mirror (a trace of ~3,000 rays: milliseconds against the pulse's minutes)
   optics::TraceOptions topt;
   topt.absorption = s.vehicle.pulse.absorption;
@@ -131,6 +152,15 @@ PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& sou
                                                     s.placement.offset_y_m, s.placement.offset_z_m,
                                                     s.placement.tilt_rad / kDeg)});
   check_flow_block_memory(e, s.max_memory_bytes, source);
+  check_flow_cost(e, coupling::minimum_steps(s, e), s.max_steps,
+                  fmt::format("max_tstar {} x t* {:.3g} s over a step of at most cfl {} x dx {:.3g} m / c0 "
+                              "{:.4g} m/s",
+                              s.max_tstar,
+                              vehicle::blast_time_s(s.vehicle.reference_radius_m, s.ambient_density_kgm3,
+                                                    s.vehicle.pulse.absorption * s.vehicle.pulse.energy_J),
+                              s.solver.cfl, e.spacing_m,
+                              std::sqrt(s.solver.gamma * s.ambient_pressure_Pa / s.ambient_density_kgm3)),
+                  source);
   return c;
 }
 

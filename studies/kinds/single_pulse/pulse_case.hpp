@@ -15,6 +15,11 @@
 
 namespace beamride::studies {
 
+// The strongest blast a pulse case may have, absorbed energy over p0 r^3 (README, "Limits"): the
+// paper's pulse has 10.9; the first flow step failed (a negative pressure) at about 100 on the
+// 8-cell lattice and at 1,000 on the 4-cell one, while 50 ran at 4 to 24 cells per radius.
+inline constexpr double kMaxBlastStrength = 50;
+
 struct PulseCase {
   coupling::PulseSetup setup;
   std::string vehicle_name;
