@@ -36,7 +36,8 @@ void add_cfd_command(CLI::App& app, Action& action) {
           throw studies::InputError("command line",
                                     studies::InputIssue{"--max-memory", "a size such as 4G, 512M or 1e9",
                                                         "'" + o->max_memory + "'"});
-        limit = *m;
+        limit = static_cast<std::uint64_t>(studies::case_memory_limit_bytes(
+            static_cast<double>(*m), 0, "command line", "--max-memory", "'" + o->max_memory + "'"));
       }
       const studies::CfdCase c = studies::load_cfd_case(o->file);
       const std::uint64_t estimate = studies::estimate_cfd_memory_bytes(c);

@@ -8,7 +8,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+
+#include "studies/files/input_error.hpp"
 
 namespace beamride::studies {
 
@@ -77,6 +80,24 @@ std::string byte_size_text(std::uint64_t bytes) {
   else
     std::snprintf(buf, sizeof buf, "%llu bytes", static_cast<unsigned long long>(bytes));
   return buf;
+}
+
+bool overcommit_allowed() {
+  const char* v = std::getenv(kAllowOvercommitVariable);
+  return v && std::string(v) == "1";
+}
+
+double case_memory_limit_bytes(std::optional<double> requested, double fallback, const std::string& source,
+                               const std::string& field, const std::string& requested_text) {
+  const double machine = static_cast<double>(memory_limit_bytes());
+  if (!requested) return std::min(fallback, machine);
+  if (*requested > machine && !overcommit_allowed())
+    throw InputError(source, InputIssue{field,
+                                        "at most this machine's memory, " +
+                                            byte_size_text(static_cast<std::uint64_t>(machine)) + " (" +
+                                            kAllowOvercommitVariable + "=1 in the environment allows more)",
+                                        requested_text});
+  return *requested;
 }
 
 }  // namespace beamride::studies
