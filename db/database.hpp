@@ -30,6 +30,12 @@ struct BadDatabaseFile : DbError {
   using DbError::DbError;
 };
 
+// A request the database refuses in its present state (--fresh while another process runs the
+// study): bad usage (exit status 2); nothing was changed.
+struct RequestRefused : DbError {
+  using DbError::DbError;
+};
+
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the
 // id existed) belongs to another program and is refused.

@@ -344,9 +344,9 @@ void migrate(Connection& c) {
     }  // finalized: DROP TABLE refuses to run while a statement is active
     if (current == 2 && design_era_v2(c)) current = 1;
     if (current > schema_version())
-      throw DbError("the results database has schema version " + std::to_string(current) +
-                    ", newer than this beamride (" + std::to_string(schema_version()) +
-                    "): upgrade beamride");
+      throw BadDatabaseFile("the results database has schema version " + std::to_string(current) +
+                            ", newer than this beamride (" + std::to_string(schema_version()) +
+                            "): upgrade beamride");
     for (int next = current; next < schema_version(); ++next) c.exec(kMigrations[next]);
     if (current < schema_version()) c.exec("PRAGMA user_version=" + std::to_string(schema_version()));
     // Marks the file as beamride's (new files, and files made before the id was set).

@@ -160,8 +160,8 @@ std::int64_t Writer::open_study(const StudyRecord& s, bool fresh) {
         if (h == holder_ || q.column_null(0) || !live(hs, h)) continue;
         const Holder& other = hs.at(h);
         q.reset();
-        throw DbError("study '" + s.name + "' is being run by another process (" + other.host + ", pid " +
-                      std::to_string(other.pid) + "): --fresh would delete its runs");
+        throw RequestRefused("study '" + s.name + "' is being run by another process (" + other.host +
+                             ", pid " + std::to_string(other.pid) + "): --fresh would delete its runs");
       }
       q.reset();
       delete_runs(c, "study_id = ?1", id);

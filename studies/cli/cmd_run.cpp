@@ -123,6 +123,9 @@ void add_run_command(CLI::App& app, Action& action) {
       } catch (const db::BadDatabaseFile& e) {  // refused before anything was written
         throw studies::InputError(
             o->db, studies::InputIssue{"--db", "a beamride results database or a new file", e.what()});
+      } catch (const db::RequestRefused& e) {
+        throw studies::InputError(
+            o->db, studies::InputIssue{"--fresh", "no other process running the study", e.what()});
       }
       if (distributed && studies::mpi_rank() != 0) return 0;
       if (mode != studies::ProgressMode::none)
