@@ -9,8 +9,12 @@ beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
 # Shards, merge, claims and a killed 30,000-run study, through build/beamride.
 beamride_add_test(test_scale SOURCES test_scale.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
-# test_cli, test_hostile_cli and test_scale drive build/beamride.
+# Bounds on every case (run counts, memory, steps, physical ranges), through build/beamride.
+beamride_add_test(test_bounds_cli SOURCES test_bounds_cli.cpp
+  LIBS beamride_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
+# test_cli, test_hostile_cli, test_bounds_cli and test_scale drive build/beamride.
 add_dependencies(test_cli beamride)
+add_dependencies(test_bounds_cli beamride)
 add_dependencies(test_hostile_cli beamride)
 add_dependencies(test_scale beamride)
 if(BEAMRIDE_WITH_MPI)
