@@ -16,6 +16,7 @@
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/files/vehicle_geometry.hpp"
+#include "studies/kinds/aero/aero_case.hpp"
 #include "studies/kinds/flight/flight_case.hpp"
 #include "studies/kinds/optics/optics_case.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
@@ -39,9 +40,25 @@ void check_pulse_case(const nlohmann::json& doc) {
   pulse_case_from_params(doc, "fuzz.json");
 }
 
+// `beamride aero CASE.json` (load_aero_case) on a parsed document: the schema, then the vehicle,
+// the Mach list, the block's memory and step estimates. No flow is computed.
+void check_aero_case(const nlohmann::json& doc) {
+  validate_or_throw(embedded_schema("aero.schema.json"), doc, "fuzz.json");
+  aero_case_from_params(doc, "fuzz.json");
+}
+
+// A study file of the given kind (an object's "kind" is set to it, so that mutations explore that
+// kind's schema, its count of runs, its expansion and its checks).
+nlohmann::json of_kind(nlohmann::json doc, const char* kind) {
+  if (doc.is_object()) doc["kind"] = kind;
+  return doc;
+}
+
 // Studies of up to 1,000 runs (the CLI's default is 100,000): every run is validated, and a mutated
 // matrix of 10^5 runs would make one input take seconds; the limit itself is what refuses the rest.
 const StudyLimits kFuzzStudyLimits{1000};
+// A datamap node is checked with a ray trace (about 12 ms): at most 40 nodes an input.
+const StudyLimits kFuzzMapStudyLimits{40};
 
 #define HARNESS(name, ...)                                     \
   [[maybe_unused]] void fuzz_##name(const std::string& text) { \
