@@ -267,10 +267,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     }
     if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();
   }
-  if (res.end_reason != "force" && coupled.time() < t_max)
-    throw std::runtime_error("max_steps: the pulse took " + std::to_string(res.steps) +
-                             " flow steps to t = " + std::to_string(coupled.time() / res.tstar_s) +
-                             " t* of its " + std::to_string(setup.max_tstar) + " (max_tstar) without ending");
+  if (res.end_reason != "force" && coupled.time() < t_max) res.end_reason = "max_steps";
   const RigidBody& body = coupled.body();
   const double t = coupled.time();
   res.flow_wall_s = seconds_since(tf);

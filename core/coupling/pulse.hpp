@@ -108,7 +108,7 @@ struct PulseSetup {
   double end_force_fraction = 1e-3;
   double end_quiet_tstar = 2.0;
   double max_tstar = 40.0;
-  long max_steps = 2000000;  // a pulse that has not ended after so many flow steps is an error
+  long max_steps = 2000000;  // the pulse stops there, unended (end_reason "max_steps")
   // Memory the flow block may take (bytes); a larger case is refused before anything is allocated.
   double max_memory_bytes = 8e9;
 
@@ -130,7 +130,7 @@ PulseEstimate estimate(const PulseSetup& setup);
 // A lower bound of the pulse's flow steps, before it runs: its time limit max_tstar t* (Eq. 25)
 // over the longest step the CFL condition allows anywhere in the block, cfl dx / c0 with c0 the
 // ambient speed of sound (gas at rest: the blast only shortens the steps). run_pulse stops at
-// max_steps with an error.
+// max_steps, unended.
 double minimum_steps(const PulseSetup& setup, const PulseEstimate& e);
 
 struct PulseSample {
@@ -161,7 +161,7 @@ struct PulseResult {
   double kb_NsJ = 0;  // axial impulse / beam energy (Eq. 30)
   double tstar_s = 0;
   double end_time_s = 0;
-  std::string end_reason;  // "force" or "time_limit"
+  std::string end_reason;  // "force", "time_limit" (max_tstar) or "max_steps" (not ended)
   long steps = 0;
   double wall_s = 0, flow_wall_s = 0, setup_wall_s = 0;
   double cell_updates_per_s = 0;  // of the flow solver during the coupled run

@@ -37,7 +37,7 @@ void add_pulse_command(CLI::App& app, Action& action) {
       fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
                  coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
                  e.memory_bytes / 1e9);
-      const coupling::PulseResult r = coupling::run_pulse(c.setup);
+      const coupling::PulseResult r = studies::run_pulse_case(c);
       fs::create_directories(o->out);
       const nlohmann::json s = studies::pulse_summary(c, r);
       std::ofstream(fs::path(o->out) / "summary.json") << s.dump(2) << "\n";

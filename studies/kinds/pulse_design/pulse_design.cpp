@@ -129,7 +129,7 @@ class PulseDesignKind final : public StudyKind {
       PulseCase pc = pulse_case_from_params(c, "design point");
       // The pool's share of the cores, unless the case names its flow-solver threads itself.
       if (c.value("threads", 0) == 0) pc.setup.solver.threads = static_cast<int>(threads);
-      const coupling::PulseResult r = coupling::run_pulse(pc.setup, stop);
+      const coupling::PulseResult r = run_pulse_case(pc, stop);
       json values = json::object();
       for_each_pulse_number(pulse_summary(pc, r), [&](const std::string& n, double v) {
         values[n] = std::isfinite(v) ? json(v) : json(nullptr);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <ostream>
+#include <stdexcept>
 
 #include "core/dynamics/atmosphere.hpp"
 #include "core/optics/ray_tracer.hpp"
@@ -168,6 +169,16 @@ PulseCase load_pulse_case(const std::string& path) {
   const nlohmann::json doc = load_json_file(path);
   validate_or_throw(embedded_schema("single_pulse.schema.json"), doc, path);
   return pulse_case_from_params(doc, path);
+}
+
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop) {
+  coupling::PulseResult r = coupling::run_pulse(c.setup, should_stop);
+  if (r.end_reason == "max_steps")
+    throw std::runtime_error(
+        fmt::format("max_steps: the pulse took {} flow steps to t = {:.3g} t* of its {} "
+                    "(max_tstar) without ending",
+                    r.steps, r.end_time_s / r.tstar_s, c.setup.max_tstar));
+  return r;
 }
 
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r) {

@@ -40,6 +40,10 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
 // Reads and validates a case file.
 PulseCase load_pulse_case(const std::string& path);
 
+// The pulse of a case; a pulse stopped by max_steps before it ended is an error (std::runtime_error
+// naming max_steps), not a result.
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop = {});
+
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
 // The summary's numbers in its order, as metrics name them: scalars by their key, 3-vectors by
 // component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps); strings and other arrays are left out.

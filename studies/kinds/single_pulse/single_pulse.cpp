@@ -27,7 +27,7 @@ class SinglePulseKind final : public StudyKind {
     const PulseCase c = pulse_case_from_params(spec.params, "study " + spec.study);
     coupling::PulseResult r;
     try {
-      r = coupling::run_pulse(c.setup, [&] { return rec.stop_requested(); });
+      r = run_pulse_case(c, [&] { return rec.stop_requested(); });
     } catch (const coupling::PulseStopped&) {
       throw Interrupted();
     }
