@@ -262,3 +262,42 @@ TEST(DatamapStudy, NoMirroredNodesWhenTheWallsSpin) {
   EXPECT_GT(computed({{"viscous", true}}), inviscid);
   EXPECT_EQ(computed({{"viscous", true}}), computed({{"spin_coupling", true}}));
 }
+
+// The run limit is checked against the kinds' counts before anything is expanded: a count must be
+// exactly what expand() makes, for every symmetry, with and without the mirrors, and for aero's
+// Mach x angle points (a number is a list of one).
+TEST(KindCount, IsTheSizeOfTheExpansion) {
+  const StudyKind* datamap = find_kind("datamap");
+  ASSERT_NE(datamap, nullptr);
+  for (const char* symmetry : {"none", "exact", "rotation"})
+    for (const bool spin : {false, true}) {
+      RunSpec r;
+      r.study = "s";
+      r.kind = "datamap";
+      r.seed = 1;
+      r.params = {
+          {"vehicle", "type200"},
+          {"symmetry", symmetry},
+          {"spin_coupling", spin},
+          {"axes",
+           {{"y_m", {-0.02, -0.01, 0.0, 0.01, 0.02}}, {"z_m", {-0.01, 0.0, 0.01}}, {"tilt_deg", {0, 2}}}}};
+      const std::size_t n = datamap->expand(r).size();
+      EXPECT_EQ(datamap->count(r), n) << symmetry << (spin ? " spin" : "");
+      if (std::string(symmetry) == "none")
+        EXPECT_EQ(n, 30u);  // 15 nodes at each tilt
+      else
+        EXPECT_LT(n, 30u) << symmetry;  // a symmetry spares some
+    }
+  const StudyKind* aero = find_kind("aero");
+  ASSERT_NE(aero, nullptr);
+  RunSpec r;
+  r.study = "s";
+  r.kind = "aero";
+  r.seed = 1;
+  r.params = {{"vehicle", "type200"}, {"mach", {0.3, 0.5, 0.7}}, {"alpha_deg", {0, 4}}};
+  EXPECT_EQ(aero->count(r), 6u);
+  EXPECT_EQ(aero->expand(r).size(), 6u);
+  r.params["alpha_deg"] = 0;
+  EXPECT_EQ(aero->count(r), aero->expand(r).size());
+  EXPECT_EQ(find_kind("scaling_theory")->count(r), 1u);  // a kind that keeps its runs
+}
