@@ -201,7 +201,8 @@ TEST(BoundsCli, InputsThatWouldStepForeverAreRefused) {
 
 // Within the schema's ranges a case can still take too many steps: mach 0.01 over 100,000 passage
 // times, a 1-mJ pulse under a small max_steps. The estimate (a lower bound: the time over the CFL
-// step in still air) refuses them before anything is allocated, naming max_steps.
+// step in still air) refuses them before anything is allocated, naming max_steps; steps x cells over
+// the cost bound is refused at /resolution.
 TEST(BoundsCli, TheStepEstimateRefusesCasesOverMaxSteps) {
   TempDir t;
   auto r = run_case("aero", t.path, with(tiny_aero(), {{"mach", 0.01}, {"duration_lengths", 100000}}));
@@ -210,6 +211,18 @@ TEST(BoundsCli, TheStepEstimateRefusesCasesOverMaxSteps) {
   r = run_case("pulse", t.path, with(tiny_pulse(), {{"energy_J", 0.001}, {"max_steps", 1000}}));
   expect_bad_input(r, "/max_steps");
   EXPECT_NE(r.err.find("max_tstar 5"), std::string::npos) << r.err;
+  // within max_steps, but 1.5e8 steps of 129,024 cells: over the 1e13 cell updates of the cost bound
+  r = run_case("pulse", t.path,
+               {{"vehicle", "type200"},
+                {"resolution", 16},
+                {"mode", "3d"},
+                {"energy_J", 0.001},
+                {"cfl", 0.05},
+                {"max_tstar", 2000},
+                {"max_steps", 1000000000},
+                {"threads", 1}});
+  expect_bad_input(r, "/resolution");
+  EXPECT_NE(r.err.find("at most 1e+13 cell updates"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(t.path / "out"));
 }
 
