@@ -52,6 +52,12 @@ void remove_database_files(const std::string& path);
 // created it an instant after this one looked) and is writing to it.
 bool may_remove_created(int sqlite_code);
 
+// A request the database refuses in its present state (--fresh while another process runs the
+// study): bad usage (exit status 2); nothing was changed.
+struct RequestRefused : DbError {
+  using DbError::DbError;
+};
+
 // PRAGMA application_id of a beamride results database ("brid"), set when the file is created.
 // A non-empty SQLite file with another id (and without beamride's tables, for files made before the
 // id existed) belongs to another program and is refused.

@@ -138,6 +138,9 @@ void add_run_command(CLI::App& app, Action& action) {
             studies::InputIssue{
                 "/name", "a name not recorded with another definition (--fresh replaces the recorded one)",
                 e.what()});
+      } catch (const db::RequestRefused& e) {
+        throw studies::InputError(
+            o->db, studies::InputIssue{"--fresh", "no other process running the study", e.what()});
       }
       if (distributed && studies::mpi_rank() != 0) return 0;
       if (mode != studies::ProgressMode::none)

@@ -15,6 +15,11 @@
 
 namespace beamride::studies {
 
+// The strongest blast a pulse case may have, absorbed energy over p0 r^3 (README, "Limits"): the
+// paper's pulse has 10.9; the first flow step failed (a negative pressure) at about 100 on the
+// 8-cell lattice and at 1,000 on the 4-cell one, while 50 ran at 4 to 24 cells per radius.
+inline constexpr double kMaxBlastStrength = 50;
+
 struct PulseCase {
   coupling::PulseSetup setup;
   std::string vehicle_name;
@@ -34,6 +39,10 @@ struct PulseCase {
 PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string& source);
 // Reads and validates a case file.
 PulseCase load_pulse_case(const std::string& path);
+
+// The pulse of a case; a pulse stopped by max_steps before it ended is an error (std::runtime_error
+// naming max_steps), not a result.
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop = {});
 
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
 // The summary's numbers in its order, as metrics name them: scalars by their key, 3-vectors by
