@@ -7,6 +7,7 @@ add_library(beamride_db STATIC
   bulk_insert.cpp
   merge.cpp
   query.cpp
+  quantities.cpp
   tables.cpp
   cache.cpp
   ${BEAMRIDE_PROVENANCE_CPP})

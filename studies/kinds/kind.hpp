@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "db/quantities.hpp"
 #include "db/records.hpp"
 #include "studies/files/schemas.hpp"  // embedded_schema, for schema()
 #include "studies/kinds/evaluation_services.hpp"
@@ -60,6 +61,9 @@ class StudyKind {
   // The kind's parameters as a JSON Schema object ({"type":"object","properties":…,"required":…})
   // — usually embedded_schema("<kind>.schema.json").
   virtual const nlohmann::json& schema() const = 0;
+  // Every metric and series its runs record, with unit and meaning (db/quantities.hpp): the
+  // recorder fails a run that records a name not in the list.
+  virtual const db::Quantities& quantities() const = 0;
   // Checks what a schema cannot (files exist, cross-field rules); throws InputError.
   virtual void check(const RunSpec&) const {}
   // A kind whose runs are not the study's matrix points themselves turns one expanded run (already
@@ -81,6 +85,19 @@ class StudyKind {
   // mpirun its runs execute on rank 0 and the worker ranks run their tasks (studies/run/mpi_runner.cpp).
   virtual bool starts_tasks() const { return false; }
 };
+
+// Declarations for quantities(): a numeric metric, a text metric, a series (name or pattern).
+namespace declare {
+inline db::Quantity number(std::string name, std::string unit, std::string description) {
+  return {db::Quantity::Type::number, std::move(name), std::move(unit), std::move(description)};
+}
+inline db::Quantity text(std::string name, std::string description) {
+  return {db::Quantity::Type::text, std::move(name), "", std::move(description)};
+}
+inline db::Quantity series(std::string name, std::string unit, std::string description) {
+  return {db::Quantity::Type::series, std::move(name), std::move(unit), std::move(description)};
+}
+}  // namespace declare
 
 // The registry of kinds (studies/kinds/registry.cpp lists them).
 const StudyKind* find_kind(const std::string& name);

@@ -21,10 +21,23 @@ void WriterSink::finish_run(std::int64_t run, const std::string& status, const s
   w_.finish_run(run, status, error, wall_s, std::move(metrics));
 }
 
+void RunRecorder::check(db::Quantity::Type type, const std::string& name) {
+  if (!kind_) return;
+  auto& known = declared_[static_cast<int>(type)];
+  if (known.count(name)) return;
+  if (!kind_->quantities().find(type, name))
+    throw std::logic_error("study kind " + kind_->name() + " records " +
+                           (type == db::Quantity::Type::series ? "series" : db::to_string(type) + " metric") +
+                           " '" + name + "', which it does not declare (StudyKind::quantities)");
+  known.insert(name);
+}
+
 void RunRecorder::metric(const std::string& name, double value) {
+  check(db::Quantity::Type::number, name);
   metrics_.push_back({name, value, std::nullopt});
 }
 void RunRecorder::text_metric(const std::string& name, const std::string& value) {
+  check(db::Quantity::Type::text, name);
   metrics_.push_back({name, std::nullopt, value});
 }
 void RunRecorder::evaluation(const db::EvaluationRow& row) {
@@ -37,6 +50,7 @@ void RunRecorder::trajectory(const db::TrajectoryRow& row) {
   if (trajectory_.size() >= kBatch) sink_.add_trajectory(run_id_, std::exchange(trajectory_, {}));
 }
 void RunRecorder::series(const std::string& name, std::int64_t i, double t, double value) {
+  if (series_.empty() || series_.back().name != name) check(db::Quantity::Type::series, name);
   series_.push_back({name, i, t, value});
   if (series_.size() >= kBatch) sink_.add_series(run_id_, std::exchange(series_, {}));
 }
@@ -60,6 +74,7 @@ RunOutcome execute_run(const StudyKind& kind, const RunSpec& spec, RunRecorder& 
                        const std::atomic<bool>& stop) {
   const auto start = std::chrono::steady_clock::now();
   RunOutcome out{"complete", "", 0};
+  rec.enforce(kind);
   try {
     if (stop.load()) throw Interrupted();
     kind.execute(spec, rec);

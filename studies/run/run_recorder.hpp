@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "db/writer.hpp"
@@ -57,8 +58,12 @@ class RunRecorder final : public Recorder {
     pool_ = pool;
   }
   void finish(const std::string& status, const std::string& error, double wall_s);
+  // The kind whose run this records: from then on a metric or series name it does not declare
+  // (StudyKind::quantities) throws std::logic_error naming the kind and the name, which fails the run.
+  void enforce(const StudyKind& kind) { kind_ = &kind; }
 
  private:
+  void check(db::Quantity::Type type, const std::string& name);
   // Rows handed to the sink at a time: big enough that the writer's transactions and the MPI
   // messages are few, small enough that a killed run loses little.
   static constexpr std::size_t kBatch = 8192;
@@ -67,6 +72,8 @@ class RunRecorder final : public Recorder {
   const std::atomic<bool>* stop_;
   EvaluationCache* cache_ = nullptr;
   TaskPool* pool_ = nullptr;
+  const StudyKind* kind_ = nullptr;
+  std::unordered_set<std::string> declared_[3];  // names found declared, by db::Quantity::Type
   std::vector<db::MetricRow> metrics_;
   db::EvaluationBatch evaluations_;
   std::vector<db::TrajectoryRow> trajectory_;

@@ -22,6 +22,54 @@ namespace {
 class AeroKind final : public StudyKind {
  public:
   std::string name() const override { return "aero"; }
+  // aero_summary's numbers (as for_each_pulse_number names them) and texts, and the march's series.
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        text("vehicle", "the vehicle file's name"),
+        number("mach", "", "free-stream Mach number"),
+        number("alpha_deg", "deg", "angle of attack"),
+        text("resolution", "the resolution preset, or the cells per radius"),
+        number("cells_per_radius", "", "cells per reference radius"),
+        text("mode", "the discretisation: axisymmetric or 3d"),
+        text("method", "steady march or time-accurate"),
+        number("viscous", "", "1 for the viscous equations, else 0"),
+        text("turbulence", "the turbulence model"),
+        number("{CD|CL|CA|CN|Cm}", "",
+               "drag, lift, axial, normal and pitching-moment coefficient (averaged)"),
+        number("{CD|CL|CN|Cm}_band", "", "the coefficient's spread over the averaging window"),
+        number("{CD|CN|Cm}_last", "", "the coefficient at the last iteration or step"),
+        number("averaged_iterations", "", "iterations or steps in the averaging window"),
+        number("averaged_time_s", "s", "flow time of the averaging window (time-accurate)"),
+        number("steps", "", "time steps (time-accurate)"),
+        number("flow_time_s", "s", "flow time at the end (time-accurate)"),
+        number("reached_end", "", "1 when the march reached its end time (time-accurate)"),
+        number("force_{x|y|z}_N", "N", "aerodynamic force (body axes)"),
+        number("moment_{x|y|z}_Nm", "N m", "aerodynamic moment about the centre of mass"),
+        number("speed_mps", "m/s", "free-stream speed"),
+        number("dynamic_pressure_Pa", "Pa", "free-stream dynamic pressure"),
+        number("reynolds", "", "Reynolds number on the reference length"),
+        number("reference_area_m2", "m^2", "reference area of the coefficients"),
+        number("reference_length_m", "m", "reference length of the moment coefficient"),
+        number("ambient_density_kgm3", "kg/m^3", "ambient density"),
+        number("ambient_pressure_Pa", "Pa", "ambient pressure"),
+        number("converged", "", "1 when the steady march converged (0 for a time average)"),
+        number("iterations", "", "iterations of the steady march"),
+        number("rejected_iterations", "", "iterations the steady march rejected"),
+        number("residual_drop", "", "density residual drop of the steady march"),
+        number("cells", "", "cells of the flow block"),
+        number("grid_{x|y|z}", "", "cells along each axis"),
+        number("spacing_m", "m", "cell size"),
+        number("solid_cells", "", "cells inside the vehicle"),
+        number("wall_faces", "", "faces on the vehicle's walls"),
+        number("threads", "", "flow-solver threads"),
+        number("wall_s", "s", "wall time of the point"),
+        number("cell_updates_per_s", "1/s", "cell updates per second of wall time"),
+        series("density_residual", "", "density residual of the steady march; t: the iteration"),
+        series("{CD|CN|Cm}", "", "the coefficient against the iteration or step; t: iteration or flow time"),
+    });
+    return q;
+  }
   const nlohmann::json& schema() const override { return embedded_schema("aero.schema.json"); }
 
   std::vector<RunPoint> expand(const RunSpec& spec) const override {

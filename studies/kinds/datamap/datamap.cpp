@@ -26,6 +26,8 @@ std::string node_text(const RunSpec& spec) {
 class DatamapKind final : public StudyKind {
  public:
   std::string name() const override { return "datamap"; }
+  // A node is a single_pulse run: the same metrics and series.
+  const db::Quantities& quantities() const override { return find_kind("single_pulse")->quantities(); }
   const nlohmann::json& schema() const override { return datamap_schema(); }
 
   std::vector<RunPoint> expand(const RunSpec& spec) const override {

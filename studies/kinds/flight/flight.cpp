@@ -50,6 +50,30 @@ db::TrajectoryRow trajectory_row(const flight::PulseRecord& r) {
 class FlightKind final : public StudyKind {
  public:
   std::string name() const override { return "flight"; }
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        text("termination", "why the flight ended"),
+        text("controller", "the controller's name"),
+        number("mass_kg", "kg", "the flown vehicle's mass"),
+        number("radius_m", "m", "the flown vehicle's reference radius"),
+        number("length_ratio", "", "r/r0, the flown vehicle's length scale"),
+        number("energy_J", "J", "pulse energy"),
+        number("max_altitude_m", "m", "highest altitude reached"),
+        number("final_altitude_m", "m", "altitude at the end"),
+        number("final_vertical_velocity_mps", "m/s", "vertical velocity at the end"),
+        number("flight_time_s", "s", "flight time"),
+        number("pulses", "", "pulses fired"),
+        number("max_lateral_offset_m", "m", "largest lateral offset from the beam"),
+        number("max_lateral_offset_per_radius", "", "max_lateral_offset_m / radius_m"),
+        number("max_angular_offset_rad", "rad", "largest angle between the vehicle's axis and the beam"),
+        number("max_angular_offset_deg", "deg", "max_angular_offset_rad in degrees"),
+        number("evaluations", "", "objective evaluations of the controller's searches"),
+        number("evaluations_per_pulse", "", "evaluations / pulses"),
+        number("wall_time_s", "s", "wall time of the flight"),
+    });
+    return q;
+  }
 
   const json& schema() const override { return embedded_schema("flight.schema.json"); }
 

@@ -19,6 +19,36 @@ class OpticsKind final : public StudyKind {
  public:
   std::string name() const override { return "optics"; }
   const nlohmann::json& schema() const override { return embedded_schema("optics.schema.json"); }
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        number("beam_offset_{y|z}_m", "m", "the beam axis's offset from the vehicle's axis"),
+        number("beam_tilt_deg", "deg", "the beam's tilt"),
+        number("beam_energy_J", "J", "the pulse's energy in the beam"),
+        number("captured_fraction", "", "share of the beam energy the mirror brings to the focal ring"),
+        number("deposited_J", "J", "energy deposited in the blast source"),
+        number("{unabsorbed|missed|shadowed|escaped}_J", "J",
+               "energy lost: not absorbed, missing the mirror, shadowed by the shroud, escaping the ring"),
+        number("energy_balance_error_J", "J", "deposited + lost - beam energy (0 up to rounding)"),
+        number("rays", "", "rays traced"),
+        number("rays_captured", "", "rays that reached the focal ring"),
+        number("trace_wall_s", "s", "wall time of the trace"),
+        number("focal_ring_radius_m", "m", "the focal ring's radius"),
+        number("focal_ring_x_m", "m", "the focal ring's axial station"),
+        number("source_{x|y|z}_m", "m", "the blast source's centroid (when energy was captured)"),
+        number("source_r_m", "m", "the source centroid's distance from the axis"),
+        number("source_azimuth_deg", "deg", "the source centroid's azimuth"),
+        number("source_energy_density_Jm3", "J/m^3", "the source's energy density"),
+        number("dU_{x|y|z}_mps", "m/s", "ray-impulse velocity increment (when the case asks for it)"),
+        number("dOmega_{y|z}_radps", "rad/s", "ray-impulse angular-rate increment"),
+        number("impulse_calibration_K", "", "the impulse calibration constant K"),
+        series("ring_energy_J", "J",
+               "energy per azimuthal bin of the focal ring; t: the bin's azimuth (deg)"),
+        series("ring_source_{r|x}_m", "m",
+               "the ring source's radius and axial station; t: its azimuth (deg)"),
+    });
+    return q;
+  }
 
   void check(const RunSpec& spec) const override {
     optics_case_from_params(spec.params, "study " + spec.study);

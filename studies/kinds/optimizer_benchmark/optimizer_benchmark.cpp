@@ -67,6 +67,26 @@ Setup setup(const RunSpec& spec) {
 class OptimizerBenchmarkKind final : public StudyKind {
  public:
   std::string name() const override { return "optimizer_benchmark"; }
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        number("best_f", "", "the best objective value over the run's evaluations"),
+        number("error", "", "best_f - f_opt"),
+        number("result_f", "", "the optimizer's reported optimum (when finite)"),
+        number("f_opt", "", "the test function's known optimum"),
+        number("target", "", "the value that counts as reached"),
+        number("target_reached", "", "1 when an evaluation reached the target, else 0"),
+        number("evaluations_to_target", "", "evaluations until the target was first reached"),
+        number("evaluations", "", "evaluations the optimizer made"),
+        number("iterations", "", "the optimizer's iterations"),
+        number("failed_evaluations", "", "evaluations that failed"),
+        number("wall_s", "s", "wall time of the optimisation"),
+        text("optimizer_status", "how the optimizer stopped"),
+        text("message", "the optimizer's final message"),
+        text("optimizer", "the optimizer's name"),
+    });
+    return q;
+  }
 
   const json& schema() const override { return embedded_schema("optimizer_benchmark.schema.json"); }
 

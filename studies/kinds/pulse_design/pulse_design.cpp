@@ -89,6 +89,43 @@ json failed(const std::string& why, double wall_s) {
 class PulseDesignKind final : public StudyKind {
  public:
   std::string name() const override { return "pulse_design"; }
+  // The run's cost and cache use, the best design against the reference; "reference." and "best."
+  // followed by a design variable, a pulse result (the objective's, the constraints' and
+  // kMainResults) or a history of the pulse.
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q = [] {
+      std::vector<db::Quantity> list = {
+          text("optimizer", "the optimizer's name"),
+          text("optimizer_status", "how the optimizer stopped"),
+          text("message", "the optimizer's final message"),
+          text("objective_quantity", "the pulse result the objective is made of"),
+          text("constraint_handling", "none, native or penalty"),
+          number("evaluations", "", "evaluations the optimizer made"),
+          number("iterations", "", "the optimizer's iterations"),
+          number("failed_evaluations", "", "evaluations that failed"),
+          number("computed_evaluations", "", "evaluations computed by this run (not from the cache)"),
+          number("cache_hits", "", "evaluations read from the evaluation cache"),
+          number("replayed_evaluations", "", "evaluations replayed from an earlier attempt of the run"),
+          number("compute_wall_s", "s", "wall time of the computed evaluations"),
+          number("seconds_per_computed_evaluation", "s", "compute_wall_s / computed_evaluations"),
+          number("reference_objective", "", "the reference design's objective"),
+          number("feasible", "", "1 when the best design meets every constraint"),
+          number("best_objective", "", "the best design's objective"),
+          number("improvement", "", "reference_objective - best_objective"),
+          number("best.g{n}", "", "constraint j at the best design (<= 0 feasible)"),
+          number("wall_s", "s", "wall time of the run"),
+      };
+      for (const db::Quantity& p : pulse_summary_quantities())
+        if (p.type == db::Quantity::Type::number)
+          list.push_back(number("{reference|best}." + p.name, p.unit, p.description + ", of the design"));
+      list.push_back(number("{reference|best}.{name}", "", "a design variable's value at the design"));
+      for (const db::Quantity& p : pulse_series_quantities())
+        list.push_back(series("{reference|best}." + p.name, p.unit, p.description + ", of the design"));
+      return db::Quantities(std::move(list));
+    }();
+    return q;
+  }
   const json& schema() const override { return embedded_schema("pulse_design.schema.json"); }
 
   void check(const RunSpec& spec) const override {

@@ -143,6 +143,29 @@ void record_history(Recorder& rec, const std::string& prefix, const flight::Equi
 class ReferenceAreaScalingKind final : public StudyKind {
  public:
   std::string name() const override { return "reference_area_scaling"; }
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        number("iterations", "", "the optimizer's iterations (mode optimize)"),
+        number("{length|area|inertia|energy}_exponent", "", "the found exponent of each design variable"),
+        text("design", "the design variables, comma-separated"),
+        text("status", "how the optimizer stopped (complete for a sweep)"),
+        number("mismatch", "", "the found law's mismatch with the reference flight"),
+        number("mismatch_geometric", "", "geometric scaling's mismatch (beta = 2/3)"),
+        number("analytic_area_exponent", "", "the analytic beta = 1 (Eq. 36)"),
+        number("mismatch_analytic", "", "the mismatch at beta = 1 (when area is a design variable)"),
+        number("mass_kg", "kg", "the scaled vehicle's mass"),
+        number("evaluations", "", "flights evaluated"),
+        number("pulses", "", "pulses of the reference flight"),
+        number("wall_time_s", "s", "wall time of the run"),
+        series("{reference|geometric|found}.altitude_m", "m", "equivalent altitude history; t: flight time"),
+        series("{reference|geometric|found}.vertical_velocity_mps", "m/s",
+               "equivalent vertical-velocity history; t: flight time"),
+        series("{reference|geometric|found}.lateral_per_radius", "",
+               "lateral offset / r history; t: flight time"),
+    });
+    return q;
+  }
 
   const json& schema() const override { return embedded_schema("reference_area_scaling.schema.json"); }
 

@@ -14,6 +14,28 @@ class ScalingTheoryKind final : public StudyKind {
  public:
   std::string name() const override { return "scaling_theory"; }
   const nlohmann::json& schema() const override { return embedded_schema("scaling_theory.schema.json"); }
+  const db::Quantities& quantities() const override {
+    using namespace declare;
+    static const db::Quantities q({
+        number("mass_kg", "kg", "the scaled vehicle's mass m"),
+        number("mass_ratio", "", "k = m/m0"),
+        number("radius_m", "m", "reference radius r = k^a r0 (Eq. 14)"),
+        number("area_m2", "m^2", "reference area S = k^beta S0"),
+        number("energy_J", "J", "pulse energy E = k^epsilon E0 (Eq. 22)"),
+        number("I{xx|yy|zz}_kgm2", "kg m^2", "principal moment of inertia I = k^xi I0"),
+        number("tstar_s", "s", "characteristic time t* (Eq. 25)"),
+        number("interaction_time_s", "s", "blast interaction time Delta t_b (Eq. 31)"),
+        number("limit_velocity_mps", "m/s", "limit velocity u_lim (Eq. 29 with the integral of F_b = k_b E)"),
+        number("drag_term_ratio", "", "Phi_d/Phi_d0 = k^(beta-1) (Eq. 37)"),
+        number("thrust_term_ratio", "", "Phi_t/Phi_t0 = k^(epsilon-1) (Eq. 20)"),
+        number("moment_term_ratio", "", "Phi_a/Phi_a0 = k^(epsilon+a-xi) (Eq. 21)"),
+        number("length_exponent", "", "a of r = k^a r0"),
+        number("area_exponent", "", "beta of S = k^beta S0"),
+        number("inertia_exponent", "", "xi of I = k^xi I0"),
+        number("energy_exponent", "", "epsilon of E = k^epsilon E0"),
+    });
+    return q;
+  }
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
     const auto file = shared_vehicle_parameter(spec.params);

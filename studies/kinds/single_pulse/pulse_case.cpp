@@ -226,6 +226,84 @@ void for_each_pulse_number(const nlohmann::json& summary,
   }
 }
 
+const std::vector<db::Quantity>& pulse_summary_quantities() {
+  using db::Quantity;
+  auto num = [](std::string n, std::string u, std::string d) {
+    return Quantity{Quantity::Type::number, std::move(n), std::move(u), std::move(d)};
+  };
+  auto txt = [](std::string n, std::string d) {
+    return Quantity{Quantity::Type::text, std::move(n), "", std::move(d)};
+  };
+  static const std::vector<Quantity> q = {
+      txt("vehicle", "the vehicle file's name"),
+      num("mass_kg", "kg", "the vehicle's mass"),
+      num("energy_J", "J", "pulse energy"),
+      num("offset_{y|z}_m", "m", "the beam's offset from the vehicle's axis"),
+      num("tilt_deg", "deg", "the beam's tilt"),
+      txt("resolution", "the resolution preset, or the cells per radius"),
+      num("cells_per_radius", "", "cells per reference radius"),
+      txt("source", "the blast-source model"),
+      txt("mode", "the discretisation: axisymmetric or 3d"),
+      num("dU_{x|y|z}_mps", "m/s", "velocity increment of the pulse (earth axes)"),
+      num("dOmega_{x|y|z}_radps", "rad/s", "angular-rate increment (earth axes)"),
+      num("dU_body_{x|y|z}_mps", "m/s", "velocity increment in body axes"),
+      num("dOmega_body_{x|y|z}_radps", "rad/s", "angular-rate increment in body axes"),
+      num("impulse_{x|y|z}_Ns", "N s", "impulse of the blast load"),
+      num("angular_impulse_{x|y|z}_Nms", "N m s", "angular impulse about the centre of mass"),
+      num("interaction_time_s", "s", "blast interaction time Delta t_b"),
+      num("interaction_time_90_s", "s", "time to 90 % of the axial impulse"),
+      num("peak_force_N", "N", "peak blast force"),
+      num("peak_time_s", "s", "time of the peak force"),
+      num("beam_energy_J", "J", "energy in the beam"),
+      num("absorbed_J", "J", "energy absorbed at the focal ring"),
+      num("energy_deposited_J", "J", "energy deposited in the flow"),
+      num("energy_moved_from_solid_J", "J", "source energy in solid cells moved into the flow"),
+      num("kb_NsJ", "N s/J", "k_b = axial impulse / E (Eq. 30)"),
+      num("tstar_s", "s", "characteristic time t* (Eq. 25)"),
+      num("end_time_s", "s", "flow time at the end"),
+      num("end_time_tstar", "", "end time / t*"),
+      txt("end_reason", "why the pulse ended"),
+      num("cells", "", "cells of the flow block"),
+      num("grid_{x|y|z}", "", "cells along each axis"),
+      num("spacing_m", "m", "cell size"),
+      num("memory_estimate_bytes", "B", "the flow block's memory estimate"),
+      num("solid_cells", "", "cells inside the vehicle"),
+      num("{wall|thin_wall}_faces", "", "faces on the vehicle's walls; of thin walls"),
+      txt("turbulence", "the turbulence model"),
+      num("steady_from_cache", "", "1 when the steady initial flow came from the cache"),
+      num("steady_converged", "", "1 when the steady initial flow converged"),
+      num("steady_iterations", "", "iterations of the steady initial flow"),
+      num("steady_residual_drop", "", "density residual drop of the steady initial flow"),
+      num("steady_wall_s", "s", "wall time of the steady initial flow"),
+      num("steady_torque_Nm", "N m", "torque on the spinning vehicle in the steady flow"),
+      num("steps", "", "time steps"),
+      num("threads", "", "flow-solver threads"),
+      num("wall_s", "s", "wall time of the pulse"),
+      num("setup_wall_s", "s", "wall time of the set-up"),
+      num("flow_wall_s", "s", "wall time of the flow solution"),
+      num("cell_updates_per_s", "1/s", "cell updates per second of wall time"),
+      num("ambient_density_kgm3", "kg/m^3", "ambient density"),
+      num("ambient_pressure_Pa", "Pa", "ambient pressure"),
+      num("reference_energy_J", "J", "the vehicle file's E0"),
+      num("radius_ratio", "", "r/r0 (Eq. 14)"),
+      num("map_dU_{x|y|z}_mps", "m/s", "compare_map's velocity increment at this placement"),
+      num("map_dOmega_{x|y|z}_radps", "rad/s", "compare_map's angular-rate increment at this placement"),
+      txt("compare_map", "the data-map compared with"),
+  };
+  return q;
+}
+
+const std::vector<db::Quantity>& pulse_series_quantities() {
+  using db::Quantity;
+  static const std::vector<Quantity> q = {
+      {Quantity::Type::series, "F{x|y|z}_N", "N", "blast load on the walls (tilt-aligned frame)"},
+      {Quantity::Type::series, "M{x|y|z}_Nm", "N m", "moment about the centre of mass"},
+      {Quantity::Type::series, "U{x|y|z}_mps", "m/s", "velocity change since the pulse began"},
+      {Quantity::Type::series, "{p|q|r}_radps", "rad/s", "body rates"},
+  };
+  return q;
+}
+
 void write_pulse_history(std::ostream& out, const coupling::PulseResult& r) {
   out << "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps\n";
   for (const auto& h : r.history)

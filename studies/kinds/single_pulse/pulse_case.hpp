@@ -12,6 +12,7 @@
 
 #include "core/coupling/pulse.hpp"
 #include "core/impulse/datamap.hpp"
+#include "db/quantities.hpp"
 
 namespace beamride::studies {
 
@@ -40,6 +41,11 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
 // component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps); strings and other arrays are left out.
 void for_each_pulse_number(const nlohmann::json& summary,
                            const std::function<void(const std::string&, double)>& fn);
+// What a pulse records, declared once for the kinds that record it (single_pulse, datamap,
+// pulse_design): pulse_summary's numbers (as for_each_pulse_number names them) and texts, and the
+// histories' series (pulse_series_quantities, t: the flow time).
+const std::vector<db::Quantity>& pulse_summary_quantities();
+const std::vector<db::Quantity>& pulse_series_quantities();
 void write_pulse_history(std::ostream& out, const coupling::PulseResult& r);
 
 }  // namespace beamride::studies

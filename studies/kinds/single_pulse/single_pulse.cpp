@@ -16,6 +16,14 @@ namespace {
 class SinglePulseKind final : public StudyKind {
  public:
   std::string name() const override { return "single_pulse"; }
+  const db::Quantities& quantities() const override {
+    static const db::Quantities q = [] {
+      std::vector<db::Quantity> list = pulse_summary_quantities();
+      for (const db::Quantity& s : pulse_series_quantities()) list.push_back(s);
+      return db::Quantities(std::move(list));
+    }();
+    return q;
+  }
   const nlohmann::json& schema() const override { return embedded_schema("single_pulse.schema.json"); }
 
   // The vehicle file, the placement (the beam must reach the mirror) and the memory estimate.
