@@ -67,6 +67,13 @@ std::int64_t study_id(const ReadOnlyDatabase& db, const std::string& study_name)
 // matrix key), seed, status, then one column per metric (numeric or text).
 QueryResult metrics_table(const ReadOnlyDatabase& db, const std::string& study_name);
 
+// The named metrics of a study's complete runs, one row per run in run order: run_id, variant,
+// seed, then one column per name (the value, or the text of a text metric; NULL where the run has
+// none). The one way reports and commands read metrics by name: callers check the names against
+// their kind's declaration (db/quantities.hpp) first.
+QueryResult metric_columns(const ReadOnlyDatabase& db, const std::string& study_name,
+                           const std::vector<std::string>& names);
+
 // A study's summary (`runs --summary`): one row per status and variant with the number of runs and
 // their wall time (sum, mean, max). Milliseconds on 10^6 runs (an index answers it).
 QueryResult runs_summary(const ReadOnlyDatabase& db, const std::string& study_name);

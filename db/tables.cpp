@@ -1,4 +1,5 @@
 // Derived tables over the results database that commands and reports share.
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -71,6 +72,36 @@ QueryResult metrics_table(const ReadOnlyDatabase& db, const std::string& study_n
   for (const auto& v : values.rows) {
     auto it = row_of.find(std::get<std::int64_t>(v[0]));
     if (it != row_of.end()) out.rows[it->second][metric_column.at(to_text(v[1]))] = v[2];
+  }
+  return out;
+}
+
+QueryResult metric_columns(const ReadOnlyDatabase& db, const std::string& study_name,
+                           const std::vector<std::string>& names) {
+  const std::int64_t sid = study_id(db, study_name);
+  QueryResult out;
+  out.columns = {"run_id", "variant", "seed"};
+  out.columns.insert(out.columns.end(), names.begin(), names.end());
+  std::map<std::string, std::size_t> column;
+  for (std::size_t i = 0; i < names.size(); ++i) column.emplace(names[i], 3 + i);
+  std::map<std::int64_t, std::size_t> row_of;
+  for (auto& r : db.query("SELECT id, variant, seed FROM runs WHERE study_id = ?1 AND status = 'complete' "
+                          "ORDER BY run_index, id",
+                          {sid})
+                     .rows) {
+    std::vector<Value> row(out.columns.size(), nullptr);
+    std::copy(r.begin(), r.end(), row.begin());
+    row_of[std::get<std::int64_t>(r[0])] = out.rows.size();
+    out.rows.push_back(std::move(row));
+  }
+  const auto values = db.query(
+      "SELECT m.run_id, m.name, COALESCE(m.value, m.text) FROM metrics m JOIN runs r ON r.id = m.run_id "
+      "WHERE r.study_id = ?1 AND r.status = 'complete'",
+      {sid});
+  for (const auto& v : values.rows) {
+    auto c = column.find(to_text(v[1]));
+    auto it = row_of.find(std::get<std::int64_t>(v[0]));
+    if (c != column.end() && it != row_of.end()) out.rows[it->second][c->second] = v[2];
   }
   return out;
 }

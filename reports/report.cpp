@@ -59,6 +59,15 @@ void add_run_summary(const db::ReadOnlyDatabase& db, const StudyInfo& s, Report&
                           *std::max_element(v.begin(), v.end())});
   }
   if (!stats.rows.empty()) sec.tables.push_back(std::move(stats));
+  if (s.declared && !s.declared->list().empty()) {
+    Table legend;
+    legend.title =
+        "What " + s.kind + " records (metrics and series; {a|b} and {n} stand for the names they make)";
+    legend.columns = {"name", "type", "unit", "description"};
+    for (const db::Quantity& q : s.declared->list())
+      legend.rows.push_back({q.name, db::to_string(q.type), q.unit, q.description});
+    sec.tables.push_back(std::move(legend));
+  }
   const auto failures = db.query(
       "SELECT variant, seed, status, error FROM runs WHERE study_id = ?1 AND status != 'complete' ORDER BY "
       "run_index",
@@ -91,6 +100,16 @@ json vega_lite(json values, int width, int height) {
           {"width", width},
           {"height", height},
           {"data", {{"values", std::move(values)}}}};
+}
+
+db::QueryResult declared_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study,
+                                 const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (!study.declared || (!study.declared->find(db::Quantity::Type::number, n) &&
+                            !study.declared->find(db::Quantity::Type::text, n)))
+      throw std::logic_error("the report of study kind " + study.kind + " reads metric '" + n +
+                             "', which the kind does not declare");
+  return db::metric_columns(db, study.name, names);
 }
 
 std::string CompleteRun::text(const std::string& name) const {
@@ -136,7 +155,8 @@ json rows_to_values(const db::QueryResult& result) {
   return out;
 }
 
-Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names) {
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names,
+                    const KindQuantities& declared) {
   Report report;
   const auto all = db.query(
       "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, "
@@ -161,6 +181,7 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
     s.runs = std::get<std::int64_t>(row[10]);
     s.complete = std::holds_alternative<std::int64_t>(row[11]) ? std::get<std::int64_t>(row[11]) : 0;
     s.failed = std::holds_alternative<std::int64_t>(row[12]) ? std::get<std::int64_t>(row[12]) : 0;
+    if (declared) s.declared = declared(s.kind);
     order.push_back(s.name);
     by_name.emplace(s.name, std::move(s));
   }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "db/quantities.hpp"
 #include "db/query.hpp"
 
 namespace beamride::reports {
@@ -40,6 +41,7 @@ struct StudyInfo {
   std::string name, kind, file_path, file_hash, tool_version, git_commit, host, created_at;
   nlohmann::json definition;  // the study file as stored (canonical JSON)
   std::int64_t runs = 0, complete = 0, failed = 0;
+  const db::Quantities* declared = nullptr;  // what the kind records (nullptr: a kind this binary lacks)
 };
 
 struct Report {
@@ -53,8 +55,13 @@ using SectionBuilder =
     std::function<void(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&)>;
 const std::map<std::string, SectionBuilder>& section_builders();
 
+// The metrics and series a kind declares (StudyKind::quantities), or nullptr for an unknown kind.
+using KindQuantities = std::function<const db::Quantities*(const std::string& kind)>;
+
 // Builds the report of the named studies (all studies when empty); throws for an unknown name.
-Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names);
+// Each study's summary lists its kind's declared quantities as the legend of its metrics.
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names,
+                    const KindQuantities& declared = {});
 
 std::string render_html(const Report& report);  // self-contained, offline
 std::string render_markdown(const Report& report);
@@ -68,6 +75,11 @@ double quantile(const std::vector<double>& sorted, double q);
 std::string mass_label(double kg);  // "32.5 g" below 0.1 kg, else "1 kg", "10 kg"
 // A Vega-Lite spec with its schema, size and inline data; a kind adds mark and encoding (or layers).
 nlohmann::json vega_lite(nlohmann::json values, int width = 560, int height = 300);
+
+// The named metrics of the study's complete runs (db::metric_columns: run_id, variant, seed, then
+// one column per name); throws std::logic_error for a name the study's kind does not declare.
+db::QueryResult declared_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study,
+                                 const std::vector<std::string>& names);
 
 // The complete runs of a study that recorded metrics, in run order, with their numeric metrics
 // (value not NULL) and their text metrics (text not NULL).

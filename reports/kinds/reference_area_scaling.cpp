@@ -28,19 +28,10 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
         "(docs/flight.md). "
         "Eq. 36 with Phi_d/Phi_d0 = k^(beta-1) = 1 gives beta = 1 analytically; geometric scaling is beta = "
         "2/3.");
-    const auto runs = db.query(
-        "SELECT r.id, r.variant, "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mass_kg'), "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'area_exponent'), "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mismatch'), "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mismatch_geometric'), "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'mismatch_analytic'), "
-        "(SELECT value FROM metrics WHERE run_id = r.id AND name = 'evaluations'), "
-        "(SELECT text FROM metrics WHERE run_id = r.id AND name = 'status'), "
-        "(SELECT text FROM metrics WHERE run_id = r.id AND name = 'design'), r.seed "
-        "FROM runs r JOIN studies st ON st.id = r.study_id WHERE st.name = ?1 AND r.status = 'complete' "
-        "ORDER BY r.run_index",
-        {s.name});
+    // run_id, variant, seed, then the metrics in this order
+    const auto runs = declared_metrics(db, s,
+                                       {"mass_kg", "area_exponent", "mismatch", "mismatch_geometric",
+                                        "mismatch_analytic", "evaluations", "status", "design"});
     if (runs.rows.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));
@@ -53,16 +44,16 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
     json curve = json::array(), optima = json::array();
     for (const auto& row : runs.rows) {
       const std::string variant = db::to_text(row[1]);
-      const double mass = db::to_double(row[2]);
-      t.rows.push_back({row[1], row[10], row[2], row[9], row[3], row[4], row[5], row[6], row[7], row[8]});
+      const double mass = db::to_double(row[3]);
+      t.rows.push_back({row[1], row[2], row[3], row[10], row[4], row[5], row[6], row[7], row[8], row[9]});
       const std::string label = mass_label(mass);
-      if (!std::isnan(db::to_double(row[3])))
-        optima.push_back({{"beta", db::to_double(row[3])},
-                          {"mismatch", std::max(db::to_double(row[4]), 1e-12)},
+      if (!std::isnan(db::to_double(row[4])))
+        optima.push_back({{"beta", db::to_double(row[4])},
+                          {"mismatch", std::max(db::to_double(row[5]), 1e-12)},
                           {"mass", label},
                           {"variant", variant}});
       // The objective along beta: every evaluation of runs whose only design variable is beta.
-      if (db::to_text(row[9]) != "area") continue;
+      if (db::to_text(row[10]) != "area") continue;
       const auto ev = db.query("SELECT x0, f FROM evaluations WHERE run_id = ?1 AND nx > 0 ORDER BY x0",
                                {std::get<std::int64_t>(row[0])});
       for (const auto& e : ev.rows)
@@ -116,7 +107,7 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
     // Histories of the first run per mass: reference, geometric, found.
     std::map<double, std::int64_t> first_run;
     for (const auto& row : runs.rows)
-      first_run.emplace(db::to_double(row[2]), std::get<std::int64_t>(row[0]));
+      first_run.emplace(db::to_double(row[3]), std::get<std::int64_t>(row[0]));
     json hist = json::array();
     bool reference_done = false;
     for (const auto& [mass, id] : first_run) {

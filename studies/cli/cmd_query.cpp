@@ -9,13 +9,14 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/kind.hpp"
 
 namespace beamride::cli {
 
 namespace {
 
 struct QueryOptions {
-  std::string db = "results.db", format = "table", study, sql;
+  std::string db = "results.db", format = "table", study, sql, describe;
   bool summary = false;
 };
 
@@ -47,6 +48,25 @@ void stream_into(const db::ReadOnlyDatabase& d, RowPrinter& p, const std::string
   d.stream(
       sql, params, [&](const std::vector<std::string>& columns) { p.columns(columns); },
       [&](std::vector<db::Value>& row) { p.row(row); });
+}
+
+// `metrics --describe KIND`: the metrics and series the kind declares, in its order.
+int describe_kind(const QueryOptions& o) {
+  const Format format = parse_format(o.format);
+  const studies::StudyKind* kind = studies::find_kind(o.describe);
+  if (!kind) {
+    std::string known;
+    for (const auto& n : studies::kind_names()) known += (known.empty() ? "" : ", ") + n;
+    throw studies::InputError(
+        "command line",
+        studies::InputIssue{"--describe", "a study kind (" + known + ")", "'" + o.describe + "'"});
+  }
+  RowPrinter printer(format, stdout_sink());
+  printer.columns({"name", "type", "unit", "description"});
+  for (const db::Quantity& q : kind->quantities().list())
+    printer.row({q.name, db::to_string(q.type), q.unit, q.description});
+  printer.finish();
+  return 0;
 }
 
 // A result already in memory (summaries: one row per variant).
@@ -96,14 +116,27 @@ void add_query_commands(CLI::App& app, Action& action) {
     auto* cmd =
         app.add_subcommand("metrics", "One row per run of a study: variant, matrix values, seed, metrics");
     add_common(cmd, *o);
-    cmd->add_option("--study", o->study, "study name")->required();
-    cmd->add_flag("--summary", o->summary, "n, mean, min and max of each metric per variant (complete runs)");
+    auto* study = cmd->add_option("--study", o->study, "study name");
+    auto* summary = cmd->add_flag("--summary", o->summary,
+                                  "n, mean, min and max of each metric per variant (complete runs)");
+    cmd->add_option(
+           "--describe", o->describe,
+           "the metrics and series a study kind records: name, type, unit, description (no database)")
+        ->excludes(study)
+        ->excludes(summary);
     cmd->callback([o, &action] {
-      action = printing(o, [o](const db::ReadOnlyDatabase& d, RowPrinter& p) {
-        // The summary is one row per variant; the table (one row per run, a column per metric) is built
-        // whole by metrics_table, then printed.
+      // The summary is one row per variant; the table (one row per run, a column per metric) is built
+      // whole by metrics_table, then printed.
+      auto table = printing(o, [o](const db::ReadOnlyDatabase& d, RowPrinter& p) {
         print_result(p, o->summary ? db::metrics_summary(d, o->study) : db::metrics_table(d, o->study));
       });
+      action = [o, table] {
+        if (!o->describe.empty()) return describe_kind(*o);
+        if (o->study.empty())
+          throw studies::InputError(
+              "command line", studies::InputIssue{"--study", "--study NAME or --describe KIND", "neither"});
+        return table();
+      };
     });
   }
   {

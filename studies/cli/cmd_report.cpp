@@ -9,6 +9,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/kind.hpp"
 
 namespace beamride::cli {
 
@@ -40,7 +41,10 @@ void add_report_command(CLI::App& app, Action& action) {
       const auto database = open_results_database(o->db);
       reports::Report report;
       try {
-        report = reports::build_report(*database, o->studies);
+        report = reports::build_report(*database, o->studies, [](const std::string& kind) {
+          const studies::StudyKind* k = studies::find_kind(kind);
+          return k ? &k->quantities() : nullptr;
+        });
       } catch (const std::invalid_argument& e) {
         throw studies::InputError(
             o->db, studies::InputIssue{"study", "the name of a study in the database", e.what()});

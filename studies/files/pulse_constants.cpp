@@ -5,6 +5,7 @@
 #include <map>
 
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 
@@ -16,14 +17,19 @@ PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string
   if (db::to_text(kind.rows[0][0]) != "single_pulse")
     throw InputError("command line", InputIssue{"--from-study", "a single_pulse study",
                                                 "'" + study + "' of kind " + db::to_text(kind.rows[0][0])});
-  const auto rows = db.query(
-      "SELECT m.run_id, m.name, m.value FROM metrics m JOIN runs r ON r.id = m.run_id JOIN studies st ON "
-      "st.id = "
-      "r.study_id WHERE st.name = ?1 AND r.status = 'complete' AND m.name IN ('energy_J', 'impulse_x_Ns', "
-      "'interaction_time_s', 'radius_ratio', 'reference_energy_J')",
-      {study});
+  // run_id, variant, seed, then these metrics (as single_pulse declares them)
+  const std::vector<std::string> names = {"energy_J", "impulse_x_Ns", "interaction_time_s", "radius_ratio",
+                                          "reference_energy_J"};
+  const db::Quantities& declared = find_kind("single_pulse")->quantities();
+  for (const auto& n : names)
+    if (!declared.find(db::Quantity::Type::number, n))
+      throw std::logic_error("single_pulse declares no metric '" + n + "'");
+  const auto rows = db::metric_columns(db, study, names);
   std::map<std::int64_t, std::map<std::string, double>> runs;
-  for (const auto& r : rows.rows) runs[std::get<std::int64_t>(r[0])][db::to_text(r[1])] = db::to_double(r[2]);
+  for (const auto& r : rows.rows)
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (!std::holds_alternative<std::nullptr_t>(r[3 + k]))
+        runs[std::get<std::int64_t>(r[0])][names[k]] = db::to_double(r[3 + k]);
   PulseConstants c;
   double sie = 0, see = 0, st = 0, ss = 0;
   c.kb_min = INFINITY, c.kb_max = -INFINITY;

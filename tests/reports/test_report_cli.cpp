@@ -24,6 +24,9 @@ TEST(ReportCli, FormatsAndAnUnknownStudy) {
   const std::string md = read_file(t.path / "r.md");
   EXPECT_NE(md.find("## Provenance"), std::string::npos);
   EXPECT_NE(md.find("Eqs. 23-24"), std::string::npos);
+  // The legend of the metrics: what the kind declares, with units.
+  EXPECT_NE(md.find(R"(What scaling\_theory records)"), std::string::npos);
+  EXPECT_NE(md.find(R"(| limit\_velocity\_mps | number | m/s |)"), std::string::npos);
   r = run_beamride({"report", "quickstart", "--db", "r.db", "--format", "csv", "-o", "r.csv"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(read_file(t.path / "r.csv").find("limit_velocity_mps"), std::string::npos);

@@ -21,6 +21,7 @@ using beamride::testing::read_file;
 using beamride::testing::run_beamride;
 using beamride::testing::spawn_beamride;
 using beamride::testing::sql_int;
+using beamride::testing::sql_rows;
 using beamride::testing::TempDir;
 using beamride::testing::wait_for_complete_runs;
 using beamride::testing::write_file;
@@ -32,6 +33,30 @@ namespace {
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
 
 }  // namespace
+
+// `metrics --describe KIND` lists what the kind declares; every metric a run records is in it.
+TEST(Cli, MetricsDescribeListsTheKindsDeclaredMetrics) {
+  TempDir t;
+  auto r = run_beamride({"metrics", "--describe", "scaling_theory", "--format", "json"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json declared = json::parse(r.out);
+  ASSERT_FALSE(declared.empty());
+  EXPECT_EQ(declared[0].at("name"), "mass_kg");
+  EXPECT_EQ(declared[0].at("type"), "number");
+  EXPECT_EQ(declared[0].at("unit"), "kg");
+  std::set<std::string> names;
+  for (const auto& d : declared) names.insert(d.at("name").get<std::string>());
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  for (const std::string& m : sql_rows(t.path / "r.db", "SELECT DISTINCT name FROM metrics"))
+    EXPECT_TRUE(names.count(m) || (m[0] == 'I' && names.count("I{xx|yy|zz}_kgm2"))) << m;
+  r = run_beamride({"metrics", "--describe", "scaling", "--db", "r.db"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--describe"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("scaling_theory"), std::string::npos) << r.err;  // the known kinds
+  r = run_beamride({"metrics", "--db", "r.db"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--study"), std::string::npos) << r.err;
+}
 
 TEST(Cli, QuickstartRunsQueriesAndResumes) {
   TempDir t;
