@@ -9,7 +9,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::cli {
 

@@ -5,7 +5,7 @@
 #include <map>
 
 #include "studies/files/input_error.hpp"
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 

@@ -13,6 +13,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
 #include "studies/files/memory.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 
@@ -149,6 +150,12 @@ std::string sha256_hex(const std::string& bytes) {
     out += hex[digest[i] & 15];
   }
   return out;
+}
+
+std::string cache_key(const std::string& kind, const nlohmann::json& inputs,
+                      const std::string& code_version) {
+  const nlohmann::json canonical = {{"kind", kind}, {"inputs", inputs}, {"code_version", code_version}};
+  return sha256_hex(canonical.dump());
 }
 
 std::string make_run_key(const std::string& kind, const std::string& variant, const json& params,

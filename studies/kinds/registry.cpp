@@ -2,7 +2,7 @@
 #include <map>
 #include <memory>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 
@@ -35,10 +35,6 @@ const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
   return registry;
 }
 }  // namespace
-
-nlohmann::json StudyKind::run_task(const nlohmann::json&, unsigned, const std::function<bool()>&) const {
-  throw std::logic_error("study kind " + name() + " runs no tasks");
-}
 
 const StudyKind* find_kind(const std::string& name) {
   auto it = kinds().find(name);

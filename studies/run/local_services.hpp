@@ -1,4 +1,4 @@
-// The runner's services for expensive evaluations on one machine (studies/kinds/evaluation_services.hpp):
+// The runner's services for expensive evaluations on one machine (studies/contract/evaluation_services.hpp):
 // the evaluation cache over the single DB writer, with the claims that keep concurrent runs from
 // computing the same key twice, and a pool of threads for a kind's tasks.
 #pragma once
@@ -10,7 +10,7 @@
 #include <string>
 
 #include "db/writer.hpp"
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 

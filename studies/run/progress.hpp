@@ -5,7 +5,7 @@
 #include <mutex>
 #include <string>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 

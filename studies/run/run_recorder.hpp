@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "db/writer.hpp"
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 

@@ -8,7 +8,7 @@
 
 #include "db/writer.hpp"
 #include "studies/files/study.hpp"
-#include "studies/kinds/evaluation_services.hpp"
+#include "studies/contract/evaluation_services.hpp"
 #include "studies/run/progress.hpp"
 
 namespace beamride::studies {

@@ -5,7 +5,7 @@
 #include <atomic>
 
 #include "db/quantities.hpp"
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 #include "studies/run/run_recorder.hpp"
 
 using namespace beamride;

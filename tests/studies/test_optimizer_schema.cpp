@@ -6,8 +6,9 @@
 #include "optimizers/nlopt_adapter.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/test_functions.hpp"
+#include "studies/contract/kind.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
-#include "studies/kinds/kind.hpp"
 
 using namespace beamride;
 using nlohmann::json;

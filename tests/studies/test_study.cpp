@@ -8,12 +8,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "studies/contract/evaluation_services.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/study.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/kinds/datamap/map_study.hpp"
-#include "studies/kinds/evaluation_services.hpp"
 
 using namespace beamride::studies;
 using nlohmann::json;

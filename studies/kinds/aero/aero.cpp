@@ -10,9 +10,10 @@
 
 #include <memory>
 
+#include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/kinds/aero/aero_case.hpp"
-#include "studies/kinds/kind.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"  // for_each_pulse_number
 
 namespace beamride::studies {

@@ -9,9 +9,9 @@
 
 #include <memory>
 
+#include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/kinds/datamap/map_study.hpp"
-#include "studies/kinds/kind.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
 namespace beamride::studies {

@@ -6,11 +6,12 @@
 #include <cmath>
 #include <memory>
 
+#include "studies/contract/kind.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/kinds/evaluation_row.hpp"
 #include "studies/kinds/flight/flight_case.hpp"
-#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 

@@ -6,7 +6,8 @@
 #include <memory>
 #include <numbers>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/kinds/optics/optics_case.hpp"
 
 namespace beamride::studies {

@@ -5,11 +5,12 @@
 
 #include "core/impulse/ray_impulse.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/files/vehicle_geometry.hpp"
-#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 

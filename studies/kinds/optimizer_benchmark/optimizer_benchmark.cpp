@@ -8,10 +8,11 @@
 #include "optimizers/evaluator.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/test_functions.hpp"
+#include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/kinds/evaluation_row.hpp"
-#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 

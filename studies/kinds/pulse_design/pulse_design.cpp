@@ -20,11 +20,12 @@
 
 #include "core/coupling/pulse.hpp"
 #include "optimizers/registry.hpp"
+#include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/study.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/kinds/evaluation_row.hpp"
-#include "studies/kinds/kind.hpp"
 #include "studies/kinds/pulse_design/design_evaluator.hpp"
 #include "studies/kinds/pulse_design/design_space.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"

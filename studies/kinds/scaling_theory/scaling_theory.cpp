@@ -3,8 +3,9 @@
 #include <memory>
 
 #include "core/vehicle/scaling.hpp"
+#include "studies/contract/kind.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/vehicle_file.hpp"
-#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 

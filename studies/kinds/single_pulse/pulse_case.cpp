@@ -9,13 +9,14 @@
 #include "core/dynamics/atmosphere.hpp"
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "studies/contract/kind.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/files/vehicle_geometry.hpp"
 #include "studies/kinds/flow_block.hpp"
-#include "studies/kinds/kind.hpp"
 
 namespace beamride::studies {
 

@@ -6,7 +6,8 @@
 // force, moment, velocity and rate histories against time.
 #include <memory>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
 namespace beamride::studies {

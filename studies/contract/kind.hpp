@@ -14,8 +14,7 @@
 
 #include "db/quantities.hpp"
 #include "db/records.hpp"
-#include "studies/files/schemas.hpp"  // embedded_schema, for schema()
-#include "studies/kinds/evaluation_services.hpp"
+#include "studies/contract/evaluation_services.hpp"
 
 namespace beamride::studies {
 
@@ -99,7 +98,7 @@ inline db::Quantity series(std::string name, std::string unit, std::string descr
 }
 }  // namespace declare
 
-// The registry of kinds (studies/kinds/registry.cpp lists them).
+// The registry of kinds (the table in studies/kinds/registry.cpp).
 const StudyKind* find_kind(const std::string& name);
 std::vector<std::string> kind_names();
 
