@@ -1,29 +1,26 @@
-// The report sections each study kind contributes. A new kind is one file in reports/kinds/
-// and one line here.
+// The report sections of the study kinds of the table studies/contract/kinds.def: each kind whose
+// line says `sections` defines <kind>_sections in reports/kinds/<kind>.cpp.
 #include "reports/report.hpp"
 
 namespace beamride::reports {
 
-void scaling_theory_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void optimizer_benchmark_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void optics_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void flight_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void reference_area_scaling_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void pulse_design_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void single_pulse_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
-void aero_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
+#define BEAMRIDE_SECTIONS_sections(name) \
+  void name##_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
+#define BEAMRIDE_SECTIONS_none(name)
+#define BEAMRIDE_KIND(name, report) BEAMRIDE_SECTIONS_##report(name)
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
 
 const std::map<std::string, SectionBuilder>& section_builders() {
-  static const std::map<std::string, SectionBuilder> builders = {
-      {"scaling_theory", scaling_theory_sections},
-      {"optimizer_benchmark", optimizer_benchmark_sections},
-      {"optics", optics_sections},
-      {"flight", flight_sections},
-      {"reference_area_scaling", reference_area_scaling_sections},
-      {"pulse_design", pulse_design_sections},
-      {"single_pulse", single_pulse_sections},
-      {"aero", aero_sections},
-  };
+  static const std::map<std::string, SectionBuilder> builders = [] {
+    std::map<std::string, SectionBuilder> m;
+#undef BEAMRIDE_SECTIONS_sections
+#define BEAMRIDE_SECTIONS_sections(name) m.emplace(#name, name##_sections);
+#define BEAMRIDE_KIND(name, report) BEAMRIDE_SECTIONS_##report(name)
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
+    return m;
+  }();
   return builders;
 }
 

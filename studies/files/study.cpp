@@ -23,8 +23,6 @@ using nlohmann::json;
 
 namespace {
 
-const std::set<std::string> kCommonFields = {"name", "kind", "description", "matrix", "variants", "seeds"};
-
 // Validates one kind parameter (top level, a matrix value or a variant field) against the
 // kind's schema for that property.
 void check_param(const json& kind_schema, const std::string& key, const json& value, const std::string& path,
@@ -139,6 +137,11 @@ void check_size(const json& base, const json& variants, const json& matrix, std:
 
 }  // namespace
 
+bool is_common_field(const std::string& key) {
+  static const std::set<std::string> common = {"name", "kind", "description", "matrix", "variants", "seeds"};
+  return common.count(key) > 0;
+}
+
 std::string sha256_hex(const std::string& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
@@ -193,7 +196,7 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
   // Top-level kind parameters.
   json base = json::object();
   for (const auto& [key, value] : doc.items()) {
-    if (kCommonFields.count(key)) continue;
+    if (is_common_field(key)) continue;
     check_param(ks, key, value, "/" + key, issues);
     base[key] = value;
   }

@@ -39,6 +39,10 @@ Study load_study(const std::string& path, const StudyLimits& limits = {});
 Study parse_study(const nlohmann::json& doc, const std::string& source, const std::string& file_sha256,
                   const StudyLimits& limits = {});
 
+// The fields of files/study.schema.json that every study has (name, kind, description, matrix,
+// variants, seeds); the others are the kind's parameters.
+bool is_common_field(const std::string& key);
+
 std::string sha256_hex(const std::string& bytes);
 // run_key = sha256 of the canonical JSON of {kind, variant, params, seed}, first 32 hex digits.
 std::string make_run_key(const std::string& kind, const std::string& variant, const nlohmann::json& params,

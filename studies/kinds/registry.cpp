@@ -1,4 +1,4 @@
-// The registry of study kinds. A new kind is one folder studies/kinds/<kind>/ and one line here.
+// The registry of study kinds: every kind of the table studies/contract/kinds.def.
 #include <map>
 #include <memory>
 
@@ -6,30 +6,18 @@
 
 namespace beamride::studies {
 
-std::unique_ptr<StudyKind> make_scaling_theory_kind();
-std::unique_ptr<StudyKind> make_optimizer_benchmark_kind();
-std::unique_ptr<StudyKind> make_optics_kind();
-std::unique_ptr<StudyKind> make_flight_kind();
-std::unique_ptr<StudyKind> make_reference_area_scaling_kind();
-std::unique_ptr<StudyKind> make_single_pulse_kind();
-std::unique_ptr<StudyKind> make_datamap_kind();
-std::unique_ptr<StudyKind> make_pulse_design_kind();
-std::unique_ptr<StudyKind> make_aero_kind();
+#define BEAMRIDE_KIND(name, report) std::unique_ptr<StudyKind> make_##name##_kind();
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
 
 namespace {
 const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
   static const auto registry = [] {
     std::map<std::string, std::unique_ptr<StudyKind>> m;
     auto add = [&](std::unique_ptr<StudyKind> k) { m.emplace(k->name(), std::move(k)); };
-    add(make_scaling_theory_kind());
-    add(make_optimizer_benchmark_kind());
-    add(make_optics_kind());
-    add(make_flight_kind());
-    add(make_reference_area_scaling_kind());
-    add(make_single_pulse_kind());
-    add(make_datamap_kind());
-    add(make_pulse_design_kind());
-    add(make_aero_kind());
+#define BEAMRIDE_KIND(name, report) add(make_##name##_kind());
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
     return m;
   }();
   return registry;

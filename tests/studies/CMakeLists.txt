@@ -1,7 +1,7 @@
 # Study files, expansion and run keys; the generated optimizer schema against the parsing; hostile
 # input at the parsers; the CLI end to end (build/beamride; reports in tests/reports); MPI runs.
 beamride_add_test(test_study SOURCES test_study.cpp test_optimizer_schema.cpp test_kind_contract.cpp
-  LIBS beamride_studies LABELS unit)
+  LIBS beamride_studies beamride_reports LABELS unit)
 beamride_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_cli SOURCES test_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)

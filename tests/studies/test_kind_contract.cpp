@@ -5,6 +5,7 @@
 #include <atomic>
 
 #include "db/quantities.hpp"
+#include "reports/report.hpp"
 #include "studies/contract/kind.hpp"
 #include "studies/run/run_recorder.hpp"
 
@@ -119,4 +120,14 @@ TEST(KindContract, EveryKindDeclaresItsQuantities) {
   const db::Quantities& pulse = find_kind("single_pulse")->quantities();
   for (const char* n : {"dU_x_mps", "dU_y_mps", "dU_z_mps", "grid_z", "map_dOmega_y_radps", "q_radps"})
     EXPECT_TRUE(pulse.find(db::Quantity::Type::number, n) || pulse.find(db::Quantity::Type::series, n)) << n;
+}
+
+// One table (studies/contract/kinds.def) gives the kinds and their report sections: every section
+// builder is a kind's, and every kind but datamap (whose nodes are single pulses) has sections.
+TEST(KindContract, TheKindTableGivesKindsAndTheirReportSections) {
+  const auto& sections = reports::section_builders();
+  for (const auto& [kind, _] : sections) EXPECT_NE(find_kind(kind), nullptr) << kind;
+  for (const std::string& kind : kind_names())
+    EXPECT_EQ(sections.count(kind), kind == "datamap" ? 0u : 1u) << kind;
+  EXPECT_EQ(kind_names().size(), 9u);
 }

@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <numbers>
-#include <set>
 
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
+#include "studies/files/study.hpp"
 
 namespace beamride::studies {
 
@@ -57,10 +57,9 @@ MapStudy map_study_from_params(const json& params, const std::string& source) {
 }
 
 json map_params_of_variant(const json& definition, const std::string& variant) {
-  static const std::set<std::string> common = {"name", "kind", "description", "matrix", "variants", "seeds"};
   json p = json::object();
   for (const auto& [k, v] : definition.items())
-    if (!common.count(k)) p[k] = v;
+    if (!is_common_field(k)) p[k] = v;
   for (const auto& v : definition.value("variants", json::array()))
     if (v.value("name", "") == variant)
       for (const auto& [k, x] : v.items())
