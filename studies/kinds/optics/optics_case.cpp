@@ -6,6 +6,7 @@
 #include "core/impulse/ray_impulse.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
@@ -14,29 +15,44 @@
 
 namespace beamride::studies {
 
-OpticsCase optics_case_from_params(const nlohmann::json& p, const std::string& source) {
-  const auto shared = shared_vehicle_parameter(p);
+OpticsParams OpticsParams::from_json(const nlohmann::json& p) {
+  OpticsParams r;
+  read(p, "mass_kg", r.mass_kg);
+  read(p, "offset_y_m", r.offset_y_m);
+  read(p, "offset_z_m", r.offset_z_m);
+  read(p, "tilt_deg", r.tilt_deg);
+  read(p, "beam_profile", r.beam_profile);
+  read(p, "beam_radius_m", r.beam_radius_m);
+  read(p, "rings", r.rings);
+  read(p, "azimuths", r.azimuths);
+  read(p, "impulse", r.impulse);
+  read(p, "distance_exponent", r.distance_exponent);
+  return r;
+}
+
+OpticsCase optics_case_from_params(const nlohmann::json& params, const std::string& source) {
+  const OpticsParams p = OpticsParams::from_json(params);
+  const auto shared = shared_vehicle_parameter(params);
   const VehicleFile& file = *shared;
   OpticsCase c;
   c.vehicle = file.vehicle;
   c.geometry = load_geometry(file);
-  if (p.contains("mass_kg")) {
-    c.vehicle = vehicle::scaled_vehicle(file.vehicle, p.at("mass_kg").get<double>(), file.vehicle.scaling);
+  if (p.mass_kg) {
+    c.vehicle = vehicle::scaled_vehicle(file.vehicle, *p.mass_kg, file.vehicle.scaling);
     c.geometry = load_geometry(file, c.vehicle.reference_radius_m);
   }
-  if (p.contains("beam_profile"))
+  if (p.beam_profile)
     c.vehicle.beam.profile =
-        p.at("beam_profile") == "gaussian" ? vehicle::BeamProfile::gaussian : vehicle::BeamProfile::uniform;
-  if (p.contains("beam_radius_m")) c.vehicle.beam.radius_m = p.at("beam_radius_m").get<double>();
-  c.placement = {p.value("offset_y_m", 0.0), p.value("offset_z_m", 0.0),
-                 p.value("tilt_deg", 0.0) * std::numbers::pi / 180.0};
-  c.trace.pattern = {p.value("rings", 48), p.value("azimuths", 64)};
+        *p.beam_profile == "gaussian" ? vehicle::BeamProfile::gaussian : vehicle::BeamProfile::uniform;
+  if (p.beam_radius_m) c.vehicle.beam.radius_m = *p.beam_radius_m;
+  c.placement = {p.offset_y_m, p.offset_z_m, p.tilt_deg * std::numbers::pi / 180.0};
+  c.trace.pattern = {p.rings, p.azimuths};
   if (c.trace.pattern.azimuths % 2 != 0)
     throw InputError(source, InputIssue{"/azimuths", "an even number of rays per ring",
                                         std::to_string(c.trace.pattern.azimuths)});
   c.trace.absorption = c.vehicle.pulse.absorption;
-  c.impulse = p.value("impulse", true);
-  c.distance_exponent = p.value("distance_exponent", 0.5);
+  c.impulse = p.impulse;
+  c.distance_exponent = p.distance_exponent;
   return c;
 }
 

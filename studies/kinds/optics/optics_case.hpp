@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <optional>
+#include <string>
 
 #include "core/impulse/datamap.hpp"
 #include "core/optics/ray_tracer.hpp"
@@ -13,6 +14,19 @@
 #include "core/vehicle/vehicle.hpp"
 
 namespace beamride::studies {
+
+// The parameters of optics.schema.json, each default the schema's (the vehicle is read by
+// shared_vehicle_parameter).
+struct OpticsParams {
+  std::optional<double> mass_kg;  // scale the vehicle to this mass
+  double offset_y_m = 0, offset_z_m = 0, tilt_deg = 0;
+  std::optional<std::string> beam_profile;  // overrides the vehicle file's
+  std::optional<double> beam_radius_m;
+  int rings = 48, azimuths = 64;
+  bool impulse = true;
+  double distance_exponent = 0.5;
+  static OpticsParams from_json(const nlohmann::json& params);
+};
 
 struct OpticsCase {
   vehicle::Vehicle vehicle;

@@ -1,15 +1,33 @@
 // Study kind `scaling_theory`: the scaling laws of Section III (Eqs. 14–37) evaluated for one
 // mass per run; every scaled quantity is a metric.
 #include <memory>
+#include <optional>
 
 #include "core/vehicle/scaling.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/vehicle_file.hpp"
 
 namespace beamride::studies {
 
 namespace {
+
+// The parameters of scaling_theory.schema.json (the vehicle is read by shared_vehicle_parameter);
+// an absent exponent is the vehicle file's.
+struct Params {
+  double mass_kg = 0;
+  std::optional<double> length_exponent, area_exponent, inertia_exponent, energy_exponent;
+  static Params from_json(const nlohmann::json& p) {
+    Params r;
+    read(p, "mass_kg", r.mass_kg);
+    read(p, "length_exponent", r.length_exponent);
+    read(p, "area_exponent", r.area_exponent);
+    read(p, "inertia_exponent", r.inertia_exponent);
+    read(p, "energy_exponent", r.energy_exponent);
+    return r;
+  }
+};
 
 class ScalingTheoryKind final : public StudyKind {
  public:
@@ -40,12 +58,13 @@ class ScalingTheoryKind final : public StudyKind {
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
     const auto file = shared_vehicle_parameter(spec.params);
+    const Params p = Params::from_json(spec.params);
     vehicle::ScalingExponents e = file->vehicle.scaling;
-    e.length = spec.params.value("length_exponent", e.length);
-    e.area = spec.params.value("area_exponent", e.area);
-    e.inertia = spec.params.value("inertia_exponent", e.inertia);
-    e.energy = spec.params.value("energy_exponent", e.energy);
-    const auto s = vehicle::scale(file->vehicle, spec.params.at("mass_kg").get<double>(), e);
+    e.length = p.length_exponent.value_or(e.length);
+    e.area = p.area_exponent.value_or(e.area);
+    e.inertia = p.inertia_exponent.value_or(e.inertia);
+    e.energy = p.energy_exponent.value_or(e.energy);
+    const auto s = vehicle::scale(file->vehicle, p.mass_kg, e);
     rec.metric("mass_kg", s.mass_kg);
     rec.metric("mass_ratio", s.mass_ratio);
     rec.metric("radius_m", s.radius_m);
