@@ -4,11 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "optimizers/evaluator.hpp"
 #include "optimizers/registry.hpp"
 #include "optimizers/test_functions.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
@@ -20,48 +23,78 @@ namespace {
 
 using nlohmann::json;
 
+// The parameters of optimizer_benchmark.schema.json, each default the schema's.
+struct Params {
+  std::string function;
+  std::size_t dimension = 0;
+  std::optional<opt::Vector> start;  // default: uniform in the bounds, from the seed
+  std::optional<json> lower, upper;  // a number or one per variable; default the function's
+  json optimizer;                    // the optimizer spec
+  std::optional<double> target;      // default: f* + target_gap
+  double target_gap = 1e-4;
+  bool stop_at_target = false;
+  double constraint_tol = 1e-6;
+  bool analytic_gradient = false;
+  static Params from_json(const json& p) {
+    Params r;
+    read(p, "function", r.function);
+    read(p, "dimension", r.dimension);
+    read(p, "start", r.start);
+    read(p, "lower", r.lower);
+    read(p, "upper", r.upper);
+    read(p, "optimizer", r.optimizer);
+    read(p, "target", r.target);
+    read(p, "target_gap", r.target_gap);
+    read(p, "stop_at_target", r.stop_at_target);
+    read(p, "constraint_tol", r.constraint_tol);
+    read(p, "analytic_gradient", r.analytic_gradient);
+    return r;
+  }
+};
+
 struct Setup {
+  Params params;
   opt::TestFunction function;
   opt::Problem problem;
   double target = 0;
 };
 
-opt::Vector bound(const json& params, const char* key, const opt::Vector& def, std::size_t n) {
-  if (!params.contains(key)) return def;
-  const json& v = params.at(key);
-  if (v.is_number()) return opt::Vector(n, v.get<double>());
-  if (v.size() != n)
+opt::Vector bound(const std::optional<json>& v, const char* key, const opt::Vector& def, std::size_t n) {
+  if (!v) return def;
+  if (v->is_number()) return opt::Vector(n, v->get<double>());
+  if (v->size() != n)
     throw InputError("study",
                      InputIssue{std::string("/") + key, std::to_string(n) + " values (one per dimension)",
-                                std::to_string(v.size()) + " values"});
-  return v.get<opt::Vector>();
+                                std::to_string(v->size()) + " values"});
+  return v->get<opt::Vector>();
 }
 
 Setup setup(const RunSpec& spec) {
-  const json& p = spec.params;
-  const auto n = p.at("dimension").get<std::size_t>();
   Setup s;
+  s.params = Params::from_json(spec.params);
+  const Params& p = s.params;
+  const std::size_t n = p.dimension;
   try {
-    s.function = opt::make_test_function(p.at("function").get<std::string>(), n);
+    s.function = opt::make_test_function(p.function, n);
   } catch (const std::invalid_argument& e) {
     throw InputError("study", InputIssue{"/dimension", "a dimension the function takes", e.what()});
   }
-  s.problem = s.function.problem(p.value("analytic_gradient", false));
+  s.problem = s.function.problem(p.analytic_gradient);
   // Cheap objectives: evaluating children in parallel costs more than it saves, and the
   // executor already runs runs in parallel.
   s.problem.thread_safe = false;
-  s.problem.constraint_tol = p.value("constraint_tol", 1e-6);
-  s.problem.lower = bound(p, "lower", s.function.lower, n);
-  s.problem.upper = bound(p, "upper", s.function.upper, n);
+  s.problem.constraint_tol = p.constraint_tol;
+  s.problem.lower = bound(p.lower, "lower", s.function.lower, n);
+  s.problem.upper = bound(p.upper, "upper", s.function.upper, n);
   for (std::size_t i = 0; i < n; ++i)
     if (!(s.problem.lower[i] < s.problem.upper[i]))
       throw InputError("study",
                        InputIssue{"/upper", "upper bounds above the lower bounds",
                                   "upper[" + std::to_string(i) + "] <= lower[" + std::to_string(i) + "]"});
-  if (p.contains("start") && p.at("start").size() != n)
+  if (p.start && p.start->size() != n)
     throw InputError("study", InputIssue{"/start", std::to_string(n) + " values (one per dimension)",
-                                         std::to_string(p.at("start").size()) + " values"});
-  s.target = p.value("target", s.function.f_opt + p.value("target_gap", 1e-4));
+                                         std::to_string(p.start->size()) + " values"});
+  s.target = p.target.value_or(s.function.f_opt + p.target_gap);
   return s;
 }
 
@@ -92,9 +125,9 @@ class OptimizerBenchmarkKind final : public StudyKind {
   const json& schema() const override { return embedded_schema("optimizer_benchmark.schema.json"); }
 
   void check(const RunSpec& spec) const override {
-    setup(spec);
+    const Setup s = setup(spec);
     try {
-      opt::check_optimizer_spec(spec.params.at("optimizer"), "/optimizer");
+      opt::check_optimizer_spec(s.params.optimizer, "/optimizer");
     } catch (const opt::SpecError& e) {
       throw InputError("study", InputIssue{e.path, e.expected, e.found});
     }
@@ -104,11 +137,11 @@ class OptimizerBenchmarkKind final : public StudyKind {
     const Setup s = setup(spec);
     std::unique_ptr<opt::Optimizer> optimizer;
     try {
-      optimizer = opt::make_optimizer(spec.params.at("optimizer"), "/optimizer");
+      optimizer = opt::make_optimizer(s.params.optimizer, "/optimizer");
     } catch (const opt::SpecError& e) {
       throw InputError("study", InputIssue{e.path, e.expected, e.found});
     }
-    if (spec.params.value("stop_at_target", false)) {
+    if (s.params.stop_at_target) {
       opt::Budget b = optimizer->budget();
       b.target = std::min(b.target == -INFINITY ? s.target : b.target, s.target);
       optimizer->set_budget(b);
@@ -116,8 +149,8 @@ class OptimizerBenchmarkKind final : public StudyKind {
 
     opt::Rng rng(spec.seed);
     opt::Vector start;
-    if (spec.params.contains("start")) {
-      start = spec.params.at("start").get<opt::Vector>();
+    if (s.params.start) {
+      start = *s.params.start;
     } else {
       start.resize(s.problem.dimension);
       for (std::size_t i = 0; i < start.size(); ++i)
