@@ -7,11 +7,14 @@
 // recorded; the histories of the reference, of geometric scaling and of the found law are series.
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "core/flight/equivalence.hpp"
 #include "optimizers/registry.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
@@ -25,30 +28,74 @@ using nlohmann::json;
 
 const char* const exponent_names[] = {"length", "area", "inertia", "energy"};
 
+// The parameters of reference_area_scaling.schema.json, each default the schema's (the vehicle and
+// the map are read by load_vehicle_parameter and load_map_parameter).
+struct Params {
+  struct Range {
+    double lower = 0, upper = 0;
+    int points = 21;  // mode sweep
+    json source;      // as written, for messages
+  };
+  double mass_kg = 0;
+  std::string mode = "optimize";
+  std::map<std::string, Range> design;  // by exponent name
+  json scaling = json::object();        // the exponents not varied
+  json optimizer = {{"kind", "ga"}};
+  json controller = {{"kind", "tracking"}};
+  int pulses = 200;
+  json flight = json::object();  // initial_offset_m, initial_tilt_deg, decay, integrator: as given
+  flight::EquivalenceScales scales;
+  static Params from_json(const json& p) {
+    Params r;
+    read(p, "mass_kg", r.mass_kg);
+    read(p, "mode", r.mode);
+    for (const auto& [name, range] : p.at("design").items()) {
+      Range g;
+      read(range, "lower", g.lower);
+      read(range, "upper", g.upper);
+      read(range, "points", g.points);
+      g.source = range;
+      r.design.emplace(name, std::move(g));
+    }
+    read(p, "scaling", r.scaling);
+    read(p, "optimizer", r.optimizer);
+    read(p, "controller", r.controller);
+    read(p, "pulses", r.pulses);
+    for (const char* k : {"initial_offset_m", "initial_tilt_deg", "decay", "integrator"})
+      if (auto it = p.find(k); it != p.end()) r.flight[k] = *it;
+    const json scales = p.value("scales", json::object());
+    read(scales, "altitude_m", r.scales.altitude_m);
+    read(scales, "velocity_mps", r.scales.velocity_mps);
+    read(scales, "lateral_per_radius", r.scales.lateral_per_radius);
+    read(scales, "angle_rad", r.scales.angle_rad);
+    read(scales, "missing_pulse", r.scales.missing_pulse);
+    return r;
+  }
+};
+
 struct Design {
   std::vector<std::string> names;  // in the order of exponent_names
   opt::Vector lower, upper;
   std::vector<int> points;
 };
 
-Design design_of(const json& p) {
+Design design_of(const Params& p) {
   Design d;
-  const json& des = p.at("design");
   for (const char* n : exponent_names) {
-    if (!des.contains(n)) continue;
-    const json& r = des.at(n);
-    const double lo = r.at("lower").get<double>(), hi = r.at("upper").get<double>();
-    if (!(lo < hi))
-      throw InputError("study",
-                       InputIssue{std::string("/design/") + n + "/upper", "a bound above lower", r.dump()});
+    const auto it = p.design.find(n);
+    if (it == p.design.end()) continue;
+    const Params::Range& r = it->second;
+    if (!(r.lower < r.upper))
+      throw InputError("study", InputIssue{std::string("/design/") + n + "/upper", "a bound above lower",
+                                           r.source.dump()});
     d.names.emplace_back(n);
-    d.lower.push_back(lo);
-    d.upper.push_back(hi);
-    d.points.push_back(r.value("points", 21));
+    d.lower.push_back(r.lower);
+    d.upper.push_back(r.upper);
+    d.points.push_back(r.points);
   }
   if (d.names.empty())
     throw InputError("study", InputIssue{"/design", "at least one exponent (area, …)", "none"});
-  if (p.value("mode", "optimize") == "sweep" && d.names.size() > 2)
+  if (p.mode == "sweep" && d.names.size() > 2)
     throw InputError(
         "study", InputIssue{"/design", "one or two exponents in sweep mode", std::to_string(d.names.size())});
   return d;
@@ -58,21 +105,16 @@ Design design_of(const json& p) {
 class Objective {
  public:
   explicit Objective(const json& p)
-      : params_(p), file_(load_vehicle_parameter(p)), map_(load_map_parameter(p)), design_(design_of(p)) {
-    if (p.contains("scales")) {
-      const json& s = p.at("scales");
-      scales_.altitude_m = s.value("altitude_m", scales_.altitude_m);
-      scales_.velocity_mps = s.value("velocity_mps", scales_.velocity_mps);
-      scales_.lateral_per_radius = s.value("lateral_per_radius", scales_.lateral_per_radius);
-      scales_.angle_rad = s.value("angle_rad", scales_.angle_rad);
-      scales_.missing_pulse = s.value("missing_pulse", scales_.missing_pulse);
-    }
+      : params_(Params::from_json(p)),
+        file_(load_vehicle_parameter(p)),
+        map_(load_map_parameter(p)),
+        design_(design_of(params_)),
+        scales_(params_.scales) {
     base_ = {{"length", file_.vehicle.scaling.length},
              {"area", file_.vehicle.scaling.area},
              {"inertia", file_.vehicle.scaling.inertia},
              {"energy", file_.vehicle.scaling.energy}};
-    if (p.contains("scaling"))
-      for (const auto& [k, v] : p.at("scaling").items()) base_[k] = v;
+    for (const auto& [k, v] : params_.scaling.items()) base_[k] = v;
     reference_ = fly(file_.vehicle.mass_kg, base_);
   }
 
@@ -96,12 +138,11 @@ class Objective {
     json p = json::object();
     p["mass_kg"] = mass_kg;
     p["scaling"] = exponents;
-    for (const char* k : {"initial_offset_m", "initial_tilt_deg", "decay", "integrator"})
-      if (params_.contains(k)) p[k] = params_.at(k);
+    for (const auto& [k, v] : params_.flight.items()) p[k] = v;
     p["scale_offsets"] = true;
-    const json controller = params_.value("controller", json{{"kind", "tracking"}});
+    const json& controller = params_.controller;
     p["controller"] = controller;
-    p["stop"] = {{"duration_s", 1e9}, {"max_pulses", params_.value("pulses", 200)}};
+    p["stop"] = {{"duration_s", 1e9}, {"max_pulses", params_.pulses}};
     FlightCase c = make_flight_case(p, file_, map_);
     opt::Rng unused(0);
     const auto ctl = make_controller(controller, c, unused);
@@ -115,14 +156,17 @@ class Objective {
   }
 
   flight::Mismatch evaluate(const opt::Vector& x, flight::EquivalentHistory* history = nullptr) const {
-    flight::EquivalentHistory h = fly(params_.at("mass_kg").get<double>(), exponents(x));
+    flight::EquivalentHistory h = fly(params_.mass_kg, exponents(x));
     const flight::Mismatch m = flight::mismatch(h, reference_, scales_);
     if (history) *history = std::move(h);
     return m;
   }
 
+ public:
+  const Params& params() const { return params_; }
+
  private:
-  json params_;
+  Params params_;
   VehicleFile file_;
   impulse::DataMap map_;
   Design design_;
@@ -171,10 +215,11 @@ class ReferenceAreaScalingKind final : public StudyKind {
   const json& schema() const override { return embedded_schema("reference_area_scaling.schema.json"); }
 
   void check(const RunSpec& spec) const override {
-    design_of(spec.params);  // the vehicle and map files are checked by the study loader
-    if (spec.params.value("mode", "optimize") == "optimize") {
+    const Params p = Params::from_json(spec.params);
+    design_of(p);  // the vehicle and map files are checked by the study loader
+    if (p.mode == "optimize") {
       try {
-        opt::check_optimizer_spec(spec.params.value("optimizer", json{{"kind", "ga"}}), "/optimizer");
+        opt::check_optimizer_spec(p.optimizer, "/optimizer");
       } catch (const opt::SpecError& e) {
         throw InputError("study", InputIssue{e.path, e.expected, e.found});
       }
@@ -183,8 +228,8 @@ class ReferenceAreaScalingKind final : public StudyKind {
 
   void execute(const RunSpec& spec, Recorder& rec) const override {
     const auto wall0 = std::chrono::steady_clock::now();
-    const json& p = spec.params;
-    const Objective objective(p);
+    const Objective objective(spec.params);
+    const Params& p = objective.params();
     const Design& d = objective.design();
     std::int64_t seq = 0;
     double best_f = INFINITY;
@@ -208,7 +253,7 @@ class ReferenceAreaScalingKind final : public StudyKind {
     };
 
     std::string status = "complete";
-    if (p.value("mode", "optimize") == "sweep") {
+    if (p.mode == "sweep") {
       const int n0 = d.points[0], n1 = d.names.size() > 1 ? d.points[1] : 1;
       for (int i = 0; i < n0; ++i)
         for (int j = 0; j < n1; ++j) {
@@ -222,7 +267,7 @@ class ReferenceAreaScalingKind final : public StudyKind {
     } else {
       std::unique_ptr<opt::Optimizer> optimizer;
       try {
-        optimizer = opt::make_optimizer(p.value("optimizer", json{{"kind", "ga"}}), "/optimizer");
+        optimizer = opt::make_optimizer(p.optimizer, "/optimizer");
       } catch (const opt::SpecError& e) {
         throw InputError("study", InputIssue{e.path, e.expected, e.found});
       }
@@ -283,7 +328,7 @@ class ReferenceAreaScalingKind final : public StudyKind {
         analytic[i] = std::clamp(1.0, d.lower[i], d.upper[i]);
         rec.metric("mismatch_analytic", objective.evaluate(analytic).total);
       }
-    rec.metric("mass_kg", p.at("mass_kg").get<double>());
+    rec.metric("mass_kg", p.mass_kg);
     rec.metric("evaluations", static_cast<double>(seq));
     rec.metric("pulses", static_cast<double>(objective.reference().size()));
     record_history(rec, "reference", objective.reference());
