@@ -4,6 +4,7 @@
 
 #include <numbers>
 
+#include "studies/contract/params.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/study.hpp"
@@ -16,8 +17,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::vector<double> strictly_increasing(const json& axes, const char* name, const std::string& source) {
-  const std::vector<double> v = axes.at(name).get<std::vector<double>>();
+std::vector<double> strictly_increasing(const std::vector<double>& v, const char* name,
+                                        const std::string& source) {
   for (std::size_t i = 1; i < v.size(); ++i)
     if (!(v[i] > v[i - 1]))
       throw InputError(source, InputIssue{fmt::format("/axes/{}/{}", name, i),
@@ -28,18 +29,31 @@ std::vector<double> strictly_increasing(const json& axes, const char* name, cons
 
 }  // namespace
 
-MapStudy map_study_from_params(const json& params, const std::string& source) {
-  MapStudy m;
+MapParams MapParams::from_json(const json& params) {
+  MapParams r;
   const json& axes = params.at("axes");
-  m.axes.y_m = strictly_increasing(axes, "y_m", source);
-  m.axes.z_m = strictly_increasing(axes, "z_m", source);
-  m.tilt_deg = strictly_increasing(axes, "tilt_deg", source);
+  read(axes, "y_m", r.y_m);
+  read(axes, "z_m", r.z_m);
+  read(axes, "tilt_deg", r.tilt_deg);
+  read(params, "symmetry", r.symmetry);
+  read(params, "outside", r.outside);
+  read(params, "spin_coupling", r.spin_coupling);
+  read(params, "viscous", r.viscous);
+  return r;
+}
+
+MapStudy map_study_from_params(const json& params, const std::string& source) {
+  const MapParams p = MapParams::from_json(params);
+  MapStudy m;
+  m.axes.y_m = strictly_increasing(p.y_m, "y_m", source);
+  m.axes.z_m = strictly_increasing(p.z_m, "z_m", source);
+  m.tilt_deg = strictly_increasing(p.tilt_deg, "tilt_deg", source);
   for (double t : m.tilt_deg) m.axes.tilt_rad.push_back(t * kDeg);
-  m.symmetry = impulse::node_symmetry_from_string(params.value("symmetry", std::string("exact")));
-  m.outside = impulse::outside_from_string(params.value("outside", std::string("beam_lost")));
+  m.symmetry = impulse::node_symmetry_from_string(p.symmetry);
+  m.outside = impulse::outside_from_string(p.outside);
   // Mirror images of a pulse are pulses only when nothing spins in it: the gyroscopic term
   // (spin_coupling) and viscous walls spinning with the vehicle turn into the opposite spin's.
-  m.mirrors = !params.value("spin_coupling", false) && !params.value("viscous", false);
+  m.mirrors = !p.spin_coupling && !p.viscous;
   m.plan = impulse::plan_nodes(m.axes, m.symmetry, m.mirrors);
 
   json base = params;

@@ -22,6 +22,15 @@ inline const char* const kMapOnlyParams[] = {"axes", "symmetry", "outside"};
 inline const char* const kNodeParams[] = {"offset_y_m", "offset_z_m", "tilt_deg", "mode", "symmetry_plane"};
 inline constexpr int kDefaultHistoryEvery = 20;
 
+// The map's own parameters of datamap.schema.json and the two single_pulse fields that decide the
+// mirrors, each default the schema's; the rest of a run's parameters are its nodes' pulse case.
+struct MapParams {
+  std::vector<double> y_m, z_m, tilt_deg;  // the axes, as written
+  std::string symmetry = "exact", outside = "beam_lost";
+  bool spin_coupling = false, viscous = false;
+  static MapParams from_json(const nlohmann::json& params);
+};
+
 struct MapStudy {
   impulse::Axes axes;            // tilt in rad
   std::vector<double> tilt_deg;  // as written in the study
