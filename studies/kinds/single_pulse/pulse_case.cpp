@@ -10,6 +10,7 @@
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
@@ -28,86 +29,125 @@ nlohmann::json vec(const Eigen::Vector3d& v) {
 }
 }  // namespace
 
-PulseCase pulse_case_from_params(const nlohmann::json& p, const std::string& source) {
-  const VehicleFile file = load_vehicle_parameter(p);
+PulseParams PulseParams::from_json(const nlohmann::json& p) {
+  PulseParams r;
+  read(p, "vehicle", r.vehicle);
+  read(p, "mass_kg", r.mass_kg);
+  read(p, "geometry", r.geometry);
+  read(p, "energy_J", r.energy_J);
+  read(p, "beam_profile", r.beam_profile);
+  read(p, "beam_radius_m", r.beam_radius_m);
+  read(p, "offset_y_m", r.offset_y_m);
+  read(p, "offset_z_m", r.offset_z_m);
+  read(p, "tilt_deg", r.tilt_deg);
+  read(p, "resolution", r.resolution);
+  read(p, "source", r.source);
+  read(p, "mode", r.mode);
+  read(p, "symmetry_plane", r.symmetry_plane);
+  read(p, "altitude_m", r.altitude_m);
+  read(p, "gravity", r.gravity);
+  read(p, "spin_coupling", r.spin_coupling);
+  read(p, "rotation_feedback", r.rotation_feedback);
+  const nlohmann::json domain = p.value("domain", nlohmann::json::object());
+  read(domain, "lateral", r.domain_lateral);
+  read(domain, "aft", r.domain_aft);
+  read(domain, "fore", r.domain_fore);
+  read(p, "flux", r.flux);
+  read(p, "reconstruction", r.reconstruction);
+  read(p, "time", r.time);
+  read(p, "cfl", r.cfl);
+  read(p, "threads", r.threads);
+  read(p, "viscous", r.viscous);
+  read(p, "turbulence", r.turbulence);
+  read(p, "steady_initial", r.steady_initial);
+  read(p, "steady_tolerance", r.steady_tolerance);
+  read(p, "steady_max_iterations", r.steady_max_iterations);
+  read(p, "rings", r.rings);
+  read(p, "azimuths", r.azimuths);
+  read(p, "end_force_fraction", r.end_force_fraction);
+  read(p, "end_quiet_tstar", r.end_quiet_tstar);
+  read(p, "max_tstar", r.max_tstar);
+  read(p, "max_memory_GB", r.max_memory_GB);
+  read(p, "history_every", r.history_every);
+  read(p, "compare_map", r.compare_map);
+  return r;
+}
+
+PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string& source) {
+  const PulseParams p = PulseParams::from_json(params);
+  const VehicleFile file = load_vehicle_parameter(params);
   PulseCase c;
   coupling::PulseSetup& s = c.setup;
-  c.vehicle_name = p.at("vehicle").get<std::string>();
+  c.vehicle_name = p.vehicle;
   s.vehicle = file.vehicle;
-  if (p.contains("mass_kg"))
-    s.vehicle = vehicle::scaled_vehicle(file.vehicle, p.at("mass_kg").get<double>(), file.vehicle.scaling);
-  if (p.contains("geometry")) {
+  if (p.mass_kg) s.vehicle = vehicle::scaled_vehicle(file.vehicle, *p.mass_kg, file.vehicle.scaling);
+  if (p.geometry) {
     // The file's section with the case's overrides, checked as one geometry at the case's /geometry.
     nlohmann::json g = file.document.value("geometry", nlohmann::json::object());
     load_at_field("/vehicle", [&] { return geometry_from_json(g, file.path); });
-    for (const auto& [key, value] : p.at("geometry").items()) g[key] = value;
+    for (const auto& [key, value] : p.geometry->items()) g[key] = value;
     s.geometry =
         geometry_from_json(g, source).scaled(s.vehicle.reference_radius_m / file.vehicle.reference_radius_m);
   } else {
     s.geometry = load_at_field("/vehicle", [&] { return load_geometry(file, s.vehicle.reference_radius_m); });
   }
-  if (p.contains("energy_J")) s.vehicle.pulse.energy_J = p.at("energy_J").get<double>();
-  if (p.contains("beam_profile"))
+  if (p.energy_J) s.vehicle.pulse.energy_J = *p.energy_J;
+  if (p.beam_profile)
     s.vehicle.beam.profile =
-        p.at("beam_profile") == "gaussian" ? vehicle::BeamProfile::gaussian : vehicle::BeamProfile::uniform;
-  if (p.contains("beam_radius_m")) s.vehicle.beam.radius_m = p.at("beam_radius_m").get<double>();
-  s.placement = {p.value("offset_y_m", 0.0), p.value("offset_z_m", 0.0), p.value("tilt_deg", 0.0) * kDeg};
-  const nlohmann::json res = p.value("resolution", nlohmann::json("coarse"));
-  if (res.is_string()) {
-    c.resolution = res.get<std::string>();
+        *p.beam_profile == "gaussian" ? vehicle::BeamProfile::gaussian : vehicle::BeamProfile::uniform;
+  if (p.beam_radius_m) s.vehicle.beam.radius_m = *p.beam_radius_m;
+  s.placement = {p.offset_y_m, p.offset_z_m, p.tilt_deg * kDeg};
+  if (p.resolution.is_string()) {
+    c.resolution = p.resolution.get<std::string>();
     s.cells_per_radius = coupling::cells_per_radius(c.resolution);
   } else {
-    s.cells_per_radius = res.get<int>();
+    s.cells_per_radius = p.resolution.get<int>();
     c.resolution = std::to_string(s.cells_per_radius);
   }
-  s.source = coupling::source_model_from_string(p.value("source", std::string("rays")));
-  s.mode = coupling::pulse_mode_from_string(p.value("mode", std::string("auto")));
-  s.symmetry_plane = p.value("symmetry_plane", true);
-  const dynamics::AtmosphereState air = dynamics::ussa1976(p.value("altitude_m", 0.0));
+  s.source = coupling::source_model_from_string(p.source);
+  s.mode = coupling::pulse_mode_from_string(p.mode);
+  s.symmetry_plane = p.symmetry_plane;
+  const dynamics::AtmosphereState air = dynamics::ussa1976(p.altitude_m);
   s.ambient_density_kgm3 = air.density_kgm3;
   s.ambient_pressure_Pa = air.pressure_Pa;
-  s.gravity = p.value("gravity", true);
-  s.spin_coupling = p.value("spin_coupling", false);
-  s.rotation_feedback = p.value("rotation_feedback", true);
-  if (p.contains("domain")) {
-    const auto& d = p.at("domain");
-    s.margins = {d.value("lateral", s.margins.lateral), d.value("aft", s.margins.aft),
-                 d.value("fore", s.margins.fore)};
-  }
-  s.solver.flux = cfd::parse_flux(p.value("flux", std::string("ausmdv")));
-  s.solver.reconstruction =
-      cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
-  s.solver.time = cfd::parse_time_scheme(p.value("time", std::string("ssp-rk2")));
-  s.solver.cfl = p.value("cfl", 0.5);
-  s.solver.threads = p.value("threads", 0);
-  s.viscous = p.value("viscous", false);
-  s.turbulence = p.value("turbulence", std::string("none")) == "spalart-allmaras";
-  s.steady_initial = p.value("steady_initial", false);
-  s.steady.tolerance = p.value("steady_tolerance", s.steady.tolerance);
-  s.steady.max_iterations = p.value("steady_max_iterations", s.steady.max_iterations);
+  s.gravity = p.gravity;
+  s.spin_coupling = p.spin_coupling;
+  s.rotation_feedback = p.rotation_feedback;
+  s.margins = {p.domain_lateral.value_or(s.margins.lateral), p.domain_aft.value_or(s.margins.aft),
+               p.domain_fore.value_or(s.margins.fore)};
+  s.solver.flux = cfd::parse_flux(p.flux);
+  s.solver.reconstruction = cfd::parse_reconstruction(p.reconstruction);
+  s.solver.time = cfd::parse_time_scheme(p.time);
+  s.solver.cfl = p.cfl;
+  s.solver.threads = p.threads;
+  s.viscous = p.viscous;
+  s.turbulence = p.turbulence == "spalart-allmaras";
+  s.steady_initial = p.steady_initial;
+  s.steady.tolerance = p.steady_tolerance.value_or(s.steady.tolerance);
+  s.steady.max_iterations = p.steady_max_iterations.value_or(s.steady.max_iterations);
   if (!s.viscous && s.turbulence)
     throw InputError(source, InputIssue{"/turbulence", "none unless viscous is true", "spalart-allmaras"});
   if (!s.viscous && s.steady_initial)
     throw InputError(source, InputIssue{"/steady_initial", "false unless viscous is true", "true"});
-  s.rays_rings = p.value("rings", 48);
-  s.rays_azimuths = p.value("azimuths", 64);
+  s.rays_rings = p.rings;
+  s.rays_azimuths = p.azimuths;
   if (s.rays_azimuths % 2 != 0)
     throw InputError(
         source, InputIssue{"/azimuths", "an even number of rays per ring", std::to_string(s.rays_azimuths)});
-  s.end_force_fraction = p.value("end_force_fraction", 1e-3);
-  s.end_quiet_tstar = p.value("end_quiet_tstar", 2.0);
-  s.max_tstar = p.value("max_tstar", 40.0);
+  s.end_force_fraction = p.end_force_fraction;
+  s.end_quiet_tstar = p.end_quiet_tstar;
+  s.max_tstar = p.max_tstar;
   if (!(s.max_tstar > s.end_quiet_tstar))
     throw InputError(
         source,
         InputIssue{"/max_tstar", "more than end_quiet_tstar (" + fmt::format("{}", s.end_quiet_tstar) + ")",
                    fmt::format("{}", s.max_tstar)});
-  s.max_memory_bytes = p.value("max_memory_GB", 8.0) * 1e9;
-  c.history_every = p.value("history_every", 1);
+  s.max_memory_bytes = p.max_memory_GB * 1e9;
+  c.history_every = p.history_every;
   c.reference_energy_J = file.vehicle.pulse.energy_J;
   c.radius_ratio = s.vehicle.reference_radius_m / file.vehicle.reference_radius_m;
-  if (p.contains("compare_map")) {
-    c.compare_map = p.at("compare_map").get<std::string>();
+  if (p.compare_map) {
+    c.compare_map = *p.compare_map;
     const impulse::DataMap map =
         load_at_field("/compare_map", [&] { return load_impulse_map(c.compare_map); });
     const impulse::DataMap scaled =

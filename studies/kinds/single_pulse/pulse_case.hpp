@@ -16,6 +16,32 @@
 
 namespace beamride::studies {
 
+// The parameters of single_pulse.schema.json, each default the schema's (or, where the schema says
+// none, the core struct's: an empty optional).
+struct PulseParams {
+  std::string vehicle;
+  std::optional<double> mass_kg, energy_J, beam_radius_m;
+  std::optional<nlohmann::json> geometry;  // overrides of the vehicle file's geometry
+  std::optional<std::string> beam_profile, compare_map;
+  double offset_y_m = 0, offset_z_m = 0, tilt_deg = 0;
+  nlohmann::json resolution = "coarse";  // a preset's name or the cells per radius
+  std::string source = "rays", mode = "auto";
+  bool symmetry_plane = true, gravity = true, spin_coupling = false, rotation_feedback = true;
+  double altitude_m = 0;
+  std::optional<double> domain_lateral, domain_aft, domain_fore;  // "domain"
+  std::string flux = "ausmdv", reconstruction = "muscl-characteristic", time = "ssp-rk2";
+  double cfl = 0.5;
+  int threads = 0;
+  bool viscous = false, steady_initial = false;
+  std::string turbulence = "none";
+  std::optional<double> steady_tolerance;
+  std::optional<long> steady_max_iterations;
+  int rings = 48, azimuths = 64;
+  double end_force_fraction = 1e-3, end_quiet_tstar = 2.0, max_tstar = 40.0, max_memory_GB = 8.0;
+  int history_every = 1;
+  static PulseParams from_json(const nlohmann::json& params);
+};
+
 struct PulseCase {
   coupling::PulseSetup setup;
   std::string vehicle_name;
