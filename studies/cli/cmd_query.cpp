@@ -8,8 +8,8 @@
 #include "db/query.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
-#include "studies/files/input_error.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/files/input_error.hpp"
 
 namespace beamride::cli {
 

@@ -8,8 +8,8 @@
 #include "reports/report.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
-#include "studies/files/input_error.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/files/input_error.hpp"
 
 namespace beamride::cli {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <map>
 
-#include "studies/files/input_error.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/files/input_error.hpp"
 
 namespace beamride::studies {
 

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "db/writer.hpp"
-#include "studies/files/study.hpp"
 #include "studies/contract/evaluation_services.hpp"
+#include "studies/files/study.hpp"
 #include "studies/run/progress.hpp"
 
 namespace beamride::studies {
