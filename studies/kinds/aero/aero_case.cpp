@@ -9,6 +9,7 @@
 
 #include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
 #include "studies/files/schemas.hpp"
@@ -34,70 +35,95 @@ coupling::AeroSetup AeroCase::point(double m, double alpha) const {
   return s;
 }
 
-AeroCase aero_case_from_params(const nlohmann::json& p, const std::string& source) {
+AeroParams AeroParams::from_json(const nlohmann::json& p) {
+  AeroParams r;
+  read(p, "vehicle", r.vehicle);
+  read(p, "mass_kg", r.mass_kg);
+  read(p, "mach", r.mach);
+  read(p, "alpha_deg", r.alpha_deg);
+  read(p, "table_mach", r.table_mach);
+  read(p, "resolution", r.resolution);
+  read(p, "altitude_m", r.altitude_m);
+  const nlohmann::json domain = p.value("domain", nlohmann::json::object());
+  read(domain, "lateral", r.domain_lateral);
+  read(domain, "upstream", r.domain_upstream);
+  read(domain, "downstream", r.domain_downstream);
+  read(p, "symmetry_plane", r.symmetry_plane);
+  read(p, "mode", r.mode);
+  read(p, "viscous", r.viscous);
+  read(p, "turbulence", r.turbulence);
+  read(p, "flux", r.flux);
+  read(p, "reconstruction", r.reconstruction);
+  read(p, "threads", r.threads);
+  read(p, "method", r.method);
+  read(p, "duration_lengths", r.duration_lengths);
+  read(p, "average_lengths", r.average_lengths);
+  read(p, "cfl", r.cfl);
+  read(p, "steady_tolerance", r.steady_tolerance);
+  read(p, "steady_max_iterations", r.steady_max_iterations);
+  read(p, "average_iterations", r.average_iterations);
+  read(p, "max_memory_GB", r.max_memory_GB);
+  read(p, "history_every", r.history_every);
+  return r;
+}
+
+AeroCase aero_case_from_params(const nlohmann::json& params, const std::string& source) {
+  const AeroParams p = AeroParams::from_json(params);
   AeroCase c;
-  c.file = load_vehicle_parameter(p);
-  c.vehicle_name = p.at("vehicle").get<std::string>();
+  c.file = load_vehicle_parameter(params);
+  c.vehicle_name = p.vehicle;
   coupling::AeroSetup& s = c.base;
   s.vehicle = c.file.vehicle;
-  if (p.contains("mass_kg"))
-    s.vehicle =
-        vehicle::scaled_vehicle(c.file.vehicle, p.at("mass_kg").get<double>(), c.file.vehicle.scaling);
+  if (p.mass_kg) s.vehicle = vehicle::scaled_vehicle(c.file.vehicle, *p.mass_kg, c.file.vehicle.scaling);
   s.geometry = load_at_field("/vehicle", [&] { return load_geometry(c.file, s.vehicle.reference_radius_m); });
-  c.mach = number_or_list(p.at("mach"));
-  c.alpha_deg = number_or_list(p.at("alpha_deg"));
+  c.mach = number_or_list(p.mach);
+  c.alpha_deg = number_or_list(p.alpha_deg);
   std::sort(c.mach.begin(), c.mach.end());
   std::sort(c.alpha_deg.begin(), c.alpha_deg.end());
-  c.table_mach = p.value("table_mach", c.mach.front());
+  c.table_mach = p.table_mach.value_or(c.mach.front());
   if (std::find(c.mach.begin(), c.mach.end(), c.table_mach) == c.mach.end())
     throw InputError(source, InputIssue{"/table_mach", "one of mach", fmt::format("{}", c.table_mach)});
-  const nlohmann::json res = p.value("resolution", nlohmann::json(8));
-  if (res.is_string()) {
-    c.resolution = res.get<std::string>();
+  if (p.resolution.is_string()) {
+    c.resolution = p.resolution.get<std::string>();
     s.cells_per_radius = coupling::cells_per_radius(c.resolution);
   } else {
-    s.cells_per_radius = res.get<int>();
+    s.cells_per_radius = p.resolution.get<int>();
     c.resolution = std::to_string(s.cells_per_radius);
   }
-  const dynamics::AtmosphereState air = dynamics::ussa1976(p.value("altitude_m", 0.0));
+  const dynamics::AtmosphereState air = dynamics::ussa1976(p.altitude_m);
   s.ambient_density_kgm3 = air.density_kgm3;
   s.ambient_pressure_Pa = air.pressure_Pa;
-  if (p.contains("domain")) {
-    const auto& d = p.at("domain");
-    s.margins = {d.value("lateral", s.margins.lateral), d.value("upstream", s.margins.upstream),
-                 d.value("downstream", s.margins.downstream)};
-  }
-  s.symmetry_plane = p.value("symmetry_plane", true);
+  s.margins = {p.domain_lateral.value_or(s.margins.lateral), p.domain_upstream.value_or(s.margins.upstream),
+               p.domain_downstream.value_or(s.margins.downstream)};
+  s.symmetry_plane = p.symmetry_plane;
   // one discretisation for every point: axisymmetric only when every angle is 0
   const bool all_zero = c.alpha_deg.back() == 0.0;
-  const std::string mode = p.value("mode", std::string("auto"));
-  if (mode == "axisymmetric" && !all_zero)
+  if (p.mode == "axisymmetric" && !all_zero)
     throw InputError(source,
                      InputIssue{"/mode", "3d or auto when an angle of attack is not 0", "axisymmetric"});
-  s.mode = mode == "3d" || (mode == "auto" && !all_zero) ? coupling::PulseMode::three_d
-                                                         : coupling::PulseMode::axisymmetric;
-  s.viscous = p.value("viscous", false);
-  s.turbulence = p.value("turbulence", std::string("none")) == "spalart-allmaras";
+  s.mode = p.mode == "3d" || (p.mode == "auto" && !all_zero) ? coupling::PulseMode::three_d
+                                                             : coupling::PulseMode::axisymmetric;
+  s.viscous = p.viscous;
+  s.turbulence = p.turbulence == "spalart-allmaras";
   if (!s.viscous && s.turbulence)
     throw InputError(source, InputIssue{"/turbulence", "none unless viscous is true", "spalart-allmaras"});
-  s.solver.flux = cfd::parse_flux(p.value("flux", std::string("ausmdv")));
-  s.solver.reconstruction =
-      cfd::parse_reconstruction(p.value("reconstruction", std::string("muscl-characteristic")));
-  s.solver.threads = p.value("threads", 0);
-  s.method = coupling::aero_method_from_string(p.value("method", std::string("time-accurate")));
-  s.duration_lengths = p.value("duration_lengths", s.duration_lengths);
-  s.average_lengths = p.value("average_lengths", s.average_lengths);
+  s.solver.flux = cfd::parse_flux(p.flux);
+  s.solver.reconstruction = cfd::parse_reconstruction(p.reconstruction);
+  s.solver.threads = p.threads;
+  s.method = coupling::aero_method_from_string(p.method);
+  s.duration_lengths = p.duration_lengths.value_or(s.duration_lengths);
+  s.average_lengths = p.average_lengths.value_or(s.average_lengths);
   if (!(s.average_lengths < s.duration_lengths))
     throw InputError(source, InputIssue{"/average_lengths",
                                         fmt::format("less than duration_lengths ({})", s.duration_lengths),
                                         fmt::format("{}", s.average_lengths)});
-  s.steady.cfl = p.value("cfl", s.steady.cfl);
+  s.steady.cfl = p.cfl.value_or(s.steady.cfl);
   s.steady.cfl_start = std::min(s.steady.cfl_start, s.steady.cfl);
-  s.steady.tolerance = p.value("steady_tolerance", s.steady.tolerance);
-  s.steady.max_iterations = p.value("steady_max_iterations", s.steady.max_iterations);
-  s.average_iterations = p.value("average_iterations", s.average_iterations);
-  s.max_memory_bytes = p.value("max_memory_GB", 8.0) * 1e9;
-  c.history_every = p.value("history_every", 10);
+  s.steady.tolerance = p.steady_tolerance.value_or(s.steady.tolerance);
+  s.steady.max_iterations = p.steady_max_iterations.value_or(s.steady.max_iterations);
+  s.average_iterations = p.average_iterations.value_or(s.average_iterations);
+  s.max_memory_bytes = p.max_memory_GB * 1e9;
+  c.history_every = p.history_every;
   s.steady.history_every = 1;  // every iterate's loads feed the average; history_every thins what is recorded
   // every point has the same block (its mode is the case's, its box does not depend on the stream)
   coupling::PulseEstimate e;

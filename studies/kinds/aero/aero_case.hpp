@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
+
 #include <string>
 #include <vector>
 
@@ -14,6 +16,26 @@
 #include "studies/files/vehicle_file.hpp"
 
 namespace beamride::studies {
+
+// The parameters of aero.schema.json, each default the schema's (or, where the schema says none,
+// the core struct's: an empty optional).
+struct AeroParams {
+  std::string vehicle;
+  std::optional<double> mass_kg, table_mach;  // table_mach: default the smallest Mach number
+  nlohmann::json mach, alpha_deg;             // a number or a list
+  nlohmann::json resolution = 8;              // a preset's name or the cells per radius
+  double altitude_m = 0;
+  std::optional<double> domain_lateral, domain_upstream, domain_downstream;  // "domain"
+  bool symmetry_plane = true, viscous = false;
+  std::string mode = "auto", turbulence = "none", flux = "ausmdv", reconstruction = "muscl-characteristic",
+              method = "time-accurate";
+  int threads = 0;
+  std::optional<double> duration_lengths, average_lengths, cfl, steady_tolerance;
+  std::optional<long> steady_max_iterations, average_iterations;
+  double max_memory_GB = 8.0;
+  int history_every = 10;
+  static AeroParams from_json(const nlohmann::json& params);
+};
 
 struct AeroCase {
   coupling::AeroSetup base;  // every field but mach and alpha_rad
