@@ -5,6 +5,7 @@
 
 #include "core/vehicle/scaling.hpp"
 #include "optimizers/registry.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 
@@ -99,66 +100,91 @@ void read_aerodynamic_tables(const VehicleFile& file, dynamics::Aerodynamics& ae
   }
 }
 
-FlightCase make_flight_case(const json& p) {
-  const auto file = shared_vehicle_parameter(p);
-  const auto map = load_at_field("/map", [&] { return shared_impulse_map(p.at("map").get<std::string>()); });
-  return make_flight_case(p, *file, *map);
+FlightParams FlightParams::from_json(const json& p) {
+  FlightParams r;
+  read(p, "map", r.map);
+  const json scaling = p.value("scaling", json::object());
+  read(scaling, "length", r.length_exponent);
+  read(scaling, "area", r.area_exponent);
+  read(scaling, "inertia", r.inertia_exponent);
+  read(scaling, "energy", r.energy_exponent);
+  read(p, "mass_kg", r.mass_kg);
+  read(p, "spin_rpm", r.spin_rpm);
+  read(p, "aerodynamic_tables", r.aerodynamic_tables);
+  const json integrator = p.value("integrator", json::object());
+  read(integrator, "method", r.integrator_method);
+  read(integrator, "max_step_s", r.integrator_max_step_s);
+  read(p, "decay", r.decay);
+  const json stop = p.value("stop", json::object());
+  read(stop, "duration_s", r.stop_duration_s);
+  read(stop, "altitude_m", r.stop_altitude_m);
+  read(stop, "max_pulses", r.stop_max_pulses);
+  read(p, "scale_thresholds", r.scale_thresholds);
+  read(p, "scale_offsets", r.scale_offsets);
+  read(p, "initial_offset_m", r.initial_offset_m);
+  read(p, "initial_tilt_deg", r.initial_tilt_deg);
+  r.controller = p.at("controller");
+  read(r.controller, "objective", r.objective);
+  read(r.controller, "alpha_unit", r.alpha_unit);
+  read(r.controller, "threshold_base_m", r.threshold_base_m);
+  read(r.controller, "threshold_step", r.threshold_step);
+  read(r.controller, "threshold_count", r.threshold_count);
+  read(r.controller, "lateral_weight", r.lateral_weight);
+  read(r.controller, "thrust_weight", r.thrust_weight);
+  return r;
 }
 
-FlightCase make_flight_case(const json& p, const VehicleFile& file, const impulse::DataMap& map) {
+FlightCase make_flight_case(const json& params) {
+  const FlightParams p = FlightParams::from_json(params);
+  const auto file = shared_vehicle_parameter(params);
+  const auto map = load_at_field("/map", [&] { return shared_impulse_map(p.map.value_or("")); });
+  return make_flight_case(params, *file, *map);
+}
+
+FlightCase make_flight_case(const json& params, const VehicleFile& file, const impulse::DataMap& map) {
+  const FlightParams p = FlightParams::from_json(params);
   FlightCase c;
   c.file = file;
   const vehicle::Vehicle& ref = c.file.vehicle;
   vehicle::ScalingExponents e = ref.scaling;
-  if (p.contains("scaling")) {
-    const json& s = p.at("scaling");
-    e.length = s.value("length", e.length);
-    e.area = s.value("area", e.area);
-    e.inertia = s.value("inertia", e.inertia);
-    e.energy = s.value("energy", e.energy);
-  }
-  const double mass = p.value("mass_kg", ref.mass_kg);
+  e.length = p.length_exponent.value_or(e.length);
+  e.area = p.area_exponent.value_or(e.area);
+  e.inertia = p.inertia_exponent.value_or(e.inertia);
+  e.energy = p.energy_exponent.value_or(e.energy);
+  const double mass = p.mass_kg.value_or(ref.mass_kg);
   c.flown = vehicle::scaled_vehicle(ref, mass, e);
   c.length_ratio = c.flown.reference_radius_m / ref.reference_radius_m;
-  if (p.contains("spin_rpm")) c.flown.spin_rpm = p.at("spin_rpm").get<double>();
+  if (p.spin_rpm) c.flown.spin_rpm = *p.spin_rpm;
 
   flight::FlightSetup& s = c.setup;
   s = flight::make_setup(c.flown, map);
-  if (p.value("aerodynamic_tables", true))
-    load_at_field("/vehicle", [&] { read_aerodynamic_tables(c.file, s.model.aero); });
+  if (p.aerodynamic_tables) load_at_field("/vehicle", [&] { read_aerodynamic_tables(c.file, s.model.aero); });
   const bool moments = s.model.aero.has_moments() || !s.model.aero.normal_force.empty();
   if (moments && s.integration.method == dynamics::Method::split) s.integration.max_step_s = 2.0e-4;
-  if (p.contains("integrator")) {
-    const json& i = p.at("integrator");
-    if (i.contains("method")) {
-      s.integration.method = dynamics::method_from_string(i.at("method").get<std::string>().c_str());
-      if (!i.contains("max_step_s") && s.integration.method == dynamics::Method::rk4)
+  if (params.contains("integrator")) {
+    if (p.integrator_method) {
+      s.integration.method = dynamics::method_from_string(p.integrator_method->c_str());
+      if (!p.integrator_max_step_s && s.integration.method == dynamics::Method::rk4)
         s.integration.max_step_s = 2.0e-4;
     }
-    if (i.contains("max_step_s")) s.integration.max_step_s = i.at("max_step_s").get<double>();
+    if (p.integrator_max_step_s) s.integration.max_step_s = *p.integrator_max_step_s;
     if (s.integration.method == dynamics::Method::split &&
         std::abs(c.flown.inertia_kgm2[1] - c.flown.inertia_kgm2[2]) > 1e-12 * c.flown.inertia_kgm2[1])
       throw InputError("study",
                        InputIssue{"/integrator/method", "rk4 for a vehicle with Iyy != Izz", "split"});
   }
-  s.decay.model = impulse::decay_model_from_string(p.value("decay", "paper").c_str());
-  if (p.contains("stop")) {
-    const json& st = p.at("stop");
-    s.stop.duration_s = st.value("duration_s", s.stop.duration_s);
-    if (st.contains("altitude_m")) s.stop.altitude_m = st.at("altitude_m").get<double>();
-    s.stop.max_pulses = st.value("max_pulses", s.stop.max_pulses);
-  }
-  const json& ctl = p.at("controller");
-  s.objective.kind = ctl.value("objective", "paper") == "smooth" ? flight::ObjectiveKind::smooth
-                                                                 : flight::ObjectiveKind::paper;
-  const double threshold_scale = p.value("scale_thresholds", true) ? c.length_ratio : 1.0;
-  s.objective.threshold_base_m =
-      ctl.value("threshold_base_m", s.objective.threshold_base_m) * threshold_scale;
-  s.objective.threshold_step = ctl.value("threshold_step", s.objective.threshold_step);
-  s.objective.threshold_count = ctl.value("threshold_count", s.objective.threshold_count);
-  s.objective.alpha_in_degrees = ctl.value("alpha_unit", "deg") == "deg";
-  s.objective.lateral_weight = ctl.value("lateral_weight", s.objective.lateral_weight);
-  s.objective.thrust_weight = ctl.value("thrust_weight", s.objective.thrust_weight);
+  s.decay.model = impulse::decay_model_from_string(p.decay.c_str());
+  s.stop.duration_s = p.stop_duration_s.value_or(s.stop.duration_s);
+  if (p.stop_altitude_m) s.stop.altitude_m = *p.stop_altitude_m;
+  s.stop.max_pulses = p.stop_max_pulses.value_or(s.stop.max_pulses);
+  s.objective.kind = p.objective == "smooth" ? flight::ObjectiveKind::smooth : flight::ObjectiveKind::paper;
+  const double threshold_scale = p.scale_thresholds ? c.length_ratio : 1.0;
+  s.objective.threshold_base_m = p.threshold_base_m.value_or(s.objective.threshold_base_m) * threshold_scale;
+  s.objective.threshold_step = p.threshold_step.value_or(s.objective.threshold_step);
+  s.objective.threshold_count = p.threshold_count.value_or(s.objective.threshold_count);
+  s.objective.alpha_in_degrees = p.alpha_unit == "deg";
+  s.objective.lateral_weight = p.lateral_weight.value_or(s.objective.lateral_weight);
+  s.objective.thrust_weight = p.thrust_weight.value_or(s.objective.thrust_weight);
   try {
     s.validate();
   } catch (const std::invalid_argument& err) {
@@ -166,13 +192,11 @@ FlightCase make_flight_case(const json& p, const VehicleFile& file, const impuls
   }
 
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  if (p.contains("initial_offset_m")) {
-    const auto v = p.at("initial_offset_m").get<std::vector<double>>();
-    offset = {v[0], v[1], v[2]};
-  }
-  if (p.value("scale_offsets", true)) offset *= c.length_ratio;
+  if (p.initial_offset_m)
+    offset = {(*p.initial_offset_m)[0], (*p.initial_offset_m)[1], (*p.initial_offset_m)[2]};
+  if (p.scale_offsets) offset *= c.length_ratio;
   c.initial = flight::launch_state(s, offset, c.flown.spin_rpm * 2.0 * std::numbers::pi / 60.0,
-                                   p.value("initial_tilt_deg", 0.0) * deg);
+                                   p.initial_tilt_deg * deg);
   return c;
 }
 

@@ -6,15 +6,42 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/flight/flight.hpp"
 #include "optimizers/optimizer.hpp"
 #include "studies/files/vehicle_file.hpp"
 
 namespace beamride::studies {
+
+// The parameters of flight.schema.json that make the flight, each default the schema's (or, where
+// the schema says none, the core struct's: an empty optional). The controller stays its JSON spec
+// (make_controller); the objective's settings in it are read here.
+struct FlightParams {
+  std::optional<std::string> map;
+  std::optional<double> length_exponent, area_exponent, inertia_exponent, energy_exponent;  // "scaling"
+  std::optional<double> mass_kg, spin_rpm;
+  bool aerodynamic_tables = true;
+  std::optional<std::string> integrator_method;  // "integrator"
+  std::optional<double> integrator_max_step_s;
+  std::string decay = "paper";
+  std::optional<double> stop_duration_s, stop_altitude_m;  // "stop"
+  std::optional<std::int64_t> stop_max_pulses;
+  bool scale_thresholds = true, scale_offsets = true;
+  std::optional<std::vector<double>> initial_offset_m;
+  double initial_tilt_deg = 0;
+  nlohmann::json controller;
+  // the objective's settings of the controller
+  std::string objective = "paper", alpha_unit = "deg";
+  std::optional<double> threshold_base_m, threshold_step, lateral_weight, thrust_weight;
+  std::optional<int> threshold_count;
+  static FlightParams from_json(const nlohmann::json& params);
+};
 
 struct FlightCase {
   VehicleFile file;           // the reference vehicle
