@@ -21,6 +21,7 @@
 #include "core/coupling/pulse.hpp"
 #include "optimizers/registry.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/contract/params.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/study.hpp"
@@ -56,9 +57,32 @@ InputError under(const InputError& e, const std::string& prefix) {
   return InputError(e.source(), std::move(issues));
 }
 
-json optimizer_spec(const json& p) {
-  return p.value("optimizer", json{{"kind", "ga"}});
-}
+// The parameters of pulse_design.schema.json that the run reads, each default the schema's; the
+// design space (design, objective, constraints) is DesignSpace's, the reference pulse a
+// single_pulse case.
+struct Params {
+  json pulse;  // the reference design's pulse case
+  json optimizer = {{"kind", "ga"}};
+  std::string constraint_handling = "auto", start = "reference";
+  bool has_constraints = false;
+  double penalty_weight = 100.0;
+  bool cache = true;
+  int parallel_evaluations = 0, history_samples = 200;
+  static Params from_json(const json& p) {
+    Params r;
+    read(p, "pulse", r.pulse);
+    read(p, "optimizer", r.optimizer);
+    read(p, "constraint_handling", r.constraint_handling);
+    read(p, "start", r.start);
+    const json constraints = p.value("constraints", json::array());
+    r.has_constraints = !constraints.empty();
+    read(p, "penalty_weight", r.penalty_weight);
+    read(p, "cache", r.cache);
+    read(p, "parallel_evaluations", r.parallel_evaluations);
+    read(p, "history_samples", r.history_samples);
+    return r;
+  }
+};
 
 // The history of a pulse at `samples` points (the first and last step always).
 json sampled_history(const coupling::PulseResult& r, int samples) {
@@ -132,21 +156,21 @@ class PulseDesignKind final : public StudyKind {
   void check(const RunSpec& spec) const override {
     const std::string source = "study " + spec.study;
     const DesignSpace space(spec.params, source);
+    const Params p = Params::from_json(spec.params);
     try {
-      opt::check_optimizer_spec(optimizer_spec(spec.params), "/optimizer");
+      opt::check_optimizer_spec(p.optimizer, "/optimizer");
     } catch (const opt::SpecError& e) {
       throw InputError(source, InputIssue{e.path, e.expected, e.found});
     }
-    if (spec.params.value("constraint_handling", "auto") == "native" && spec.params.contains("constraints") &&
-        !spec.params.at("constraints").empty() && !opt::takes_constraints(optimizer_spec(spec.params)))
+    if (p.constraint_handling == "native" && p.has_constraints && !opt::takes_constraints(p.optimizer))
       throw InputError(source, InputIssue{"/constraint_handling",
                                           "\"penalty\" or \"auto\" for an optimizer without "
                                           "constraints (" +
-                                              optimizer_spec(spec.params).dump() + ")",
+                                              p.optimizer.dump() + ")",
                                           "\"native\""});
     // The reference design must be a valid pulse case.
     try {
-      pulse_case_from_params(spec.params.at("pulse"), source);
+      pulse_case_from_params(p.pulse, source);
     } catch (const InputError& e) {
       throw under(e, "/pulse");
     }
@@ -192,12 +216,12 @@ class PulseDesignKind final : public StudyKind {
 
 void PulseDesignKind::execute(const RunSpec& spec, Recorder& rec) const {
   const auto wall0 = std::chrono::steady_clock::now();
-  const json& p = spec.params;
+  const Params p = Params::from_json(spec.params);
   const std::string source = "study " + spec.study;
-  DesignSpace space(p, source);
-  const VehicleFile vehicle = load_vehicle_parameter(p.at("pulse"));
+  DesignSpace space(spec.params, source);
+  const VehicleFile vehicle = load_vehicle_parameter(p.pulse);
   const std::string vehicle_digest = sha256_hex(vehicle.document.dump());
-  const int samples = p.value("history_samples", 200);
+  const int samples = p.history_samples;
   auto point = [&](const opt::Vector& x) {
     DesignPoint d;
     json c = space.case_at(x);
@@ -206,28 +230,28 @@ void PulseDesignKind::execute(const RunSpec& spec, Recorder& rec) const {
     d.inputs = {{"case", c}, {"vehicle_document_sha256", vehicle_digest}};
     return d;
   };
-  DesignEvaluator evaluator(*this, spec, rec, kCacheKind, p.value("cache", true),
-                            static_cast<unsigned>(p.value("parallel_evaluations", 0)));
+  DesignEvaluator evaluator(*this, spec, rec, kCacheKind, p.cache,
+                            static_cast<unsigned>(p.parallel_evaluations));
 
   // The reference design, which scales the objective and bounds the constraints.
-  const PulseCase reference_case = pulse_case_from_params(p.at("pulse"), source);
+  const PulseCase reference_case = pulse_case_from_params(p.pulse, source);
   const opt::Vector x_ref = space.reference_point(reference_case.setup.vehicle.pulse.energy_J);
   const PointResult ref = evaluator.evaluate({point(x_ref)}).front();
   if (!ref.ok) throw std::runtime_error("the reference design failed: " + ref.message);
   space.set_reference(ref.values);
   const DesignValues ref_values = space.values(ref.values);
 
-  const json ospec = optimizer_spec(p);
+  const json& ospec = p.optimizer;
   std::unique_ptr<opt::Optimizer> optimizer;
   try {
     optimizer = opt::make_optimizer(ospec, "/optimizer");
   } catch (const opt::SpecError& e) {
     throw InputError(source, InputIssue{e.path, e.expected, e.found});
   }
-  const std::string handling = p.value("constraint_handling", "auto");
+  const std::string& handling = p.constraint_handling;
   const bool native = !space.constraints().empty() &&
                       (handling == "native" || (handling == "auto" && opt::takes_constraints(ospec)));
-  const double weight = p.value("penalty_weight", 100.0);
+  const double weight = p.penalty_weight;
 
   // An evaluation as the optimizer sees it, and everything recorded with it.
   auto evaluation_of = [&](const PointResult& r) {
@@ -275,7 +299,7 @@ void PulseDesignKind::execute(const RunSpec& spec, Recorder& rec) const {
   problem.evaluate = [&](const opt::Vector& x) { return problem.evaluate_batch({x}).front(); };
 
   opt::Vector start(space.dimension());
-  const bool centre = p.value("start", "reference") == "centre";
+  const bool centre = p.start == "centre";
   for (std::size_t i = 0; i < start.size(); ++i)
     start[i] = centre ? 0.5 * (problem.lower[i] + problem.upper[i])
                       : std::clamp(x_ref[i], problem.lower[i], problem.upper[i]);
