@@ -14,6 +14,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
 #include "studies/files/memory.hpp"
+#include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 
@@ -22,8 +23,6 @@ namespace beamride::studies {
 using nlohmann::json;
 
 namespace {
-
-const std::set<std::string> kCommonFields = {"name", "kind", "description", "matrix", "variants", "seeds"};
 
 // Validates one kind parameter (top level, a matrix value or a variant field) against the
 // kind's schema for that property.
@@ -162,6 +161,11 @@ struct Point {
 
 }  // namespace
 
+bool is_common_field(const std::string& key) {
+  static const std::set<std::string> common = {"name", "kind", "description", "matrix", "variants", "seeds"};
+  return common.count(key) > 0;
+}
+
 std::string sha256_hex(const std::string& bytes) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
@@ -173,6 +177,12 @@ std::string sha256_hex(const std::string& bytes) {
     out += hex[digest[i] & 15];
   }
   return out;
+}
+
+std::string cache_key(const std::string& kind, const nlohmann::json& inputs,
+                      const std::string& code_version) {
+  const nlohmann::json canonical = {{"kind", kind}, {"inputs", inputs}, {"code_version", code_version}};
+  return sha256_hex(canonical.dump());
 }
 
 std::string make_run_key(const std::string& kind, const std::string& variant, const json& params,
@@ -210,7 +220,7 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
   // Top-level kind parameters.
   json base = json::object();
   for (const auto& [key, value] : doc.items()) {
-    if (kCommonFields.count(key)) continue;
+    if (is_common_field(key)) continue;
     check_param(ks, key, value, "/" + key, issues);
     base[key] = value;
   }

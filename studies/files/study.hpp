@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "studies/kinds/kind.hpp"
+#include "studies/contract/kind.hpp"
 
 namespace beamride::studies {
 
@@ -38,6 +38,10 @@ struct StudyLimits {
 Study load_study(const std::string& path, const StudyLimits& limits = {});
 Study parse_study(const nlohmann::json& doc, const std::string& source, const std::string& file_sha256,
                   const StudyLimits& limits = {});
+
+// The fields of files/study.schema.json that every study has (name, kind, description, matrix,
+// variants, seeds); the others are the kind's parameters.
+bool is_common_field(const std::string& key);
 
 std::string sha256_hex(const std::string& bytes);
 // run_key = sha256 of the canonical JSON of {kind, variant, params, seed}, first 32 hex digits.

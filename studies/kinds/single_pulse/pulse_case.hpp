@@ -12,6 +12,7 @@
 
 #include "core/coupling/pulse.hpp"
 #include "core/impulse/datamap.hpp"
+#include "db/quantities.hpp"
 
 namespace beamride::studies {
 
@@ -19,6 +20,34 @@ namespace beamride::studies {
 // paper's pulse has 10.9; the first flow step failed (a negative pressure) at about 100 on the
 // 8-cell lattice and at 1,000 on the 4-cell one, while 50 ran at 4 to 24 cells per radius.
 inline constexpr double kMaxBlastStrength = 50;
+
+// The parameters of single_pulse.schema.json, each default the schema's (or, where the schema says
+// none, the core struct's: an empty optional).
+struct PulseParams {
+  std::string vehicle;
+  std::optional<double> mass_kg, energy_J, beam_radius_m;
+  std::optional<nlohmann::json> geometry;  // overrides of the vehicle file's geometry
+  std::optional<std::string> beam_profile, compare_map;
+  double offset_y_m = 0, offset_z_m = 0, tilt_deg = 0;
+  nlohmann::json resolution = "coarse";  // a preset's name or the cells per radius
+  std::string source = "rays", mode = "auto";
+  bool symmetry_plane = true, gravity = true, spin_coupling = false, rotation_feedback = true;
+  double altitude_m = 0;
+  std::optional<double> domain_lateral, domain_aft, domain_fore;  // "domain"
+  std::string flux = "ausmdv", reconstruction = "muscl-characteristic", time = "ssp-rk2";
+  double cfl = 0.5;
+  int threads = 0;
+  bool viscous = false, steady_initial = false;
+  std::string turbulence = "none";
+  std::optional<double> steady_tolerance;
+  std::optional<long> steady_max_iterations;
+  int rings = 48, azimuths = 64;
+  double end_force_fraction = 1e-3, end_quiet_tstar = 2.0, max_tstar = 40.0;
+  std::optional<double> max_memory_GB;  // default: the smaller of 8 GB and the machine's memory
+  std::optional<long> max_steps;
+  int history_every = 1;
+  static PulseParams from_json(const nlohmann::json& params);
+};
 
 struct PulseCase {
   coupling::PulseSetup setup;
@@ -49,6 +78,11 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
 // component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps); strings and other arrays are left out.
 void for_each_pulse_number(const nlohmann::json& summary,
                            const std::function<void(const std::string&, double)>& fn);
+// What a pulse records, declared once for the kinds that record it (single_pulse, datamap,
+// pulse_design): pulse_summary's numbers (as for_each_pulse_number names them) and texts, and the
+// histories' series (pulse_series_quantities, t: the flow time).
+const std::vector<db::Quantity>& pulse_summary_quantities();
+const std::vector<db::Quantity>& pulse_series_quantities();
 void write_pulse_history(std::ostream& out, const coupling::PulseResult& r);
 
 }  // namespace beamride::studies

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "db/quantities.hpp"
 #include "db/records.hpp"
-#include "studies/files/schemas.hpp"  // embedded_schema, for schema()
-#include "studies/kinds/evaluation_services.hpp"
+#include "studies/contract/evaluation_services.hpp"
 
 namespace beamride::studies {
 
@@ -60,6 +60,9 @@ class StudyKind {
   // The kind's parameters as a JSON Schema object ({"type":"object","properties":…,"required":…})
   // — usually embedded_schema("<kind>.schema.json").
   virtual const nlohmann::json& schema() const = 0;
+  // Every metric and series its runs record, with unit and meaning (db/quantities.hpp): the
+  // recorder fails a run that records a name not in the list.
+  virtual const db::Quantities& quantities() const = 0;
   // Checks what a schema cannot (files exist, cross-field rules); throws InputError.
   virtual void check(const RunSpec&) const {}
   // A kind whose runs are not the study's matrix points themselves turns one expanded run (already
@@ -86,7 +89,20 @@ class StudyKind {
   virtual bool starts_tasks() const { return false; }
 };
 
-// The registry of kinds (studies/kinds/registry.cpp lists them).
+// Declarations for quantities(): a numeric metric, a text metric, a series (name or pattern).
+namespace declare {
+inline db::Quantity number(std::string name, std::string unit, std::string description) {
+  return {db::Quantity::Type::number, std::move(name), std::move(unit), std::move(description)};
+}
+inline db::Quantity text(std::string name, std::string description) {
+  return {db::Quantity::Type::text, std::move(name), "", std::move(description)};
+}
+inline db::Quantity series(std::string name, std::string unit, std::string description) {
+  return {db::Quantity::Type::series, std::move(name), std::move(unit), std::move(description)};
+}
+}  // namespace declare
+
+// The registry of kinds (the table in studies/kinds/registry.cpp).
 const StudyKind* find_kind(const std::string& name);
 std::vector<std::string> kind_names();
 
