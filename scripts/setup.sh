@@ -10,6 +10,7 @@ packages=(
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev libssl-dev
   libopenmpi-dev openmpi-bin
   clang libclang-rt-dev clang-format
+  libexpat1-dev
   nodejs npm chromium
 )
 missing=()

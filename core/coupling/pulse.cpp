@@ -170,7 +170,8 @@ void steady_initial_flow(cfd::Solver& solver, const PulseSetup& s, const PulseEs
 
 }  // namespace
 
-PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop) {
+PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop,
+                      const FlowSnapshots& snapshots) {
   const auto t0 = Clock::now();
   setup.validate();
   PulseResult res;
@@ -239,9 +240,25 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   double quiet_since = -1.0;
   res.history.push_back({});
   res.end_reason = "time_limit";
+  std::size_t next_picture = 0;
+  double last_picture_s = -1.0;
+  auto take_pictures = [&](bool at_end) {
+    const std::vector<double>& at = snapshots.times_tstar;
+    const double now = coupled.time();
+    if (!snapshots.take || next_picture >= at.size() || now <= last_picture_s) return;
+    if (!at_end && now < at[next_picture] * res.tstar_s) return;
+    snapshots.take(solver, now, int(next_picture));
+    last_picture_s = now;
+    // several times within one step: one picture, the times it passed are skipped
+    while (++next_picture < at.size() && now >= at[next_picture] * res.tstar_s) {
+    }
+    if (at_end) next_picture = at.size();
+  };
+  take_pictures(false);
   while (coupled.time() < t_max && res.steps < setup.max_steps) {
     const CoupledStep s = coupled.step(t_max);
     ++res.steps;
+    take_pictures(false);
     const RigidBody& body = coupled.body();
     res.impulse_Ns += s.dt_s * s.force_N;
     res.angular_impulse_Nms += s.dt_s * s.moment_Nm;
@@ -259,6 +276,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     }
     if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();
   }
+  take_pictures(true);
   const RigidBody& body = coupled.body();
   const double t = coupled.time();
   res.flow_wall_s = seconds_since(tf);

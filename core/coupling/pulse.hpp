@@ -165,6 +165,16 @@ struct PulseStopped : std::runtime_error {
   PulseStopped() : std::runtime_error("pulse stopped on request") {}
 };
 
-PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop = {});
+// Pictures of the flow during a pulse: take(solver, t_s, index) is called right after the step that
+// reaches times_tstar[index] t* (sorted, >= 0; 0: after the deposition, before the first step), so
+// taking them never changes the steps. When the pulse ends before the next time, that picture is
+// taken of the final flow and the later ones are not.
+struct FlowSnapshots {
+  std::vector<double> times_tstar;
+  std::function<void(cfd::Solver& solver, double t_s, int index)> take;
+};
+
+PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop = {},
+                      const FlowSnapshots& snapshots = {});
 
 }  // namespace beamride::coupling

@@ -1,13 +1,19 @@
-// beamride pulse CASE.json [--out DIR]: one coupled pulse (flow solver + 6-DOF), docs/coupling.md.
-// Writes DIR/summary.json and DIR/history.csv.
+// beamride pulse CASE.json [--out DIR] [--fields N]: one coupled pulse (flow solver + 6-DOF),
+// docs/coupling.md. Writes DIR/summary.json and DIR/history.csv; with --fields, N pictures of the flow
+// (DIR/flow_KKKK.vti, ParaView's DIR/flow.pvd; docs/coupling.md#pictures-of-the-flow).
 #include <fmt/core.h>
 
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
+#include <utility>
+#include <vector>
 
+#include "core/cfd/vtk.hpp"
 #include "core/coupling/pulse.hpp"
 #include "studies/cli/commands.hpp"
+#include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
@@ -16,6 +22,7 @@ namespace beamride::cli {
 void add_pulse_command(CLI::App& app, Action& action) {
   struct Options {
     std::string file, out = "pulse_out";
+    int fields = 0;
   };
   auto o = std::make_shared<Options>();
   auto* cmd =
@@ -25,6 +32,12 @@ void add_pulse_command(CLI::App& app, Action& action) {
   cmd->add_option("case", o->file, "case file (JSON, studies/kinds/single_pulse/single_pulse.schema.json)")
       ->required();
   cmd->add_option("--out", o->out, "output directory (summary.json, history.csv)")->capture_default_str();
+  cmd->add_option("--fields", o->fields,
+                  "pictures of the flow: N VTK image files (flow_KKKK.vti: density, pressure, velocity, "
+                  "fluid fraction) evenly over [0, max_tstar t*], the first after the deposition, and "
+                  "flow.pvd for ParaView")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   cmd->callback([o, &action] {
     action = [o] {
       const studies::PulseCase c = studies::load_pulse_case(o->file);
@@ -37,8 +50,29 @@ void add_pulse_command(CLI::App& app, Action& action) {
       fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
                  coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
                  e.memory_bytes / 1e9);
-      const coupling::PulseResult r = coupling::run_pulse(c.setup);
+      coupling::FlowSnapshots pictures;
+      std::vector<std::pair<double, std::string>> written;
+      for (int k = 0; k < o->fields; ++k)
+        pictures.times_tstar.push_back(o->fields == 1 ? 0.0 : c.setup.max_tstar * k / (o->fields - 1));
+      if (o->fields > 0) {
+        fs::create_directories(o->out);
+        pictures.take = [&](cfd::Solver& solver, double t_s, int k) {
+          const std::string name = fmt::format("flow_{:04d}.vti", k);
+          std::ostringstream vti;
+          cfd::write_vti(solver, vti, t_s);
+          write_atomically((fs::path(o->out) / name).string(), vti.str());
+          written.emplace_back(t_s, name);
+        };
+      }
+      const coupling::PulseResult r = coupling::run_pulse(c.setup, {}, pictures);
       fs::create_directories(o->out);
+      if (o->fields > 0) {
+        std::ostringstream pvd;
+        cfd::write_pvd(pvd, written);
+        write_atomically((fs::path(o->out) / "flow.pvd").string(), pvd.str());
+        fmt::print("{} pictures of the flow in {} (flow.pvd){}\n", written.size(), o->out,
+                   written.size() < std::size_t(o->fields) ? ": the pulse ended before the later times" : "");
+      }
       const nlohmann::json s = studies::pulse_summary(c, r);
       std::ofstream(fs::path(o->out) / "summary.json") << s.dump(2) << "\n";
       std::ofstream hist(fs::path(o->out) / "history.csv");

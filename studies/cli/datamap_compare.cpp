@@ -63,16 +63,6 @@ nlohmann::json slice_plot(const impulse::SliceComparison& s, const std::string& 
               {"color", {{"field", "map"}, {"type", "nominal"}}}}}}}};
 }
 
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 struct CompareOptions {
   std::string a, b, format = "table", report;
   double tilt_deg = 0, z_m = 0;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
 
 #include "db/database.hpp"
 #include "studies/files/input_error.hpp"
@@ -19,6 +21,16 @@ Format parse_format(const std::string& s) {
   if (s == "json") return Format::json;
   throw studies::InputError("command line",
                             studies::InputIssue{"--format", "table, csv or json", "'" + s + "'"});
+}
+
+void write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
 }
 
 void require_output_directory(const std::string& path, const std::string& flag) {

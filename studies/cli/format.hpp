@@ -17,6 +17,8 @@ Format parse_format(const std::string& s);  // throws InputError
 // An output file (the value of `flag`) must go into an existing directory and must not be a
 // directory or a device itself: InputError otherwise, before any work is done.
 void require_output_directory(const std::string& path, const std::string& flag);
+// Writes path.tmp and renames it to path: a reader sees the old file or the whole new one.
+void write_atomically(const std::string& path, const std::string& text);
 
 // The database of a read-only command; InputError naming --db when the file is not one.
 std::unique_ptr<db::ReadOnlyDatabase> open_results_database(const std::string& path);

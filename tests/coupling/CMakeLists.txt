@@ -2,8 +2,9 @@
 # symmetries; `beamride pulse` and the single_pulse study end to end.
 beamride_add_test(test_coupling SOURCES test_aero.cpp test_coupled_body.cpp test_pulse.cpp test_pulse_viscous.cpp LIBS beamride_core LABELS coupling
   SLOW Aero.AFlatDiscHasTheSameDragOnAxisymmetricAnd3DBlocks Aero.NormalForceOpposesTheLateralVelocityAndGrowsWithTheAngle Pulse.AxisymmetricAndThreeDConvergeTogether Pulse.OnAxisNoLateralLoadAndDeltaUIsImpulseOverMass Pulse.ScaledVehiclesAreDynamicallyEquivalent CoupledBody.MovingThroughStillAirEqualsAtRestInAStream)
-beamride_add_test(test_pulse_cli SOURCES test_pulse_cli.cpp
-  LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS coupling integration)
+find_package(EXPAT REQUIRED)
+beamride_add_test(test_pulse_cli SOURCES test_pulse_cli.cpp test_pulse_fields.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json EXPAT::EXPAT LABELS coupling integration)
 add_dependencies(test_pulse_cli beamride)
 beamride_add_test(test_datamap_cli SOURCES test_datamap_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS coupling integration
