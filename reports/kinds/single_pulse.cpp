@@ -2,9 +2,11 @@
 // runs' increments, impulse, interaction time and cost; the paper's Fig. 1 (ΔU and ΔΩ against t* for
 // the masses of the study, one curve each); Fig. 2 (axial impulse against energy with the fitted
 // k_b and its spread, the thrust history of each energy, and Δt_b against energy with the fitted
-// Δt_b0 and Eq. 32's E^(1/3) law); the coupled pulse beside a data-map's value at the same placement
-// when the runs name one (compare_map).
+// Δt_b0 and Eq. 32's E^(1/3) law); the pressure on the symmetry plane of the first run at four times
+// (the blast leaving the cavity and reaching the shroud); the coupled pulse beside a data-map's value
+// at the same placement when the runs name one (compare_map).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -198,6 +200,84 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
        "Dashed: Eq. 31 at this vehicle's size with the fitted Dt_b0; dotted: Eq. 32, Dt_b0 (E/E0)^(1/3)."});
 }
 
+// The pressure on the symmetry plane at the run's pictures (plane_p_Pa_K over the tiles plane_x_m,
+// plane_y_m), a heatmap per time, p / p_ambient on a log scale; nothing when the run has none.
+void pressure_plane(const db::ReadOnlyDatabase& db, const Run& r, Section& sec) {
+  const auto rows = db.query(
+      "SELECT name, i, t, value FROM series WHERE run_id = ?1 AND name LIKE 'plane\\_%' ESCAPE '\\' "
+      "ORDER BY name, i",
+      {r.id});
+  std::map<std::int64_t, double> x, y;
+  std::map<std::string, std::vector<std::array<double, 3>>> times;  // name -> (i, t, p)
+  for (const auto& row : rows.rows) {
+    const std::string name = std::get<std::string>(row[0]);
+    const auto i = static_cast<std::int64_t>(db::to_double(row[1]));
+    const double t = db::to_double(row[2]), v = db::to_double(row[3]);
+    if (name == "plane_x_m")
+      x[i] = v;
+    else if (name == "plane_y_m")
+      y[i] = v;
+    else
+      times[name].push_back({double(i), t, v});
+  }
+  if (times.empty() || x.empty()) return;
+  // the tiles' half-widths: half the smallest gap between distinct centres
+  auto half_gap = [](const std::map<std::int64_t, double>& c) {
+    std::vector<double> v;
+    for (const auto& [i, value] : c) v.push_back(value);
+    std::sort(v.begin(), v.end());
+    double gap = INFINITY;
+    for (std::size_t k = 1; k < v.size(); ++k)
+      if (v[k] - v[k - 1] > 1e-12 * std::abs(v[k])) gap = std::min(gap, v[k] - v[k - 1]);
+    return std::isfinite(gap) ? 0.5 * gap : 0.5;
+  };
+  const double hx = half_gap(x), hy = half_gap(y), tstar = r.get("tstar_s");
+  const double p_amb = std::isnan(r.get("ambient_pressure_Pa")) ? 101325.0 : r.get("ambient_pressure_Pa");
+  json values = json::array();
+  for (const auto& [name, cells] : times)
+    for (const auto& [i, t, p] : cells) {
+      const auto tile = static_cast<std::int64_t>(i);
+      if (!x.count(tile) || !y.count(tile)) continue;
+      char label[64];
+      std::snprintf(label, sizeof label, "t = %.2f t*", t / tstar);
+      values.push_back({{"time", label},
+                        {"tstar", t / tstar},
+                        {"x0_mm", 1e3 * (x[tile] - hx)},
+                        {"x1_mm", 1e3 * (x[tile] + hx)},
+                        {"y0_mm", 1e3 * (y[tile] - hy)},
+                        {"y1_mm", 1e3 * (y[tile] + hy)},
+                        {"p_ratio", p / p_amb}});
+    }
+  json spec = {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+               {"data", {{"values", std::move(values)}}},
+               {"facet",
+                {{"field", "time"},
+                 {"type", "ordinal"},
+                 {"title", nullptr},
+                 {"sort", {{"field", "tstar"}, {"op", "min"}}}}},
+               {"columns", 2},
+               {"spec",
+                {{"width", 260},
+                 {"height", 180},
+                 {"mark", {{"type", "rect"}}},
+                 {"encoding",
+                  {{"x", {{"field", "x0_mm"}, {"type", "quantitative"}, {"title", "x along the axis (mm)"}}},
+                   {"x2", {{"field", "x1_mm"}}},
+                   {"y", {{"field", "y0_mm"}, {"type", "quantitative"}, {"title", "r or y (mm)"}}},
+                   {"y2", {{"field", "y1_mm"}}},
+                   {"color",
+                    {{"field", "p_ratio"},
+                     {"type", "quantitative"},
+                     {"scale", {{"type", "log"}, {"scheme", "inferno"}}},
+                     {"title", "p / p_ambient"}}}}}}}};
+  sec.figures.push_back(
+      {"Pressure on the symmetry plane at " + std::to_string(times.size()) + " times", spec,
+       "Run " + r.label() +
+           ": the pressure over the fluid cells of the plane z = 0 (axisymmetric: the (x, r) "
+           "plane), averaged on tiles of at most 60 x 60; blank tiles are the vehicle's "
+           "solids. The blast leaves the cavity and reaches the shroud within about one t*."});
+}
+
 Table map_table(const std::vector<Run>& runs) {
   Table t;
   t.title = "Coupled pulse beside the data-map";
@@ -235,6 +315,7 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     std::set<double> masses, energies;
     for (const Run& r : runs) masses.insert(r.get("mass_kg")), energies.insert(r.get("energy_J"));
     fig1(db, runs, sec);
+    pressure_plane(db, runs.front(), sec);
     if (masses.size() == 1 && energies.size() >= 2) fig2(db, runs, sec);
     const Table maps = map_table(runs);
     if (!maps.rows.empty()) sec.tables.push_back(maps);

@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -249,4 +251,55 @@ TEST(PulseFields, BadCountExitsWithStatus2NamingTheFlagAndWritesNothing) {
   EXPECT_TRUE(std::filesystem::exists(dir.path / "out" / "summary.json"));
   EXPECT_FALSE(std::filesystem::exists(dir.path / "out" / "flow.pvd"));
   EXPECT_FALSE(std::filesystem::exists(dir.path / "out" / "flow_0000.vti"));
+}
+
+// A single_pulse study records the pressure on the symmetry plane at four times on at most 60 x 60
+// tiles, and its report draws them: one heatmap per time, the blast at 0, 0.5, 1 and 2 t*.
+TEST(PulseFields, SinglePulseReportShowsThePressurePlaneAtFourTimes) {
+  TempDir dir;
+  std::string study = kTiny;
+  study.insert(1, R"("name": "blast", "kind": "single_pulse", "seeds": [1], )");
+  write_file(dir.path / "blast.json", study);
+  auto r = run_beamride({"run", "blast.json", "--db", "r.db", "--progress", "none"}, dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto db = dir.path / "r.db";
+  EXPECT_EQ(beamride::testing::sql_int(
+                db, "SELECT count(DISTINCT name) FROM series WHERE name GLOB 'plane_p_Pa_[1-4]'"),
+            4);
+  const long long tiles =
+      beamride::testing::sql_int(db, "SELECT count(*) FROM series WHERE name = 'plane_x_m'");
+  EXPECT_GT(tiles, 50);
+  EXPECT_LE(tiles, 60 * 60);
+  for (int k = 1; k <= 4; ++k)  // every picture over the same fluid tiles, at one time
+    EXPECT_EQ(beamride::testing::sql_int(
+                  db, "SELECT count(*) FROM series WHERE name = 'plane_p_Pa_" + std::to_string(k) + "'"),
+              tiles);
+  const auto times = beamride::testing::sql_rows(db,
+                                                 "SELECT count(DISTINCT t), min(t) FROM series WHERE name "
+                                                 "GLOB 'plane_p_Pa_*' GROUP BY name ORDER BY name");
+  ASSERT_EQ(times.size(), 4u);
+  double previous = -1;
+  for (const std::string& row : times) {
+    EXPECT_EQ(row.substr(0, 2), "1|");
+    const double t = std::stod(row.substr(2));
+    EXPECT_GT(t, previous);
+    previous = t;
+  }
+  r = run_beamride({"report", "blast", "--db", "r.db", "-o", "report.html"}, dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(dir.path / "report.html");
+  EXPECT_NE(html.find("Pressure on the symmetry plane at 4 times"), std::string::npos);
+  // the heatmaps' labels: the first step at or after 0, 0.5, 1 and 2 t* (steps ~0.1 t* apart)
+  std::set<double> labels;
+  const std::regex label(R"re("time":"t = ([0-9.]+) t\*")re");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), label); it != std::sregex_iterator(); ++it)
+    labels.insert(std::stod((*it)[1]));
+  ASSERT_EQ(labels.size(), 4u);
+  const double planned[] = {0.0, 0.5, 1.0, 2.0};
+  int k = 0;
+  for (double t : labels) {
+    EXPECT_GE(t, planned[k] - 0.005) << k;
+    EXPECT_LT(t, planned[k] + 0.2) << k;
+    ++k;
+  }
 }

@@ -3,8 +3,14 @@
 // offsets, tilt, resolution or source model gives the paper's Fig. 1 (increments against t* for
 // three masses) and Fig. 2 (impulse and interaction time against energy, k_b and Δt_b0).
 // Metrics: the pulse's summary (increments, impulse, interaction time, energy, cost); series: the
-// force, moment, velocity and rate histories against time.
+// force, moment, velocity and rate histories against time, and the pressure on the symmetry plane at
+// kPlaneTimesTstar (plane_p_Pa_1..4, i = tile index, t = the picture's time) on tiles of at most
+// 60 x 60 (plane_x_m, plane_y_m: the tiles' centres; tiles without fluid are left out).
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "studies/kinds/kind.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
@@ -12,6 +18,45 @@
 namespace beamride::studies {
 
 namespace {
+
+// The blast in the cavity, leaving it, at the shroud, and after (t* is the blast's time to cross the
+// reference radius, docs/coupling.md).
+constexpr double kPlaneTimesTstar[] = {0.0, 0.5, 1.0, 2.0};
+constexpr int kPlaneTiles = 60;
+
+// The pressure of the symmetry plane (the cells nearest z = 0; the (x, r) plane of an axisymmetric
+// block) averaged over the fluid cells of tiles of s x s cells, s such that at most kPlaneTiles fit
+// across either direction.
+void record_plane(cfd::Solver& solver, double t_s, int index, Recorder& rec) {
+  const cfd::Grid& g = solver.grid();
+  const cfd::Extent& e = g.extent();
+  const cfd::Field& w = solver.primitives();
+  int k = 0;
+  for (int kk = 1; kk < e.nk; ++kk)
+    if (std::abs(g.center(0, 0, kk)[2]) < std::abs(g.center(0, 0, k)[2])) k = kk;
+  const int s = std::max(1, (std::max(e.ni, e.nj) + kPlaneTiles - 1) / kPlaneTiles);
+  const int ti = (e.ni + s - 1) / s, tj = (e.nj + s - 1) / s;
+  const std::string name = "plane_p_Pa_" + std::to_string(index + 1);
+  for (int b = 0; b < tj; ++b)
+    for (int a = 0; a < ti; ++a) {
+      double p = 0, x = 0, y = 0;
+      int n = 0;
+      for (int j = b * s; j < std::min(e.nj, (b + 1) * s); ++j)
+        for (int i = a * s; i < std::min(e.ni, (a + 1) * s); ++i) {
+          const std::size_t c = e.index(i, j, k);
+          if (solver.body() && !solver.body()->is_fluid(c)) continue;
+          const cfd::Vec3 xc = g.center(i, j, k);
+          p += w.var(cfd::IPR)[c], x += xc[0], y += xc[1], ++n;
+        }
+      if (n == 0) continue;
+      const std::int64_t tile = std::int64_t(b) * ti + a;
+      rec.series(name, tile, t_s, p / n);
+      if (index == 0) {
+        rec.series("plane_x_m", tile, 0.0, x / n);
+        rec.series("plane_y_m", tile, 0.0, y / n);
+      }
+    }
+}
 
 class SinglePulseKind final : public StudyKind {
  public:
@@ -27,7 +72,11 @@ class SinglePulseKind final : public StudyKind {
     const PulseCase c = pulse_case_from_params(spec.params, "study " + spec.study);
     coupling::PulseResult r;
     try {
-      r = coupling::run_pulse(c.setup, [&] { return rec.stop_requested(); });
+      coupling::FlowSnapshots plane;
+      plane.times_tstar.assign(std::begin(kPlaneTimesTstar), std::end(kPlaneTimesTstar));
+      plane.take = [&](cfd::Solver& solver, double t_s, int k) { record_plane(solver, t_s, k, rec); };
+      r = coupling::run_pulse(
+          c.setup, [&] { return rec.stop_requested(); }, plane);
     } catch (const coupling::PulseStopped&) {
       throw Interrupted();
     }
