@@ -10,6 +10,7 @@ target_sources(beamride_optimizers PRIVATE
   ipopt_adapter.cpp
   dlib_adapter.cpp
   option_table.cpp
+  nearest_names.cpp
   registry.cpp
   test_functions.cpp)
 target_link_libraries(beamride_optimizers PUBLIC nlohmann_json::nlohmann_json NLopt::nlopt PkgConfig::IPOPT PkgConfig::DLIB OpenMP::OpenMP_CXX)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include "optimizers/nearest_names.hpp"
+
 namespace beamride::opt {
 
 using nlohmann::json;
@@ -80,7 +82,11 @@ void check_option(const Option& option, const json& v, const std::string& path) 
   if (ok && v.is_number()) ok = in_range(o, v.get<double>());
   if (ok && !o.choices.empty())
     ok = std::find(o.choices.begin(), o.choices.end(), v.get<std::string>()) != o.choices.end();
-  if (!ok) throw SpecError(path, option.expected.empty() ? expected_of(o) : option.expected, describe(v));
+  if (!ok) {
+    const std::string near =
+        v.is_string() && !o.choices.empty() ? did_you_mean(v.get<std::string>(), o.choices) : "";
+    throw SpecError(path, option.expected.empty() ? expected_of(o) : option.expected, describe(v) + near);
+  }
   if (option.also_check) option.also_check(v, path);
 }
 

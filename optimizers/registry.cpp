@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "optimizers/nearest_names.hpp"
 #include "optimizers/option_table.hpp"
 
 namespace beamride::opt {
@@ -259,7 +260,10 @@ const Kind& kind_of(const json& spec, const std::string& path) {
     throw SpecError(path + "/kind", "one of " + join(names), "nothing (kind is required)");
   for (const auto& k : kinds())
     if (it->is_string() && it->get<std::string>() == k.name) return k;
-  throw SpecError(path + "/kind", "one of " + join(names), describe(*it));
+  std::vector<std::string> plain;
+  for (const auto& k : kinds()) plain.push_back(k.name);
+  throw SpecError(path + "/kind", "one of " + join(names),
+                  describe(*it) + (it->is_string() ? did_you_mean(it->get<std::string>(), plain) : ""));
 }
 
 }  // namespace
@@ -285,7 +289,7 @@ void check_optimizer_spec(const json& spec, const std::string& path) {
       std::vector<std::string> names;
       for (const auto& opt : kind.options) names.push_back(opt.info.name);
       throw SpecError(path + "/" + key, "an option of " + kind.name + " (" + join(names) + ")",
-                      "unknown option \"" + key + "\"");
+                      "unknown option \"" + key + "\"" + did_you_mean(key, names));
     }
     check_option(*o, value, path + "/" + key);
   }

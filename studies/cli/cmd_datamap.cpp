@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 
+#include "optimizers/nearest_names.hpp"
 #include "studies/builders/impulse_builders.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/datamap_compare.hpp"
@@ -153,9 +154,15 @@ void add_datamap_command(CLI::App& app, Action& action) {
       const studies::MapBuilderInfo* builder = studies::find_map_builder(b->builder);
       if (!builder) {
         std::string names;
-        for (const auto& x : studies::map_builders()) names += (names.empty() ? "" : " | ") + x.name;
-        throw studies::InputError("command line",
-                                  studies::InputIssue{"--builder", names, "'" + b->builder + "'"});
+        std::vector<std::string> list;
+        for (const auto& x : studies::map_builders()) {
+          names += (names.empty() ? "" : " | ") + x.name;
+          list.push_back(x.name);
+        }
+        throw studies::InputError(
+            "command line",
+            studies::InputIssue{"--builder", names,
+                                "'" + b->builder + "'" + opt::did_you_mean(b->builder, list)});
       }
       require_output_directory(b->output, "-o");
       impulse::Interpolation interpolation = impulse::Interpolation::trilinear;

@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "optimizers/nearest_names.hpp"
 #include "optimizers/nlopt_adapter.hpp"
 #include "optimizers/registry.hpp"
 #include "studies/cli/commands.hpp"
@@ -61,10 +62,12 @@ void add_optimizers_command(CLI::App& app, Action& action) {
       const auto& kinds = opt::optimizer_kinds();
       if (!o->kind.empty()) {
         bool known = false;
-        for (const auto& k : kinds) known = known || k.kind == o->kind;
+        std::vector<std::string> names;
+        for (const auto& k : kinds) known = known || k.kind == o->kind, names.push_back(k.kind);
         if (!known)
-          throw studies::InputError("command line",
-                                    studies::InputIssue{"kind", kind_names(" or "), "'" + o->kind + "'"});
+          throw studies::InputError(
+              "command line", studies::InputIssue{"kind", kind_names(" or "),
+                                                  "'" + o->kind + "'" + opt::did_you_mean(o->kind, names)});
       }
       if (o->algorithms) {
         db::QueryResult t;

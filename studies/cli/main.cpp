@@ -6,11 +6,49 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "db/database.hpp"
 #include "db/provenance.hpp"
+#include "optimizers/nearest_names.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/files/input_error.hpp"
+
+namespace {
+
+// The subcommand CLI11 was parsing when it stopped: the deepest one the arguments named.
+CLI::App* innermost(CLI::App* app) {
+  for (CLI::App* sub : app->get_subcommands())
+    if (sub->parsed()) return innermost(sub);
+  return app;
+}
+
+// For each argument the parse left over, the nearest subcommands or flags of the command it was
+// given to ("did you mean", as git does); printed before CLI11's own message.
+void suggest(CLI::App& app) {
+  CLI::App* at = innermost(&app);
+  std::vector<std::string> flags, commands;
+  for (const CLI::Option* o : at->get_options()) {
+    for (const std::string& l : o->get_lnames()) flags.push_back("--" + l);
+    for (const std::string& s : o->get_snames()) flags.push_back("-" + s);
+  }
+  for (const CLI::App* sub : at->get_subcommands([](const CLI::App*) { return true; }))
+    commands.push_back(sub->get_name());
+  std::vector<std::string> left = at->remaining();
+  if (at != &app)
+    for (const std::string& a : app.remaining()) left.push_back(a);
+  const std::string command = at == &app ? "beamride" : "beamride " + at->get_name();
+  for (const std::string& arg : left) {
+    const bool flag = arg.starts_with("-");
+    const std::string name = flag ? arg.substr(0, arg.find('=')) : arg;
+    const std::string hint = beamride::opt::did_you_mean(name, flag ? flags : commands);
+    if (!hint.empty())
+      fmt::print(stderr, "{}: unknown {} \"{}\"{}\n", command, flag ? "flag" : "subcommand", name, hint);
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace beamride;
@@ -33,6 +71,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() != 0) suggest(app);
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }

@@ -1,9 +1,11 @@
 #include "studies/files/impulse_map_file.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "optimizers/nearest_names.hpp"
 #include "studies/files/file_cache.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
@@ -133,8 +135,21 @@ std::string resolve_map_path(const std::string& path) {
     const fs::path in_tree = fs::path(BEAMRIDE_SOURCE_DIR) / p;
     if (path_exists(in_tree.string())) return in_tree.string();
   }
+  // the files beside the one named (in the working directory or the tree) for a "did you mean"
+  std::vector<std::string> files;
+  for (const fs::path& dir : {p.parent_path(), fs::path(BEAMRIDE_SOURCE_DIR) / p.parent_path()}) {
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(dir.empty() ? fs::path(".") : dir, ec))
+      if (f.path().extension() == ".json") files.push_back(f.path().filename().string());
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  std::vector<std::string> near;
+  for (const std::string& n : opt::nearest_names(p.filename().string(), files))
+    near.push_back((p.parent_path() / n).string());
+  const std::string hint = near.empty() ? "" : opt::did_you_mean(path, near);
   throw InputError("impulse map '" + path + "'",
-                   InputIssue{"", "an existing beamride-impulse-map/1 file", "no such file"});
+                   InputIssue{"", "an existing beamride-impulse-map/1 file", "no such file" + hint});
 }
 
 namespace {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unordered_set>
 
+#include "optimizers/nearest_names.hpp"
 #include "studies/files/file_cache.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
@@ -31,8 +32,12 @@ void check_param(const json& kind_schema, const std::string& key, const json& va
   const auto& props = kind_schema.at("properties");
   if (!props.contains(key)) {
     std::string known;
-    for (const auto& [k, _] : props.items()) known += (known.empty() ? "" : ", ") + k;
-    issues.push_back({path, "a parameter of this kind (" + known + ")", "unknown field '" + key + "'"});
+    std::vector<std::string> names;
+    for (const auto& [k, _] : props.items()) known += (known.empty() ? "" : ", ") + k, names.push_back(k);
+    if (std::count(path.begin(), path.end(), '/') == 1)  // the top level: the common fields too
+      names.insert(names.end(), kCommonFields.begin(), kCommonFields.end());
+    issues.push_back({path, "a parameter of this kind (" + known + ")",
+                      "unknown field '" + key + "'" + opt::did_you_mean(key, names)});
     return;
   }
   auto sub = validate(props.at(key), value, path, &kind_schema);
@@ -179,7 +184,9 @@ Study parse_study(const json& doc, const std::string& source, const std::string&
   if (!study.kind_impl) {
     std::string known;
     for (const auto& k : kind_names()) known += (known.empty() ? "" : ", ") + k;
-    throw InputError(source, InputIssue{"/kind", "one of " + known, describe(doc.at("kind"))});
+    throw InputError(source,
+                     InputIssue{"/kind", "one of " + known,
+                                describe(doc.at("kind")) + opt::did_you_mean(study.kind, kind_names())});
   }
   const json& ks = study.kind_impl->schema();
 

@@ -6,10 +6,15 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
+
+#include "optimizers/nearest_names.hpp"
 
 namespace beamride::studies {
 
 using nlohmann::json;
+using opt::did_you_mean;
 
 namespace {
 
@@ -177,8 +182,13 @@ class Validator {
       for (const auto& e : *it) ok = ok || e == v;
       if (!ok) {
         std::string expected = "one of ";
-        for (std::size_t i = 0; i < it->size(); ++i) expected += (i ? ", " : "") + describe((*it)[i]);
-        issues.push_back({path, expected, describe(v)});
+        std::vector<std::string> names;
+        for (std::size_t i = 0; i < it->size(); ++i) {
+          expected += (i ? ", " : "") + describe((*it)[i]);
+          if ((*it)[i].is_string()) names.push_back((*it)[i].get<std::string>());
+        }
+        issues.push_back(
+            {path, expected, describe(v) + (v.is_string() ? did_you_mean(v.get<std::string>(), names) : "")});
       }
     }
     if (v.is_number()) check_number(schema, v, path);
@@ -294,16 +304,16 @@ class Validator {
       } else if (additional != s.end()) {
         if (additional->is_boolean() && !additional->get<bool>()) {
           std::string expected = "no field '" + key + "'";
+          std::vector<std::string> known;
           if (props && !props->empty()) {
             expected += " (known fields: ";
-            bool first = true;
             for (const auto& [k, _] : props->items()) {
-              expected += (first ? "" : ", ") + k;
-              first = false;
+              expected += (known.empty() ? "" : ", ") + k;
+              known.push_back(k);
             }
             expected += ")";
           }
-          issues.push_back({sub, expected, "unknown field"});
+          issues.push_back({sub, expected, "unknown field" + did_you_mean(key, known)});
         } else if (additional->is_object()) {
           check(*additional, value, sub);
         }

@@ -1,11 +1,13 @@
 #include "studies/files/vehicle_file.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <numbers>
 
+#include "optimizers/nearest_names.hpp"
 #include "studies/files/file_cache.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
@@ -27,9 +29,20 @@ std::string resolve_vehicle_path(const std::string& name_or_path) {
     const fs::path p = d / (name_or_path + ".json");
     if (path_exists(p.string())) return p.string();
   }
-  throw InputError(
-      "vehicle '" + name_or_path + "'",
-      InputIssue{"", "a vehicle file studies/vehicles/" + name_or_path + ".json", "no such file"});
+  // the vehicles of those folders (vehicle files, not their data-maps) for a "did you mean"
+  std::vector<std::string> names;
+  for (const auto& d : dirs) {
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(d, ec)) {
+      const std::string file = f.path().filename().string();
+      if (file.ends_with(".json") && !file.ends_with(".map.json")) names.push_back(f.path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  throw InputError("vehicle '" + name_or_path + "'",
+                   InputIssue{"", "a vehicle file studies/vehicles/" + name_or_path + ".json",
+                              "no such file" + opt::did_you_mean(name_or_path, names)});
 }
 
 VehicleFile parse_vehicle(const json& document, const std::string& path) {

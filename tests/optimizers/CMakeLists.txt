@@ -1,5 +1,5 @@
 beamride_add_test(test_optimizers
-  SOURCES test_ga.cpp test_nlopt.cpp test_ipopt.cpp test_dlib.cpp test_registry.cpp test_test_functions.cpp
+  SOURCES test_ga.cpp test_nlopt.cpp test_ipopt.cpp test_dlib.cpp test_registry.cpp test_nearest_names.cpp test_test_functions.cpp
   LIBS beamride_optimizers
   LABELS optimizers
   LIBRARY_OPTIMIZATION)  # test_nlopt: the registry against NLopt called directly, bitwise

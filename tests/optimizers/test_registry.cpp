@@ -104,6 +104,17 @@ TEST(Registry, ErrorsNameTheJsonPath) {
   EXPECT_EQ(what, "/variants/2/optimizer/alpha: expected a number >= 0, found -1");
 }
 
+// An unknown kind, option or algorithm name comes with the nearest known ones.
+TEST(Registry, UnknownNamesSuggestTheNearest) {
+  EXPECT_NE(error_of(R"({"kind": "nlpot"})").found.find(R"((did you mean "nlopt"?))"), std::string::npos);
+  EXPECT_NE(error_of(R"({"kind": "ga", "populaton": 20})").found.find(R"((did you mean "population"?))"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"kind": "nlopt", "algorithm": "LN_COBLYA"})").found.find(R"(did you mean "LN_COBYLA")"),
+      std::string::npos);
+  EXPECT_EQ(error_of(R"({"kind": "cmaes"})").found.find("did you mean"), std::string::npos);  // none near
+}
+
 TEST(Registry, ListingHasEveryOptionWithItsDefault) {
   const auto& kinds = optimizer_kinds();
   ASSERT_EQ(kinds.size(), 4u);  // ga, nlopt, ipopt, dlib

@@ -2,7 +2,7 @@
 # input at the parsers; the CLI end to end (build/beamride; reports in tests/reports); MPI runs.
 beamride_add_test(test_study SOURCES test_study.cpp test_optimizer_schema.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS beamride_studies LABELS unit)
-beamride_add_test(test_cli SOURCES test_cli.cpp
+beamride_add_test(test_cli SOURCES test_cli.cpp test_did_you_mean.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration
   SLOW Cli.EveryShippedStudyValidates)
 beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
