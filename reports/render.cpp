@@ -159,15 +159,17 @@ std::string render_html(const Report& r) {
       "table{border-collapse:collapse;margin:0.8em 0;font-size:0.85em}\n"
       "th,td{border:1px solid #ccc;padding:3px 7px;text-align:right}th{background:#f0f0f0}\n"
       "td:first-child,th:first-child{text-align:left}caption{text-align:left;font-weight:600;padding:4px 0}\n"
-      ".figure{margin:1em 0}.caption{font-size:0.85em;color:#555}\n"
+      ".figure{margin:1em 0;overflow-x:auto}.caption,.source{font-size:0.85em;color:#555}\n"
+      ".table-scroll{overflow-x:auto;max-width:100%;margin:0.8em 0}.table-scroll table{margin:0}\n"
       "</style>\n";
   for (const char* js :
        {"vega/build/vega.min.js", "vega-lite/build/vega-lite.min.js", "vega-embed/build/vega-embed.min.js"})
     h += "<script>" + script_safe(read_js(js)) + "</script>\n";
   h += "</head><body>\n<h1>" + html_escape(r.title) + "</h1>\n";
-  h += "<h2>Provenance</h2>\n<table><tr>";
+  // every table in a box that scrolls sideways, so a wide one never widens the page
+  h += "<h2>Provenance</h2>\n<div class=\"table-scroll\"><table><tr>";
   for (const char* c : kProvenanceColumns) h += std::string("<th>") + c + "</th>";
-  h += "</tr>\n" + provenance_rows(r, false) + "</table>\n";
+  h += "</tr>\n" + provenance_rows(r, false) + "</table></div>\n";
   h += "<h2>Contents</h2><ol>\n";
   for (std::size_t i = 0; i < r.sections.size(); ++i)
     h += "<li><a href=\"#s" + std::to_string(i) + "\">" + html_escape(r.sections[i].title) + "</a></li>\n";
@@ -180,15 +182,16 @@ std::string render_html(const Report& r) {
     for (const auto& p : s.paragraphs) h += "<p>" + html_escape(p) + "</p>\n";
     for (const auto& f : s.figures) {
       const std::string id = "fig" + std::to_string(fig++);
-      h += "<div class=\"figure\"><h3>" + html_escape(f.title) + "</h3><div id=\"" + id +
-           "\" class=\"vega\"></div>";
+      h += "<div class=\"figure\"><h3>" + html_escape(f.title) + "</h3>";
+      if (!f.source.empty()) h += "<div class=\"source\">From " + html_escape(f.source) + "</div>";
+      h += "<div id=\"" + id + "\" class=\"vega\"></div>";
       if (!f.caption.empty()) h += "<div class=\"caption\">" + html_escape(f.caption) + "</div>";
       h += "</div>\n";
       scripts += "vegaEmbed('#" + id + "', " + script_safe(f.vega_lite.dump()) +
                  ", {actions: false, renderer: 'svg'}).catch(function (e) { console.error(e); });\n";
     }
     for (const auto& t : s.tables) {
-      h += "<table><caption>" + html_escape(t.title) + "</caption><tr>";
+      h += "<div class=\"table-scroll\"><table><caption>" + html_escape(t.title) + "</caption><tr>";
       for (const auto& c : t.columns) h += "<th>" + html_escape(c) + "</th>";
       h += "</tr>\n";
       for (const auto& row : t.rows) {
@@ -196,7 +199,7 @@ std::string render_html(const Report& r) {
         for (const auto& v : row) h += "<td>" + html_escape(cell(v)) + "</td>";
         h += "</tr>\n";
       }
-      h += "</table>\n";
+      h += "</table></div>\n";
       if (!t.caption.empty()) h += "<div class=\"caption\">" + html_escape(t.caption) + "</div>\n";
     }
   }
@@ -214,7 +217,8 @@ std::string render_markdown(const Report& r) {
     m += "\n## " + md_escape(s.title) + "\n\n";
     for (const auto& p : s.paragraphs) m += md_escape(p) + "\n\n";
     for (const auto& f : s.figures)
-      m += "*Figure: " + md_escape(f.title) + "* (plotted in the HTML report)\n\n";
+      m += "*Figure: " + md_escape(f.title) + "* (" +
+           (f.source.empty() ? "" : "from " + md_escape(f.source) + "; ") + "plotted in the HTML report)\n\n";
     for (const auto& t : s.tables) {
       m += "**" + md_escape(t.title) + "**\n\n|";
       for (const auto& c : t.columns) m += " " + md_escape(c) + " |";

@@ -136,6 +136,50 @@ json rows_to_values(const db::QueryResult& result) {
   return out;
 }
 
+namespace {
+
+// The data-maps a study's runs fly: "map" at the top level, in its variants and its matrix.
+std::vector<std::string> maps_of(const json& definition) {
+  std::vector<std::string> maps;
+  auto add = [&](const json& v) {
+    if (v.is_string() && std::find(maps.begin(), maps.end(), v.get<std::string>()) == maps.end())
+      maps.push_back(v.get<std::string>());
+  };
+  if (!definition.is_object()) return maps;
+  if (auto it = definition.find("map"); it != definition.end()) add(*it);
+  if (auto it = definition.find("variants"); it != definition.end() && it->is_array())
+    for (const auto& v : *it)
+      if (v.is_object() && v.contains("map")) add(v.at("map"));
+  if (auto it = definition.find("matrix"); it != definition.end() && it->is_object() && it->contains("map"))
+    for (const auto& v : it->at("map")) add(v);
+  return maps;
+}
+
+std::string source_of(const StudyInfo& s) {
+  std::string out = "study " + s.name;
+  const std::vector<std::string> maps = maps_of(s.definition);
+  for (std::size_t i = 0; i < maps.size(); ++i) out += (i == 0 ? "; map " : ", ") + maps[i];
+  return out;
+}
+
+// A kind's section is one study's when its title starts with "NAME:" (every kind's own sections);
+// otherwise (a comparison) its figures are from all the kind's studies.
+void label_figures(Section& sec, const std::vector<StudyInfo>& studies) {
+  const StudyInfo* own = nullptr;
+  for (const auto& s : studies)
+    if (sec.title.starts_with(s.name + ":") && (!own || s.name.size() > own->name.size())) own = &s;
+  std::string source;
+  if (own) {
+    source = source_of(*own);
+  } else {
+    for (const auto& s : studies) source += (source.empty() ? "" : " · ") + source_of(s);
+  }
+  for (auto& f : sec.figures)
+    if (f.source.empty()) f.source = source;
+}
+
+}  // namespace
+
 Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names) {
   Report report;
   const auto all = db.query(
@@ -193,7 +237,11 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
   }
   for (const auto& k : kinds) {
     auto b = section_builders().find(k);
-    if (b != section_builders().end()) b->second(db, of_kind[k], report);
+    if (b == section_builders().end()) continue;
+    const std::size_t first = report.sections.size();
+    b->second(db, of_kind[k], report);
+    for (std::size_t i = first; i < report.sections.size(); ++i)
+      label_figures(report.sections[i], of_kind[k]);
   }
   for (const auto& s : report.studies) add_run_summary(db, s, report);
   return report;

@@ -25,6 +25,9 @@ struct Figure {
   std::string title;
   nlohmann::json vega_lite;  // a complete Vega-Lite spec, data inline ("data": {"values": […]})
   std::string caption;
+  // Where it is from: "study NAME" and the data-maps its runs flew ("; map PATH"); build_report fills
+  // it for the figures of the kinds' sections.
+  std::string source = {};
 };
 
 struct Section {

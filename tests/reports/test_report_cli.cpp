@@ -14,6 +14,28 @@ namespace fs = std::filesystem;
 
 namespace {
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
+
+// Headless Chromium on dir/file with the given extra flags, the page (or what the flags make of it)
+// to dir/out and the browser's log to dir/console.txt; its exit status.
+int run_chromium(const fs::path& dir, const std::string& file, const std::string& flags,
+                 const std::string& out) {
+  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
+  const std::string cmd = chromium +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--user-data-dir=" +
+                          (dir / "profile").string() +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 " + flags + " file://" +
+                          (dir / file).string() + " >" + (dir / out).string() + " 2>" +
+                          (dir / "console.txt").string();
+  return std::system(cmd.c_str());
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t pos = 0; (pos = text.find(what, pos)) != std::string::npos; pos += what.size()) ++n;
+  return n;
+}
 }  // namespace
 
 TEST(ReportCli, FormatsAndAnUnknownStudy) {
@@ -40,16 +62,8 @@ TEST(ReportCli, HtmlReportRendersInHeadlessChromium) {
   ASSERT_EQ(run_beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path).status, 0);
   const std::string html = read_file(t.path / "report.html");
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // no network resources beyond namespaces
-  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
-  const std::string cmd = chromium +
-                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-                          "--disable-background-networking --disable-component-update --disable-sync "
-                          "--user-data-dir=" +
-                          (t.path / "profile").string() +
-                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom file://" +
-                          (t.path / "report.html").string() + " >" + (t.path / "dom.html").string() + " 2>" +
-                          (t.path / "console.txt").string();
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << "chromium failed: " << read_file(t.path / "console.txt");
+  ASSERT_EQ(run_chromium(t.path, "report.html", "--dump-dom", "dom.html"), 0)
+      << "chromium failed: " << read_file(t.path / "console.txt");
   const std::string dom = read_file(t.path / "dom.html");
   std::size_t figures = 0, pos = 0;
   while ((pos = html.find("class=\"vega\"", pos)) != std::string::npos) ++figures, ++pos;
@@ -62,4 +76,50 @@ TEST(ReportCli, HtmlReportRendersInHeadlessChromium) {
   std::istringstream lines(console);
   for (std::string line; std::getline(lines, line);)
     if (line.find("CONSOLE") != std::string::npos) ADD_FAILURE() << "console message: " << line;
+}
+
+// Report layout: every table sits in a box that scrolls sideways, so at 1,000 px the page itself has no
+// horizontal scroll although the provenance table is wider than that (before: 1,585 px of page at
+// 985 px of window); every figure says which study it is from, and the map where a flight flew one.
+TEST(ReportCli, WideTablesScrollInTheirBoxAndEveryFigureNamesItsStudy) {
+  TempDir t;
+  beamride::testing::write_file(
+      t.path / "fl.json",
+      R"({"name": "fl", "kind": "flight", "vehicle": "type200", "map": "studies/vehicles/type200-linear.map.json",
+          "stop": {"duration_s": 0.2}, "controller": {"kind": "fixed"},
+          "variants": [{"name": "fixed"}, {"name": "tracking", "controller": {"kind": "tracking"}}], "seeds": [1]})");
+  ASSERT_EQ(run_beamride({"run", "fl.json", "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  const auto r = run_beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "report.html");
+  const std::string body = html.substr(html.rfind("<body>"));  // the libraries' own strings before it
+  EXPECT_GE(count(body, "<table"), 5u);
+  EXPECT_EQ(count(body, "<table"), count(body, "<div class=\"table-scroll\"><table"));
+  const std::size_t figures = count(body, "<div class=\"figure\">");
+  EXPECT_GE(figures, 3u);
+  EXPECT_EQ(count(body, "<div class=\"source\">From study "), figures);
+  EXPECT_GE(count(body, "From study fl; map studies/vehicles/type200-linear.map.json</div>"), 2u);
+  EXPECT_GE(count(body, "From study quickstart</div>"), 1u);
+
+  // the page's width at a 1,000-px window, once the figures are drawn
+  std::string measured = html;
+  measured.insert(measured.rfind("</body>"),
+                  "<script>window.addEventListener('load', function () { setTimeout(function () {"
+                  " var d = document.documentElement, table = document.querySelector('table');"
+                  " document.body.setAttribute('data-width', d.scrollWidth + ' ' + d.clientWidth + ' ' +"
+                  " table.offsetWidth + ' ' + table.parentElement.clientWidth); }, 500); });</script>");
+  beamride::testing::write_file(t.path / "measured.html", measured);
+  ASSERT_EQ(run_chromium(t.path, "measured.html", "--window-size=1000,900 --dump-dom", "dom.html"), 0)
+      << "chromium failed: " << read_file(t.path / "console.txt");
+  const std::string dom = read_file(t.path / "dom.html");
+  const auto at = dom.find("data-width=\"");
+  ASSERT_NE(at, std::string::npos) << "the measurement did not run";
+  std::istringstream w(dom.substr(at + 12));
+  long page = 0, window = 0, table = 0, box = 0;
+  w >> page >> window >> table >> box;
+  EXPECT_GT(window, 900);
+  EXPECT_LE(window, 1000);
+  EXPECT_GT(table, box) << "the provenance table is wider than what holds it";
+  EXPECT_LE(page, window) << "the page scrolls sideways";
 }
