@@ -11,7 +11,7 @@ std::string lower(std::string s) {
   for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
-constexpr std::size_t kMaxLength = 200;  // longer input is no typo of a name
+constexpr std::size_t kMaxLength = 64;  // longer input is no typo of a name
 }  // namespace
 
 int edit_distance(const std::string& a_in, const std::string& b_in) {
@@ -41,8 +41,8 @@ std::vector<std::string> nearest_names(const std::string& name, const std::vecto
   for (std::size_t k = 0; k < allowed.size(); ++k) {
     const std::string a = lower(allowed[k]);
     if (a == n || a.size() > kMaxLength) continue;
-    const int d = edit_distance(n, a);
-    const std::size_t shorter = std::min(n.size(), a.size());
+    const std::size_t shorter = std::min(n.size(), a.size()), longer = std::max(n.size(), a.size());
+    const int d = longer - shorter > 2 ? 3 : edit_distance(n, a);  // at least the difference in length
     const bool prefix = shorter >= 3 && (a.starts_with(n) || n.starts_with(a));
     if ((d <= 2 && std::size_t(d) < n.size()) || prefix) near.emplace_back(prefix ? std::min(d, 3) : d, k);
   }

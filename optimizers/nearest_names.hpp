@@ -2,7 +2,7 @@
 // suggest a command. Near: at most 2 edits (insertion, deletion, substitution, or transposition of
 // two adjacent characters: the optimal-string-alignment Damerau-Levenshtein distance; Damerau,
 // Communications of the ACM 7(3), 1964), fewer edits than the name has characters, or one name a prefix
-// of the other of at least 3 characters. Case is ignored.
+// of the other of at least 3 characters. Case is ignored; a name over 64 characters gets no suggestion.
 //
 // It lives in optimizers/, the lowest layer that the schema validator, the kind and vehicle lookups,
 // the optimizer registry and the command line may all include (docs/architecture.md#layers).

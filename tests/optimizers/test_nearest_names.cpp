@@ -35,5 +35,6 @@ TEST(NearestNames, OffersTheNearestAllowedNames) {
   EXPECT_EQ(nearest_names("rays", {"ray", "max_point", "rayz", "days", "bays"}),
             (std::vector<std::string>{"ray", "rayz", "days"}));
   EXPECT_EQ(did_you_mean("rya", {"ray", "rye"}), " (did you mean \"ray\" or \"rye\"?)");
-  EXPECT_EQ(did_you_mean(std::string(5000, 'a'), {"aaaa"}), "");  // no quadratic work on huge input
+  EXPECT_EQ(did_you_mean(std::string(5000, 'a'), {std::string(4999, 'a')}),
+            "");  // no quadratic work on huge input
 }
