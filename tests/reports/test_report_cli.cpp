@@ -101,6 +101,11 @@ TEST(ReportCli, WideTablesScrollInTheirBoxAndEveryFigureNamesItsStudy) {
   EXPECT_EQ(count(body, "<div class=\"source\">From study "), figures);
   EXPECT_GE(count(body, "From study fl; map studies/vehicles/type200-linear.map.json</div>"), 2u);
   EXPECT_GE(count(body, "From study quickstart</div>"), 1u);
+  ASSERT_EQ(run_beamride({"report", "--db", "r.db", "-o", "report.md"}, t.path).status, 0);
+  const std::string md = read_file(t.path / "report.md");
+  EXPECT_EQ(count(md, "*Figure: "), figures);
+  EXPECT_EQ(count(md, "(from study "), figures);  // the Markdown says it too
+  EXPECT_GE(count(md, "(from study fl; map studies/vehicles/type200-linear.map.json; "), 2u);
 
   // the page's width at a 1,000-px window, once the figures are drawn
   std::string measured = html;
