@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include "db/database.hpp"
 #include "studies/files/input_error.hpp"

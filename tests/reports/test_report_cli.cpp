@@ -15,6 +15,22 @@ namespace fs = std::filesystem;
 namespace {
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
 
+// Headless Chromium on dir/file with the given extra flags, the page (or what the flags make of it)
+// to dir/out and the browser's log to dir/console.txt; its exit status.
+int run_chromium(const fs::path& dir, const std::string& file, const std::string& flags,
+                 const std::string& out) {
+  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
+  const std::string cmd = chromium +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                          "--disable-background-networking --disable-component-update --disable-sync "
+                          "--user-data-dir=" +
+                          (dir / "profile").string() +
+                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 " + flags + " file://" +
+                          (dir / file).string() + " >" + (dir / out).string() + " 2>" +
+                          (dir / "console.txt").string();
+  return std::system(cmd.c_str());
+}
+
 std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t pos = 0; (pos = text.find(what, pos)) != std::string::npos; pos += what.size()) ++n;
@@ -23,16 +39,8 @@ std::size_t count(const std::string& text, const std::string& what) {
 
 // The DOM of an HTML file after headless Chromium ran its scripts; the console in dir/console.txt.
 std::string render_in_chromium(const fs::path& html, const fs::path& dir) {
-  const std::string chromium = fs::exists("/usr/bin/chromium") ? "/usr/bin/chromium" : "chromium";
-  const std::string cmd = chromium +
-                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-                          "--disable-background-networking --disable-component-update --disable-sync "
-                          "--user-data-dir=" +
-                          (dir / "profile").string() +
-                          " --enable-logging=stderr --v=0 --virtual-time-budget=10000 --dump-dom 'file://" +
-                          html.string() + "' >" + (dir / "dom.html").string() + " 2>" +
-                          (dir / "console.txt").string();
-  EXPECT_EQ(std::system(cmd.c_str()), 0) << "chromium failed: " << read_file(dir / "console.txt");
+  EXPECT_EQ(run_chromium(dir, fs::relative(html, dir).string(), "--dump-dom", "dom.html"), 0)
+      << "chromium failed: " << read_file(dir / "console.txt");
   return read_file(dir / "dom.html");
 }
 }  // namespace
@@ -92,4 +100,55 @@ TEST(ReportCli, ScriptDataCannotSwallowTheClosingTag) {
   EXPECT_GE(figures, 1u);
   EXPECT_EQ(count(render_in_chromium(t.path / "c.html", t.path), "class=\"marks\""), figures)
       << "every figure must render an SVG";
+}
+
+// Report layout: every table sits in a box that scrolls sideways, so at 1,000 px the page itself has no
+// horizontal scroll although the provenance table is wider than that (before: 1,585 px of page at
+// 985 px of window); every figure says which study it is from, and the map where a flight flew one.
+TEST(ReportCli, WideTablesScrollInTheirBoxAndEveryFigureNamesItsStudy) {
+  TempDir t;
+  beamride::testing::write_file(
+      t.path / "fl.json",
+      R"({"name": "fl", "kind": "flight", "vehicle": "type200", "map": "studies/vehicles/type200-linear.map.json",
+          "stop": {"duration_s": 0.2}, "controller": {"kind": "fixed"},
+          "variants": [{"name": "fixed"}, {"name": "tracking", "controller": {"kind": "tracking"}}], "seeds": [1]})");
+  ASSERT_EQ(run_beamride({"run", "fl.json", "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path).status, 0);
+  const auto r = run_beamride({"report", "--db", "r.db", "-o", "report.html"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "report.html");
+  const std::string body = html.substr(html.rfind("<body>"));  // the libraries' own strings before it
+  EXPECT_GE(count(body, "<table"), 5u);
+  EXPECT_EQ(count(body, "<table"), count(body, "<div class=\"table-scroll\"><table"));
+  const std::size_t figures = count(body, "<div class=\"figure\">");
+  EXPECT_GE(figures, 3u);
+  EXPECT_EQ(count(body, "<div class=\"source\">From study "), figures);
+  EXPECT_GE(count(body, "From study fl; map studies/vehicles/type200-linear.map.json</div>"), 2u);
+  EXPECT_GE(count(body, "From study quickstart</div>"), 1u);
+  ASSERT_EQ(run_beamride({"report", "--db", "r.db", "-o", "report.md"}, t.path).status, 0);
+  const std::string md = read_file(t.path / "report.md");
+  EXPECT_EQ(count(md, "*Figure: "), figures);
+  EXPECT_EQ(count(md, "(from study "), figures);  // the Markdown says it too
+  EXPECT_GE(count(md, "(from study fl; map studies/vehicles/type200-linear.map.json; "), 2u);
+
+  // the page's width at a 1,000-px window, once the figures are drawn
+  std::string measured = html;
+  measured.insert(measured.rfind("</body>"),
+                  "<script>window.addEventListener('load', function () { setTimeout(function () {"
+                  " var d = document.documentElement, table = document.querySelector('table');"
+                  " document.body.setAttribute('data-width', d.scrollWidth + ' ' + d.clientWidth + ' ' +"
+                  " table.offsetWidth + ' ' + table.parentElement.clientWidth); }, 500); });</script>");
+  beamride::testing::write_file(t.path / "measured.html", measured);
+  ASSERT_EQ(run_chromium(t.path, "measured.html", "--window-size=1000,900 --dump-dom", "dom.html"), 0)
+      << "chromium failed: " << read_file(t.path / "console.txt");
+  const std::string dom = read_file(t.path / "dom.html");
+  const auto at = dom.find("data-width=\"");
+  ASSERT_NE(at, std::string::npos) << "the measurement did not run";
+  std::istringstream w(dom.substr(at + 12));
+  long page = 0, window = 0, table = 0, box = 0;
+  w >> page >> window >> table >> box;
+  EXPECT_GT(window, 900);
+  EXPECT_LE(window, 1000);
+  EXPECT_GT(table, box) << "the provenance table is wider than what holds it";
+  EXPECT_LE(page, window) << "the page scrolls sideways";
 }

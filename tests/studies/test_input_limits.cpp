@@ -2,8 +2,12 @@
 // keys, long names, out-of-range integers, oversized studies and maps, file caches, and thread
 // creation that fails. Each case ends in a clean InputError naming the place, never a crash.
 #include <gtest/gtest.h>
+
 #include <sys/stat.h>
 #include <unistd.h>
+#include <algorithm>
+#include <string>
+#include <vector>
 
 #include <atomic>
 #include <chrono>
@@ -120,7 +124,12 @@ TEST(JsonText, SyntaxErrorsAndNonFiniteLiterals) {
   const json marked = parse_json_text(R"({"a": NaN, "b": -Infinity, "c": 1e999, "d": [1, -inf]})", "t");
   const auto issues =
       validate(json::parse(R"({"additionalProperties": {"type": ["number", "array"]}})"), marked);
-  EXPECT_EQ(issues.size(), 3u);  // /a, /b, /c; /d's items are not typed by this schema
+  // A literal that JSON does not allow is reported wherever it is, typed by the schema or not (/d/1).
+  ASSERT_EQ(issues.size(), 4u);
+  std::vector<std::string> paths;
+  for (const auto& x : issues) paths.push_back(x.path);
+  std::sort(paths.begin(), paths.end());
+  EXPECT_EQ(paths, (std::vector<std::string>{"/a", "/b", "/c", "/d/1"}));
 }
 
 // std::regex recursed per character: a 200,000-character name overflowed the stack.

@@ -212,8 +212,9 @@ PulseCase load_pulse_case(const std::string& path) {
   return pulse_case_from_params(doc, path);
 }
 
-coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop) {
-  coupling::PulseResult r = coupling::run_pulse(c.setup, should_stop);
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
+                                     const coupling::FlowSnapshots& snapshots) {
+  coupling::PulseResult r = coupling::run_pulse(c.setup, should_stop, snapshots);
   if (r.end_reason == "max_steps")
     throw std::runtime_error(
         fmt::format("max_steps: the pulse took {} flow steps to t = {:.3g} t* of its {} "

@@ -71,7 +71,8 @@ PulseCase load_pulse_case(const std::string& path);
 
 // The pulse of a case; a pulse stopped by max_steps before it ended is an error (std::runtime_error
 // naming max_steps), not a result.
-coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop = {});
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop = {},
+                                     const coupling::FlowSnapshots& snapshots = {});
 
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
 // The summary's numbers in its order, as metrics name them: scalars by their key, 3-vectors by
