@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
