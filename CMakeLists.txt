@@ -16,6 +16,7 @@ option(BEAMRIDE_BUILD_TESTS "Build the tests" ON)
 option(BEAMRIDE_BUILD_BENCHMARKS "Build the benchmarks (tests/bench) with the tests" ON)
 option(BEAMRIDE_WITH_MPI "Build the MPI executor (default ON when MPI is found)" ON)
 option(BEAMRIDE_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (clang; with ASan and UBSan)" OFF)
+option(BEAMRIDE_BUILD_PYTHON "Build the Python module beamride, studies/python (default ON when pybind11 and Python are found)" ON)
 
 add_compile_options(-Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -63,6 +64,30 @@ if(BEAMRIDE_WITH_MPI)
   endif()
 endif()
 
+# The Python module (docs/python.md). Not under the sanitizers: an instrumented extension runs only in an
+# interpreter started with the sanitizer runtime preloaded, so the sanitizer pass builds and tests without it.
+if(BEAMRIDE_BUILD_PYTHON AND (BEAMRIDE_SANITIZE OR BEAMRIDE_BUILD_FUZZERS))
+  message(STATUS "BEAMRIDE_SANITIZE/BEAMRIDE_BUILD_FUZZERS: the Python module is not built")
+  set(BEAMRIDE_BUILD_PYTHON OFF)
+endif()
+if(BEAMRIDE_BUILD_PYTHON)
+  # The distribution's interpreter, where scripts/setup.sh installs numpy, pandas, pytest and optuna (a
+  # python3 earlier on PATH, such as pyenv's, has none of them); -DPython_EXECUTABLE=... chooses another.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(NOT Python_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "pybind11 or Python's headers not found: the Python module is not built")
+    set(BEAMRIDE_BUILD_PYTHON OFF)
+  else()
+    # The module links the static libraries into a shared object.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  endif()
+endif()
+
 include(cmake/Provenance.cmake)
 
 add_subdirectory(core)
@@ -70,6 +95,9 @@ add_subdirectory(optimizers)
 add_subdirectory(db)
 add_subdirectory(reports)
 add_subdirectory(studies)
+if(BEAMRIDE_BUILD_PYTHON)
+  add_subdirectory(studies/python)
+endif()
 
 if(BEAMRIDE_BUILD_TESTS)
   find_package(GTest REQUIRED)

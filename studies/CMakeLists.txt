@@ -1,10 +1,11 @@
 # The application layer (docs/architecture.md): cli/ (one file per command), run/ (runner, executors,
 # recorder), files/ (study, vehicle and map files, schemas, validator), kinds/<kind>/ (one folder per
 # study kind), cfd/ (the flow-solver case), builders/ (data-map builders). Sources are collected by
-# folder so that a new kind or command needs no edit here.
+# folder so that a new kind or command needs no edit here. python/ (the Python module) is its own target,
+# added by the top-level CMakeLists.txt.
 file(GLOB_RECURSE studies_sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER studies_sources EXCLUDE REGEX "/cli/")
+list(FILTER studies_sources EXCLUDE REGEX "^${CMAKE_CURRENT_SOURCE_DIR}/(cli|python)/")
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 
 # The JSON Schemas are embedded in the binary so that validation needs no installed files.

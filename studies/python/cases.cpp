@@ -1,0 +1,188 @@
+// beamride.pulse, .aero, .optics, .scaling: the cases of `beamride pulse | aero | optics | scaling`
+// (studies/cli/cmd_*.cpp) through the same case builders, returned instead of written.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <vector>
+
+#include "core/coupling/aero.hpp"
+#include "core/coupling/pulse.hpp"
+#include "core/vehicle/scaling.hpp"
+#include "db/query.hpp"
+#include "studies/files/input_error.hpp"
+#include "studies/files/input_file.hpp"
+#include "studies/files/pulse_constants.hpp"
+#include "studies/files/schemas.hpp"
+#include "studies/files/validator.hpp"
+#include "studies/files/vehicle_file.hpp"
+#include "studies/kinds/aero/aero_case.hpp"
+#include "studies/kinds/optics/optics_case.hpp"
+#include "studies/kinds/optics/optics_summary.hpp"
+#include "studies/kinds/single_pulse/pulse_case.hpp"
+#include "studies/python/bridge.hpp"
+
+namespace beamride::python {
+
+namespace {
+
+// A case given as a dict, or as the path of a case file: the document and the name its errors carry.
+nlohmann::json case_document(const py::object& c, const std::string& what, std::string& source) {
+  if (py::isinstance<py::str>(c)) {
+    source = c.cast<std::string>();
+    return studies::load_json_file(source);
+  }
+  if (!py::isinstance<py::dict>(c))
+    throw studies::InputError(what, studies::InputIssue{"", "a dict or the path of a case file",
+                                                        py::str(py::type::of(c)).cast<std::string>()});
+  source = what;
+  return to_json(c, source);
+}
+
+// Columns of equal length as a dict of numpy arrays, filled by row(i, values).
+template <class Row>
+py::dict columns(const std::vector<const char*>& names, std::size_t n, Row&& row) {
+  std::vector<py::array_t<double>> arrays;
+  std::vector<double*> data;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    arrays.emplace_back(static_cast<py::ssize_t>(n));
+    data.push_back(arrays.back().mutable_data());
+  }
+  std::vector<double> values(names.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    row(i, values);
+    for (std::size_t k = 0; k < names.size(); ++k) data[k][i] = values[k];
+  }
+  py::dict d;
+  for (std::size_t k = 0; k < names.size(); ++k) d[names[k]] = arrays[k];
+  return d;
+}
+
+py::dict pulse(const py::object& case_) {
+  std::string source;
+  const nlohmann::json doc = case_document(case_, "pulse case", source);
+  studies::validate_or_throw(studies::embedded_schema("single_pulse.schema.json"), doc, source);
+  const studies::PulseCase c = studies::pulse_case_from_params(doc, source);
+  coupling::PulseResult r;
+  run_interruptible([&](const std::atomic<bool>& stop) {
+    r = coupling::run_pulse(c.setup, [&stop] { return stop.load(); });
+  });
+  // the columns of history.csv (docs/coupling.md)
+  py::dict history = columns({"t_s", "tstar", "Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm", "Mz_Nm", "Ux_mps",
+                              "Uy_mps", "Uz_mps", "p_radps", "q_radps", "r_radps"},
+                             r.history.size(), [&](std::size_t i, std::vector<double>& v) {
+                               const coupling::PulseSample& h = r.history[i];
+                               v = {h.t_s,
+                                    h.t_s / r.tstar_s,
+                                    h.force_N.x(),
+                                    h.force_N.y(),
+                                    h.force_N.z(),
+                                    h.moment_Nm.x(),
+                                    h.moment_Nm.y(),
+                                    h.moment_Nm.z(),
+                                    h.velocity_mps.x(),
+                                    h.velocity_mps.y(),
+                                    h.velocity_mps.z(),
+                                    h.rates_radps.x(),
+                                    h.rates_radps.y(),
+                                    h.rates_radps.z()};
+                             });
+  return py::dict(py::arg("summary") = from_json(studies::pulse_summary(c, r)), py::arg("history") = history);
+}
+
+py::dict aero(const py::object& case_) {
+  std::string source;
+  const nlohmann::json doc = case_document(case_, "aero case", source);
+  studies::validate_or_throw(studies::embedded_schema("aero.schema.json"), doc, source);
+  const studies::AeroCase c = studies::aero_case_from_params(doc, source);
+  nlohmann::json summaries = nlohmann::json::array();
+  std::vector<studies::AeroPoint> points;
+  py::list histories;
+  for (double m : c.mach)
+    for (double a : c.alpha_deg) {
+      coupling::AeroResult r;
+      run_interruptible([&](const std::atomic<bool>& stop) {
+        r = coupling::run_aero(c.point(m, a), [&stop] { return stop.load(); });
+      });
+      summaries.push_back(studies::aero_summary(c, m, a, r));
+      points.push_back(studies::aero_point(summaries.back()));
+      // the columns of history-<n>.csv (docs/aero.md)
+      histories.append(columns({"iteration", "t_s", "density_residual", "CD", "CL", "CA", "CN", "Cm"},
+                               r.history.size(), [&](std::size_t i, std::vector<double>& v) {
+                                 const coupling::AeroSample& x = r.history[i];
+                                 v = {static_cast<double>(x.iteration),
+                                      x.t_s,
+                                      x.density_residual,
+                                      x.c.drag,
+                                      x.c.lift,
+                                      x.c.axial,
+                                      x.c.normal,
+                                      x.c.pitching_moment};
+                               }));
+    }
+  return py::dict(py::arg("points") = from_json(summaries), py::arg("histories") = histories,
+                  py::arg("tables") = from_json(studies::aero_tables(points, c.table_mach)));
+}
+
+py::object optics(const py::object& case_) {
+  std::string source;
+  nlohmann::json doc = case_document(case_, "optics case", source);
+  if (doc.is_object()) doc.erase("description");
+  const studies::OpticsCase c = studies::parse_optics_case(doc, source);
+  studies::OpticsOutcome out;
+  run_interruptible([&](const std::atomic<bool>&) { out = studies::run_optics_case(c); });
+  return from_json(studies::optics_summary(doc, out));
+}
+
+// `beamride scaling`: the rows of its table, one per mass.
+py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, std::optional<double> a,
+                 std::optional<double> beta, std::optional<double> xi, std::optional<double> eps,
+                 const std::optional<std::string>& from_study, const std::string& db_path) {
+  const std::string source = "beamride.scaling";
+  if (masses.empty())
+    throw studies::InputError(source, studies::InputIssue{"masses", "at least one mass in kg", "none"});
+  for (double m : masses)
+    if (!(m > 0) || !std::isfinite(m))
+      throw studies::InputError(
+          source, studies::InputIssue{"masses", "finite masses > 0 kg", py::repr(py::float_(m))});
+  auto file = studies::load_at_field("vehicle", [&] { return studies::load_vehicle(vehicle); });
+  if (from_study) {
+    const db::ReadOnlyDatabase db(db_path);
+    const studies::PulseConstants pc = studies::pulse_constants(db, *from_study);
+    file.vehicle.pulse.impulse_coupling_Ns_per_J = pc.kb_NsJ;
+    file.vehicle.pulse.interaction_time_s =
+        pc.interaction_time_s * std::pow(file.vehicle.pulse.energy_J / pc.reference_energy_J, 1.0 / 3.0);
+  }
+  vehicle::ScalingExponents e = file.vehicle.scaling;
+  if (a) e.length = *a;
+  if (beta) e.area = *beta;
+  if (xi) e.inertia = *xi;
+  if (eps) e.energy = *eps;
+  return columns({"mass_kg", "mass_ratio", "radius_m", "area_m2", "energy_J", "Ixx_kgm2", "Iyy_kgm2",
+                  "Izz_kgm2", "tstar_s", "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"},
+                 masses.size(), [&](std::size_t i, std::vector<double>& v) {
+                   const auto s = vehicle::scale(file.vehicle, masses[i], e);
+                   v = {s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
+                        s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
+                        s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
+                 });
+}
+
+}  // namespace
+
+void register_cases(py::module_& m) {
+  m.def("pulse", &pulse, py::arg("case"),
+        "One coupled pulse (`beamride pulse`): {'summary': summary.json's dict, 'history': history.csv's "
+        "columns as numpy arrays}");
+  m.def("aero", &aero, py::arg("case"),
+        "The aerodynamic coefficients of every point of an aero case (`beamride aero`): {'points': the "
+        "points' summaries, 'histories': each point's march as numpy arrays, 'tables': the flight's tables}");
+  m.def("optics", &optics, py::arg("case"), "One optics case (`beamride optics --format json`) as a dict");
+  m.def("scaling", &scaling, py::arg("masses"), py::arg("vehicle") = "type200",
+        py::arg("length_exponent") = py::none(), py::arg("area_exponent") = py::none(),
+        py::arg("inertia_exponent") = py::none(), py::arg("energy_exponent") = py::none(),
+        py::arg("from_study") = py::none(), py::arg("db") = "results.db",
+        "The scaled vehicle quantities (`beamride scaling`), one entry of each column per mass");
+}
+
+}  // namespace beamride::python

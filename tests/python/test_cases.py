@@ -1,0 +1,107 @@
+# beamride.pulse, .optics, .scaling return what the matching commands write, computed by the same
+# functions; bad input raises InputError naming the JSON path, as the command's exit status 2.
+import csv
+import json
+import math
+import subprocess
+import threading
+import time
+
+import numpy
+import pytest
+
+import beamride
+from conftest import BINARY, TINY_PULSE
+
+
+def test_pulse_returns_the_summary_and_history_the_command_writes(tmp_path, tiny_pulse):
+    case = tmp_path / "case.json"
+    case.write_text(json.dumps(tiny_pulse))
+    subprocess.run([BINARY, "pulse", case, "--out", tmp_path / "out"], check=True, capture_output=True)
+    written = json.loads((tmp_path / "out" / "summary.json").read_text())
+    r = beamride.pulse(tiny_pulse)
+    # the flow solver gives the same result for any run (one thread): every number is the command's,
+    # except the wall-clock ones
+    clock = {"wall_s", "flow_wall_s", "setup_wall_s", "cell_updates_per_s", "steady_wall_s"}
+    assert set(r.summary) == set(written)
+    for k, v in written.items():
+        if k not in clock:
+            assert r.summary[k] == v, k
+    with open(tmp_path / "out" / "history.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert set(r.history) == set(rows[0])
+    assert all(isinstance(a, numpy.ndarray) and len(a) == len(rows) for a in r.history.values())
+    for name in ("t_s", "Fx_N", "Ux_mps"):
+        numpy.testing.assert_allclose(r.history[name], [float(row[name]) for row in rows], rtol=1e-8, atol=0)
+    # a case file gives the same pulse as its dict
+    assert beamride.pulse(str(case)).summary["dU_mps"] == r.summary["dU_mps"]
+
+
+@pytest.mark.parametrize("change, path", [
+    ({"resolution": "fine-ish"}, "/resolution"),
+    ({"mode": "2d"}, "/mode"),
+    ({"max_tstar": float("nan")}, "/max_tstar"),
+    ({"speling": 1}, "/speling"),
+])
+def test_bad_pulse_case_names_the_field(tiny_pulse, change, path):
+    with pytest.raises(beamride.InputError) as e:
+        beamride.pulse({**tiny_pulse, **change})
+    assert e.value.path == path, e.value.issues
+    assert path in str(e.value)
+    assert isinstance(e.value, ValueError)
+
+
+def test_a_case_that_is_neither_dict_nor_path_is_refused():
+    with pytest.raises(beamride.InputError, match="a dict or the path of a case file"):
+        beamride.pulse(42)
+
+
+def test_pulse_releases_the_gil(tiny_pulse):
+    # a Python thread keeps running while the pulse computes
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.005)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    start = time.monotonic()
+    try:
+        beamride.pulse({**tiny_pulse, "max_tstar": 20, "end_quiet_tstar": 20})
+    finally:
+        done.set()
+        t.join()
+    during = [x for x in ticks if x > start + 0.05]
+    assert len(during) > 5, f"{len(during)} ticks during the pulse"
+
+
+def test_optics_is_the_command_json(tmp_path):
+    case = {"vehicle": "type200", "offset_y_m": 0.03, "tilt_deg": 2}
+    path = tmp_path / "optics.json"
+    path.write_text(json.dumps(case))
+    out = subprocess.run([BINARY, "optics", path, "--format", "json"], check=True, capture_output=True,
+                         text=True).stdout
+    written = json.loads(out)
+    got = beamride.optics(case)
+    written.pop("trace_wall_s")
+    got.pop("trace_wall_s")
+    assert got == written
+    assert 0 < got["captured_fraction"] <= 1
+
+
+def test_scaling_is_the_command_table(tmp_path):
+    out = subprocess.run([BINARY, "scaling", "--mass", "0.0325", "--mass", "10", "--format", "json"],
+                         check=True, capture_output=True, text=True).stdout
+    written = json.loads(out)
+    df = beamride.scaling([0.0325, 10])
+    assert list(df.columns) == list(written[0])
+    for i, row in enumerate(written):
+        for k, v in row.items():
+            assert math.isclose(df[k][i], v, rel_tol=1e-12), k
+    assert df["mass_ratio"][0] == pytest.approx(1.0)  # 32.5 g is the reference vehicle
+    with pytest.raises(beamride.InputError) as e:
+        beamride.scaling([-1])
+    assert e.value.path == "masses"
