@@ -6,7 +6,7 @@
 # A rule per folder, the most specific folder first: the project folders its sources may include
 # ("*" for all), then the project headers and system headers they must not include even so.
 set(layers
-  core optimizers db reports studies/cli studies/kinds studies/run studies)
+  core optimizers db reports studies/cli studies/python studies/kinds studies/run studies)
 set(allowed_core "core/")
 set(refused_core "<nlohmann/" "<sqlite3.h>" "<fmt/" "<CLI/" "<iostream>" "<mpi.h>" "<nlopt.h>" "<coin/")
 set(why_core "core is pure: no JSON, SQLite, printing, optimizer or MPI")
@@ -22,6 +22,9 @@ set(why_reports "reports read the database through db/query.hpp only")
 set(allowed_studies/cli "*")
 set(refused_studies/cli "db/writer.hpp" "<sqlite3.h>")
 set(why_studies/cli "the CLI knows every layer; it writes through the runner")
+set(allowed_studies/python "*")
+set(refused_studies/python "db/writer.hpp" "<sqlite3.h>")
+set(why_studies/python "the Python module calls what the commands call; it writes through the runner")
 set(allowed_studies/kinds "core/" "optimizers/" "studies/" "db/records.hpp")
 set(refused_studies/kinds "studies/run/" "studies/cli/" "<sqlite3.h>" "<mpi.h>")
 set(why_studies/kinds "kinds never touch SQLite: they record through the Recorder (db/records.hpp rows)")

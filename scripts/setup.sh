@@ -10,6 +10,7 @@ packages=(
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev libssl-dev
   libopenmpi-dev openmpi-bin
   clang libclang-rt-dev clang-format
+  pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-optuna
   nodejs npm chromium
 )
 missing=()

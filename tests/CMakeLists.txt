@@ -81,3 +81,25 @@ add_test(NAME tree.check_sees_violations
 set_tests_properties(tree.check_sees_violations PROPERTIES
   PASS_REGULAR_EXPRESSION "unformatted.cpp: not formatted.*cites_(design|issue).*cites_(design|issue).*breaks its rules")
 set_tests_properties(tree.rules tree.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)
+
+# The Python module's tests (tests/python, pytest; docs/python.md): with the module built. test_optuna_shroud.py
+# runs the Optuna example's 2 x 3 trials and the compared study's pulses (over 5 s: slow).
+if(BEAMRIDE_BUILD_PYTHON)
+  set(python_test_env
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "BEAMRIDE_BINARY=$<TARGET_FILE:beamride>"
+    "BEAMRIDE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BEAMRIDE_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    "CMAKE_COMMAND=${CMAKE_COMMAND}")
+  foreach(file cases study install optuna_shroud)
+    add_test(NAME python.${file}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${file}.py
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set(label quick)
+    set(timeout 300)
+    if(file STREQUAL "optuna_shroud")
+      set(label slow)
+      set(timeout 900)
+    endif()
+    set_tests_properties(python.${file} PROPERTIES LABELS "${label};python" TIMEOUT ${timeout}
+      ENVIRONMENT "${python_test_env}")
+  endforeach()
+endif()
