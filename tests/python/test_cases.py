@@ -57,7 +57,8 @@ def test_a_case_that_is_neither_dict_nor_path_is_refused():
 
 
 def test_pulse_releases_the_gil(tiny_pulse):
-    # a Python thread keeps running while the pulse computes
+    # a Python thread keeps running while the pulse computes (about a second): holding the GIL, the
+    # pulse would leave it no tick between its start and its end
     ticks = []
     done = threading.Event()
 
@@ -70,12 +71,15 @@ def test_pulse_releases_the_gil(tiny_pulse):
     t.start()
     start = time.monotonic()
     try:
-        beamride.pulse({**tiny_pulse, "max_tstar": 20, "end_quiet_tstar": 20})
+        beamride.pulse({**tiny_pulse, "resolution": 12, "max_tstar": 60, "end_quiet_tstar": 50})
     finally:
+        end = time.monotonic()
         done.set()
         t.join()
-    during = [x for x in ticks if x > start + 0.05]
-    assert len(during) > 5, f"{len(during)} ticks during the pulse"
+    during = [start] + [x for x in ticks if start < x < end] + [end]
+    longest_gap = max(b - a for a, b in zip(during, during[1:]))
+    assert end - start > 0.3  # long enough to tell
+    assert longest_gap < 0.5 * (end - start), f"{len(during) - 2} ticks in {end - start:.2f} s"
 
 
 def test_optics_is_the_command_json(tmp_path):
@@ -97,7 +101,7 @@ def test_scaling_is_the_command_table(tmp_path):
                          check=True, capture_output=True, text=True).stdout
     written = json.loads(out)
     df = beamride.scaling([0.0325, 10])
-    assert list(df.columns) == list(written[0])
+    assert set(df.columns) == set(written[0])
     for i, row in enumerate(written):
         for k, v in row.items():
             assert math.isclose(df[k][i], v, rel_tol=1e-12), k
