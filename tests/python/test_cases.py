@@ -109,3 +109,27 @@ def test_scaling_is_the_command_table(tmp_path):
     with pytest.raises(beamride.InputError) as e:
         beamride.scaling([-1])
     assert e.value.path == "masses"
+
+
+def test_aero_returns_the_points_tables_and_histories_the_command_writes(tmp_path):
+    # two points at 4 cells per radius, a short time-accurate run each
+    case = {"vehicle": "type200", "mach": 0.3, "alpha_deg": [0, 6], "resolution": 4,
+            "domain": {"lateral": 2, "upstream": 2, "downstream": 4}, "duration_lengths": 3,
+            "average_lengths": 1, "threads": 1}
+    path = tmp_path / "aero.json"
+    path.write_text(json.dumps(case))
+    subprocess.run([BINARY, "aero", path, "--out", tmp_path / "out"], check=True, capture_output=True)
+    points = json.loads((tmp_path / "out" / "points.json").read_text())
+    tables = json.loads((tmp_path / "out" / "tables.json").read_text())
+    r = beamride.aero(case)
+    clock = {"wall_s", "cell_updates_per_s"}
+    assert len(r.points) == len(points) == 2
+    for mine, theirs in zip(r.points, points):
+        assert {k: v for k, v in mine.items() if k not in clock} == {k: v for k, v in theirs.items() if k not in clock}
+    assert r.tables["drag_coefficient"] == tables["drag_coefficient"]
+    assert r.tables["aerodynamics"] == tables["aerodynamics"]
+    for n, h in enumerate(r.histories):
+        with open(tmp_path / "out" / f"history-{n}.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert len(h["CD"]) == len(rows) > 0
+        numpy.testing.assert_allclose(h["CD"], [float(x["CD"]) for x in rows], rtol=1e-5)
