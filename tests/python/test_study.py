@@ -119,3 +119,37 @@ def test_ctrl_c_stops_a_pulse(tiny_pulse):
     with interrupt_after(0.5), pytest.raises(KeyboardInterrupt):
         beamride.pulse(case)
     assert time.monotonic() - start < 20
+
+
+def test_evaluations_series_and_trajectory_of_a_run(tmp_path):
+    db = tmp_path / "e.db"
+    design = {"name": "tiny-design", "kind": "pulse_design", "pulse": {**TINY_PULSE, "threads": 1},
+              "design": [{"name": "shroud_length_m", "lower": 0.012, "upper": 0.040}],
+              "objective": {"quantity": "dU_x_mps", "goal": "maximize"}, "history_samples": 5,
+              "optimizer": {"kind": "nlopt", "algorithm": "LN_BOBYQA", "max_evals": 2}, "seeds": [1]}
+    flight = {"name": "tiny-flight", "kind": "flight", "vehicle": "type200",
+              "map": "studies/vehicles/type200-ray.map.json", "initial_offset_m": [0.0, 0.03, 0.0],
+              "stop": {"duration_s": 0.5}, "controller": {"kind": "fixed"}, "seeds": [1]}
+    assert beamride.run(design, db=db, jobs=1).complete == 1
+    assert beamride.run(flight, db=db, jobs=1).complete == 1
+    res = beamride.Results(db)
+    with sqlite3.connect(db) as c:
+        design_run = c.execute("SELECT r.id FROM runs r JOIN studies s ON s.id = r.study_id "
+                               "WHERE s.name = 'tiny-design'").fetchone()[0]
+        flight_run = c.execute("SELECT r.id FROM runs r JOIN studies s ON s.id = r.study_id "
+                               "WHERE s.name = 'tiny-flight'").fetchone()[0]
+        evaluations = c.execute("SELECT seq, f FROM evaluations WHERE run_id = ? ORDER BY seq",
+                                (design_run,)).fetchall()
+        x = c.execute("SELECT value FROM evaluation_x WHERE run_id = ? ORDER BY seq", (design_run,)).fetchall()
+        pulses = c.execute("SELECT count(*) FROM trajectory WHERE run_id = ?", (flight_run,)).fetchone()[0]
+    e = res.evaluations(design_run)
+    assert list(e["seq"]) == [s for s, _ in evaluations] and len(e) >= 2
+    assert list(e["f"]) == [f for _, f in evaluations]
+    assert list(e["x_0"]) == [v for (v,) in x]  # one design variable: one x column
+    assert "cache_hit" in e.columns and set(e["cache_hit"]) <= {0.0, 1.0}
+    series = res.series(design_run)
+    assert any(name.startswith("reference.") for name in series)
+    assert all(len(frame) == 5 for frame in series.values())  # history_samples
+    t = res.trajectory(flight_run)
+    assert len(t) == pulses > 0 and {"pulse", "t_s", "x_m", "vx_mps"} <= set(t.columns)
+    assert list(t["pulse"]) == sorted(t["pulse"])
