@@ -3,8 +3,10 @@
 import _thread
 import contextlib
 import json
+import os
 import sqlite3
 import subprocess
+import sys
 import threading
 import time
 
@@ -153,3 +155,32 @@ def test_evaluations_series_and_trajectory_of_a_run(tmp_path):
     t = res.trajectory(flight_run)
     assert len(t) == pulses > 0 and {"pulse", "t_s", "x_m", "vx_mps"} <= set(t.columns)
     assert list(t["pulse"]) == sorted(t["pulse"])
+
+
+RUN_QUICKSTART = ("import beamride, sys; beamride.run(sys.argv[1], db=sys.argv[2], jobs=1)")
+
+
+def test_run_shows_the_command_progress_bar_on_a_terminal_and_nothing_on_a_pipe(tmp_path):
+    primary, secondary = os.openpty()
+    try:
+        subprocess.run([sys.executable, "-c", RUN_QUICKSTART, QUICKSTART, tmp_path / "tty.db"], check=True,
+                       stderr=secondary, env=os.environ)
+        os.close(secondary)
+        secondary = None
+        shown = b""
+        while True:
+            try:
+                chunk = os.read(primary, 4096)
+            except OSError:  # the terminal's other end is closed: all read
+                break
+            if not chunk:
+                break
+            shown += chunk
+    finally:
+        if secondary is not None:
+            os.close(secondary)
+        os.close(primary)
+    assert b"\x1b[K[" in shown and b"3/3" in shown  # the bar, redrawn in place, ending at 3 of 3
+    piped = subprocess.run([sys.executable, "-c", RUN_QUICKSTART, QUICKSTART, tmp_path / "pipe.db"], check=True,
+                           capture_output=True, env=os.environ)
+    assert piped.stderr == b""
