@@ -184,3 +184,17 @@ def test_run_shows_the_command_progress_bar_on_a_terminal_and_nothing_on_a_pipe(
     piped = subprocess.run([sys.executable, "-c", RUN_QUICKSTART, QUICKSTART, tmp_path / "pipe.db"], check=True,
                            capture_output=True, env=os.environ)
     assert piped.stderr == b""
+
+
+def test_another_definition_under_a_recorded_name_is_refused_unless_fresh(tmp_path):
+    db = tmp_path / "c.db"
+    study = json.loads(QUICKSTART.read_text())
+    beamride.run(study, db=db, jobs=1)
+    changed = {**study, "matrix": {"mass_kg": [2.0]}}
+    with pytest.raises(beamride.InputError) as e:
+        beamride.run(changed, db=db, jobs=1)
+    assert e.value.path == "/name"
+    assert len(beamride.Results(db).runs("quickstart")) == 3  # nothing written
+    s = beamride.run(changed, db=db, jobs=1, fresh=True)
+    assert (s.total, s.complete) == (1, 1)
+    assert list(beamride.Results(db).metrics("quickstart")["mass_kg"]) == [2.0]
