@@ -67,6 +67,11 @@ namespace beamride::db {
 // The study's row, or throws std::invalid_argument naming the known studies.
 std::int64_t study_id(const ReadOnlyDatabase& db, const std::string& study_name);
 
+// The statements of `beamride studies` (one row per study) and `beamride runs --study` (?1: the study's
+// id from study_id; one row per run), which the Python module's Results runs too.
+extern const char* const kStudiesSql;
+extern const char* const kStudyRunsSql;
+
 // One row per run of the study (run order): run_id, variant, the matrix values (one column per
 // matrix key), seed, status, then one column per metric (numeric or text).
 QueryResult metrics_table(const ReadOnlyDatabase& db, const std::string& study_name);

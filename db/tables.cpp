@@ -6,6 +6,18 @@
 
 namespace beamride::db {
 
+// runs: the study file's (a shard's database holds a slice of them)
+const char* const kStudiesSql =
+    "SELECT s.name, s.kind, s.status, max(coalesce(s.runs_expected, 0), count(r.id)) AS runs, "
+    "sum(r.status = 'complete') AS complete, "
+    "sum(r.status = 'failed') AS failed, s.started_at, s.finished_at, s.wall_s, s.tool_version, "
+    "s.git_commit, "
+    "s.file_sha256 FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id";
+const char* const kStudyRunsSql =
+    "SELECT id AS run_id, run_key, variant, seed, status, error, wall_s, started_at, "
+    "finished_at, attempts, "
+    "host, git_commit FROM runs WHERE study_id = ?1 ORDER BY run_index, id";
+
 std::int64_t study_id(const ReadOnlyDatabase& db, const std::string& name) {
   const auto r = db.query("SELECT id FROM studies WHERE name = ?1", {name});
   if (!r.rows.empty()) return std::get<std::int64_t>(r.rows[0][0]);

@@ -63,16 +63,8 @@ void add_query_commands(CLI::App& app, Action& action) {
     auto* cmd = app.add_subcommand("studies", "List the studies in the results database");
     add_common(cmd, *o);
     cmd->callback([o, &action] {
-      action = printing(o, [](const db::ReadOnlyDatabase& d, RowPrinter& p) {
-        stream_into(
-            d, p,
-            // runs: the study file's (a shard's database holds a slice of them)
-            "SELECT s.name, s.kind, s.status, max(coalesce(s.runs_expected, 0), count(r.id)) AS runs, "
-            "sum(r.status = 'complete') AS complete, "
-            "sum(r.status = 'failed') AS failed, s.started_at, s.finished_at, s.wall_s, s.tool_version, "
-            "s.git_commit, "
-            "s.file_sha256 FROM studies s LEFT JOIN runs r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id");
-      });
+      action = printing(
+          o, [](const db::ReadOnlyDatabase& d, RowPrinter& p) { stream_into(d, p, db::kStudiesSql); });
     });
   }
   {
@@ -85,11 +77,7 @@ void add_query_commands(CLI::App& app, Action& action) {
       action = printing(o, [o](const db::ReadOnlyDatabase& d, RowPrinter& p) {
         if (o->summary) return print_result(p, db::runs_summary(d, o->study));
         const auto id = db::study_id(d, o->study);
-        stream_into(d, p,
-                    "SELECT id AS run_id, run_key, variant, seed, status, error, wall_s, started_at, "
-                    "finished_at, attempts, "
-                    "host, git_commit FROM runs WHERE study_id = ?1 ORDER BY run_index, id",
-                    {id});
+        stream_into(d, p, db::kStudyRunsSql, {id});
       });
     });
   }

@@ -35,21 +35,9 @@ class Results {
  public:
   explicit Results(const std::string& path) : db_(std::make_unique<db::ReadOnlyDatabase>(path)) {}
 
-  py::object studies() const {
-    // `beamride studies`
-    return frame(db_->query(
-        "SELECT s.name, s.kind, s.status, max(coalesce(s.runs_expected, 0), count(r.id)) AS runs, "
-        "sum(r.status = 'complete') AS complete, sum(r.status = 'failed') AS failed, s.started_at, "
-        "s.finished_at, s.wall_s, s.tool_version, s.git_commit, s.file_sha256 FROM studies s LEFT JOIN runs "
-        "r ON r.study_id = s.id GROUP BY s.id ORDER BY s.id"));
-  }
-  py::object runs(const std::string& study) const {
-    // `beamride runs --study`
-    return frame(
-        db_->query("SELECT id AS run_id, run_key, variant, seed, status, error, wall_s, started_at, "
-                   "finished_at, attempts, host, git_commit FROM runs WHERE study_id = ?1 ORDER BY "
-                   "run_index, id",
-                   {db::study_id(*db_, study)}));
+  py::object studies() const { return frame(db_->query(db::kStudiesSql)); }  // `beamride studies`
+  py::object runs(const std::string& study) const {                          // `beamride runs --study`
+    return frame(db_->query(db::kStudyRunsSql, {db::study_id(*db_, study)}));
   }
   py::object metrics(const std::string& study, bool summary) const {
     return frame(summary ? db::metrics_summary(*db_, study) : db::metrics_table(*db_, study));
