@@ -13,6 +13,7 @@
 #include "studies/cli/format.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/pulse_constants.hpp"
+#include "studies/files/scaling_table.hpp"
 #include "studies/files/vehicle_file.hpp"
 
 namespace beamride::cli {
@@ -42,10 +43,6 @@ void add_scaling_command(CLI::App& app, Action& action) {
       if (o->format != "table" && o->format != "json")
         throw studies::InputError("command line",
                                   studies::InputIssue{"--format", "table or json", "'" + o->format + "'"});
-      for (std::size_t i = 0; i < o->masses.size(); ++i)
-        if (!(o->masses[i] > 0) || !std::isfinite(o->masses[i]))
-          throw studies::InputError("command line", studies::InputIssue{"--mass", "a finite mass > 0 kg",
-                                                                        fmt::format("{}", o->masses[i])});
       for (const auto& [flag, v] : {std::pair{"--length-exponent", o->a},
                                     {"--area-exponent", o->beta},
                                     {"--inertia-exponent", o->xi},
@@ -71,33 +68,13 @@ void add_scaling_command(CLI::App& app, Action& action) {
       if (o->beta) e.area = *o->beta;
       if (o->xi) e.inertia = *o->xi;
       if (o->eps) e.energy = *o->eps;
+      const db::QueryResult table =
+          studies::scaling_table(file.vehicle, o->masses, e, "command line", "--mass");
       nlohmann::json rows = nlohmann::json::array();
-      db::QueryResult table;
-      table.columns = {"mass_kg",  "mass_ratio",         "radius_m",           "area_m2",
-                       "energy_J", "Ixx_kgm2",           "Iyy_kgm2",           "Izz_kgm2",
-                       "tstar_s",  "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
-      for (double m : o->masses) {
-        const auto s = vehicle::scale(file.vehicle, m, e);
-        const std::vector<double> values = {
-            s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
-            s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
-            s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
-        // A mass (or exponent) whose scaled quantities overflow a double has no answer to print.
-        for (std::size_t i = 0; i < values.size(); ++i)
-          if (!std::isfinite(values[i]))
-            throw studies::InputError(
-                "command line",
-                studies::InputIssue{"--mass",
-                                    "a mass whose scaled quantities are finite numbers with these exponents",
-                                    fmt::format("{} kg ({} = {})", m, table.columns[i], values[i])});
+      for (const auto& cells : table.rows) {
         nlohmann::json row = nlohmann::json::object();
-        std::vector<db::Value> cells;
-        for (std::size_t i = 0; i < values.size(); ++i) {
-          row[table.columns[i]] = values[i];
-          cells.emplace_back(values[i]);
-        }
+        for (std::size_t i = 0; i < cells.size(); ++i) row[table.columns[i]] = std::get<double>(cells[i]);
         rows.push_back(row);
-        table.rows.push_back(cells);
       }
       if (o->format == "json")
         fmt::print("{}\n", rows.dump(2));

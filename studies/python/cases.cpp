@@ -8,11 +8,11 @@
 
 #include "core/coupling/aero.hpp"
 #include "core/coupling/pulse.hpp"
-#include "core/vehicle/scaling.hpp"
 #include "db/query.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
 #include "studies/files/pulse_constants.hpp"
+#include "studies/files/scaling_table.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
@@ -141,10 +141,13 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
   const std::string source = "beamride.scaling";
   if (masses.empty())
     throw studies::InputError(source, studies::InputIssue{"masses", "at least one mass in kg", "none"});
-  for (double m : masses)
-    if (!(m > 0) || !std::isfinite(m))
-      throw studies::InputError(
-          source, studies::InputIssue{"masses", "finite masses > 0 kg", py::repr(py::float_(m))});
+  for (const auto& [name, v] : {std::pair{"length_exponent", a},
+                                {"area_exponent", beta},
+                                {"inertia_exponent", xi},
+                                {"energy_exponent", eps}})
+    if (v && !std::isfinite(*v))
+      throw studies::InputError(source,
+                                studies::InputIssue{name, "a finite number", py::repr(py::float_(*v))});
   auto file = studies::load_at_field("vehicle", [&] { return studies::load_vehicle(vehicle); });
   if (from_study) {
     const db::ReadOnlyDatabase db(db_path);
@@ -158,14 +161,14 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
   if (beta) e.area = *beta;
   if (xi) e.inertia = *xi;
   if (eps) e.energy = *eps;
-  return columns({"mass_kg", "mass_ratio", "radius_m", "area_m2", "energy_J", "Ixx_kgm2", "Iyy_kgm2",
-                  "Izz_kgm2", "tstar_s", "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"},
-                 masses.size(), [&](std::size_t i, std::vector<double>& v) {
-                   const auto s = vehicle::scale(file.vehicle, masses[i], e);
-                   v = {s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
-                        s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
-                        s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
-                 });
+  const db::QueryResult t = studies::scaling_table(file.vehicle, masses, e, source, "masses");
+  py::dict d;
+  for (std::size_t k = 0; k < t.columns.size(); ++k) {
+    py::array_t<double> column(static_cast<py::ssize_t>(t.rows.size()));
+    for (std::size_t i = 0; i < t.rows.size(); ++i) column.mutable_data()[i] = db::to_double(t.rows[i][k]);
+    d[py::str(t.columns[k])] = column;
+  }
+  return d;
 }
 
 }  // namespace

@@ -133,3 +133,14 @@ def test_aero_returns_the_points_tables_and_histories_the_command_writes(tmp_pat
             rows = list(csv.DictReader(f))
         assert len(h["CD"]) == len(rows) > 0
         numpy.testing.assert_allclose(h["CD"], [float(x["CD"]) for x in rows], rtol=1e-5)
+
+
+@pytest.mark.parametrize("kwargs, path", [
+    ({"masses": [1.0], "energy_exponent": float("nan")}, "energy_exponent"),
+    ({"masses": [1e300], "length_exponent": 5}, "masses"),  # the scaled radius overflows a double
+    ({"masses": [1.0], "vehicle": "no-such-vehicle"}, "vehicle"),
+])
+def test_bad_scaling_input_names_the_argument(kwargs, path):
+    with pytest.raises(beamride.InputError) as e:
+        beamride.scaling(**kwargs)
+    assert e.value.path == path, e.value.issues

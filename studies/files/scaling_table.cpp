@@ -1,0 +1,42 @@
+#include "studies/files/scaling_table.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+
+#include "core/vehicle/scaling.hpp"
+#include "studies/files/input_error.hpp"
+
+namespace beamride::studies {
+
+db::QueryResult scaling_table(const vehicle::Vehicle& reference, const std::vector<double>& masses_kg,
+                              const vehicle::ScalingExponents& exponents, const std::string& source,
+                              const std::string& mass_field) {
+  db::QueryResult table;
+  table.columns = {"mass_kg",  "mass_ratio",         "radius_m",           "area_m2",
+                   "energy_J", "Ixx_kgm2",           "Iyy_kgm2",           "Izz_kgm2",
+                   "tstar_s",  "interaction_time_s", "limit_velocity_mps", "drag_term_ratio"};
+  for (double m : masses_kg)
+    if (!(m > 0) || !std::isfinite(m))
+      throw InputError(source, InputIssue{mass_field, "a finite mass > 0 kg", fmt::format("{}", m)});
+  for (double m : masses_kg) {
+    const auto s = vehicle::scale(reference, m, exponents);
+    const std::vector<double> values = {
+        s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
+        s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],
+        s.tstar_s,  s.interaction_time_s, s.limit_velocity_mps, s.drag_term_ratio};
+    // A mass (or exponent) whose scaled quantities overflow a double has no answer to print.
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (!std::isfinite(values[i]))
+        throw InputError(
+            source,
+            InputIssue{mass_field, "a mass whose scaled quantities are finite numbers with these exponents",
+                       fmt::format("{} kg ({} = {})", m, table.columns[i], values[i])});
+    std::vector<db::Value> cells;
+    for (double v : values) cells.emplace_back(v);
+    table.rows.push_back(std::move(cells));
+  }
+  return table;
+}
+
+}  // namespace beamride::studies
