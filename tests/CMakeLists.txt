@@ -82,8 +82,9 @@ set_tests_properties(tree.check_sees_violations PROPERTIES
   PASS_REGULAR_EXPRESSION "unformatted.cpp: not formatted.*cites_(design|issue).*cites_(design|issue).*breaks its rules")
 set_tests_properties(tree.rules tree.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)
 
-# The Python module's tests (tests/python, pytest; docs/python.md): with the module built. test_optuna_shroud.py
-# runs the Optuna example's 2 x 3 trials and the compared study's pulses (over 5 s: slow).
+# The Python module's tests (tests/python, pytest; docs/python.md): with the module built. Each file is one
+# quick test (python.cases 3-6 s, python.study 3 s, python.install 0.5 s, python.optuna_shroud 2-7 s: the
+# Optuna example's 2 x 3 trials at 4 cells per radius; the upper figures with the machine shared).
 if(BEAMRIDE_BUILD_PYTHON)
   set(python_test_env
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "BEAMRIDE_BINARY=$<TARGET_FILE:beamride>"
@@ -93,13 +94,7 @@ if(BEAMRIDE_BUILD_PYTHON)
     add_test(NAME python.${file}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${file}.py
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set(label quick)
-    set(timeout 300)
-    if(file STREQUAL "optuna_shroud")
-      set(label slow)
-      set(timeout 900)
-    endif()
-    set_tests_properties(python.${file} PROPERTIES LABELS "${label};python" TIMEOUT ${timeout}
+    set_tests_properties(python.${file} PROPERTIES LABELS "quick;python" TIMEOUT 300
       ENVIRONMENT "${python_test_env}")
   endforeach()
 endif()
