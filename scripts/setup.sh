@@ -11,6 +11,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   clang libclang-rt-dev clang-format
   libexpat1-dev
+  pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-optuna
   nodejs npm chromium
 )
 missing=()

@@ -5,9 +5,6 @@
 
 #include <sys/stat.h>
 #include <unistd.h>
-#include <algorithm>
-#include <string>
-#include <vector>
 
 #include <algorithm>
 #include <atomic>
@@ -17,8 +14,10 @@
 #include <functional>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <system_error>
 #include <thread>
+#include <vector>
 
 #include "core/impulse/datamap.hpp"
 #include "studies/files/impulse_map_file.hpp"
