@@ -3,6 +3,7 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <set>
@@ -24,6 +25,10 @@ namespace beamride::studies {
 using nlohmann::json;
 
 namespace {
+
+// The fields every study has (the common schema, studies/files/study.schema.json); the rest are the kind's.
+const std::array<std::string, 6> kCommonFields = {"name",   "kind",     "description",
+                                                  "matrix", "variants", "seeds"};
 
 // Validates one kind parameter (top level, a matrix value or a variant field) against the
 // kind's schema for that property.
@@ -167,8 +172,7 @@ struct Point {
 }  // namespace
 
 bool is_common_field(const std::string& key) {
-  static const std::set<std::string> common = {"name", "kind", "description", "matrix", "variants", "seeds"};
-  return common.count(key) > 0;
+  return std::find(kCommonFields.begin(), kCommonFields.end(), key) != kCommonFields.end();
 }
 
 std::string sha256_hex(const std::string& bytes) {
