@@ -25,6 +25,9 @@ using nlohmann::json;
 
 namespace {
 
+// The fields of every study file (files/study.schema.json); the others are the kind's parameters.
+const std::set<std::string> kCommonFields = {"name", "kind", "description", "matrix", "variants", "seeds"};
+
 // Validates one kind parameter (top level, a matrix value or a variant field) against the
 // kind's schema for that property.
 void check_param(const json& kind_schema, const std::string& key, const json& value, const std::string& path,
@@ -167,8 +170,7 @@ struct Point {
 }  // namespace
 
 bool is_common_field(const std::string& key) {
-  static const std::set<std::string> common = {"name", "kind", "description", "matrix", "variants", "seeds"};
-  return common.count(key) > 0;
+  return kCommonFields.count(key) > 0;
 }
 
 std::string sha256_hex(const std::string& bytes) {
