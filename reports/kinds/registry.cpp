@@ -7,7 +7,7 @@ namespace beamride::reports {
 #define BEAMRIDE_SECTIONS_sections(name) \
   void name##_sections(const db::ReadOnlyDatabase&, const std::vector<StudyInfo>&, Report&);
 #define BEAMRIDE_SECTIONS_none(name)
-#define BEAMRIDE_KIND(name, report) BEAMRIDE_SECTIONS_##report(name)
+#define BEAMRIDE_KIND(name, report, command) BEAMRIDE_SECTIONS_##report(name)
 #include "studies/contract/kinds.def"
 #undef BEAMRIDE_KIND
 
@@ -16,7 +16,7 @@ const std::map<std::string, SectionBuilder>& section_builders() {
     std::map<std::string, SectionBuilder> m;
 #undef BEAMRIDE_SECTIONS_sections
 #define BEAMRIDE_SECTIONS_sections(name) m.emplace(#name, name##_sections);
-#define BEAMRIDE_KIND(name, report) BEAMRIDE_SECTIONS_##report(name)
+#define BEAMRIDE_KIND(name, report, command) BEAMRIDE_SECTIONS_##report(name)
 #include "studies/contract/kinds.def"
 #undef BEAMRIDE_KIND
     return m;

@@ -61,13 +61,16 @@ int main(int argc, char** argv) {
   cli::add_merge_command(app, action);
   cli::add_query_commands(app, action);
   cli::add_report_command(app, action);
-  cli::add_scaling_command(app, action);
   cli::add_cfd_command(app, action);
   cli::add_optimizers_command(app, action);
-  cli::add_datamap_command(app, action);
-  cli::add_optics_command(app, action);
-  cli::add_pulse_command(app, action);
-  cli::add_aero_command(app, action);
+  // The kinds' own commands, from the kind table.
+#define BEAMRIDE_COMMAND_none
+#define BEAMRIDE_COMMAND_command(cmd) cli::add_##cmd##_command(app, action);
+#define BEAMRIDE_KIND(name, report, command) BEAMRIDE_COMMAND_##command
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
+#undef BEAMRIDE_COMMAND_command
+#undef BEAMRIDE_COMMAND_none
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,7 +6,7 @@
 
 namespace beamride::studies {
 
-#define BEAMRIDE_KIND(name, report) std::unique_ptr<StudyKind> make_##name##_kind();
+#define BEAMRIDE_KIND(name, report, command) std::unique_ptr<StudyKind> make_##name##_kind();
 #include "studies/contract/kinds.def"
 #undef BEAMRIDE_KIND
 
@@ -15,7 +15,7 @@ const std::map<std::string, std::unique_ptr<StudyKind>>& kinds() {
   static const auto registry = [] {
     std::map<std::string, std::unique_ptr<StudyKind>> m;
     auto add = [&](std::unique_ptr<StudyKind> k) { m.emplace(k->name(), std::move(k)); };
-#define BEAMRIDE_KIND(name, report) add(make_##name##_kind());
+#define BEAMRIDE_KIND(name, report, command) add(make_##name##_kind());
 #include "studies/contract/kinds.def"
 #undef BEAMRIDE_KIND
     return m;

@@ -271,3 +271,25 @@ TEST(Cli, InterruptStopsCleanly) {
   ASSERT_EQ(run_beamride({"run", "many.json", "--db", "r.db", "--progress", "none"}, t.path).status, 0);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 3000);
 }
+
+// The kind table (studies/contract/kinds.def) gives each kind's own command; `beamride --help` lists
+// every one, and each answers its own --help.
+TEST(Cli, HelpListsTheCommandOfEveryKindInTheKindTable) {
+  std::vector<std::string> commands;
+#define BEAMRIDE_COMMAND_none
+#define BEAMRIDE_COMMAND_command(cmd) commands.push_back(#cmd);
+#define BEAMRIDE_KIND(name, report, command) BEAMRIDE_COMMAND_##command
+#include "studies/contract/kinds.def"
+#undef BEAMRIDE_KIND
+#undef BEAMRIDE_COMMAND_command
+#undef BEAMRIDE_COMMAND_none
+  EXPECT_EQ(commands, (std::vector<std::string>{"scaling", "optics", "pulse", "datamap", "aero"}));
+  TempDir t;
+  const auto help = run_beamride({"--help"}, t.path);
+  EXPECT_EQ(help.status, 0) << help.err;
+  for (const std::string& c : commands) {
+    EXPECT_NE(help.out.find("\n  " + c + " "), std::string::npos) << c << "\n" << help.out;
+    const auto own = run_beamride({c, "--help"}, t.path);
+    EXPECT_EQ(own.status, 0) << c << ": " << own.err;
+  }
+}
