@@ -102,37 +102,59 @@ json vega_lite(json values, int width, int height) {
           {"data", {{"values", std::move(values)}}}};
 }
 
+namespace {
+
+[[noreturn]] void undeclared(const std::string& kind, const std::string& name, const char* type) {
+  throw std::logic_error("the report of study kind " + kind + " reads " + type + "metric '" + name +
+                         "', which the kind does not declare");
+}
+
+}  // namespace
+
 db::QueryResult declared_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study,
                                  const std::vector<std::string>& names) {
   for (const auto& n : names)
     if (!study.declared || (!study.declared->find(db::Quantity::Type::number, n) &&
                             !study.declared->find(db::Quantity::Type::text, n)))
-      throw std::logic_error("the report of study kind " + study.kind + " reads metric '" + n +
-                             "', which the kind does not declare");
+      undeclared(study.kind, n, "");
   return db::metric_columns(db, study.name, names);
 }
 
-std::string CompleteRun::text(const std::string& name) const {
-  const auto it = texts.find(name);
-  return it == texts.end() ? std::string() : it->second;
+double CompleteRun::number(const std::string& name) const {
+  if (!declared_ || !declared_->find(db::Quantity::Type::number, name)) undeclared(kind_, name, "number ");
+  const auto it = numbers_.find(name);
+  return it == numbers_.end() ? std::nan("") : it->second;
 }
 
-std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+std::string CompleteRun::text(const std::string& name) const {
+  if (!declared_ || !declared_->find(db::Quantity::Type::text, name)) undeclared(kind_, name, "text ");
+  const auto it = texts_.find(name);
+  return it == texts_.end() ? std::string() : it->second;
+}
+
+std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
   const auto rows = db.query(
       "SELECT r.id, r.variant, r.seed, m.name, m.value, m.text FROM runs r JOIN studies st ON st.id = "
       "r.study_id JOIN metrics m ON m.run_id = r.id WHERE st.name = ?1 AND r.status = 'complete' ORDER BY "
       "r.run_index, m.name",
-      {study});
+      {study.name});
   std::vector<CompleteRun> runs;
   std::map<std::int64_t, std::size_t> position;
   for (const auto& row : rows.rows) {
     const auto id = std::get<std::int64_t>(row[0]);
     auto [it, fresh] = position.emplace(id, runs.size());
-    if (fresh) runs.push_back({id, db::to_text(row[1]), std::get<std::int64_t>(row[2]), {}, {}});
+    if (fresh) {
+      CompleteRun& r = runs.emplace_back();
+      r.id = id;
+      r.variant = db::to_text(row[1]);
+      r.seed = std::get<std::int64_t>(row[2]);
+      r.kind_ = study.kind;
+      r.declared_ = study.declared;
+    }
     CompleteRun& r = runs[it->second];
     const std::string name = db::to_text(row[3]);
-    if (!std::holds_alternative<std::nullptr_t>(row[4])) r.numbers[name] = db::to_double(row[4]);
-    if (!std::holds_alternative<std::nullptr_t>(row[5])) r.texts[name] = db::to_text(row[5]);
+    if (!std::holds_alternative<std::nullptr_t>(row[4])) r.numbers_[name] = db::to_double(row[4]);
+    if (!std::holds_alternative<std::nullptr_t>(row[5])) r.texts_[name] = db::to_text(row[5]);
   }
   return runs;
 }

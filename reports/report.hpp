@@ -84,16 +84,28 @@ nlohmann::json vega_lite(nlohmann::json values, int width = 560, int height = 30
 db::QueryResult declared_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study,
                                  const std::vector<std::string>& names);
 
-// The complete runs of a study that recorded metrics, in run order, with their numeric metrics
-// (value not NULL) and their text metrics (text not NULL).
-struct CompleteRun {
+// One complete run of a study with its metrics, read by name through the study's kind's declarations
+// (StudyInfo::declared): number() and text() throw std::logic_error for a name the kind does not
+// declare as a number (a text), naming it; a declared name the run did not record reads NaN ("").
+class CompleteRun {
+ public:
   std::int64_t id = 0;
   std::string variant;
   std::int64_t seed = 0;
-  std::map<std::string, double> numbers;
-  std::map<std::string, std::string> texts;
-  std::string text(const std::string& name) const;  // "" when the run has no such text metric
+
+  double number(const std::string& name) const;
+  std::string text(const std::string& name) const;
+  bool has_numbers() const { return !numbers_.empty(); }
+
+ private:
+  friend std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study);
+  std::string kind_;
+  const db::Quantities* declared_ = nullptr;
+  std::map<std::string, double> numbers_;     // value not NULL
+  std::map<std::string, std::string> texts_;  // text not NULL
 };
-std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const std::string& study);
+
+// The complete runs of a study that recorded metrics, in run order.
+std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study);
 
 }  // namespace beamride::reports

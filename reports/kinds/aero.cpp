@@ -22,8 +22,7 @@ db::Value num(double x) {
 }
 
 double get(const CompleteRun& r, const std::string& k) {
-  auto it = r.numbers.find(k);
-  return it == r.numbers.end() ? std::nan("") : it->second;
+  return r.number(k);
 }
 
 std::string curve(const CompleteRun& r) {
@@ -67,7 +66,7 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
         "over "
         "the last iterations of an LU-SGS march, reduced to coefficients. `beamride aero --from-study " +
         s.name + "` writes them as the flight's tables.");
-    const std::vector<CompleteRun> runs = complete_runs(db, s.name);
+    const std::vector<CompleteRun> runs = complete_runs(db, s);
     if (runs.empty()) {
       sec.paragraphs.push_back("No complete run.");
       report.sections.push_back(std::move(sec));

@@ -21,12 +21,9 @@ struct Run {
   std::int64_t id = 0;
   std::string study, variant, termination;
   std::int64_t seed = 0;
-  std::map<std::string, double> m;
-  std::string matrix;  // matrix values other than the mass, "name=value …"
-  double get(const std::string& k) const {
-    auto it = m.find(k);
-    return it == m.end() ? std::nan("") : it->second;
-  }
+  CompleteRun metrics;  // read through the kind's declarations
+  std::string matrix;   // matrix values other than the mass, "name=value …"
+  double get(const std::string& k) const { return metrics.number(k); }
   std::string mass_label() const { return reports::mass_label(get("mass_kg")); }
   std::string label(bool with_seed) const {
     std::string s = (variant.empty() ? std::string("run") : variant) + " " + mass_label();
@@ -39,12 +36,12 @@ struct Run {
   }
 };
 
-std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
   std::vector<Run> runs;
   std::map<std::int64_t, std::size_t> by_id;
   for (auto& c : complete_runs(db, study)) {
     by_id.emplace(c.id, runs.size());
-    runs.push_back({c.id, study, c.variant, c.text("termination"), c.seed, std::move(c.numbers), ""});
+    runs.push_back({c.id, study.name, c.variant, c.text("termination"), c.seed, std::move(c), ""});
   }
   // Matrix values other than the mass (initial offsets, …) tell runs of the same variant apart.
   const auto params = db.query(
@@ -52,7 +49,7 @@ std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& st
       "studies st "
       "ON st.id = r.study_id WHERE st.name = ?1 AND p.in_matrix = 1 AND p.name != 'mass_kg' "
       "ORDER BY p.run_id, p.name",
-      {study});
+      {study.name});
   for (const auto& row : params.rows) {
     const auto found = by_id.find(std::get<std::int64_t>(row[0]));
     if (found == by_id.end()) continue;
@@ -154,7 +151,7 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
         "decay factor of Eqs. 10-11, and the 6-DOF equations carry the vehicle to the next pulse "
         "(docs/flight.md). "
         "Altitude and vertical velocity against time are the paper's Fig. 3a-b.");
-    const std::vector<Run> runs = load_runs(db, s.name);
+    const std::vector<Run> runs = load_runs(db, s);
     if (runs.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));

@@ -18,11 +18,8 @@ namespace {
 struct Run {
   std::int64_t id = 0;
   std::string variant;
-  std::map<std::string, double> m;
-  double get(const std::string& k) const {
-    auto it = m.find(k);
-    return it == m.end() ? std::nan("") : it->second;
-  }
+  CompleteRun metrics;  // read through the kind's declarations
+  double get(const std::string& k) const { return metrics.number(k); }
   std::string label() const {
     char buf[128];
     std::snprintf(buf, sizeof buf, "%s%sy=%.1f cm z=%.1f cm tilt=%.1f deg", variant.c_str(),
@@ -49,12 +46,12 @@ struct Runs {
   std::map<std::int64_t, std::size_t> index_of;  // run id -> position in list
 };
 
-Runs load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
   Runs runs;
   for (auto& c : complete_runs(db, study)) {
-    if (c.numbers.empty()) continue;  // the kind's runs all have numbers; a text-only run has no point
+    if (!c.has_numbers()) continue;  // the kind's runs all have numbers; a text-only run has no point
     runs.index_of.emplace(c.id, runs.list.size());
-    runs.list.push_back({c.id, c.variant, std::move(c.numbers)});
+    runs.list.push_back({c.id, c.variant, std::move(c)});
   }
   return runs;
 }
@@ -205,7 +202,7 @@ void optics_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
         "mirror onto the focal ring, a fraction mu is absorbed along their paths through the focal grid, the "
         "densest cell is the blast source (paper Section II.D). The ray-impulse model turns the deposition "
         "into dU and dOmega (docs/optics.md).");
-    const Runs runs = load_runs(db, s.name);
+    const Runs runs = load_runs(db, s);
     if (runs.list.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));

@@ -25,11 +25,8 @@ namespace {
 struct Run {
   std::int64_t id = 0;
   std::string variant, mode, resolution, source;
-  std::map<std::string, double> m;
-  double get(const std::string& k) const {
-    auto it = m.find(k);
-    return it == m.end() ? std::nan("") : it->second;
-  }
+  CompleteRun metrics;  // read through the kind's declarations
+  double get(const std::string& k) const { return metrics.number(k); }
   std::string label() const {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s%s%s, E = %.4g J, y = %.3g mm, tilt = %.3g deg", variant.c_str(),
@@ -39,11 +36,10 @@ struct Run {
   }
 };
 
-std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
   std::vector<Run> runs;
   for (auto& c : complete_runs(db, study))
-    runs.push_back(
-        {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c.numbers)});
+    runs.push_back({c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c)});
   return runs;
 }
 
@@ -305,7 +301,7 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
         "body (paper Section II.C, docs/coupling.md): the beam is ray traced, the absorbed energy deposited "
         "in the gas, "
         "and flow and body advance together until the blast load has died away.");
-    const std::vector<Run> runs = load_runs(db, s.name);
+    const std::vector<Run> runs = load_runs(db, s);
     if (runs.empty()) {
       sec.paragraphs.push_back("No complete run.");
       report.sections.push_back(std::move(sec));

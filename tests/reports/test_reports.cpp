@@ -209,3 +209,43 @@ TEST(Markdown, TextFromTheDatabaseCannotInjectHeadingsOrCells) {
   EXPECT_NE(md.find("first line second \\| line with &lt;b&gt;html&lt;/b&gt; third"), std::string::npos)
       << md;
 }
+
+// Every kind's report reads its metrics through its kind's declarations: a name the kind does not
+// declare (or declares with the other type) throws, naming it; a declared one reads as recorded.
+TEST(Report, KindSectionsReadOnlyTheMetricsTheKindDeclares) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("beamride-declared-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "r.db").string();
+  {
+    db::Writer w(path);
+    const auto sid = w.open_study({"a", "aero", "", "a.json", "abc", "{}"}, false);
+    const auto run = w.begin_run(sid, {"k1", 1, "", 1, "{}", {}, "abc", "w"});
+    w.finish_run(run, "complete", "", 0.5, {{"mach", 2.0, std::nullopt}, {"alpha_deg", 4.0, std::nullopt}});
+  }
+  const db::ReadOnlyDatabase db(path);
+  using Q = db::Quantity;
+  // The aero report reads mach, resolution and method for each curve's name, then alpha_deg.
+  const db::Quantities partial(std::vector<Q>{{Q::Type::number, "mach", "", "Mach number"},
+                                              {Q::Type::text, "resolution", "", "cells per radius"},
+                                              {Q::Type::text, "method", "", "solver"}});
+  const auto declared = [&](const std::string&) { return &partial; };
+  try {
+    reports::build_report(db, {"a"}, declared);
+    ADD_FAILURE() << "a report reading an undeclared metric built";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("kind aero reads number metric 'alpha_deg'"), std::string::npos)
+        << e.what();
+  }
+  reports::StudyInfo study;
+  study.name = "a";
+  study.kind = "aero";
+  study.declared = &partial;
+  const auto runs = reports::complete_runs(db, study);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].number("mach"), 2.0);
+  EXPECT_EQ(runs[0].text("method"), "");                        // declared, not recorded
+  EXPECT_THROW(runs[0].number("alpha_deg"), std::logic_error);  // recorded, not declared
+  EXPECT_THROW(runs[0].text("mach"), std::logic_error);         // declared as a number
+  std::filesystem::remove_all(dir);
+}
