@@ -3,7 +3,6 @@
 #include <openssl/evp.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdint>
 #include <optional>
 #include <set>
@@ -26,9 +25,8 @@ using nlohmann::json;
 
 namespace {
 
-// The fields every study has (the common schema, studies/files/study.schema.json); the rest are the kind's.
-const std::array<std::string, 6> kCommonFields = {"name",   "kind",     "description",
-                                                  "matrix", "variants", "seeds"};
+// The fields of every study file (files/study.schema.json); the others are the kind's parameters.
+const std::set<std::string> kCommonFields = {"name", "kind", "description", "matrix", "variants", "seeds"};
 
 // Validates one kind parameter (top level, a matrix value or a variant field) against the
 // kind's schema for that property.
@@ -172,7 +170,7 @@ struct Point {
 }  // namespace
 
 bool is_common_field(const std::string& key) {
-  return std::find(kCommonFields.begin(), kCommonFields.end(), key) != kCommonFields.end();
+  return kCommonFields.count(key) > 0;
 }
 
 std::string sha256_hex(const std::string& bytes) {
