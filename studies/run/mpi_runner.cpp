@@ -36,6 +36,7 @@
 #include "db/database.hpp"
 #include "db/writer.hpp"
 #include "studies/files/file_cache.hpp"
+#include "studies/files/input_error.hpp"
 #include "studies/run/local_services.hpp"
 #include "studies/run/run_recorder.hpp"
 #include "studies/run/run_session.hpp"
@@ -613,10 +614,14 @@ RunSummary run_study_mpi(const Study& study, const RunOptions& opt) {
     } catch (const std::exception& e) {
       // The workers wait for rank 0's next message, which will not come (a full disk, a database
       // that is not one): the job ends here, with the exit status main would give.
-      fmt::print(stderr, "{}{}\n",
-                 dynamic_cast<const db::BadDatabaseFile*>(&e) ? "invalid input: " : "error: ", e.what());
+      // Refused input (a file that is not a results database, another definition under the study's
+      // name, --fresh while another process runs it) is exit 2, as without MPI; anything else 1.
+      const bool refused = dynamic_cast<const db::BadDatabaseFile*>(&e) ||
+                           dynamic_cast<const db::StudyConflict*>(&e) ||
+                           dynamic_cast<const db::RequestRefused*>(&e) || dynamic_cast<const InputError*>(&e);
+      fmt::print(stderr, "{}{}\n", refused ? "invalid input: " : "error: ", e.what());
       std::fflush(stderr);
-      MPI_Abort(MPI_COMM_WORLD, dynamic_cast<const db::BadDatabaseFile*>(&e) ? 2 : 1);
+      MPI_Abort(MPI_COMM_WORLD, refused ? 2 : 1);
     }
   } else if (tasks)
     serve_tasks(study, opt);
