@@ -48,9 +48,10 @@ std::string problem_text(const json& d) {
   return s;
 }
 
-double metric(const db::ReadOnlyDatabase& db, std::int64_t run, const std::string& name) {
-  const auto r = db.query("SELECT value FROM metrics WHERE run_id = ?1 AND name = ?2", {run, name});
-  return r.rows.empty() ? NAN : db::to_double(r.rows[0][0]);
+// A text metric as a table cell: NULL when the run did not record it.
+db::Value text_cell(const CompleteRun& c, const std::string& name) {
+  const std::string t = c.text(name);
+  return t.empty() ? db::Value{nullptr} : db::Value{t};
 }
 
 }  // namespace
@@ -61,14 +62,9 @@ void pulse_design_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     Section sec;
     sec.title = s.name + ": design with the coupled pulse as the objective";
     sec.paragraphs.push_back(problem_text(s.definition));
-    const auto runs = db.query(
-        "SELECT r.id, r.variant, r.seed, (SELECT text FROM metrics WHERE run_id = r.id AND name = "
-        "'optimizer'), "
-        "(SELECT text FROM metrics WHERE run_id = r.id AND name = 'optimizer_status') "
-        "FROM runs r JOIN studies st ON st.id = r.study_id WHERE st.name = ?1 AND r.status = 'complete' "
-        "ORDER BY r.run_index",
-        {s.name});
-    if (runs.rows.empty()) {
+    // The metrics through the checked reader: a name pulse_design does not declare is an error.
+    const std::vector<CompleteRun> runs = complete_runs(db, s);
+    if (runs.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));
       continue;
@@ -92,27 +88,25 @@ void pulse_design_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
                                               "interaction_time_s"};
     for (std::size_t k = 0; k < results.size(); ++k)
       if (k == 0 || results[k] != quantity) designs.columns.push_back(results[k]);
-    auto design_row = [&](std::int64_t run, const std::string& label, const std::string& prefix) {
+    auto design_row = [&](const CompleteRun& c, const std::string& label, const std::string& prefix) {
       std::vector<db::Value> row{label};
-      for (const auto& v : design) row.push_back(metric(db, run, prefix + v.value("name", "?")));
+      for (const auto& v : design) row.push_back(c.number(prefix + v.value("name", "?")));
       for (std::size_t k = 0; k < results.size(); ++k)
-        if (k == 0 || results[k] != quantity) row.push_back(metric(db, run, prefix + results[k]));
+        if (k == 0 || results[k] != quantity) row.push_back(c.number(prefix + results[k]));
       return row;
     };
     json convergence = json::array(), forces = json::array();
     bool reference_done = false;
-    for (const auto& row : runs.rows) {
-      const std::int64_t run = std::get<std::int64_t>(row[0]);
-      const std::string variant =
-          db::to_text(row[1]).empty() ? "run " + std::to_string(run) : db::to_text(row[1]);
-      cost.rows.push_back({row[1], row[2], row[3], metric(db, run, "best_objective"),
-                           metric(db, run, "improvement"), metric(db, run, "feasible"),
-                           metric(db, run, "evaluations"), metric(db, run, "computed_evaluations"),
-                           metric(db, run, "cache_hits"), metric(db, run, "replayed_evaluations"),
-                           metric(db, run, "failed_evaluations"),
-                           metric(db, run, "seconds_per_computed_evaluation"), row[4]});
-      if (!reference_done) designs.rows.push_back(design_row(run, "reference", "reference."));
-      designs.rows.push_back(design_row(run, variant + " best", "best."));
+    for (const CompleteRun& c : runs) {
+      const std::int64_t run = c.id;
+      const std::string variant = c.variant.empty() ? "run " + std::to_string(run) : c.variant;
+      cost.rows.push_back({c.variant, c.seed, text_cell(c, "optimizer"), c.number("best_objective"),
+                           c.number("improvement"), c.number("feasible"), c.number("evaluations"),
+                           c.number("computed_evaluations"), c.number("cache_hits"),
+                           c.number("replayed_evaluations"), c.number("failed_evaluations"),
+                           c.number("seconds_per_computed_evaluation"), text_cell(c, "optimizer_status")});
+      if (!reference_done) designs.rows.push_back(design_row(c, "reference", "reference."));
+      designs.rows.push_back(design_row(c, variant + " best", "best."));
 
       // Objective against evaluation: each one, and the best feasible so far.
       const auto ev = db.query(
