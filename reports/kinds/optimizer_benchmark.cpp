@@ -34,14 +34,10 @@ struct Run {
   std::int64_t id = 0;
   std::string variant, problem;
   std::int64_t seed = 0;
-  std::map<std::string, double> metric;
-  std::map<std::string, std::string> text;
+  CompleteRun metrics;             // through the checked reader: a name the kind does not declare is an error
   std::vector<double> best_error;  // best feasible f − f* after k + 1 evaluations (inf before any)
 
-  double get(const char* name) const {
-    auto it = metric.find(name);
-    return it == metric.end() ? std::nan("") : it->second;
-  }
+  double get(const char* name) const { return metrics.number(name); }
 };
 using Runs = std::map<std::int64_t, Run>;
 // The runs of one (problem, variant).
@@ -70,20 +66,9 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
 }
 
 // Numeric metrics and text metrics (optimizer_status, …) of those runs.
-void load_metrics(const db::ReadOnlyDatabase& db, const std::string& study, Runs& runs) {
-  const auto rows = db.query(
-      "SELECT m.run_id, m.name, m.value, m.text FROM metrics m JOIN runs r ON r.id = m.run_id "
-      "JOIN studies s ON s.id = r.study_id WHERE s.name = ?1",
-      {study});
-  for (const auto& row : rows.rows) {
-    auto it = runs.find(std::get<std::int64_t>(row[0]));
-    if (it == runs.end()) continue;
-    const std::string name = db::to_text(row[1]);
-    if (std::holds_alternative<std::string>(row[3]))
-      it->second.text[name] = std::get<std::string>(row[3]);
-    else
-      it->second.metric[name] = db::to_double(row[2]);
-  }
+void load_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study, Runs& runs) {
+  for (CompleteRun& c : complete_runs(db, study))
+    if (auto it = runs.find(c.id); it != runs.end()) it->second.metrics = std::move(c);
 }
 
 // The best feasible error so far after each evaluation (a failed or infeasible one changes nothing).
@@ -98,7 +83,7 @@ void load_best_errors(const db::ReadOnlyDatabase& db, const std::string& study, 
     auto it = runs.find(std::get<std::int64_t>(row[0]));
     if (it == runs.end()) continue;
     Run& r = it->second;
-    const double f_opt = r.metric.count("f_opt") ? r.metric["f_opt"] : 0.0;
+    const double f_opt = std::isnan(r.get("f_opt")) ? 0.0 : r.get("f_opt");
     double best = r.best_error.empty() ? INFINITY : r.best_error.back();
     const bool feasible = std::holds_alternative<std::nullptr_t>(row[4]) || db::to_double(row[4]) == 0.0;
     const double f = db::to_double(row[2]);
@@ -181,8 +166,8 @@ json ecdf_values(const Runs& runs) {
   std::map<std::string, std::vector<double>> to_target;  // variant -> evaluations (inf = never)
   std::int64_t n_max = 1;
   for (const auto& [id, r] : runs) {
-    auto it = r.metric.find("evaluations_to_target");
-    to_target[r.variant].push_back(it == r.metric.end() ? INFINITY : it->second);
+    const double to = r.get("evaluations_to_target");
+    to_target[r.variant].push_back(std::isnan(to) ? INFINITY : to);
     n_max = std::max<std::int64_t>(n_max, static_cast<std::int64_t>(r.best_error.size()));
   }
   json values = json::array();
@@ -239,8 +224,8 @@ Table summary_table(const Groups& groups) {
         ++reached;
         tt.push_back(r->get("evaluations_to_target"));
       }
-      auto st = r->text.find("optimizer_status");
-      ++statuses[st == r->text.end() ? "?" : st->second];
+      const std::string st = r->metrics.text("optimizer_status");
+      ++statuses[st.empty() ? "?" : st];
     }
     best = sorted_finite(best);
     err = sorted_finite(err);
@@ -267,7 +252,7 @@ void optimizer_benchmark_sections(const db::ReadOnlyDatabase& db, const std::vec
                                   Report& report) {
   for (const auto& s : studies) {
     Runs runs = load_runs(db, s.name);
-    load_metrics(db, s.name, runs);
+    load_metrics(db, s, runs);
     load_best_errors(db, s.name, runs);
     Groups groups;
     for (const auto& [id, r] : runs) groups[{r.problem, r.variant}].push_back(&r);
