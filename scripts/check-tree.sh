@@ -17,11 +17,8 @@ else
 fi
 problems=0
 
-# The fixture of tests/support/tree_violations breaks both rules on purpose: skipped in the repository.
-fixture() { [ "$root" = "$here" ] && [[ "$1" == tests/support/tree_violations/* ]]; }
 cxx=()
 for f in "${files[@]}"; do
-  fixture "$f" && continue
   case "$f" in *.cpp | *.hpp | *.h | *.cc) [ -f "$f" ] && cxx+=("$f") ;; esac
 done
 if [ ${#cxx[@]} -gt 0 ]; then
@@ -39,7 +36,6 @@ issue="[Ii]ssue""s? #?[0-9]+"
 text=()
 for f in "${files[@]}"; do
   [ -f "$f" ] || continue
-  fixture "$f" && continue
   text+=("$f")
 done
 if [ ${#text[@]} -gt 0 ]; then

@@ -1,2 +1,0 @@
-// The solver of the design card (DESIGN §4.4).
-int g();
