@@ -273,6 +273,16 @@ CommandResult run_unprivileged(const std::vector<std::string>& args, const fs::p
   return r;
 }
 
+// What an unprivileged run reads, copied into its directory: the checkout may sit under a directory
+// that nobody may enter (a clone in a mktemp directory is mode 700), so the source tree's study and
+// vehicle files are out of its reach there.
+void copy_inputs_for_unprivileged(const fs::path& dir) {
+  fs::create_directories(dir / "studies" / "vehicles");
+  fs::copy_file(fs::path(BEAMRIDE_SOURCE_DIR) / "studies/vehicles/type200.json",
+                dir / "studies" / "vehicles" / "type200.json");
+  fs::copy_file(kQuickstart, dir / "quickstart.json");
+}
+
 void exec_sql(const fs::path& db, const std::string& sql) {
   sqlite3* c = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &c), SQLITE_OK);
@@ -297,6 +307,7 @@ std::string cache_entry_sql(int id, const std::string& key, double value) {
 TEST(OutputReliabilityCli, PulseChecksItsOutputDirectoryFirst) {
   TempDir t;
   write_file(t.path / "p.json", kPulse);
+  copy_inputs_for_unprivileged(t.path);
   fs::create_directories(t.path / "ro");
   fs::permissions(t.path, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
                               fs::perms::others_read | fs::perms::others_exec);
@@ -317,7 +328,9 @@ TEST(OutputReliabilityCli, ReadOnlyMedia) {
   TempDir t;
   fs::create_directories(t.path / "ro");
   fs::create_directories(t.path / "out");
-  ASSERT_EQ(run_beamride({"run", kQuickstart, "--db", "ro/done.db", "--progress", "none"}, t.path).status, 0);
+  copy_inputs_for_unprivileged(t.path);
+  ASSERT_EQ(
+      run_beamride({"run", "quickstart.json", "--db", "ro/done.db", "--progress", "none"}, t.path).status, 0);
   ASSERT_FALSE(fs::exists(t.path / "ro" / "done.db-wal")) << "the writer checkpoints when it closes";
   fs::permissions(t.path, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
                               fs::perms::others_read | fs::perms::others_exec);
@@ -329,7 +342,7 @@ TEST(OutputReliabilityCli, ReadOnlyMedia) {
   auto r = run_unprivileged({"merge", "out/m.db", "ro/done.db"}, t.path);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "out" / "m.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 3);
-  r = run_unprivileged({"run", kQuickstart, "--db", "ro/done.db", "--progress", "none"}, t.path);
+  r = run_unprivileged({"run", "quickstart.json", "--db", "ro/done.db", "--progress", "none"}, t.path);
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("read-only"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("ro/done.db"), std::string::npos) << r.err;
