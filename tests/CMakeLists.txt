@@ -80,3 +80,20 @@ add_test(NAME tree.check_sees_violations
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/check_tree_sees_violations.sh
           ${PROJECT_SOURCE_DIR}/scripts/check-tree.sh)
 set_tests_properties(tree.rules tree.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)
+
+# The Python module's tests (tests/python, pytest; docs/python.md): with the module built. Each file is one
+# quick test (python.cases 3-6 s, python.study 3 s, python.install 0.5 s, python.optuna_shroud 2-7 s: the
+# Optuna example's 2 x 3 trials at 4 cells per radius; the upper figures with the machine shared).
+if(BEAMRIDE_BUILD_PYTHON)
+  set(python_test_env
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python" "BEAMRIDE_BINARY=$<TARGET_FILE:beamride>"
+    "BEAMRIDE_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "BEAMRIDE_BUILD_DIR=${CMAKE_BINARY_DIR}"
+    "CMAKE_COMMAND=${CMAKE_COMMAND}")
+  foreach(file cases study install optuna_shroud)
+    add_test(NAME python.${file}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${file}.py
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${file} PROPERTIES LABELS "quick;python" TIMEOUT 300
+      ENVIRONMENT "${python_test_env}")
+  endforeach()
+endif()
