@@ -257,21 +257,8 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
   RunSession& session = *opened_session;
   const RunSummary start = session.summary();
   Progress progress(opt.progress, start.total, start.skipped);
-  // Progress tells of a run once the writer has committed its status (as run_study does); the
-  // writer's thread may still be telling when this function unwinds, so `detach` cuts it off first.
-  struct Told {
-    std::mutex mutex;
-    Progress* progress = nullptr;
-  };
-  const auto told = std::make_shared<Told>();
-  told->progress = &progress;
-  struct Detach {
-    std::shared_ptr<Told> told;
-    ~Detach() {
-      std::lock_guard lock(told->mutex);
-      told->progress = nullptr;
-    }
-  } detach{told};
+  CommitProgress told(progress);  // progress tells of a run once the writer has committed it
+  const CommitProgress::Callback tell = told.callback();
   struct InFlight {
     const RunSpec* spec;
     std::chrono::steady_clock::time_point started;
@@ -283,6 +270,7 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     if (!stop_requested())
       if (const auto task = session.next(false)) {
         running[task->run_id] = {task->spec, std::chrono::steady_clock::now()};
+        told.expect(task->run_id, *task->spec);
         writer.set_worker(task->run_id, db::host_name() + "/rank" + std::to_string(worker));
         send(worker, Tag::task, {{"index", task->spec->index}, {"run", task->run_id}});
         return;
@@ -308,18 +296,10 @@ RunSummary schedule(const Study& study, const RunOptions& opt, int size) {
     const std::string status = msg.at("status").get<std::string>();
     const double wall_s = msg.at("wall_s").get<double>();
     const std::string error = msg.at("error").get<std::string>();
+    writer.finish_run(
+        run, status, error, wall_s, std::move(metrics),
+        [tell, run, status, error, wall_s](bool recorded) { tell(run, status, error, wall_s, recorded); });
     const auto it = running.find(run);
-    const RunSpec* spec = it != running.end() ? it->second.spec : nullptr;
-    writer.finish_run(run, status, error, wall_s, std::move(metrics),
-                      [told, spec, status, error, wall_s](bool recorded) {
-                        std::lock_guard lock(told->mutex);
-                        if (!told->progress || !spec) return;
-                        if (recorded)
-                          told->progress->finished(*spec, status, wall_s, error);
-                        else
-                          told->progress->finished(*spec, "failed", wall_s,
-                                                   "its results could not be written to the database");
-                      });
     session.count(status);
     if (it != running.end()) running.erase(it);
     dispatch(st.MPI_SOURCE);

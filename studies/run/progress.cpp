@@ -50,4 +50,43 @@ void Progress::draw(const std::string& last) {
   std::fflush(stderr);
 }
 
+CommitProgress::CommitProgress(Progress& progress) : shared_(std::make_shared<Shared>()) {
+  shared_->progress = &progress;
+}
+
+CommitProgress::~CommitProgress() {
+  std::lock_guard lock(shared_->mutex);
+  shared_->progress = nullptr;
+}
+
+void CommitProgress::expect(std::int64_t run, const RunSpec& spec) {
+  std::lock_guard lock(shared_->mutex);
+  shared_->specs[run] = &spec;
+}
+
+void CommitProgress::finished_now(std::int64_t run, const std::string& status, double wall_s,
+                                  const std::string& error) {
+  std::lock_guard lock(shared_->mutex);
+  const auto it = shared_->specs.find(run);
+  if (it == shared_->specs.end()) return;
+  const RunSpec& spec = *it->second;
+  shared_->specs.erase(it);
+  if (shared_->progress) shared_->progress->finished(spec, status, wall_s, error);
+}
+
+CommitProgress::Callback CommitProgress::callback() const {
+  return [shared = shared_](std::int64_t run, const std::string& status, const std::string& error,
+                            double wall_s, bool recorded) {
+    std::lock_guard lock(shared->mutex);
+    const auto it = shared->specs.find(run);
+    if (!shared->progress || it == shared->specs.end()) return;
+    const RunSpec& spec = *it->second;
+    shared->specs.erase(it);
+    if (recorded)
+      shared->progress->finished(spec, status, wall_s, error);
+    else
+      shared->progress->finished(spec, "failed", wall_s, "its results could not be written to the database");
+  };
+}
+
 }  // namespace beamride::studies

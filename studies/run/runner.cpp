@@ -32,40 +32,10 @@ RunSummary run_study(const Study& study, const RunOptions& opt) {
   const std::size_t at_once =
       std::max<std::size_t>(1, std::min<std::size_t>(jobs, start.total - start.skipped));
   const unsigned run_cores = std::max(1u, static_cast<unsigned>(cores / at_once));
-  // Progress tells of a run once the writer has committed its status: a run whose last transaction
-  // fails (a full disk) is reported failed, never complete. The writer's thread may still be telling
-  // when this function unwinds, so what it uses lives in `told` and is cut off by `detach` first.
-  struct Told {
-    std::mutex mutex;
-    std::map<std::int64_t, const RunSpec*> specs;
-    Progress* progress = nullptr;
-  };
-  const auto told = std::make_shared<Told>();
-  told->progress = &progress;
-  struct Detach {
-    std::shared_ptr<Told> told;
-    ~Detach() {
-      std::lock_guard lock(told->mutex);
-      told->progress = nullptr;
-    }
-  } detach{told};
-  sink.on_recorded = [told](std::int64_t run, const std::string& status, const std::string& error,
-                            double wall_s, bool recorded) {
-    std::lock_guard lock(told->mutex);
-    const auto it = told->specs.find(run);
-    if (!told->progress || it == told->specs.end()) return;
-    const RunSpec& spec = *it->second;
-    told->specs.erase(it);
-    if (recorded)
-      told->progress->finished(spec, status, wall_s, error);
-    else
-      told->progress->finished(spec, "failed", wall_s, "its results could not be written to the database");
-  };
+  CommitProgress told(progress);  // progress tells of a run once the writer has committed it
+  sink.on_recorded = told.callback();
   auto job = [&](const Task& task) {
-    {
-      std::lock_guard lock(told->mutex);
-      told->specs[task.run_id] = task.spec;
-    }
+    told.expect(task.run_id, *task.spec);
     RunOutcome out;
     bool handed_over = false;  // finish_run queued: on_recorded reports the run
     try {
@@ -79,13 +49,7 @@ RunSummary run_study(const Study& study, const RunOptions& opt) {
       out = {"failed", std::string("results database: ") + e.what(), 0};
     }
     session.count(out.status);
-    if (!handed_over) {
-      {
-        std::lock_guard lock(told->mutex);
-        told->specs.erase(task.run_id);
-      }
-      progress.finished(*task.spec, out.status, out.wall_s, out.error);
-    }
+    if (!handed_over) told.finished_now(task.run_id, out.status, out.wall_s, out.error);
   };
   make_thread_executor(jobs)->execute([&] { return session.next(); }, job);
   try {
