@@ -288,6 +288,48 @@ Table map_table(const std::vector<Run>& runs) {
   return t;
 }
 
+// The inertia law (docs/models.md#scaling-theory): per exponent xi the increments of each mass against
+// the smallest mass's at the same xi, with dOmega_z scaled by r/r0 (invariant under geometric similarity).
+// Empty unless the runs differ in xi and in mass.
+Table inertia_law_table(const std::vector<Run>& runs) {
+  Table t;
+  std::map<double, std::vector<const Run*>> by_xi;
+  std::set<double> masses;
+  for (const Run& r : runs) by_xi[r.get("inertia_exponent")].push_back(&r), masses.insert(r.get("mass_kg"));
+  if (by_xi.size() < 2 || masses.size() < 2) return t;
+  t.title = "Inertia law: the rotational equivalence of the scaled vehicles";
+  t.columns = {"run",
+               "xi",
+               "mass kg",
+               "r/r0",
+               "dU_x m/s",
+               "dU_y m/s",
+               "dOmega_z rad/s",
+               "dOmega_z r/r0",
+               "dU_y vs ref %",
+               "dOmega_z r/r0 vs ref %"};
+  auto pct = [](double a, double ref) { return ref == 0 ? std::nan("") : 100.0 * (a / ref - 1.0); };
+  for (auto& [xi, group] : by_xi) {
+    std::sort(group.begin(), group.end(),
+              [](const Run* a, const Run* b) { return a->get("mass_kg") < b->get("mass_kg"); });
+    const Run& ref = *group.front();
+    const double ref_w = ref.get("dOmega_z_radps") * ref.get("radius_ratio");
+    for (const Run* r : group) {
+      const double w = r->get("dOmega_z_radps") * r->get("radius_ratio");
+      t.rows.push_back({r->label(), num(xi), num(r->get("mass_kg")), num(r->get("radius_ratio")),
+                        num(r->get("dU_x_mps")), num(r->get("dU_y_mps")), num(r->get("dOmega_z_radps")),
+                        num(w), num(pct(r->get("dU_y_mps"), ref.get("dU_y_mps"))), num(pct(w, ref_w))});
+    }
+  }
+  t.caption =
+      "I = I0 (m/m0)^xi. Under geometric similarity at one air density (E ~ m, r ~ m^(1/3), I ~ m r^2, "
+      "xi = 5/3) the coupled pulse is similar in t*, so dU and dOmega_z r/r0 are the same for every mass "
+      "(to round-off at one number of cells per radius); at the paper's xi = 4/3 (Eq. 22) the heavier "
+      "vehicle turns further during its pulse and the flow it meets differs. 'vs ref': against the "
+      "smallest mass at the same xi.";
+  return t;
+}
+
 }  // namespace
 
 void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
@@ -313,6 +355,7 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     fig1(db, runs, sec);
     pressure_plane(db, runs.front(), sec);
     if (masses.size() == 1 && energies.size() >= 2) fig2(db, runs, sec);
+    if (Table law = inertia_law_table(runs); !law.rows.empty()) sec.tables.push_back(std::move(law));
     const Table maps = map_table(runs);
     if (!maps.rows.empty()) sec.tables.push_back(maps);
     report.sections.push_back(std::move(sec));

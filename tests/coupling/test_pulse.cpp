@@ -15,10 +15,12 @@
 namespace beamride::coupling {
 namespace {
 
-PulseSetup small_case(double mass_kg = 0.0325) {
+PulseSetup small_case(double mass_kg = 0.0325, double inertia_exponent = 4.0 / 3.0) {
   PulseSetup s;
   const vehicle::Vehicle ref;  // the type-200 defaults of the vehicle file
-  s.vehicle = vehicle::scaled_vehicle(ref, mass_kg, ref.scaling);
+  vehicle::ScalingExponents e = ref.scaling;
+  e.inertia = inertia_exponent;
+  s.vehicle = vehicle::scaled_vehicle(ref, mass_kg, e);
   s.geometry = vehicle::LightcraftGeometry{}.scaled(s.vehicle.reference_radius_m / ref.reference_radius_m);
   s.cells_per_radius = 8;
   s.max_tstar = 3.0;
@@ -71,8 +73,9 @@ TEST(Pulse, AxisymmetricAndThreeDConvergeTogether) {
   EXPECT_LT(gap[1], 0.7 * gap[0]);
 }
 
-// Max difference of b's ΔU and ΔΩ histories from a's at a's sample times in t* (linear interpolation).
-std::pair<double, double> history_gap(const PulseResult& ra, const PulseResult& rb) {
+// Max difference of b's ΔU and of b's ΔΩ times omega_factor from a's, at a's sample times in t*
+// (linear interpolation).
+std::pair<double, double> history_gap(const PulseResult& ra, const PulseResult& rb, double omega_factor = 1) {
   double du = 0, dw = 0;
   std::size_t k = 1;
   for (std::size_t n = 1; n < ra.history.size(); ++n) {
@@ -84,37 +87,50 @@ std::pair<double, double> history_gap(const PulseResult& ra, const PulseResult& 
     du = std::max(
         du,
         (ra.history[n].velocity_mps - (h0.velocity_mps + f * (h1.velocity_mps - h0.velocity_mps))).norm());
-    dw = std::max(dw, (ra.history[n].rates_radps - (h0.rates_radps + f * (h1.rates_radps - h0.rates_radps)))
+    dw = std::max(dw, (ra.history[n].rates_radps -
+                       omega_factor * (h0.rates_radps + f * (h1.rates_radps - h0.rates_radps)))
                           .tail<2>()
                           .norm());
   }
   return {du, dw};
 }
 
-// Inviscid flow, E ∝ m, r ∝ m^(1/3), I ∝ m^(4/3), the grid in cells per radius: the discrete problem
-// of the 10-kg vehicle is the 32.5-g one scaled (lengths and times by r/r0, velocities and pressures
-// unchanged), so ΔU(t/t*) and ΔΩ(t/t*) agree to round-off once gravity (g t*/ΔU ∝ k^(1/3)) and the
-// walls' rotation are left out. The rotation breaks it: ΔΩ is the same but the walls move at ΔΩ r ∝
-// k^(1/3); with it the ΔU histories still agree within the paper's 1 % (Fig. 1), and the ΔΩ gap is
-// reported (docs/coupling.md).
+// Inviscid flow, E ∝ m, r ∝ m^(1/3), the grid in cells per radius: the discrete problem of the 10-kg
+// vehicle is the 32.5-g one scaled (lengths and times by r/r0, velocities and pressures unchanged),
+// so ΔU(t/t*) agrees to round-off once gravity (g t*/ΔU ∝ k^(1/3)) is left out. With the paper's
+// I ∝ m^(4/3) (Eq. 22) ΔΩ is the same for both, so the walls' rotation breaks the similarity: they move
+// at ΔΩ r ∝ k^(1/3); with it the ΔU histories still agree within the paper's 1 % (Fig. 1), and the
+// ΔΩ gap is reported (docs/coupling.md). With geometric similarity, I ∝ m r² ∝ m^(5/3), ΔΩ falls as
+// r0/r, the walls' velocity ΔΩ r is the same, and the rotating pulses are similar again: ΔU and
+// ΔΩ r/r0 agree to round-off (docs/models.md#scaling-theory).
 TEST(Pulse, ScaledVehiclesAreDynamicallyEquivalent) {
-  for (bool rotation : {false, true}) {
-    PulseSetup a = small_case(0.0325), b = small_case(10.0);
+  struct Case {
+    bool rotation;
+    double xi;
+  };
+  const double k_r = std::cbrt(10.0 / 0.0325);  // r/r0 of the 10-kg vehicle
+  for (const Case c : {Case{false, 4.0 / 3.0}, Case{true, 4.0 / 3.0}, Case{true, 5.0 / 3.0}}) {
+    PulseSetup a = small_case(0.0325), b = small_case(10.0, c.xi);
     for (PulseSetup* s : {&a, &b}) {
       s->gravity = false;
       s->placement.tilt_rad = 2.0 * M_PI / 180.0;
-      s->rotation_feedback = rotation;
+      s->rotation_feedback = c.rotation;
     }
     const PulseResult ra = run_pulse(a), rb = run_pulse(b);
-    EXPECT_NEAR(ra.tstar_s * std::cbrt(10.0 / 0.0325), rb.tstar_s, 1e-12 * rb.tstar_s);
+    EXPECT_NEAR(ra.tstar_s * k_r, rb.tstar_s, 1e-12 * rb.tstar_s);
     ASSERT_GT(std::fabs(ra.dOmega_radps.z()), 1e-3);
-    const auto [du, dw] = history_gap(ra, rb);
+    const bool similar = !c.rotation || c.xi > 1.5;
+    const auto [du, dw] = history_gap(ra, rb, c.xi > 1.5 ? k_r : 1.0);
     const double u = ra.dU_mps.norm(), w = ra.dOmega_radps.tail<2>().norm();
-    std::printf("rotation feedback %d: max |dU| gap %.3g of %.3g m/s, max |dOmega| gap %.3g of %.3g rad/s\n",
-                rotation, du, u, dw, w);
-    EXPECT_LT(du, (rotation ? 1e-2 : 1e-10) * u);
-    if (!rotation) {
+    std::printf(
+        "rotation feedback %d, xi %.4g: max |dU| gap %.3g of %.3g m/s, max |dOmega| gap %.3g of "
+        "%.3g rad/s\n",
+        c.rotation, c.xi, du, u, dw, w);
+    EXPECT_LT(du, (similar ? 1e-10 : 1e-2) * u);
+    if (similar) {
       EXPECT_LT(dw, 1e-10 * w);
+    } else {
+      EXPECT_GT(dw, 1e-3 * w);  // the paper's law with the walls turning: not similar
     }
   }
 }

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
 #include "studies/kinds/datamap/map_study.hpp"
+#include "studies/kinds/single_pulse/pulse_case.hpp"
 
 using namespace beamride::studies;
 using nlohmann::json;
@@ -323,3 +325,25 @@ TEST(KindCount, IsTheSizeOfTheExpansion) {
   EXPECT_EQ(aero->count(r), aero->expand(r).size());
   EXPECT_EQ(find_kind("scaling_theory")->count(r), 1u);  // a kind that keeps its runs
 }
+
+namespace {
+
+// A pulse case's inertia_exponent is the xi of I = I0 (m/m0)^xi (docs/models.md#scaling-theory): the
+// paper's 4/3 by default (Eq. 22; the moments of its Eq. 23 at 10 kg), 5/3 the geometric similarity,
+// and it is recorded in the pulse's summary.
+TEST(PulseCase, TheInertiaExponentScalesTheMomentsOfInertia) {
+  const std::string vehicle = BEAMRIDE_SOURCE_DIR "/studies/vehicles/type200.json";
+  const VehicleFile file = load_vehicle(vehicle);
+  const double k = 10.0 / file.vehicle.mass_kg;
+  for (const auto& [xi, given] : {std::pair{4.0 / 3.0, false}, {5.0 / 3.0, true}}) {
+    json params = {{"vehicle", vehicle}, {"mass_kg", 10.0}};
+    if (given) params["inertia_exponent"] = xi;
+    const PulseCase c = pulse_case_from_params(params, "t.json");
+    for (int m = 0; m < 3; ++m)
+      EXPECT_NEAR(c.setup.vehicle.inertia_kgm2[m], file.vehicle.inertia_kgm2[m] * std::pow(k, xi),
+                  1e-12 * c.setup.vehicle.inertia_kgm2[m]);
+    EXPECT_DOUBLE_EQ(c.setup.vehicle.scaling.inertia, xi);
+  }
+}
+
+}  // namespace

@@ -36,6 +36,7 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   PulseParams r;
   read(p, "vehicle", r.vehicle);
   read(p, "mass_kg", r.mass_kg);
+  read(p, "inertia_exponent", r.inertia_exponent);
   read(p, "geometry", r.geometry);
   read(p, "energy_J", r.energy_J);
   read(p, "beam_profile", r.beam_profile);
@@ -84,7 +85,10 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   coupling::PulseSetup& s = c.setup;
   c.vehicle_name = p.vehicle;
   s.vehicle = file.vehicle;
-  if (p.mass_kg) s.vehicle = vehicle::scaled_vehicle(file.vehicle, *p.mass_kg, file.vehicle.scaling);
+  vehicle::ScalingExponents exponents = file.vehicle.scaling;
+  exponents.inertia = p.inertia_exponent.value_or(exponents.inertia);
+  if (p.mass_kg) s.vehicle = vehicle::scaled_vehicle(file.vehicle, *p.mass_kg, exponents);
+  s.vehicle.scaling = exponents;
   if (p.geometry) {
     // The file's section with the case's overrides, checked as one geometry at the case's /geometry.
     nlohmann::json g = file.document.value("geometry", nlohmann::json::object());
@@ -229,6 +233,8 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["vehicle"] = c.vehicle_name;
   j["mass_kg"] = s.vehicle.mass_kg;
   j["energy_J"] = s.vehicle.pulse.energy_J;
+  j["inertia_exponent"] = s.vehicle.scaling.inertia;
+  j["inertia_kgm2"] = s.vehicle.inertia_kgm2;
   j["offset_y_m"] = s.placement.offset_y_m;
   j["offset_z_m"] = s.placement.offset_z_m;
   j["tilt_deg"] = s.placement.tilt_rad / kDeg;
@@ -321,6 +327,8 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       txt("vehicle", "the vehicle file's name"),
       num("mass_kg", "kg", "the vehicle's mass"),
       num("energy_J", "J", "pulse energy"),
+      num("inertia_exponent", "", "xi of the inertia law I = I0 (m/m0)^xi the vehicle was scaled by"),
+      num("inertia_{x|y|z}_kgm2", "kg m^2", "the vehicle's principal moments of inertia (body axes)"),
       num("offset_{y|z}_m", "m", "the beam's offset from the vehicle's axis"),
       num("tilt_deg", "deg", "the beam's tilt"),
       txt("resolution", "the resolution preset, or the cells per radius"),

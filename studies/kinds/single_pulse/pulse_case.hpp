@@ -26,6 +26,7 @@ inline constexpr double kMaxBlastStrength = 50;
 struct PulseParams {
   std::string vehicle;
   std::optional<double> mass_kg, energy_J, beam_radius_m;
+  std::optional<double> inertia_exponent;  // ξ of I = I0 (m/m0)^ξ; default: the vehicle file's
   std::optional<nlohmann::json> geometry;  // overrides of the vehicle file's geometry
   std::optional<std::string> beam_profile, compare_map;
   double offset_y_m = 0, offset_z_m = 0, tilt_deg = 0;
