@@ -289,8 +289,8 @@ Table map_table(const std::vector<Run>& runs) {
 }
 
 // The inertia law (docs/models.md#scaling-theory): per exponent xi the increments of each mass against
-// the smallest mass's at the same xi, with dOmega_z scaled by r/r0 (invariant under geometric similarity).
-// Empty unless the runs differ in xi and in mass.
+// the smallest mass's at the same xi (or the reference vehicle's), with dOmega_z scaled by r/r0
+// (invariant under geometric similarity). Empty unless the runs differ in xi and in mass.
 Table inertia_law_table(const std::vector<Run>& runs) {
   Table t;
   std::map<double, std::vector<const Run*>> by_xi;
@@ -309,10 +309,15 @@ Table inertia_law_table(const std::vector<Run>& runs) {
                "dU_y vs ref %",
                "dOmega_z r/r0 vs ref %"};
   auto pct = [](double a, double ref) { return ref == 0 ? std::nan("") : 100.0 * (a / ref - 1.0); };
+  // The reference of each xi: its smallest mass, or a run of the reference vehicle (r/r0 = 1, where
+  // I = I0 whatever xi) when that is smaller.
+  const Run* base = nullptr;
+  for (const Run& r : runs)
+    if (r.get("radius_ratio") == 1.0 && (!base || r.get("mass_kg") < base->get("mass_kg"))) base = &r;
   for (auto& [xi, group] : by_xi) {
     std::sort(group.begin(), group.end(),
               [](const Run* a, const Run* b) { return a->get("mass_kg") < b->get("mass_kg"); });
-    const Run& ref = *group.front();
+    const Run& ref = base && base->get("mass_kg") <= group.front()->get("mass_kg") ? *base : *group.front();
     const double ref_w = ref.get("dOmega_z_radps") * ref.get("radius_ratio");
     for (const Run* r : group) {
       const double w = r->get("dOmega_z_radps") * r->get("radius_ratio");
@@ -326,7 +331,7 @@ Table inertia_law_table(const std::vector<Run>& runs) {
       "xi = 5/3) the coupled pulse is similar in t*, so dU and dOmega_z r/r0 are the same for every mass "
       "(to round-off at one number of cells per radius); at the paper's xi = 4/3 (Eq. 22) the heavier "
       "vehicle turns further during its pulse and the flow it meets differs. 'vs ref': against the "
-      "smallest mass at the same xi.";
+      "smallest mass at the same xi, or the reference vehicle's run (r/r0 = 1, where xi changes nothing).";
   return t;
 }
 
