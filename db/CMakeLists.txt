@@ -9,6 +9,7 @@ add_library(beamride_db STATIC
   query.cpp
   quantities.cpp
   tables.cpp
+  grid_convergence.cpp
   cache.cpp
   fault_vfs.cpp
   ${BEAMRIDE_PROVENANCE_CPP})

@@ -1,0 +1,77 @@
+// Solution verification: the grid-convergence index of Celik, Ghia, Roache, Freitas, Coleman & Raad,
+// "Procedure for estimation and reporting of uncertainty due to discretization in CFD applications"
+// (J. Fluids Eng. 130, 078001, 2008; ASME V&V 20-2009), on three or more grids, and the table of a
+// convergence study that the `convergence` command and the report share (docs/convergence.md).
+// Pure: no SQLite, no I/O; the callers read the runs' metrics through their checked readers.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/query.hpp"
+
+namespace beamride::db {
+
+// How φ behaves from the coarse grid to the fine one, by the convergence ratio R = ε21/ε32.
+enum class ConvergenceClass {
+  monotone,     // 0 < R < 1: an observed order, a Richardson extrapolation and the GCI
+  oscillatory,  // R < 0: no order; the uncertainty is half the range of the three values
+  divergent,    // R >= 1: no order
+  converged,    // ε21 = ε32 = 0 (to round-off): nothing left to estimate
+  degenerate,   // exactly one of ε21, ε32 is zero: R is 0 or unbounded, no order
+  no_order,     // 0 < R < 1 but no positive order p fits the two refinement ratios
+};
+std::string to_string(ConvergenceClass c);
+
+// One triplet: h1 < h2 < h3 (grid 1 the finest), φ_i on grid i.
+struct GciResult {
+  std::array<double, 3> h{}, phi{};
+  double r21 = 0, r32 = 0, eps21 = 0, eps32 = 0;
+  double R = 0;  // ε21/ε32 (NaN when ε32 is zero)
+  ConvergenceClass cls = ConvergenceClass::converged;
+  // Monotone only:
+  std::optional<double> p;                 // observed order
+  std::optional<double> phi_ext;           // φext21 = (r21^p φ1 − φ2)/(r21^p − 1)
+  std::optional<double> e_ext21;           // |(φext21 − φ1)/φext21|
+  std::optional<double> gci21, gci32;      // 1.25 e_a/(r^p − 1), fine and middle grid (fractions)
+  std::optional<double> asymptotic_ratio;  // GCI32/(r21^p GCI21): 1 in the asymptotic range
+  int iterations = 0;                      // of the fixed-point iteration for p
+  // Every class with φ1 ≠ 0:
+  std::optional<double> e_a21;  // |(φ1 − φ2)/φ1|
+  // Oscillatory: half of max φ − min φ over the three grids (Celik 2008's note on oscillation).
+  std::optional<double> oscillation_half_range;
+};
+
+// The procedure on one triplet. Throws std::invalid_argument unless 0 < h1 < h2 < h3 and every value
+// is finite. ε is taken as zero when |ε| <= 64 machine epsilons of max |φ|.
+GciResult grid_convergence_index(const std::array<double, 3>& h, const std::array<double, 3>& phi);
+
+// A study's grids: each sample one run (a grid spacing h, a lattice shift, the quantity's value).
+struct GridSample {
+  double h = 0, cells_per_radius = 0, value = 0;
+};
+// Per grid (finest first): φ is the mean over the grid's samples (its lattice shifts), spread half
+// their range; triplets are every three consecutive grids, the finest first.
+struct GridLevel {
+  double h = 0, cells_per_radius = 0, phi = 0, spread = 0;
+  int samples = 0;
+};
+struct ConvergenceAnalysis {
+  std::string variant, quantity;
+  std::vector<GridLevel> levels;
+  std::vector<GciResult> triplets;
+};
+// Groups the samples by h (equal to 1e-12 relative); fewer than three grids give no triplet.
+ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantity,
+                                        const std::vector<GridSample>& samples);
+
+// The table of `beamride convergence` and of the report: one row per quantity and triplet (the
+// finest triplet first): variant, quantity, triplet, h1..h3, cells1..cells3, phi1..phi3, spread1
+// (the lattice shifts' half-range on the finest grid), class, p, phi_ext, e_a21, e_ext21, gci21,
+// gci32, asymptotic_ratio, uncertainty (GCI21 |φ1| for a monotone triplet, the half-range for an
+// oscillatory one), iterations. NULL where a class has no value.
+QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses);
+
+}  // namespace beamride::db

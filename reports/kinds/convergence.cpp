@@ -1,0 +1,140 @@
+// Report sections of `convergence` studies (studies/kinds/convergence/convergence.cpp): the
+// grid-convergence table of Celik et al. (J. Fluids Eng. 130, 078001, 2008) per quantity and
+// triplet of grids (db/grid_convergence.hpp, the same table as `beamride convergence`), and per
+// quantity the value against the grid spacing h: every run (its lattice shifts), the mean per grid,
+// the Richardson-extrapolated value at h = 0 and the GCI band on the finest grid (docs/convergence.md).
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "db/grid_convergence.hpp"
+#include "reports/report.hpp"
+
+namespace beamride::reports {
+
+using nlohmann::json;
+
+namespace {
+
+std::vector<std::string> variant_quantities(const json& definition, const std::string& variant) {
+  for (const json& v : definition.value("variants", json::array()))
+    if (v.value("name", "") == variant && v.contains("quantities"))
+      return v.at("quantities").get<std::vector<std::string>>();
+  return definition.value("quantities", std::vector<std::string>{});
+}
+
+json layer(const std::string& what, json mark, json encoding) {
+  return {{"transform", json::array({{{"filter", {{"field", "what"}, {"equal", what}}}}})},
+          {"mark", std::move(mark)},
+          {"encoding", std::move(encoding)}};
+}
+
+Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::vector<db::GridSample>& runs,
+                       const std::string& unit) {
+  json values = json::array();
+  for (const db::GridSample& s : runs) values.push_back({{"what", "run"}, {"h", s.h}, {"value", s.value}});
+  for (const db::GridLevel& l : a.levels) values.push_back({{"what", "mean"}, {"h", l.h}, {"value", l.phi}});
+  std::string caption =
+      "Grey: each run (its lattice shifts); blue: the mean per grid, the phi of the procedure. ";
+  const db::GciResult* g = a.triplets.empty() ? nullptr : &a.triplets.front();
+  if (g && g->cls == db::ConvergenceClass::monotone && g->phi_ext && g->gci21) {
+    values.push_back({{"what", "extrapolation"}, {"h", 0.0}, {"value", *g->phi_ext}});
+    values.push_back({{"what", "extrapolation"}, {"h", g->h[0]}, {"value", g->phi[0]}});
+    const double u = *g->gci21 * std::abs(g->phi[0]);
+    values.push_back({{"what", "band"}, {"h", g->h[0]}, {"lo", g->phi[0] - u}, {"hi", g->phi[0] + u}});
+    caption +=
+        "Monotone on the three finest grids: red, the Richardson extrapolation to h = 0 (observed order " +
+        std::to_string(*g->p) + "); the bar on the finest grid is phi1 +- GCI21 |phi1|.";
+  } else if (g && g->cls == db::ConvergenceClass::oscillatory) {
+    const double u = *g->oscillation_half_range;
+    values.push_back({{"what", "band"}, {"h", g->h[0]}, {"lo", g->phi[0] - u}, {"hi", g->phi[0] + u}});
+    caption +=
+        "Oscillatory on the three finest grids: no order and no extrapolation; the bar on the finest grid is "
+        "phi1 +- half the range of the three values.";
+  } else if (g) {
+    caption += "Class on the three finest grids: " + db::to_string(g->cls) + " (no order, no extrapolation).";
+  }
+  const json x = {{"field", "h"},
+                  {"type", "quantitative"},
+                  {"title", "grid spacing h (m)"},
+                  {"scale", {{"domainMin", 0}}}};
+  const std::string title = a.quantity + (unit.empty() ? "" : " (" + unit + ")");
+  const json y = {
+      {"field", "value"}, {"type", "quantitative"}, {"title", title}, {"scale", {{"zero", false}}}};
+  json spec = vega_lite(values, 420, 260);
+  spec["layer"] = json::array(
+      {layer("run", {{"type", "point"}, {"color", "#999"}, {"opacity", 0.7}}, {{"x", x}, {"y", y}}),
+       layer("mean", {{"type", "line"}, {"point", true}, {"color", "#1f77b4"}}, {{"x", x}, {"y", y}}),
+       layer("extrapolation",
+             {{"type", "line"}, {"point", true}, {"color", "#d62728"}, {"strokeDash", {4, 3}}},
+             {{"x", x}, {"y", y}}),
+       layer("band", {{"type", "rule"}, {"color", "#d62728"}, {"strokeWidth", 3}},
+             {{"x", x},
+              {"y", {{"field", "lo"}, {"type", "quantitative"}, {"title", title}}},
+              {"y2", {{"field", "hi"}}}})});
+  return {(a.variant.empty() ? "" : a.variant + ": ") + a.quantity + " against the grid spacing", spec,
+          caption};
+}
+
+}  // namespace
+
+void convergence_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
+                          Report& report) {
+  for (const auto& s : studies) {
+    Section sec;
+    sec.title = s.name + ": grid convergence (GCI, Celik et al. 2008)";
+    sec.paragraphs.push_back(
+        "Each run is the base case (" + s.definition.value("base_kind", std::string("?")) +
+        ") at one resolution and lattice shift. Per quantity and triplet of consecutive grids (finest "
+        "first): the class by R = eps21/eps32 (monotone 0 < R < 1, oscillatory R < 0, divergent R >= 1), "
+        "the observed order p, the extrapolated value, the relative errors e_a21 and e_ext21, the "
+        "fine-grid GCI21 and GCI32 (fractions of phi, safety factor 1.25) and GCI32/(r21^p GCI21), 1 in "
+        "the asymptotic range; uncertainty is GCI21 |phi1| (monotone) or half the range of the three values "
+        "(oscillatory); spread1 is the half-range of the lattice shifts on the finest grid "
+        "(docs/convergence.md). `beamride convergence --from-study " +
+        s.name + "` prints the same table.");
+    const std::vector<CompleteRun> runs = complete_runs(db, s);
+    std::map<std::string, std::map<std::string, std::vector<db::GridSample>>> samples;
+    std::vector<std::pair<std::string, std::string>> order;  // (variant, quantity) as first seen
+    for (const CompleteRun& r : runs) {
+      const double h = r.number("h_m"), cells = r.number("cells_per_radius");
+      if (!(h > 0)) continue;
+      for (const std::string& q : variant_quantities(s.definition, r.variant)) {
+        const double v = r.number(q);
+        if (std::isnan(v)) continue;
+        auto& list = samples[r.variant][q];
+        if (list.empty()) order.emplace_back(r.variant, q);
+        list.push_back({h, cells, v});
+      }
+    }
+    std::vector<db::ConvergenceAnalysis> analyses;
+    for (const auto& [variant, q] : order)
+      analyses.push_back(db::analyse_convergence(variant, q, samples[variant][q]));
+    const bool any = std::any_of(analyses.begin(), analyses.end(),
+                                 [](const db::ConvergenceAnalysis& a) { return !a.triplets.empty(); });
+    if (!any) {
+      sec.paragraphs.push_back("Fewer than three grids with complete runs: no convergence table yet (" +
+                               std::to_string(runs.size()) + " complete runs).");
+      report.sections.push_back(std::move(sec));
+      continue;
+    }
+    const db::QueryResult t = db::convergence_table(analyses);
+    Table table = table_from_query(t, "Grid convergence per quantity and triplet");
+    table.caption =
+        "h in m, cells per reference radius; e_a21, e_ext21, GCI21, GCI32 are fractions of phi; uncertainty "
+        "in the quantity's unit. NULL: the class has no such value.";
+    sec.tables.push_back(std::move(table));
+    for (const db::ConvergenceAnalysis& a : analyses) {
+      if (a.triplets.empty()) continue;
+      std::string unit;
+      if (s.declared)
+        if (const db::Quantity* d = s.declared->find(db::Quantity::Type::number, a.quantity)) unit = d->unit;
+      sec.figures.push_back(quantity_figure(a, samples[a.variant][a.quantity], unit));
+    }
+    report.sections.push_back(std::move(sec));
+  }
+}
+
+}  // namespace beamride::reports

@@ -1,0 +1,171 @@
+// The grid-convergence index (db/grid_convergence.hpp; Celik et al., J. Fluids Eng. 130, 078001,
+// 2008) on sequences whose answer is known exactly: φ(h) = φ0 + C h^p on three grids with unequal,
+// non-integer refinement ratios recovers p and φ0; oscillating, diverging, converged and degenerate
+// sequences get their class and no order.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "db/grid_convergence.hpp"
+
+namespace beamride::db {
+namespace {
+
+std::array<double, 3> exact(const std::array<double, 3>& h, double phi0, double c, double p) {
+  return {phi0 + c * std::pow(h[0], p), phi0 + c * std::pow(h[1], p), phi0 + c * std::pow(h[2], p)};
+}
+
+struct Exact {
+  std::array<double, 3> h;
+  double phi0, c, p;
+};
+
+// The fixed-point iteration stops at a change of 1e-15 relative and converges linearly with a rate
+// well below 1 for these ratios, so p is exact to a few 1e-15; φext amplifies the round-off of
+// φ1, φ2 (~1e-16) by r^p/(r^p − 1) < 10 and the error of p by |φ1 − φ2| ln r: 1e-10 relative leaves
+// four orders of margin while still failing for any mistake in q(p) (which moves p by percents).
+TEST(GridConvergence, ExactPowerLawRecoversOrderAndLimit) {
+  const Exact cases[] = {
+      {{0.01, 0.0137, 0.0211}, 2.5, 0.8, 1.7},      // r21 = 1.37 < r32 = 1.54
+      {{0.002, 0.0031, 0.0039}, -1.25, 40.0, 2.3},  // r21 = 1.55 > r32 = 1.258
+      {{1.0, 1.3, 2.1}, 7.0, -0.35, 0.62},          // low order, approached from below
+      {{0.5, 0.77, 1.01}, 1e-4, 3e-5, 3.4},         // high order, a small quantity (k_b-like)
+  };
+  for (const Exact& e : cases) {
+    SCOPED_TRACE(::testing::Message() << "p = " << e.p << ", phi0 = " << e.phi0);
+    const auto phi = exact(e.h, e.phi0, e.c, e.p);
+    const GciResult g = grid_convergence_index(e.h, phi);
+    ASSERT_EQ(g.cls, ConvergenceClass::monotone);
+    ASSERT_TRUE(g.p && g.phi_ext && g.gci21 && g.gci32 && g.e_ext21 && g.e_a21 && g.asymptotic_ratio);
+    EXPECT_NEAR(*g.p, e.p, 1e-10 * e.p);
+    EXPECT_NEAR(*g.phi_ext, e.phi0, 1e-10 * std::abs(e.phi0));
+    EXPECT_GT(g.R, 0);
+    EXPECT_LT(g.R, 1);
+    EXPECT_NEAR(g.r21, e.h[1] / e.h[0], 1e-15);
+    EXPECT_NEAR(*g.e_a21, std::abs((phi[0] - phi[1]) / phi[0]), 1e-15);
+    EXPECT_NEAR(*g.e_ext21, std::abs((e.phi0 - phi[0]) / e.phi0), 1e-9 * *g.e_ext21);
+    const double rp = std::pow(e.h[1] / e.h[0], e.p);
+    EXPECT_NEAR(*g.gci21, 1.25 * *g.e_a21 / (rp - 1), 1e-9 * *g.gci21);
+    // For the exact power law GCI32 = r21^p GCI21 phi1/phi2 (the relative errors are relative to
+    // different grids' values), so the asymptotic ratio is phi1/phi2.
+    EXPECT_NEAR(*g.asymptotic_ratio, phi[0] / phi[1], 1e-9);
+    // The fine-grid error is 1.25 times the GCI's estimate of it: GCI21 |phi1| = 1.25 |phi1 - phi0|.
+    EXPECT_NEAR(*g.gci21 * std::abs(phi[0]), 1.25 * std::abs(phi[0] - e.phi0),
+                1e-9 * std::abs(phi[0] - e.phi0));
+    EXPECT_LT(g.iterations, 200);
+  }
+}
+
+TEST(GridConvergence, EqualRatiosNeedNoIteration) {
+  // r21 = r32 = 2, p = 2: q = 0 and p = ln(eps32/eps21)/ln 2 = 2 exactly; phi_ext = phi1 + (phi1-phi2)/3.
+  const GciResult g = grid_convergence_index({1, 2, 4}, {1.01, 1.04, 1.16});
+  ASSERT_EQ(g.cls, ConvergenceClass::monotone);
+  EXPECT_NEAR(*g.p, 2.0, 1e-12);
+  EXPECT_NEAR(*g.phi_ext, 1.0, 1e-12);
+  EXPECT_NEAR(g.R, 0.25, 1e-12);
+}
+
+TEST(GridConvergence, OscillatorySequenceGetsNoOrderAndItsHalfRange) {
+  const GciResult g = grid_convergence_index({0.01, 0.015, 0.02}, {1.0, 1.1, 0.95});
+  EXPECT_EQ(g.cls, ConvergenceClass::oscillatory);
+  EXPECT_LT(g.R, 0);
+  EXPECT_FALSE(g.p);
+  EXPECT_FALSE(g.phi_ext);
+  EXPECT_FALSE(g.gci21);
+  ASSERT_TRUE(g.oscillation_half_range);
+  EXPECT_NEAR(*g.oscillation_half_range, 0.5 * (1.1 - 0.95), 1e-15);
+  EXPECT_NEAR(*g.e_a21, 0.1, 1e-15);
+}
+
+TEST(GridConvergence, DivergentSequenceGetsNoOrder) {
+  // the differences grow towards the fine grid (R = 2), and the boundary R = 1 (equal differences)
+  for (const std::array<double, 3>& phi : {std::array<double, 3>{1.0, 1.2, 1.3}, {1.0, 2.0, 3.0}}) {
+    const GciResult g = grid_convergence_index({1, 1.5, 2.25}, phi);
+    EXPECT_EQ(g.cls, ConvergenceClass::divergent);
+    EXPECT_GE(g.R, 1);
+    EXPECT_FALSE(g.p);
+    EXPECT_FALSE(g.gci21);
+    EXPECT_FALSE(g.oscillation_half_range);
+  }
+}
+
+TEST(GridConvergence, ConvergedAndDegenerateSequences) {
+  const GciResult same = grid_convergence_index({1, 2, 3}, {3.25, 3.25, 3.25});
+  EXPECT_EQ(same.cls, ConvergenceClass::converged);
+  EXPECT_FALSE(same.p);
+  // differences at round-off of the values count as zero
+  const GciResult roundoff = grid_convergence_index({1, 2, 3}, {1.0, 1.0 + 2e-16, 1.0 - 2e-16});
+  EXPECT_EQ(roundoff.cls, ConvergenceClass::converged);
+  const GciResult zeros = grid_convergence_index({1, 2, 3}, {0, 0, 0});
+  EXPECT_EQ(zeros.cls, ConvergenceClass::converged);
+  EXPECT_FALSE(zeros.e_a21);  // |(phi1 - phi2)/phi1| has no value at phi1 = 0
+  const GciResult fine_equal = grid_convergence_index({1, 2, 3}, {1.0, 1.0, 1.2});
+  EXPECT_EQ(fine_equal.cls, ConvergenceClass::degenerate);
+  EXPECT_FALSE(fine_equal.p);
+  const GciResult coarse_equal = grid_convergence_index({1, 2, 3}, {1.0, 1.2, 1.2});
+  EXPECT_EQ(coarse_equal.cls, ConvergenceClass::degenerate);
+  EXPECT_FALSE(coarse_equal.p);
+}
+
+TEST(GridConvergence, MonotoneWithoutAPositiveOrder) {
+  // r21 = 1.1, r32 = 2: a power law gives eps32/eps21 >= ln r32 / ln r21 = 7.3 for every p > 0, so
+  // R = 0.5 (eps32/eps21 = 2) has no order: the fixed point runs away and the bisection finds no root.
+  const GciResult g = grid_convergence_index({1.0, 1.1, 2.2}, {1.0, 1.1, 1.3});
+  EXPECT_EQ(g.cls, ConvergenceClass::no_order);
+  EXPECT_NEAR(g.R, 0.5, 1e-12);
+  EXPECT_FALSE(g.p);
+  EXPECT_FALSE(g.gci21);
+}
+
+TEST(GridConvergence, RefusesUnorderedOrNonFiniteInput) {
+  EXPECT_THROW(grid_convergence_index({1, 1, 2}, {1, 2, 3}), std::invalid_argument);
+  EXPECT_THROW(grid_convergence_index({2, 1, 3}, {1, 2, 3}), std::invalid_argument);
+  EXPECT_THROW(grid_convergence_index({0, 1, 3}, {1, 2, 3}), std::invalid_argument);
+  EXPECT_THROW(grid_convergence_index({1, 2, 3}, {1, NAN, 3}), std::invalid_argument);
+  EXPECT_THROW(grid_convergence_index({1, 2, INFINITY}, {1, 2, 3}), std::invalid_argument);
+}
+
+TEST(GridConvergence, LatticeShiftsAveragedPerGridAndEveryTriplet) {
+  // four grids, two shifts each at phi0 + C h^p +- d: the means are the power law, the spread is d
+  const double phi0 = 1.3, c = 2.0, p = 1.4, d = 0.01;
+  const std::array<double, 4> h = {0.1, 0.14, 0.2, 0.31};
+  std::vector<GridSample> samples;
+  for (double x : {h[3], h[0], h[2], h[1]})  // any order
+    for (double sign : {-1.0, 1.0}) samples.push_back({x, 1 / x, phi0 + c * std::pow(x, p) + sign * d});
+  const ConvergenceAnalysis a = analyse_convergence("v", "q", samples);
+  ASSERT_EQ(a.levels.size(), 4u);
+  ASSERT_EQ(a.triplets.size(), 2u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_DOUBLE_EQ(a.levels[k].h, h[k]);
+    EXPECT_EQ(a.levels[k].samples, 2);
+    EXPECT_NEAR(a.levels[k].spread, d, 1e-15);
+  }
+  for (const GciResult& g : a.triplets) {
+    ASSERT_EQ(g.cls, ConvergenceClass::monotone);
+    EXPECT_NEAR(*g.p, p, 1e-10);
+    EXPECT_NEAR(*g.phi_ext, phi0, 1e-10);
+  }
+  EXPECT_DOUBLE_EQ(a.triplets[1].h[0], h[1]);
+  const QueryResult t = convergence_table({a});
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(std::get<std::string>(t.rows[0][t.column("class")]), "monotone");
+  EXPECT_NEAR(std::get<double>(t.rows[0][t.column("spread1")]), d, 1e-15);
+  EXPECT_NEAR(std::get<double>(t.rows[0][t.column("uncertainty")]), 1.25 * std::abs(a.levels[0].phi - phi0),
+              1e-9);
+  // fewer than three grids: levels, no triplet
+  EXPECT_TRUE(analyse_convergence("", "q", {{0.1, 10, 1.0}, {0.2, 5, 1.1}}).triplets.empty());
+}
+
+TEST(GridConvergence, TableLeavesOutWhatAClassHasNot) {
+  const ConvergenceAnalysis a =
+      analyse_convergence("", "q", {{0.01, 100, 1.0}, {0.015, 66, 1.1}, {0.02, 50, 0.95}});
+  const QueryResult t = convergence_table({a});
+  ASSERT_EQ(t.rows.size(), 1u);
+  EXPECT_EQ(std::get<std::string>(t.rows[0][t.column("class")]), "oscillatory");
+  EXPECT_TRUE(std::holds_alternative<std::nullptr_t>(t.rows[0][t.column("p")]));
+  EXPECT_TRUE(std::holds_alternative<std::nullptr_t>(t.rows[0][t.column("gci21")]));
+  EXPECT_NEAR(std::get<double>(t.rows[0][t.column("uncertainty")]), 0.075, 1e-15);
+}
+
+}  // namespace
+}  // namespace beamride::db
