@@ -30,7 +30,7 @@ namespace {
 
 // The observed order of a monotone triplet: Celik 2008's fixed-point iteration
 // p = |ln|ε32/ε21| + q(p)| / ln r21, q(p) = ln((r21^p − 1)/(r32^p − 1)) (s = 1), from q = 0. When
-// it does not settle (it converges linearly for the ratios of practice, in ~30 iterations to round-off),
+// it does not settle to 1e-13 (it converges linearly for the ratios of practice, in ~30 iterations),
 // the same equation without the absolute value is bisected on (1e-6, 64); nullopt when neither finds
 // a positive p (two unequal ratios and a ratio of differences that no power law gives).
 std::optional<double> observed_order(double r21, double r32, double ln_ratio, int& iterations) {
@@ -40,9 +40,10 @@ std::optional<double> observed_order(double r21, double r32, double ln_ratio, in
   for (iterations = 1; iterations <= 500; ++iterations) {
     const double next = std::abs(ln_ratio + q(p)) / l21;
     if (!std::isfinite(next) || !(next > 0)) break;
-    if (std::abs(next - p) <= 1e-15 * std::max(1.0, p)) return next;
+    if (std::abs(next - p) <= 1e-13 * std::max(1.0, p)) return next;
     p = next;
   }
+  iterations = 0;  // the bisection's answer
   const auto g = [&](double x) { return x * l21 - ln_ratio - q(x); };
   double lo = 1e-6, hi = 64.0, glo = g(lo), ghi = g(hi);
   if (!std::isfinite(glo) || !std::isfinite(ghi) || (glo > 0) == (ghi > 0)) return std::nullopt;

@@ -37,7 +37,7 @@ struct GciResult {
   std::optional<double> e_ext21;           // |(φext21 − φ1)/φext21|
   std::optional<double> gci21, gci32;      // 1.25 e_a/(r^p − 1), fine and middle grid (fractions)
   std::optional<double> asymptotic_ratio;  // GCI32/(r21^p GCI21): 1 in the asymptotic range
-  int iterations = 0;                      // of the fixed-point iteration for p
+  int iterations = 0;  // of the fixed-point iteration for p; 0 when p came from the bisection
   // Every class with φ1 ≠ 0:
   std::optional<double> e_a21;  // |(φ1 − φ2)/φ1|
   // Oscillatory: half of max φ − min φ over the three grids (Celik 2008's note on oscillation).

@@ -20,8 +20,8 @@ struct Exact {
   double phi0, c, p;
 };
 
-// The fixed-point iteration stops at a change of 1e-15 relative and converges linearly with a rate
-// well below 1 for these ratios, so p is exact to a few 1e-15; φext amplifies the round-off of
+// The fixed-point iteration stops at a change of 1e-13 relative and converges linearly with a rate
+// below 0.3 for these ratios, so p is exact to about 1e-13; φext amplifies the round-off of
 // φ1, φ2 (~1e-16) by r^p/(r^p − 1) < 10 and the error of p by |φ1 − φ2| ln r: 1e-10 relative leaves
 // four orders of margin while still failing for any mistake in q(p) (which moves p by percents).
 TEST(GridConvergence, ExactPowerLawRecoversOrderAndLimit) {
@@ -52,6 +52,7 @@ TEST(GridConvergence, ExactPowerLawRecoversOrderAndLimit) {
     // The fine-grid error is 1.25 times the GCI's estimate of it: GCI21 |phi1| = 1.25 |phi1 - phi0|.
     EXPECT_NEAR(*g.gci21 * std::abs(phi[0]), 1.25 * std::abs(phi[0] - e.phi0),
                 1e-9 * std::abs(phi[0] - e.phi0));
+    EXPECT_GT(g.iterations, 0);  // found by the fixed point, not the bisection
     EXPECT_LT(g.iterations, 200);
   }
 }

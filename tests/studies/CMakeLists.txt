@@ -44,3 +44,8 @@ add_dependencies(test_pulse_design beamride)
 beamride_add_test(test_identity_cli SOURCES test_identity_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(test_identity_cli beamride)
+# The convergence kind through build/beamride: tiny pulse and aero studies (~2 s), the command, the
+# report, bad studies.
+beamride_add_test(test_convergence_cli SOURCES test_convergence_cli.cpp
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(test_convergence_cli beamride)

@@ -1,0 +1,230 @@
+// The convergence kind end to end through build/beamride (docs/convergence.md): a tiny study of the
+// on-axis pulse (axisymmetric, 4 to 8 cells per radius, a short pulse: about 2 s) and of an aero case
+// run, resume, give `beamride convergence --from-study` the GCI of the runs' own metrics and a report
+// section; bad studies are refused with exit 2 naming the field, nothing written.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "db/grid_convergence.hpp"
+#include "tests/support/cli_helpers.hpp"
+
+namespace fs = std::filesystem;
+using beamride::testing::read_file;
+using beamride::testing::run_beamride;
+using beamride::testing::sql_int;
+using beamride::testing::sql_rows;
+using beamride::testing::sql_text;
+using beamride::testing::TempDir;
+using beamride::testing::write_file;
+using nlohmann::json;
+
+namespace {
+
+// three grids, two lattice shifts, a pulse cut at 6 t*: ~0.3 s a run
+json tiny_pulse_study() {
+  return {{"name", "tiny"},
+          {"kind", "convergence"},
+          {"base_kind", "single_pulse"},
+          {"case",
+           {{"vehicle", "type200"},
+            {"mode", "axisymmetric"},
+            {"threads", 1},
+            {"max_tstar", 6},
+            {"end_quiet_tstar", 1}}},
+          {"resolutions", {4, 6, 8}},
+          {"lattice_shifts", {0, 0.5}},
+          {"quantities", {"dU_x_mps", "kb_NsJ"}}};
+}
+
+double metric(const fs::path& db, const std::string& name, long long cells, double shift) {
+  return std::stod(sql_text(
+      db,
+      "SELECT m.value FROM metrics m JOIN metrics s ON s.run_id = m.run_id AND s.name = "
+      "'cells_per_radius' JOIN metrics l ON l.run_id = m.run_id AND l.name = "
+      "'lattice_shift_cells' WHERE m.name = '" +
+          name + "' AND s.value = " + std::to_string(cells) + " AND l.value = " + std::to_string(shift)));
+}
+
+TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
+  TempDir t;
+  write_file(t.path / "s.json", tiny_pulse_study().dump());
+  auto r = run_beamride({"run", "s.json", "--db", "r.db", "--jobs", "2"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const fs::path db = t.path / "r.db";
+  EXPECT_EQ(sql_int(db, "SELECT count(*) FROM runs WHERE status = 'complete'"), 6);
+  // h_m is the base kind's spacing, r / cells per radius: the same radius on every grid
+  for (const std::string& row :
+       sql_rows(db,
+                "SELECT h.value * c.value, h.value - s.value FROM metrics h JOIN metrics c ON c.run_id = "
+                "h.run_id AND c.name = 'cells_per_radius' JOIN metrics s ON s.run_id = h.run_id AND s.name "
+                "= 'spacing_m' WHERE h.name = 'h_m'")) {
+    const double radius = std::stod(row.substr(0, row.find('|')));
+    EXPECT_NEAR(radius, 0.0612, 1e-4) << row;  // the type 200's reference radius
+    EXPECT_EQ(std::stod(row.substr(row.find('|') + 1)), 0.0) << row;
+  }
+  // a shift of half a cell is half a cell more aft margin: 1.5 + 0.5 / cells reference radii
+  EXPECT_EQ(sql_text(db,
+                     "SELECT json_extract(params, '$.case.domain.aft') FROM runs WHERE "
+                     "json_extract(params, '$.case.resolution') = 8 AND json_extract(params, "
+                     "'$.lattice_shift_cells') = 0.5"),
+            "1.5625");
+  // no series: the kind records the base kind's metrics only
+  EXPECT_EQ(sql_int(db, "SELECT count(*) FROM series"), 0);
+
+  // resumed: nothing left to run
+  r = run_beamride({"run", "s.json", "--db", "r.db"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("0 complete now, 6 skipped"), std::string::npos) << r.err;
+
+  r = run_beamride({"convergence", "--from-study", "tiny", "--db", "r.db", "--format", "json"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json rows = json::parse(r.out);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const json& row : rows) {
+    const std::string q = row.at("quantity");
+    SCOPED_TRACE(q);
+    // phi per grid is the mean over the two shifts of the runs' own metric
+    std::array<double, 3> phi{}, h{};
+    const long long cells[3] = {8, 6, 4};
+    for (int k = 0; k < 3; ++k) {
+      phi[k] = 0.5 * (metric(db, q, cells[k], 0.0) + metric(db, q, cells[k], 0.5));
+      h[k] = metric(db, "h_m", cells[k], 0.0);
+      EXPECT_NEAR(row.at("phi" + std::to_string(k + 1)).get<double>(), phi[k], 1e-12 * std::abs(phi[k]));
+      EXPECT_EQ(row.at("cells" + std::to_string(k + 1)).get<double>(), double(cells[k]));
+    }
+    const double spread = 0.5 * std::abs(metric(db, q, 8, 0.0) - metric(db, q, 8, 0.5));
+    EXPECT_NEAR(row.at("spread1").get<double>(), spread, 1e-12 * std::abs(phi[0]));
+    const beamride::db::GciResult g = beamride::db::grid_convergence_index(h, phi);
+    EXPECT_EQ(row.at("class").get<std::string>(), beamride::db::to_string(g.cls));
+    EXPECT_EQ(row.at("p").is_null(), !g.p);
+  }
+  r = run_beamride({"convergence", "--from-study", "tiny", "--db", "r.db", "--format", "csv"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("variant,quantity,triplet,h1_m", 0), 0u) << r.out;
+
+  r = run_beamride({"report", "tiny", "--db", "r.db", "--format", "md", "-o", "r.md"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string md = read_file(t.path / "r.md");
+  EXPECT_NE(md.find("tiny: grid convergence (GCI, Celik et al. 2008)"), std::string::npos);
+  EXPECT_NE(md.find("Grid convergence per quantity and triplet"), std::string::npos);
+  EXPECT_NE(md.find("dU\\_x\\_mps against the grid spacing"), std::string::npos);
+}
+
+TEST(ConvergenceCli, AeroBaseCaseShiftsTheDownstreamMargin) {
+  TempDir t;
+  const json s = {{"name", "aero"},
+                  {"kind", "convergence"},
+                  {"base_kind", "aero"},
+                  {"case",
+                   {{"vehicle", "type200"},
+                    {"mach", 0.5},
+                    {"alpha_deg", 0},
+                    {"threads", 1},
+                    {"duration_lengths", 2},
+                    {"average_lengths", 1},
+                    {"domain", {{"lateral", 2}, {"upstream", 2}, {"downstream", 3}}}}},
+                  {"resolutions", {3, 4, 5}},
+                  {"lattice_shifts", {0, 0.5}},
+                  {"quantities", {"CD"}}};
+  write_file(t.path / "s.json", s.dump());
+  auto r = run_beamride({"run", "s.json", "--db", "r.db", "--jobs", "2"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(sql_text(t.path / "r.db",
+                     "SELECT json_extract(params, '$.case.domain.downstream') FROM runs WHERE "
+                     "json_extract(params, '$.case.resolution') = 4 AND "
+                     "json_extract(params, '$.lattice_shift_cells') = 0.5"),
+            "3.125");
+  r = run_beamride({"convergence", "--from-study", "aero", "--db", "r.db", "--format", "json"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json rows = json::parse(r.out);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("quantity"), "CD");
+  EXPECT_EQ(rows[0].at("cells1"), 5.0);
+}
+
+TEST(ConvergenceCli, BadStudiesExitTwoNamingTheFieldAndWriteNothing) {
+  struct Case {
+    std::string name, field, expect;
+    std::function<void(json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"two grids", "/resolutions", "at least 3",
+       [](json& s) {
+         s["resolutions"] = {4, 8};
+       }},
+      {"not increasing", "/resolutions/2", "strictly increasing",
+       [](json& s) {
+         s["resolutions"] = {4, 8, 8};
+       }},
+      {"preset below a number", "/resolutions/1", "strictly increasing",
+       [](json& s) {
+         s["resolutions"] = {20, "coarse", 32};
+       }},
+      {"unknown quantity", "/quantities/0", "did you mean \"dU_x_mps\"",
+       [](json& s) { s["quantities"] = {"dU_x_mp"}; }},
+      {"text quantity", "/quantities/1", "a text metric",
+       [](json& s) {
+         s["quantities"] = {"kb_NsJ", "mode"};
+       }},
+      {"other base kind", "/base_kind", "single_pulse", [](json& s) { s["base_kind"] = "flight"; }},
+      {"resolution in the case", "/case/resolution", "the study's resolutions set it",
+       [](json& s) { s["case"]["resolution"] = 8; }},
+      {"bad case field", "/case/offset_y", "", [](json& s) { s["case"]["offset_y"] = 0.01; }},
+      {"shift of a whole cell", "/lattice_shifts/1", "",
+       [](json& s) {
+         s["lattice_shifts"] = {0, 1};
+       }},
+      {"matrix", "/matrix", "no matrix",
+       [](json& s) {
+         s["matrix"] = {{"quantities", {json::array({"kb_NsJ"})}}};
+       }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    TempDir t;
+    json s = tiny_pulse_study();
+    c.edit(s);
+    write_file(t.path / "s.json", s.dump());
+    for (const char* command : {"validate", "run"}) {
+      const auto r = command == std::string("run") ? run_beamride({"run", "s.json", "--db", "r.db"}, t.path)
+                                                   : run_beamride({"validate", "s.json"}, t.path);
+      EXPECT_EQ(r.status, 2) << command << "\n" << r.err;
+      EXPECT_NE(r.err.find(c.field), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    }
+    EXPECT_FALSE(fs::exists(t.path / "r.db"));
+  }
+  // NaN is not JSON: refused by the loader, naming where it stands
+  TempDir t;
+  std::string text = tiny_pulse_study().dump();
+  text.replace(text.find("[0,0.5]"), 7, "[0,NaN]");
+  write_file(t.path / "s.json", text);
+  const auto r = run_beamride({"run", "s.json", "--db", "r.db"}, t.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("NaN"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(t.path / "r.db"));
+}
+
+TEST(ConvergenceCli, CommandRefusesWhatIsNotAConvergenceStudy) {
+  TempDir t;
+  write_file(t.path / "s.json", R"({"name": "sc", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1})");
+  auto r = run_beamride({"run", "s.json", "--db", "r.db"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_beamride({"convergence", "--from-study", "sc", "--db", "r.db"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("a study of kind convergence"), std::string::npos) << r.err;
+  r = run_beamride({"convergence", "--from-study", "nope", "--db", "r.db"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--from-study"), std::string::npos) << r.err;
+  r = run_beamride({"convergence", "--from-study", "sc", "--db", "r.db", "--format", "xml"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--format"), std::string::npos) << r.err;
+  r = run_beamride({"convergence", "--from-study", "sc", "--db", "missing.db"}, t.path);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_FALSE(fs::exists(t.path / "missing.db"));
+}
+
+}  // namespace
