@@ -210,7 +210,8 @@ TEST(ConvergenceCli, BadStudiesExitTwoNamingTheFieldAndWriteNothing) {
 
 TEST(ConvergenceCli, CommandRefusesWhatIsNotAConvergenceStudy) {
   TempDir t;
-  write_file(t.path / "s.json", R"({"name": "sc", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1})");
+  write_file(t.path / "s.json",
+             R"({"name": "sc", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1})");
   auto r = run_beamride({"run", "s.json", "--db", "r.db"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   r = run_beamride({"convergence", "--from-study", "sc", "--db", "r.db"}, t.path);
