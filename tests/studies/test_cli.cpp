@@ -283,7 +283,8 @@ TEST(Cli, HelpListsTheCommandOfEveryKindInTheKindTable) {
 #undef BEAMRIDE_KIND
 #undef BEAMRIDE_COMMAND_command
 #undef BEAMRIDE_COMMAND_none
-  EXPECT_EQ(commands, (std::vector<std::string>{"scaling", "optics", "pulse", "datamap", "aero"}));
+  EXPECT_EQ(commands,
+            (std::vector<std::string>{"scaling", "optics", "pulse", "datamap", "aero", "convergence"}));
   TempDir t;
   const auto help = run_beamride({"--help"}, t.path);
   EXPECT_EQ(help.status, 0) << help.err;

@@ -204,6 +204,7 @@ TEST(ConvergenceCli, BadStudiesExitTwoNamingTheFieldAndWriteNothing) {
   write_file(t.path / "s.json", text);
   const auto r = run_beamride({"run", "s.json", "--db", "r.db"}, t.path);
   EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/lattice_shifts/1"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("NaN"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(t.path / "r.db"));
 }

@@ -129,5 +129,5 @@ TEST(KindContract, TheKindTableGivesKindsAndTheirReportSections) {
   for (const auto& [kind, _] : sections) EXPECT_NE(find_kind(kind), nullptr) << kind;
   for (const std::string& kind : kind_names())
     EXPECT_EQ(sections.count(kind), kind == "datamap" ? 0u : 1u) << kind;
-  EXPECT_EQ(kind_names().size(), 9u);
+  EXPECT_EQ(kind_names().size(), 10u);
 }
