@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/dynamics/atmosphere.hpp"
+
 namespace beamride::dynamics {
 
 StateVector rk4_step(const Model& m, const StateVector& y, double dt) {
@@ -75,9 +77,16 @@ void translate(const Model& m, State& s, double h) {
   s.velocity_b_mps = c.transpose() * y.tail<3>();
 }
 
+// The torques over h, and the axial friction's exact decay of the spin over h (ρ and ν of the
+// altitude at the start of the kick; an axisymmetric body's axial rate feels no gyroscopic term).
 void kick(const Model& m, State& s, double h) {
-  const Loads l = loads(m, s, LoadParts::moments);
+  const Loads l = loads(m, s, LoadParts::moments_without_spin_friction);
   s.rates_b_radps += h * l.moment_Nm.cwiseQuotient(m.inertia_kgm2);
+  if (m.atmosphere && m.spin_friction.model != SpinFrictionModel::off) {
+    const AtmosphereState air = ussa1976(s.position_m.x());
+    s.rates_b_radps.x() = decayed_spin_radps(m.spin_friction, air.density_kgm3, air.viscosity_Pas,
+                                             m.inertia_kgm2.x(), s.rates_b_radps.x(), h);
+  }
 }
 
 }  // namespace

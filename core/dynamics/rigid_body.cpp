@@ -14,6 +14,7 @@ void Model::validate() const {
     if (!(inertia_kgm2[i] > 0) || !std::isfinite(inertia_kgm2[i]))
       throw std::invalid_argument("6-DOF model: principal inertias must be > 0 kg m^2");
   aero.validate();
+  spin_friction.validate();
 }
 
 StateVector pack(const State& s) {
@@ -44,7 +45,10 @@ Loads body_loads(const Model& m, const Eigen::Matrix3d& c, const Eigen::Vector3d
                  const Eigen::Vector3d& w, LoadParts parts) {
   Loads l{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   const double h = r.x();
-  const bool forces = parts != LoadParts::moments, moments = parts != LoadParts::forces;
+  const bool forces = parts == LoadParts::all || parts == LoadParts::forces;
+  const bool moments = parts != LoadParts::forces;
+  const bool friction = moments && parts != LoadParts::moments_without_spin_friction && m.atmosphere &&
+                        m.spin_friction.model != SpinFrictionModel::off;
   if (forces && m.gravity) {
     // −X_E expressed in body axes is −(first row of C).
     l.force_N = (-m.mass_kg * gravity_mps2(m.earth, h)) * c.row(0).transpose();
@@ -57,6 +61,11 @@ Loads body_loads(const Model& m, const Eigen::Matrix3d& c, const Eigen::Vector3d
     const AeroLoads a = aero_loads(m.aero, ussa1976_density_kgm3(h), v, w);
     if (forces) l.force_N += a.force_N;
     if (moments) l.moment_Nm += a.moment_Nm;
+  }
+  if (friction) {
+    const AtmosphereState air = ussa1976(h);
+    l.moment_Nm.x() -= std::copysign(
+        spin_friction_torque_Nm(m.spin_friction, air.density_kgm3, air.viscosity_Pas, w.x()), w.x());
   }
   return l;
 }

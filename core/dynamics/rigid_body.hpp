@@ -12,6 +12,7 @@
 
 #include "core/dynamics/aerodynamics.hpp"
 #include "core/dynamics/gravity.hpp"
+#include "core/dynamics/spin_friction.hpp"
 
 namespace beamride::dynamics {
 
@@ -32,7 +33,8 @@ struct Model {
   Earth earth;
   bool gravity = true;
   bool gravity_gradient = true;
-  bool atmosphere = true;  // false: vacuum (no aerodynamic loads)
+  bool atmosphere = true;      // false: vacuum (no aerodynamic loads)
+  SpinFriction spin_friction;  // axial friction torque (off by default: the paper keeps the spin)
   // Throws std::invalid_argument with the offending field.
   void validate() const;
 };
@@ -47,7 +49,8 @@ StateVector derivative(const Model& model, const StateVector& y);
 struct Loads {
   Eigen::Vector3d force_N, moment_Nm;
 };
-enum class LoadParts { all, forces, moments };
+// moments_without_spin_friction: the split integrator decays the spin exactly instead.
+enum class LoadParts { all, forces, moments, moments_without_spin_friction };
 Loads loads(const Model& model, const State& s, LoadParts parts = LoadParts::all);
 // The same with the rotation matrix C (body -> E) of s.attitude already at hand.
 Loads loads(const Model& model, const Eigen::Matrix3d& c, const State& s, LoadParts parts);

@@ -267,3 +267,101 @@ TEST(SplitIntegrator, AgreesWithRK4OnAPulseIntervalWithGravityAndDrag) {
   EXPECT_LT((a.velocity_E_mps() - b.velocity_E_mps()).norm(), 1e-8);
   EXPECT_LT((a.axis_E() - b.axis_E()).norm(), 1e-9);
 }
+
+// ---- spin decay (core/dynamics/spin_friction.hpp, docs/flight.md#spin-decay) ----
+
+namespace {
+
+// The body at rest on the launch point (no gravity, so it stays at h = 0: constant ρ and ν), spinning.
+bd::Model spinning_at_rest(bd::SpinFrictionModel law) {
+  bd::Model m;
+  m.gravity = false;
+  m.spin_friction = bd::calibrated_spin_friction(law, 0.0612);
+  return m;
+}
+
+bd::State spinning(double p) {
+  bd::State s;
+  s.rates_b_radps = {p, 0.0, 0.0};
+  return s;
+}
+
+// k of P' = −k P^m written out from the law T = ½ c ρ ν^n a^(5−2n) P^(2−n) (independent of the code's
+// torque_scale): USSA-76 at 0 m.
+double rate_constant(const bd::Model& m) {
+  const bd::AtmosphereState air = bd::ussa1976(0.0);
+  const double n = bd::moment_exponent(m.spin_friction.model), nu = air.viscosity_Pas / air.density_kgm3;
+  return 0.5 * m.spin_friction.coefficient * air.density_kgm3 * std::pow(nu, n) *
+         std::pow(m.spin_friction.radius_m, 5.0 - 2.0 * n) / m.inertia_kgm2.x();
+}
+
+}  // namespace
+
+TEST(SpinFriction, CalibrationReproducesBeamridesViscousTorqueAndTheReynoldsLaws) {
+  for (const auto law : {bd::SpinFrictionModel::laminar, bd::SpinFrictionModel::turbulent}) {
+    const bd::SpinFrictionCalibration cal = bd::beamride_calibration(law);
+    const bd::SpinFriction f = bd::calibrated_spin_friction(law, cal.radius_m);
+    // Round-off only: the coefficient is the torque over the same product.
+    EXPECT_NEAR(bd::spin_friction_torque_Nm(f, cal.density_kgm3, cal.viscosity_Pas, cal.spin_radps),
+                cal.torque_Nm, 1e-12 * cal.torque_Nm);
+    // C_M ~ Re^(−n): T ∝ ω^(2−n) ρ^(1−n) μ^n (laminar 3/2, ½, ½; turbulent 9/5, 4/5, 1/5).
+    const double n = law == bd::SpinFrictionModel::laminar ? 0.5 : 0.2;
+    const double t0 = bd::spin_friction_torque_Nm(f, 1.225, 1.79e-5, 1000.0);
+    EXPECT_NEAR(bd::spin_friction_torque_Nm(f, 1.225, 1.79e-5, 2000.0) / t0, std::pow(2.0, 2.0 - n), 1e-12);
+    EXPECT_NEAR(bd::spin_friction_torque_Nm(f, 0.6125, 1.79e-5, 1000.0) / t0, std::pow(0.5, 1.0 - n), 1e-12);
+    EXPECT_NEAR(bd::spin_friction_torque_Nm(f, 1.225, 3.58e-5, 1000.0) / t0, std::pow(2.0, n), 1e-12);
+  }
+  // The sea-level viscosity of the calibration is USSA-76's.
+  EXPECT_NEAR(bd::beamride_calibration(bd::SpinFrictionModel::laminar).viscosity_Pas,
+              bd::ussa1976(0).viscosity_Pas, 1e-12);
+  EXPECT_THROW(bd::spin_friction_model_from_string("viscous"), std::invalid_argument);
+}
+
+TEST(SpinDecay, SpinFollowsTheAnalyticSolutionWithBothIntegrators) {
+  const double p0 = spin_radps, t1 = 13.0;
+  for (const auto law : {bd::SpinFrictionModel::laminar, bd::SpinFrictionModel::turbulent}) {
+    const bd::Model m = spinning_at_rest(law);
+    const double k = rate_constant(m);
+    // laminar m = 3/2: P = P0 / (1 + ½ k √P0 t)²; turbulent m = 9/5: P = (P0^(−4/5) + (4/5) k t)^(−5/4).
+    auto exact = [&](double t) {
+      return law == bd::SpinFrictionModel::laminar ? p0 / std::pow(1.0 + 0.5 * k * std::sqrt(p0) * t, 2.0)
+                                                   : std::pow(std::pow(p0, -0.8) + 0.8 * k * t, -1.25);
+    };
+    // The split method decays the spin by the exact solution at each kick, so over 1,300 steps of 10 ms
+    // only round-off remains (1e-12 relative); RK4 at 2e-4 s: its truncation error on a smooth decay with
+    // k P^(m−1) dt ≲ 7e-3 is ~1e-12 relative per step, so 1e-9 over 65,000 steps is safe and a wrong
+    // exponent or a missing ½ shows at the 1e-1 level.
+    bd::IntegrationOptions split{bd::Method::split, 1e-2, true};
+    bd::IntegrationOptions rk4{bd::Method::rk4, 2e-4, true};
+    for (const auto& [o, tol] : {std::pair{split, 1e-12}, std::pair{rk4, 1e-9}}) {
+      bd::State s = spinning(p0);
+      for (double t = 0; t < t1 - 1e-9; t += 1.0) {
+        s = bd::integrate(m, s, t, t + 1.0, o).state;
+        EXPECT_NEAR(s.rates_b_radps.x(), exact(t + 1.0), tol * p0)
+            << bd::to_string(law) << " " << bd::to_string(o.method) << " t = " << t + 1.0;
+      }
+      EXPECT_LT(s.rates_b_radps.x(), 0.95 * p0);  // it does decay
+    }
+    // A negative spin decays the same way.
+    const bd::State neg = bd::integrate(m, spinning(-p0), 0.0, t1, split).state;
+    EXPECT_NEAR(neg.rates_b_radps.x(), -exact(t1), 1e-12 * p0);
+  }
+}
+
+TEST(SpinDecay, OffOrInVacuumTheSpinStaysExactlyConstant) {
+  // With the friction off the axial equation of an axisymmetric body is Ixx P' = L_x = 0 exactly
+  // (gravity gradient and Euler terms vanish about the symmetry axis): bit for bit, not to a tolerance.
+  bd::Model off;  // gravity, gradient, atmosphere, drag: all on
+  bd::Model vacuum = spinning_at_rest(bd::SpinFrictionModel::laminar);
+  vacuum.atmosphere = false;
+  bd::State s = spinning(spin_radps);
+  s.position_m = {100.0, 0.01, 0.0};
+  s.velocity_b_mps = {20.0, 0.1, 0.0};
+  s.rates_b_radps = {spin_radps, 0.3, -0.2};
+  s.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ()));
+  for (const bd::Method method : {bd::Method::split, bd::Method::rk4}) {
+    const bd::IntegrationOptions o{method, method == bd::Method::split ? 1e-2 : 2e-4, false};
+    EXPECT_EQ(bd::integrate(off, s, 0.0, 2.0, o).state.rates_b_radps.x(), spin_radps);
+    EXPECT_EQ(bd::integrate(vacuum, s, 0.0, 2.0, o).state.rates_b_radps.x(), spin_radps);
+  }
+}
