@@ -25,6 +25,8 @@ const char* to_string(Termination t) {
       return "pulses";
     case Termination::atmosphere_top:
       return "atmosphere_top";
+    case Termination::altitude_table:
+      return "altitude_table";
     case Termination::interrupted:
       return "interrupted";
   }
@@ -55,6 +57,9 @@ void FlightSetup::validate() const {
   if (!(stop.duration_s > 0)) throw std::invalid_argument("flight: stop duration must be > 0 s");
   if (!(objective.threshold_base_m > 0)) throw std::invalid_argument("flight: threshold base must be > 0 m");
   if (!(objective.thrust_weight >= 0)) throw std::invalid_argument("flight: thrust weight must be >= 0");
+  if (!(decay.wavelength_m > 0) || !std::isfinite(decay.wavelength_m))
+    throw std::invalid_argument("flight: the beam's wavelength must be a finite number > 0 m");
+  if (decay.altitude == impulse::AltitudeFactor::computed) decay.table.validate();
 }
 
 FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map) {
@@ -68,6 +73,7 @@ FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map) {
   f.decay.waist_m = v.beam.radius_m;
   f.decay.wavelength_m = v.beam.wavelength_m;
   f.decay.catch_radius_m = v.reference_radius_m;
+  f.model.spin_friction.radius_m = v.reference_radius_m;
   // The split integrator is exact for the spin and needs steps only for drag and gravity (4 per
   // interval at 26 Hz; docs/flight.md shows the step study). Non-axisymmetric inertia: RK4.
   if (std::abs(v.inertia_kgm2[1] - v.inertia_kgm2[2]) <= 1e-12 * v.inertia_kgm2[1]) {
@@ -260,6 +266,11 @@ FlightSummary fly(const FlightSetup& setup, const dynamics::State& initial, Cont
     }
     if (s.position_m.x() > dynamics::ussa_top_altitude_m - 1000.0) {
       sum.termination = Termination::atmosphere_top;
+      break;
+    }
+    if (setup.decay.altitude == impulse::AltitudeFactor::computed &&
+        setup.decay.model != impulse::DecayModel::none && !setup.decay.table.covers(s.position_m.x())) {
+      sum.termination = Termination::altitude_table;
       break;
     }
     if (cb.stop_requested && cb.stop_requested()) {

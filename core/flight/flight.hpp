@@ -27,7 +27,17 @@ struct Aim {
   double y_m = 0, z_m = 0;
 };
 
-enum class Termination { duration, altitude, ground, beam_lost, pulses, atmosphere_top, interrupted };
+// altitude_table: a pulse finds the vehicle above the computed altitude factor's table (decay.altitude).
+enum class Termination {
+  duration,
+  altitude,
+  ground,
+  beam_lost,
+  pulses,
+  atmosphere_top,
+  altitude_table,
+  interrupted
+};
 const char* to_string(Termination t);
 
 struct StopConditions {

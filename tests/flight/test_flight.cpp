@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -289,4 +290,109 @@ TEST(Flight, ThrustWeightChargesTheLostShareOfTheOnAxisAxialIncrement) {
   EXPECT_DOUBLE_EQ(bf::thrust_penalty(setup.objective, 1.6, 1.42), 0.0);
   setup.objective.thrust_weight = -1.0;
   EXPECT_THROW(setup.validate(), std::invalid_argument);
+}
+
+// ---- the altitude factor and the wavelength (docs/flight.md#thrust-decay-with-altitude) ----
+
+namespace {
+
+bi::AltitudeTable example_table() {
+  bi::AltitudeTable t;
+  t.altitude_m = {0.0, 5000.0, 10000.0};
+  t.factor = {1.0, 1.02, 0.96};
+  return t;
+}
+
+}  // namespace
+
+TEST(Decay, ComputedAltitudeFactorReplacesTheDensityRootAndPaperKeepsIt) {
+  const beamride::vehicle::Vehicle v;
+  bf::FlightSetup paper = bf::make_setup(v, uniform_axial_map(1.4215));
+  bf::FlightSetup computed = paper;
+  computed.decay.altitude = bi::AltitudeFactor::computed;
+  computed.decay.table = example_table();
+  const double w0 = v.beam.radius_m, zr = std::numbers::pi * w0 * w0 / v.beam.wavelength_m;
+  for (const double h : {0.0, 2500.0, 5000.0, 7500.0, 10000.0}) {
+    const double beam = 1.0 / std::sqrt(1.0 + (h / zr) * (h / zr));
+    // Linear between the nodes: 1.01 at 2.5 km, 0.99 at 7.5 km.
+    const double table = h <= 5000 ? 1.0 + 0.02 * h / 5000 : 1.02 - 0.06 * (h - 5000) / 5000;
+    for (const bool is_computed : {false, true}) {
+      const bf::FlightSetup& setup = is_computed ? computed : paper;
+      bd::State s = bf::launch_state(setup, Eigen::Vector3d(h, 0, 0), spin_radps);
+      const bf::PulseEffect e = bf::apply_pulse(setup, s, {});
+      ASSERT_TRUE(e.captured);
+      const double altitude = is_computed ? table : std::sqrt(bd::ussa1976_density_kgm3(h) / 1.225);
+      // Products of a few doubles: round-off.
+      EXPECT_NEAR(e.decay_factor, altitude * beam, 1e-14) << h << (is_computed ? " computed" : " paper");
+      EXPECT_NEAR(e.applied_body.dU_mps[0], 1.4215 * altitude * beam, 1e-13);
+    }
+  }
+  EXPECT_THROW(bi::decay_factor(computed.decay, 10000.5, 0.4), std::out_of_range);
+  // A table that does not start at 0 m or is not increasing is refused by the setup.
+  computed.decay.table.altitude_m = {100.0, 5000.0, 10000.0};
+  EXPECT_THROW(computed.validate(), std::invalid_argument);
+  computed.decay.table.altitude_m = {0.0, 5000.0, 5000.0};
+  EXPECT_THROW(computed.validate(), std::invalid_argument);
+}
+
+TEST(Decay, FlightEndsAboveTheComputedTable) {
+  const beamride::vehicle::Vehicle v;
+  bf::FlightSetup setup = bf::make_setup(v, uniform_axial_map(1.4215));
+  setup.decay.altitude = bi::AltitudeFactor::computed;
+  setup.decay.table = example_table();
+  bf::TrackingController tracking;
+  const bf::FlightSummary above =
+      bf::fly(setup, bf::launch_state(setup, Eigen::Vector3d(10001.0, 0, 0), spin_radps), tracking);
+  EXPECT_EQ(above.termination, bf::Termination::altitude_table);
+  EXPECT_EQ(above.pulses, 0);
+  EXPECT_STREQ(bf::to_string(above.termination), "altitude_table");
+}
+
+TEST(Decay, WavelengthSetsTheGaussianSpreadOfTheBeamFactor) {
+  // w(z) = w0 sqrt(1 + (z/z_R)²), z_R = π w0²/λ (Siegman 1986): at 1 km w0/w is 0.998 for 1 µm and
+  // 0.838 for CO2's 10.6 µm with the paper's w0 = 7.2 cm.
+  beamride::vehicle::Vehicle v;
+  for (const double lambda : {1.0e-6, 10.6e-6}) {
+    v.beam.wavelength_m = lambda;
+    const bf::FlightSetup setup = bf::make_setup(v, uniform_axial_map(1.0));
+    EXPECT_EQ(setup.decay.wavelength_m, lambda);
+    const double zr = std::numbers::pi * 0.072 * 0.072 / lambda;
+    for (const double z : {0.0, 500.0, 1000.0, 5000.0}) {
+      EXPECT_NEAR(bi::beam_radius_m(0.072, lambda, z), 0.072 * std::sqrt(1.0 + (z / zr) * (z / zr)), 1e-15);
+      bi::DecayParameters beam_only = setup.decay;
+      beam_only.density0_kgm3 = 1.0;
+      EXPECT_NEAR(bi::decay_factor(beam_only, z, 1.0), 1.0 / std::sqrt(1.0 + (z / zr) * (z / zr)), 1e-14);
+    }
+  }
+  EXPECT_NEAR(bi::beam_radius_m(0.072, 10.6e-6, 1000.0) / 0.072, 1.0 / 0.838, 1e-3);
+  bf::FlightSetup bad = bf::make_setup(v, uniform_axial_map(1.0));
+  for (const double lambda : {0.0, -1e-6, std::numeric_limits<double>::infinity()}) {
+    bad.decay.wavelength_m = lambda;
+    EXPECT_THROW(bad.validate(), std::invalid_argument) << lambda;
+  }
+}
+
+TEST(Flight, SpinDecaysBetweenPulsesOnlyWhenAsked) {
+  // On the tracking beam for 2 s: off keeps P bit for bit at every pulse; laminar loses spin
+  // monotonically, and the pulses (keep_axial_spin) add none back.
+  const beamride::vehicle::Vehicle v;
+  for (const bool on : {false, true}) {
+    bf::FlightSetup setup = bf::make_setup(v, uniform_axial_map(1.4215));
+    if (on) setup.model.spin_friction = bd::calibrated_spin_friction(bd::SpinFrictionModel::laminar, 0.0612);
+    setup.stop.duration_s = 2.0;
+    std::vector<double> p;
+    bf::TrackingController tracking;
+    const bf::FlightSummary sum =
+        bf::fly(setup, bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps), tracking,
+                {[&](const bf::PulseRecord& r) { p.push_back(r.state.rates_b_radps.x()); }, {}});
+    ASSERT_GT(p.size(), 50u);
+    for (std::size_t k = 1; k < p.size(); ++k) {
+      if (on)
+        EXPECT_LT(p[k], p[k - 1]);
+      else
+        EXPECT_EQ(p[k], spin_radps);
+    }
+    // 1.72e-3 N m / 4.65e-5 kg m² = 37 rad/s² at the start: about 70 rad/s lost over 2 s.
+    if (on) EXPECT_NEAR(sum.final_state.rates_b_radps.x(), spin_radps - 70.0, 10.0);
+  }
 }
