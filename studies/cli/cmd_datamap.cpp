@@ -17,6 +17,7 @@
 #include "studies/cli/commands.hpp"
 #include "studies/cli/datamap_compare.hpp"
 #include "studies/cli/format.hpp"
+#include "studies/files/altitude_table.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
@@ -257,6 +258,44 @@ void add_datamap_command(CLI::App& app, Action& action) {
       [s, &action] { action = [s] { return show(s->file, s->tilt_deg, s->z_m, s->format); }; });
 
   add_datamap_compare_commands(*cmd, action);
+
+  // The computed altitude factor of the thrust decay (docs/flight.md#thrust-decay-with-altitude).
+  struct AltitudeOptions {
+    std::string study, db = "results.db", output, vehicle = "type200";
+    int resolution = 0;
+  };
+  auto at = std::make_shared<AltitudeOptions>();
+  auto* alt_cmd = cmd->add_subcommand("altitude-table",
+                                      "Write the impulse factor I(h)/I(0) of a single_pulse study over "
+                                      "altitude_m (beamride-altitude-table/1)");
+  alt_cmd->add_option("--from-study", at->study, "the single_pulse study over altitude_m")->required();
+  alt_cmd->add_option("--db", at->db, "results database")->capture_default_str();
+  alt_cmd->add_option("--resolution", at->resolution, "cells per radius of the runs to use (0: the finest)")
+      ->capture_default_str();
+  alt_cmd->add_option("--vehicle", at->vehicle, "the vehicle's name recorded in the table")
+      ->capture_default_str();
+  alt_cmd->add_option("-o,--output", at->output, "table file to write")->required();
+  alt_cmd->callback([at, &action] {
+    action = [at] {
+      if (at->resolution < 0)
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--resolution", "0 or a number of cells > 0",
+                                                      std::to_string(at->resolution)});
+      require_output_directory(at->output, "-o");
+      studies::refuse_output_over_input({"-o", at->output}, {{"--db", at->db}});
+      const auto db = open_results_database(at->db);
+      nlohmann::json doc = studies::altitude_table_from_study(*db, at->study, at->resolution);
+      doc["vehicle"] = at->vehicle;
+      doc["provenance"] = {
+          {"study", at->study},
+          {"command", fmt::format("beamride datamap altitude-table --from-study {} --resolution {} -o {}",
+                                  at->study, doc.at("cells_per_radius").get<int>(), at->output)}};
+      studies::write_output_file(at->output, doc.dump(2) + "\n");
+      fmt::print("wrote {} ({} altitudes at {} cells per radius from study {})\n", at->output,
+                 doc.at("altitude_m").size(), doc.at("cells_per_radius").get<int>(), at->study);
+      return 0;
+    };
+  });
 
   auto* list = cmd->add_subcommand("builders", "List the registered map builders");
   list->callback([&action] {

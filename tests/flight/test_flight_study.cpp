@@ -15,6 +15,8 @@
 #include "db/query.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
+#include "studies/kinds/flight/flight_case.hpp"
+#include "tests/support/cli_helpers.hpp"
 
 namespace fs = std::filesystem;
 namespace bi = beamride::impulse;
@@ -247,4 +249,149 @@ TEST(ReferenceAreaScaling, OptimizersFindBetaOneAndTheStudyIsReproducible) {
     EXPECT_EQ(a[i][1], b[i][1]);                        // same file and seeds: the same optima, bit for bit
     EXPECT_EQ(a[i][2], b[i][2]);
   }
+}
+
+// ---- spin decay, the computed altitude factor, the wavelength (docs/flight.md) ----
+
+namespace {
+
+namespace bt = beamride::testing;
+
+const fs::path source_dir = BEAMRIDE_SOURCE_DIR;
+
+std::string flight_study(const std::string& name, const std::string& extra) {
+  return R"({"name": ")" + name + R"(", "kind": "flight", "vehicle": "type200",
+    "map": "studies/vehicles/type200-linear.map.json", "stop": {"duration_s": 1.0},
+    "controller": {"kind": "tracking"})" +
+         (extra.empty() ? "" : ", " + extra) + "}";
+}
+
+// validate exits 2 and its message names `field`.
+void expect_refused(const bt::TempDir& d, const std::string& extra, const std::string& field) {
+  const fs::path f = d.path / "study.json";
+  bt::write_file(f, flight_study("bad", extra));
+  const bt::CommandResult r = bt::run_beamride({"validate", f.string()}, source_dir);
+  EXPECT_EQ(r.status, 2) << extra << "\n" << r.err;
+  EXPECT_NE(r.err.find(field), std::string::npos) << extra << "\n" << r.err;
+}
+
+}  // namespace
+
+TEST(FlightStudy, BadSpinDecayWavelengthAndAltitudeTableExitWithStatusTwo) {
+  const bt::TempDir d;
+  expect_refused(d, R"("spin_decay": "viscous")", "/spin_decay");
+  expect_refused(d, R"("spin_decay": true)", "/spin_decay");
+  expect_refused(d, R"("wavelength_m": 0)", "/wavelength_m");
+  expect_refused(d, R"("wavelength_m": -1e-6)", "/wavelength_m");
+  expect_refused(d, R"("wavelength_m": "CO2")", "/wavelength_m");
+  expect_refused(d, R"("decay": {"altitude": "computed"})", "/decay/altitude_table");
+  expect_refused(d, R"("decay": {"altitude": "measured", "altitude_table": "x.json"})", "/decay");
+  expect_refused(d, R"("decay": {"altitude_table": "studies/vehicles/type200-altitude.json"})",
+                 "/decay/altitude_table");
+  const std::string missing = (d.path / "missing.json").string();
+  expect_refused(d, R"("decay": {"altitude": "computed", "altitude_table": ")" + missing + R"("})",
+                 "/decay/altitude_table");
+  // Bad tables: each names its field in the table file.
+  const std::vector<std::pair<std::string, std::string>> tables = {
+      {R"({"format": "beamride-altitude-table/2", "altitude_m": [0, 1], "impulse_factor": [1, 1]})",
+       "/format"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000, 5000], "impulse_factor": [1, 1, 1]})",
+       "/altitude_m/2"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [10, 5000], "impulse_factor": [1, 1]})",
+       "/altitude_m/0"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000], "impulse_factor": [1, 0]})",
+       "/impulse_factor/1"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000], "impulse_factor": [1]})",
+       "/impulse_factor"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, "5 km"], "impulse_factor": [1, 1]})",
+       "/altitude_m/1"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000]})", "/impulse_factor"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000], "impulse_factor": [1, NaN]})",
+       "impulse_factor"},
+      {R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 5000], )", "table.json"}};
+  for (const auto& [text, field] : tables) {
+    bt::write_file(d.path / "table.json", text);
+    expect_refused(d,
+                   R"("decay": {"altitude": "computed", "altitude_table": ")" +
+                       (d.path / "table.json").string() + R"("})",
+                   field);
+  }
+  // The command that writes the table: a missing study, a study of another kind, a bad resolution.
+  bt::write_file(d.path / "f.json", flight_study("f", ""));
+  ASSERT_EQ(bt::run_beamride({"run", (d.path / "f.json").string(), "--db", (d.path / "f.db").string(),
+                              "--progress", "none"},
+                             source_dir)
+                .status,
+            0);
+  for (const auto& [args, field] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--from-study", "nope"}, "--from-study"},
+           {{"--from-study", "f"}, "--from-study"},
+           {{"--from-study", "f", "--resolution", "-3"}, "--resolution"}}) {
+    std::vector<std::string> a = {"datamap", "altitude-table",
+                                  "--db",    (d.path / "f.db").string(),
+                                  "-o",      (d.path / "out.json").string()};
+    a.insert(a.end(), args.begin(), args.end());
+    const bt::CommandResult r = bt::run_beamride(a, source_dir);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(field), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(d.path / "out.json"));
+  }
+}
+
+TEST(FlightStudy, SpinDecayWavelengthAndComputedAltitudeReachTheFlight) {
+  const bt::TempDir d;
+  bt::write_file(d.path / "table.json", R"({"format": "beamride-altitude-table/1", "altitude_m": [0, 10000],
+      "impulse_factor": [1, 0.5]})");
+  const std::string table = (d.path / "table.json").string();
+  // make_flight_case: the study's fields land in the core's setup.
+  const auto cwd = fs::current_path();
+  fs::current_path(source_dir);
+  const auto with = [](const std::string& extra) {
+    return beamride::studies::make_flight_case(nlohmann::json::parse(flight_study("x", extra)));
+  };
+  const auto plain = with("");
+  EXPECT_EQ(plain.setup.decay.wavelength_m, 1.0e-6);  // the vehicle file's
+  EXPECT_EQ(plain.setup.decay.altitude, bi::AltitudeFactor::paper);
+  EXPECT_EQ(plain.setup.model.spin_friction.model, beamride::dynamics::SpinFrictionModel::off);
+  EXPECT_EQ(with(R"("wavelength_m": 10.6e-6)").setup.decay.wavelength_m, 10.6e-6);
+  const auto lam = with(R"("spin_decay": "laminar", "mass_kg": 1.0)");
+  EXPECT_EQ(lam.setup.model.spin_friction.model, beamride::dynamics::SpinFrictionModel::laminar);
+  EXPECT_NEAR(lam.setup.model.spin_friction.radius_m, 0.0612 * std::cbrt(1.0 / 0.0325), 1e-12);  // r of 1 kg
+  const auto computed =
+      with(R"("decay": {"model": "paper", "altitude": "computed", "altitude_table": ")" + table + R"("})");
+  EXPECT_EQ(computed.setup.decay.altitude, bi::AltitudeFactor::computed);
+  EXPECT_EQ(computed.setup.decay.table(5000.0), 0.75);  // linear between the nodes
+  fs::current_path(cwd);
+
+  // A run records the spin history and what was lost; off records none lost.
+  bt::write_file(d.path / "s.json", R"({"name": "s", "kind": "flight", "vehicle": "type200",
+    "map": "studies/vehicles/type200-linear.map.json", "stop": {"duration_s": 1.0},
+    "controller": {"kind": "tracking"}, "wavelength_m": 10.6e-6,
+    "variants": [{"name": "off"}, {"name": "laminar", "spin_decay": "laminar"}]})");
+  const fs::path db = d.path / "s.db";
+  ASSERT_EQ(bt::run_beamride({"run", (d.path / "s.json").string(), "--db", db.string(), "--progress", "none"},
+                             source_dir)
+                .status,
+            0);
+  EXPECT_EQ(
+      bt::sql_text(db,
+                   "SELECT text FROM metrics m JOIN runs r ON r.id = m.run_id WHERE r.variant = 'laminar' "
+                   "AND m.name = 'spin_decay'"),
+      "laminar");
+  const auto lost =
+      bt::sql_rows(db,
+                   "SELECT r.variant || ' ' || m.value FROM metrics m JOIN runs r ON r.id = m.run_id "
+                   "WHERE m.name = 'spin_lost_fraction' ORDER BY r.variant");
+  ASSERT_EQ(lost.size(), 2u);
+  EXPECT_EQ(lost[1], "off 0.0");
+  // 37 rad/s² of 1047 rad/s for 1 s: about 3.5 % (1.72e-3 N m over Ixx = 4.65e-5 kg m²).
+  const double fraction = std::stod(lost[0].substr(lost[0].find(' ') + 1));
+  EXPECT_NEAR(fraction, 0.035, 0.005);
+  EXPECT_EQ(bt::sql_int(db,
+                        "SELECT COUNT(*) FROM series s JOIN runs r ON r.id = s.run_id WHERE s.name = "
+                        "'spin_radps' AND r.variant = 'laminar'"),
+            26);  // pulses at t = 0 … 25/26 s (the duration ends the flight at 1 s)
+  EXPECT_EQ(
+      bt::sql_int(db, "SELECT COUNT(*) FROM series s JOIN runs r ON r.id = s.run_id WHERE r.variant = 'off'"),
+      0);
 }

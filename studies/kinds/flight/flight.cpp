@@ -72,6 +72,12 @@ class FlightKind final : public StudyKind {
         number("evaluations", "", "objective evaluations of the controller's searches"),
         number("evaluations_per_pulse", "", "evaluations / pulses"),
         number("wall_time_s", "s", "wall time of the flight"),
+        number("wavelength_m", "m", "the laser's wavelength of the decay's Gaussian spread"),
+        text("spin_decay", "the axial friction law between pulses (off: the paper's constant spin)"),
+        number("spin_initial_rpm", "rpm", "axial spin at launch"),
+        number("spin_final_rpm", "rpm", "axial spin at the end"),
+        number("spin_lost_fraction", "", "1 - spin_final_rpm / spin_initial_rpm"),
+        series("spin_radps", "rad/s", "axial spin P before each pulse (index: pulse), with spin_decay on"),
     });
     return q;
   }
@@ -100,7 +106,11 @@ class FlightKind final : public StudyKind {
     const std::unique_ptr<flight::Controller> controller = make_controller(p.at("controller"), c, rng, sink);
 
     flight::FlightCallbacks cb;
-    cb.on_pulse = [&](const flight::PulseRecord& r) { rec.trajectory(trajectory_row(r)); };
+    const bool spin_decay = c.setup.model.spin_friction.model != dynamics::SpinFrictionModel::off;
+    cb.on_pulse = [&](const flight::PulseRecord& r) {
+      rec.trajectory(trajectory_row(r));
+      if (spin_decay) rec.series("spin_radps", r.pulse, r.t_s, r.state.rates_b_radps.x());
+    };
     cb.stop_requested = [&] { return rec.stop_requested(); };
     const flight::FlightSummary sum = flight::fly(c.setup, c.initial, *controller, cb);
     if (sum.termination == flight::Termination::interrupted) throw Interrupted();
@@ -125,6 +135,13 @@ class FlightKind final : public StudyKind {
     rec.metric("evaluations_per_pulse",
                sum.pulses > 0 ? static_cast<double>(sum.evaluations) / static_cast<double>(sum.pulses) : 0.0);
     rec.metric("wall_time_s", wall);
+    rec.metric("wavelength_m", c.setup.decay.wavelength_m);
+    rec.text_metric("spin_decay", dynamics::to_string(c.setup.model.spin_friction.model));
+    constexpr double rpm = 60.0 / (2.0 * M_PI);
+    const double p0 = c.initial.rates_b_radps.x(), p1 = sum.final_state.rates_b_radps.x();
+    rec.metric("spin_initial_rpm", p0 * rpm);
+    rec.metric("spin_final_rpm", p1 * rpm);
+    rec.metric("spin_lost_fraction", p0 != 0.0 ? 1.0 - p1 / p0 : 0.0);
   }
 };
 

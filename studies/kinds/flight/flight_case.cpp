@@ -6,6 +6,7 @@
 #include "core/vehicle/scaling.hpp"
 #include "optimizers/registry.hpp"
 #include "studies/contract/params.hpp"
+#include "studies/files/altitude_table.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 
@@ -114,7 +115,16 @@ FlightParams FlightParams::from_json(const json& p) {
   const json integrator = p.value("integrator", json::object());
   read(integrator, "method", r.integrator_method);
   read(integrator, "max_step_s", r.integrator_max_step_s);
-  read(p, "decay", r.decay);
+  if (p.contains("decay") && p.at("decay").is_object()) {
+    const json& d = p.at("decay");
+    read(d, "model", r.decay);
+    read(d, "altitude", r.decay_altitude);
+    read(d, "altitude_table", r.decay_altitude_table);
+  } else {
+    read(p, "decay", r.decay);
+  }
+  read(p, "wavelength_m", r.wavelength_m);
+  read(p, "spin_decay", r.spin_decay);
   const json stop = p.value("stop", json::object());
   read(stop, "duration_s", r.stop_duration_s);
   read(stop, "altitude_m", r.stop_altitude_m);
@@ -155,6 +165,7 @@ FlightCase make_flight_case(const json& params, const VehicleFile& file, const i
   c.flown = vehicle::scaled_vehicle(ref, mass, e);
   c.length_ratio = c.flown.reference_radius_m / ref.reference_radius_m;
   if (p.spin_rpm) c.flown.spin_rpm = *p.spin_rpm;
+  if (p.wavelength_m) c.flown.beam.wavelength_m = *p.wavelength_m;
 
   flight::FlightSetup& s = c.setup;
   s = flight::make_setup(c.flown, map);
@@ -174,6 +185,21 @@ FlightCase make_flight_case(const json& params, const VehicleFile& file, const i
                        InputIssue{"/integrator/method", "rk4 for a vehicle with Iyy != Izz", "split"});
   }
   s.decay.model = impulse::decay_model_from_string(p.decay.c_str());
+  if (p.decay_altitude == "computed") {
+    if (!p.decay_altitude_table)
+      throw InputError("study",
+                       InputIssue{"/decay/altitude_table",
+                                  "a beamride-altitude-table/1 file with altitude \"computed\"", "none"});
+    s.decay.altitude = impulse::AltitudeFactor::computed;
+    s.decay.table =
+        load_at_field("/decay/altitude_table", [&] { return load_altitude_table(*p.decay_altitude_table); });
+  } else if (p.decay_altitude_table) {
+    throw InputError("study", InputIssue{"/decay/altitude_table", "none unless altitude is \"computed\"",
+                                         "'" + *p.decay_altitude_table + "'"});
+  }
+  const dynamics::SpinFrictionModel spin = dynamics::spin_friction_model_from_string(p.spin_decay.c_str());
+  if (spin != dynamics::SpinFrictionModel::off)
+    s.model.spin_friction = dynamics::calibrated_spin_friction(spin, c.flown.reference_radius_m);
   s.stop.duration_s = p.stop_duration_s.value_or(s.stop.duration_s);
   if (p.stop_altitude_m) s.stop.altitude_m = *p.stop_altitude_m;
   s.stop.max_pulses = p.stop_max_pulses.value_or(s.stop.max_pulses);

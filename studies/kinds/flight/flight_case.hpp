@@ -29,7 +29,11 @@ struct FlightParams {
   bool aerodynamic_tables = true;
   std::optional<std::string> integrator_method;  // "integrator"
   std::optional<double> integrator_max_step_s;
-  std::string decay = "paper";
+  std::string decay = "paper";           // "decay" as a name, or its "model"
+  std::string decay_altitude = "paper";  // "decay"/"altitude"
+  std::optional<std::string> decay_altitude_table;
+  std::optional<double> wavelength_m;
+  std::string spin_decay = "off";
   std::optional<double> stop_duration_s, stop_altitude_m;  // "stop"
   std::optional<std::int64_t> stop_max_pulses;
   bool scale_thresholds = true, scale_offsets = true;
