@@ -13,6 +13,7 @@
 
 #include "core/impulse/table_builder.hpp"
 #include "db/query.hpp"
+#include "studies/files/altitude_table.hpp"
 #include "studies/files/impulse_map_file.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/kinds/flight/flight_case.hpp"
@@ -394,4 +395,40 @@ TEST(FlightStudy, SpinDecayWavelengthAndComputedAltitudeReachTheFlight) {
   EXPECT_EQ(
       bt::sql_int(db, "SELECT COUNT(*) FROM series s JOIN runs r ON r.id = s.run_id WHERE r.variant = 'off'"),
       0);
+}
+
+TEST(FlightStudy, AltitudeTableCommandWritesTheStudysImpulseRatios) {
+  // A single_pulse study over altitude_m at 8 cells per radius (cheap; the shipped table is at 48):
+  // the table's factors are the impulses' ratios to the 0-m one, as the database holds them.
+  const bt::TempDir d;
+  bt::write_file(d.path / "alt.json", R"({"name": "alt", "kind": "single_pulse", "vehicle": "type200",
+      "mode": "axisymmetric", "resolution": 8, "matrix": {"altitude_m": [0, 5000]}})");
+  const fs::path db = d.path / "alt.db", out = d.path / "table.json";
+  ASSERT_EQ(
+      bt::run_beamride({"run", (d.path / "alt.json").string(), "--db", db.string(), "--progress", "none"},
+                       source_dir)
+          .status,
+      0);
+  const bt::CommandResult r = bt::run_beamride(
+      {"datamap", "altitude-table", "--from-study", "alt", "--db", db.string(), "-o", out.string()},
+      source_dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const bi::AltitudeTable t = beamride::studies::load_altitude_table(out.string());
+  const auto impulses =
+      bt::sql_rows(db,
+                   "SELECT printf('%.17g', m.value) FROM metrics m JOIN run_params p ON p.run_id = "
+                   "m.run_id AND p.name = 'altitude_m' WHERE m.name = 'impulse_x_Ns' ORDER BY p.value");
+  ASSERT_EQ(impulses.size(), 2u);
+  ASSERT_EQ(t.altitude_m, (std::vector<double>{0.0, 5000.0}));
+  EXPECT_EQ(t.factor[0], 1.0);
+  // To round-off: SQLite's printf and the JSON each write the last digit their own way.
+  EXPECT_NEAR(t.factor[1], std::stod(impulses[1]) / std::stod(impulses[0]), 1e-14);
+  // A resolution the study does not have is exit 2 naming --resolution, and nothing is written.
+  fs::remove(out);
+  const bt::CommandResult bad = bt::run_beamride({"datamap", "altitude-table", "--from-study", "alt", "--db",
+                                                  db.string(), "--resolution", "24", "-o", out.string()},
+                                                 source_dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--resolution"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(out));
 }
