@@ -432,3 +432,28 @@ TEST(FlightStudy, AltitudeTableCommandWritesTheStudysImpulseRatios) {
   EXPECT_NE(bad.err.find("--resolution"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(out));
 }
+
+TEST(FlightStudy, VehicleFileWavelengthReachesTheFlightAndIsValidated) {
+  // The vehicle file's beam.wavelength_m is the default of the flight's decay; 0 or a negative
+  // wavelength in the file is exit 2 naming the field.
+  const bt::TempDir d;
+  nlohmann::json v = nlohmann::json::parse(bt::read_file(source_dir / "studies/vehicles/type200.json"));
+  v["beam"]["wavelength_m"] = 10.6e-6;
+  bt::write_file(d.path / "co2.json", v.dump());
+  const auto cwd = fs::current_path();
+  fs::current_path(source_dir);
+  nlohmann::json study = nlohmann::json::parse(flight_study("x", ""));
+  study["vehicle"] = (d.path / "co2.json").string();
+  const auto c = beamride::studies::make_flight_case(study);
+  fs::current_path(cwd);
+  EXPECT_EQ(c.setup.decay.wavelength_m, 10.6e-6);
+  for (const double bad : {0.0, -1e-6}) {
+    v["beam"]["wavelength_m"] = bad;
+    bt::write_file(d.path / "bad.json", v.dump());
+    study["vehicle"] = (d.path / "bad.json").string();
+    bt::write_file(d.path / "s.json", study.dump());
+    const bt::CommandResult r = bt::run_beamride({"validate", (d.path / "s.json").string()}, source_dir);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.err.find("wavelength_m"), std::string::npos) << r.err;
+  }
+}
