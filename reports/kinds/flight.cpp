@@ -32,7 +32,9 @@ struct Run {
     return s;
   }
   bool riding() const {
-    return termination == "altitude" || termination == "duration" || termination == "pulses";
+    // altitude_table: the computed altitude factor ran out with the vehicle still on the beam.
+    return termination == "altitude" || termination == "duration" || termination == "pulses" ||
+           termination == "altitude_table";
   }
 };
 
