@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -35,7 +36,14 @@ std::vector<double> numbers(const json& doc, const char* key, const std::string&
 
 }  // namespace
 
-impulse::AltitudeTable load_altitude_table(const std::string& path) {
+impulse::AltitudeTable load_altitude_table(const std::string& named) {
+  // As a map's path: the working directory first, then the source tree, so that
+  // "studies/vehicles/type200-altitude.json" works from anywhere.
+  std::string path = named;
+  if (!path_exists(path) && std::filesystem::path(path).is_relative()) {
+    const std::string in_tree = (std::filesystem::path(BEAMRIDE_SOURCE_DIR) / path).string();
+    if (path_exists(in_tree)) path = in_tree;
+  }
   const json doc = load_json_file(path);
   if (!doc.is_object()) throw InputError(path, InputIssue{"", "a JSON object", doc.dump().substr(0, 40)});
   if (doc.value("format", json()) != kFormat)

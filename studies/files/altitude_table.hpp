@@ -15,7 +15,8 @@
 
 namespace beamride::studies {
 
-// Reads and checks a table file; InputError(path) naming the field (/format, /altitude_m,
+// Reads and checks a table file (a relative path: the working directory, then the source tree);
+// InputError(path) naming the field (/format, /altitude_m,
 // /impulse_factor) for a missing file, bad JSON or a bad table.
 impulse::AltitudeTable load_altitude_table(const std::string& path);
 
