@@ -1,6 +1,7 @@
 #include "reports/report.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -58,7 +59,19 @@ void add_run_summary(const db::ReadOnlyDatabase& db, const StudyInfo& s, Report&
                           quantile(v, 0.25), quantile(v, 0.75), *std::min_element(v.begin(), v.end()),
                           *std::max_element(v.begin(), v.end())});
   }
-  if (!stats.rows.empty()) sec.tables.push_back(std::move(stats));
+  // One run per variant has no spread: its values alone, and the one line that says why.
+  bool single = !order.empty();
+  for (const auto& key : order) single = single && values[key].size() == 1;
+  if (single) {
+    Table one;
+    one.title = "Metrics of the complete runs (one run per variant)";
+    one.columns = {"variant", "metric", "value"};
+    for (const auto& key : order) one.rows.push_back({key.first, key.second, values[key].front()});
+    one.caption = "No spread table: every variant has n = 1 complete run.";
+    sec.tables.push_back(std::move(one));
+  } else if (!stats.rows.empty()) {
+    sec.tables.push_back(std::move(stats));
+  }
   if (s.declared && !s.declared->list().empty()) {
     Table legend;
     legend.title =
@@ -93,6 +106,84 @@ std::string mass_label(double kg) {
   else
     std::snprintf(buf, sizeof buf, "%g kg", kg);
   return buf;
+}
+
+std::string ParameterSplit::legend_title(const std::string& fallback) const {
+  if (varying.empty()) return fallback;
+  std::string out;
+  for (const auto& v : varying) out += (out.empty() ? "" : ", ") + v;
+  return out;
+}
+
+std::string ParameterSplit::shared_sentence(const std::string& what) const {
+  if (shared.empty()) return "";
+  return "All " + what + ": " + shared + ".";
+}
+
+ParameterSplit split_parameters(const std::vector<Parameters>& items) {
+  ParameterSplit out;
+  out.labels.assign(items.size(), "");
+  // names in the order of first appearance; an item without a parameter counts as a different text
+  std::vector<std::string> names;
+  for (const auto& item : items)
+    for (const auto& [name, text] : item)
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  auto text_of = [](const Parameters& item, const std::string& name) -> const std::string* {
+    for (const auto& [n, t] : item)
+      if (n == name) return &t;
+    return nullptr;
+  };
+  for (const auto& name : names) {
+    const std::string* first = items.empty() ? nullptr : text_of(items.front(), name);
+    bool varies = false;
+    for (const auto& item : items) {
+      const std::string* t = text_of(item, name);
+      if (!first || !t || *t != *first) varies = true;
+    }
+    if (!varies) {
+      if (!first->empty()) out.shared += (out.shared.empty() ? "" : ", ") + *first;
+      continue;
+    }
+    out.varying.push_back(name);
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (const std::string* t = text_of(items[i], name); t && !t->empty())
+        out.labels[i] += (out.labels[i].empty() ? "" : ", ") + *t;
+  }
+  return out;
+}
+
+bool nonzero(const std::vector<double>& values, double scale, double rel_tol) {
+  for (double v : values)
+    if (std::isfinite(v) && std::abs(v) > rel_tol * std::abs(scale)) return true;
+  return false;
+}
+
+std::string not_drawn(const std::string& title, const std::string& why) {
+  return "Not drawn: " + title + " (" + why + ").";
+}
+
+std::string with_shared(const std::string& caption, const ParameterSplit& split, const std::string& what) {
+  const std::string shared = split.shared_sentence(what);
+  if (shared.empty()) return caption;
+  if (caption.empty()) return shared;
+  return caption + " " + shared;
+}
+
+std::string slug(const std::string& title) {
+  std::string out;
+  bool dash = false;
+  for (unsigned char c : title) {
+    if (std::isalnum(c) && c < 128) {
+      if (dash && !out.empty()) out += '-';
+      dash = false;
+      out += static_cast<char>(std::tolower(c));
+    } else {
+      dash = true;
+    }
+  }
+  if (out.size() > 80) out.resize(80);
+  while (!out.empty() && out.back() == '-') out.pop_back();
+  return out.empty() ? "figure" : out;
 }
 
 json vega_lite(json values, int width, int height) {

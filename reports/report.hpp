@@ -70,12 +70,56 @@ std::string render_html(const Report& report);  // self-contained, offline
 std::string render_markdown(const Report& report);
 std::string render_csv(const Report& report);  // every table, each preceded by its title
 
+// Figures as files (beamride report --figures DIR): each figure under a stable name made of its
+// section's and its own title ("SECTION--FIGURE", slug(); a repeated name gets "-2", "-3"), its
+// Vega-Lite spec with the title set (what the files show; the HTML has it as a heading), and its data
+// as CSV (every inline data set; a "dataset" column numbers them when there are several).
+struct FigureFile {
+  std::string name;  // without extension
+  std::string section, title, caption, source;
+  nlohmann::json spec;
+  std::string csv;
+};
+std::vector<FigureFile> figure_files(const Report& report);
+// The index of the figure files: file, section, title, caption, source (CSV).
+std::string figure_index_csv(const std::vector<FigureFile>& files);
+// Each spec rendered to SVG by Vega-Lite and Vega in node (the npm packages the HTML inlines, found
+// as render_html finds them; no network): throws std::runtime_error saying what failed.
+std::vector<std::string> render_svg(const std::vector<nlohmann::json>& specs);
+
 // Helpers for kinds.
 Table table_from_query(const db::QueryResult& result, std::string title);
 nlohmann::json rows_to_values(const db::QueryResult& result);  // [{column: value}, …] for Vega-Lite
 // Quantile q of sorted values, linear between order statistics; NaN when there are none.
 double quantile(const std::vector<double>& sorted, double q);
 std::string mass_label(double kg);  // "32.5 g" below 0.1 kg, else "1 kg", "10 kg"
+// What differs between the curves of a figure and what they share. Each item (a run, a curve) lists
+// its parameters as (name, text as a legend shows it: "E = 100 J"); a parameter whose text differs
+// between the items varies and names the curves, one with the same text everywhere goes to the
+// caption (docs/architecture.md#reports).
+using Parameters = std::vector<std::pair<std::string, std::string>>;
+struct ParameterSplit {
+  std::vector<std::string> labels;   // per item, its varying parameters joined ("E = 100 J"); "" if none
+  std::vector<std::string> varying;  // the names of the varying parameters, in the items' order
+  std::string shared;                // the shared parameters' texts joined ("32.5 g, y = 0 mm")
+  // The legend's title: the varying names joined ("E, y"), or `fallback` when nothing varies.
+  std::string legend_title(const std::string& fallback = "run") const;
+  // "All curves: 32.5 g, y = 0 mm." (empty when nothing is shared), for a caption.
+  std::string shared_sentence(const std::string& what = "curves") const;
+};
+ParameterSplit split_parameters(const std::vector<Parameters>& items);
+// Whether a figure's values say anything: false when every |value| is at most rel_tol * scale (all
+// zero up to rounding, scale being the figure's reference magnitude) or when there are none.
+bool nonzero(const std::vector<double>& values, double scale, double rel_tol = 1e-9);
+// The one line a section says for a figure it leaves out: "Not drawn: TITLE (WHY)."
+std::string not_drawn(const std::string& title, const std::string& why);
+// A caption with the shared sentence appended (either may be empty).
+std::string with_shared(const std::string& caption, const ParameterSplit& split,
+                        const std::string& what = "curves");
+// A file name from a title: lower-case ASCII letters and digits, every other run of characters one
+// '-', no leading or trailing '-', at most 80 characters (stable: the same title, the same name).
+std::string slug(const std::string& title);
+
 // A Vega-Lite spec with its schema, size and inline data; a kind adds mark and encoding (or layers).
 nlohmann::json vega_lite(nlohmann::json values, int width = 560, int height = 300);
 

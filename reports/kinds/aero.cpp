@@ -4,9 +4,11 @@
 // resolution), and the drag history of each point (how settled the average is).
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "reports/paper.hpp"
 #include "reports/report.hpp"
 
 namespace beamride::reports {
@@ -15,7 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kPaperDrag = 0.731;  // the paper's C_D of the type 200 (Eq. 34)
+constexpr double kPaperDrag = paper::kDragCoefficient.value;  // the paper's C_D of the type 200
 
 db::Value num(double x) {
   return std::isnan(x) ? db::Value(nullptr) : db::Value(x);
@@ -73,10 +75,35 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
       continue;
     }
     sec.tables.push_back(points_table(runs));
+    // The curves are named by what differs between them (Mach number, resolution, method, variant).
+    std::vector<Parameters> params;
+    for (const CompleteRun& r : runs) {
+      char mach[32];
+      std::snprintf(mach, sizeof mach, "M %.3g", get(r, "mach"));
+      params.push_back({{"variant", r.variant},
+                        {"M", mach},
+                        {"cells/r", r.text("resolution") + " cells/r"},
+                        {"method", r.text("method")}});
+    }
+    const ParameterSplit split = split_parameters(params);
+    std::map<std::int64_t, std::string> name_of;
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      name_of[runs[k].id] = split.labels[k].empty() ? curve(runs[k]) : split.labels[k];
+    // Beside the paper: C_D at zero incidence against the paper's 0.731.
+    std::vector<paper::Comparison> cmp;
+    for (const CompleteRun& r : runs)
+      if (std::abs(get(r, "alpha_deg")) < 1e-9 && std::isfinite(get(r, "CD")))
+        cmp.push_back(
+            {"C_D at alpha = 0, " + curve(r), kPaperDrag, get(r, "CD"), "", paper::kDragCoefficient.where});
+    if (!cmp.empty())
+      sec.tables.push_back(paper::beside_the_paper(
+          cmp,
+          "The paper's C_D of the type 200 enters its limit velocity (Eq. 34); it does not say at which "
+          "Mach number or how it was found. beamride: each zero-incidence run of this study."));
     json values = json::array();
     for (const CompleteRun& r : runs)
       for (const char* c : {"CD", "CN", "Cm"})
-        values.push_back({{"curve", curve(r)},
+        values.push_back({{"curve", name_of[r.id]},
                           {"coefficient", c},
                           {"alpha_deg", get(r, "alpha_deg")},
                           {"value", get(r, c)},
@@ -86,20 +113,26 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
     spec["encoding"] = {
         {"x", {{"field", "alpha_deg"}, {"type", "quantitative"}, {"title", "angle of attack (deg)"}}},
         {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "coefficient"}}},
-        {"color", {{"field", "curve"}, {"type", "nominal"}}},
+        {"color",
+         {{"field", "curve"},
+          {"type", "nominal"},
+          {"title", split.legend_title("curve")},
+          {"legend", {{"labelLimit", 0}}}}},
         {"column", {{"field", "coefficient"}, {"type", "nominal"}}}};
     spec["resolve"] = {{"scale", {{"y", "independent"}}}};
     sec.figures.push_back(
         {"C_D, C_N and C_m against the angle of attack", spec,
-         "One curve per Mach number, resolution and method; the flight interpolates the tables "
-         "linearly in the angle."});
+         with_shared("One curve per Mach number, resolution and method; the flight interpolates the tables "
+                     "linearly in the angle.",
+                     split)});
     json hist = json::array();
     for (const CompleteRun& r : runs) {
       const auto rows =
           db.query("SELECT i, value FROM series WHERE run_id = ?1 AND name = 'CD' ORDER BY i", {r.id});
       const std::size_t n = rows.rows.size(), every = std::max<std::size_t>(1, n / 300);
       char label[160];
-      std::snprintf(label, sizeof label, "%s, alpha %.3g", curve(r).c_str(), get(r, "alpha_deg"));
+      std::snprintf(label, sizeof label, "%s%salpha %.3g", name_of[r.id].c_str(),
+                    split.varying.empty() ? "" : ", ", get(r, "alpha_deg"));
       for (std::size_t k = 0; k < n; ++k)
         if (k % every == 0 || k + 1 == n)
           hist.push_back({{"point", label},
@@ -115,9 +148,12 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
           {"type", "quantitative"},
           {"title", "C_D"},
           {"scale", {{"domain", {0, 2}}, {"clamp", true}}}}},
-        {"color", {{"field", "point"}, {"type", "nominal"}}}};
-    sec.figures.push_back({"C_D during each run", h,
-                           "From the impulsive start; the average is taken over the last part of each run."});
+        {"color",
+         {{"field", "point"}, {"type", "nominal"}, {"title", "run"}, {"legend", {{"labelLimit", 0}}}}}};
+    sec.figures.push_back(
+        {"C_D during each run", h,
+         with_shared("From the impulsive start; the average is taken over the last part of each run.", split,
+                     "runs")});
     report.sections.push_back(std::move(sec));
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,12 +62,14 @@ std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& stud
   return runs;
 }
 
-json vega_lines(json values, const char* x, const char* x_title, const char* y, const char* y_title) {
+json vega_lines(json values, const char* x, const char* x_title, const char* y, const char* y_title,
+                const std::string& legend) {
   json spec = vega_lite(std::move(values));
   spec["mark"] = {{"type", "line"}, {"strokeWidth", 1.5}};
-  spec["encoding"] = {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
-                      {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}},
-                      {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "variant, mass"}}}};
+  spec["encoding"] = {
+      {"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
+      {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}},
+      {"color", {{"field", "run"}, {"type", "nominal"}, {"title", legend}, {"legend", {{"labelLimit", 0}}}}}};
   return spec;
 }
 
@@ -193,9 +196,21 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
     sec.tables.push_back(comparison(runs, false));
     sec.tables.push_back(std::move(t));
 
+    // What tells the runs apart names the curves; what they share goes to the captions.
+    std::vector<Parameters> params;
+    for (const Run& r : runs) {
+      Parameters p = {{"variant", r.variant}, {"m", r.mass_label()}};
+      std::stringstream matrix(r.matrix);
+      for (std::string kv; matrix >> kv;) p.push_back({kv.substr(0, kv.find('=')), kv});
+      if (several_seeds) p.push_back({"seed", "seed " + std::to_string(r.seed)});
+      params.push_back(std::move(p));
+    }
+    const ParameterSplit split = split_parameters(params);
     // Trajectories, thinned to about 400 points per run.
     json values = json::array();
-    for (const Run& r : runs) {
+    std::map<std::string, std::vector<double>> columns;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const Run& r = runs[k];
       const std::int64_t pulses = static_cast<std::int64_t>(std::max(1.0, r.get("pulses")));
       const std::int64_t stride = std::max<std::int64_t>(1, pulses / 400);
       const auto traj = db.query(
@@ -203,20 +218,27 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
           "AND "
           "(pulse % ?2 = 0 OR pulse = (SELECT MAX(pulse) FROM trajectory WHERE run_id = ?1)) ORDER BY pulse",
           {r.id, stride});
-      const std::string label = r.label(several_seeds);
-      for (const auto& row : traj.rows)
-        values.push_back({{"run", label},
-                          {"t_s", db::to_double(row[0])},
-                          {"altitude_m", db::to_double(row[1])},
-                          {"vertical_velocity_mps", db::to_double(row[2])},
-                          {"lateral_offset_mm", 1000 * db::to_double(row[3])},
-                          {"angular_offset_deg", db::to_double(row[4]) * 180.0 / M_PI}});
+      const std::string label = split.labels[k].empty() ? r.label(several_seeds) : split.labels[k];
+      for (const auto& row : traj.rows) {
+        const json point = {{"run", label},
+                            {"t_s", db::to_double(row[0])},
+                            {"altitude_m", db::to_double(row[1])},
+                            {"vertical_velocity_mps", db::to_double(row[2])},
+                            {"lateral_offset_mm", 1000 * db::to_double(row[3])},
+                            {"angular_offset_deg", db::to_double(row[4]) * 180.0 / M_PI}};
+        for (const char* c : {"altitude_m", "lateral_offset_mm", "angular_offset_deg"})
+          columns[c].push_back(point.at(c).get<double>());
+        values.push_back(point);
+      }
     }
+    double height = 0;
+    for (double a : columns["altitude_m"]) height = std::max(height, std::abs(a));
+    const std::string legend = split.legend_title("run");
     auto figure = [&](const char* title, const char* field, const char* axis, const char* caption) {
       Figure f;
       f.title = title;
-      f.caption = caption;
-      f.vega_lite = vega_lines(values, "t_s", "time (s)", field, axis);
+      f.caption = with_shared(caption, split, "flights");
+      f.vega_lite = vega_lines(values, "t_s", "time (s)", field, axis, legend);
       sec.figures.push_back(std::move(f));
     };
     figure("Altitude against time (Fig. 3a)", "altitude_m", "altitude (m)",
@@ -226,10 +248,20 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
     figure("Vertical velocity against time (Fig. 3b)", "vertical_velocity_mps", "vertical velocity (m/s)",
            "Under geometric scaling the heavier vehicles fly faster: the drag term shrinks as (m0/m)^(1/3) "
            "(Eq. 37).");
-    figure("Lateral offset against time", "lateral_offset_mm", "distance from the launch axis (mm)",
-           "Distance of the centre of mass from the launch axis (R of Eqs. 12-13).");
-    figure("Angular offset against time", "angular_offset_deg", "angle between axis and beam (deg)",
-           "Angle between the vehicle axis and the beam (alpha of Eq. 12).");
+    // A flight that stays on the axis has neither offset: zero to 1e-9 of the altitude climbed (mm
+    // against m, deg against m with a 1-m lever: rounding either way).
+    if (nonzero(columns["lateral_offset_mm"], 1000 * height))
+      figure("Lateral offset against time", "lateral_offset_mm", "distance from the launch axis (mm)",
+             "Distance of the centre of mass from the launch axis (R of Eqs. 12-13).");
+    else
+      sec.paragraphs.push_back(not_drawn("the lateral offset against time",
+                                         "every flight stays on the launch axis: the offset is zero"));
+    if (nonzero(columns["angular_offset_deg"], height))
+      figure("Angular offset against time", "angular_offset_deg", "angle between axis and beam (deg)",
+             "Angle between the vehicle axis and the beam (alpha of Eq. 12).");
+    else
+      sec.paragraphs.push_back(not_drawn("the angular offset against time",
+                                         "every flight keeps its axis on the beam: the angle is zero"));
     report.sections.push_back(std::move(sec));
     all.insert(all.end(), runs.begin(), runs.end());
   }

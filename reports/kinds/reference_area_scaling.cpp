@@ -5,7 +5,9 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <vector>
 
+#include "reports/paper.hpp"
 #include "reports/report.hpp"
 
 namespace beamride::reports {
@@ -63,6 +65,16 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
                          {"variant", variant}});
     }
     sec.tables.push_back(std::move(t));
+    std::vector<paper::Comparison> cmp;
+    for (const auto& row : runs.rows)
+      if (const double beta = db::to_double(row[4]); std::isfinite(beta))
+        cmp.push_back({"beta found, " + mass_label(db::to_double(row[3])) + " " + db::to_text(row[1]),
+                       paper::kAreaExponent.value, beta, "", paper::kAreaExponent.where});
+    if (!cmp.empty())
+      sec.tables.push_back(paper::beside_the_paper(
+          cmp,
+          "The paper's beta = 1 is Eq. 36's analytic answer (Phi_d/Phi_d0 = k^(beta-1) = 1); beamride's is "
+          "each optimizer's optimum of the flight mismatch."));
     if (!curve.empty()) {
       Figure f;
       f.title = "Mismatch against the reference-area exponent beta";

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 
+#include "reports/paper.hpp"
 #include "reports/report.hpp"
 
 namespace beamride::reports {
@@ -17,12 +18,8 @@ double number(const db::QueryResult& r, const std::vector<db::Value>& row, const
   return db::to_double(row[i]);
 }
 
-// Values printed in the paper (Eqs. 23, 24, 34, 37 and Section III.B) for comparison.
-struct PaperValues {
-  double mass_kg, energy_J, ixx, iyy, drag_ratio;
-};
-const PaperValues kPaper[] = {{1.0, 1.3e4, 4.48e-3, 5.81e-3, 0.319}, {10.0, 1.3e5, 9.66e-2, 1.25e-1, 0.148}};
-constexpr double kPaperLimitVelocity = 104.0;
+// Values printed in the paper (Eqs. 23, 24, 34, 37), kept in reports/paper.hpp.
+constexpr double kPaperLimitVelocity = paper::kLimitVelocity.value;
 
 }  // namespace
 
@@ -73,10 +70,11 @@ void scaling_theory_sections(const db::ReadOnlyDatabase& db, const std::vector<S
         points.push_back(
             {{"study", s.name}, {"mass_kg", mass}, {"quantity", label}, {"value", number(m, row, col)}});
       }
-      for (const auto& p : kPaper) {
+      for (const auto& p : paper::kScaledVehicles) {
         if (std::abs(mass - p.mass_kg) > 1e-9 * p.mass_kg) continue;
-        auto add = [&](const char* q, double paper, double ours) {
-          cmp.rows.push_back({mass, std::string(q), paper, ours, (ours - paper) / paper});
+        auto add = [&](const char* q, double printed, double ours) {
+          cmp.rows.push_back(
+              {mass, std::string(q), printed, ours, paper::relative_difference(ours, printed)});
         };
         add("energy_J", p.energy_J, number(m, row, "energy_J"));
         add("Ixx_kgm2", p.ixx, number(m, row, "Ixx_kgm2"));

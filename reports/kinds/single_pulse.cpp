@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "reports/paper.hpp"
 #include "reports/report.hpp"
 
 namespace beamride::reports {
@@ -26,6 +27,7 @@ struct Run {
   std::int64_t id = 0;
   std::string variant, mode, resolution, source;
   CompleteRun metrics;  // read through the kind's declarations
+  std::string legend;   // what differs from the study's other runs (split_parameters)
   double get(const std::string& k) const { return metrics.number(k); }
   std::string label() const {
     char buf[160];
@@ -34,13 +36,37 @@ struct Run {
                   1e3 * get("offset_y_m"), get("tilt_deg"));
     return buf;
   }
+  Parameters parameters() const {
+    char e[48], y[48], tilt[48];
+    std::snprintf(e, sizeof e, "E = %.4g J", get("energy_J"));
+    std::snprintf(y, sizeof y, "y = %.3g mm", 1e3 * get("offset_y_m"));
+    std::snprintf(tilt, sizeof tilt, "tilt = %.3g deg", get("tilt_deg"));
+    return {{"variant", variant},
+            {"m", mass_label(get("mass_kg"))},
+            {"E", e},
+            {"y", y},
+            {"tilt", tilt},
+            {"cells/r", resolution.empty() ? "" : resolution + " cells/r"}};
+  }
 };
 
-std::vector<Run> load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
+struct Runs {
   std::vector<Run> runs;
+  ParameterSplit split;
+};
+
+Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
+  Runs out;
   for (auto& c : complete_runs(db, study))
-    runs.push_back({c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c)});
-  return runs;
+    out.runs.push_back(
+        {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c), ""});
+  std::vector<Parameters> params;
+  for (const Run& r : out.runs) params.push_back(r.parameters());
+  out.split = split_parameters(params);
+  for (std::size_t i = 0; i < out.runs.size(); ++i)
+    out.runs[i].legend =
+        out.split.labels[i].empty() ? mass_label(out.runs[i].get("mass_kg")) : out.split.labels[i];
+  return out;
 }
 
 db::Value num(double x) {
@@ -65,9 +91,11 @@ Table runs_table(const std::vector<Run>& runs) {
   return t;
 }
 
-// The histories of the runs, thinned to about 400 points per curve, with t in units of t*.
+// The histories of the runs with t in units of t*, thinned to about 400 points per curve: evenly in
+// the sample index, or (log_time) one point per 1/400 of the decades the curve spans, t > 0 only, so
+// that a log time axis keeps the first microseconds of the blast.
 json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs,
-               const std::vector<std::string>& names) {
+               const std::vector<std::string>& names, bool log_time = false) {
   json values = json::array();
   for (const Run& r : runs) {
     const double tstar = r.get("tstar_s");
@@ -75,10 +103,23 @@ json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs,
       const auto rows =
           db.query("SELECT t, value FROM series WHERE run_id = ?1 AND name = ?2 ORDER BY i", {r.id, name});
       const std::size_t n = rows.rows.size(), every = std::max<std::size_t>(1, n / 400);
+      double t_lo = INFINITY, t_hi = 0;
+      for (const auto& row : rows.rows)
+        if (const double t = db::to_double(row[0]); t > 0) t_lo = std::min(t_lo, t), t_hi = std::max(t_hi, t);
+      long last_bucket = -1;
       for (std::size_t k = 0; k < n; ++k) {
-        if (k % every != 0 && k + 1 != n) continue;
         const double t = db::to_double(rows.rows[k][0]);
-        values.push_back({{"run", r.label()},
+        if (log_time) {
+          if (!(t > 0)) continue;
+          const long bucket =
+              t_hi > t_lo ? static_cast<long>(std::floor(400 * std::log(t / t_lo) / std::log(t_hi / t_lo)))
+                          : 0;
+          if (bucket == last_bucket && k + 1 != n) continue;
+          last_bucket = bucket;
+        } else if (k % every != 0 && k + 1 != n) {
+          continue;
+        }
+        values.push_back({{"run", r.legend},
                           {"quantity", name},
                           {"t_us", 1e6 * t},
                           {"tstar", t / tstar},
@@ -89,44 +130,118 @@ json histories(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs,
   return values;
 }
 
-json line_chart(json values, const char* x, const char* x_title, const char* quantity, const char* y_title) {
+std::vector<double> values_of(const json& v, const std::string& quantity) {
+  std::vector<double> out;
+  for (const auto& p : v)
+    if (p.at("quantity") == quantity && p.at("value").is_number()) out.push_back(p.at("value").get<double>());
+  return out;
+}
+
+json line_chart(json values, const char* x, const std::string& x_title, const char* quantity,
+                const char* y_title, const std::string& legend_title, bool log_x = false) {
   json spec = vega_lite(std::move(values), 520, 260);
   spec["transform"] = json::array({{{"filter", std::string("datum.quantity == '") + quantity + "'"}}});
   spec["mark"] = {{"type", "line"}, {"strokeWidth", 1.5}};
-  spec["encoding"] = {{"x", {{"field", x}, {"type", "quantitative"}, {"title", x_title}}},
-                      {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", y_title}}},
-                      {"color", {{"field", "run"}, {"type", "nominal"}, {"title", "run"}}}};
+  json xenc = {{"field", x}, {"type", "quantitative"}, {"title", x_title}};
+  if (log_x) xenc["scale"] = {{"type", "log"}};
+  spec["encoding"] = {
+      {"x", xenc},
+      {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", y_title}}},
+      {"color",
+       {{"field", "run"}, {"type", "nominal"}, {"title", legend_title}, {"legend", {{"labelLimit", 0}}}}}};
   return spec;
 }
 
-// Fig. 1: the increments against t* for every run (the masses of the study).
-void fig1(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section& sec) {
-  const json v = histories(db, runs, {"Ux_mps", "Uy_mps", "r_radps", "Fx_N"});
-  sec.figures.push_back({"Fig. 1a: axial velocity increment against t*",
-                         line_chart(v, "tstar", "t / t*", "Ux_mps", "dU_x (m/s)"),
-                         "Dynamical equivalence (Eqs. 14, 22): scaled vehicles give the same curve."});
-  sec.figures.push_back({"Fig. 1b: lateral velocity increment against t*",
-                         line_chart(v, "tstar", "t / t*", "Uy_mps", "dU_y (m/s)"), ""});
-  sec.figures.push_back({"Fig. 1c: angular velocity increment (pitch about z) against t*",
-                         line_chart(v, "tstar", "t / t*", "r_radps", "dOmega_z (rad/s)"), ""});
-  sec.figures.push_back({"Blast load on the vehicle", line_chart(v, "tstar", "t / t*", "Fx_N", "F_x (N)"),
-                         "The wall-face load (pressure on the staircase surface), whole vehicle."});
+// Fig. 1: the increments against t* for every run (the masses of the study). The lateral and
+// angular increments are drawn only when some run has one (an on-axis pulse has none).
+void fig1(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
+  const auto& runs = rs.runs;
+  const std::string legend = rs.split.legend_title();
+  const json v = histories(db, runs, {"Ux_mps", "Uy_mps", "r_radps"});
+  double ux = 0;
+  for (double x : values_of(v, "Ux_mps")) ux = std::max(ux, std::abs(x));
+  std::set<double> masses;
+  for (const Run& r : runs) masses.insert(r.get("mass_kg"));
+  sec.figures.push_back(
+      {"Fig. 1a: axial velocity increment against t*",
+       line_chart(v, "tstar", "t / t*", "Ux_mps", "dU_x (m/s)", legend),
+       with_shared(masses.size() > 1
+                       ? "Dynamical equivalence (Eqs. 14, 22): scaled vehicles give the same curve."
+                       : "",
+                   rs.split, "runs")});
+  // zero up to rounding: at most 1e-9 of the largest axial increment (dOmega_z with a 1-m lever)
+  const char* why =
+      "zero in every run, at most 1e-9 of the largest dU_x: on-axis, untilted pulses push the vehicle "
+      "only along its axis";
+  if (nonzero(values_of(v, "Uy_mps"), ux))
+    sec.figures.push_back({"Fig. 1b: lateral velocity increment against t*",
+                           line_chart(v, "tstar", "t / t*", "Uy_mps", "dU_y (m/s)", legend),
+                           rs.split.shared_sentence("runs")});
+  else
+    sec.paragraphs.push_back(
+        not_drawn("Fig. 1b, the lateral velocity increment against t*", std::string("dU_y is ") + why));
+  if (nonzero(values_of(v, "r_radps"), ux))
+    sec.figures.push_back({"Fig. 1c: angular velocity increment (pitch about z) against t*",
+                           line_chart(v, "tstar", "t / t*", "r_radps", "dOmega_z (rad/s)", legend),
+                           rs.split.shared_sentence("runs")});
+  else
+    sec.paragraphs.push_back(
+        not_drawn("Fig. 1c, the pitch-rate increment against t*", std::string("dOmega_z is ") + why));
+  sec.figures.push_back(
+      {"Blast load on the vehicle",
+       line_chart(histories(db, runs, {"Fx_N"}, true), "tstar", "t / t* (log)", "Fx_N", "F_x (N)", legend,
+                  true),
+       with_shared(
+           "The wall-face load (pressure on the staircase surface), whole vehicle; log time, so that the "
+           "blast of the first hundredths of t* and the tail after it both show.",
+           rs.split, "runs")});
 }
 
-// Fig. 2: impulse and interaction time against energy, at one mass.
-void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section& sec) {
+// A point-and-line figure over energy with its fit (dashed) and, below it, the residuals of the fit
+// in percent of the fitted value: the fit's quality at a glance.
+json fit_and_residuals(const json& points, const json& fit, const char* y, const char* y_title,
+                       const char* fit_y, const char* residual) {
+  const json x = {{"field", "energy_J"}, {"type", "quantitative"}, {"title", "beam energy E (J)"}};
+  json top = {
+      {"width", 520},
+      {"height", 240},
+      {"layer",
+       json::array(
+           {{{"data", {{"values", points}}},
+             {"mark", {{"type", "point"}, {"filled", true}, {"size", 60}}},
+             {"encoding", {{"x", x}, {"y", {{"field", y}, {"type", "quantitative"}, {"title", y_title}}}}}},
+            {{"data", {{"values", fit}}},
+             {"mark", {{"type", "line"}, {"strokeDash", {4, 3}}}},
+             {"encoding",
+              {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
+               {"y", {{"field", fit_y}, {"type", "quantitative"}}}}}}})}};
+  json bottom = {
+      {"width", 520},
+      {"height", 110},
+      {"layer",
+       json::array(
+           {{{"data", {{"values", points}}},
+             {"mark", {{"type", "point"}, {"filled", true}, {"size", 40}}},
+             {"encoding",
+              {{"x", x},
+               {"y", {{"field", residual}, {"type", "quantitative"}, {"title", "residual (% of fit)"}}}}}},
+            {{"data", {{"values", json::array({{{"zero", 0}}})}}},
+             {"mark", {{"type", "rule"}, {"color", "#888"}}},
+             {"encoding", {{"y", {{"field", "zero"}, {"type", "quantitative"}}}}}}})}};
+  return {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+          {"vconcat", json::array({top, bottom})}};
+}
+
+// Fig. 2: impulse and interaction time against energy, at one mass, beside the paper's values.
+void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
+  const auto& runs = rs.runs;
   double sie = 0, see = 0, e0 = std::nan("");
   std::vector<double> ratio;
-  json points = json::array();
   for (const Run& r : runs) {
     const double e = r.get("energy_J"), i = r.get("impulse_x_Ns");
     sie += i * e, see += e * e;
     ratio.push_back(i / e);
     e0 = r.get("reference_energy_J");
-    points.push_back({{"energy_J", e},
-                      {"impulse_Ns", i},
-                      {"dt_b_us", 1e6 * r.get("interaction_time_s")},
-                      {"dt_b90_us", 1e6 * r.get("interaction_time_90_s")}});
   }
   const double kb = sie / see;
   std::sort(ratio.begin(), ratio.end());
@@ -134,11 +249,24 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
   // blast time t* ∝ E^(-1/2); Eq. 32's E^(1/3) is the same law for vehicles scaled by Eqs. 14 and 22
   double num_ = 0, den = 0;
   const double rr = runs.front().get("radius_ratio");
+  auto eq31 = [&](const Run& r) {
+    return std::pow(r.get("radius_ratio"), 2.5) * std::sqrt(e0 / r.get("energy_J"));
+  };
   for (const Run& r : runs) {
-    const double s = std::pow(r.get("radius_ratio"), 2.5) * std::sqrt(e0 / r.get("energy_J"));
+    const double s = eq31(r);
     num_ += r.get("interaction_time_s") * s, den += s * s;
   }
   const double dtb0 = num_ / den;
+  json points = json::array();
+  for (const Run& r : runs) {
+    const double e = r.get("energy_J"), i = r.get("impulse_x_Ns"), dt = r.get("interaction_time_s");
+    points.push_back({{"energy_J", e},
+                      {"impulse_Ns", i},
+                      {"impulse_residual_pct", 100 * (i - kb * e) / (kb * e)},
+                      {"dt_b_us", 1e6 * dt},
+                      {"dt_b_residual_pct", 100 * (dt - dtb0 * eq31(r)) / (dtb0 * eq31(r))},
+                      {"dt_b90_us", 1e6 * r.get("interaction_time_90_s")}});
+  }
   json fit = json::array();
   double emin = INFINITY, emax = 0;
   for (const Run& r : runs)
@@ -146,54 +274,95 @@ void fig2(const db::ReadOnlyDatabase& db, const std::vector<Run>& runs, Section&
   for (int k = 0; k <= 40; ++k) {
     const double e = emin * 0.9 + (emax * 1.05 - emin * 0.9) * k / 40;
     fit.push_back({{"energy_J", e},
-                   {"impulse_Ns", kb * e},
-                   {"dt_b_us", 1e6 * dtb0 * std::pow(rr, 2.5) * std::sqrt(e0 / e)},
+                   {"impulse_fit_Ns", kb * e},
+                   {"impulse_paper_Ns", paper::kImpulseCoefficient.value * e},
+                   {"dt_b_fit_us", 1e6 * dtb0 * std::pow(rr, 2.5) * std::sqrt(e0 / e)},
                    {"dt_b32_us", 1e6 * dtb0 * std::cbrt(e / e0)}});
   }
   char buf[600];
   std::snprintf(buf, sizeof buf,
                 "Fitted k_b = %.4g N s/J (least squares through the origin; I/E from %.4g to %.4g over the "
-                "runs; the paper: "
-                "1.1e-4, Fig. 2a). Fitted Dt_b0 = %.4g us at E0 = %.4g J (the paper: about 1000 us, Fig. "
-                "2b), by Eq. 31, "
+                "runs). Fitted Dt_b0 = %.4g us at E0 = %.4g J by Eq. 31, "
                 "Dt_b = Dt_b0 (r/r0)^(5/2) (E0/E)^(1/2): at one vehicle size the blast time scales as t*, "
                 "E^(-1/2); Eq. 32's "
                 "E^(1/3) is the same law for vehicles scaled with the energy (Eqs. 14, 22), drawn dotted for "
                 "comparison.",
                 kb, ratio.front(), ratio.back(), 1e6 * dtb0, e0);
   sec.paragraphs.push_back(buf);
-  auto layered = [&](const char* y, const char* title) {
-    return json{
-        {"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
-        {"width", 520},
-        {"height", 260},
-        {"layer",
-         json::array(
-             {{{"data", {{"values", points}}},
-               {"mark", {{"type", "point"}, {"filled", true}, {"size", 60}}},
-               {"encoding",
-                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}, {"title", "beam energy E (J)"}}},
-                 {"y", {{"field", y}, {"type", "quantitative"}, {"title", title}}}}}},
-              {{"data", {{"values", fit}}},
-               {"mark", {{"type", "line"}, {"strokeDash", {4, 3}}}},
-               {"encoding",
-                {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
-                 {"y", {{"field", y}, {"type", "quantitative"}}}}}}})}};
-  };
-  sec.figures.push_back({"Fig. 2a: axial impulse against energy",
-                         layered("impulse_Ns", "axial impulse (N s)"),
-                         "Dashed: k_b E with the fitted k_b (Eq. 30)."});
-  sec.figures.push_back({"Fig. 2b: thrust history",
-                         line_chart(histories(db, runs, {"Fx_N"}), "t_us", "t (us)", "Fx_N", "F_x (N)"), ""});
-  json dtb = layered("dt_b_us", "interaction time (us)");
-  dtb["layer"].push_back({{"data", {{"values", fit}}},
-                          {"mark", {{"type", "line"}, {"strokeDash", {1, 2}}}},
-                          {"encoding",
-                           {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
-                            {"y", {{"field", "dt_b32_us"}, {"type", "quantitative"}}}}}});
+  json kb_fig = fit_and_residuals(points, fit, "impulse_Ns", "axial impulse (N s)", "impulse_fit_Ns",
+                                  "impulse_residual_pct");
+  kb_fig["vconcat"][0]["layer"].push_back(
+      {{"data", {{"values", fit}}},
+       {"mark", {{"type", "line"}, {"color", "#999"}, {"strokeDash", {1, 2}}}},
+       {"encoding",
+        {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
+         {"y", {{"field", "impulse_paper_Ns"}, {"type", "quantitative"}}}}}});
+  sec.figures.push_back(
+      {"Fig. 2a: axial impulse against energy", kb_fig,
+       with_shared("Dashed: k_b E with the fitted k_b (Eq. 30); grey dotted: the paper's k_b = 1.1e-4 "
+                   "N s/J (Fig. 2a). Below: each run's impulse less the fit, in % of the fit.",
+                   rs.split, "runs")});
+  // The thrust history on a log time axis (the blast is over in microseconds, the tail lasts a
+  // millisecond) and, below it, the running impulse as a fraction of the final one, whose approach to
+  // 99 % is the interaction time Dt_b.
+  const json f = histories(db, runs, {"Fx_N", "Ux_mps"}, true);
+  json frac = json::array();
+  std::map<std::string, double> final_ux;
+  for (const auto& p : f)
+    if (p.at("quantity") == "Ux_mps") final_ux[p.at("run")] = p.at("value");
+  for (const auto& p : f)
+    if (p.at("quantity") == "Ux_mps" && final_ux[p.at("run")] != 0) {
+      json q = p;
+      q["quantity"] = "impulse_fraction";
+      q["value"] = p.at("value").get<double>() / final_ux[p.at("run")];
+      frac.push_back(std::move(q));
+    }
+  const std::string legend = rs.split.legend_title();
+  json thrust = line_chart(f, "t_us", "t (us, log)", "Fx_N", "F_x (N)", legend, true);
+  json running =
+      line_chart(frac, "t_us", "t (us, log)", "impulse_fraction", "running impulse / final", legend, true);
+  for (json* j : {&thrust, &running}) j->erase("$schema");
+  running["height"] = 160;
+  const json lines = {{"$schema", "https://vega.github.io/schema/vega-lite/v5.json"},
+                      {"vconcat", json::array({thrust, running})}};
+  sec.figures.push_back(
+      {"Fig. 2b: thrust history", lines,
+       with_shared(
+           "Log time: the blast's peak in the first microseconds and the millisecond-long tail the paper's "
+           "Fig. 2b shows. Below: the running axial impulse (m dU_x) over its final value; Dt_b is where it "
+           "stays within 1 % of 1.",
+           rs.split, "runs")});
+  json dtb =
+      fit_and_residuals(points, fit, "dt_b_us", "interaction time (us)", "dt_b_fit_us", "dt_b_residual_pct");
+  dtb["vconcat"][0]["layer"].push_back({{"data", {{"values", fit}}},
+                                        {"mark", {{"type", "line"}, {"strokeDash", {1, 2}}}},
+                                        {"encoding",
+                                         {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
+                                          {"y", {{"field", "dt_b32_us"}, {"type", "quantitative"}}}}}});
+  dtb["vconcat"][0]["layer"].push_back(
+      {{"data",
+        {{"values", json::array({{{"energy_J", paper::kReferenceEnergy.value},
+                                  {"dt_b_us", 1e6 * paper::kInteractionTime.value}}})}}},
+       {"mark", {{"type", "point"}, {"shape", "diamond"}, {"color", "#999"}, {"size", 90}, {"filled", true}}},
+       {"encoding",
+        {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
+         {"y", {{"field", "dt_b_us"}, {"type", "quantitative"}}}}}});
   sec.figures.push_back(
       {"Fig. 2c: interaction time against energy", dtb,
-       "Dashed: Eq. 31 at this vehicle's size with the fitted Dt_b0; dotted: Eq. 32, Dt_b0 (E/E0)^(1/3)."});
+       with_shared(
+           "Dashed: Eq. 31 at this vehicle's size with the fitted Dt_b0; dotted: Eq. 32, Dt_b0 (E/E0)^(1/3); "
+           "grey diamond: the paper's Dt_b0 of about 1000 us at E0 = 420 J (Fig. 2b). Below: each run's Dt_b "
+           "less the Eq. 31 fit, in % of the fit.",
+           rs.split, "runs")});
+  // Beside the paper, for its reference vehicle (the 32.5-g type 200 at E0 = 420 J, r/r0 = 1).
+  if (std::abs(rr - 1) < 1e-9 &&
+      std::abs(e0 - paper::kReferenceEnergy.value) < 1e-9 * paper::kReferenceEnergy.value)
+    sec.tables.push_back(paper::beside_the_paper(
+        {{"k_b", paper::kImpulseCoefficient.value, kb, paper::kImpulseCoefficient.unit,
+          paper::kImpulseCoefficient.where},
+         {"Dt_b0", 1e6 * paper::kInteractionTime.value, 1e6 * dtb0, "us", paper::kInteractionTime.where}},
+        "beamride: the fits above (k_b through the origin, Dt_b0 by Eq. 31) over this study's runs at its "
+        "resolution; the paper reads its values off its Fig. 2 (\"about 1000 us\")."));
 }
 
 // The pressure on the symmetry plane at the run's pictures (plane_p_Pa_K over the tiles plane_x_m,
@@ -301,7 +470,8 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
         "body (paper Section II.C, docs/coupling.md): the beam is ray traced, the absorbed energy deposited "
         "in the gas, "
         "and flow and body advance together until the blast load has died away.");
-    const std::vector<Run> runs = load_runs(db, s);
+    const Runs rs = load_runs(db, s);
+    const std::vector<Run>& runs = rs.runs;
     if (runs.empty()) {
       sec.paragraphs.push_back("No complete run.");
       report.sections.push_back(std::move(sec));
@@ -310,9 +480,15 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     sec.tables.push_back(runs_table(runs));
     std::set<double> masses, energies;
     for (const Run& r : runs) masses.insert(r.get("mass_kg")), energies.insert(r.get("energy_J"));
-    fig1(db, runs, sec);
+    fig1(db, rs, sec);
     pressure_plane(db, runs.front(), sec);
-    if (masses.size() == 1 && energies.size() >= 2) fig2(db, runs, sec);
+    if (masses.size() == 1 && energies.size() >= 2)
+      fig2(db, rs, sec);
+    else
+      sec.paragraphs.push_back(not_drawn(
+          "Fig. 2, impulse and interaction time against energy",
+          masses.size() > 1 ? "it needs one vehicle mass; the runs have " + std::to_string(masses.size())
+                            : "it needs two energies or more; the runs have one"));
     const Table maps = map_table(runs);
     if (!maps.rows.empty()) sec.tables.push_back(maps);
     report.sections.push_back(std::move(sec));
