@@ -12,7 +12,7 @@ packages=(
   clang libclang-rt-dev clang-format
   libexpat1-dev
   pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-optuna
-  nodejs npm chromium
+  nodejs npm chromium librsvg2-bin
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,13 @@
 // beamride report STUDY [STUDY…] [--db results.db] [-o report.html] [--format html|md|csv]
+//                 [--figures DIR]   (every figure as DIR/NAME.svg, .png with rsvg-convert, .csv)
 #include <fmt/core.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "db/query.hpp"
 #include "reports/report.hpp"
@@ -13,10 +19,82 @@
 
 namespace beamride::cli {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// rsvg-convert (Debian's librsvg2-bin) for the PNG files: BEAMRIDE_RSVG_CONVERT names it (empty: none),
+// else the first rsvg-convert on PATH; "" when there is none.
+std::string find_rsvg_convert() {
+  if (const char* env = std::getenv("BEAMRIDE_RSVG_CONVERT")) return ::access(env, X_OK) == 0 ? env : "";
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && ::access((fs::path(d) / "rsvg-convert").c_str(), X_OK) == 0)
+      return (fs::path(d) / "rsvg-convert").string();
+  return "";
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// PNG bytes of an SVG file at twice its size (print resolution), or an exception saying why not.
+std::string png_of(const std::string& rsvg, const fs::path& svg, const fs::path& tmp_png) {
+  const std::string cmd = quoted(rsvg) + " --zoom 2 --format png -o " + quoted(tmp_png.string()) + " " +
+                          quoted(svg.string()) + " 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0)
+    throw studies::OutputError("rsvg-convert could not convert " + svg.string() + " to PNG");
+  std::ifstream in(tmp_png, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  std::error_code ec;
+  fs::remove(tmp_png, ec);
+  return ss.str();
+}
+
+void write_figures(const reports::Report& report, const std::string& dir, const std::string& db) {
+  const std::vector<reports::FigureFile> files = reports::figure_files(report);
+  std::vector<nlohmann::json> specs;
+  for (const auto& f : files) specs.push_back(f.spec);
+  std::vector<std::string> svgs;
+  try {
+    svgs = reports::render_svg(specs);
+  } catch (const std::runtime_error& e) {
+    throw studies::OutputError(e.what());
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw studies::OutputError("cannot create the --figures directory " + dir + ": " + ec.message());
+  const std::string rsvg = find_rsvg_convert();
+  const fs::path d = dir;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    for (const char* ext : {".svg", ".csv", ".png"})
+      studies::refuse_output_over_input({"--figures", (d / (files[i].name + ext)).string()}, {{"--db", db}});
+    studies::write_output_file(d / (files[i].name + ".svg"), svgs[i]);
+    studies::write_output_file(d / (files[i].name + ".csv"), files[i].csv);
+    if (!rsvg.empty())
+      studies::write_output_file(
+          d / (files[i].name + ".png"),
+          png_of(rsvg, d / (files[i].name + ".svg"), d / ("." + files[i].name + ".png.tmp")));
+  }
+  studies::write_output_file(d / "figures.csv", reports::figure_index_csv(files));
+  fmt::print(stderr, "{} figure{} -> {} (SVG{} and CSV; figures.csv lists them)\n", files.size(),
+             files.size() == 1 ? "" : "s", dir, rsvg.empty() ? "" : ", PNG");
+  if (rsvg.empty())
+    fmt::print(stderr,
+               "no PNG files: rsvg-convert is missing (Debian package librsvg2-bin; scripts/setup.sh "
+               "installs it)\n");
+}
+
+}  // namespace
+
 void add_report_command(CLI::App& app, Action& action) {
   struct Options {
     std::vector<std::string> studies;
-    std::string db = "results.db", output, format;
+    std::string db = "results.db", output, format, figures;
   };
   auto o = std::make_shared<Options>();
   auto* cmd =
@@ -26,6 +104,9 @@ void add_report_command(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", o->output, "output file (default report.html / report.md / report.csv)");
   cmd->add_option("--format", o->format,
                   "html, md or csv (default: from the output file's extension, else html)");
+  cmd->add_option("--figures", o->figures,
+                  "also write every figure to this directory (created if missing): NAME.svg, NAME.png "
+                  "(with rsvg-convert), NAME.csv (its data) and figures.csv (the index)");
   cmd->callback([o, &action] {
     action = [o] {
       std::string format = o->format;
@@ -39,6 +120,13 @@ void add_report_command(CLI::App& app, Action& action) {
       const std::string out = o->output.empty() ? "report." + format : o->output;
       require_output_directory(out, "-o");
       studies::refuse_output_over_input({"-o", out}, {{"--db", o->db}});
+      if (!o->figures.empty()) {
+        studies::require_writable_directory(o->figures, "--figures");
+        if (std::filesystem::exists(o->figures) && studies::same_file(o->figures, out))
+          throw studies::InputError(
+              "command line",
+              studies::InputIssue{"--figures", "a directory", "'" + o->figures + "', the -o output"});
+      }
       const auto database = open_results_database(o->db);
       reports::Report report;
       try {
@@ -53,6 +141,8 @@ void add_report_command(CLI::App& app, Action& action) {
       const std::string text = format == "md"    ? reports::render_markdown(report)
                                : format == "csv" ? reports::render_csv(report)
                                                  : reports::render_html(report);
+      // The figure files first: a report whose figures cannot be rendered writes nothing.
+      if (!o->figures.empty()) write_figures(report, o->figures, o->db);
       studies::write_output_file(out, text);
       fmt::print(stderr, "report of {} stud{} -> {}\n", report.studies.size(),
                  report.studies.size() == 1 ? "y" : "ies", out);
