@@ -7,6 +7,7 @@
 // at the same placement when the runs name one (compare_map).
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -46,7 +47,10 @@ struct Run {
             {"E", e},
             {"y", y},
             {"tilt", tilt},
-            {"cells/r", resolution.empty() ? "" : resolution + " cells/r"}};
+            {"resolution", resolution.empty() ? ""
+                           : std::isdigit(static_cast<unsigned char>(resolution[0]))
+                               ? resolution + " cells/r"
+                               : resolution + " resolution"}};
   }
 };
 

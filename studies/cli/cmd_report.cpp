@@ -104,11 +104,13 @@ void add_report_command(CLI::App& app, Action& action) {
   cmd->add_option("-o,--output", o->output, "output file (default report.html / report.md / report.csv)");
   cmd->add_option("--format", o->format,
                   "html, md or csv (default: from the output file's extension, else html)");
-  cmd->add_option("--figures", o->figures,
-                  "also write every figure to this directory (created if missing): NAME.svg, NAME.png "
-                  "(with rsvg-convert), NAME.csv (its data) and figures.csv (the index)");
-  cmd->callback([o, &action] {
-    action = [o] {
+  auto* figures =
+      cmd->add_option("--figures", o->figures,
+                      "also write every figure to this directory (created if missing): NAME.svg, NAME.png "
+                      "(with rsvg-convert), NAME.csv (its data) and figures.csv (the index)");
+  cmd->callback([o, figures, &action] {
+    const bool with_figures = figures->count() > 0;  // an empty name given is an error, not "none"
+    action = [o, with_figures] {
       std::string format = o->format;
       if (format.empty()) {
         const std::string ext = std::filesystem::path(o->output).extension().string();
@@ -120,7 +122,7 @@ void add_report_command(CLI::App& app, Action& action) {
       const std::string out = o->output.empty() ? "report." + format : o->output;
       require_output_directory(out, "-o");
       studies::refuse_output_over_input({"-o", out}, {{"--db", o->db}});
-      if (!o->figures.empty()) {
+      if (with_figures) {
         studies::require_writable_directory(o->figures, "--figures");
         if (std::filesystem::exists(o->figures) && studies::same_file(o->figures, out))
           throw studies::InputError(
@@ -142,7 +144,7 @@ void add_report_command(CLI::App& app, Action& action) {
                                : format == "csv" ? reports::render_csv(report)
                                                  : reports::render_html(report);
       // The figure files first: a report whose figures cannot be rendered writes nothing.
-      if (!o->figures.empty()) write_figures(report, o->figures, o->db);
+      if (with_figures) write_figures(report, o->figures, o->db);
       studies::write_output_file(out, text);
       fmt::print(stderr, "report of {} stud{} -> {}\n", report.studies.size(),
                  report.studies.size() == 1 ? "y" : "ies", out);

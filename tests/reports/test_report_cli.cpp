@@ -1,7 +1,9 @@
 // `beamride report` end to end: the formats, an unknown study (exit 2, nothing written), and the HTML
 // report rendered by headless Chromium (installed by scripts/setup.sh).
+#include <expat.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <sstream>
 
@@ -151,4 +153,125 @@ TEST(ReportCli, WideTablesScrollInTheirBoxAndEveryFigureNamesItsStudy) {
   EXPECT_LE(window, 1000);
   EXPECT_GT(table, box) << "the provenance table is wider than what holds it";
   EXPECT_LE(page, window) << "the page scrolls sideways";
+}
+
+namespace {
+
+// The character data of an SVG (all its text) when it parses as XML with expat; "" and a failure
+// when it does not.
+std::string svg_text(const std::string& svg) {
+  std::string text;
+  XML_Parser p = XML_ParserCreate("UTF-8");
+  XML_SetUserData(p, &text);
+  XML_SetCharacterDataHandler(p, [](void* data, const XML_Char* s, int len) {
+    static_cast<std::string*>(data)->append(s, static_cast<std::size_t>(len));
+  });
+  const bool ok = XML_Parse(p, svg.data(), static_cast<int>(svg.size()), 1) == XML_STATUS_OK;
+  EXPECT_TRUE(ok) << "not XML: " << XML_ErrorString(XML_GetErrorCode(p)) << " at line "
+                  << XML_GetCurrentLineNumber(p);
+  XML_ParserFree(p);
+  return ok ? text : "";
+}
+
+// The file column of figures.csv (the index --figures writes), in order.
+std::vector<std::string> index_files(const fs::path& csv) {
+  std::istringstream in(read_file(csv));
+  std::vector<std::string> files;
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "file,section,title,caption,source");
+  while (std::getline(in, line))
+    if (!line.empty() && line.find(".svg,") != std::string::npos)
+      files.push_back(line.substr(0, line.find(".svg,")));
+  return files;
+}
+
+}  // namespace
+
+// --figures DIR: every figure of the report (the on-axis sweep fixture) as a valid SVG that shows its
+// title, a PNG (rsvg-convert, installed by scripts/setup.sh) and a CSV of its data; DIR created.
+TEST(ReportCli, FiguresAsFilesSvgPngAndCsvPerFigure) {
+  TempDir t;
+  beamride::testing::write_pulse_sweep(t.path / "r.db");
+  const auto r =
+      run_beamride({"report", "sweep", "--db", "r.db", "-o", "r.html", "--figures", "figs/new"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "r.html");
+  const std::size_t figures = count(html.substr(html.rfind("<body>")), "<div class=\"figure\">");
+  EXPECT_GE(figures, 5u);  // Fig. 1a, blast load, Fig. 2a-c
+  const fs::path dir = t.path / "figs/new";
+  const auto files = index_files(dir / "figures.csv");
+  ASSERT_EQ(files.size(), figures);
+  for (const auto& name : files) {
+    const std::string svg = read_file(dir / (name + ".svg"));
+    ASSERT_FALSE(svg.empty()) << name;
+    const std::string text = svg_text(svg);
+    // the title as drawn: the index's title column is the figure's title
+    const std::string index = read_file(dir / "figures.csv");
+    const std::size_t row = index.find(name + ".svg,");
+    ASSERT_NE(row, std::string::npos);
+    EXPECT_NE(text.find("From study sweep"), std::string::npos) << name;
+    const std::string csv = read_file(dir / (name + ".csv"));
+    EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 2) << name << ": a header and data";
+    EXPECT_TRUE(read_file(dir / (name + ".png")).starts_with("\x89PNG")) << name;
+  }
+  const std::string thrust = "sweep-coupled-single-pulses-flow-solver-6-dof--fig-2b-thrust-history";
+  ASSERT_TRUE(fs::exists(dir / (thrust + ".svg")));
+  EXPECT_NE(svg_text(read_file(dir / (thrust + ".svg"))).find("Fig. 2b: thrust history"), std::string::npos);
+  // the legend names the energies only (what differs between the curves)
+  EXPECT_NE(svg_text(read_file(dir / (thrust + ".svg"))).find("E = 100 J"), std::string::npos);
+  EXPECT_EQ(svg_text(read_file(dir / (thrust + ".svg"))).find("32.5 g"), std::string::npos);
+  EXPECT_NE(r.err.find(std::to_string(figures) + " figures -> figs/new"), std::string::npos) << r.err;
+}
+
+// Without rsvg-convert: the SVG and CSV files, no PNG, and stderr says so.
+TEST(ReportCli, FiguresWithoutRsvgConvertAreSvgOnlyAndSaySo) {
+  TempDir t;
+  beamride::testing::write_pulse_sweep(t.path / "r.db");
+  ::setenv("BEAMRIDE_RSVG_CONVERT", "", 1);
+  const auto r =
+      run_beamride({"report", "sweep", "--db", "r.db", "-o", "r.html", "--figures", "figs"}, t.path);
+  ::unsetenv("BEAMRIDE_RSVG_CONVERT");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("no PNG files: rsvg-convert is missing"), std::string::npos) << r.err;
+  const auto files = index_files(t.path / "figs/figures.csv");
+  ASSERT_FALSE(files.empty());
+  for (const auto& name : files) {
+    EXPECT_TRUE(fs::exists(t.path / "figs" / (name + ".svg")));
+    EXPECT_FALSE(fs::exists(t.path / "figs" / (name + ".png")));
+  }
+}
+
+// A --figures that is a file, under a file, or empty: exit 2 naming the flag, nothing written.
+TEST(ReportCli, BadFiguresDirectoryExitsTwoAndWritesNothing) {
+  TempDir t;
+  beamride::testing::write_pulse_sweep(t.path / "r.db");
+  beamride::testing::write_file(t.path / "a.txt", "x");
+  for (const std::string dir : {"a.txt", "a.txt/sub", "", "r.db"}) {
+    const auto r =
+        run_beamride({"report", "sweep", "--db", "r.db", "-o", "r.html", "--figures", dir}, t.path);
+    EXPECT_EQ(r.status, 2) << dir << ": " << r.err;
+    EXPECT_NE(r.err.find("--figures"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(t.path / "r.html")) << dir;
+  }
+  EXPECT_EQ(read_file(t.path / "a.txt"), "x");
+  const auto r = run_beamride({"report", "sweep", "--db", "r.db", "--figures"}, t.path);
+  EXPECT_EQ(r.status, 2) << "a flag without its value";
+}
+
+// The pulse sweep's report (log axes, vconcat figures with residuals, the paper table) renders in
+// headless Chromium with every figure drawn and no console message.
+TEST(ReportCli, PulseSweepReportRendersInHeadlessChromium) {
+  TempDir t;
+  beamride::testing::write_pulse_sweep(t.path / "r.db");
+  ASSERT_EQ(run_beamride({"report", "sweep", "--db", "r.db", "-o", "report.html"}, t.path).status, 0);
+  const std::string html = read_file(t.path / "report.html");
+  const std::size_t figures = count(html, "class=\"vega\"");
+  EXPECT_GE(figures, 5u);
+  EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
+      << "every figure must render an SVG";
+  std::istringstream lines(read_file(t.path / "console.txt"));
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
+      ADD_FAILURE() << "console message: " << line;
 }

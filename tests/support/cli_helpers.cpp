@@ -9,10 +9,13 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "db/writer.hpp"
 
 extern char** environ;
 
@@ -218,6 +221,49 @@ void expect_consistent(const std::filesystem::path& db) {
           "abs(s.sum - a.sum) > 1e-9 * (1 + abs(a.sum))) + (SELECT count(*) FROM metric_stats) - (SELECT "
           "count(*) FROM a)"),
       0);
+}
+
+void write_pulse_sweep(const std::filesystem::path& path, bool off_axis) {
+  db::Writer w(path.string());
+  const std::string def =
+      R"({"name":"sweep","kind":"single_pulse","vehicle":"type200","resolution":"coarse"})";
+  const auto sid = w.open_study({"sweep", "single_pulse", "", "sweep.json", "abc", def}, false);
+  const double mass = 0.0325, kb = 1.0e-4, tau = 50e-6, e0 = 420;
+  int index = 0;
+  for (const double e : {100.0, 200.0}) {
+    ++index;
+    const auto run = w.begin_run(sid, {"k" + std::to_string(index), index, "", 1, "{}", {}, "abc", "w"});
+    const double impulse = kb * e, f0 = impulse / tau, lateral = off_axis ? 0.01 : 0.0;
+    std::vector<db::SeriesRow> series;
+    for (int k = 0; k < 60; ++k) {
+      const double t = 1e-6 * std::pow(1.15, k);
+      const double ux = f0 * tau * (1 - std::exp(-t / tau)) / mass;
+      series.push_back({"Fx_N", k, t, f0 * std::exp(-t / tau)});
+      series.push_back({"Ux_mps", k, t, ux});
+      series.push_back({"Uy_mps", k, t, lateral * ux});
+      series.push_back({"r_radps", k, t, lateral * ux});
+    }
+    w.add_series(run, std::move(series));
+    const double ux = impulse / mass, dt = 1e-3 * std::sqrt(e0 / e);
+    std::vector<db::MetricRow> m = {{"energy_J", e, std::nullopt},
+                                    {"mass_kg", mass, std::nullopt},
+                                    {"offset_y_m", off_axis ? 0.005 : 0.0, std::nullopt},
+                                    {"tilt_deg", 0.0, std::nullopt},
+                                    {"impulse_x_Ns", impulse, std::nullopt},
+                                    {"kb_NsJ", kb, std::nullopt},
+                                    {"reference_energy_J", e0, std::nullopt},
+                                    {"radius_ratio", 1.0, std::nullopt},
+                                    {"interaction_time_s", dt, std::nullopt},
+                                    {"interaction_time_90_s", 0.5 * dt, std::nullopt},
+                                    {"tstar_s", 1e-4, std::nullopt},
+                                    {"dU_x_mps", ux, std::nullopt},
+                                    {"dU_y_mps", lateral * ux, std::nullopt},
+                                    {"dOmega_z_radps", lateral * ux, std::nullopt},
+                                    {"mode", std::nullopt, std::string("axisymmetric")},
+                                    {"resolution", std::nullopt, std::string("coarse")},
+                                    {"source", std::nullopt, std::string("ray")}};
+    w.finish_run(run, "complete", "", 0.5, std::move(m));
+  }
 }
 
 }  // namespace beamride::testing

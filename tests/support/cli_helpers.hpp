@@ -46,6 +46,14 @@ std::string many_masses_study(int n, const std::string& name = "many");
 // A flight study named "flights" of `seeds` GA flights (seeds 1..seeds) of a few hundred
 // milliseconds each on the linear map: long enough to kill a process in the middle of one.
 std::string ga_flights_study(int seeds);
+// A results database at `db` holding one single_pulse study named "sweep" written through db::Writer:
+// two pulses of the 32.5-g vehicle at E = 100 and 200 J, coarse, untilted, on the beam axis
+// (offset_y_m = 0, dU_y = dOmega_z = 0) or, with off_axis, 5 mm off it (dU_y and dOmega_z a
+// hundredth of dU_x). Impulse k_b E with k_b = 1.0e-4 N s/J exactly and Dt_b = 1 ms (420 J / E)^(1/2)
+// (Eq. 31 with Dt_b0 = 1 ms, r/r0 = 1); the histories F_x = F0 exp(-t / 50 us) at 60 samples
+// logarithmically spaced from 1 us, dU_x its running integral over the mass.
+void write_pulse_sweep(const std::filesystem::path& db, bool off_axis = false);
+
 // No duplicate run keys, no orphan rows, integrity and foreign keys intact.
 void expect_consistent(const std::filesystem::path& db);
 

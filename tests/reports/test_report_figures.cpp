@@ -1,0 +1,203 @@
+// Figures that say something: what the curves of a figure differ in names them and what they share
+// goes to the caption (split_parameters), a figure whose data are all zero is left out with a line
+// saying why, force histories on a log time axis, fits with their residuals and the paper's values
+// beside beamride's, and the figures as files (names, data as CSV). The pulse sweep is a fixture
+// written through db::Writer (tests/support/cli_helpers.hpp): exact k_b and Dt_b0 by construction.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "db/query.hpp"
+#include "db/writer.hpp"
+#include "reports/paper.hpp"
+#include "reports/report.hpp"
+#include "studies/contract/kind.hpp"
+#include "tests/support/cli_helpers.hpp"
+
+using namespace beamride;
+using nlohmann::json;
+using reports::Report;
+
+namespace {
+
+Report sweep_report(bool off_axis) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("beamride-figures-" + std::to_string(::getpid()) + (off_axis ? "-off" : "-on"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  beamride::testing::write_pulse_sweep(dir / "r.db", off_axis);
+  const db::ReadOnlyDatabase db((dir / "r.db").string());
+  Report r = reports::build_report(db, {"sweep"}, [](const std::string& kind) {
+    const studies::StudyKind* k = studies::find_kind(kind);
+    return k ? &k->quantities() : nullptr;
+  });
+  std::filesystem::remove_all(dir);
+  return r;
+}
+
+const reports::Section& pulse_section(const Report& r) {
+  for (const auto& s : r.sections)
+    if (s.title.starts_with("sweep: coupled single pulses")) return s;
+  throw std::runtime_error("no pulse section");
+}
+
+const reports::Figure* figure(const reports::Section& s, const std::string& prefix) {
+  for (const auto& f : s.figures)
+    if (f.title.starts_with(prefix)) return &f;
+  return nullptr;
+}
+
+bool says(const reports::Section& s, const std::string& text) {
+  for (const auto& p : s.paragraphs)
+    if (p.find(text) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(SplitParameters, TheVaryingNameTheCurvesTheSharedGoToTheCaption) {
+  const auto s = reports::split_parameters({{{"m", "32.5 g"}, {"E", "E = 100 J"}, {"y", "y = 0 mm"}},
+                                            {{"m", "32.5 g"}, {"E", "E = 200 J"}, {"y", "y = 0 mm"}}});
+  EXPECT_EQ(s.labels, (std::vector<std::string>{"E = 100 J", "E = 200 J"}));
+  EXPECT_EQ(s.varying, std::vector<std::string>{"E"});
+  EXPECT_EQ(s.shared, "32.5 g, y = 0 mm");
+  EXPECT_EQ(s.legend_title(), "E");
+  EXPECT_EQ(s.shared_sentence("runs"), "All runs: 32.5 g, y = 0 mm.");
+  // A parameter one item lacks differs; empty texts (no variant) name nothing.
+  const auto t = reports::split_parameters(
+      {{{"variant", ""}, {"M", "M 2"}}, {{"variant", ""}, {"M", "M 2"}, {"x", "x = 1"}}});
+  EXPECT_EQ(t.varying, std::vector<std::string>{"x"});
+  EXPECT_EQ(t.labels, (std::vector<std::string>{"", "x = 1"}));
+  EXPECT_EQ(t.shared, "M 2");
+  // Nothing varies: no label, the fallback legend title.
+  const auto one = reports::split_parameters({{{"E", "E = 1 J"}}});
+  EXPECT_EQ(one.labels, std::vector<std::string>{""});
+  EXPECT_EQ(one.legend_title("run"), "run");
+}
+
+TEST(SplitParameters, SlugsAreStableFileNames) {
+  EXPECT_EQ(reports::slug("Fig. 2b: thrust history"), "fig-2b-thrust-history");
+  EXPECT_EQ(reports::slug("  dU_x (m/s) -- ΔΩ "), "du-x-m-s");
+  EXPECT_EQ(reports::slug("!!!"), "figure");
+  EXPECT_LE(reports::slug(std::string(200, 'a')).size(), 80u);
+  EXPECT_FALSE(reports::nonzero({0.0, -0.0, 1e-13}, 1.0));  // rounding against 1e-9 of the scale
+  EXPECT_TRUE(reports::nonzero({0.0, 2e-9}, 1.0));
+}
+
+// The on-axis sweep: no lateral figure and the line that says why; the legends name only the energy.
+TEST(PulseReport, AnOnAxisSweepHasNoLateralFigureAndItsLegendsNameOnlyTheEnergy) {
+  const Report r = sweep_report(false);
+  const auto& s = pulse_section(r);
+  EXPECT_EQ(figure(s, "Fig. 1b"), nullptr);
+  EXPECT_EQ(figure(s, "Fig. 1c"), nullptr);
+  EXPECT_TRUE(says(s, "Not drawn: Fig. 1b, the lateral velocity increment"))
+      << "the reason for leaving it out";
+  EXPECT_TRUE(says(s, "Not drawn: Fig. 1c, the pitch-rate increment"));
+  const reports::Figure* f1a = figure(s, "Fig. 1a");
+  ASSERT_NE(f1a, nullptr);
+  std::set<std::string> names;
+  for (const auto& v : f1a->vega_lite.at("data").at("values")) names.insert(v.at("run").get<std::string>());
+  EXPECT_EQ(names, (std::set<std::string>{"E = 100 J", "E = 200 J"}));
+  EXPECT_EQ(f1a->vega_lite.at("encoding").at("color").at("title"), "E");
+  EXPECT_EQ(f1a->vega_lite.at("encoding").at("color").at("legend").at("labelLimit"), 0);  // never cut
+  EXPECT_NE(f1a->caption.find("All runs: 32.5 g, y = 0 mm, tilt = 0 deg, coarse resolution."), std::string::npos)
+      << f1a->caption;
+}
+
+TEST(PulseReport, AnOffAxisSweepDrawsTheLateralFigures) {
+  const Report r = sweep_report(true);
+  const auto& s = pulse_section(r);
+  EXPECT_NE(figure(s, "Fig. 1b"), nullptr);
+  EXPECT_NE(figure(s, "Fig. 1c"), nullptr);
+  EXPECT_FALSE(says(s, "Not drawn: Fig. 1b"));
+  // y is shared (5 mm in both runs), so still only E names the curves
+  EXPECT_NE(figure(s, "Fig. 1b")->caption.find("y = 5 mm"), std::string::npos);
+}
+
+// The thrust history on log time keeps the blast's first microsecond; the fits show their residuals
+// and the paper's values stand beside beamride's with the difference.
+TEST(PulseReport, ThrustOnLogTimeFitsWithResidualsAndThePaperBeside) {
+  const Report r = sweep_report(false);
+  const auto& s = pulse_section(r);
+  const reports::Figure* f2b = figure(s, "Fig. 2b");
+  ASSERT_NE(f2b, nullptr);
+  const json& thrust = f2b->vega_lite.at("vconcat").at(0);
+  EXPECT_EQ(thrust.at("encoding").at("x").at("scale").at("type"), "log");
+  double first = INFINITY;
+  for (const auto& v : thrust.at("data").at("values")) first = std::min(first, v.at("t_us").get<double>());
+  EXPECT_DOUBLE_EQ(first, 1.0);  // the fixture's first sample, 1 us: the peak is on the axis
+  // the running impulse reaches 1 of the final by construction at the last sample
+  const json& running = f2b->vega_lite.at("vconcat").at(1).at("data").at("values");
+  EXPECT_DOUBLE_EQ(running.back().at("value").get<double>(), 1.0);
+  const reports::Figure* f2a = figure(s, "Fig. 2a");
+  ASSERT_NE(f2a, nullptr);
+  // residuals of I = k_b E: zero, as the fixture's impulse is exactly k_b E (1e-12: rounding of the fit)
+  for (const auto& v : f2a->vega_lite.at("vconcat").at(1).at("layer").at(0).at("data").at("values"))
+    EXPECT_NEAR(v.at("impulse_residual_pct").get<double>(), 0.0, 1e-10);
+  const reports::Table* paper = nullptr;
+  for (const auto& t : s.tables)
+    if (t.title == "Beside the paper") paper = &t;
+  ASSERT_NE(paper, nullptr);
+  ASSERT_EQ(paper->rows.size(), 2u);
+  // k_b: 1.0e-4 fitted against the paper's 1.1e-4 (Fig. 2a): relative difference -1/11
+  EXPECT_EQ(db::to_text(paper->rows[0][0]), "k_b");
+  EXPECT_DOUBLE_EQ(db::to_double(paper->rows[0][1]), 1.1e-4);
+  EXPECT_NEAR(db::to_double(paper->rows[0][2]), 1.0e-4, 1e-16);
+  EXPECT_NEAR(db::to_double(paper->rows[0][3]), -1.0 / 11.0, 1e-12);
+  // Dt_b0: the fixture's 1 ms is Eq. 31 exactly, the paper's about 1000 us: no difference
+  EXPECT_NEAR(db::to_double(paper->rows[1][2]), 1000.0, 1e-9);
+  EXPECT_NEAR(db::to_double(paper->rows[1][3]), 0.0, 1e-12);
+}
+
+// One run per variant has no spread: its values, and the caption says why.
+TEST(PulseReport, RunSummaryOfOneRunPerVariantHasNoSpreadTable) {
+  const auto dir = std::filesystem::temp_directory_path() / ("beamride-one-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    db::Writer w((dir / "r.db").string());
+    const auto sid = w.open_study({"one", "toy_kind", "", "one.json", "abc", "{}"}, false);
+    const auto run = w.begin_run(sid, {"k1", 1, "a", 1, "{}", {}, "abc", "w"});
+    w.finish_run(run, "complete", "", 0.5, {{"x", 3.0, std::nullopt}});
+  }
+  const db::ReadOnlyDatabase db((dir / "r.db").string());
+  const Report r = reports::build_report(db, {"one"});
+  ASSERT_EQ(r.sections.size(), 1u);
+  const auto& t = r.sections[0].tables.at(1);
+  EXPECT_EQ(t.title, "Metrics of the complete runs (one run per variant)");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"variant", "metric", "value"}));
+  EXPECT_EQ(t.rows.at(0).at(2), db::Value(3.0));
+  EXPECT_NE(t.caption.find("n = 1"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// Figures as files: one name per figure, made of the section's and the figure's titles, unique, the
+// title set in the spec, and every inline data row in the CSV.
+TEST(FigureFiles, NamesTitlesAndData) {
+  const Report r = sweep_report(false);
+  const auto files = reports::figure_files(r);
+  std::size_t figures = 0;
+  for (const auto& s : r.sections) figures += s.figures.size();
+  ASSERT_EQ(files.size(), figures);
+  std::set<std::string> names;
+  for (const auto& f : files) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    EXPECT_EQ(f.spec.at("title").at("text"), f.title);
+    EXPECT_EQ(f.name, reports::slug(f.section) + "--" + reports::slug(f.title));
+  }
+  const auto it =
+      std::find_if(files.begin(), files.end(), [](const auto& f) { return f.title.starts_with("Fig. 1a"); });
+  ASSERT_NE(it, files.end());
+  // header + one line per value (one data set: no "dataset" column)
+  const std::size_t rows = it->spec.at("data").at("values").size();
+  EXPECT_EQ(static_cast<std::size_t>(std::count(it->csv.begin(), it->csv.end(), '\n')), rows + 1);
+  EXPECT_TRUE(it->csv.starts_with("quantity,run,t_us,tstar,value\n")) << it->csv.substr(0, 80);
+  // Fig. 2a has its points and its fit: several data sets, numbered
+  const auto f2a =
+      std::find_if(files.begin(), files.end(), [](const auto& f) { return f.title.starts_with("Fig. 2a"); });
+  ASSERT_NE(f2a, files.end());
+  EXPECT_TRUE(f2a->csv.starts_with("dataset,")) << f2a->csv.substr(0, 80);
+  EXPECT_NE(reports::figure_index_csv(files).find(it->name + ".svg,"), std::string::npos);
+}
