@@ -103,7 +103,8 @@ TEST(PulseReport, AnOnAxisSweepHasNoLateralFigureAndItsLegendsNameOnlyTheEnergy)
   EXPECT_EQ(names, (std::set<std::string>{"E = 100 J", "E = 200 J"}));
   EXPECT_EQ(f1a->vega_lite.at("encoding").at("color").at("title"), "E");
   EXPECT_EQ(f1a->vega_lite.at("encoding").at("color").at("legend").at("labelLimit"), 0);  // never cut
-  EXPECT_NE(f1a->caption.find("All runs: 32.5 g, y = 0 mm, tilt = 0 deg, coarse resolution."), std::string::npos)
+  EXPECT_NE(f1a->caption.find("All runs: 32.5 g, y = 0 mm, tilt = 0 deg, coarse resolution."),
+            std::string::npos)
       << f1a->caption;
 }
 
