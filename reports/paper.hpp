@@ -24,6 +24,15 @@ inline constexpr Value kInteractionTime{"Dt_b0", 1000e-6, "s", "Fig. 2b, Eq. 32 
 inline constexpr Value kReferenceEnergy{"E_0", 420, "J", "Section III.B"};
 inline constexpr Value kDragCoefficient{"C_D", 0.731, "", "Eq. 34 (source not given)"};
 inline constexpr Value kLimitVelocity{"u_lim", 104, "m/s", "Eq. 34"};
+inline constexpr Value kDensity{"rho", 1.0, "kg/m3", "Section III.B (about 1.0)"};
+// Printed "S_0 = 0.0612 pi m^2": pi r0^2 with r0 = 0.0612 m is what gives the paper's 104 m/s.
+inline constexpr Value kReferenceArea{"S_0", 3.141592653589793 * 0.0612 * 0.0612, "m2", "Section III.B"};
+
+// Eq. 34: the limit velocity from k_b, Dt_b0, E0 with the paper's rho, S_0 and C_D.
+inline double limit_velocity(double kb, double dtb0_s, double e0_J) {
+  return std::sqrt(kb * e0_J /
+                   (dtb0_s * 0.5 * kDensity.value * kReferenceArea.value * kDragCoefficient.value));
+}
 
 // The reference-area exponent beta (S = k^beta S0) that keeps the drag term of Eq. 36 equal,
 // Phi_d/Phi_d0 = k^(beta-1) = 1; geometric scaling (the paper's Fig. 3 flights) is beta = 2/3.

@@ -364,9 +364,15 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
     sec.tables.push_back(paper::beside_the_paper(
         {{"k_b", paper::kImpulseCoefficient.value, kb, paper::kImpulseCoefficient.unit,
           paper::kImpulseCoefficient.where},
-         {"Dt_b0", 1e6 * paper::kInteractionTime.value, 1e6 * dtb0, "us", paper::kInteractionTime.where}},
+         {"Dt_b0", 1e6 * paper::kInteractionTime.value, 1e6 * dtb0, "us", paper::kInteractionTime.where},
+         {"u_lim (Eq. 34)", paper::kLimitVelocity.value, paper::limit_velocity(kb, dtb0, e0),
+          paper::kLimitVelocity.unit, paper::kLimitVelocity.where}},
         "beamride: the fits above (k_b through the origin, Dt_b0 by Eq. 31) over this study's runs at its "
-        "resolution; the paper reads its values off its Fig. 2 (\"about 1000 us\")."));
+        "resolution, and Eq. 34's limit velocity from them with the paper's rho = 1.0 kg/m3, S_0 = pi "
+        "(0.0612 m)^2 "
+        "and C_D = 0.731 (its own k_b and Dt_b0 give 103.6 m/s, printed 104); the paper reads its values off "
+        "its "
+        "Fig. 2 (\"about 1000 us\")."));
 }
 
 // The pressure on the symmetry plane at the run's pictures (plane_p_Pa_K over the tiles plane_x_m,
@@ -493,6 +499,17 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
           "Fig. 2, impulse and interaction time against energy",
           masses.size() > 1 ? "it needs one vehicle mass; the runs have " + std::to_string(masses.size())
                             : "it needs two energies or more; the runs have one"));
+    // The pulse energies of the scaled vehicles beside Eqs. 23-24 (paper-fig1's 1-kg and 10-kg runs).
+    std::vector<paper::Comparison> scaled;
+    for (const Run& r : runs)
+      for (const auto& v : paper::kScaledVehicles)
+        if (std::abs(r.get("mass_kg") - v.mass_kg) < 1e-9 * v.mass_kg)
+          scaled.push_back({"E of " + r.label(), v.energy_J, r.get("energy_J"), "J", v.where});
+    if (!scaled.empty())
+      sec.tables.push_back(paper::beside_the_paper(
+          scaled,
+          "The pulse energy E = E0 m/m0 (Eq. 22) of the scaled vehicles; the paper rounds it to two "
+          "figures."));
     const Table maps = map_table(runs);
     if (!maps.rows.empty()) sec.tables.push_back(maps);
     report.sections.push_back(std::move(sec));

@@ -23,12 +23,12 @@ using reports::Report;
 
 namespace {
 
-Report sweep_report(bool off_axis) {
+Report sweep_report(bool off_axis, double mass_kg = 0.0325) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("beamride-figures-" + std::to_string(::getpid()) + (off_axis ? "-off" : "-on"));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  beamride::testing::write_pulse_sweep(dir / "r.db", off_axis);
+  beamride::testing::write_pulse_sweep(dir / "r.db", off_axis, mass_kg);
   const db::ReadOnlyDatabase db((dir / "r.db").string());
   Report r = reports::build_report(db, {"sweep"}, [](const std::string& kind) {
     const studies::StudyKind* k = studies::find_kind(kind);
@@ -142,7 +142,7 @@ TEST(PulseReport, ThrustOnLogTimeFitsWithResidualsAndThePaperBeside) {
   for (const auto& t : s.tables)
     if (t.title == "Beside the paper") paper = &t;
   ASSERT_NE(paper, nullptr);
-  ASSERT_EQ(paper->rows.size(), 2u);
+  ASSERT_EQ(paper->rows.size(), 3u);
   // k_b: 1.0e-4 fitted against the paper's 1.1e-4 (Fig. 2a): relative difference -1/11
   EXPECT_EQ(db::to_text(paper->rows[0][0]), "k_b");
   EXPECT_DOUBLE_EQ(db::to_double(paper->rows[0][1]), 1.1e-4);
@@ -151,6 +151,33 @@ TEST(PulseReport, ThrustOnLogTimeFitsWithResidualsAndThePaperBeside) {
   // Dt_b0: the fixture's 1 ms is Eq. 31 exactly, the paper's about 1000 us: no difference
   EXPECT_NEAR(db::to_double(paper->rows[1][2]), 1000.0, 1e-9);
   EXPECT_NEAR(db::to_double(paper->rows[1][3]), 0.0, 1e-12);
+  // u_lim by Eq. 34 from the fitted values: sqrt(k_b E0 / (Dt_b0 rho S0 C_D / 2)) with 1.0e-4, 1 ms, 420 J,
+  // 1.0 kg/m3, pi 0.0612^2 m2, 0.731 is 98.82 m/s; the paper's own 1.1e-4 gives 103.6 m/s, its 104 to
+  // 0.4 % (it rounds): the same formula as the paper's within its rounding
+  EXPECT_EQ(db::to_text(paper->rows[2][0]), "u_lim (Eq. 34)");
+  EXPECT_NEAR(db::to_double(paper->rows[2][2]),
+              std::sqrt(1.0e-4 * 420 / (1e-3 * 0.5 * M_PI * 0.0612 * 0.0612 * 0.731)), 1e-9);
+  EXPECT_NEAR(reports::paper::limit_velocity(1.1e-4, 1e-3, 420) / 104, 1.0, 0.005);
+}
+
+// A 1-kg vehicle's pulse energy beside Eq. 24's 1.3e4 J (paper-fig1's scaled vehicles); none for the
+// 32.5-g reference.
+TEST(PulseReport, ScaledVehicleEnergiesBesideEqs23To24) {
+  auto energy_rows = [](const Report& r) {
+    std::vector<std::vector<db::Value>> rows;
+    for (const auto& t : pulse_section(r).tables)
+      if (t.title == "Beside the paper")
+        for (const auto& row : t.rows)
+          if (db::to_text(row[0]).starts_with("E of ")) rows.push_back(row);
+    return rows;
+  };
+  EXPECT_TRUE(energy_rows(sweep_report(false)).empty());
+  const auto rows = energy_rows(sweep_report(false, 1.0));
+  ASSERT_EQ(rows.size(), 2u);  // the fixture's 100 and 200 J at 1 kg
+  EXPECT_DOUBLE_EQ(db::to_double(rows[0][1]), 1.3e4);
+  EXPECT_DOUBLE_EQ(db::to_double(rows[0][2]), 100.0);
+  EXPECT_NEAR(db::to_double(rows[0][3]), 100.0 / 1.3e4 - 1, 1e-15);
+  EXPECT_EQ(db::to_text(rows[0][5]), "Eqs. 24, 37");
 }
 
 // One run per variant has no spread: its values, and the caption says why.

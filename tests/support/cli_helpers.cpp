@@ -223,12 +223,12 @@ void expect_consistent(const std::filesystem::path& db) {
       0);
 }
 
-void write_pulse_sweep(const std::filesystem::path& path, bool off_axis) {
+void write_pulse_sweep(const std::filesystem::path& path, bool off_axis, double mass_kg) {
   db::Writer w(path.string());
   const std::string def =
       R"({"name":"sweep","kind":"single_pulse","vehicle":"type200","resolution":"coarse"})";
   const auto sid = w.open_study({"sweep", "single_pulse", "", "sweep.json", "abc", def}, false);
-  const double mass = 0.0325, kb = 1.0e-4, tau = 50e-6, e0 = 420;
+  const double mass = mass_kg, kb = 1.0e-4, tau = 50e-6, e0 = 420;
   int index = 0;
   for (const double e : {100.0, 200.0}) {
     ++index;

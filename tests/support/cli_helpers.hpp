@@ -52,7 +52,8 @@ std::string ga_flights_study(int seeds);
 // hundredth of dU_x). Impulse k_b E with k_b = 1.0e-4 N s/J exactly and Dt_b = 1 ms (420 J / E)^(1/2)
 // (Eq. 31 with Dt_b0 = 1 ms, r/r0 = 1); the histories F_x = F0 exp(-t / 50 us) at 60 samples
 // logarithmically spaced from 1 us, dU_x its running integral over the mass.
-void write_pulse_sweep(const std::filesystem::path& db, bool off_axis = false);
+// mass_kg replaces the vehicle's mass (nothing else changes with it).
+void write_pulse_sweep(const std::filesystem::path& db, bool off_axis = false, double mass_kg = 0.0325);
 
 // No duplicate run keys, no orphan rows, integrity and foreign keys intact.
 void expect_consistent(const std::filesystem::path& db);
