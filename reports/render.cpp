@@ -239,7 +239,8 @@ std::string render_markdown(const Report& r) {
     for (const auto& p : s.paragraphs) m += md_escape(p) + "\n\n";
     for (const auto& f : s.figures)
       m += "*Figure: " + md_escape(f.title) + "* (" +
-           (f.source.empty() ? "" : "from " + md_escape(f.source) + "; ") + "plotted in the HTML report)\n\n";
+           (f.source.empty() ? "" : "from " + md_escape(f.source) + "; ") + "plotted in the HTML report)" +
+           (f.caption.empty() ? "" : " " + md_escape(f.caption)) + "\n\n";
     for (const auto& t : s.tables) {
       m += "**" + md_escape(t.title) + "**\n\n|";
       for (const auto& c : t.columns) m += " " + md_escape(c) + " |";

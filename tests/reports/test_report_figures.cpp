@@ -228,4 +228,7 @@ TEST(FigureFiles, NamesTitlesAndData) {
   ASSERT_NE(f2a, files.end());
   EXPECT_TRUE(f2a->csv.starts_with("dataset,")) << f2a->csv.substr(0, 80);
   EXPECT_NE(reports::figure_index_csv(files).find(it->name + ".svg,"), std::string::npos);
+  // the Markdown report gives each figure's caption too (what the runs share), as the HTML does
+  EXPECT_NE(reports::render_markdown(r).find("plotted in the HTML report) All runs: 32.5 g"),
+            std::string::npos);
 }
