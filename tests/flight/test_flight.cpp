@@ -387,12 +387,15 @@ TEST(Flight, SpinDecaysBetweenPulsesOnlyWhenAsked) {
                 {[&](const bf::PulseRecord& r) { p.push_back(r.state.rates_b_radps.x()); }, {}});
     ASSERT_GT(p.size(), 50u);
     for (std::size_t k = 1; k < p.size(); ++k) {
-      if (on)
+      if (on) {
         EXPECT_LT(p[k], p[k - 1]);
-      else
+      } else {
         EXPECT_EQ(p[k], spin_radps);
+      }
     }
     // 1.72e-3 N m / 4.65e-5 kg m² = 37 rad/s² at the start: about 70 rad/s lost over 2 s.
-    if (on) EXPECT_NEAR(sum.final_state.rates_b_radps.x(), spin_radps - 70.0, 10.0);
+    if (on) {
+      EXPECT_NEAR(sum.final_state.rates_b_radps.x(), spin_radps - 70.0, 10.0);
+    }
   }
 }
