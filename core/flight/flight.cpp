@@ -74,10 +74,10 @@ FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map) {
     f.integration.method = dynamics::Method::split;
     f.integration.max_step_s = 1.0e-2;
   }
-  const bool same_size =
-      std::abs(map.reference_radius_m - v.reference_radius_m) <= 1e-12 * v.reference_radius_m &&
-      std::abs(map.mass_kg - v.mass_kg) <= 1e-12 * v.mass_kg;
-  f.map = same_size ? map : impulse::scale_map(map, v.mass_kg, v.pulse.energy_J, v.reference_radius_m);
+  // The map's own vehicle flies it as it is; another is similar to it or extrapolated
+  // (impulse::scale_map). The decay refers the density to the air the map was computed in.
+  f.map = impulse::scale_map(map, {v.mass_kg, v.pulse.energy_J, v.reference_radius_m, v.inertia_kgm2});
+  f.decay.density0_kgm3 = map.ambient_density_kgm3;
   return f;
 }
 

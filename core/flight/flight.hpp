@@ -76,9 +76,9 @@ struct FlightSetup {
 // A setup for vehicle v (already scaled, vehicle::scaled_vehicle): mass, inertia, drag on S with the
 // moment length 2r, pulse frequency, the decay's beam waist (the vehicle's beam radius), wavelength
 // and catch radius (r), the integrator (split at 10 ms for an axisymmetric body, else RK4 at
-// 0.2 ms; with aerodynamic moment tables choose a step that resolves the nutation), and the map scaled to v's
-// radius, mass and energy when it was made for another size (impulse::scale_map). Aerodynamic tables, stops
-// and objective are left at defaults.
+// 0.2 ms; with aerodynamic moment tables choose a step that resolves the nutation), the map scaled to v
+// when it was made for another vehicle (impulse::scale_map: exact by similarity or extrapolated), and the
+// decay's ρ0 the map's ambient density. Aerodynamic tables, stops and objective are left at defaults.
 FlightSetup make_setup(const vehicle::Vehicle& v, const impulse::DataMap& map);
 
 // The incidence of the beam at aim on the vehicle in state s; captured = false when the beam

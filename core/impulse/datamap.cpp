@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -121,6 +122,13 @@ void DataMap::validate() const {
     throw std::invalid_argument("impulse map: energy_J must be > 0");
   if (!(reference_radius_m > 0) || !std::isfinite(reference_radius_m))
     throw std::invalid_argument("impulse map: reference_radius_m must be > 0");
+  for (double i : inertia_kgm2)
+    if (!(i > 0) || !std::isfinite(i))
+      throw std::invalid_argument("impulse map: inertia_kgm2 must be three moments > 0");
+  if (!(ambient_density_kgm3 > 0) || !std::isfinite(ambient_density_kgm3))
+    throw std::invalid_argument("impulse map: ambient_density_kgm3 must be > 0");
+  if (!(ambient_pressure_Pa > 0) || !std::isfinite(ambient_pressure_Pa))
+    throw std::invalid_argument("impulse map: ambient_pressure_Pa must be > 0");
 }
 
 bool inside(const DataMap& map, double y_m, double z_m, double tilt_rad) {
@@ -163,18 +171,80 @@ std::optional<Increment> interpolate(const DataMap& map, double y_m, double z_m,
   return out;
 }
 
-DataMap scale_map(const DataMap& map, double mass_kg, double energy_J, double reference_radius_m) {
-  if (!(reference_radius_m > 0) || !(mass_kg > 0) || !(energy_J > 0))
-    throw std::invalid_argument("impulse map scaling: mass, energy and radius must be > 0");
+const char* to_string(MapSimilarity s) {
+  return s == MapSimilarity::extrapolated ? "extrapolated" : "exact";
+}
+
+namespace {
+bool close(double a, double b, double tolerance) {
+  return std::abs(a - b) <= tolerance * std::abs(b);
+}
+}  // namespace
+
+MapSimilarity map_similarity(const DataMap& map, const MapVehicle& v) {
+  bool same = close(v.mass_kg, map.mass_kg, 1e-12) && close(v.energy_J, map.energy_J, 1e-12) &&
+              close(v.reference_radius_m, map.reference_radius_m, 1e-12);
+  for (int i = 0; i < 3; ++i) same = same && close(v.inertia_kgm2[i], map.inertia_kgm2[i], 1e-12);
+  if (same) return MapSimilarity::same;
+  // The pow() of the scaling laws leaves ratios a few ulps apart: 1e-9 is far above that and far
+  // below any exponent a study would call different.
+  const double k = v.mass_kg / map.mass_kg, e = v.energy_J / map.energy_J;
+  const double a = v.reference_radius_m / map.reference_radius_m;
+  bool exact = close(e, k, 1e-9) && close(a * a * a, k, 1e-9);
+  for (int i = 0; i < 3; ++i) exact = exact && close(v.inertia_kgm2[i] / map.inertia_kgm2[i], e * a, 1e-9);
+  return exact ? MapSimilarity::exact : MapSimilarity::extrapolated;
+}
+
+DataMap scale_map(const DataMap& map, const MapVehicle& v) {
+  bool positive = v.reference_radius_m > 0 && v.mass_kg > 0 && v.energy_J > 0;
+  for (double i : v.inertia_kgm2) positive = positive && i > 0;
+  if (!positive)
+    throw std::invalid_argument("impulse map scaling: mass, energy, radius and moments must be > 0");
+  const MapSimilarity similarity = map_similarity(map, v);
+  if (similarity == MapSimilarity::same) return map;
   DataMap out = map;
-  const double ratio = reference_radius_m / map.reference_radius_m;
+  const double ratio = v.reference_radius_m / map.reference_radius_m;
   for (double& y : out.axes.y_m) y *= ratio;
   for (double& z : out.axes.z_m) z *= ratio;
-  out.mass_kg = mass_kg;
-  out.energy_J = energy_J;
-  out.reference_radius_m = reference_radius_m;
+  if (similarity == MapSimilarity::extrapolated) {
+    // impulse ∝ E (Eq. 30), angular impulse ∝ E r; ΔU = impulse / m, ΔΩ = angular impulse / I.
+    const double e = v.energy_J / map.energy_J;
+    const double du = e * map.mass_kg / v.mass_kg;
+    std::array<double, 3> dw{};
+    for (int i = 0; i < 3; ++i) dw[i] = e * ratio * map.inertia_kgm2[i] / v.inertia_kgm2[i];
+    for (Increment& inc : out.values)
+      for (int i = 0; i < 3; ++i) {
+        inc.dU_mps[i] *= du;
+        inc.dOmega_radps[i] *= dw[i];
+      }
+  }
+  out.mass_kg = v.mass_kg;
+  out.energy_J = v.energy_J;
+  out.reference_radius_m = v.reference_radius_m;
+  out.inertia_kgm2 = v.inertia_kgm2;
   out.provenance["scaled_from_mass_kg"] = std::to_string(map.mass_kg);
+  out.provenance["map_similarity"] = to_string(similarity);
   return out;
+}
+
+std::string MapEdge::describe() const {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s %s %.6g", axis.c_str(), upper ? ">" : "<", bound);
+  return buf;
+}
+
+std::optional<MapEdge> crossed_edge(const DataMap& map, double y_m, double z_m, double tilt_rad) {
+  const std::pair<const char*, std::pair<const std::vector<double>*, double>> axes[] = {
+      {"y_m", {&map.axes.y_m, y_m}},
+      {"z_m", {&map.axes.z_m, z_m}},
+      {"tilt_rad", {&map.axes.tilt_rad, tilt_rad}}};
+  for (const auto& [name, axis_value] : axes) {
+    const auto& [axis, x] = axis_value;
+    if (within(*axis, x)) continue;
+    const bool upper = !(x < axis->front());
+    return MapEdge{name, upper, upper ? axis->back() : axis->front(), x};
+  }
+  return std::nullopt;
 }
 
 }  // namespace beamride::impulse

@@ -74,11 +74,15 @@ struct DataMap {
   // One increment per node, index(iy, iz, it) = (iy * nz + iz) * nt + it (tilt fastest).
   std::vector<Increment> values;
 
-  double mass_kg = 0;             // vehicle mass the map was made for
-  double energy_J = 0;            // pulse energy the map was made for
-  double reference_radius_m = 0;  // r0 of that vehicle: offsets scale with r/r0
-  std::string vehicle;            // vehicle name ("type200")
-  std::string builder;            // table | ray-impulse | cfd
+  // The vehicle and the air the map was computed for (docs/datamap.md#scaling-to-another-vehicle).
+  double mass_kg = 0;                    // vehicle mass the map was made for
+  double energy_J = 0;                   // pulse energy the map was made for
+  double reference_radius_m = 0;         // r0 of that vehicle: offsets scale with r/r0
+  std::array<double, 3> inertia_kgm2{};  // its principal moments Ixx, Iyy, Izz (ΔΩ = angular impulse / I)
+  double ambient_density_kgm3 = 0;       // the air of its pulses: ρ0 of the decay (Eqs. 10–11)
+  double ambient_pressure_Pa = 0;
+  std::string vehicle;  // vehicle name ("type200")
+  std::string builder;  // table | ray-impulse | cfd
   Outside outside = Outside::beam_lost;
   Interpolation interpolation = Interpolation::trilinear;
   // What the builder's resolution was (e.g. {"rays": 3000} or {"cells": 2.1e6}); free-form.
@@ -109,7 +113,8 @@ struct DataMap {
   // kMaxNodes.
   void allocate();
   // Checks axes (non-empty, finite, strictly increasing, tilt >= 0), the value count, finite values,
-  // mass, energy and radius > 0. Throws std::invalid_argument naming the first problem.
+  // mass, energy, radius, the three moments and the ambient density and pressure > 0. Throws
+  // std::invalid_argument naming the first problem.
   void validate() const;
 };
 
@@ -122,9 +127,41 @@ std::optional<Increment> interpolate(const DataMap& map, double y_m, double z_m,
 // True when (y, z, tilt) is inside the axes' box (single-node axes never exclude).
 bool inside(const DataMap& map, double y_m, double z_m, double tilt_rad);
 
-// The map for a dynamically equivalent vehicle of another size: offsets scale with r/r0, the
-// increments ΔU and ΔΩ are unchanged (Section III.A). mass_kg, energy_J and reference_radius_m are
-// set to the new vehicle's values.
-DataMap scale_map(const DataMap& map, double mass_kg, double energy_J, double reference_radius_m);
+// The vehicle a map is flown on: what the scaling to it needs.
+struct MapVehicle {
+  double mass_kg = 0, energy_J = 0, reference_radius_m = 0;
+  std::array<double, 3> inertia_kgm2{};
+};
+
+// How a map holds for another vehicle (docs/datamap.md#scaling-to-another-vehicle):
+//   same          the map's own vehicle (mass, energy, radius and moments equal to 1e-12)
+//   exact         dynamically similar to it: E/E0 = m/m0 = (r/r0)^3 and I_i/I0_i = (E/E0)(r/r0) for each
+//                 axis, to 1e-9 — the blast is the map's, stretched by r/r0 (E/(p0 r^3) unchanged), so
+//                 the offsets scale with r/r0 and ΔU, ΔΩ are the map's (Section III.A)
+//   extrapolated  any other: the offsets scale with r/r0 and the paper's laws carry the increments
+//                 outside the similarity: impulse ∝ E (Eq. 30), angular impulse ∝ E r, so
+//                 ΔU = ΔU0 (m0/m)(E/E0) and ΔΩ_i = ΔΩ0_i (I0_i/I_i)(E/E0)(r/r0), axis by axis in the map
+//                 frame (exact for Iyy = Izz, which the map frame assumes).
+enum class MapSimilarity { same, exact, extrapolated };
+// "exact" for same and exact (the map's own vehicle is similar to itself), else "extrapolated".
+const char* to_string(MapSimilarity s);
+MapSimilarity map_similarity(const DataMap& map, const MapVehicle& v);
+
+// The map for vehicle v: unchanged when it is the map's own, otherwise offsets scaled by r/r0 and,
+// when extrapolated, the increments by the factors above. mass_kg, energy_J, reference_radius_m and
+// inertia_kgm2 become v's; the ambient state stays the map's (the flight's decay refers to it).
+// Throws std::invalid_argument for a vehicle whose mass, energy, radius or moments are not > 0.
+DataMap scale_map(const DataMap& map, const MapVehicle& v);
+
+// Which bound of the map a point outside it crosses: the first of y, z, tilt that is out, its side
+// and the bound's value; nothing when the point is inside.
+struct MapEdge {
+  std::string axis;              // y_m | z_m | tilt_rad
+  bool upper = true;             // above the last node (else below the first)
+  double bound = 0;              // the node crossed
+  double value = 0;              // the point's coordinate
+  std::string describe() const;  // "y_m > 0.03" (the bound, %.6g)
+};
+std::optional<MapEdge> crossed_edge(const DataMap& map, double y_m, double z_m, double tilt_rad);
 
 }  // namespace beamride::impulse

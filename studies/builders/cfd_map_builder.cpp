@@ -165,6 +165,9 @@ impulse::DataMap build_cfd_map(const CfdMapRequest& req) {
 
   const PulseCase first = pulse_case_from_params(ms.node_params.front(), source);
   impulse::DataMap map = impulse::blank_map(first.setup.vehicle, ms.axes, "cfd", ms.outside);
+  // The air of the pulses (the nodes differ only in their placement).
+  map.ambient_density_kgm3 = first.setup.ambient_density_kgm3;
+  map.ambient_pressure_Pa = first.setup.ambient_pressure_Pa;
   impulse::fill_from_plan(map, ms.plan, computed);
   for (const impulse::NodeSource& s : ms.plan.sources)
     map.node_provenance.push_back({keys[s.computed], s.how, runs[keys[s.computed]].wall_s});

@@ -108,6 +108,8 @@ int show(const std::string& path, double tilt_deg, double z_m, const std::string
         "interpolation: {}\n",
         m.vehicle, m.builder, m.mass_kg, m.energy_J, m.reference_radius_m, impulse::to_string(m.outside),
         impulse::to_string(m.interpolation));
+    fmt::print("  inertia {} {} {} kg m^2  ambient {:.6g} kg/m^3, {:.6g} Pa\n", m.inertia_kgm2[0],
+               m.inertia_kgm2[1], m.inertia_kgm2[2], m.ambient_density_kgm3, m.ambient_pressure_Pa);
     fmt::print("  y_m      ({:2} nodes): {}\n", m.ny(), axis_line(m.axes.y_m, 1.0));
     fmt::print("  z_m      ({:2} nodes): {}\n", m.nz(), axis_line(m.axes.z_m, 1.0));
     fmt::print("  tilt_deg ({:2} nodes): {}\n", m.nt(), axis_line(m.axes.tilt_rad, deg));

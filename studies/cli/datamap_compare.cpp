@@ -84,10 +84,15 @@ int compare(const CompareOptions& o) {
   }
   const impulse::DataMap a = studies::load_impulse_map(o.a);
   impulse::DataMap b = studies::load_impulse_map(o.b);
-  const bool scaled = std::abs(b.mass_kg - a.mass_kg) > 1e-12 * a.mass_kg ||
-                      std::abs(b.energy_J - a.energy_J) > 1e-12 * a.energy_J ||
-                      std::abs(b.reference_radius_m - a.reference_radius_m) > 1e-12 * a.reference_radius_m;
-  if (scaled) b = impulse::scale_map(b, a.mass_kg, a.energy_J, a.reference_radius_m);
+  const impulse::MapVehicle a_vehicle{a.mass_kg, a.energy_J, a.reference_radius_m, a.inertia_kgm2};
+  const impulse::MapSimilarity similarity = impulse::map_similarity(b, a_vehicle);
+  const bool scaled = similarity != impulse::MapSimilarity::same;
+  if (scaled) b = impulse::scale_map(b, a_vehicle);
+  const std::string scaled_how =
+      similarity == impulse::MapSimilarity::exact
+          ? "scaled to A's vehicle, exact by similarity: offsets by r/r0"
+          : "scaled to A's vehicle, extrapolated: offsets by r/r0, impulse by E (Eq. 30), angular impulse by "
+            "E r";
   const impulse::SliceComparison s = impulse::compare_slice(a, b, o.z_m, o.tilt_deg * kDeg);
 
   db::QueryResult table;
@@ -112,6 +117,7 @@ int compare(const CompareOptions& o) {
                           {"z_m", o.z_m},
                           {"tilt_deg", o.tilt_deg},
                           {"B_scaled_to_A", scaled},
+                          {"map_similarity", impulse::to_string(similarity)},
                           {"common_points", s.common},
                           {"rows", nlohmann::json::array()}};
     for (int c = 0; c < 6; ++c) out["max_abs_difference"][kNames[c]] = s.max_abs_difference[c];
@@ -126,7 +132,7 @@ int compare(const CompareOptions& o) {
   } else {
     if (format == Format::table) {
       fmt::print("A: {}\nB: {}{}\nslice at {}; empty: outside the map (beam lost)\n", la, lb,
-                 scaled ? " (scaled to A's vehicle)" : "", where);
+                 scaled ? " (" + scaled_how + ")" : "", where);
     }
     fmt::print("{}", format_result(table, format));
     if (format == Format::table) {
@@ -140,11 +146,10 @@ int compare(const CompareOptions& o) {
     r.title = "Data-maps compared: " + la + " and " + lb;
     reports::Section sec;
     sec.title = "Slice at " + where;
-    sec.paragraphs.push_back(
-        "A = " + o.a + " (builder " + a.builder + "), B = " + o.b + " (builder " + b.builder + ")" +
-        (scaled ? ", scaled to A's mass, energy and reference radius (Eqs. 14, 22)." : ".") +
-        " Each map is evaluated by its own interpolant at the y nodes of both maps; "
-        "an empty cell is outside the map (beam lost).");
+    sec.paragraphs.push_back("A = " + o.a + " (builder " + a.builder + "), B = " + o.b + " (builder " +
+                             b.builder + ")" + (scaled ? ", " + scaled_how + "." : ".") +
+                             " Each map is evaluated by its own interpolant at the y nodes of both maps; "
+                             "an empty cell is outside the map (beam lost).");
     reports::Table t = reports::table_from_query(table, "Increments against y");
     db::QueryResult diff;
     diff.columns = {"component", "max_abs_difference"};

@@ -1,10 +1,13 @@
 #include "studies/files/impulse_map_file.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
+#include "core/dynamics/atmosphere.hpp"
 #include "optimizers/nearest_names.hpp"
 #include "studies/files/file_cache.hpp"
 #include "studies/files/input_error.hpp"
@@ -12,6 +15,7 @@
 #include "studies/files/output_file.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/files/validator.hpp"
+#include "studies/files/vehicle_file.hpp"
 
 namespace beamride::studies {
 
@@ -36,6 +40,29 @@ std::size_t check_node_count(std::size_t ny, std::size_t nz, std::size_t nt, con
   }
 }
 
+// A file written before maps recorded the moments of their vehicle: the moments of the vehicle file
+// its builder names (provenance vehicle_file, else the map's vehicle name) when that file's mass,
+// pulse energy and radius are the map's; otherwise there is no telling which body the angular
+// increments were computed for, and the file is refused at /inertia_kgm2.
+std::array<double, 3> builder_vehicle_inertia(const impulse::DataMap& m, const std::string& source) {
+  const auto named = m.provenance.find("vehicle_file");
+  const std::string vehicle = named != m.provenance.end() ? named->second : m.vehicle;
+  std::string why;
+  try {
+    const VehicleFile f = load_vehicle(vehicle);
+    const auto same = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); };
+    if (same(f.vehicle.mass_kg, m.mass_kg) && same(f.vehicle.pulse.energy_J, m.energy_J) &&
+        same(f.vehicle.reference_radius_m, m.reference_radius_m))
+      return f.vehicle.inertia_kgm2;
+    why = "the vehicle file '" + vehicle + "' the map names has another mass, energy or radius";
+  } catch (const InputError&) {
+    why = "the vehicle file '" + vehicle + "' the map names does not load";
+  }
+  throw InputError(
+      source, InputIssue{"/inertia_kgm2", "[Ixx, Iyy, Izz] of the vehicle the map was computed for (kg m^2)",
+                         "absent, and " + why});
+}
+
 }  // namespace
 
 json map_to_json(const impulse::DataMap& m) {
@@ -46,6 +73,9 @@ json map_to_json(const impulse::DataMap& m) {
   d["mass_kg"] = m.mass_kg;
   d["energy_J"] = m.energy_J;
   d["reference_radius_m"] = m.reference_radius_m;
+  d["inertia_kgm2"] = m.inertia_kgm2;
+  d["ambient_density_kgm3"] = m.ambient_density_kgm3;
+  d["ambient_pressure_Pa"] = m.ambient_pressure_Pa;
   d["frame"] =
       "tilt-aligned body frame: x along the vehicle axis towards the nose, tilt in the x-y plane "
       "with the beam's lateral direction along +y; offsets of the beam centre from the vehicle axis";
@@ -85,6 +115,27 @@ impulse::DataMap map_from_json(const json& d, const std::string& source) {
   m.mass_kg = d.at("mass_kg").get<double>();
   m.energy_J = d.at("energy_J").get<double>();
   m.reference_radius_m = d.at("reference_radius_m").get<double>();
+  if (d.contains("provenance"))
+    for (const auto& [k, v] : d.at("provenance").items()) m.provenance[k] = v.get<std::string>();
+  if (d.contains("inertia_kgm2"))
+    m.inertia_kgm2 = d.at("inertia_kgm2").get<std::array<double, 3>>();
+  else
+    m.inertia_kgm2 = builder_vehicle_inertia(m, source);
+  if (d.contains("ambient_density_kgm3") || d.contains("ambient_pressure_Pa")) {
+    for (const char* key : {"ambient_density_kgm3", "ambient_pressure_Pa"})
+      if (!d.contains(key))
+        throw InputError(source,
+                         InputIssue{std::string("/") + key,
+                                    "ambient_density_kgm3 and ambient_pressure_Pa together", "absent"});
+    m.ambient_density_kgm3 = d.at("ambient_density_kgm3").get<double>();
+    m.ambient_pressure_Pa = d.at("ambient_pressure_Pa").get<double>();
+  } else {
+    // A file written before the map recorded its air: every builder's pulses and models were then at
+    // sea level, which the flight's decay assumed for every map (docs/datamap.md#file-format).
+    const dynamics::AtmosphereState sea = dynamics::ussa1976(0.0);
+    m.ambient_density_kgm3 = sea.density_kgm3;
+    m.ambient_pressure_Pa = sea.pressure_Pa;
+  }
   m.outside = impulse::outside_from_string(d.value("outside", "beam_lost"));
   m.interpolation = impulse::interpolation_from_string(d.value("interpolation", "trilinear"));
   const json& a = d.at("axes");
@@ -108,8 +159,6 @@ impulse::DataMap map_from_json(const json& d, const std::string& source) {
     }
   if (d.contains("resolution"))
     for (const auto& [k, v] : d.at("resolution").items()) m.resolution[k] = v.get<double>();
-  if (d.contains("provenance"))
-    for (const auto& [k, v] : d.at("provenance").items()) m.provenance[k] = v.get<std::string>();
   if (d.contains("node_provenance")) {
     const json& nodes = d.at("node_provenance");
     if (nodes.size() != m.values.size())

@@ -28,6 +28,9 @@ bi::DataMap uniform_axial_map(double du) {
   m.mass_kg = 0.0325;
   m.energy_J = 420;
   m.reference_radius_m = 0.0612;
+  m.inertia_kgm2 = {4.65e-5, 6.03e-5, 6.03e-5};  // the default vehicle's: the map is its own
+  m.ambient_density_kgm3 = 1.225;
+  m.ambient_pressure_Pa = 101325;
   m.builder = "table";
   m.allocate();
   m.values[0].dU_mps = {du, 0, 0};
@@ -41,6 +44,9 @@ bi::DataMap axial_map_along_y(const std::array<double, 3>& du) {
   m.mass_kg = 0.0325;
   m.energy_J = 420;
   m.reference_radius_m = 0.0612;
+  m.inertia_kgm2 = {4.65e-5, 6.03e-5, 6.03e-5};  // the default vehicle's: the map is its own
+  m.ambient_density_kgm3 = 1.225;
+  m.ambient_pressure_Pa = 101325;
   m.allocate();
   for (std::size_t i = 0; i < 3; ++i) m.at(i, 0, 0).dU_mps = {du[i], 0, 0};
   return m;
@@ -256,6 +262,54 @@ TEST(Flight, ScaledVehicleUsesTheScaledMap) {
   bf::apply_pulse(big_setup, b, {});
   EXPECT_NEAR((a.velocity_b_mps - b.velocity_b_mps).norm(), 0.0, 1e-12);
   EXPECT_NEAR((a.rates_b_radps - b.rates_b_radps).norm(), 0.0, 1e-9);
+}
+
+// A vehicle dynamically similar to the map's flies the map stretched by r/r0 and nothing else: the
+// flight is, bit for bit, the one on the map whose offsets are multiplied by r/r0 by hand.
+TEST(Flight, ExactSimilarityIsTheStretchOfTheOffsets) {
+  const beamride::vehicle::Vehicle ref;
+  const bi::DataMap map = linear_map(ref);
+  const beamride::vehicle::Vehicle big = beamride::vehicle::scaled_vehicle(ref, 1.0, ref.scaling);
+  const bf::FlightSetup setup = bf::make_setup(big, map);
+  EXPECT_STREQ(bi::to_string(bi::map_similarity(
+                   map, {big.mass_kg, big.pulse.energy_J, big.reference_radius_m, big.inertia_kgm2})),
+               "exact");
+  bf::FlightSetup by_hand = setup;
+  by_hand.map = map;
+  const double k = big.reference_radius_m / ref.reference_radius_m;
+  for (double& y : by_hand.map.axes.y_m) y *= k;
+  for (double& z : by_hand.map.axes.z_m) z *= k;
+  bf::FixedController c1, c2;
+  bd::State s0 = bf::launch_state(setup, {0, 0.004 * k, 0}, spin_radps, 0.01);
+  setup.validate();
+  const bf::FlightSummary a = bf::fly(setup, s0, c1);
+  const bf::FlightSummary b = bf::fly(by_hand, s0, c2);
+  EXPECT_GT(a.pulses, 10);
+  EXPECT_EQ(a.pulses, b.pulses);
+  EXPECT_EQ(a.final_state.position_m, b.final_state.position_m);
+  EXPECT_EQ(a.final_state.rates_b_radps, b.final_state.rates_b_radps);
+}
+
+// Energy exponent 0 keeps the 32.5-g vehicle's 420 J on 1 kg: the impulse of Eq. 30 is 31 times
+// smaller than with exponent 1 (12,923 J), and so is ΔU = k_b E / m: 0.046 m/s a pulse, less than
+// the 0.377 m/s gravity takes in a 1/26-s interval, so the vehicle never leaves the ground, while with
+// exponent 1 it climbs at the 32.5-g vehicle's rate. Before the map knew its vehicle's energy both
+// flights were the same.
+TEST(Flight, EnergyExponentChangesTheClimb) {
+  const beamride::vehicle::Vehicle ref;
+  const bi::DataMap map = linear_map(ref);
+  auto climb = [&](double energy_exponent) {
+    beamride::vehicle::ScalingExponents e = ref.scaling;
+    e.energy = energy_exponent;
+    const beamride::vehicle::Vehicle v = beamride::vehicle::scaled_vehicle(ref, 1.0, e);
+    bf::FlightSetup setup = bf::make_setup(v, map);
+    setup.stop.duration_s = 2.0;
+    bf::TrackingController c;
+    return bf::fly(setup, bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps), c).max_altitude_m;
+  };
+  const double h0 = climb(0.0), h1 = climb(1.0);
+  EXPECT_GT(h1, 1.0);  // about (1.42 − 0.38) m/s × 26 pulses × 2 s / 2 … metres, at least 1
+  EXPECT_LT(h0, 0.05 * h1);
 }
 
 TEST(Flight, CandidatesThatLeaveTheVehicleOnTheGroundArePenalised) {

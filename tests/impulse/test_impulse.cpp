@@ -2,6 +2,8 @@
 // the `table` builder (core/impulse).
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -26,6 +28,9 @@ bi::DataMap random_map(unsigned seed) {
   m.mass_kg = 0.0325;
   m.energy_J = 420;
   m.reference_radius_m = 0.0612;
+  m.inertia_kgm2 = {4.65e-5, 6.03e-5, 6.03e-5};
+  m.ambient_density_kgm3 = 1.225;
+  m.ambient_pressure_Pa = 101325;
   m.allocate();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-2.0, 2.0);
@@ -112,10 +117,15 @@ TEST(DataMap, OutsidePolicy) {
 TEST(DataMap, MassScalingScalesOffsetsKeepsIncrements) {
   const bi::DataMap m = random_map(6);
   const double r = 0.0612 * std::cbrt(10.0 / 0.0325);
-  const bi::DataMap s = bi::scale_map(m, 10.0, 420 * 10.0 / 0.0325, r);
+  const double k = r / 0.0612;
+  const bi::MapVehicle big{10.0,
+                           420 * 10.0 / 0.0325,
+                           r,
+                           {4.65e-5 * k * k * k * k, 6.03e-5 * std::pow(k, 4), 6.03e-5 * std::pow(k, 4)}};
+  EXPECT_EQ(bi::map_similarity(m, big), bi::MapSimilarity::exact);
+  const bi::DataMap s = bi::scale_map(m, big);
   EXPECT_DOUBLE_EQ(s.mass_kg, 10.0);
   EXPECT_DOUBLE_EQ(s.reference_radius_m, r);
-  const double k = r / 0.0612;
   // The same point in units of r gives the same increment (dynamical equivalence).
   for (double y : {-0.013, 0.0, 0.021})
     for (double t : {0.0, 0.03, 0.07}) {
@@ -128,6 +138,81 @@ TEST(DataMap, MassScalingScalesOffsetsKeepsIncrements) {
       }
     }
   EXPECT_FALSE(bi::interpolate(s, 0.031 * k, 0.0, 0.0));
+  // Exact similarity is the stretch of the offsets and nothing else: the node values are the map's
+  // bit for bit, the axes its own times r/r0 (what scale_map did before it knew energy and inertia).
+  ASSERT_EQ(s.values.size(), m.values.size());
+  for (std::size_t i = 0; i < m.values.size(); ++i) {
+    EXPECT_EQ(s.values[i].dU_mps, m.values[i].dU_mps);
+    EXPECT_EQ(s.values[i].dOmega_radps, m.values[i].dOmega_radps);
+  }
+  for (std::size_t i = 0; i < m.ny(); ++i) EXPECT_EQ(s.axes.y_m[i], m.axes.y_m[i] * k);
+  EXPECT_EQ(s.axes.tilt_rad, m.axes.tilt_rad);
+  // The map's own vehicle flies the map as it is.
+  const bi::MapVehicle own{m.mass_kg, m.energy_J, m.reference_radius_m, m.inertia_kgm2};
+  EXPECT_EQ(bi::map_similarity(m, own), bi::MapSimilarity::same);
+  EXPECT_EQ(bi::scale_map(m, own).axes.y_m, m.axes.y_m);
+}
+
+// Outside the similarity the paper's laws carry the increments: impulse ∝ E (Eq. 30), angular
+// impulse ∝ E r, ΔU = impulse / m, ΔΩ = angular impulse / I axis by axis. The factors are exact
+// products of the ratios, so the comparisons are to round-off (1e-14 of the value).
+TEST(DataMap, ExtrapolationFollowsImpulseLaws) {
+  const bi::DataMap m = random_map(7);
+  auto expect_scaled = [&](const bi::DataMap& s, double du, const std::array<double, 3>& dw, double k) {
+    for (double y : {-0.011, 0.0, 0.017})
+      for (double t : {0.0, 0.04}) {
+        const auto a = bi::interpolate(m, y, 0.003, t);
+        const auto b = bi::interpolate(s, y * k, 0.003 * k, t);
+        ASSERT_TRUE(a && b);
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_NEAR(b->dU_mps[c], du * a->dU_mps[c], 1e-14 * (1 + std::abs(a->dU_mps[c])));
+          EXPECT_NEAR(b->dOmega_radps[c], dw[c] * a->dOmega_radps[c],
+                      1e-14 * (1 + std::abs(a->dOmega_radps[c])));
+        }
+      }
+  };
+  // A 50-g vehicle file with the 32.5-g vehicle's radius, energy and moments: the same impulse on
+  // more mass, ΔU × 32.5/50; the same angular impulse on the same moments, ΔΩ unchanged.
+  const bi::MapVehicle heavy{0.05, 420, 0.0612, m.inertia_kgm2};
+  EXPECT_EQ(bi::map_similarity(m, heavy), bi::MapSimilarity::extrapolated);
+  expect_scaled(bi::scale_map(m, heavy), 0.0325 / 0.05, {1, 1, 1}, 1.0);
+  // 1 kg with energy exponent 0 (420 J) against 1 (12,923 J): ΔU falls by m0/m.
+  const double k = 1.0 / 0.0325, a = std::cbrt(k);
+  const std::array<double, 3> i1{4.65e-5 * std::pow(k, 4.0 / 3), 6.03e-5 * std::pow(k, 4.0 / 3),
+                                 6.03e-5 * std::pow(k, 4.0 / 3)};
+  const bi::MapVehicle eps0{1.0, 420, 0.0612 * a, i1};
+  expect_scaled(bi::scale_map(m, eps0), 1 / k,
+                {a / std::pow(k, 4.0 / 3), a / std::pow(k, 4.0 / 3), a / std::pow(k, 4.0 / 3)}, a);
+  EXPECT_EQ(bi::map_similarity(m, {1.0, 420 * k, 0.0612 * a, i1}), bi::MapSimilarity::exact);
+  // Moments by another law (xi = 5/3, a solid body of constant density): ΔΩ × k^(4/3 - 5/3).
+  const std::array<double, 3> i53{4.65e-5 * std::pow(k, 5.0 / 3), 6.03e-5 * std::pow(k, 5.0 / 3),
+                                  6.03e-5 * std::pow(k, 5.0 / 3)};
+  const double w = std::pow(k, -1.0 / 3);
+  expect_scaled(bi::scale_map(m, {1.0, 420 * k, 0.0612 * a, i53}), 1.0, {w, w, w}, a);
+  // Axis by axis: only the roll moment changed, only ΔP scales.
+  std::array<double, 3> roll = m.inertia_kgm2;
+  roll[0] *= 2;
+  expect_scaled(bi::scale_map(m, {m.mass_kg, m.energy_J, m.reference_radius_m, roll}), 1.0, {0.5, 1, 1}, 1.0);
+  EXPECT_THROW(bi::scale_map(m, {1.0, 420, 0.0612, {0, 1, 1}}), std::invalid_argument);
+}
+
+TEST(DataMap, CrossedEdgeNamesTheBound) {
+  const bi::DataMap m = random_map(8);  // y -0.02 … 0.03, z -0.01 … 0.02, tilt 0 … 0.1
+  EXPECT_FALSE(bi::crossed_edge(m, 0.0, 0.0, 0.05));
+  const auto y = bi::crossed_edge(m, 0.031, 0.0, 0.05);
+  ASSERT_TRUE(y);
+  EXPECT_EQ(y->axis, "y_m");
+  EXPECT_TRUE(y->upper);
+  EXPECT_EQ(y->bound, 0.03);
+  EXPECT_EQ(y->value, 0.031);
+  EXPECT_EQ(y->describe(), "y_m > 0.03");
+  const auto z = bi::crossed_edge(m, 0.0, -0.02, 0.05);
+  ASSERT_TRUE(z);
+  EXPECT_EQ(z->describe(), "z_m < -0.01");
+  const auto t = bi::crossed_edge(m, 0.0, 0.0, 0.2);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->axis, "tilt_rad");
+  EXPECT_EQ(t->bound, 0.1);
 }
 
 TEST(Incidence, TiltAlignedFrameRoundTripAndSymmetry) {

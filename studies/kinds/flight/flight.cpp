@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "studies/contract/kind.hpp"
 #include "studies/files/impulse_map_file.hpp"
@@ -72,6 +75,19 @@ class FlightKind final : public StudyKind {
         number("evaluations", "", "objective evaluations of the controller's searches"),
         number("evaluations_per_pulse", "", "evaluations / pulses"),
         number("wall_time_s", "s", "wall time of the flight"),
+        text("map_file", "the data-map flown, as the study names it"),
+        text("map_builder", "the builder that made the map (table, ray-impulse, cfd, ...)"),
+        text("map_resolution", "the map's resolution fields, name=value, comma-separated"),
+        text("map_commit", "the git commit of the map's builder (its provenance)"),
+        text("map_similarity",
+             "how the map holds for the flown vehicle: exact (similar) or extrapolated (Eq. 30; "
+             "docs/datamap.md#scaling-to-another-vehicle)"),
+        text("map_edge",
+             "the bound of the map the incidence crossed when the beam was lost (y_m > 0.03, ...)"),
+        text("map_edge_axis", "the map axis crossed: y_m, z_m, tilt_rad, or behind (tilt >= 90 deg)"),
+        number("map_edge_bound", "",
+               "the node crossed, in the flown vehicle's map (m for y_m, z_m; rad for tilt)"),
+        number("map_edge_value", "", "the incidence's coordinate on that axis at the pulse lost (m or rad)"),
     });
     return q;
   }
@@ -100,7 +116,11 @@ class FlightKind final : public StudyKind {
     const std::unique_ptr<flight::Controller> controller = make_controller(p.at("controller"), c, rng, sink);
 
     flight::FlightCallbacks cb;
-    cb.on_pulse = [&](const flight::PulseRecord& r) { rec.trajectory(trajectory_row(r)); };
+    std::optional<flight::PulseRecord> lost;  // the pulse whose beam missed the map
+    cb.on_pulse = [&](const flight::PulseRecord& r) {
+      rec.trajectory(trajectory_row(r));
+      if (!r.captured) lost = r;
+    };
     cb.stop_requested = [&] { return rec.stop_requested(); };
     const flight::FlightSummary sum = flight::fly(c.setup, c.initial, *controller, cb);
     if (sum.termination == flight::Termination::interrupted) throw Interrupted();
@@ -125,6 +145,36 @@ class FlightKind final : public StudyKind {
     rec.metric("evaluations_per_pulse",
                sum.pulses > 0 ? static_cast<double>(sum.evaluations) / static_cast<double>(sum.pulses) : 0.0);
     rec.metric("wall_time_s", wall);
+    record_map(rec, p, c, sum.termination == flight::Termination::beam_lost ? lost : std::nullopt);
+  }
+
+ private:
+  // The map flown and, when the beam was lost, the edge of the map the incidence crossed.
+  static void record_map(Recorder& rec, const json& p, const FlightCase& c,
+                         const std::optional<flight::PulseRecord>& lost) {
+    const impulse::DataMap& m = c.setup.map;
+    rec.text_metric("map_file", p.value("map", std::string()));
+    rec.text_metric("map_builder", m.builder);
+    std::string resolution;
+    for (const auto& [k, v] : m.resolution)
+      resolution += (resolution.empty() ? "" : ", ") + k + "=" + fmt::format("{:.6g}", v);
+    rec.text_metric("map_resolution", resolution.empty() ? "none recorded" : resolution);
+    const auto commit = m.provenance.find("git_commit");
+    rec.text_metric("map_commit", commit == m.provenance.end() ? "not recorded" : commit->second);
+    rec.text_metric("map_similarity", impulse::to_string(c.map_similarity));
+    if (!lost) return;
+    const flight::BeamIncidence bi = flight::beam_incidence(lost->state, lost->aim);
+    if (!bi.captured) {
+      rec.text_metric("map_edge", "beam behind the vehicle's lateral plane (tilt >= 90 deg)");
+      rec.text_metric("map_edge_axis", "behind");
+      return;
+    }
+    const auto edge = impulse::crossed_edge(m, bi.incidence.y_m, bi.incidence.z_m, bi.incidence.tilt_rad);
+    if (!edge) return;  // lost inside the map: cannot happen with beam_lost, said by its absence
+    rec.text_metric("map_edge", edge->describe());
+    rec.text_metric("map_edge_axis", edge->axis);
+    rec.metric("map_edge_bound", edge->bound);
+    rec.metric("map_edge_value", edge->value);
   }
 };
 

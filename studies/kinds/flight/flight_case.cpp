@@ -157,6 +157,8 @@ FlightCase make_flight_case(const json& params, const VehicleFile& file, const i
   if (p.spin_rpm) c.flown.spin_rpm = *p.spin_rpm;
 
   flight::FlightSetup& s = c.setup;
+  c.map_similarity = impulse::map_similarity(
+      map, {c.flown.mass_kg, c.flown.pulse.energy_J, c.flown.reference_radius_m, c.flown.inertia_kgm2});
   s = flight::make_setup(c.flown, map);
   if (p.aerodynamic_tables) load_at_field("/vehicle", [&] { read_aerodynamic_tables(c.file, s.model.aero); });
   const bool moments = s.model.aero.has_moments() || !s.model.aero.normal_force.empty();

@@ -49,6 +49,8 @@ struct FlightCase {
   double length_ratio = 1.0;  // r/r0
   flight::FlightSetup setup;  // map scaled to the flown vehicle
   dynamics::State initial;
+  // How the map holds for the flown vehicle (impulse::map_similarity, docs/datamap.md).
+  impulse::MapSimilarity map_similarity = impulse::MapSimilarity::same;
 };
 
 // Throws InputError with the JSON path for bad parameters (missing map, bad tables, …).

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "core/flight/equivalence.hpp"
+#include "core/vehicle/scaling.hpp"
 #include "optimizers/registry.hpp"
 #include "studies/contract/kind.hpp"
 #include "studies/contract/params.hpp"
@@ -156,6 +157,15 @@ class Objective {
     return h;
   }
 
+  // How the map holds for the vehicle scaled with exponents x (docs/datamap.md#scaling-to-another-vehicle).
+  impulse::MapSimilarity similarity(const opt::Vector& x) const {
+    const json e = exponents(x);
+    const vehicle::ScalingExponents s{e.at("length").get<double>(), e.at("area").get<double>(),
+                                      e.at("inertia").get<double>(), e.at("energy").get<double>()};
+    const vehicle::Vehicle v = vehicle::scaled_vehicle(file_.vehicle, params_.mass_kg, s);
+    return impulse::map_similarity(map_, {v.mass_kg, v.pulse.energy_J, v.reference_radius_m, v.inertia_kgm2});
+  }
+
   flight::Mismatch evaluate(const opt::Vector& x, flight::EquivalentHistory* history = nullptr) const {
     flight::EquivalentHistory h = fly(params_.mass_kg, exponents(x));
     const flight::Mismatch m = flight::mismatch(h, reference_, scales_);
@@ -204,6 +214,10 @@ class ReferenceAreaScalingKind final : public StudyKind {
         number("evaluations", "", "flights evaluated"),
         number("pulses", "", "pulses of the reference flight"),
         number("wall_time_s", "s", "wall time of the run"),
+        text("map_similarity",
+             "how the map holds for the found law's vehicle: exact or extrapolated "
+             "(docs/datamap.md#scaling-to-another-vehicle)"),
+        text("map_similarity_geometric", "the same for geometric scaling's vehicle"),
         series("{reference|geometric|found}.altitude_m", "m", "equivalent altitude history; t: flight time"),
         series("{reference|geometric|found}.vertical_velocity_mps", "m/s",
                "equivalent vertical-velocity history; t: flight time"),
@@ -330,6 +344,8 @@ class ReferenceAreaScalingKind final : public StudyKind {
         rec.metric("mismatch_analytic", objective.evaluate(analytic).total);
       }
     rec.metric("mass_kg", p.mass_kg);
+    rec.text_metric("map_similarity", impulse::to_string(objective.similarity(best_x)));
+    rec.text_metric("map_similarity_geometric", impulse::to_string(objective.similarity(geometric_x)));
     rec.metric("evaluations", static_cast<double>(seq));
     rec.metric("pulses", static_cast<double>(objective.reference().size()));
     record_history(rec, "reference", objective.reference());

@@ -157,8 +157,10 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
     c.compare_map = *p.compare_map;
     const impulse::DataMap map =
         load_at_field("/compare_map", [&] { return load_impulse_map(c.compare_map); });
-    const impulse::DataMap scaled =
-        impulse::scale_map(map, s.vehicle.mass_kg, s.vehicle.pulse.energy_J, s.vehicle.reference_radius_m);
+    const impulse::MapVehicle flown{s.vehicle.mass_kg, s.vehicle.pulse.energy_J, s.vehicle.reference_radius_m,
+                                    s.vehicle.inertia_kgm2};
+    c.map_similarity = impulse::to_string(impulse::map_similarity(map, flown));
+    const impulse::DataMap scaled = impulse::scale_map(map, flown);
     c.map_increment =
         impulse::interpolate(scaled, s.placement.offset_y_m, s.placement.offset_z_m, s.placement.tilt_rad);
   }
@@ -289,7 +291,10 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
     j["map_dU_mps"] = nlohmann::json::array({m.dU_mps[0], m.dU_mps[1], m.dU_mps[2]});
     j["map_dOmega_radps"] = nlohmann::json::array({m.dOmega_radps[0], m.dOmega_radps[1], m.dOmega_radps[2]});
   }
-  if (!c.compare_map.empty()) j["compare_map"] = c.compare_map;
+  if (!c.compare_map.empty()) {
+    j["compare_map"] = c.compare_map;
+    j["map_similarity"] = c.map_similarity;
+  }
   return j;
 }
 
@@ -372,6 +377,9 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("map_dU_{x|y|z}_mps", "m/s", "compare_map's velocity increment at this placement"),
       num("map_dOmega_{x|y|z}_radps", "rad/s", "compare_map's angular-rate increment at this placement"),
       txt("compare_map", "the data-map compared with"),
+      txt("map_similarity",
+          "how compare_map holds for this vehicle: exact (similar) or extrapolated (Eq. 30; "
+          "docs/datamap.md)"),
   };
   return q;
 }

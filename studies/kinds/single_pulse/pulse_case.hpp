@@ -59,6 +59,7 @@ struct PulseCase {
   // compare_map: the map's increments at this placement (the map scaled to this vehicle), when it
   // covers the placement
   std::string compare_map;
+  std::string map_similarity;  // exact | extrapolated (impulse::map_similarity)
   std::optional<impulse::Increment> map_increment;
 };
 
