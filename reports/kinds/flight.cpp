@@ -24,6 +24,16 @@ struct Run {
   CompleteRun metrics;  // read through the kind's declarations
   std::string matrix;   // matrix values other than the mass, "name=value …"
   double get(const std::string& k) const { return metrics.number(k); }
+  // The map's file as the study names it (runs recorded before the flights named their map: "").
+  std::string map() const { return metrics.text("map_file"); }
+  // Where the beam left the map ("" when it did not).
+  std::string edge() const {
+    const std::string e = metrics.text("map_edge");
+    if (e.empty() || std::isnan(get("map_edge_value"))) return e;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " (at %.6g)", get("map_edge_value"));
+    return e + buf;
+  }
   std::string mass_label() const { return reports::mass_label(get("mass_kg")); }
   std::string label(bool with_seed) const {
     std::string s = (variant.empty() ? std::string("run") : variant) + " " + mass_label();
@@ -89,6 +99,7 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
   t.columns = {"variant",
                "mass_kg",
                "matrix",
+               "map",
                "runs",
                "riding_fraction",
                "flight_time_s",
@@ -103,8 +114,8 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
   std::map<std::string, std::vector<const Run*>> groups;
   for (const Run& r : runs) {
     char key[256];
-    std::snprintf(key, sizeof key, "%s|%s|%.9g|%s", r.study.c_str(), r.variant.c_str(), r.get("mass_kg"),
-                  r.matrix.c_str());
+    std::snprintf(key, sizeof key, "%s|%s|%.9g|%s|%s", r.study.c_str(), r.variant.c_str(), r.get("mass_kg"),
+                  r.matrix.c_str(), r.map().c_str());
     if (!groups.count(key)) order.push_back(key);
     groups[key].push_back(&r);
   }
@@ -122,6 +133,7 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
     row.emplace_back(g.front()->variant);
     row.emplace_back(g.front()->get("mass_kg"));
     row.emplace_back(g.front()->matrix);
+    row.emplace_back(g.front()->map());
     row.emplace_back(static_cast<std::int64_t>(g.size()));
     row.emplace_back(riding / static_cast<double>(g.size()));
     for (const char* name :
@@ -132,8 +144,58 @@ Table comparison(const std::vector<Run>& runs, bool with_study) {
   }
   t.caption =
       "riding_fraction: share of seeds whose flight ended at the altitude, duration or pulse limit "
-      "rather than by losing the beam or at the ground.";
+      "rather than by losing the beam or at the ground. map: the data-map flown (table \"Data-maps "
+      "flown\").";
   return t;
+}
+
+// One row per map the runs flew: file, builder, resolution, the builder's commit, and how it held for
+// the flown vehicles (docs/datamap.md#scaling-to-another-vehicle).
+Table maps_table(const std::vector<Run>& runs) {
+  Table t;
+  t.title = "Data-maps flown";
+  t.columns = {"map", "builder", "resolution", "commit", "map_similarity", "runs", "beam_lost_at"};
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const Run*>> by_map;
+  for (const Run& r : runs) {
+    const std::string key = r.map() + "|" + r.metrics.text("map_similarity");
+    if (!by_map.count(key)) order.push_back(key);
+    by_map[key].push_back(&r);
+  }
+  for (const std::string& key : order) {
+    const auto& g = by_map[key];
+    const Run& r = *g.front();
+    std::map<std::string, int> edges;
+    for (const Run* x : g)
+      if (!x->metrics.text("map_edge").empty()) edges[x->metrics.text("map_edge")]++;
+    std::string lost;
+    for (const auto& [e, n] : edges) lost += (lost.empty() ? "" : "; ") + e + " (" + std::to_string(n) + ")";
+    t.rows.push_back({r.map().empty() ? std::string("not recorded") : r.map(), r.metrics.text("map_builder"),
+                      r.metrics.text("map_resolution"), r.metrics.text("map_commit"),
+                      r.metrics.text("map_similarity"), static_cast<std::int64_t>(g.size()),
+                      lost.empty() ? std::string("-") : lost});
+  }
+  t.caption =
+      "map_similarity: exact when the flown vehicle is dynamically similar to the map's (the offsets "
+      "scale with r/r0), extrapolated when the increments are carried by the impulse laws (impulse "
+      "proportional to E, Eq. 30; angular impulse to E r). beam_lost_at: the bound of the map the "
+      "incidence crossed when a flight lost the beam, and how many flights (offsets in m, tilt in rad, "
+      "in the flown vehicle's map).";
+  return t;
+}
+
+// "on MAP (builder B, resolution R)" for the captions: every map the runs flew.
+std::string maps_caption(const std::vector<Run>& runs) {
+  std::vector<std::string> seen;
+  std::string text;
+  for (const Run& r : runs) {
+    const std::string m = r.map();
+    if (m.empty() || std::find(seen.begin(), seen.end(), m) != seen.end()) continue;
+    seen.push_back(m);
+    text += (text.empty() ? "" : "; ") + m + " (builder " + r.metrics.text("map_builder") + ", " +
+            r.metrics.text("map_resolution") + ", commit " + r.metrics.text("map_commit") + ")";
+  }
+  return text.empty() ? "" : " Data-map: " + text + ".";
 }
 
 }  // namespace
@@ -168,7 +230,9 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
                  "seed",
                  "mass_kg",
                  "matrix",
+                 "map",
                  "termination",
+                 "map_edge",
                  "flight_time_s",
                  "pulses",
                  "max_altitude_m",
@@ -183,14 +247,23 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
       row.emplace_back(r.seed);
       row.emplace_back(r.get("mass_kg"));
       row.emplace_back(r.matrix);
+      row.emplace_back(r.map());
       row.emplace_back(r.termination);
+      row.emplace_back(r.edge());
       for (const char* k :
            {"flight_time_s", "pulses", "max_altitude_m", "final_vertical_velocity_mps",
             "max_lateral_offset_m", "max_angular_offset_deg", "evaluations_per_pulse", "wall_time_s"})
         row.push_back(number_or_null(r.get(k)));
       t.rows.push_back(std::move(row));
     }
+    const std::string on_maps = maps_caption(runs);
+    t.caption =
+        "map_edge: the bound of the data-map the beam's incidence crossed when the flight lost it, "
+        "and the incidence's value there." +
+        on_maps;
+    sec.tables.push_back(maps_table(runs));
     sec.tables.push_back(comparison(runs, false));
+    sec.tables.back().caption += on_maps;
     sec.tables.push_back(std::move(t));
 
     // Trajectories, thinned to about 400 points per run.
@@ -212,10 +285,10 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
                           {"lateral_offset_mm", 1000 * db::to_double(row[3])},
                           {"angular_offset_deg", db::to_double(row[4]) * 180.0 / M_PI}});
     }
-    auto figure = [&](const char* title, const char* field, const char* axis, const char* caption) {
+    auto figure = [&](const char* title, const char* field, const char* axis, const std::string& caption) {
       Figure f;
       f.title = title;
-      f.caption = caption;
+      f.caption = caption + on_maps;
       f.vega_lite = vega_lines(values, "t_s", "time (s)", field, axis);
       sec.figures.push_back(std::move(f));
     };
@@ -236,6 +309,7 @@ void flight_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
   if (studies.size() > 1 && !all.empty()) {
     Section sec;
     sec.title = "Flight studies compared";
+    sec.tables.push_back(maps_table(all));
     sec.tables.push_back(comparison(all, true));
     report.sections.push_back(std::move(sec));
   }
