@@ -10,10 +10,13 @@ double blast_time_s(double radius_m, double density_kgm3, double absorbed_energy
   return std::pow(radius_m, 2.5) * std::sqrt(density_kgm3 / absorbed_energy_J);  // Eq. 25
 }
 
-ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& e) {
+ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& e, double rho) {
   if (!(mass_kg > 0) || !std::isfinite(mass_kg))
     throw std::invalid_argument("scaling: mass must be a finite number > 0 kg, got " +
                                 std::to_string(mass_kg));
+  if (!(rho > 0) || !std::isfinite(rho))
+    throw std::invalid_argument("scaling: ambient density must be a finite number > 0 kg/m^3, got " +
+                                std::to_string(rho));
   ScaledVehicle s;
   const double k = mass_kg / ref.mass_kg;
   s.mass_kg = mass_kg;
@@ -22,8 +25,7 @@ ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& 
   s.area_m2 = std::pow(k, e.area) * ref.reference_area_m2;      // Eq. 14 (β = 2/3)
   s.energy_J = std::pow(k, e.energy) * ref.pulse.energy_J;      // Eq. 22
   for (int i = 0; i < 3; ++i) s.inertia_kgm2[i] = std::pow(k, e.inertia) * ref.inertia_kgm2[i];  // Eq. 15
-  const double rho = ref.reference_density_kgm3;
-  s.tstar_s = blast_time_s(s.radius_m, rho, ref.pulse.absorption * s.energy_J);  // Eq. 25
+  s.tstar_s = blast_time_s(s.radius_m, rho, ref.pulse.absorption * s.energy_J);                  // Eq. 25
   // Eq. 31: the interaction time scales as t*.
   s.interaction_time_s = ref.pulse.interaction_time_s * std::pow(s.radius_m / ref.reference_radius_m, 2.5) *
                          std::sqrt(ref.pulse.energy_J / s.energy_J);
@@ -37,7 +39,8 @@ ScaledVehicle scale(const Vehicle& ref, double mass_kg, const ScalingExponents& 
 }
 
 Vehicle scaled_vehicle(const Vehicle& ref, double mass_kg, const ScalingExponents& e) {
-  const ScaledVehicle s = scale(ref, mass_kg, e);
+  // The geometric quantities only: t* and u_lim (the density's) are not fields of Vehicle.
+  const ScaledVehicle s = scale(ref, mass_kg, e, 1.0);
   Vehicle v = ref;
   v.mass_kg = s.mass_kg;
   v.inertia_kgm2 = s.inertia_kgm2;

@@ -30,10 +30,13 @@ struct ScaledVehicle {
   double moment_term_ratio = 0;  // Φ_a/Φ_a0
 };
 
-// Throws std::invalid_argument for a non-positive or non-finite mass.
-ScaledVehicle scale(const Vehicle& reference, double mass_kg, const ScalingExponents& exponents);
-inline ScaledVehicle scale(const Vehicle& reference, double mass_kg) {
-  return scale(reference, mass_kg, reference.scaling);
+// ambient_density_kgm3: ρ of Eqs. 25 and 34, the air the pulses are fired in (the applications pass
+// the US Standard Atmosphere 1976 at the launch altitude, docs/models.md#one-ambient-state). Throws
+// std::invalid_argument for a non-positive or non-finite mass or density.
+ScaledVehicle scale(const Vehicle& reference, double mass_kg, const ScalingExponents& exponents,
+                    double ambient_density_kgm3);
+inline ScaledVehicle scale(const Vehicle& reference, double mass_kg, double ambient_density_kgm3) {
+  return scale(reference, mass_kg, reference.scaling, ambient_density_kgm3);
 }
 
 // The reference vehicle scaled to mass_kg: every field of Vehicle scaled consistently

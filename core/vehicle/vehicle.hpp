@@ -42,7 +42,6 @@ struct Vehicle {
   double reference_area_m2 = 0.011767;  // S0 on which C_D is given; π r0² unless the file says
   double drag_coefficient = 0.731;      // C_D on S
   double spin_rpm = 10000.0;            // initial axial spin (Section II.C)
-  double reference_density_kgm3 = 1.0;  // ρ of Eqs. 25 and 34
   Pulse pulse;
   Beam beam;
   ScalingExponents scaling;

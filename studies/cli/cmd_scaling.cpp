@@ -1,6 +1,8 @@
 // beamride scaling --mass KG [--mass KG …] [--vehicle NAME] [--length-exponent a] [--area-exponent β]
-//                  [--inertia-exponent ξ] [--energy-exponent ε] [--from-study NAME [--db F]]
-//                  [--format table|json]
+//                  [--inertia-exponent ξ] [--energy-exponent ε] [--altitude-m H | --ambient-density RHO]
+//                  [--from-study NAME [--db F]] [--format table|json]
+// The air of t* and u_lim is the US Standard Atmosphere 1976 at the launch altitude (0 m by default),
+// the state `beamride pulse` fires its pulse in; --ambient-density names another (the paper's 1.0).
 // --from-study takes k_b and Δt_b0 from a single_pulse study (studies/files/pulse_constants.hpp)
 // instead of the vehicle file's typed-in values.
 #include <fmt/core.h>
@@ -8,6 +10,7 @@
 
 #include <cmath>
 
+#include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
@@ -22,7 +25,8 @@ void add_scaling_command(CLI::App& app, Action& action) {
   struct Options {
     std::vector<double> masses;
     std::string vehicle = "type200", format = "table";
-    std::optional<double> a, beta, xi, eps;
+    std::optional<double> a, beta, xi, eps, density;
+    double altitude_m = 0;
     std::string from_study, db = "results.db";
   };
   auto o = std::make_shared<Options>();
@@ -34,6 +38,11 @@ void add_scaling_command(CLI::App& app, Action& action) {
   cmd->add_option("--area-exponent", o->beta, "beta in S = k^beta S0");
   cmd->add_option("--inertia-exponent", o->xi, "xi in I = k^xi I0");
   cmd->add_option("--energy-exponent", o->eps, "epsilon in E = k^epsilon E0");
+  cmd->add_option("--altitude-m", o->altitude_m,
+                  "launch altitude: the air of t* and u_lim is the US Standard Atmosphere 1976's there")
+      ->capture_default_str();
+  cmd->add_option("--ambient-density", o->density,
+                  "ambient density in kg/m^3 instead of the atmosphere's (the paper's Eq. 34 takes 1.0)");
   cmd->add_option("--from-study", o->from_study,
                   "take k_b and the interaction time from this single_pulse study");
   cmd->add_option("--db", o->db, "results database of --from-study")->capture_default_str();
@@ -50,6 +59,18 @@ void add_scaling_command(CLI::App& app, Action& action) {
         if (v && !std::isfinite(*v))
           throw studies::InputError("command line",
                                     studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
+      if (!(o->altitude_m >= dynamics::ussa_bottom_altitude_m &&
+            o->altitude_m <= dynamics::ussa_top_altitude_m))
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--altitude-m",
+                                                      "an altitude from -5000 to 86000 m (the US "
+                                                      "Standard Atmosphere 1976)",
+                                                      fmt::format("{}", o->altitude_m)});
+      if (o->density && !(*o->density > 0 && std::isfinite(*o->density)))
+        throw studies::InputError("command line",
+                                  studies::InputIssue{"--ambient-density", "a finite density > 0 kg/m^3",
+                                                      fmt::format("{}", *o->density)});
+      const double density = o->density.value_or(dynamics::ussa1976(o->altitude_m).density_kgm3);
       auto file = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(o->vehicle); });
       if (!o->from_study.empty()) {
         const auto db = open_results_database(o->db);
@@ -69,7 +90,7 @@ void add_scaling_command(CLI::App& app, Action& action) {
       if (o->xi) e.inertia = *o->xi;
       if (o->eps) e.energy = *o->eps;
       const db::QueryResult table =
-          studies::scaling_table(file.vehicle, o->masses, e, "command line", "--mass");
+          studies::scaling_table(file.vehicle, o->masses, e, density, "command line", "--mass");
       nlohmann::json rows = nlohmann::json::array();
       for (const auto& cells : table.rows) {
         nlohmann::json row = nlohmann::json::object();

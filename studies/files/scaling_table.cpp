@@ -10,8 +10,8 @@
 namespace beamride::studies {
 
 db::QueryResult scaling_table(const vehicle::Vehicle& reference, const std::vector<double>& masses_kg,
-                              const vehicle::ScalingExponents& exponents, const std::string& source,
-                              const std::string& mass_field) {
+                              const vehicle::ScalingExponents& exponents, double ambient_density_kgm3,
+                              const std::string& source, const std::string& mass_field) {
   db::QueryResult table;
   table.columns = {"mass_kg",  "mass_ratio",         "radius_m",           "area_m2",
                    "energy_J", "Ixx_kgm2",           "Iyy_kgm2",           "Izz_kgm2",
@@ -20,7 +20,7 @@ db::QueryResult scaling_table(const vehicle::Vehicle& reference, const std::vect
     if (!(m > 0) || !std::isfinite(m))
       throw InputError(source, InputIssue{mass_field, "a finite mass > 0 kg", fmt::format("{}", m)});
   for (double m : masses_kg) {
-    const auto s = vehicle::scale(reference, m, exponents);
+    const auto s = vehicle::scale(reference, m, exponents, ambient_density_kgm3);
     const std::vector<double> values = {
         s.mass_kg,  s.mass_ratio,         s.radius_m,           s.area_m2,
         s.energy_J, s.inertia_kgm2[0],    s.inertia_kgm2[1],    s.inertia_kgm2[2],

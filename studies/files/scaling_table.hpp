@@ -14,7 +14,7 @@ namespace beamride::studies {
 // interaction_time_s, limit_velocity_mps, drag_term_ratio. Throws InputError(source) at mass_field for a
 // mass that is not a finite number > 0 or whose scaled quantities overflow a double.
 db::QueryResult scaling_table(const vehicle::Vehicle& reference, const std::vector<double>& masses_kg,
-                              const vehicle::ScalingExponents& exponents, const std::string& source,
-                              const std::string& mass_field);
+                              const vehicle::ScalingExponents& exponents, double ambient_density_kgm3,
+                              const std::string& source, const std::string& mass_field);
 
 }  // namespace beamride::studies

@@ -60,7 +60,6 @@ VehicleFile parse_vehicle(const json& document, const std::string& path) {
       d.value("reference_area_m2", std::numbers::pi * v.reference_radius_m * v.reference_radius_m);
   v.drag_coefficient = d.at("drag_coefficient").get<double>();
   v.spin_rpm = d.value("spin_rpm", v.spin_rpm);
-  v.reference_density_kgm3 = d.value("reference_density_kgm3", v.reference_density_kgm3);
   const json& p = d.at("pulse");
   v.pulse.energy_J = p.at("energy_J").get<double>();
   v.pulse.frequency_Hz = p.at("frequency_Hz").get<double>();

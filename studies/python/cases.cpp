@@ -8,6 +8,7 @@
 
 #include "core/coupling/aero.hpp"
 #include "core/coupling/pulse.hpp"
+#include "core/dynamics/atmosphere.hpp"
 #include "db/query.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
@@ -161,7 +162,9 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
   if (beta) e.area = *beta;
   if (xi) e.inertia = *xi;
   if (eps) e.energy = *eps;
-  const db::QueryResult t = studies::scaling_table(file.vehicle, masses, e, source, "masses");
+  // The air of the launch at sea level (US Standard Atmosphere 1976), as `beamride scaling`'s default.
+  const db::QueryResult t =
+      studies::scaling_table(file.vehicle, masses, e, dynamics::ussa1976(0.0).density_kgm3, source, "masses");
   py::dict d;
   for (std::size_t k = 0; k < t.columns.size(); ++k) {
     py::array_t<double> column(static_cast<py::ssize_t>(t.rows.size()));

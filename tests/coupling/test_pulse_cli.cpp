@@ -21,6 +21,24 @@ const char* kSmall =
     R"("vehicle": "type200", "resolution": 8, "max_tstar": 3, "end_quiet_tstar": 1, "rings": 24, "azimuths": 32)";
 }  // namespace
 
+// One ambient state: `beamride scaling` gives the t* (Eq. 25) that `beamride pulse` fires its pulse
+// with, at sea level and at a launch altitude (both the US Standard Atmosphere 1976 there). The same
+// formula on the same doubles: equal to round-off (1e-12).
+TEST(PulseCli, ScalingGivesThePulsesTstar) {
+  TempDir dir;
+  for (const char* altitude : {"0", "2000"}) {
+    write_file(dir.path / "case.json", std::string("{") + kSmall + R"(, "altitude_m": )" + altitude + "}");
+    auto r = run_beamride({"pulse", "case.json", "--out", "out"}, dir.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const double pulse = json::parse(read_file(dir.path / "out" / "summary.json"))["tstar_s"].get<double>();
+    r = run_beamride({"scaling", "--mass", "0.0325", "--altitude-m", altitude, "--format", "json"}, dir.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const double scaling = json::parse(r.out)[0]["tstar_s"].get<double>();
+    EXPECT_NEAR(scaling, pulse, 1e-12 * pulse) << "altitude " << altitude;
+    if (std::string(altitude) == "0") EXPECT_NEAR(pulse, 64.6e-6, 0.05e-6);  // not 58.4 us (rho = 1.0)
+  }
+}
+
 TEST(PulseCli, WritesSummaryAndHistory) {
   TempDir dir;
   write_file(dir.path / "case.json", std::string("{") + kSmall + R"(, "gravity": false})");

@@ -1,9 +1,11 @@
 // End-to-end tests of the beamride command line: run, resume, kill, bad input, queries (reports:
 // tests/reports/test_report_cli.cpp).
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
@@ -136,7 +138,24 @@ TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
     EXPECT_EQ(keys, expected);
   }
   EXPECT_NEAR(rows[2].at("Ixx_kgm2").get<double>(), 9.66e-2, 0.005e-2);
-  EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
+  // The air is the US Standard Atmosphere 1976 at the launch altitude (sea level: 1.2250 kg/m^3), so
+  // u_lim = 103.65 m/s of the paper's rho = 1.0 divided by sqrt(1.2250): 93.65 m/s; the paper's value
+  // when its density is named.
+  EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.646 / std::sqrt(1.2249991558877122), 0.001);
+  const auto paper =
+      run_beamride({"scaling", "--mass", "0.0325", "--ambient-density", "1.0", "--format", "json"}, t.path);
+  ASSERT_EQ(paper.status, 0) << paper.err;
+  EXPECT_NEAR(json::parse(paper.out)[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--altitude-m", "90000"},
+                                              {"--altitude-m", "nan"},
+                                              {"--ambient-density", "0"},
+                                              {"--ambient-density", "-1"}}) {
+    std::vector<std::string> args = {"scaling", "--mass", "1"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const auto r = run_beamride(args, t.path);
+    EXPECT_EQ(r.status, 2) << bad[0] << " " << bad[1];
+    EXPECT_NE(r.err.find(bad[0]), std::string::npos) << r.err;
+  }
   // Exponents overridable by flags: β = 1 gives drag ratio 1.
   const auto b =
       run_beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);

@@ -1,8 +1,11 @@
 // Study kind `scaling_theory`: the scaling laws of Section III (Eqs. 14–37) evaluated for one
-// mass per run; every scaled quantity is a metric.
+// mass per run; every scaled quantity is a metric. The air of t* and u_lim is the US Standard
+// Atmosphere 1976 at the launch altitude (docs/models.md#one-ambient-state) unless the study names
+// ambient_density_kgm3.
 #include <memory>
 #include <optional>
 
+#include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/contract/kind.hpp"
 #include "studies/contract/params.hpp"
@@ -18,9 +21,13 @@ namespace {
 struct Params {
   double mass_kg = 0;
   std::optional<double> length_exponent, area_exponent, inertia_exponent, energy_exponent;
+  double altitude_m = 0;                       // the launch's: the air is the atmosphere's there
+  std::optional<double> ambient_density_kgm3;  // another density, named (the paper's 1.0 of Eq. 34)
   static Params from_json(const nlohmann::json& p) {
     Params r;
     read(p, "mass_kg", r.mass_kg);
+    read(p, "altitude_m", r.altitude_m);
+    read(p, "ambient_density_kgm3", r.ambient_density_kgm3);
     read(p, "length_exponent", r.length_exponent);
     read(p, "area_exponent", r.area_exponent);
     read(p, "inertia_exponent", r.inertia_exponent);
@@ -52,6 +59,9 @@ class ScalingTheoryKind final : public StudyKind {
         number("area_exponent", "", "beta of S = k^beta S0"),
         number("inertia_exponent", "", "xi of I = k^xi I0"),
         number("energy_exponent", "", "epsilon of E = k^epsilon E0"),
+        number("ambient_density_kgm3", "kg/m^3",
+               "rho of Eqs. 25 and 34: the US Standard Atmosphere 1976 at altitude_m, or the study's"),
+        number("altitude_m", "m", "the launch altitude"),
     });
     return q;
   }
@@ -64,7 +74,8 @@ class ScalingTheoryKind final : public StudyKind {
     e.area = p.area_exponent.value_or(e.area);
     e.inertia = p.inertia_exponent.value_or(e.inertia);
     e.energy = p.energy_exponent.value_or(e.energy);
-    const auto s = vehicle::scale(file->vehicle, p.mass_kg, e);
+    const double rho = p.ambient_density_kgm3.value_or(dynamics::ussa1976(p.altitude_m).density_kgm3);
+    const auto s = vehicle::scale(file->vehicle, p.mass_kg, e, rho);
     rec.metric("mass_kg", s.mass_kg);
     rec.metric("mass_ratio", s.mass_ratio);
     rec.metric("radius_m", s.radius_m);
@@ -83,6 +94,8 @@ class ScalingTheoryKind final : public StudyKind {
     rec.metric("area_exponent", e.area);
     rec.metric("inertia_exponent", e.inertia);
     rec.metric("energy_exponent", e.energy);
+    rec.metric("ambient_density_kgm3", rho);
+    rec.metric("altitude_m", p.altitude_m);
   }
 };
 
