@@ -312,6 +312,25 @@ TEST(Flight, EnergyExponentChangesTheClimb) {
   EXPECT_LT(h0, 0.05 * h1);
 }
 
+// The decay of Eqs. 10-11 refers the density to the air the map was computed in: a map of pulses
+// fired at 2 km (ρ0 = 1.0066 kg/m³) gives at sea level its increments × (1.2250/1.0066)^(1/2) = 1.103.
+TEST(Flight, DecayRefersToTheMapsAir) {
+  const beamride::vehicle::Vehicle v;
+  bi::DataMap map = uniform_axial_map(1.0);
+  const bd::AtmosphereState high = bd::ussa1976(2000.0);
+  map.ambient_density_kgm3 = high.density_kgm3;
+  map.ambient_pressure_Pa = high.pressure_Pa;
+  bf::FlightSetup setup = bf::make_setup(v, map);
+  setup.decay.model = bi::DecayModel::paper;
+  EXPECT_EQ(setup.decay.density0_kgm3, high.density_kgm3);
+  bd::State s = bf::launch_state(setup, Eigen::Vector3d::Zero(), spin_radps);
+  const bf::PulseEffect e = bf::apply_pulse(setup, s, {});
+  ASSERT_TRUE(e.captured);
+  // At h = 0 the beam factor w0/w is 1 exactly; the density factor is the whole decay.
+  EXPECT_NEAR(e.decay_factor, std::sqrt(bd::ussa1976(0.0).density_kgm3 / high.density_kgm3), 1e-12);
+  EXPECT_GT(e.decay_factor, 1.1);
+}
+
 TEST(Flight, CandidatesThatLeaveTheVehicleOnTheGroundArePenalised) {
   // Axial impulse only near the centre of the beam: an aim 30 mm off gives no lift, the vehicle at
   // rest on the ground falls through it before the next pulse, and the candidate costs lost_penalty

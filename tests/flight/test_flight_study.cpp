@@ -360,4 +360,15 @@ TEST(MapFile, OlderFilesWithoutMomentsTakeTheBuildersVehicle) {
     EXPECT_NE(std::string(e.what()).find("/inertia_kgm2"), std::string::npos) << e.what();
   }
   EXPECT_EQ(run("datamap show " + (d / "other.map.json").string()), 2);
+  // The new fields themselves: three positive moments; density and pressure together, each > 0.
+  const std::string head =
+      R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.0325, )";
+  for (const auto& [name, field] :
+       {std::pair{"moments.map.json", R"("inertia_kgm2": [1e-5, -1e-5, 1e-5], )"},
+        {"two.map.json", R"("inertia_kgm2": [1e-5, 1e-5], )"},
+        {"air.map.json", R"("ambient_density_kgm3": 1.2, )"},
+        {"zero.map.json", R"("ambient_density_kgm3": 0, "ambient_pressure_Pa": 1e5, )"}}) {
+    write(d / name, head + field + body);
+    EXPECT_EQ(run("datamap show " + (d / name).string()), 2) << name;
+  }
 }

@@ -5,12 +5,13 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -146,6 +147,17 @@ TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
       run_beamride({"scaling", "--mass", "0.0325", "--ambient-density", "1.0", "--format", "json"}, t.path);
   ASSERT_EQ(paper.status, 0) << paper.err;
   EXPECT_NEAR(json::parse(paper.out)[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
+  // The kind's fields: out of the atmosphere's range, or a density that is not > 0, exit 2 naming it.
+  for (const char* field : {R"("altitude_m": 90000)", R"("ambient_density_kgm3": 0)"}) {
+    write_file(
+        t.path / "air.json",
+        std::string(R"({"name": "air", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, )") +
+            field + "}");
+    const auto r = run_beamride({"run", "air.json", "--db", "air.db", "--progress", "none"}, t.path);
+    EXPECT_EQ(r.status, 2) << field;
+    EXPECT_NE(r.err.find(std::string(field).substr(1, 10)), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(t.path / "air.db")) << field;
+  }
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--altitude-m", "90000"},
                                               {"--altitude-m", "nan"},
                                               {"--ambient-density", "0"},
