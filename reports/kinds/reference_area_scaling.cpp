@@ -29,9 +29,10 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
         "Eq. 36 with Phi_d/Phi_d0 = k^(beta-1) = 1 gives beta = 1 analytically; geometric scaling is beta = "
         "2/3.");
     // run_id, variant, seed, then the metrics in this order
-    const auto runs = declared_metrics(db, s,
-                                       {"mass_kg", "area_exponent", "mismatch", "mismatch_geometric",
-                                        "mismatch_analytic", "evaluations", "status", "design"});
+    const auto runs =
+        declared_metrics(db, s,
+                         {"mass_kg", "area_exponent", "mismatch", "mismatch_geometric", "mismatch_analytic",
+                          "evaluations", "status", "design", "map_similarity"});
     if (runs.rows.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));
@@ -40,12 +41,13 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
     Table t;
     t.title = "Optima per optimizer";
     t.columns = {"variant",         "seed",          "mass_kg",     "design", "area_exponent", "mismatch",
-                 "mismatch_at_2/3", "mismatch_at_1", "evaluations", "status"};
+                 "mismatch_at_2/3", "mismatch_at_1", "evaluations", "status", "map_similarity"};
     json curve = json::array(), optima = json::array();
     for (const auto& row : runs.rows) {
       const std::string variant = db::to_text(row[1]);
       const double mass = db::to_double(row[3]);
-      t.rows.push_back({row[1], row[2], row[3], row[10], row[4], row[5], row[6], row[7], row[8], row[9]});
+      t.rows.push_back(
+          {row[1], row[2], row[3], row[10], row[4], row[5], row[6], row[7], row[8], row[9], row[11]});
       const std::string label = mass_label(mass);
       if (!std::isnan(db::to_double(row[4])))
         optima.push_back({{"beta", db::to_double(row[4])},
@@ -62,6 +64,10 @@ void reference_area_scaling_sections(const db::ReadOnlyDatabase& db, const std::
                          {"mass", label},
                          {"variant", variant}});
     }
+    t.caption =
+        "map_similarity: how the data-map holds for the found law's vehicle: exact when it is dynamically "
+        "similar to the map's (the paper's length, inertia and energy exponents), extrapolated when the "
+        "increments are carried by the impulse laws (docs/datamap.md#scaling-to-another-vehicle).";
     sec.tables.push_back(std::move(t));
     if (!curve.empty()) {
       Figure f;

@@ -82,7 +82,8 @@ TEST(Cli, QuickstartRunsQueriesAndResumes) {
   r = run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 3);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 18);
+  // 20 metrics a run: the 18 scaled quantities and exponents, the ambient density and the altitude.
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 20);
   r = run_beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db",
                     "--format", "json"},
                    t.path);
@@ -277,10 +278,10 @@ TEST(Cli, KilledRunResumesToACompleteConsistentDatabase) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), n * 18LL);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), n * 20LL);
   EXPECT_EQ(
       sql_int(t.path / "r.db",
-              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"),
+              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 20)"),
       0);
   expect_consistent(t.path / "r.db");
 }

@@ -170,10 +170,10 @@ TEST(Scale, AKilledStudyOf30000RunsResumesToEveryRunExactlyOnce) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 18LL * n);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 20LL * n);
   EXPECT_EQ(
       sql_int(t.path / "r.db",
-              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"),
+              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 20)"),
       0);
   // The runs completed before the kill were not redone.
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts = 1"),
