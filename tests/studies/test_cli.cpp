@@ -1,6 +1,7 @@
 // End-to-end tests of the beamride command line: run, resume, kill, bad input, queries (reports:
 // tests/reports/test_report_cli.cpp).
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -9,6 +10,8 @@
 #include <fcntl.h>
 
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -79,7 +82,8 @@ TEST(Cli, QuickstartRunsQueriesAndResumes) {
   r = run_beamride({"run", kQuickstart, "--db", "r.db", "--progress", "none"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 3);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 18);
+  // 20 metrics a run: the 18 scaled quantities and exponents, the ambient density and the altitude.
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), 3 * 20);
   r = run_beamride({"query", "SELECT count(*) AS n FROM runs WHERE status = 'complete'", "--db", "r.db",
                     "--format", "json"},
                    t.path);
@@ -136,7 +140,35 @@ TEST(Cli, ScalingJsonHasExactlyTheDocumentedKeys) {
     EXPECT_EQ(keys, expected);
   }
   EXPECT_NEAR(rows[2].at("Ixx_kgm2").get<double>(), 9.66e-2, 0.005e-2);
-  EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
+  // The air is the US Standard Atmosphere 1976 at the launch altitude (sea level: 1.2250 kg/m^3), so
+  // u_lim = 103.65 m/s of the paper's rho = 1.0 divided by sqrt(1.2250): 93.65 m/s; the paper's value
+  // when its density is named.
+  EXPECT_NEAR(rows[0].at("limit_velocity_mps").get<double>(), 103.646 / std::sqrt(1.2249991558877122), 0.001);
+  const auto paper =
+      run_beamride({"scaling", "--mass", "0.0325", "--ambient-density", "1.0", "--format", "json"}, t.path);
+  ASSERT_EQ(paper.status, 0) << paper.err;
+  EXPECT_NEAR(json::parse(paper.out)[0].at("limit_velocity_mps").get<double>(), 103.6, 0.05);
+  // The kind's fields: out of the atmosphere's range, or a density that is not > 0, exit 2 naming it.
+  for (const char* field : {R"("altitude_m": 90000)", R"("ambient_density_kgm3": 0)"}) {
+    write_file(
+        t.path / "air.json",
+        std::string(R"({"name": "air", "kind": "scaling_theory", "vehicle": "type200", "mass_kg": 1, )") +
+            field + "}");
+    const auto r = run_beamride({"run", "air.json", "--db", "air.db", "--progress", "none"}, t.path);
+    EXPECT_EQ(r.status, 2) << field;
+    EXPECT_NE(r.err.find(std::string(field).substr(1, 10)), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(t.path / "air.db")) << field;
+  }
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--altitude-m", "90000"},
+                                              {"--altitude-m", "nan"},
+                                              {"--ambient-density", "0"},
+                                              {"--ambient-density", "-1"}}) {
+    std::vector<std::string> args = {"scaling", "--mass", "1"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    const auto r = run_beamride(args, t.path);
+    EXPECT_EQ(r.status, 2) << bad[0] << " " << bad[1];
+    EXPECT_NE(r.err.find(bad[0]), std::string::npos) << r.err;
+  }
   // Exponents overridable by flags: β = 1 gives drag ratio 1.
   const auto b =
       run_beamride({"scaling", "--mass", "10", "--area-exponent", "1", "--format", "json"}, t.path);
@@ -246,10 +278,10 @@ TEST(Cli, KilledRunResumesToACompleteConsistentDatabase) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), n);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), n);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), n * 18LL);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM metrics"), n * 20LL);
   EXPECT_EQ(
       sql_int(t.path / "r.db",
-              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 18)"),
+              "SELECT count(*) FROM (SELECT run_id FROM metrics GROUP BY run_id HAVING count(*) != 20)"),
       0);
   expect_consistent(t.path / "r.db");
 }

@@ -5,6 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "studies/contract/kind.hpp"
 #include "studies/files/impulse_map_file.hpp"
@@ -78,6 +81,19 @@ class FlightKind final : public StudyKind {
         number("spin_final_rpm", "rpm", "axial spin at the end"),
         number("spin_lost_fraction", "", "1 - spin_final_rpm / spin_initial_rpm"),
         series("spin_radps", "rad/s", "axial spin P before each pulse (index: pulse), with spin_decay on"),
+        text("map_file", "the data-map flown, as the study names it"),
+        text("map_builder", "the builder that made the map (table, ray-impulse, cfd, ...)"),
+        text("map_resolution", "the map's resolution fields, name=value, comma-separated"),
+        text("map_commit", "the git commit of the map's builder (its provenance)"),
+        text("map_similarity",
+             "how the map holds for the flown vehicle: exact (similar) or extrapolated (Eq. 30; "
+             "docs/datamap.md#scaling-to-another-vehicle)"),
+        text("map_edge",
+             "the bound of the map the incidence crossed when the beam was lost (y_m > 0.03, ...)"),
+        text("map_edge_axis", "the map axis crossed: y_m, z_m, tilt_rad, or behind (tilt >= 90 deg)"),
+        number("map_edge_bound", "",
+               "the node crossed, in the flown vehicle's map (m for y_m, z_m; rad for tilt)"),
+        number("map_edge_value", "", "the incidence's coordinate on that axis at the pulse lost (m or rad)"),
     });
     return q;
   }
@@ -107,9 +123,11 @@ class FlightKind final : public StudyKind {
 
     flight::FlightCallbacks cb;
     const bool spin_decay = c.setup.model.spin_friction.model != dynamics::SpinFrictionModel::off;
+    std::optional<flight::PulseRecord> lost;  // the pulse whose beam missed the map
     cb.on_pulse = [&](const flight::PulseRecord& r) {
       rec.trajectory(trajectory_row(r));
       if (spin_decay) rec.series("spin_radps", r.pulse, r.t_s, r.state.rates_b_radps.x());
+      if (!r.captured) lost = r;
     };
     cb.stop_requested = [&] { return rec.stop_requested(); };
     const flight::FlightSummary sum = flight::fly(c.setup, c.initial, *controller, cb);
@@ -142,6 +160,36 @@ class FlightKind final : public StudyKind {
     rec.metric("spin_initial_rpm", p0 * rpm);
     rec.metric("spin_final_rpm", p1 * rpm);
     rec.metric("spin_lost_fraction", p0 != 0.0 ? 1.0 - p1 / p0 : 0.0);
+    record_map(rec, p, c, sum.termination == flight::Termination::beam_lost ? lost : std::nullopt);
+  }
+
+ private:
+  // The map flown and, when the beam was lost, the edge of the map the incidence crossed.
+  static void record_map(Recorder& rec, const json& p, const FlightCase& c,
+                         const std::optional<flight::PulseRecord>& lost) {
+    const impulse::DataMap& m = c.setup.map;
+    rec.text_metric("map_file", p.value("map", std::string()));
+    rec.text_metric("map_builder", m.builder);
+    std::string resolution;
+    for (const auto& [k, v] : m.resolution)
+      resolution += (resolution.empty() ? "" : ", ") + k + "=" + fmt::format("{:.6g}", v);
+    rec.text_metric("map_resolution", resolution.empty() ? "none recorded" : resolution);
+    const auto commit = m.provenance.find("git_commit");
+    rec.text_metric("map_commit", commit == m.provenance.end() ? "not recorded" : commit->second);
+    rec.text_metric("map_similarity", impulse::to_string(c.map_similarity));
+    if (!lost) return;
+    const flight::BeamIncidence bi = flight::beam_incidence(lost->state, lost->aim);
+    if (!bi.captured) {
+      rec.text_metric("map_edge", "beam behind the vehicle's lateral plane (tilt >= 90 deg)");
+      rec.text_metric("map_edge_axis", "behind");
+      return;
+    }
+    const auto edge = impulse::crossed_edge(m, bi.incidence.y_m, bi.incidence.z_m, bi.incidence.tilt_rad);
+    if (!edge) return;  // lost inside the map: cannot happen with beam_lost, said by its absence
+    rec.text_metric("map_edge", edge->describe());
+    rec.text_metric("map_edge_axis", edge->axis);
+    rec.metric("map_edge_bound", edge->bound);
+    rec.metric("map_edge_value", edge->value);
   }
 };
 
