@@ -35,7 +35,9 @@ TEST(PulseCli, ScalingGivesThePulsesTstar) {
     ASSERT_EQ(r.status, 0) << r.err;
     const double scaling = json::parse(r.out)[0]["tstar_s"].get<double>();
     EXPECT_NEAR(scaling, pulse, 1e-12 * pulse) << "altitude " << altitude;
-    if (std::string(altitude) == "0") EXPECT_NEAR(pulse, 64.6e-6, 0.05e-6);  // not 58.4 us (rho = 1.0)
+    if (std::string(altitude) == "0") {
+      EXPECT_NEAR(pulse, 64.6e-6, 0.05e-6);  // not 58.4 us (rho = 1.0)
+    }
   }
 }
 

@@ -457,126 +457,127 @@ TEST(FlightStudy, VehicleFileWavelengthReachesTheFlightAndIsValidated) {
     const bt::CommandResult r = bt::run_beamride({"validate", (d.path / "s.json").string()}, source_dir);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_NE(r.err.find("wavelength_m"), std::string::npos) << r.err;
-    // A flight that loses the beam records the bound of the map its incidence crossed, with the map it
-    // flew (file, builder, resolution, commit), and the report names both. The fixed beam loses the
-    // 32.5-g vehicle launched 5 mm off the axis within 1.1 s on the linear map (docs/flight.md).
-    TEST(FlightStudy, LostBeamRecordsAndReportsTheMapEdge) {
-      const fs::path d = temp_dir();
-      write(d / "edge.json", R"({"name": "edge", "kind": "flight", "vehicle": "type200",
+  }
+}
+
+// A flight that loses the beam records the bound of the map its incidence crossed, with the map it
+// flew (file, builder, resolution, commit), and the report names both. The fixed beam loses the
+// 32.5-g vehicle launched 5 mm off the axis within 1.1 s on the linear map (docs/flight.md).
+TEST(FlightStudy, LostBeamRecordsAndReportsTheMapEdge) {
+  const fs::path d = temp_dir();
+  write(d / "edge.json", R"({"name": "edge", "kind": "flight", "vehicle": "type200",
       "map": "studies/vehicles/type200-linear.map.json", "initial_offset_m": [0.0, 0.005, 0.0],
       "stop": {"duration_s": 3}, "controller": {"kind": "fixed"}})");
-      fs::remove(d / "edge.db");
-      ASSERT_EQ(
-          run("run " + (d / "edge.json").string() + " --db " + (d / "edge.db").string() + " --progress none"),
-          0);
-      const beamride::db::ReadOnlyDatabase rdb((d / "edge.db").string());
-      auto text = [&](const char* name) {
-        const auto q = rdb.query("SELECT text FROM metrics WHERE name = ?1", {std::string(name)});
-        return q.rows.empty() ? std::string() : beamride::db::to_text(q.rows[0][0]);
-      };
-      auto number = [&](const char* name) {
-        const auto q = rdb.query("SELECT value FROM metrics WHERE name = ?1", {std::string(name)});
-        return q.rows.empty() ? std::nan("") : beamride::db::to_double(q.rows[0][0]);
-      };
-      ASSERT_EQ(text("termination"), "beam_lost");
-      EXPECT_EQ(text("map_file"), "studies/vehicles/type200-linear.map.json");
-      EXPECT_EQ(text("map_builder"), "table");
-      EXPECT_EQ(text("map_resolution"), "tilt_nodes=6, y_nodes=13, z_nodes=13");
-      EXPECT_EQ(text("map_commit"), "c5c035558272bc63bd4ea189bcfc277e95cf598d-dirty");
-      EXPECT_EQ(text("map_similarity"), "exact");
-      // The linear map's box: |y|, |z| <= 0.03 m, tilt <= 5 deg. The edge crossed is one of its bounds,
-      // and the incidence lies beyond it.
-      const std::string axis = text("map_edge_axis");
-      const double bound = number("map_edge_bound"), value = number("map_edge_value");
-      ASSERT_TRUE(axis == "y_m" || axis == "z_m" || axis == "tilt_rad") << axis;
-      if (axis == "tilt_rad")
-        EXPECT_NEAR(bound, 5.0 * M_PI / 180, 1e-12);
-      else
-        EXPECT_NEAR(std::abs(bound), 0.03, 1e-12);
-      EXPECT_GT(std::abs(value), std::abs(bound));
-      EXPECT_EQ(text("map_edge").substr(0, axis.size()), axis);
-      ASSERT_EQ(run("report edge --db " + (d / "edge.db").string() + " -o " + (d / "edge.md").string()), 0);
-      std::ifstream in(d / "edge.md");
-      const std::string report((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      EXPECT_NE(report.find("Data-maps flown"), std::string::npos);
-      EXPECT_NE(report.find("studies/vehicles/type200-linear.map.json (builder table"), std::string::npos);
-      std::string escaped = axis;  // the markdown renderer escapes the underscore
-      if (const auto u = escaped.find('_'); u != std::string::npos) escaped.insert(u, "\\");
-      EXPECT_NE(report.find(escaped + " &gt; "), std::string::npos) << escaped;
-    }
+  fs::remove(d / "edge.db");
+  ASSERT_EQ(
+      run("run " + (d / "edge.json").string() + " --db " + (d / "edge.db").string() + " --progress none"), 0);
+  const beamride::db::ReadOnlyDatabase rdb((d / "edge.db").string());
+  auto text = [&](const char* name) {
+    const auto q = rdb.query("SELECT text FROM metrics WHERE name = ?1", {std::string(name)});
+    return q.rows.empty() ? std::string() : beamride::db::to_text(q.rows[0][0]);
+  };
+  auto number = [&](const char* name) {
+    const auto q = rdb.query("SELECT value FROM metrics WHERE name = ?1", {std::string(name)});
+    return q.rows.empty() ? std::nan("") : beamride::db::to_double(q.rows[0][0]);
+  };
+  ASSERT_EQ(text("termination"), "beam_lost");
+  EXPECT_EQ(text("map_file"), "studies/vehicles/type200-linear.map.json");
+  EXPECT_EQ(text("map_builder"), "table");
+  EXPECT_EQ(text("map_resolution"), "tilt_nodes=6, y_nodes=13, z_nodes=13");
+  EXPECT_EQ(text("map_commit"), "c5c035558272bc63bd4ea189bcfc277e95cf598d-dirty");
+  EXPECT_EQ(text("map_similarity"), "exact");
+  // The linear map's box: |y|, |z| <= 0.03 m, tilt <= 5 deg. The edge crossed is one of its bounds,
+  // and the incidence lies beyond it.
+  const std::string axis = text("map_edge_axis");
+  const double bound = number("map_edge_bound"), value = number("map_edge_value");
+  ASSERT_TRUE(axis == "y_m" || axis == "z_m" || axis == "tilt_rad") << axis;
+  if (axis == "tilt_rad")
+    EXPECT_NEAR(bound, 5.0 * M_PI / 180, 1e-12);
+  else
+    EXPECT_NEAR(std::abs(bound), 0.03, 1e-12);
+  EXPECT_GT(std::abs(value), std::abs(bound));
+  EXPECT_EQ(text("map_edge").substr(0, axis.size()), axis);
+  ASSERT_EQ(run("report edge --db " + (d / "edge.db").string() + " -o " + (d / "edge.md").string()), 0);
+  std::ifstream in(d / "edge.md");
+  const std::string report((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("Data-maps flown"), std::string::npos);
+  EXPECT_NE(report.find("studies/vehicles/type200-linear.map.json (builder table"), std::string::npos);
+  std::string escaped = axis;  // the markdown renderer escapes the underscore
+  if (const auto u = escaped.find('_'); u != std::string::npos) escaped.insert(u, "\\");
+  EXPECT_NE(report.find(escaped + " &gt; "), std::string::npos) << escaped;
+}
 
-    // The energy and inertia exponents reach the flight through the map (docs/datamap.md#scaling-to-another-
-    // vehicle): off their similar values the increments are extrapolated (ΔU by k^(ε-1), ΔΩ by
-    // k^(ε+a-ξ)), so the mismatch f moves with them. Before the map knew its vehicle every point of
-    // these sweeps had the same f. The inertia sweep flies the fixed beam, whose offset gives angular
-    // increments (the tracking beam meets the axis, where the linear map's ΔΩ is zero), for 20 pulses
-    // (it loses the 32.5-g vehicle after 28).
-    TEST(ReferenceAreaScaling, EnergyAndInertiaExponentsMoveTheMismatch) {
-      const fs::path d = temp_dir();
-      write(d / "ei.json", R"({"name": "ei", "kind": "reference_area_scaling", "vehicle": "type200",
+// The energy and inertia exponents reach the flight through the map (docs/datamap.md#scaling-to-another-
+// vehicle): off their similar values the increments are extrapolated (ΔU by k^(ε-1), ΔΩ by
+// k^(ε+a-ξ)), so the mismatch f moves with them. Before the map knew its vehicle every point of
+// these sweeps had the same f. The inertia sweep flies the fixed beam, whose offset gives angular
+// increments (the tracking beam meets the axis, where the linear map's ΔΩ is zero), for 20 pulses
+// (it loses the 32.5-g vehicle after 28).
+TEST(ReferenceAreaScaling, EnergyAndInertiaExponentsMoveTheMismatch) {
+  const fs::path d = temp_dir();
+  write(d / "ei.json", R"({"name": "ei", "kind": "reference_area_scaling", "vehicle": "type200",
       "map": "studies/vehicles/type200-linear.map.json", "mass_kg": 1.0, "mode": "sweep",
       "controller": {"kind": "tracking"}, "initial_offset_m": [0, 0.005, 0], "pulses": 20,
       "design": {"energy": {"lower": 0.9, "upper": 1.0, "points": 3}},
       "variants": [{"name": "energy"},
                    {"name": "inertia", "controller": {"kind": "fixed"},
                     "design": {"inertia": {"lower": 1.0, "upper": 1.3333333333333333, "points": 3}}}]})");
-      fs::remove(d / "ei.db");
-      ASSERT_EQ(
-          run("run " + (d / "ei.json").string() + " --db " + (d / "ei.db").string() + " --progress none"), 0);
-      const beamride::db::ReadOnlyDatabase rdb((d / "ei.db").string());
-      for (const char* variant : {"energy", "inertia"}) {
-        const auto q = rdb.query(
-            "SELECT e.f FROM evaluations e JOIN runs r ON r.id = e.run_id WHERE r.variant = ?1 ORDER BY "
-            "e.seq",
-            {std::string(variant)});
-        ASSERT_EQ(q.rows.size(), 3u) << variant;
-        const double f0 = std::get<double>(q.rows[0][0]), f1 = std::get<double>(q.rows[1][0]),
-                     f2 = std::get<double>(q.rows[2][0]);
-        // Three different flights: the mismatches differ by more than a percent of the largest (a
-        // flight is deterministic, so an unchanged increment would give the same f to the last bit).
-        const double scale = std::max({f0, f1, f2});
-        EXPECT_GT(std::abs(f0 - f1), 0.01 * scale) << variant;
-        EXPECT_GT(std::abs(f1 - f2), 0.01 * scale) << variant;
-      }
-      const auto s = rdb.query(
-          "SELECT r.variant, m.name, m.text FROM metrics m JOIN runs r ON r.id = m.run_id WHERE m.name LIKE "
-          "'map_similarity%' ORDER BY r.variant, m.name");
-      ASSERT_EQ(s.rows.size(), 4u);
-      EXPECT_EQ(beamride::db::to_text(s.rows[1][2]), "exact");  // energy, geometric scaling
-      EXPECT_EQ(beamride::db::to_text(s.rows[3][2]), "exact");  // inertia, geometric scaling
-    }
+  fs::remove(d / "ei.db");
+  ASSERT_EQ(run("run " + (d / "ei.json").string() + " --db " + (d / "ei.db").string() + " --progress none"),
+            0);
+  const beamride::db::ReadOnlyDatabase rdb((d / "ei.db").string());
+  for (const char* variant : {"energy", "inertia"}) {
+    const auto q = rdb.query(
+        "SELECT e.f FROM evaluations e JOIN runs r ON r.id = e.run_id WHERE r.variant = ?1 ORDER BY e.seq",
+        {std::string(variant)});
+    ASSERT_EQ(q.rows.size(), 3u) << variant;
+    const double f0 = std::get<double>(q.rows[0][0]), f1 = std::get<double>(q.rows[1][0]),
+                 f2 = std::get<double>(q.rows[2][0]);
+    // Three different flights: the mismatches differ by more than a percent of the largest (a
+    // flight is deterministic, so an unchanged increment would give the same f to the last bit).
+    const double scale = std::max({f0, f1, f2});
+    EXPECT_GT(std::abs(f0 - f1), 0.01 * scale) << variant;
+    EXPECT_GT(std::abs(f1 - f2), 0.01 * scale) << variant;
+  }
+  const auto s = rdb.query(
+      "SELECT r.variant, m.name, m.text FROM metrics m JOIN runs r ON r.id = m.run_id WHERE m.name LIKE "
+      "'map_similarity%' ORDER BY r.variant, m.name");
+  ASSERT_EQ(s.rows.size(), 4u);
+  EXPECT_EQ(beamride::db::to_text(s.rows[1][2]), "exact");  // energy, geometric scaling
+  EXPECT_EQ(beamride::db::to_text(s.rows[3][2]), "exact");  // inertia, geometric scaling
+}
 
-    // Map files written before maps recorded their vehicle's moments: filled from the vehicle file the
-    // builder named when its mass, energy and radius are the map's, else refused naming the field.
-    TEST(MapFile, OlderFilesWithoutMomentsTakeTheBuildersVehicle) {
-      const fs::path d = temp_dir();
-      const std::string body = R"("builder": "table", "energy_J": 420, "reference_radius_m": 0.0612,
+// Map files written before maps recorded their vehicle's moments: filled from the vehicle file the
+// builder named when its mass, energy and radius are the map's, else refused naming the field.
+TEST(MapFile, OlderFilesWithoutMomentsTakeTheBuildersVehicle) {
+  const fs::path d = temp_dir();
+  const std::string body = R"("builder": "table", "energy_J": 420, "reference_radius_m": 0.0612,
       "axes": {"y_m": [0], "z_m": [0], "tilt_rad": [0]},
       "values": {"dU_mps": [[1,0,0]], "dOmega_radps": [[0,0,0]]}, "provenance": {"vehicle_file": "type200"}})";
-      write(d / "old.map.json",
-            R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.0325, )" + body);
-      write(d / "other.map.json",
-            R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.05, )" + body);
-      const bi::DataMap m = beamride::studies::load_impulse_map((d / "old.map.json").string());
-      EXPECT_EQ(m.inertia_kgm2, (std::array<double, 3>{4.65e-5, 6.03e-5, 6.03e-5}));
-      EXPECT_NEAR(m.ambient_density_kgm3, 1.225, 1e-5);  // US Standard Atmosphere 1976 at sea level
-      EXPECT_EQ(m.ambient_pressure_Pa, 101325.0);
-      try {
-        beamride::studies::load_impulse_map((d / "other.map.json").string());
-        ADD_FAILURE() << "a map of 50 g took the 32.5-g vehicle's moments";
-      } catch (const beamride::studies::InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("/inertia_kgm2"), std::string::npos) << e.what();
-      }
-      EXPECT_EQ(run("datamap show " + (d / "other.map.json").string()), 2);
-      // The new fields themselves: three positive moments; density and pressure together, each > 0.
-      const std::string head =
-          R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.0325, )";
-      for (const auto& [name, field] :
-           {std::pair{"moments.map.json", R"("inertia_kgm2": [1e-5, -1e-5, 1e-5], )"},
-            {"two.map.json", R"("inertia_kgm2": [1e-5, 1e-5], )"},
-            {"air.map.json", R"("ambient_density_kgm3": 1.2, )"},
-            {"zero.map.json", R"("ambient_density_kgm3": 0, "ambient_pressure_Pa": 1e5, )"}}) {
-        write(d / name, head + field + body);
-        EXPECT_EQ(run("datamap show " + (d / name).string()), 2) << name;
-      }
-    }
+  write(d / "old.map.json",
+        R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.0325, )" + body);
+  write(d / "other.map.json",
+        R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.05, )" + body);
+  const bi::DataMap m = beamride::studies::load_impulse_map((d / "old.map.json").string());
+  EXPECT_EQ(m.inertia_kgm2, (std::array<double, 3>{4.65e-5, 6.03e-5, 6.03e-5}));
+  EXPECT_NEAR(m.ambient_density_kgm3, 1.225, 1e-5);  // US Standard Atmosphere 1976 at sea level
+  EXPECT_EQ(m.ambient_pressure_Pa, 101325.0);
+  try {
+    beamride::studies::load_impulse_map((d / "other.map.json").string());
+    ADD_FAILURE() << "a map of 50 g took the 32.5-g vehicle's moments";
+  } catch (const beamride::studies::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/inertia_kgm2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(run("datamap show " + (d / "other.map.json").string()), 2);
+  // The new fields themselves: three positive moments; density and pressure together, each > 0.
+  const std::string head =
+      R"({"format": "beamride-impulse-map/1", "vehicle": "type200", "mass_kg": 0.0325, )";
+  for (const auto& [name, field] :
+       {std::pair{"moments.map.json", R"("inertia_kgm2": [1e-5, -1e-5, 1e-5], )"},
+        {"two.map.json", R"("inertia_kgm2": [1e-5, 1e-5], )"},
+        {"air.map.json", R"("ambient_density_kgm3": 1.2, )"},
+        {"zero.map.json", R"("ambient_density_kgm3": 0, "ambient_pressure_Pa": 1e5, )"}}) {
+    write(d / name, head + field + body);
+    EXPECT_EQ(run("datamap show " + (d / name).string()), 2) << name;
+  }
+}
