@@ -3,4 +3,5 @@ target_sources(beamride_core PRIVATE
   coupled_body.cpp
   pulse.cpp
   pulse_grid.cpp
+  source_kernel.cpp
   steady_cache.cpp)

@@ -78,6 +78,12 @@ void PulseSetup::validate() const {
   if (!std::isfinite(placement.offset_y_m) || !std::isfinite(placement.offset_z_m) ||
       !(placement.tilt_rad >= 0.0 && placement.tilt_rad <= 80.0 * M_PI / 180.0))
     bad("placement", "offsets finite, tilt in [0, 80] deg");
+  if (!(source_width_m >= 0.0) || !std::isfinite(source_width_m))
+    bad("source_width_m", "must be positive (0: the default)");
+  const double h = vehicle.reference_radius_m / cells_per_radius;
+  if (source_width_m > 0.0 && source_width_m < h)
+    bad("source_width_m", "at least the cell size " + std::to_string(h) + " m (the reference radius over " +
+                              std::to_string(cells_per_radius) + " cells)");
   if (rays_rings < 1 || rays_azimuths < 2 || rays_azimuths % 2)
     bad("rays", "rings >= 1 and an even azimuth count");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
@@ -219,13 +225,15 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     }
     if (setup.steady_initial) steady_initial_flow(solver, setup, plan, spin, res);
   }
-  std::vector<double> energy = detail::energy_on_cells(solver.grid(), plan, trace, setup.source);
-  res.moved_from_solid_J = detail::move_energy_off_solids(solver, shape, energy);
-  const double block_energy = cfd::deposit_energy(solver, energy, v.pulse.internal_fraction,
+  const auto t_source = Clock::now();
+  res.source_width_m = detail::source_width(setup, plan.spacing_m);
+  const KernelDeposit source = detail::energy_on_cells(solver, plan, trace, setup.source, res.source_width_m);
+  const double block_energy = cfd::deposit_energy(solver, source.energy_J, v.pulse.internal_fraction,
                                                   detail::focal_ring_source(setup.geometry));
+  res.source_wall_s = seconds_since(t_source);
   const double share = detail::block_share(plan);
   res.deposited_J = share * block_energy;
-  res.moved_from_solid_J *= share;
+  res.source_in_solid_J = share * source.in_solid_J;
   res.solid_cells = solver.body()->solid_cells();
   res.wall_faces = solver.body()->wall_faces();
   res.thin_wall_faces = solver.body()->thin_wall_faces();

@@ -5,11 +5,12 @@
 //      are immersed in a Cartesian block by their signed distance, in the data-map's tilt-aligned body
 //      frame (origin at the centre of mass, x along the axis): wall faces on both sides of thin walls.
 //   2. The beam (offset, tilt) is ray traced (core/optics, ~3,000 rays, absorption μ); the absorbed
-//      energy is resampled onto the flow cells (`rays`), or put at the densest point of each azimuth
-//      bin of the focal grid and spread over the cells within 1.5 cells of it (`max_point`, the
-//      paper's "maximum energy density point in the ring plane"; one energy-weighted point on an
-//      axisymmetric block), and deposited at once, internal:kinetic = 5:2, the kinetic share away from the
-//      focal ring.
+//      energy of every focal cell (`rays`), or of the densest point of each azimuth bin of the focal
+//      grid (`max_point`, the paper's "maximum energy density point in the ring plane"; one
+//      energy-weighted ring on an axisymmetric block), is spread over the gas by a kernel of fixed
+//      physical width `source_width_m` (core/coupling/source_kernel.hpp: none of it on the solids,
+//      the total kept to round-off), and deposited at once, internal:kinetic = 5:2, the kinetic share
+//      away from the focal ring.
 //   3. Flow and body advance together, every flow step: the wall load (the momentum the walls take out
 //      of the fluid, exact in the impulse balance) and gravity drive the rigid body; the body's motion
 //      goes back to the flow. The flow is solved in the frame that translates with the centre of mass
@@ -70,6 +71,10 @@ struct PulseSetup {
   vehicle::LightcraftGeometry geometry;  // at the vehicle's scale
   optics::BeamPlacement placement;       // tilt-aligned frame (docs/datamap.md)
   SourceModel source = SourceModel::rays;
+  // Full width at half maximum of the source kernel (m); 0: the default, the focal cavity's gap
+  // (shroud inner radius - focal ring radius: 5 mm on the type 200 at 32.5 g, scaled with the
+  // vehicle), or one cell where the cells are larger. A given width must be at least the cell size.
+  double source_width_m = 0.0;
   PulseMode mode = PulseMode::automatic;
   int cells_per_radius = 16;
   DomainMargins margins;
@@ -146,7 +151,10 @@ struct PulseResult {
   double interaction_time_s = 0;
   double interaction_time_90_s = 0;
   double peak_force_N = 0, peak_time_s = 0;
-  double beam_energy_J = 0, absorbed_J = 0, deposited_J = 0, moved_from_solid_J = 0;
+  double beam_energy_J = 0, absorbed_J = 0, deposited_J = 0;
+  // The source kernel: its width (the default resolved), the share of the kernels that the solids
+  // covered and their gas received instead (J), and the deposition's wall time.
+  double source_width_m = 0, source_in_solid_J = 0, source_wall_s = 0;
   double kb_NsJ = 0;  // axial impulse / beam energy (Eq. 30)
   double tstar_s = 0;
   double end_time_s = 0;

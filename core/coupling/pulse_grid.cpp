@@ -104,136 +104,72 @@ cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g) {
 }
 
 namespace {
+constexpr double kSubPointsPerSigma = 4.0;  // azimuthal sub-points of a focal cell, per kernel σ of arc
+}  // namespace
 
-// rays, 3-D: the focal grid's cells split into sub-cells, each on the flow cell holding its centre
-std::vector<double> rays_on_box(const cfd::Grid& grid, const PulseEstimate& p, const optics::TraceResult& t) {
-  const cfd::Extent& e = grid.extent();
-  const Eigen::Vector3d origin(p.box[0][0], p.box[1][0], p.box[2][0]);
-  const optics::CartesianEnergy c =
-      optics::resample_to_cartesian(t.deposition, origin, p.spacing_m, p.cells, 2);
-  std::vector<double> f(e.cells_with_ghosts(), 0.0);
-  for (int k = 0; k < e.nk; ++k)
-    for (int j = 0; j < e.nj; ++j)
-      for (int i = 0; i < e.ni; ++i) f[e.index(i, j, k)] = c.energy_J[(std::size_t(k) * e.nj + j) * e.ni + i];
-  return f;
+double source_width(const PulseSetup& s, double spacing_m) {
+  if (s.source_width_m > 0.0) return s.source_width_m;
+  return std::max(s.geometry.shroud_inner_radius_m - s.geometry.focal_ring_radius_m, spacing_m);
 }
 
-// rays, axisymmetric: the focal grid summed over azimuth, its (r, x) cells split into sub-cells
-// weighted by their volume (∝ r), per radian
-std::vector<double> rays_on_meridian(const cfd::Grid& grid, const PulseEstimate& p,
-                                     const optics::TraceResult& t) {
-  const cfd::Extent& e = grid.extent();
-  const optics::DepositionGrid& d = t.deposition;
-  std::vector<double> f(e.cells_with_ghosts(), 0.0);
-  constexpr int sub = 4;
-  const double h = p.spacing_m;
-  for (int ix = 0; ix < d.nx; ++ix)
-    for (int ir = 0; ir < d.nr; ++ir) {
-      double energy = 0.0;
-      for (int iphi = 0; iphi < d.nphi; ++iphi) energy += d.energy_J[d.index(ir, iphi, ix)];
-      if (energy == 0.0) continue;
-      const double r0 = d.r_min_m + ir * d.dr(), x0 = d.x_min_m + ix * d.dx();
-      double wsum = 0.0;
-      for (int a = 0; a < sub; ++a) wsum += r0 + (a + 0.5) * d.dr() / sub;
-      for (int a = 0; a < sub; ++a)
-        for (int b = 0; b < sub; ++b) {
-          const double r = r0 + (a + 0.5) * d.dr() / sub, x = x0 + (b + 0.5) * d.dx() / sub;
-          const int i = int(std::floor((x - p.box[0][0]) / h)), j = int(std::floor((r - p.box[1][0]) / h));
-          if (i < 0 || i >= e.ni || j < 0 || j >= e.nj)
-            continue;  // outside the block: lost (none in practice)
-          f[e.index(i, j, 0)] += energy / kTwoPi * (r / wsum) / sub;
-        }
-    }
-  return f;
-}
-
-// max_point: each azimuth bin's energy at its densest cell, spread evenly over the flow cells within
-// 1.5 cells of it. With the symmetry plane, the cells a source would have below z = 0 are counted
-// (they belong to its mirror image), so that the half block holds exactly half the energy.
-std::vector<double> points_on_cells(const cfd::Grid& grid, const PulseEstimate& p,
-                                    const optics::TraceResult& t) {
-  const cfd::Extent& e = grid.extent();
-  std::vector<double> f(e.cells_with_ghosts(), 0.0);
-  const double radius = 1.5 * p.spacing_m;
+std::vector<KernelPoint> source_points(const PulseEstimate& p, const optics::TraceResult& t,
+                                       SourceModel source, double width_m) {
+  std::vector<KernelPoint> points;
   const bool axisym = p.mode == PulseMode::axisymmetric;
-  std::vector<optics::SourcePoint> sources = t.ring_sources;
-  if (axisym) {  // one point in the meridian plane: the energy-weighted mean of the bins' points
-    optics::SourcePoint m;
-    double wx = 0, wr = 0;
-    for (const auto& s : sources) {
-      m.energy_J += s.energy_J;
+  if (source == SourceModel::max_point) {
+    if (!axisym) {  // one point per azimuth bin: the bin's densest cell with the bin's energy
+      for (const auto& s : t.ring_sources)
+        points.push_back({{s.position.x(), s.position.y(), s.position.z()}, s.energy_J});
+      return points;
+    }
+    // one ring in the meridian plane: the energy-weighted mean of the bins' points, per radian
+    double e = 0, wx = 0, wr = 0;
+    for (const auto& s : t.ring_sources) {
+      e += s.energy_J;
       wx += s.energy_J * s.position.x();
       wr += s.energy_J * std::hypot(s.position.y(), s.position.z());
     }
-    if (!(m.energy_J > 0.0)) return f;
-    m.position = {wx / m.energy_J, wr / m.energy_J, 0.0};
-    m.energy_J /= kTwoPi;
-    sources = {m};
+    if (e > 0.0) points.push_back({{wx / e, wr / e, 0.0}, e / kTwoPi});
+    return points;
   }
-  for (const auto& s : sources) {
-    const cfd::Vec3 c{s.position.x(), s.position.y(), s.position.z()};
-    const cfd::Vec3 mirror{c[0], c[1], -c[2]};
-    std::vector<std::pair<std::size_t, double>> cells;  // cell, volume
-    double weight = 0.0, outside = 0.0;
-    for (int k = 0; k < e.nk; ++k)
-      for (int j = 0; j < e.nj; ++j)
-        for (int i = 0; i < e.ni; ++i) {
-          const cfd::Vec3 x = grid.center(i, j, k);
-          const double v = grid.volume(i, j, k);
-          if (cfd::norm(x - c) < radius) cells.push_back({e.index(i, j, k), v}), weight += v;
-          if (p.symmetric && cfd::norm(x - mirror) < radius) outside += v;
-        }
-    if (cells.empty()) continue;  // a point outside the half block: its mirror image deposits it
-    for (const auto& [cell, v] : cells) f[cell] += s.energy_J * v / (weight + outside);
-  }
-  return f;
-}
-
-}  // namespace
-
-std::vector<double> energy_on_cells(const cfd::Grid& grid, const PulseEstimate& p,
-                                    const optics::TraceResult& t, SourceModel source) {
-  if (source == SourceModel::max_point) return points_on_cells(grid, p, t);
-  return p.mode == PulseMode::axisymmetric ? rays_on_meridian(grid, p, t) : rays_on_box(grid, p, t);
-}
-
-double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape,
-                              std::vector<double>& energy) {
-  const cfd::Grid& g = solver.grid();
-  const cfd::Extent& e = g.extent();
-  const cfd::ImmersedBoundary& body = *solver.body();
-  double moved = 0.0;
-  const int reach[3] = {e.ni > 1 ? 2 : 0, e.nj > 1 ? 2 : 0, e.nk > 1 ? 2 : 0};
-  std::vector<std::pair<std::size_t, double>> targets;
-  for (int k = 0; k < e.nk; ++k)
-    for (int j = 0; j < e.nj; ++j)
-      for (int i = 0; i < e.ni; ++i) {
-        const std::size_t c = e.index(i, j, k);
-        if (energy[c] == 0.0 || body.is_fluid(c)) continue;
-        // the fluid cells within two cells, weighted by their clearance from the walls over their
-        // squared distance: a rule that mirror-image cells apply alike (no tie broken by loop order)
-        targets.clear();
-        double wsum = 0.0;
-        for (int dk = -reach[2]; dk <= reach[2]; ++dk)
-          for (int dj = -reach[1]; dj <= reach[1]; ++dj)
-            for (int di = -reach[0]; di <= reach[0]; ++di) {
-              const int a = i + di, b = j + dj, q = k + dk;
-              if (a < 0 || a >= e.ni || b < 0 || b >= e.nj || q < 0 || q >= e.nk) continue;
-              const std::size_t n = e.index(a, b, q);
-              if (!body.is_fluid(n)) continue;
-              const double w = std::max(shape.distance(g.center(a, b, q)), 1e-3 * g.spacing(0)) /
-                               double(di * di + dj * dj + dk * dk);
-              targets.push_back({n, w});
-              wsum += w;
-            }
-        if (targets.empty())
-          throw std::invalid_argument(
-              "the deposited energy lies in the solid, with no fluid cell within two cells");
-        for (const auto& [n, w] : targets) energy[n] += energy[c] * w / wsum;
-        moved += energy[c];
-        energy[c] = 0.0;
+  // rays: each focal cell's energy at its centroid (the cell's volume centroid radius); in 3-D split
+  // into equal sub-points along its arc, at most a quarter of the kernel's σ apart
+  const optics::DepositionGrid& d = t.deposition;
+  const double sigma = kernel_sigma(width_m);
+  for (int ix = 0; ix < d.nx; ++ix)
+    for (int ir = 0; ir < d.nr; ++ir) {
+      const double r0 = d.r_min_m + ir * d.dr(), r1 = r0 + d.dr();
+      const double rc = 2.0 / 3.0 * (r1 * r1 * r1 - r0 * r0 * r0) / (r1 * r1 - r0 * r0);
+      const double x = d.x_min_m + (ix + 0.5) * d.dx();
+      if (axisym) {
+        double energy = 0.0;
+        for (int iphi = 0; iphi < d.nphi; ++iphi) energy += d.energy_J[d.index(ir, iphi, ix)];
+        if (energy > 0.0) points.push_back({{x, rc, 0.0}, energy / kTwoPi});
+        continue;
       }
-  return moved;
+      const int m = std::max(1, int(std::ceil(kSubPointsPerSigma * rc * d.dphi() / sigma)));
+      for (int iphi = 0; iphi < d.nphi; ++iphi) {
+        const double energy = d.energy_J[d.index(ir, iphi, ix)];
+        if (energy == 0.0) continue;
+        for (int b = 0; b < m; ++b) {
+          const double phi = (iphi + (b + 0.5) / m) * d.dphi();
+          points.push_back({{x, rc * std::cos(phi), rc * std::sin(phi)}, energy / m});
+        }
+      }
+    }
+  return points;
+}
+
+KernelDeposit energy_on_cells(const cfd::Solver& solver, const PulseEstimate& p, const optics::TraceResult& t,
+                              SourceModel source, double width_m) {
+  KernelBlock block;
+  block.grid = &solver.grid();
+  if (solver.body()) {
+    block.fluid = solver.body()->fluid_mask();
+    block.distance = solver.body()->shape().distance;
+  }
+  block.mirror_z = p.symmetric;
+  return deposit_with_kernel(block, source_points(p, t, source, width_m), width_m);
 }
 
 double block_share(const PulseEstimate& p) {

@@ -7,6 +7,7 @@
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/coupling/pulse.hpp"
+#include "core/coupling/source_kernel.hpp"
 #include "core/optics/ray_tracer.hpp"
 
 namespace beamride::coupling::detail {
@@ -31,16 +32,23 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
 // The kinetic share of the deposit points away from the focal ring.
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g);
 
-// Energy per cell (J; per radian on an axisymmetric block) of the traced deposition, for the block's
-// share of the domain (half of it with the symmetry plane); the source model decides the placement.
-std::vector<double> energy_on_cells(const cfd::Grid& grid, const PulseEstimate& plan,
-                                    const optics::TraceResult& trace, SourceModel source);
+// The source kernel's width of a case (docs/coupling.md#the-source-model): source_width_m when it is
+// given, else the focal cavity's gap (shroud inner radius - focal ring radius), or the cell size
+// where the cells are larger than the gap.
+double source_width(const PulseSetup& setup, double spacing_m);
 
-// Moves the energy that fell on solid cells to the fluid cells within two cells of each, weighted by
-// clearance over squared distance (a rule symmetric under the block's mirrors); returns the energy moved.
-// Throws std::invalid_argument when a solid cell has no fluid nearby.
-double move_energy_off_solids(const cfd::Solver& solver, const cfd::SolidShape& shape,
-                              std::vector<double>& energy);
+// The deposition points of the traced beam (3-D: body frame; axisymmetric: (x, r) per radian):
+// rays, every focal cell's energy at its centroid (3-D: split along its arc into sub-points at most
+// a quarter of the kernel's σ apart); max_point, the densest cell of each azimuth bin with the bin's
+// energy (axisymmetric: their energy-weighted mean as one ring).
+std::vector<KernelPoint> source_points(const PulseEstimate& plan, const optics::TraceResult& trace,
+                                       SourceModel source, double width_m);
+
+// The traced energy on the block's cells (J per cell; per radian on an axisymmetric block): the points
+// spread by the kernel of width_m over the gas of the block (core/coupling/source_kernel.hpp); with the
+// symmetry plane the half block's share, half of it.
+KernelDeposit energy_on_cells(const cfd::Solver& solver, const PulseEstimate& plan,
+                              const optics::TraceResult& trace, SourceModel source, double width_m);
 
 // The block's share of the whole vehicle: 2π (axisymmetric, per radian), 2 (mirrored half), 1.
 double block_share(const PulseEstimate& p);

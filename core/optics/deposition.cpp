@@ -63,45 +63,4 @@ bool DepositionGrid::locate(const Eigen::Vector3d& p, int& ir, int& iphi, int& i
   return true;
 }
 
-CartesianEnergy resample_to_cartesian(const DepositionGrid& grid, const Eigen::Vector3d& origin_m,
-                                      double spacing_m, const std::array<int, 3>& cells, int sub) {
-  if (sub < 1) throw std::invalid_argument("resample_to_cartesian: sub must be >= 1");
-  if (!(spacing_m > 0)) throw std::invalid_argument("resample_to_cartesian: spacing must be > 0");
-  if (cells[0] < 1 || cells[1] < 1 || cells[2] < 1)
-    throw std::invalid_argument("resample_to_cartesian: cell counts must be >= 1");
-  CartesianEnergy out;
-  out.origin_m = origin_m;
-  out.spacing_m = spacing_m;
-  out.cells = cells;
-  out.energy_J.assign(static_cast<std::size_t>(cells[0]) * cells[1] * cells[2], 0.0);
-  const double sub3 = static_cast<double>(sub) * sub * sub;
-  for (int ix = 0; ix < grid.nx; ++ix)
-    for (int iphi = 0; iphi < grid.nphi; ++iphi)
-      for (int ir = 0; ir < grid.nr; ++ir) {
-        const double e = grid.energy_J[grid.index(ir, iphi, ix)];
-        if (e == 0.0) continue;
-        const double r0 = grid.r_min_m + ir * grid.dr(), r1 = r0 + grid.dr();
-        for (int a = 0; a < sub; ++a) {
-          // Equal-volume radial sub-shells: r² uniform.
-          const double ra = std::sqrt(r0 * r0 + (a + 0.5) / sub * (r1 * r1 - r0 * r0));
-          for (int b = 0; b < sub; ++b) {
-            const double phi = (iphi + (b + 0.5) / sub) * grid.dphi();
-            for (int c = 0; c < sub; ++c) {
-              const Eigen::Vector3d p(grid.x_min_m + (ix + (c + 0.5) / sub) * grid.dx(), ra * std::cos(phi),
-                                      ra * std::sin(phi));
-              const Eigen::Vector3d q = (p - origin_m) / spacing_m;
-              const int i = static_cast<int>(std::floor(q.x())), j = static_cast<int>(std::floor(q.y())),
-                        k = static_cast<int>(std::floor(q.z()));
-              if (i < 0 || j < 0 || k < 0 || i >= cells[0] || j >= cells[1] || k >= cells[2]) {
-                out.outside_J += e / sub3;
-              } else {
-                out.energy_J[(static_cast<std::size_t>(k) * cells[1] + j) * cells[0] + i] += e / sub3;
-              }
-            }
-          }
-        }
-      }
-  return out;
-}
-
 }  // namespace beamride::optics

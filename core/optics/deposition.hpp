@@ -1,8 +1,8 @@
 // The absorbed laser energy on a fine cylindrical grid around the focal ring (paper Section II.D:
 // "ray-tracing is conducted on a denser grid ... and the deposited distribution is interpolated to
 // the grid for flowfield computation"). A plain value: cell energies in joules, cylindrical cells
-// (r, φ, x) in the body frame, φ from +y towards +z; resample_to_cartesian() hands it to a
-// Cartesian flow-solver block, conserving energy.
+// (r, φ, x) in the body frame, φ from +y towards +z; the coupled pulse spreads each cell's energy
+// over the flow's gas with a kernel of fixed width (core/coupling/source_kernel.hpp).
 #pragma once
 
 #include <Eigen/Dense>
@@ -44,21 +44,5 @@ struct DepositionGrid {
   // Cell containing a body-frame point, or false when outside.
   bool locate(const Eigen::Vector3d& p, int& ir, int& iphi, int& ix) const;
 };
-
-// A Cartesian block: cells of size spacing_m, cell (i, j, k) spans origin + spacing·[(i, j, k), (i+1, j+1,
-// k+1)).
-struct CartesianEnergy {
-  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();
-  double spacing_m = 0;
-  std::array<int, 3> cells{0, 0, 0};
-  std::vector<double> energy_J;  // index (k * ny + j) * nx + i, i along x
-  double outside_J = 0;          // deposited energy that fell outside the block
-};
-
-// Each cylindrical cell is split into `sub` × `sub` × `sub` sub-cells of equal volume whose energy
-// goes to the Cartesian cell holding the sub-cell's centre: exact conservation, resolution-limited
-// placement. Throws for sub < 1 or a non-positive spacing.
-CartesianEnergy resample_to_cartesian(const DepositionGrid& grid, const Eigen::Vector3d& origin_m,
-                                      double spacing_m, const std::array<int, 3>& cells, int sub = 2);
 
 }  // namespace beamride::optics

@@ -188,6 +188,9 @@ impulse::DataMap build_cfd_map(const CfdMapRequest& req) {
   p["vehicle_file"] = params.at("vehicle").get<std::string>();
   p["resolution"] = first.resolution;
   p["source"] = coupling::to_string(first.setup.source);
+  p["source_width_m"] = first.setup.source_width_m > 0.0
+                            ? impulse::provenance_number(first.setup.source_width_m)
+                            : "default (the focal cavity's gap, or one cell)";
   p["symmetry"] = impulse::to_string(ms.symmetry);
   p["mirrors"] = ms.mirrors ? "used" : "not used (spin coupling)";
   // From the solver options the pulses ran with, not from the study's text: a default is the code's.

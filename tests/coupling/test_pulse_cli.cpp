@@ -60,6 +60,13 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "no-such-vehicle"})", "/vehicle"},
       {R"({"vehicle": "type200", "mode": "axisymmetric", "tilt_deg": 2})", "axisymmetric"},
       {R"({"vehicle": "type200", "max_tstar": 1, "end_quiet_tstar": 2})", "/max_tstar"},
+      // the source kernel's width: below the cell size (3.81 mm at coarse), zero, negative, a string
+      {R"({"vehicle": "type200", "source_width_m": 0.003})", "/source_width_m"},
+      {R"({"vehicle": "type200", "resolution": 48, "source_width_m": 0.001})", "/source_width_m"},
+      {R"({"vehicle": "type200", "source_width_m": 0})", "/source_width_m"},
+      {R"({"vehicle": "type200", "source_width_m": -0.005})", "/source_width_m"},
+      {R"({"vehicle": "type200", "source_width_m": "wide"})", "/source_width_m"},
+      {R"({"vehicle": "type200", "source_width_m": NaN})", "/source_width_m"},
   };
   for (const Case& c : cases) {
     write_file(dir.path / "bad.json", c.json);

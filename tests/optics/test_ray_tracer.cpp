@@ -266,18 +266,6 @@ TEST(RayTracer, ScalingTheVehicleScalesTheDeposition) {
     EXPECT_NEAR(b.ring_energy_J[j], a.ring_energy_J[j], 1e-9);
 }
 
-TEST(RayTracer, CartesianResampleConservesEnergy) {
-  const LightcraftGeometry g;
-  const auto res = optics::trace(g, uniform_beam(), {0.02, 0.0, 0.05});
-  const double h = 1e-3;
-  const auto cart = optics::resample_to_cartesian(res.deposition, Eigen::Vector3d(-0.03, -0.07, -0.07), h,
-                                                  {40, 140, 140}, 2);
-  double sum = 0;
-  for (double e : cart.energy_J) sum += e;
-  EXPECT_NEAR(sum, res.deposited_J, 1e-10);
-  EXPECT_EQ(cart.outside_J, 0.0);
-}
-
 TEST(RayTracer, RejectsBadInput) {
   const LightcraftGeometry g;
   EXPECT_THROW(optics::trace(g, uniform_beam(), {0, 0, -0.1}), std::invalid_argument);

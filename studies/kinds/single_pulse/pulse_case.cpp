@@ -45,6 +45,7 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   read(p, "tilt_deg", r.tilt_deg);
   read(p, "resolution", r.resolution);
   read(p, "source", r.source);
+  read(p, "source_width_m", r.source_width_m);
   read(p, "mode", r.mode);
   read(p, "symmetry_plane", r.symmetry_plane);
   read(p, "altitude_m", r.altitude_m);
@@ -109,6 +110,17 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
     c.resolution = std::to_string(s.cells_per_radius);
   }
   s.source = coupling::source_model_from_string(p.source);
+  if (p.source_width_m) {
+    const double h = s.vehicle.reference_radius_m / s.cells_per_radius;
+    if (!(*p.source_width_m >= h))
+      throw InputError(
+          source, InputIssue{"/source_width_m",
+                             fmt::format("at least the cell size, {:.4g} m (the reference radius "
+                                         "{:.4g} m over {} cells: resolution {})",
+                                         h, s.vehicle.reference_radius_m, s.cells_per_radius, c.resolution),
+                             fmt::format("{:.4g} m", *p.source_width_m)});
+    s.source_width_m = *p.source_width_m;
+  }
   s.mode = coupling::pulse_mode_from_string(p.mode);
   s.symmetry_plane = p.symmetry_plane;
   const dynamics::AtmosphereState air = dynamics::ussa1976(p.altitude_m);
@@ -235,6 +247,7 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["resolution"] = c.resolution;
   j["cells_per_radius"] = s.cells_per_radius;
   j["source"] = coupling::to_string(s.source);
+  j["source_width_m"] = r.source_width_m;
   j["mode"] = coupling::to_string(r.grid.mode);
   j["symmetry_plane"] = r.grid.symmetric;
   j["dU_mps"] = vec(r.dU_mps);
@@ -250,7 +263,8 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["beam_energy_J"] = r.beam_energy_J;
   j["absorbed_J"] = r.absorbed_J;
   j["energy_deposited_J"] = r.deposited_J;
-  j["energy_moved_from_solid_J"] = r.moved_from_solid_J;
+  j["source_in_solid_J"] = r.source_in_solid_J;
+  j["source_wall_s"] = r.source_wall_s;
   j["kb_NsJ"] = r.kb_NsJ;
   j["tstar_s"] = r.tstar_s;
   j["end_time_s"] = r.end_time_s;
@@ -340,7 +354,9 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("beam_energy_J", "J", "energy in the beam"),
       num("absorbed_J", "J", "energy absorbed at the focal ring"),
       num("energy_deposited_J", "J", "energy deposited in the flow"),
-      num("energy_moved_from_solid_J", "J", "source energy in solid cells moved into the flow"),
+      num("source_width_m", "m", "full width at half maximum of the source kernel"),
+      num("source_in_solid_J", "J", "the source kernels' share over the solids, given to their gas"),
+      num("source_wall_s", "s", "wall time of the energy deposition"),
       num("kb_NsJ", "N s/J", "k_b = axial impulse / E (Eq. 30)"),
       num("tstar_s", "s", "characteristic time t* (Eq. 25)"),
       num("end_time_s", "s", "flow time at the end"),

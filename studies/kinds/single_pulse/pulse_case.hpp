@@ -31,6 +31,7 @@ struct PulseParams {
   double offset_y_m = 0, offset_z_m = 0, tilt_deg = 0;
   nlohmann::json resolution = "coarse";  // a preset's name or the cells per radius
   std::string source = "rays", mode = "auto";
+  std::optional<double> source_width_m;  // default: the focal cavity's gap (PulseSetup)
   bool symmetry_plane = true, gravity = true, spin_coupling = false, rotation_feedback = true;
   double altitude_m = 0;
   std::optional<double> domain_lateral, domain_aft, domain_fore;  // "domain"
