@@ -105,3 +105,35 @@ TEST(PulseCli, EnergySweepStudyReportsAndFeedsTheScalingTheory) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--from-study"), std::string::npos);
 }
+
+// The studies that take a single_pulse case pass source_width_m through: a width below the cell size
+// (10.2 mm at 6 cells per radius) refused at validation, exit 2 naming the field.
+TEST(PulseCli, StudiesRefuseASourceWidthBelowTheCellSize) {
+  TempDir dir;
+  const json pulse = {{"vehicle", "type200"}, {"resolution", 6},      {"mode", "axisymmetric"},
+                      {"max_tstar", 3},       {"end_quiet_tstar", 1}, {"source_width_m", 0.005}};
+  json single = pulse;
+  single["name"] = "s", single["kind"] = "single_pulse", single["seeds"] = {1};
+  json map = pulse;
+  map.erase("mode");
+  map["name"] = "m", map["kind"] = "datamap", map["symmetry"] = "exact";
+  map["axes"] = {{"y_m", {0.0}}, {"z_m", {0.0}}, {"tilt_deg", {0}}};
+  const json design = {{"name", "d"},
+                       {"kind", "pulse_design"},
+                       {"pulse", pulse},
+                       {"design", {{{"name", "energy_J"}, {"lower", 300}, {"upper", 500}}}},
+                       {"objective", {{"quantity", "dU_x_mps"}, {"goal", "maximize"}}},
+                       {"optimizer", {{"kind", "nlopt"}, {"algorithm", "LN_BOBYQA"}, {"max_evals", 2}}},
+                       {"seeds", {1}}};
+  for (const json& study : {single, map, design}) {
+    write_file(dir.path / "study.json", study.dump());
+    const auto r = run_beamride({"validate", "study.json"}, dir.path);
+    EXPECT_EQ(r.status, 2) << study["kind"] << "\n" << r.err;
+    EXPECT_NE(r.err.find("source_width_m"), std::string::npos) << study["kind"] << "\n" << r.err;
+  }
+  // at the cell size it is accepted
+  single["source_width_m"] = 0.0612 / 6 * 1.001;
+  write_file(dir.path / "study.json", single.dump());
+  const auto r = run_beamride({"validate", "study.json"}, dir.path);
+  EXPECT_EQ(r.status, 0) << r.err;
+}

@@ -208,8 +208,10 @@ TEST(SourceKernel, AxisymmetricKernelOnAndOffTheAxis) {
   const auto d = coupling::deposit_with_kernel(b, {{{0.0, r0, 0.0}, 1.0}}, kWidth);
   EXPECT_NEAR(d.deposited_J, 1.0, 1e-13);
   EXPECT_GT(d.in_solid_J, 0.01);
+  std::size_t on_solid = 0;
   for (std::size_t q = 0; q < d.energy_J.size(); ++q)
-    if (!body.is_fluid(q)) EXPECT_EQ(d.energy_J[q], 0.0);
+    if (!body.is_fluid(q) && d.energy_J[q] != 0.0) ++on_solid;
+  EXPECT_EQ(on_solid, 0u);
 }
 
 // The symmetry plane: the half block z >= 0 gets exactly half of a symmetric pair's energy, and the
