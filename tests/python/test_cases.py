@@ -22,7 +22,7 @@ def test_pulse_returns_the_summary_and_history_the_command_writes(tmp_path, tiny
     r = beamride.pulse(tiny_pulse)
     # the flow solver gives the same result for any run (one thread): every number is the command's,
     # except the wall-clock ones
-    clock = {"wall_s", "flow_wall_s", "setup_wall_s", "cell_updates_per_s", "steady_wall_s"}
+    clock = {"wall_s", "flow_wall_s", "setup_wall_s", "source_wall_s", "cell_updates_per_s", "steady_wall_s"}
     assert set(r.summary) == set(written)
     for k, v in written.items():
         if k not in clock:
