@@ -11,6 +11,7 @@
 #include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
+#include "studies/files/pulse_constants.hpp"
 
 namespace beamride::studies {
 
@@ -76,13 +77,7 @@ impulse::AltitudeTable load_altitude_table(const std::string& named) {
 
 json altitude_table_from_study(const db::ReadOnlyDatabase& db, const std::string& study,
                                int cells_per_radius) {
-  const auto kind = db.query("SELECT kind FROM studies WHERE name = ?1", {study});
-  if (kind.rows.empty())
-    throw InputError("command line",
-                     InputIssue{"--from-study", "the name of a study in the database", "'" + study + "'"});
-  if (db::to_text(kind.rows[0][0]) != "single_pulse")
-    throw InputError("command line", InputIssue{"--from-study", "a single_pulse study",
-                                                "'" + study + "' of kind " + db::to_text(kind.rows[0][0])});
+  require_single_pulse_study(db, study);
   const std::vector<std::string> names = {"impulse_x_Ns", "cells_per_radius", "energy_J", "mass_kg"};
   const db::Quantities& declared = find_kind("single_pulse")->quantities();
   for (const auto& n : names)

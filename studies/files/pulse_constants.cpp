@@ -11,7 +11,7 @@
 
 namespace beamride::studies {
 
-PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study) {
+void require_single_pulse_study(const db::ReadOnlyDatabase& db, const std::string& study) {
   const auto kind = db.query("SELECT kind FROM studies WHERE name = ?1", {study});
   if (kind.rows.empty())
     throw InputError("command line",
@@ -19,6 +19,10 @@ PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string
   if (db::to_text(kind.rows[0][0]) != "single_pulse")
     throw InputError("command line", InputIssue{"--from-study", "a single_pulse study",
                                                 "'" + study + "' of kind " + db::to_text(kind.rows[0][0])});
+}
+
+PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study) {
+  require_single_pulse_study(db, study);
   // run_id, variant, seed, then these metrics (as single_pulse declares them)
   const std::vector<std::string> names = {"energy_J", "impulse_x_Ns", "interaction_time_s", "radius_ratio",
                                           "reference_energy_J"};

@@ -20,6 +20,9 @@ struct PulseConstants {
   int runs = 0;
 };
 
+// Throws InputError naming --from-study when the study is absent or is not a single_pulse study.
+void require_single_pulse_study(const db::ReadOnlyDatabase& db, const std::string& study);
+
 // Throws InputError (naming --from-study) when the study is absent, is not a single_pulse study, or has
 // no complete run.
 PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study);

@@ -278,28 +278,6 @@ TEST(ReportCli, PulseSweepReportRendersInHeadlessChromium) {
       ADD_FAILURE() << "console message: " << line;
 }
 
-namespace {
-// Runs build/beamride in dir as a user who cannot write what root made read-only: as root (CI), as
-// nobody through setpriv; otherwise as this user, whose chmod'ed directories refuse it already.
-beamride::testing::CommandResult run_unprivileged(const std::vector<std::string>& args, const fs::path& dir) {
-  const auto quote = [](const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
-  std::string cmd = "cd " + quote(dir.string()) + " && ";
-  if (::geteuid() == 0) cmd += "setpriv --reuid=65534 --regid=65534 --clear-groups ";
-  cmd += quote(BEAMRIDE_BINARY);
-  for (const auto& a : args) cmd += " " + quote(a);
-  cmd += " >" + quote((dir / ".ro-out").string()) + " 2>" + quote((dir / ".ro-err").string()) + " </dev/null";
-  const int raw = std::system(cmd.c_str());
-  beamride::testing::CommandResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.err = read_file(dir / ".ro-err");
-  return r;
-}
-}  // namespace
-
 // A --figures directory the process cannot write is refused before anything is read or written.
 TEST(ReportCli, UnwritableFiguresDirectoryExitsTwo) {
   TempDir t;
@@ -313,7 +291,7 @@ TEST(ReportCli, UnwritableFiguresDirectoryExitsTwo) {
   fs::permissions(t.path / "out", fs::perms::all);
   fs::permissions(t.path / "r.db", fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
   fs::permissions(t.path / "ro", rx);
-  const auto r = run_unprivileged(
+  const auto r = beamride::testing::run_beamride_unprivileged(
       {"report", "sweep", "--db", "r.db", "-o", "out/r.html", "--figures", "ro/figs"}, t.path);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--figures"), std::string::npos) << r.err;

@@ -9,6 +9,7 @@
 
 #include <fcntl.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -36,6 +37,28 @@ namespace {
 const std::string kQuickstart = BEAMRIDE_SOURCE_DIR "/studies/examples/quickstart.json";
 
 }  // namespace
+
+// Commands run at once in one directory (the CLI tests share the source tree as theirs) each read
+// their own output: the capture files are the call's, not the directory's. They were dir/.stdout
+// and dir/.stderr, and two tests validating in the source tree at once read each other's messages
+// (FlightStudy.BadSpinDecayWavelengthAndAltitudeTableExitWithStatusTwo failed so in a full run).
+TEST(Cli, CommandsRunAtOnceInOneDirectoryReadTheirOwnOutput) {
+  const TempDir t;
+  for (const char* name : {"a", "b"})
+    write_file(t.path / (std::string(name) + ".json"),
+               std::string(R"({"name": ")") + name + R"(", "kind": "nope"})");
+  std::atomic<int> mixed{0};
+  auto validate = [&](const std::string& name) {
+    for (int i = 0; i < 25; ++i) {
+      const auto r = run_beamride({"validate", name + ".json"}, t.path);
+      if (r.status != 2 || r.err.find(name + ".json") == std::string::npos) ++mixed;
+    }
+  };
+  std::thread a(validate, "a"), b(validate, "b");
+  a.join();
+  b.join();
+  EXPECT_EQ(mixed.load(), 0);
+}
 
 // `metrics --describe KIND` lists what the kind declares; every metric a run records is in it.
 TEST(Cli, MetricsDescribeListsTheKindsDeclaredMetrics) {

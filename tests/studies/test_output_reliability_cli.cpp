@@ -252,26 +252,6 @@ TEST(OutputReliabilityCli, NoCommandOverwritesItsInput) {
 }
 
 namespace {
-// Runs build/beamride in dir as a user who cannot write what root made read-only: as root (CI), as
-// nobody through setpriv; otherwise as this user, whose chmod'ed directories refuse it already.
-CommandResult run_unprivileged(const std::vector<std::string>& args, const fs::path& dir) {
-  const auto quote = [](const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
-  std::string cmd = "cd " + quote(dir.string()) + " && ";
-  if (::geteuid() == 0) cmd += "setpriv --reuid=65534 --regid=65534 --clear-groups ";
-  cmd += quote(BEAMRIDE_BINARY);
-  for (const auto& a : args) cmd += " " + quote(a);
-  cmd += " >" + quote((dir / ".ro-out").string()) + " 2>" + quote((dir / ".ro-err").string()) + " </dev/null";
-  const int raw = std::system(cmd.c_str());
-  CommandResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = read_file(dir / ".ro-out");
-  r.err = read_file(dir / ".ro-err");
-  return r;
-}
 
 // What an unprivileged run reads, copied into its directory: the checkout may sit under a directory
 // that nobody may enter (a clone in a mktemp directory is mode 700), so the source tree's study and
@@ -313,7 +293,7 @@ TEST(OutputReliabilityCli, PulseChecksItsOutputDirectoryFirst) {
                               fs::perms::others_read | fs::perms::others_exec);
   fs::permissions(t.path / "ro", fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
                                      fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
-  const auto r = run_unprivileged({"pulse", "p.json", "--out", "ro/po"}, t.path);
+  const auto r = beamride::testing::run_beamride_unprivileged({"pulse", "p.json", "--out", "ro/po"}, t.path);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("not writable"), std::string::npos) << r.err;
@@ -339,10 +319,11 @@ TEST(OutputReliabilityCli, ReadOnlyMedia) {
                   fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
   fs::permissions(t.path / "ro", fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
                                      fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
-  auto r = run_unprivileged({"merge", "out/m.db", "ro/done.db"}, t.path);
+  auto r = beamride::testing::run_beamride_unprivileged({"merge", "out/m.db", "ro/done.db"}, t.path);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(sql_int(t.path / "out" / "m.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 3);
-  r = run_unprivileged({"run", "quickstart.json", "--db", "ro/done.db", "--progress", "none"}, t.path);
+  r = beamride::testing::run_beamride_unprivileged(
+      {"run", "quickstart.json", "--db", "ro/done.db", "--progress", "none"}, t.path);
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("read-only"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("ro/done.db"), std::string::npos) << r.err;

@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -27,7 +28,32 @@ std::string quote(const std::string& s) {
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
-int counter = 0;
+std::atomic<int> counter{0};
+
+// Runs build/beamride in dir after the prefix (a program that runs it, or nothing). Its stdout and
+// stderr go to files of this call's own under the temporary directory, never into dir: tests
+// running at once share directories (the source tree), and one's output must not be another's.
+CommandResult run_in(const std::filesystem::path& dir, const std::string& prefix,
+                     const std::vector<std::string>& args) {
+  const std::string stem = "beamride-cmd-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const auto out = std::filesystem::temp_directory_path() / (stem + ".out");
+  const auto err = std::filesystem::temp_directory_path() / (stem + ".err");
+  std::string cmd = "cd " + quote(dir.string()) + " && " + prefix + quote(BEAMRIDE_BINARY);
+  for (const auto& a : args) cmd += " " + quote(a);
+  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
+  const int raw = std::system(cmd.c_str());
+  CommandResult r;
+  if (WIFEXITED(raw))
+    r.status = WEXITSTATUS(raw);
+  else if (WIFSIGNALED(raw))
+    r.status = 128 + WTERMSIG(raw);
+  r.out = read_file(out);
+  r.err = read_file(err);
+  std::error_code ec;
+  std::filesystem::remove(out, ec);
+  std::filesystem::remove(err, ec);
+  return r;
+}
 }  // namespace
 
 TempDir::TempDir() {
@@ -53,19 +79,12 @@ std::string read_file(const std::filesystem::path& p) {
 }
 
 CommandResult run_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir) {
-  std::string cmd = "cd " + quote(dir.string()) + " && " + quote(BEAMRIDE_BINARY);
-  for (const auto& a : args) cmd += " " + quote(a);
-  const auto out = dir / ".stdout", err = dir / ".stderr";
-  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
-  const int raw = std::system(cmd.c_str());
-  CommandResult r;
-  if (WIFEXITED(raw))
-    r.status = WEXITSTATUS(raw);
-  else if (WIFSIGNALED(raw))
-    r.status = 128 + WTERMSIG(raw);
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
+  return run_in(dir, "", args);
+}
+
+CommandResult run_beamride_unprivileged(const std::vector<std::string>& args,
+                                        const std::filesystem::path& dir) {
+  return run_in(dir, ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups " : "", args);
 }
 
 namespace {

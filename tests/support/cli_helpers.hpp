@@ -16,6 +16,10 @@ struct CommandResult {
 
 // Runs build/beamride with the arguments in dir; the arguments are shell-quoted.
 CommandResult run_beamride(const std::vector<std::string>& args, const std::filesystem::path& dir);
+// The same as a user who cannot write what root made read-only: as root (CI), as nobody through
+// setpriv; otherwise as this user, whose chmod'ed directories refuse it already.
+CommandResult run_beamride_unprivileged(const std::vector<std::string>& args,
+                                        const std::filesystem::path& dir);
 
 struct TempDir {
   TempDir();
