@@ -191,7 +191,12 @@ MapSimilarity map_similarity(const DataMap& map, const MapVehicle& v) {
   const double k = v.mass_kg / map.mass_kg, e = v.energy_J / map.energy_J;
   const double a = v.reference_radius_m / map.reference_radius_m;
   bool exact = close(e, k, 1e-9) && close(a * a * a, k, 1e-9);
-  for (int i = 0; i < 3; ++i) exact = exact && close(v.inertia_kgm2[i] / map.inertia_kgm2[i], e * a, 1e-9);
+  // A map whose pulses turned the body (the coupled pulse, builder "cfd") is similar only when the
+  // walls' velocity ΔΩ r is too: I ∝ m r² (docs/datamap.md#scaling-to-another-vehicle). For a body
+  // held still during the pulse the angular impulse ∝ E r holds for any moments.
+  if (map.builder == "cfd")
+    for (int i = 0; i < 3; ++i)
+      exact = exact && close(v.inertia_kgm2[i] / map.inertia_kgm2[i], k * a * a, 1e-9);
   return exact ? MapSimilarity::exact : MapSimilarity::extrapolated;
 }
 
@@ -206,18 +211,21 @@ DataMap scale_map(const DataMap& map, const MapVehicle& v) {
   const double ratio = v.reference_radius_m / map.reference_radius_m;
   for (double& y : out.axes.y_m) y *= ratio;
   for (double& z : out.axes.z_m) z *= ratio;
-  if (similarity == MapSimilarity::extrapolated) {
-    // impulse ∝ E (Eq. 30), angular impulse ∝ E r; ΔU = impulse / m, ΔΩ = angular impulse / I.
-    const double e = v.energy_J / map.energy_J;
-    const double du = e * map.mass_kg / v.mass_kg;
-    std::array<double, 3> dw{};
-    for (int i = 0; i < 3; ++i) dw[i] = e * ratio * map.inertia_kgm2[i] / v.inertia_kgm2[i];
+  // impulse ∝ E (Eq. 30), angular impulse ∝ E r; ΔU = impulse / m, ΔΩ = angular impulse / I: exact
+  // under similarity, the paper's laws outside it. A factor within 1e-12 of 1 (the pow() of the
+  // scaling laws leaves a few ulps) is 1, so that a map flown on a vehicle of its own law keeps its
+  // values bit for bit.
+  const double e = v.energy_J / map.energy_J;
+  const auto unity = [](double f) { return std::abs(f - 1.0) <= 1e-12 ? 1.0 : f; };
+  const double du = unity(e * map.mass_kg / v.mass_kg);
+  std::array<double, 3> dw{};
+  for (int i = 0; i < 3; ++i) dw[i] = unity(e * ratio * map.inertia_kgm2[i] / v.inertia_kgm2[i]);
+  if (du != 1.0 || dw != std::array<double, 3>{1.0, 1.0, 1.0})
     for (Increment& inc : out.values)
       for (int i = 0; i < 3; ++i) {
         inc.dU_mps[i] *= du;
         inc.dOmega_radps[i] *= dw[i];
       }
-  }
   out.mass_kg = v.mass_kg;
   out.energy_J = v.energy_J;
   out.reference_radius_m = v.reference_radius_m;

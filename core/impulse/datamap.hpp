@@ -135,13 +135,17 @@ struct MapVehicle {
 
 // How a map holds for another vehicle (docs/datamap.md#scaling-to-another-vehicle):
 //   same          the map's own vehicle (mass, energy, radius and moments equal to 1e-12)
-//   exact         dynamically similar to it: E/E0 = m/m0 = (r/r0)^3 and I_i/I0_i = (E/E0)(r/r0) for each
-//                 axis, to 1e-9 — the blast is the map's, stretched by r/r0 (E/(p0 r^3) unchanged), so
-//                 the offsets scale with r/r0 and ΔU, ΔΩ are the map's (Section III.A)
-//   extrapolated  any other: the offsets scale with r/r0 and the paper's laws carry the increments
-//                 outside the similarity: impulse ∝ E (Eq. 30), angular impulse ∝ E r, so
-//                 ΔU = ΔU0 (m0/m)(E/E0) and ΔΩ_i = ΔΩ0_i (I0_i/I_i)(E/E0)(r/r0), axis by axis in the map
-//                 frame (exact for Iyy = Izz, which the map frame assumes).
+//   exact         dynamically similar to it: E/E0 = m/m0 = (r/r0)^3 to 1e-9 — the blast is the map's,
+//                 stretched by r/r0 (E/(p0 r^3) unchanged) — and, for a map of the coupled pulse
+//                 (builder "cfd", whose pulses turn the body and move its walls at ΔΩ × r), also
+//                 I_i/I0_i = (m/m0)(r/r0)^2: geometric similarity at one density (ξ = 5/3). The
+//                 offsets scale with r/r0, ΔU is the map's and ΔΩ the map's times r0/r.
+//   extrapolated  any other (the paper's ξ = 4/3 on a cfd map among them): the offsets scale with r/r0
+//                 and the paper's laws carry the increments outside the similarity: impulse ∝ E
+//                 (Eq. 30), angular impulse ∝ E r, so ΔU = ΔU0 (m0/m)(E/E0) and
+//                 ΔΩ_i = ΔΩ0_i (I0_i/I_i)(E/E0)(r/r0), axis by axis in the map frame (exact for
+//                 Iyy = Izz, which the map frame assumes). Both cases use these formulas; under
+//                 similarity they are exact.
 enum class MapSimilarity { same, exact, extrapolated };
 // "exact" for same and exact (the map's own vehicle is similar to itself), else "extrapolated".
 const char* to_string(MapSimilarity s);

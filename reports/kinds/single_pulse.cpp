@@ -486,6 +486,7 @@ Table inertia_law_table(const std::vector<Run>& runs) {
                "dOmega_z rad/s",
                "dOmega_z r/r0",
                "dU_y vs ref %",
+               "dOmega_z vs ref %",
                "dOmega_z r/r0 vs ref %"};
   auto pct = [](double a, double ref) { return ref == 0 ? std::nan("") : 100.0 * (a / ref - 1.0); };
   // The reference of each xi: its smallest mass, or a run of the reference vehicle (r/r0 = 1, where
@@ -502,7 +503,8 @@ Table inertia_law_table(const std::vector<Run>& runs) {
       const double w = r->get("dOmega_z_radps") * r->get("radius_ratio");
       t.rows.push_back({r->label(), num(xi), num(r->get("mass_kg")), num(r->get("radius_ratio")),
                         num(r->get("dU_x_mps")), num(r->get("dU_y_mps")), num(r->get("dOmega_z_radps")),
-                        num(w), num(pct(r->get("dU_y_mps"), ref.get("dU_y_mps"))), num(pct(w, ref_w))});
+                        num(w), num(pct(r->get("dU_y_mps"), ref.get("dU_y_mps"))),
+                        num(pct(r->get("dOmega_z_radps"), ref.get("dOmega_z_radps"))), num(pct(w, ref_w))});
     }
   }
   t.caption =

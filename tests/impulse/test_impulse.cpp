@@ -196,6 +196,37 @@ TEST(DataMap, ExtrapolationFollowsImpulseLaws) {
   EXPECT_THROW(bi::scale_map(m, {1.0, 420, 0.0612, {0, 1, 1}}), std::invalid_argument);
 }
 
+// A map of the coupled pulse (builder "cfd") turned the body during each pulse: the scaled vehicle's
+// pulse is the map's only under I ∝ m r² (ξ = 5/3), where ΔΩ falls as r0/r; the paper's ξ = 4/3 keeps
+// the map's ΔΩ by the impulse laws but is not similar (the walls move faster), so it is extrapolated.
+// Before, the paper's law was called exact for every map and ξ = 5/3 extrapolated.
+TEST(DataMap, ACoupledPulseMapIsSimilarOnlyUnderGeometricInertia) {
+  bi::DataMap m = random_map(9);
+  m.builder = "cfd";
+  const double k = 10.0 / 0.0325, a = std::cbrt(k);
+  auto vehicle = [&](double xi) {
+    return bi::MapVehicle{10.0,
+                          420 * k,
+                          0.0612 * a,
+                          {4.65e-5 * std::pow(k, xi), 6.03e-5 * std::pow(k, xi), 6.03e-5 * std::pow(k, xi)}};
+  };
+  EXPECT_EQ(bi::map_similarity(m, vehicle(4.0 / 3)), bi::MapSimilarity::extrapolated);
+  EXPECT_EQ(bi::map_similarity(m, vehicle(5.0 / 3)), bi::MapSimilarity::exact);
+  const bi::DataMap paper = bi::scale_map(m, vehicle(4.0 / 3)),
+                    geometric = bi::scale_map(m, vehicle(5.0 / 3));
+  for (std::size_t i = 0; i < m.values.size(); ++i) {
+    EXPECT_EQ(paper.values[i].dU_mps, m.values[i].dU_mps);  // impulse laws: factors of 1, bit for bit
+    EXPECT_EQ(paper.values[i].dOmega_radps, m.values[i].dOmega_radps);
+    EXPECT_EQ(geometric.values[i].dU_mps, m.values[i].dU_mps);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(geometric.values[i].dOmega_radps[c], m.values[i].dOmega_radps[c] / a,
+                  1e-14 * (1 + std::abs(m.values[i].dOmega_radps[c])));
+  }
+  m.builder = "table";  // a body held still during its pulses: the impulse laws hold for any moments
+  EXPECT_EQ(bi::map_similarity(m, vehicle(4.0 / 3)), bi::MapSimilarity::exact);
+  EXPECT_EQ(bi::map_similarity(m, vehicle(5.0 / 3)), bi::MapSimilarity::exact);
+}
+
 TEST(DataMap, CrossedEdgeNamesTheBound) {
   const bi::DataMap m = random_map(8);  // y -0.02 … 0.03, z -0.01 … 0.02, tilt 0 … 0.1
   EXPECT_FALSE(bi::crossed_edge(m, 0.0, 0.0, 0.05));
