@@ -77,13 +77,8 @@ impulse::AltitudeTable load_altitude_table(const std::string& named) {
 
 json altitude_table_from_study(const db::ReadOnlyDatabase& db, const std::string& study,
                                int cells_per_radius) {
-  require_single_pulse_study(db, study);
   const std::vector<std::string> names = {"impulse_x_Ns", "cells_per_radius", "energy_J", "mass_kg"};
-  const db::Quantities& declared = find_kind("single_pulse")->quantities();
-  for (const auto& n : names)
-    if (!declared.find(db::Quantity::Type::number, n))
-      throw std::logic_error("single_pulse declares no metric '" + n + "'");
-  const auto rows = db::metric_columns(db, study, names);
+  const auto rows = single_pulse_metric_columns(db, study, names);
   const auto alts = db.query(
       "SELECT p.run_id, p.value FROM run_params p JOIN runs r ON r.id = p.run_id JOIN studies s ON s.id = "
       "r.study_id WHERE s.name = ?1 AND p.name = 'altitude_m'",

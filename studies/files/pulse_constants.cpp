@@ -21,16 +21,21 @@ void require_single_pulse_study(const db::ReadOnlyDatabase& db, const std::strin
                                                 "'" + study + "' of kind " + db::to_text(kind.rows[0][0])});
 }
 
-PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study) {
+db::QueryResult single_pulse_metric_columns(const db::ReadOnlyDatabase& db, const std::string& study,
+                                            const std::vector<std::string>& names) {
   require_single_pulse_study(db, study);
-  // run_id, variant, seed, then these metrics (as single_pulse declares them)
-  const std::vector<std::string> names = {"energy_J", "impulse_x_Ns", "interaction_time_s", "radius_ratio",
-                                          "reference_energy_J"};
   const db::Quantities& declared = find_kind("single_pulse")->quantities();
   for (const auto& n : names)
     if (!declared.find(db::Quantity::Type::number, n))
       throw std::logic_error("single_pulse declares no metric '" + n + "'");
-  const auto rows = db::metric_columns(db, study, names);
+  return db::metric_columns(db, study, names);
+}
+
+PulseConstants pulse_constants(const db::ReadOnlyDatabase& db, const std::string& study) {
+  // run_id, variant, seed, then these metrics (as single_pulse declares them)
+  const std::vector<std::string> names = {"energy_J", "impulse_x_Ns", "interaction_time_s", "radius_ratio",
+                                          "reference_energy_J"};
+  const auto rows = single_pulse_metric_columns(db, study, names);
   std::map<std::int64_t, std::map<std::string, double>> runs;
   for (const auto& r : rows.rows)
     for (std::size_t k = 0; k < names.size(); ++k)

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "db/query.hpp"
 
@@ -22,6 +23,10 @@ struct PulseConstants {
 
 // Throws InputError naming --from-study when the study is absent or is not a single_pulse study.
 void require_single_pulse_study(const db::ReadOnlyDatabase& db, const std::string& study);
+// The columns of the named metrics of a single_pulse study's runs (db::metric_columns), after
+// require_single_pulse_study; a name single_pulse does not declare is a program error.
+db::QueryResult single_pulse_metric_columns(const db::ReadOnlyDatabase& db, const std::string& study,
+                                            const std::vector<std::string>& names);
 
 // Throws InputError (naming --from-study) when the study is absent, is not a single_pulse study, or has
 // no complete run.
