@@ -1,8 +1,10 @@
 #include "db/database.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -77,6 +79,32 @@ DbError environment_error(const std::string& path, const std::string& what, int 
 bool may_remove_created(int sqlite_code) {
   const int primary = sqlite_code & 0xff;
   return primary != SQLITE_BUSY && primary != SQLITE_LOCKED;
+}
+
+bool create_exclusively(const std::string& path, bool uri) {
+  std::error_code ec;
+  if (uri && path.rfind("file:", 0) == 0) return !std::filesystem::exists(path, ec) && !ec;
+  // O_EXCL: of two processes creating the file at once exactly one is its creator; SQLite opens the
+  // empty file as a new database.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+bool holds_nothing(sqlite3* db, const std::string& path) {
+  if (!db) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    return !ec && size == 0;
+  }
+  sqlite3_stmt* s = nullptr;
+  bool empty = false;
+  if (sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master", -1, &s, nullptr) == SQLITE_OK &&
+      sqlite3_step(s) == SQLITE_ROW)
+    empty = sqlite3_column_int64(s, 0) == 0;
+  sqlite3_finalize(s);
+  return empty;
 }
 
 void remove_database_files(const std::string& path) {
@@ -197,8 +225,7 @@ std::string Statement::column_name(int i) const {
 
 Connection::Connection(const std::string& path, Use use, bool uri) {
   install_fault_vfs_from_environment();
-  std::error_code ec;
-  created_ = !std::filesystem::exists(path, ec) && !ec;
+  created_ = create_exclusively(path, uri);
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
                     (use == Use::one_thread ? SQLITE_OPEN_NOMUTEX : 0) | (uri ? SQLITE_OPEN_URI : 0);
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
@@ -206,27 +233,47 @@ Connection::Connection(const std::string& path, Use use, bool uri) {
     const int code = db_ ? sqlite3_errcode(db_) : SQLITE_NOMEM;
     sqlite3_close(db_);
     db_ = nullptr;
-    if (created_ && may_remove_created(code)) remove_database_files(path);
+    if (created_ && may_remove_created(code) && holds_nothing(nullptr, path)) remove_database_files(path);
     if (environment_failure(code)) throw environment_error(path, "cannot open", code);
     throw BadDatabaseFile("cannot open results database '" + path + "': " + msg, code);
   }
-  sqlite3_busy_timeout(db_, 10000);
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   disable_fts3_tokenizer(db_);
   try {
     // Before anything is written (journal_mode=WAL rewrites the header): is the file ours?
     require_results_database(identify_database(db_, path), path, true);
-    exec("PRAGMA journal_mode=WAL");
+    set_wal_mode();
     exec("PRAGMA synchronous=NORMAL");
     exec("PRAGMA foreign_keys=ON");
   } catch (const DbError& e) {
+    const bool remove = removable_after_failure(e.code, path);
     sqlite3_close(db_);
     db_ = nullptr;
-    if (created_ && may_remove_created(e.code)) remove_database_files(path);
+    if (remove) remove_database_files(path);
     if (dynamic_cast<const BadDatabaseFile*>(&e)) throw;
     if (environment_failure(e.code)) throw environment_error(path, "cannot write", e.code);
     throw BadDatabaseFile("results database '" + path + "': " + e.what(), e.code);
   }
 }
+// journal_mode=WAL takes an exclusive lock without SQLite's busy handler when another process opens
+// the new file at the same instant (it returns SQLITE_BUSY at once): retried for the busy timeout.
+void Connection::set_wal_mode() {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(kBusyTimeoutMs);
+  for (int wait_ms = 1;; wait_ms = std::min(2 * wait_ms, 100)) {
+    try {
+      exec("PRAGMA journal_mode=WAL");
+      return;
+    } catch (const DbError& e) {
+      if ((e.code & 0xff) != SQLITE_BUSY || std::chrono::steady_clock::now() > give_up) throw;
+    }
+    sqlite3_sleep(wait_ms);
+  }
+}
+
+bool Connection::removable_after_failure(int sqlite_code, const std::string& path) const {
+  return created_ && may_remove_created(sqlite_code) && holds_nothing(db_, path);
+}
+
 Connection::~Connection() {
   cache_.clear();
   sqlite3_close(db_);

@@ -51,6 +51,12 @@ void remove_database_files(const std::string& path);
 // SQLITE_BUSY or SQLITE_LOCKED, which mean that another process has the file open (it may have
 // created it an instant after this one looked) and is writing to it.
 bool may_remove_created(int sqlite_code);
+// Creates the empty file `path` if it does not exist, atomically (O_EXCL): whether this call created
+// it. A URI name ("file:…") is only looked up.
+bool create_exclusively(const std::string& path, bool uri);
+// Whether the database holds no schema object (nothing any process wrote to it): through the open
+// handle `db`, or, without one, by the file's size (0).
+bool holds_nothing(sqlite3* db, const std::string& path);
 
 // A request the database refuses in its present state (--fresh while another process runs the
 // study): bad usage (exit status 2); nothing was changed.
@@ -117,9 +123,14 @@ class Connection {
   std::int64_t last_insert_id() const;
   int changes() const;  // rows changed by the last INSERT, UPDATE or DELETE
   sqlite3* handle() const { return db_; }
-  bool created() const { return created_; }  // the file did not exist before this connection
+  bool created() const { return created_; }  // this connection created the file (O_EXCL)
+  // Whether the file may be removed after a failure with this code: this connection created it, the
+  // code is not another process's lock (may_remove_created) and no process has written to it yet.
+  bool removable_after_failure(int sqlite_code, const std::string& path) const;
+  static constexpr int kBusyTimeoutMs = 10000;
 
  private:
+  void set_wal_mode();
   sqlite3* db_ = nullptr;
   bool created_ = false;
   std::map<std::string, std::unique_ptr<Statement>> cache_;

@@ -31,7 +31,7 @@ Writer::Writer(const std::string& path, WriterOptions options)
     inserts_.reset();
     // Nothing was written (the migration is one transaction); a file this writer created is
     // removed, so a full disk leaves no empty database behind.
-    if (conn_->created() && may_remove_created(e.code)) {
+    if (conn_->removable_after_failure(e.code, path)) {
       conn_.reset();
       remove_database_files(path);
     }

@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 #include "db/database.hpp"
 #include "db/query.hpp"
@@ -254,4 +256,49 @@ TEST(Database, CachedEvaluationIsCommittedWhenAddReturns) {
   EXPECT_EQ(count(ReadOnlyDatabase(t.path),
                   "SELECT computations FROM evaluation_cache WHERE id = " + std::to_string(id)),
             2);
+}
+
+// Two connections creating one new file at the same instant: exactly one is its creator (O_EXCL),
+// and neither fails on the other's lock (journal_mode=WAL is retried on SQLITE_BUSY). With the
+// creator decided by "the file did not exist when I looked", both could believe they created it,
+// and the one that then failed removed the other's database (docs/database.md, "Concurrent writers").
+TEST(Database, OfTwoConnectionsCreatingAFileAtOnceExactlyOneCreatedIt) {
+  TempDb t;
+  for (int round = 0; round < 200; ++round) {
+    for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(t.path + s);
+    std::atomic<int> ready{0};
+    bool created[2] = {false, false};
+    std::string error[2];
+    auto open = [&](int i) {
+      ready.fetch_add(1);
+      while (ready.load() < 2) {
+      }
+      try {
+        Connection c(t.path);
+        created[i] = c.created();
+      } catch (const DbError& e) {
+        error[i] = e.what();
+      }
+    };
+    std::thread a(open, 0), b(open, 1);
+    a.join();
+    b.join();
+    ASSERT_EQ(error[0] + error[1], "") << "round " << round;
+    ASSERT_EQ(int(created[0]) + int(created[1]), 1) << "round " << round;
+  }
+}
+
+// A connection that created the file may remove it after a failure only while nothing is in it:
+// once another process has written its tables, the file is that process's database.
+TEST(Database, ACreatorDoesNotRemoveAFileAnotherHasWrittenTo) {
+  TempDb t;
+  Connection creator(t.path);
+  ASSERT_TRUE(creator.created());
+  EXPECT_TRUE(creator.removable_after_failure(SQLITE_FULL, t.path));
+  EXPECT_FALSE(creator.removable_after_failure(SQLITE_BUSY, t.path));
+  { Writer w(t.path); }  // another writer migrates the file
+  EXPECT_FALSE(creator.removable_after_failure(SQLITE_FULL, t.path));
+  Connection second(t.path);
+  EXPECT_FALSE(second.created());
+  EXPECT_FALSE(second.removable_after_failure(SQLITE_FULL, t.path));
 }
