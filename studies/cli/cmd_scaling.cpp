@@ -10,7 +10,6 @@
 
 #include <cmath>
 
-#include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
@@ -59,18 +58,8 @@ void add_scaling_command(CLI::App& app, Action& action) {
         if (v && !std::isfinite(*v))
           throw studies::InputError("command line",
                                     studies::InputIssue{flag, "a finite number", fmt::format("{}", *v)});
-      if (!(o->altitude_m >= dynamics::ussa_bottom_altitude_m &&
-            o->altitude_m <= dynamics::ussa_top_altitude_m))
-        throw studies::InputError("command line",
-                                  studies::InputIssue{"--altitude-m",
-                                                      "an altitude from -5000 to 86000 m (the US "
-                                                      "Standard Atmosphere 1976)",
-                                                      fmt::format("{}", o->altitude_m)});
-      if (o->density && !(*o->density > 0 && std::isfinite(*o->density)))
-        throw studies::InputError("command line",
-                                  studies::InputIssue{"--ambient-density", "a finite density > 0 kg/m^3",
-                                                      fmt::format("{}", *o->density)});
-      const double density = o->density.value_or(dynamics::ussa1976(o->altitude_m).density_kgm3);
+      const double density = studies::scaling_air_density(o->altitude_m, o->density, "command line",
+                                                          "--altitude-m", "--ambient-density");
       auto file = studies::load_at_field("--vehicle", [&] { return studies::load_vehicle(o->vehicle); });
       if (!o->from_study.empty()) {
         const auto db = open_results_database(o->db);

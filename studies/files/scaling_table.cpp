@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "studies/files/input_error.hpp"
 
@@ -37,6 +38,18 @@ db::QueryResult scaling_table(const vehicle::Vehicle& reference, const std::vect
     table.rows.push_back(std::move(cells));
   }
   return table;
+}
+
+double scaling_air_density(double altitude_m, std::optional<double> density_kgm3, const std::string& source,
+                           const std::string& altitude_field, const std::string& density_field) {
+  if (!(altitude_m >= dynamics::ussa_bottom_altitude_m && altitude_m <= dynamics::ussa_top_altitude_m))
+    throw InputError(source, InputIssue{altitude_field,
+                                        "an altitude from -5000 to 86000 m (the US Standard Atmosphere 1976)",
+                                        fmt::format("{}", altitude_m)});
+  if (density_kgm3 && !(*density_kgm3 > 0 && std::isfinite(*density_kgm3)))
+    throw InputError(
+        source, InputIssue{density_field, "a finite density > 0 kg/m^3", fmt::format("{}", *density_kgm3)});
+  return density_kgm3.value_or(dynamics::ussa1976(altitude_m).density_kgm3);
 }
 
 }  // namespace beamride::studies

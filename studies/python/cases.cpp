@@ -8,7 +8,6 @@
 
 #include "core/coupling/aero.hpp"
 #include "core/coupling/pulse.hpp"
-#include "core/dynamics/atmosphere.hpp"
 #include "db/query.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/input_file.hpp"
@@ -138,7 +137,8 @@ py::object optics(const py::object& case_) {
 // `beamride scaling`: the rows of its table, one per mass.
 py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, std::optional<double> a,
                  std::optional<double> beta, std::optional<double> xi, std::optional<double> eps,
-                 const std::optional<std::string>& from_study, const std::string& db_path) {
+                 const std::optional<std::string>& from_study, const std::string& db_path, double altitude_m,
+                 std::optional<double> ambient_density) {
   const std::string source = "beamride.scaling";
   if (masses.empty())
     throw studies::InputError(source, studies::InputIssue{"masses", "at least one mass in kg", "none"});
@@ -149,6 +149,8 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
     if (v && !std::isfinite(*v))
       throw studies::InputError(source,
                                 studies::InputIssue{name, "a finite number", py::repr(py::float_(*v))});
+  const double density =
+      studies::scaling_air_density(altitude_m, ambient_density, source, "altitude_m", "ambient_density");
   auto file = studies::load_at_field("vehicle", [&] { return studies::load_vehicle(vehicle); });
   if (from_study) {
     const db::ReadOnlyDatabase db(db_path);
@@ -162,9 +164,7 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
   if (beta) e.area = *beta;
   if (xi) e.inertia = *xi;
   if (eps) e.energy = *eps;
-  // The air of the launch at sea level (US Standard Atmosphere 1976), as `beamride scaling`'s default.
-  const db::QueryResult t =
-      studies::scaling_table(file.vehicle, masses, e, dynamics::ussa1976(0.0).density_kgm3, source, "masses");
+  const db::QueryResult t = studies::scaling_table(file.vehicle, masses, e, density, source, "masses");
   py::dict d;
   for (std::size_t k = 0; k < t.columns.size(); ++k) {
     py::array_t<double> column(static_cast<py::ssize_t>(t.rows.size()));
@@ -187,8 +187,10 @@ void register_cases(py::module_& m) {
   m.def("scaling", &scaling, py::arg("masses"), py::arg("vehicle") = "type200",
         py::arg("length_exponent") = py::none(), py::arg("area_exponent") = py::none(),
         py::arg("inertia_exponent") = py::none(), py::arg("energy_exponent") = py::none(),
-        py::arg("from_study") = py::none(), py::arg("db") = "results.db",
-        "The scaled vehicle quantities (`beamride scaling`), one entry of each column per mass");
+        py::arg("from_study") = py::none(), py::arg("db") = "results.db", py::arg("altitude_m") = 0.0,
+        py::arg("ambient_density") = py::none(),
+        "The scaled vehicle quantities (`beamride scaling`), one entry of each column per mass, in the US "
+        "Standard Atmosphere 1976 at altitude_m or at ambient_density (kg/m^3)");
 }
 
 }  // namespace beamride::python

@@ -135,7 +135,29 @@ def test_aero_returns_the_points_tables_and_histories_the_command_writes(tmp_pat
         numpy.testing.assert_allclose(h["CD"], [float(x["CD"]) for x in rows], rtol=1e-5)
 
 
+def test_scaling_takes_the_commands_air(tmp_path):
+    # the same air as `beamride scaling --altitude-m` / `--ambient-density`: t* = r^(5/2) (rho/E)^(1/2)
+    # (Eq. 25) and u_lim ~ rho^(-1/2) at fixed E and S (Eq. 34), so the columns follow the density
+    for flags, kwargs in [(["--altitude-m", "2000"], {"altitude_m": 2000}),
+                          (["--ambient-density", "1.0"], {"ambient_density": 1.0})]:
+        out = subprocess.run([BINARY, "scaling", "--mass", "0.0325", "--mass", "1", "--format", "json"] + flags,
+                             check=True, capture_output=True, text=True).stdout
+        written = json.loads(out)
+        df = beamride.scaling([0.0325, 1], **kwargs)
+        for i, row in enumerate(written):
+            for k, v in row.items():
+                assert math.isclose(df[k][i], v, rel_tol=1e-12), (flags, k)
+    sea, high = beamride.scaling([0.0325]), beamride.scaling([0.0325], altitude_m=2000)
+    # USSA-76 density ratio at 2 km: 1.0066 / 1.2250 kg/m^3
+    ratio = 1.00649 / 1.22500
+    assert high["tstar_s"][0] / sea["tstar_s"][0] == pytest.approx(ratio ** 0.5, rel=1e-4)
+    assert high["limit_velocity_mps"][0] / sea["limit_velocity_mps"][0] == pytest.approx(ratio ** -0.5, rel=1e-4)
+
+
 @pytest.mark.parametrize("kwargs, path", [
+    ({"masses": [1.0], "altitude_m": 90000}, "altitude_m"),
+    ({"masses": [1.0], "ambient_density": float("nan")}, "ambient_density"),
+    ({"masses": [1.0], "ambient_density": -1.0}, "ambient_density"),
     ({"masses": [1.0], "energy_exponent": float("nan")}, "energy_exponent"),
     ({"masses": [1e300], "length_exponent": 5}, "masses"),  # the scaled radius overflows a double
     ({"masses": [1.0], "vehicle": "no-such-vehicle"}, "vehicle"),

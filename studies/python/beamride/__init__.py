@@ -57,13 +57,18 @@ def optics(case):
 
 
 def scaling(masses, vehicle="type200", length_exponent=None, area_exponent=None, inertia_exponent=None,
-            energy_exponent=None, from_study=None, db="results.db"):
-    """The scaled vehicle at each mass (kg), as `beamride scaling --mass ...`: a DataFrame, one row per mass."""
+            energy_exponent=None, from_study=None, db="results.db", altitude_m=0.0, ambient_density=None):
+    """The scaled vehicle at each mass (kg), as `beamride scaling --mass ...`: a DataFrame, one row per mass.
+
+    The air of t* and u_lim is the US Standard Atmosphere 1976 at altitude_m (m, as --altitude-m), or
+    ambient_density (kg/m^3, as --ambient-density; the paper's Eq. 34 takes 1.0).
+    """
     import pandas
     if isinstance(masses, (int, float)):
         masses = [masses]
     return pandas.DataFrame(_beamride.scaling([float(m) for m in masses], vehicle, length_exponent,
-                                              area_exponent, inertia_exponent, energy_exponent, from_study, db))
+                                              area_exponent, inertia_exponent, energy_exponent, from_study, db,
+                                              float(altitude_m), ambient_density))
 
 
 def run(study, db="results.db", jobs=None, fresh=False, cores=None, progress=None, max_runs=100_000):
