@@ -1,6 +1,11 @@
 #include "studies/cfd/cfd_case.hpp"
 
 #include <cmath>
+#include <numbers>
+
+#include "core/cfd/exact_flows.hpp"
+#include "optimizers/nearest_names.hpp"
+#include "studies/cfd/wall_cases.hpp"
 
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
@@ -12,7 +17,105 @@ namespace {
 cfd::Vec3 vec3(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
+
+// The wall verification cases' fields (the schema has checked types and ranges): the steady march,
+// the wall model, and each case's geometry and flow, with the cross-field checks.
+void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
+  const double gamma = c.options.gamma;
+  cfd::SteadyOptions& st = c.steady;
+  st.method = cfd::SteadyMethod::explicit_rk;
+  st.cfl = 0.5;
+  st.tolerance = 1e-6;
+  st.max_iterations = 20000;
+  st.history_every = 100;
+  if (doc.contains("steady")) {
+    const nlohmann::json& j = doc["steady"];
+    if (j.value("method", std::string("explicit")) == "lu-sgs") {
+      st.method = cfd::SteadyMethod::lu_sgs;
+      st.cfl = 50.0;
+    }
+    st.cfl = j.value("cfl", st.cfl);
+    st.tolerance = j.value("tolerance", st.tolerance);
+    st.max_iterations = j.value("max_iterations", st.max_iterations);
+    if (st.method == cfd::SteadyMethod::explicit_rk && st.cfl > 1.0)
+      issues.push_back({"/steady/cfl", "at most 1 with the explicit march", describe(j["cfl"])});
+  }
+  c.body_fitted = doc.value("body_fitted", false);
+  if (!c.body_fitted) {
+    c.walls = doc.value("walls", std::string("staircase"));
+    if (!find_wall_model(c.walls)) {
+      std::vector<std::string> names;
+      for (const WallModel& m : wall_models()) names.push_back(m.name);
+      std::string expected = "a wall model:";
+      for (const std::string& n : names) expected += " " + n;
+      expected += opt::did_you_mean(c.walls, names);
+      issues.push_back({"/walls", expected, "'" + c.walls + "'"});
+    }
+  } else {
+    c.walls = "body-fitted";
+    if (doc.contains("walls"))
+      issues.push_back({"/walls", "no wall model with body_fitted: true (the walls are the block's sides)",
+                        describe(doc["walls"])});
+  }
+  if (c.kind == CfdCase::Kind::supersonic_vortex) {
+    c.resolution = doc.at("cells_across").get<int>();
+    c.r_inner = doc.value("r_inner", 1.0);
+    c.r_outer = doc.value("r_outer", 1.384);
+    c.mach_inner = doc.value("mach_inner", 2.25);
+    c.rho = doc.value("rho_inner", 1.0);
+    c.p_ambient = doc.value("p_inner", 1.0 / gamma);
+    if (!(c.r_outer > c.r_inner))
+      issues.push_back(
+          {"/r_outer", "a radius above r_inner = " + std::to_string(c.r_inner), describe(doc.at("r_outer"))});
+    else {
+      const cfd::IsentropicVortex v{gamma, c.r_inner, c.mach_inner, c.rho, c.p_ambient};
+      // the inflow (a fixed state) and the outflow (extrapolated) need a supersonic flow across the gap
+      if (!(v.mach(c.r_outer) > 1.0))
+        issues.push_back({"/mach_inner", "a vortex still supersonic at r_outer (Mach there > 1)",
+                          describe(doc.value("mach_inner", nlohmann::json(2.25)))});
+    }
+    return;
+  }
+  c.resolution =
+      doc.at(c.kind == CfdCase::Kind::bow_shock ? "cells_per_radius" : "cells_per_length").get<int>();
+  c.mach = doc.value("mach", 3.0);
+  c.rho = doc.value("rho", 1.0);
+  c.p_ambient = doc.value("p", 1.0 / gamma);
+  if (c.kind == CfdCase::Kind::bow_shock) {
+    c.bow_body = doc.value("body", std::string("cylinder")) == "sphere" ? CfdCase::BowBody::sphere
+                                                                        : CfdCase::BowBody::cylinder;
+    c.radius_m = doc.value("radius_m", 1.0);
+    c.shock_threshold = doc.value("shock_threshold", 0.5);
+    return;
+  }
+  c.wedge_angle_deg = doc.value("angle_deg", 30.0);
+  const double theta_max = cfd::max_deflection(c.mach, gamma) * 180.0 / std::numbers::pi;
+  if (!(c.wedge_angle_deg < theta_max))
+    issues.push_back({"/angle_deg",
+                      "an angle below the detachment angle " + std::to_string(theta_max) + " deg at Mach " +
+                          std::to_string(c.mach) + " (an attached shock)",
+                      describe(doc.value("angle_deg", nlohmann::json(30.0)))});
+}
+
+void apply_staircase(cfd::Solver& s, const cfd::SolidShape& solid) {
+  s.set_body(solid);
+}
+
 }  // namespace
+
+const std::vector<WallModel>& wall_models() {
+  // One entry per model; the cut cells of core/cfd go here once merged.
+  static const std::vector<WallModel> models{
+      {"staircase", &apply_staircase},
+  };
+  return models;
+}
+
+const WallModel* find_wall_model(const std::string& name) {
+  for (const WallModel& m : wall_models())
+    if (name == m.name) return &m;
+  return nullptr;
+}
 
 CfdCase load_cfd_case(const std::string& path) {
   return parse_cfd_case(load_json_file(path), path);
@@ -23,9 +126,12 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
   std::vector<InputIssue> issues;
   CfdCase c;
   c.name = doc.at("case").get<std::string>();
-  c.kind = c.name == "shock_tube" ? CfdCase::Kind::shock_tube
-           : c.name == "sedov"    ? CfdCase::Kind::sedov
-                                  : CfdCase::Kind::blast_body;
+  c.kind = c.name == "shock_tube"          ? CfdCase::Kind::shock_tube
+           : c.name == "sedov"             ? CfdCase::Kind::sedov
+           : c.name == "blast_body"        ? CfdCase::Kind::blast_body
+           : c.name == "supersonic_vortex" ? CfdCase::Kind::supersonic_vortex
+           : c.name == "bow_shock"         ? CfdCase::Kind::bow_shock
+                                           : CfdCase::Kind::wedge;
   cfd::SolverOptions& o = c.options;
   o.gamma = doc.value("gamma", 1.4);
   o.flux = cfd::parse_flux(doc.value("flux", std::string("ausmdv")));
@@ -35,6 +141,13 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
   o.cfl = doc.value("cfl", 0.5);
   o.shock_fix = doc.value("shock_fix", true);
   o.threads = doc.value("threads", 0);
+  if (c.is_steady()) {
+    c.vtk = doc.value("vtk", true);
+    parse_wall_case(doc, c, issues);
+    if (!issues.empty()) throw InputError(source, issues);
+    lay_out_wall_case(c);
+    return c;
+  }
   if (doc.contains("t_end")) c.t_end = doc["t_end"].get<double>();
   if (doc.contains("steps")) c.steps = doc["steps"].get<long>();
   if (c.t_end.has_value() == c.steps.has_value())

@@ -12,6 +12,7 @@
 #include "core/cfd/body_of_revolution.hpp"
 #include "core/cfd/boundary.hpp"
 #include "core/cfd/solver.hpp"
+#include "core/cfd/steady.hpp"
 
 namespace beamride::studies {
 
@@ -20,8 +21,8 @@ struct CfdState1D {
 };
 
 struct CfdCase {
-  enum class Kind { shock_tube, sedov, blast_body } kind;
-  std::string name;  // "shock_tube", "sedov", "blast_body"
+  enum class Kind { shock_tube, sedov, blast_body, supersonic_vortex, bow_shock, wedge } kind;
+  std::string name;  // "shock_tube", "sedov", "blast_body", "supersonic_vortex", "bow_shock", "wedge"
   cfd::SolverOptions options;
   std::optional<double> t_end;
   std::optional<long> steps;
@@ -49,7 +50,37 @@ struct CfdCase {
   cfd::Vec3 moment_point{0, 0, 0};
   int surface_segments = 96;
   long force_every = 1;
+  // The wall verification cases (supersonic_vortex, bow_shock, wedge; docs/cfd.md, "Wall verification
+  // cases"): marched to a steady state; `walls` names the immersed walls' model (wall_models()).
+  bool is_steady() const {
+    return kind == Kind::supersonic_vortex || kind == Kind::bow_shock || kind == Kind::wedge;
+  }
+  cfd::SteadyOptions steady;
+  std::string walls = "staircase";
+  int resolution = 0;  // cells across the vortex's gap, per body radius, per ramp length
+  double mach = 3.0;   // free stream (bow_shock, wedge)
+  // supersonic_vortex (rho and p of the inner arc)
+  double r_inner = 1.0, r_outer = 1.384, mach_inner = 2.25;
+  // bow_shock: a 2-D cylinder or an axisymmetric sphere of radius_m centred at the origin; the shock is
+  // where the pressure first exceeds p_inf + shock_threshold (p_2 - p_inf), p_2 behind a normal shock
+  enum class BowBody { cylinder, sphere } bow_body = BowBody::cylinder;
+  double radius_m = 1.0;
+  double shock_threshold = 0.5;
+  // wedge: a ramp of wedge_angle_deg from x = 0 to x = 1 m
+  double wedge_angle_deg = 30.0;
+  // supersonic_vortex and wedge: the walls as the sides of a curvilinear block instead of immersed solids
+  bool body_fitted = false;
 };
+
+// The immersed walls' models a case's `walls` may name. Adding one (the cut cells of core/cfd) is
+// one entry of this table in studies/cfd/cfd_case.cpp: its name and how it puts the solid into the
+// solver.
+struct WallModel {
+  const char* name;
+  void (*apply)(cfd::Solver& solver, const cfd::SolidShape& solid);
+};
+const std::vector<WallModel>& wall_models();
+const WallModel* find_wall_model(const std::string& name);
 
 // Reads, validates (InputError naming the JSON path) and converts a case file.
 CfdCase load_cfd_case(const std::string& path);

@@ -20,6 +20,7 @@
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/vtk.hpp"
+#include "studies/cfd/wall_cases.hpp"
 #include "studies/files/output_file.hpp"
 
 namespace beamride::studies {
@@ -228,6 +229,9 @@ std::uint64_t estimate_cfd_memory_bytes(const CfdCase& c) {
     ghosts = e.ng;
   } catch (const std::exception&) {
   }
+  // the wall cases' probe has no solid (8 B per cell of fluid mask, ghost-cell records) and no
+  // curvilinear metrics (13 doubles per cell)
+  if (c.is_steady()) per_cell += 16.0 + (c.body_fitted ? 104.0 : 0.0);
   double cells = 1.0;
   for (int d = 0; d < 3; ++d) cells *= static_cast<double>(c.cells[d]) + 2.0 * ghosts;
   const double bytes = per_cell * cells + 64.0 * (1 << 20);
@@ -235,6 +239,7 @@ std::uint64_t estimate_cfd_memory_bytes(const CfdCase& c) {
 }
 
 json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
+  if (c.is_steady()) return run_wall_case(c, out_dir);
   const fs::path dir(out_dir);
   fs::create_directories(dir);
   cfd::Solver s(cfd::Grid::uniform(c.cells, c.box), c.options, c.boundaries);

@@ -15,13 +15,40 @@
 
 namespace beamride::cli {
 
+namespace {
+
+// The steady march and the case's measurement beside its reference (docs/cfd.md, "Wall verification
+// cases").
+void print_wall_case(const studies::CfdCase& c, const nlohmann::json& s, const std::string& out) {
+  fmt::print(
+      "{}: {} cells, walls {}, {} iterations (residuals down to {:.3g} of their peak{}) in {:.3g} s; "
+      "results in {}\n",
+      c.name, s["cells"].get<std::size_t>(), s["walls"].get<std::string>(), s["iterations"].get<long>(),
+      s["residual_drop"].get<double>(), s["converged"].get<bool>() ? "" : ", not converged",
+      s["wall_s"].get<double>(), out);
+  if (c.kind == studies::CfdCase::Kind::supersonic_vortex)
+    fmt::print("density error: L1 {:.4g}, Linf {:.4g} over {} fluid cells\n",
+               s["l1_density_error"].get<double>(), s["linf_density_error"].get<double>(),
+               s["fluid_cells"].get<std::size_t>());
+  else if (c.kind == studies::CfdCase::Kind::bow_shock)
+    fmt::print("shock stand-off {:.5g} m (Billig {:.5g} m, {:+.2f} %)\n", s["shock_standoff_m"].get<double>(),
+               s["billig_standoff_m"].get<double>(), 100 * s["standoff_error"].get<double>());
+  else
+    fmt::print("shock angle {:.4f} deg (exact {:.4f} deg; one cell at the last station {:.3f} deg)\n",
+               s["shock_angle_deg"].get<double>(), s["exact_shock_angle_deg"].get<double>(),
+               s["one_cell_angle_deg"].get<double>());
+}
+
+}  // namespace
+
 void add_cfd_command(CLI::App& app, Action& action) {
   struct Options {
     std::string file, out = "cfd_out", max_memory;
   };
   auto o = std::make_shared<Options>();
-  auto* cmd =
-      app.add_subcommand("cfd", "Run a flow-solver case: shock_tube, sedov or blast_body (docs/cfd.md)");
+  auto* cmd = app.add_subcommand("cfd",
+                                 "Run a flow-solver case: shock_tube, sedov, blast_body, supersonic_vortex, "
+                                 "bow_shock or wedge (docs/cfd.md)");
   cmd->add_option("case", o->file, "case file (JSON)")->required();
   cmd->add_option("--out", o->out, "output directory (summary.json, profile.csv, flow.vtk, forces.csv)")
       ->capture_default_str();
@@ -63,10 +90,14 @@ void add_cfd_command(CLI::App& app, Action& action) {
                                   studies::InputIssue{"--out", "a directory that can be made",
                                                       "'" + o->out + "' (" + ec.message() + ")"});
       studies::require_writable_directory(o->out, "--out");  // before the flow is computed
-      for (const char* name : {"summary.json", "profile.csv", "forces.csv", "flow.vtk"})
+      for (const char* name : {"summary.json", "profile.csv", "forces.csv", "flow.vtk", "shock.csv"})
         studies::refuse_output_over_input({"--out", (std::filesystem::path(o->out) / name).string()},
                                           {{"CASE", o->file}});
       const nlohmann::json s = studies::run_cfd_case(c, o->out);
+      if (c.is_steady()) {
+        print_wall_case(c, s, o->out);
+        return 0;
+      }
       fmt::print(
           "{}: {} cells, {} steps to t = {:.6g} s in {:.3g} s ({:.3g} cell updates/s); results in {}\n",
           c.name, s["cells"].get<std::size_t>(), s["steps"].get<long>(), s["time_s"].get<double>(),

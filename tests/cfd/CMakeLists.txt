@@ -7,3 +7,9 @@ beamride_add_test(test_cfd
   LABELS cfd
   SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov)
 add_dependencies(test_cfd beamride)
+# The wall verification cases of `beamride cfd` (supersonic vortex, bow shock, wedge) against their
+# exact or empirical references, through the case files' parser and runner.
+beamride_add_test(test_cfd_cases
+  SOURCES test_wall_cases.cpp
+  LIBS beamride_studies
+  LABELS cfd)
