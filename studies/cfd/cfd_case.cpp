@@ -85,6 +85,8 @@ void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIss
     c.bow_body = doc.value("body", std::string("cylinder")) == "sphere" ? CfdCase::BowBody::sphere
                                                                         : CfdCase::BowBody::cylinder;
     c.radius_m = doc.value("radius_m", 1.0);
+    if (c.body_fitted && c.bow_body == CfdCase::BowBody::sphere)
+      issues.push_back({"/body_fitted", "false for the sphere (body-fitted: the cylinder only)", "true"});
     c.shock_threshold = doc.value("shock_threshold", 0.5);
     return;
   }

@@ -97,7 +97,28 @@ cfd::Grid vortex_grid(const CfdCase& c) {
   return cfd::Grid::curvilinear({ni, nj, 1}, nodes);
 }
 
+// The body-fitted cylinder: i along rays from the body to an outer ellipse through the block's upstream
+// and top corners (the free stream flows in there), j along the angle from the top (theta = pi/2, the
+// outflow, y-lower) to the stagnation line (theta = pi, y-upper, symmetry).
+cfd::Grid bow_grid(const CfdCase& c) {
+  const int ni = c.cells[0], nj = c.cells[1];
+  const double R = c.radius_m, a = -c.box[0][0], b = c.box[1][1], h = cell_size(c);
+  std::vector<cfd::Vec3> nodes;
+  nodes.reserve(std::size_t(ni + 1) * (nj + 1) * 2);
+  for (int k = 0; k <= 1; ++k)
+    for (int j = 0; j <= nj; ++j)
+      for (int i = 0; i <= ni; ++i) {
+        const double t = 0.5 * std::numbers::pi * (1.0 + double(j) / nj);
+        const double ct = std::cos(t), st = std::sin(t);
+        const double outer = 1.0 / std::sqrt(ct * ct / (a * a) + st * st / (b * b));
+        const double r = R + (outer - R) * double(i) / ni;
+        nodes.push_back({r * ct, r * st, k * h});
+      }
+  return cfd::Grid::curvilinear({ni, nj, 1}, nodes);
+}
+
 cfd::Grid case_grid(const CfdCase& c) {
+  if (c.kind == CfdCase::Kind::bow_shock && c.body_fitted) return bow_grid(c);
   if (c.kind == CfdCase::Kind::wedge && c.body_fitted) return wedge_grid(c);
   if (c.kind == CfdCase::Kind::supersonic_vortex && c.body_fitted) return vortex_grid(c);
   if (c.kind == CfdCase::Kind::bow_shock && c.bow_body == CfdCase::BowBody::sphere)
@@ -157,6 +178,12 @@ cfd::Boundaries case_boundaries(const CfdCase& c) {
       patch.condition.inflow = v.state({x, 0.0, 0.0});
       b.side[1][0].patches.push_back(patch);
     }
+    return b;
+  }
+  if (c.kind == CfdCase::Kind::bow_shock && c.body_fitted) {
+    b.side[0][0].kind = BoundaryKind::slip_wall;                            // the cylinder
+    b.side[0][1] = cfd::BoundarySide(BoundaryKind::inflow, free_stream(c));  // the outer ellipse
+    b.side[1][1].kind = BoundaryKind::symmetry;                             // the stagnation line
     return b;
   }
   b.side[0][0] = cfd::BoundarySide(BoundaryKind::inflow, free_stream(c));
@@ -262,8 +289,13 @@ void bow_results(cfd::Solver& s, const CfdCase& c, json& summary, const fs::path
   const cfd::Field& w = s.primitives();
   const cfd::Extent& e = s.grid().extent();
   std::vector<std::vector<double>> rows;
-  double p_stag = 0.0, staircase_front = 0.0;
-  for (int i = 0; i < e.ni; ++i) {
+  double p_stag = 0.0, staircase_front = -c.radius_m;
+  for (int i = e.ni - 1; i >= 0 && c.body_fitted; --i) {
+    const std::size_t cell = e.index(i, e.nj - 1, 0);
+    rows.push_back(cell_row(w, cell, s.grid().center(i, e.nj - 1, 0)[0]));
+    p_stag = w.var(cfd::IPR)[cell];
+  }
+  for (int i = 0; i < e.ni && !c.body_fitted; ++i) {
     const std::size_t cell = e.index(i, 0, 0);
     if (s.body() && !s.body()->is_fluid(cell)) {
       staircase_front = s.grid().center(i, 0, 0)[0] - 0.5 * s.grid().spacing(0);
@@ -347,6 +379,8 @@ void lay_out_wall_case(CfdCase& c) {
     const bool axi = c.bow_body == CfdCase::BowBody::sphere;
     c.cells = {nx, ny, 1};
     c.box = {{{-nx * h, 0.0}, {0.0, ny * h}, {0.0, axi ? 1.0 : h}}};
+    if (c.body_fitted)  // rays of nx - resolution cells (h on the stagnation line), cells about square at the body
+      c.cells = {nx - c.resolution, int(std::ceil(0.5 * std::numbers::pi * c.resolution - 1e-9)), 1};
   } else {
     // a quarter of the ramp length ahead of the corner; up to the exact shock's height at the ramp's
     // end and 0.3 m more
@@ -427,6 +461,17 @@ DensityErrors vortex_density_errors(cfd::Solver& s, const cfd::IsentropicVortex&
 double stagnation_line_shock_x(cfd::Solver& s, double p_threshold) {
   const cfd::Extent& e = s.grid().extent();
   const double* p = s.primitives().var(cfd::IPR);
+  if (!s.grid().has_lattice()) {  // the body-fitted cylinder: the last row of angles, from the outer side in
+    const int j = e.nj - 1;
+    for (int i = e.ni - 2; i >= 0; --i) {
+      const std::size_t a = e.index(i + 1, j, 0), b = e.index(i, j, 0);
+      if (p[b] > p_threshold) {
+        const double xa = s.grid().center(i + 1, j, 0)[0], xb = s.grid().center(i, j, 0)[0];
+        return xa + (p_threshold - p[a]) / (p[b] - p[a]) * (xb - xa);
+      }
+    }
+    throw std::runtime_error("bow_shock: the pressure on the stagnation line never rises above the threshold");
+  }
   for (int i = 1; i < e.ni; ++i) {
     const std::size_t a = e.index(i - 1, 0, 0), b = e.index(i, 0, 0);
     if (s.body() && !s.body()->is_fluid(b)) break;

@@ -12,4 +12,5 @@ add_dependencies(test_cfd beamride)
 beamride_add_test(test_cfd_cases
   SOURCES test_wall_cases.cpp
   LIBS beamride_studies
-  LABELS cfd)
+  LABELS cfd
+  SLOW SupersonicVortex.StaircaseErrorFallsSlowerThanFirstOrder SupersonicVortex.CutCell* BowShock.*)

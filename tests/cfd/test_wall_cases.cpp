@@ -1,2 +1,268 @@
+// The wall verification cases of `beamride cfd` (docs/cfd.md, "Wall verification cases") against
+// their references: the exact supersonic vortex between concentric arcs (Aftosmis, Gaitonde &
+// Tavares, AIAA J. 33(11), 1995), Billig's bow-shock stand-off (J. Spacecraft Rockets 4(6), 1967) and
+// the theta-beta-M relation of the oblique shock on a 30-degree ramp. Each immersed-wall model is
+// judged beside the body-fitted block, whose walls are exact; the tests for the cut-cell walls run
+// when the case files accept `"walls": "cut_cell"` (wall_models() in studies/cfd/cfd_case.cpp) and
+// are skipped, saying so, until then.
 #include <gtest/gtest.h>
-TEST(WallCases, Placeholder) {}
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "core/cfd/exact_flows.hpp"
+#include "studies/cfd/cfd_case.hpp"
+#include "studies/cfd/wall_cases.hpp"
+#include "studies/files/input_error.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using beamride::studies::CfdCase;
+using beamride::studies::InputError;
+using nlohmann::json;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+CfdCase parse(const json& doc) {
+  return beamride::studies::parse_cfd_case(doc, "test.json");
+}
+
+json run(const json& doc) {
+  const fs::path d = fs::temp_directory_path() / ("beamride_test_wall_" + std::to_string(::getpid()));
+  const json s = beamride::studies::run_wall_case(parse(doc), d.string());
+  fs::remove_all(d);
+  return s;
+}
+
+// Whether the case files accept the wall model `name` (checked by the case validation itself).
+bool wall_model_accepted(const std::string& name) {
+  try {
+    parse({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"walls", name}});
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+// The path of the first issue of a case the parser refuses ("" when it accepts it).
+std::string refused_at(const json& doc) {
+  try {
+    parse(doc);
+  } catch (const InputError& e) {
+    return e.issues().empty() ? "(no issue)" : e.issues().front().path;
+  }
+  return "";
+}
+
+// The LU-SGS march of the tests: CFL 20 (measured: the vortex, the cylinder and the ramp converge to
+// 1e-6 of their peak residuals in 250-2400 iterations at the tests' resolutions).
+json lusgs(long max_iterations, double tolerance = 1e-6) {
+  return {{"method", "lu-sgs"}, {"cfl", 20}, {"max_iterations", max_iterations}, {"tolerance", tolerance}};
+}
+
+json vortex(int cells_across, bool body_fitted, const std::string& walls = "staircase") {
+  json j = {{"case", "supersonic_vortex"},
+            {"cells_across", cells_across},
+            {"vtk", false},
+            {"body_fitted", body_fitted},
+            {"steady", lusgs(3000)}};
+  if (!body_fitted) j["walls"] = walls;
+  return j;
+}
+
+double order(double coarse, double fine, double ratio) {
+  return std::log(coarse / fine) / std::log(ratio);
+}
+
+}  // namespace
+
+TEST(ExactFlows, VortexBalancesRadialMomentumWithUniformEnthalpy) {
+  const beamride::cfd::IsentropicVortex
+      v;  // Aftosmis et al.'s: r_i = 1, M_i = 2.25, rho_i = 1, p_i = 1/gamma
+  for (double r : {1.0, 1.1, 1.25, 1.384}) {
+    // dp/dr = rho u^2 / r by central differences (step 1e-5: truncation ~1e-10, round-off ~1e-11)
+    const double e = 1e-5, dpdr = (v.pressure(r + e) - v.pressure(r - e)) / (2 * e);
+    EXPECT_NEAR(dpdr, v.density(r) * v.speed(r) * v.speed(r) / r, 1e-8 * dpdr) << r;
+    // h + u^2/2 = gamma/(gamma-1) p/rho + u^2/2 the same on every arc (round-off)
+    const double h0 = 3.5 * v.pressure(r) / v.density(r) + 0.5 * v.speed(r) * v.speed(r);
+    EXPECT_NEAR(h0, 3.5 / 1.4 + 0.5 * 2.25 * 2.25, 1e-12 * h0) << r;
+  }
+  EXPECT_DOUBLE_EQ(v.mach(1.0), 2.25);
+  EXPECT_GT(v.mach(1.384), 1.0);  // supersonic across the gap: 1.3346
+}
+
+TEST(ExactFlows, ThetaBetaMachAndBillig) {
+  using namespace beamride::cfd;
+  // the relation's round trip, and the textbook values (NACA Report 1135's charts; Anderson, Modern
+  // Compressible Flow, example 4.1: M = 2, theta = 10 deg, beta = 39.3 deg)
+  EXPECT_NEAR(oblique_deflection(3.0, oblique_shock_angle(3.0, 30 * kDeg, 1.4), 1.4), 30 * kDeg, 1e-12);
+  EXPECT_NEAR(oblique_shock_angle(2.0, 10 * kDeg, 1.4) / kDeg, 39.31, 0.01);
+  EXPECT_NEAR(oblique_shock_angle(3.0, 30 * kDeg, 1.4) / kDeg, 52.01, 0.01);
+  EXPECT_NEAR(max_deflection(3.0, 1.4) / kDeg, 34.07, 0.01);
+  EXPECT_THROW(oblique_shock_angle(3.0, 35 * kDeg, 1.4), std::invalid_argument);  // detached
+  EXPECT_NEAR(billig_standoff_cylinder(3.0), 0.386 * std::exp(4.67 / 9), 1e-15);
+  EXPECT_NEAR(shock_pressure_ratio(3.0, 1.4), 10.3333333333333, 1e-12);  // 1 + 2.8/2.4 * 8
+}
+
+// With its arcs as the block's sides the solver converges at about second order (minmod): the
+// exact solution and the per-face inflow profile are right, so what the immersed walls add is theirs.
+TEST(SupersonicVortex, BodyFittedConvergesAtSecondOrder) {
+  const json s8 = run(vortex(8, true)), s16 = run(vortex(16, true));
+  const double l8 = s8["l1_density_error"], l16 = s16["l1_density_error"];
+  RecordProperty("l1_8", std::to_string(l8));
+  RecordProperty("l1_16", std::to_string(l16));
+  // measured 4.04e-2 -> 1.27e-2 (order 1.68), 1.81 from 16 to 32: minmod's clipping keeps it below 2
+  EXPECT_TRUE(s8["converged"].get<bool>() && s16["converged"].get<bool>());
+  EXPECT_GT(order(l8, l16, 2.0), 1.5);
+  EXPECT_LT(l16, 0.02);
+}
+
+// The staircase: slip reflection about the cell faces makes every step a forward-facing step in a
+// Mach 1.3-2.25 flow; their total-pressure losses do not vanish with the cell size (O(1) entropy per
+// step over O(1/h) steps of O(h)... in total O(1)), and in this passage they choke it. Measured L1
+// 2.31, 1.92 and 1.50 at 8, 16 and 32 cells across (order 0.27 and 0.36), 150 times the
+// body-fitted error at 16. The bounds hold what the staircase gives: an error that falls, slower than
+// first order, and at least ten times the body-fitted block's.
+TEST(SupersonicVortex, StaircaseErrorFallsSlowerThanFirstOrder) {
+  const json s8 = run(vortex(8, false)), s16 = run(vortex(16, false));
+  const double l8 = s8["l1_density_error"], l16 = s16["l1_density_error"];
+  RecordProperty("l1_8", std::to_string(l8));
+  RecordProperty("l1_16", std::to_string(l16));
+  const double p = order(l8, l16, 2.0);
+  EXPECT_GT(p, 0.1);
+  EXPECT_LT(p, 0.8);
+  EXPECT_GT(l16, 10 * 0.0127);
+}
+
+// The cut cells' claim: second order on the curved walls (Aftosmis et al. measure 1.8-2 for linear
+// reconstruction with exact boundaries).
+TEST(SupersonicVortex, CutCellConvergesAtSecondOrder) {
+  if (!wall_model_accepted("cut_cell"))
+    GTEST_SKIP()
+        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
+  const double l8 = run(vortex(8, false, "cut_cell"))["l1_density_error"];
+  const double l16 = run(vortex(16, false, "cut_cell"))["l1_density_error"];
+  EXPECT_GE(order(l8, l16, 2.0), 1.8) << l8 << " " << l16;
+}
+
+namespace {
+json cylinder(int cells_per_radius, bool body_fitted, const std::string& walls = "staircase") {
+  json j = {{"case", "bow_shock"},
+            {"cells_per_radius", cells_per_radius},
+            {"vtk", false},
+            {"body_fitted", body_fitted},
+            {"steady", lusgs(3000, 1e-5)}};
+  if (!body_fitted) j["walls"] = walls;
+  return j;
+}
+}  // namespace
+
+// Mach 3 cylinder. Body-fitted, the stand-off converges to 0.699 R (0.7038, 0.6999, 0.6990 at 10, 20
+// and 40 cells per radius): +7.8 % above Billig's correlation, an experimental fit, whatever the
+// resolution, so the test allows Billig +-10 % and asserts the grid convergence within a tenth of a
+// cell. The staircase's front is blunter (a flat face of several cells at the nose): +42.8 % at 10 and
+// +31.1 % at 20 cells per radius; bounded at +40 % at 20.
+TEST(BowShock, CylinderStandOffBesideBillig) {
+  const json bf = run(cylinder(20, true));
+  const double billig = bf["billig_standoff_m"], d_bf = bf["shock_standoff_m"];
+  EXPECT_NEAR(billig, 0.386 * std::exp(4.67 / 9.0), 1e-12);
+  EXPECT_NEAR(d_bf / billig - 1.0, 0.0, 0.10);
+  EXPECT_NEAR(d_bf, 0.6990, 0.1 / 20);  // the 40-cells-per-radius value, within a tenth of a cell
+  const json st = run(cylinder(20, false));
+  RecordProperty("staircase_standoff_error", std::to_string(st["standoff_error"].get<double>()));
+  EXPECT_GT(st["shock_standoff_m"].get<double>(), d_bf);
+  EXPECT_LT(st["standoff_error"].get<double>(), 0.40);
+  // the stagnation pressure behind the shock, beside Rayleigh's pitot formula (12.06 p_inf): the
+  // cell next to the wall is half a cell from the stagnation point, within 3 %
+  EXPECT_NEAR(bf["stagnation_pressure_ratio"].get<double>() / bf["pitot_pressure_ratio"].get<double>(), 1.0,
+              0.03);
+}
+
+// The cut cells' target: 3 % of the body-fitted stand-off at 20 cells per radius (the Euler
+// solution's, since Billig's correlation differs from it by 7.8 %).
+TEST(BowShock, CutCellStandOffWithinThreePercent) {
+  if (!wall_model_accepted("cut_cell"))
+    GTEST_SKIP()
+        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
+  const double d_bf = run(cylinder(20, true))["shock_standoff_m"];
+  const double d_cc = run(cylinder(20, false, "cut_cell"))["shock_standoff_m"];
+  EXPECT_NEAR(d_cc / d_bf, 1.0, 0.03);
+}
+
+namespace {
+json ramp(int cells_per_length, bool body_fitted, const std::string& walls = "staircase") {
+  json j = {{"case", "wedge"},
+            {"cells_per_length", cells_per_length},
+            {"vtk", false},
+            {"body_fitted", body_fitted},
+            {"steady", lusgs(3000)}};
+  if (!body_fitted) j["walls"] = walls;
+  return j;
+}
+}  // namespace
+
+// Mach 3 over a 30-degree ramp: beta = 52.01 deg exact. Body-fitted: 52.42 deg at 20 and 52.21 at 40
+// cells per ramp length (error halving: first order, the captured shock's smearing); the tolerance is
+// one cell of shock position at the last station, h cos^2(beta)/x = 0.61 deg at 40. The staircase's
+// ramp: 53.08 and 52.78 deg, 0.66 and 0.57 deg from the body-fitted angle, within that one cell (0.61
+// deg at 40), asserted.
+TEST(Wedge, ShockAngleBodyFittedAndStaircase) {
+  const json bf = run(ramp(40, true));
+  const double exact = bf["exact_shock_angle_deg"], one_cell = bf["one_cell_angle_deg"];
+  EXPECT_NEAR(exact, 52.0138, 1e-3);
+  EXPECT_NEAR(one_cell, 0.0 + 1.0 / 40 * std::pow(std::cos(exact * kDeg), 2) / 0.8875 / kDeg, 0.05);
+  EXPECT_NEAR(bf["shock_angle_deg"].get<double>(), exact, one_cell);
+  const json st = run(ramp(40, false));
+  RecordProperty("staircase_angle_deg", std::to_string(st["shock_angle_deg"].get<double>()));
+  EXPECT_NEAR(st["shock_angle_deg"].get<double>(), bf["shock_angle_deg"].get<double>(), one_cell);
+}
+
+TEST(Wedge, CutCellShockAngleWithinOneCellOfBodyFitted) {
+  if (!wall_model_accepted("cut_cell"))
+    GTEST_SKIP()
+        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
+  const json bf = run(ramp(40, true)), cc = run(ramp(40, false, "cut_cell"));
+  EXPECT_NEAR(cc["shock_angle_deg"].get<double>(), bf["shock_angle_deg"].get<double>(),
+              bf["one_cell_angle_deg"].get<double>());
+}
+
+TEST(WallCases, BadInputNamesTheField) {
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"walls", "stairs"}}), "/walls");
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"r_outer", 0.9}}), "/r_outer");
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"mach_inner", 1.05}}),
+            "/mach_inner");  // subsonic at the outer arc
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 2}}), "/cells_across");
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"extra", 1}}), "/extra");
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"},
+                        {"cells_across", 8},
+                        {"body_fitted", true},
+                        {"walls", "staircase"}}),
+            "/walls");
+  EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", 20}, {"angle_deg", 35}}), "/angle_deg");
+  EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", 20}, {"steady", {{"cfl", 5}}}}),
+            "/steady/cfl");
+  EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", "20"}}), "/cells_per_length");
+  EXPECT_EQ(refused_at(
+                {{"case", "bow_shock"}, {"cells_per_radius", 10}, {"body", "sphere"}, {"body_fitted", true}}),
+            "/body_fitted");
+  EXPECT_EQ(refused_at({{"case", "bow_shock"}, {"cells_per_radius", 10}, {"mach", std::nan("")}}), "/mach");
+  EXPECT_EQ(refused_at({{"case", "bow_shock"}, {"cells_per_radius", 10}}), "");
+  // the message names the accepted models and the near one
+  try {
+    parse({{"case", "wedge"}, {"cells_per_length", 20}, {"walls", "staircas"}});
+    ADD_FAILURE() << "accepted walls = staircas";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("staircase"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WallCases, ShippedExamplesParse) {
+  for (const char* name : {"cfd-supersonic-vortex.json", "cfd-bow-shock.json", "cfd-wedge.json"}) {
+    const fs::path p = fs::path(BEAMRIDE_SOURCE_DIR) / "studies/examples/cases" / name;
+    EXPECT_NO_THROW(beamride::studies::load_cfd_case(p.string())) << p;
+  }
+}
