@@ -181,9 +181,9 @@ cfd::Boundaries case_boundaries(const CfdCase& c) {
     return b;
   }
   if (c.kind == CfdCase::Kind::bow_shock && c.body_fitted) {
-    b.side[0][0].kind = BoundaryKind::slip_wall;                            // the cylinder
+    b.side[0][0].kind = BoundaryKind::slip_wall;                             // the cylinder
     b.side[0][1] = cfd::BoundarySide(BoundaryKind::inflow, free_stream(c));  // the outer ellipse
-    b.side[1][1].kind = BoundaryKind::symmetry;                             // the stagnation line
+    b.side[1][1].kind = BoundaryKind::symmetry;                              // the stagnation line
     return b;
   }
   b.side[0][0] = cfd::BoundarySide(BoundaryKind::inflow, free_stream(c));
@@ -379,7 +379,8 @@ void lay_out_wall_case(CfdCase& c) {
     const bool axi = c.bow_body == CfdCase::BowBody::sphere;
     c.cells = {nx, ny, 1};
     c.box = {{{-nx * h, 0.0}, {0.0, ny * h}, {0.0, axi ? 1.0 : h}}};
-    if (c.body_fitted)  // rays of nx - resolution cells (h on the stagnation line), cells about square at the body
+    if (c.body_fitted)  // rays of nx - resolution cells (h on the stagnation line), cells about square at the
+                        // body
       c.cells = {nx - c.resolution, int(std::ceil(0.5 * std::numbers::pi * c.resolution - 1e-9)), 1};
   } else {
     // a quarter of the ramp length ahead of the corner; up to the exact shock's height at the ramp's
@@ -470,7 +471,8 @@ double stagnation_line_shock_x(cfd::Solver& s, double p_threshold) {
         return xa + (p_threshold - p[a]) / (p[b] - p[a]) * (xb - xa);
       }
     }
-    throw std::runtime_error("bow_shock: the pressure on the stagnation line never rises above the threshold");
+    throw std::runtime_error(
+        "bow_shock: the pressure on the stagnation line never rises above the threshold");
   }
   for (int i = 1; i < e.ni; ++i) {
     const std::size_t a = e.index(i - 1, 0, 0), b = e.index(i, 0, 0);
