@@ -109,6 +109,32 @@ TEST(CfdCli, AnInvertedBoxIsBadInputNamingTheBox) {
   fs::remove_all(d);
 }
 
+TEST(CfdCli, WallCaseBadInputExitsWithStatus2AndTheShippedWedgeRuns) {
+  const fs::path d = temp_dir("walls");
+  std::ofstream(d / "case.json")
+      << R"({"case": "supersonic_vortex", "cells_across": 8, "walls": "stairs", "r_outer": 0.5})";
+  CliRun r = run("cfd " + (d / "case.json").string() + " --out " + (d / "out").string(), d);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("/walls"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("staircase"), std::string::npos) << r.output;  // what it accepts
+  EXPECT_NE(r.output.find("/r_outer"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  // the shipped staircase wedge (1.5 s): its summary and the shock's stations
+  r = run("cfd " + std::string(BEAMRIDE_SOURCE_DIR) + "/studies/examples/cases/cfd-wedge.json --out " +
+              (d / "w").string(),
+          d);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("shock angle"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(d / "w" / "summary.json") >> s;
+  EXPECT_EQ(s["walls"], "staircase");
+  EXPECT_NEAR(s["exact_shock_angle_deg"].get<double>(), 52.0138, 1e-3);
+  EXPECT_NEAR(s["shock_angle_deg"].get<double>(), 52.78, 0.05);  // measured 52.7818 (docs/cfd.md)
+  EXPECT_TRUE(fs::exists(d / "w" / "shock.csv"));
+  EXPECT_TRUE(fs::exists(d / "w" / "profile.csv"));
+  fs::remove_all(d);
+}
+
 TEST(CfdCli, SedovStepsAndBlastBodyForces) {
   const fs::path d = temp_dir("blast");
   std::ofstream(d / "sedov.json")
