@@ -106,7 +106,10 @@ void apply_staircase(cfd::Solver& s, const cfd::SolidShape& solid) {
 }  // namespace
 
 const std::vector<WallModel>& wall_models() {
-  // One entry per model; the cut cells of core/cfd go here once merged.
+  // One entry per model. The cut cells of core/cfd are one more line once merged, e.g.
+  //   {"cut_cell", [](cfd::Solver& s, const cfd::SolidShape& solid) { s.set_body(solid, /* cut cells */); }},
+  // with the solver's cut-cell entry point; the schema takes any string and the tests that need a
+  // model ask this table (through the case validation) whether it is there.
   static const std::vector<WallModel> models{
       {"staircase", &apply_staircase},
   };

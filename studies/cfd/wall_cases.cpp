@@ -328,6 +328,9 @@ void wedge_results(cfd::Solver& s, const CfdCase& c, json& summary, const fs::pa
   summary["shock_angle_deg"] = line.angle_deg;
   summary["exact_shock_angle_deg"] = beta / kDeg;
   summary["shock_angle_error_deg"] = line.angle_deg - beta / kDeg;
+  summary["shock_line_angle_deg"] = line.line_angle_deg;
+  summary["shock_offset_m"] = line.offset_m;
+  summary["station_x_m"] = x_last;
   // one cell of shock position at the farthest station, as an angle: h cos^2(beta) / x
   summary["one_cell_angle_deg"] = h * std::cos(beta) * std::cos(beta) / x_last / kDeg;
   summary["stations"] = line.points.size();
@@ -513,8 +516,10 @@ ShockLine measure_shock_line(cfd::Solver& s, double x_from, double x_to, double 
   my /= double(line.points.size());
   double sxy = 0.0, sxx = 0.0;
   for (const auto& q : line.points) sxy += (q[0] - mx) * (q[1] - my), sxx += (q[0] - mx) * (q[0] - mx);
-  line.slope = sxy / sxx;
-  line.angle_deg = std::atan(line.slope) / kDeg;
+  const double slope = sxy / sxx;
+  line.line_angle_deg = std::atan(slope) / kDeg;
+  line.offset_m = my - slope * mx;
+  line.angle_deg = std::atan2(line.points.back()[1], line.points.back()[0]) / kDeg;
   return line;
 }
 

@@ -46,10 +46,14 @@ double stagnation_line_shock_x(cfd::Solver& s, double p_threshold);
 
 // The oblique shock of the wedge: in each column of cells whose centres lie in [x_from, x_to], the
 // point where the pressure first exceeds p_mid coming down from the top of the block (linear between
-// the two cell centres); the least-squares line through them and its angle to the x axis.
+// the two cell centres). The shock angle is that of the line from the ramp's corner (the origin) to
+// the farthest station's point; the least-squares line through all of them gives the shock's slope
+// and its height at the corner (its offset: a shock leaving the corner has none).
 struct ShockLine {
   std::vector<std::array<double, 2>> points;
-  double slope = 0.0, angle_deg = 0.0;
+  double angle_deg = 0.0;       // atan(y / x) of the farthest station
+  double line_angle_deg = 0.0;  // atan(slope) of the least-squares line
+  double offset_m = 0.0;        // the line's height at x = 0
 };
 ShockLine measure_shock_line(cfd::Solver& s, double x_from, double x_to, double p_mid);
 
