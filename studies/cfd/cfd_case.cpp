@@ -23,16 +23,16 @@ cfd::Vec3 vec3(const nlohmann::json& j) {
 void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
   const double gamma = c.options.gamma;
   cfd::SteadyOptions& st = c.steady;
-  st.method = cfd::SteadyMethod::explicit_rk;
-  st.cfl = 0.5;
+  st.method = cfd::SteadyMethod::lu_sgs;
+  st.cfl = 20.0;
   st.tolerance = 1e-6;
   st.max_iterations = 20000;
   st.history_every = 100;
   if (doc.contains("steady")) {
     const nlohmann::json& j = doc["steady"];
-    if (j.value("method", std::string("explicit")) == "lu-sgs") {
-      st.method = cfd::SteadyMethod::lu_sgs;
-      st.cfl = 50.0;
+    if (j.value("method", std::string("lu-sgs")) == "explicit") {
+      st.method = cfd::SteadyMethod::explicit_rk;
+      st.cfl = 0.5;
     }
     st.cfl = j.value("cfl", st.cfl);
     st.tolerance = j.value("tolerance", st.tolerance);

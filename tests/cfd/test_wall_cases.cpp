@@ -222,7 +222,7 @@ json ramp(int cells_per_length, bool body_fitted, const std::string& walls = "st
 // deg at 20, 40 and 80 cells (the error halving: first order, the captured shock's smearing), the
 // shock leaving the corner (offset 1.4 mm at 40). The staircase ramp stops the flow along it (|u| 0.03
 // against 1.98 at the wall) and the stagnant layer lifts the shock: offset 0.49, 0.32 and 0.20 m,
-// angle 62.25, 59.14 and 57.25 deg, 7-10 one-cells off; only the slope of the shock line, 52.78 deg
+// angle 62.25, 59.14 and 57.25 deg, 8, 11 and 17 one-cells off; only the slope of the shock line, 52.78 deg
 // at 40, stays near the body-fitted one. So "within one cell of the body-fitted angle" is asserted
 // for the cut cells only (below); what the staircase gives is bounded here.
 TEST(Wedge, ShockAngleBodyFittedAndStaircase) {
@@ -264,8 +264,10 @@ TEST(WallCases, BadInputNamesTheField) {
                         {"walls", "staircase"}}),
             "/walls");
   EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", 20}, {"angle_deg", 35}}), "/angle_deg");
-  EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", 20}, {"steady", {{"cfl", 5}}}}),
-            "/steady/cfl");
+  EXPECT_EQ(
+      refused_at(
+          {{"case", "wedge"}, {"cells_per_length", 20}, {"steady", {{"method", "explicit"}, {"cfl", 5}}}}),
+      "/steady/cfl");
   EXPECT_EQ(refused_at({{"case", "wedge"}, {"cells_per_length", "20"}}), "/cells_per_length");
   EXPECT_EQ(refused_at(
                 {{"case", "bow_shock"}, {"cells_per_radius", 10}, {"body", "sphere"}, {"body_fitted", true}}),
