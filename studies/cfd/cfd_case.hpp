@@ -55,6 +55,13 @@ struct CfdCase {
   bool is_steady() const {
     return kind == Kind::supersonic_vortex || kind == Kind::bow_shock || kind == Kind::wedge;
   }
+  // The field that sets the block's size: "/cells", or the wall case's resolution field.
+  std::string cells_field() const {
+    return kind == Kind::supersonic_vortex ? "/cells_across"
+           : kind == Kind::bow_shock       ? "/cells_per_radius"
+           : kind == Kind::wedge           ? "/cells_per_length"
+                                           : "/cells";
+  }
   cfd::SteadyOptions steady;
   std::string walls = "staircase";
   int resolution = 0;  // cells across the vortex's gap, per body radius, per ramp length

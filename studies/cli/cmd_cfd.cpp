@@ -73,7 +73,7 @@ void add_cfd_command(CLI::App& app, Action& action) {
         throw studies::InputError(
             o->file,
             studies::InputIssue{
-                "/cells",
+                c.cells_field(),
                 "a grid whose memory fits in " + studies::byte_size_text(limit) +
                     (o->max_memory.empty() ? " (this machine's memory; --max-memory)" : " (--max-memory)"),
                 fmt::format("{} x {} x {} cells needing about {}", c.cells[0], c.cells[1], c.cells[2],

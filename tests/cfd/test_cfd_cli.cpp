@@ -119,6 +119,12 @@ TEST(CfdCli, WallCaseBadInputExitsWithStatus2AndTheShippedWedgeRuns) {
   EXPECT_NE(r.output.find("staircase"), std::string::npos) << r.output;  // what it accepts
   EXPECT_NE(r.output.find("/r_outer"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "out"));
+  // a block too big for --max-memory is refused at the field that sets its size
+  std::ofstream(d / "big.json") << R"({"case": "supersonic_vortex", "cells_across": 1024})";
+  r = run("cfd " + (d / "big.json").string() + " --out " + (d / "big").string() + " --max-memory 100M", d);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("/cells_across"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "big"));
   // the shipped staircase wedge (1.5 s): its summary and the shock's stations
   r = run("cfd " + std::string(BEAMRIDE_SOURCE_DIR) + "/studies/examples/cases/cfd-wedge.json --out " +
               (d / "w").string(),
