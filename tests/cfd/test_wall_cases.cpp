@@ -284,7 +284,9 @@ TEST(WallCases, BadInputNamesTheField) {
 }
 
 TEST(WallCases, ShippedExamplesParse) {
-  for (const char* name : {"cfd-supersonic-vortex.json", "cfd-bow-shock.json", "cfd-wedge.json"}) {
+  for (const char* name : {"cfd-supersonic-vortex.json", "cfd-bow-shock.json", "cfd-wedge.json",
+                           "cfd-supersonic-vortex-body-fitted.json", "cfd-bow-shock-body-fitted.json",
+                           "cfd-wedge-body-fitted.json"}) {
     const fs::path p = fs::path(BEAMRIDE_SOURCE_DIR) / "studies/examples/cases" / name;
     EXPECT_NO_THROW(beamride::studies::load_cfd_case(p.string())) << p;
   }
