@@ -15,4 +15,4 @@ add_library(beamride_db STATIC
   ${BEAMRIDE_PROVENANCE_CPP})
 add_dependencies(beamride_db beamride_provenance_gen)
 target_include_directories(beamride_db PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(beamride_db PUBLIC SQLite::SQLite3 Threads::Threads)
+target_link_libraries(beamride_db PUBLIC SQLite::SQLite3 Threads::Threads nlohmann_json::nlohmann_json)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -111,6 +112,7 @@ ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantit
                                         const std::vector<GridSample>& samples) {
   ConvergenceAnalysis a;
   a.variant = std::move(variant), a.quantity = std::move(quantity);
+  a.samples = samples;
   std::vector<GridSample> s = samples;
   std::sort(s.begin(), s.end(), [](const GridSample& x, const GridSample& y) { return x.h < y.h; });
   for (std::size_t i = 0; i < s.size();) {
@@ -128,6 +130,94 @@ ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantit
     a.triplets.push_back(grid_convergence_index({a.levels[k].h, a.levels[k + 1].h, a.levels[k + 2].h},
                                                 {a.levels[k].phi, a.levels[k + 1].phi, a.levels[k + 2].phi}));
   return a;
+}
+
+std::vector<std::string> convergence_quantities(const nlohmann::json& definition,
+                                                const std::string& variant) {
+  for (const nlohmann::json& v : definition.value("variants", nlohmann::json::array()))
+    if (v.value("name", "") == variant && v.contains("quantities"))
+      return v.at("quantities").get<std::vector<std::string>>();
+  return definition.value("quantities", std::vector<std::string>{});
+}
+
+std::vector<std::string> convergence_metric_names(const nlohmann::json& definition) {
+  std::vector<std::string> names = {"h_m", "cells_per_radius"};
+  std::vector<std::string> variants = {""};
+  for (const nlohmann::json& v : definition.value("variants", nlohmann::json::array()))
+    variants.push_back(v.value("name", ""));
+  for (const std::string& v : variants)
+    for (const std::string& q : convergence_quantities(definition, v))
+      if (std::find(names.begin(), names.end(), q) == names.end()) names.push_back(q);
+  return names;
+}
+
+std::size_t ConvergenceStudy::grids() const {
+  std::size_t n = SIZE_MAX;
+  for (const ConvergenceAnalysis& a : analyses) n = std::min(n, a.levels.size());
+  return analyses.empty() ? 0 : n;
+}
+
+const ConvergenceAnalysis* ConvergenceStudy::find(const std::string& variant,
+                                                  const std::string& quantity) const {
+  for (const ConvergenceAnalysis& a : analyses)
+    if (a.variant == variant && a.quantity == quantity) return &a;
+  return nullptr;
+}
+
+ConvergenceStudy analyse_convergence_study(const nlohmann::json& definition, const QueryResult& columns) {
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(columns.columns.begin(), columns.columns.end(), name);
+    if (it == columns.columns.end())
+      throw std::invalid_argument("grid convergence: no column '" + name + "' in the study's metrics");
+    return std::size_t(it - columns.columns.begin());
+  };
+  const std::size_t variant_col = column("variant"), h_col = column("h_m"),
+                    cells_col = column("cells_per_radius");
+  ConvergenceStudy out;
+  std::vector<std::pair<std::string, std::string>> order;  // (variant, quantity) as first seen
+  std::map<std::pair<std::string, std::string>, std::vector<GridSample>> samples;
+  for (const auto& r : columns.rows) {
+    const double h = to_double(r[h_col]), cells = to_double(r[cells_col]);
+    if (!(h > 0)) continue;
+    ++out.complete_runs;
+    const std::string variant = to_text(r[variant_col]);
+    for (const std::string& q : convergence_quantities(definition, variant)) {
+      const Value& v = r[column(q)];
+      if (!std::holds_alternative<double>(v) && !std::holds_alternative<std::int64_t>(v)) continue;
+      const double x = to_double(v);
+      if (std::isnan(x)) continue;
+      auto& list = samples[{variant, q}];
+      if (list.empty()) order.emplace_back(variant, q);
+      list.push_back({h, cells, x});
+    }
+  }
+  for (const auto& key : order)
+    out.analyses.push_back(analyse_convergence(key.first, key.second, samples[key]));
+  return out;
+}
+
+std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, double cells_per_radius) {
+  const auto same = [&](double c) { return std::abs(c - cells_per_radius) <= 1e-9 * cells_per_radius; };
+  for (std::size_t k = 0; k < a.triplets.size(); ++k)
+    for (int grid = 1; grid <= 2; ++grid) {
+      if (!same(a.levels[k + grid - 1].cells_per_radius)) continue;
+      const GciResult& g = a.triplets[k];
+      GridUncertainty u;
+      u.triplet = k, u.grid = grid, u.cls = g.cls;
+      u.cells = {a.levels[k].cells_per_radius, a.levels[k + 1].cells_per_radius,
+                 a.levels[k + 2].cells_per_radius};
+      u.phi = g.phi[grid - 1];
+      if (g.cls == ConvergenceClass::monotone) {
+        u.gci = grid == 1 ? g.gci21 : g.gci32;
+        if (u.gci) u.u = *u.gci * std::abs(u.phi);
+      } else if (g.cls == ConvergenceClass::oscillatory) {
+        u.u = g.oscillation_half_range;
+      } else if (g.cls == ConvergenceClass::converged) {
+        u.u = 0.0;
+      }
+      return u;
+    }
+  return std::nullopt;
 }
 
 QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses) {

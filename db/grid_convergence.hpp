@@ -5,6 +5,8 @@
 // Pure: no SQLite, no I/O; the callers read the runs' metrics through their checked readers.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <array>
 #include <optional>
 #include <string>
@@ -60,12 +62,52 @@ struct GridLevel {
 };
 struct ConvergenceAnalysis {
   std::string variant, quantity;
+  std::vector<GridSample> samples;  // every run's value (its lattice shifts), as given
   std::vector<GridLevel> levels;
   std::vector<GciResult> triplets;
 };
 // Groups the samples by h (equal to 1e-12 relative); fewer than three grids give no triplet.
 ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantity,
                                         const std::vector<GridSample>& samples);
+
+// The quantities a variant of a convergence study judges (its definition, the study file as
+// stored): the variant's own "quantities", else the study's.
+std::vector<std::string> convergence_quantities(const nlohmann::json& definition, const std::string& variant);
+// The metric names a study's analysis reads, for metric_columns: h_m, cells_per_radius, then every
+// quantity any variant judges, once each, in the order the definition names them.
+std::vector<std::string> convergence_metric_names(const nlohmann::json& definition);
+
+// A convergence study analysed from its complete runs: one analysis per (variant, quantity) with at
+// least one value, variants in the order of their first run, quantities in the order of the list.
+struct ConvergenceStudy {
+  std::vector<ConvergenceAnalysis> analyses;
+  std::size_t complete_runs = 0;  // complete runs with a grid spacing (h_m > 0)
+  // The fewest grids any analysis has (0 when there is none): below 3 there is no triplet.
+  std::size_t grids() const;
+  // The analysis of (variant, quantity), or nullptr.
+  const ConvergenceAnalysis* find(const std::string& variant, const std::string& quantity) const;
+};
+// `columns` is metric_columns(db, study, convergence_metric_names(definition)) (run_id, variant,
+// seed, h_m, cells_per_radius, then the quantities) or the same columns from the report's checked
+// reader: the one grouping `beamride convergence` and the report share. A NULL value is no sample.
+ConvergenceStudy analyse_convergence_study(const nlohmann::json& definition, const QueryResult& columns);
+
+// The discretisation uncertainty a study gives a value computed on one of its grids
+// (docs/convergence.md#grid-uncertainty-in-the-reports): from the finest triplet in which that grid
+// is grid 1 (the fine grid: GCI21 |phi1|) or grid 2 (the middle grid: GCI32 |phi2|, Celik's GCI_32);
+// an oscillatory triplet gives half the range of its three values to both, a converged one 0, the
+// other classes none (`u` empty). nullopt when no triplet has the grid as its grid 1 or 2 (the two
+// coarsest grids of a study, or a grid the study does not have).
+struct GridUncertainty {
+  std::size_t triplet = 0;        // index into the analysis's triplets (0: the finest)
+  int grid = 1;                   // 1: the triplet's fine grid, 2: its middle grid
+  std::array<double, 3> cells{};  // the triplet's cells per radius, finest first
+  ConvergenceClass cls = ConvergenceClass::converged;
+  std::optional<double> u;    // in the quantity's unit
+  std::optional<double> gci;  // the fraction it came from (GCI21 or GCI32; monotone only)
+  double phi = 0;             // the study's value on that grid (the mean over its shifts)
+};
+std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, double cells_per_radius);
 
 // The table of `beamride convergence` and of the report: one row per quantity and triplet (the
 // finest triplet first): variant, quantity, triplet, h1..h3, cells1..cells3, phi1..phi3, spread1

@@ -5,7 +5,6 @@
 // the Richardson-extrapolated value at h = 0 and the GCI band on the finest grid (docs/convergence.md).
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -18,41 +17,57 @@ using nlohmann::json;
 
 namespace {
 
-std::vector<std::string> variant_quantities(const json& definition, const std::string& variant) {
-  for (const json& v : definition.value("variants", json::array()))
-    if (v.value("name", "") == variant && v.contains("quantities"))
-      return v.at("quantities").get<std::vector<std::string>>();
-  return definition.value("quantities", std::vector<std::string>{});
-}
-
 json layer(const std::string& what, json mark, json encoding) {
   return {{"transform", json::array({{{"filter", {{"field", "what"}, {"equal", what}}}}})},
           {"mark", std::move(mark)},
           {"encoding", std::move(encoding)}};
 }
 
-Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::vector<db::GridSample>& runs,
-                       const std::string& unit) {
+Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::string& unit) {
   json values = json::array();
-  for (const db::GridSample& s : runs) values.push_back({{"what", "run"}, {"h", s.h}, {"value", s.value}});
+  for (const db::GridSample& s : a.samples)
+    values.push_back({{"what", "run"}, {"h", s.h}, {"value", s.value}});
   for (const db::GridLevel& l : a.levels) values.push_back({{"what", "mean"}, {"h", l.h}, {"value", l.phi}});
   std::string caption =
       "Grey: each run (its lattice shifts); blue: the mean per grid, the phi of the procedure. ";
   const db::GciResult* g = a.triplets.empty() ? nullptr : &a.triplets.front();
+  // The uncertainty of the finest triplet's grids 1 and 2 (db::grid_uncertainty, the rule the other
+  // kinds' reports apply to their runs): a red bar on each, and the fine grid's band phi1 +- U as a
+  // shaded strip from h = 0 to h1, where the extrapolated value should fall.
+  const auto bars = [&](const char* what) {
+    for (int grid = 1; grid <= 2; ++grid)
+      if (const auto u = db::grid_uncertainty(a, a.levels[grid - 1].cells_per_radius);
+          u && u->triplet == 0 && u->u) {
+        values.push_back({{"what", "band"},
+                          {"h", g->h[grid - 1]},
+                          {"grid", grid},
+                          {"value", u->phi},
+                          {"u", *u->u},
+                          {"lo", u->phi - *u->u},
+                          {"hi", u->phi + *u->u}});
+        if (grid == 1)
+          values.push_back({{"what", "strip"},
+                            {"h", 0.0},
+                            {"h2", g->h[0]},
+                            {"lo", u->phi - *u->u},
+                            {"hi", u->phi + *u->u},
+                            {"band", what}});
+      }
+  };
   if (g && g->cls == db::ConvergenceClass::monotone && g->phi_ext && g->gci21) {
     values.push_back({{"what", "extrapolation"}, {"h", 0.0}, {"value", *g->phi_ext}});
     values.push_back({{"what", "extrapolation"}, {"h", g->h[0]}, {"value", g->phi[0]}});
-    const double u = *g->gci21 * std::abs(g->phi[0]);
-    values.push_back({{"what", "band"}, {"h", g->h[0]}, {"lo", g->phi[0] - u}, {"hi", g->phi[0] + u}});
+    bars("GCI");
     caption +=
         "Monotone on the three finest grids: red, the Richardson extrapolation to h = 0 (observed order " +
-        std::to_string(*g->p) + "); the bar on the finest grid is phi1 +- GCI21 |phi1|.";
+        std::to_string(*g->p) +
+        "); the bars are phi1 +- GCI21 |phi1| on the finest grid and phi2 +- GCI32 |phi2| on the middle one, "
+        "the shaded strip phi1 +- GCI21 |phi1| down to h = 0.";
   } else if (g && g->cls == db::ConvergenceClass::oscillatory) {
-    const double u = *g->oscillation_half_range;
-    values.push_back({{"what", "band"}, {"h", g->h[0]}, {"lo", g->phi[0] - u}, {"hi", g->phi[0] + u}});
+    bars("half range");
     caption +=
-        "Oscillatory on the three finest grids: no order and no extrapolation; the bar on the finest grid is "
-        "phi1 +- half the range of the three values.";
+        "Oscillatory on the three finest grids: no order and no extrapolation; the bars on the finest and "
+        "the middle grid and the shaded strip are phi +- half the range of the three values.";
   } else if (g) {
     caption += "Class on the three finest grids: " + db::to_string(g->cls) + " (no order, no extrapolation).";
   }
@@ -65,12 +80,17 @@ Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::vector<db::G
       {"field", "value"}, {"type", "quantitative"}, {"title", title}, {"scale", {{"zero", false}}}};
   json spec = vega_lite(values, 420, 260);
   spec["layer"] = json::array(
-      {layer("run", {{"type", "point"}, {"color", "#999"}, {"opacity", 0.7}}, {{"x", x}, {"y", y}}),
+      {layer("strip", {{"type", "rect"}, {"color", "#d62728"}, {"opacity", 0.12}},
+             {{"x", x},
+              {"x2", {{"field", "h2"}}},
+              {"y", {{"field", "lo"}, {"type", "quantitative"}, {"title", title}}},
+              {"y2", {{"field", "hi"}}}}),
+       layer("run", {{"type", "point"}, {"color", "#999"}, {"opacity", 0.7}}, {{"x", x}, {"y", y}}),
        layer("mean", {{"type", "line"}, {"point", true}, {"color", "#1f77b4"}}, {{"x", x}, {"y", y}}),
        layer("extrapolation",
              {{"type", "line"}, {"point", true}, {"color", "#d62728"}, {"strokeDash", {4, 3}}},
              {{"x", x}, {"y", y}}),
-       layer("band", {{"type", "rule"}, {"color", "#d62728"}, {"strokeWidth", 3}},
+       layer("band", {{"type", "errorbar"}, {"color", "#d62728"}, {"thickness", 3}, {"ticks", true}},
              {{"x", x},
               {"y", {{"field", "lo"}, {"type", "quantitative"}, {"title", title}}},
               {"y2", {{"field", "hi"}}}})});
@@ -95,28 +115,14 @@ void convergence_sections(const db::ReadOnlyDatabase& db, const std::vector<Stud
         "(oscillatory); spread1 is the half-range of the lattice shifts on the finest grid "
         "(docs/convergence.md). `beamride convergence --from-study " +
         s.name + "` prints the same table.");
-    const std::vector<CompleteRun> runs = complete_runs(db, s);
-    std::map<std::string, std::map<std::string, std::vector<db::GridSample>>> samples;
-    std::vector<std::pair<std::string, std::string>> order;  // (variant, quantity) as first seen
-    for (const CompleteRun& r : runs) {
-      const double h = r.number("h_m"), cells = r.number("cells_per_radius");
-      if (!(h > 0)) continue;
-      for (const std::string& q : variant_quantities(s.definition, r.variant)) {
-        const double v = r.number(q);
-        if (std::isnan(v)) continue;
-        auto& list = samples[r.variant][q];
-        if (list.empty()) order.emplace_back(r.variant, q);
-        list.push_back({h, cells, v});
-      }
-    }
-    std::vector<db::ConvergenceAnalysis> analyses;
-    for (const auto& [variant, q] : order)
-      analyses.push_back(db::analyse_convergence(variant, q, samples[variant][q]));
+    const db::ConvergenceStudy analysed = db::analyse_convergence_study(
+        s.definition, declared_metrics(db, s, db::convergence_metric_names(s.definition)));
+    const std::vector<db::ConvergenceAnalysis>& analyses = analysed.analyses;
     const bool any = std::any_of(analyses.begin(), analyses.end(),
                                  [](const db::ConvergenceAnalysis& a) { return !a.triplets.empty(); });
     if (!any) {
       sec.paragraphs.push_back("Fewer than three grids with complete runs: no convergence table yet (" +
-                               std::to_string(runs.size()) + " complete runs).");
+                               std::to_string(analysed.complete_runs) + " complete runs).");
       report.sections.push_back(std::move(sec));
       continue;
     }
@@ -131,7 +137,7 @@ void convergence_sections(const db::ReadOnlyDatabase& db, const std::vector<Stud
       std::string unit;
       if (s.declared)
         if (const db::Quantity* d = s.declared->find(db::Quantity::Type::number, a.quantity)) unit = d->unit;
-      sec.figures.push_back(quantity_figure(a, samples[a.variant][a.quantity], unit));
+      sec.figures.push_back(quantity_figure(a, unit));
     }
     report.sections.push_back(std::move(sec));
   }

@@ -6,8 +6,6 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include <map>
-
 #include "db/grid_convergence.hpp"
 #include "studies/cli/commands.hpp"
 #include "studies/cli/format.hpp"
@@ -21,14 +19,6 @@ namespace {
 using studies::InputError;
 using studies::InputIssue;
 
-// The quantities a variant judges: its own list, else the study's.
-std::vector<std::string> variant_quantities(const nlohmann::json& definition, const std::string& variant) {
-  for (const nlohmann::json& v : definition.value("variants", nlohmann::json::array()))
-    if (v.value("name", "") == variant && v.contains("quantities"))
-      return v.at("quantities").get<std::vector<std::string>>();
-  return definition.value("quantities", std::vector<std::string>{});
-}
-
 int convergence_from_study(const std::string& db_path, const std::string& study, Format format) {
   const std::unique_ptr<db::ReadOnlyDatabase> opened = open_results_database(db_path);
   const db::ReadOnlyDatabase& db = *opened;
@@ -40,13 +30,7 @@ int convergence_from_study(const std::string& db_path, const std::string& study,
                                                 "'" + study + "' of kind " + db::to_text(st.rows[0][0])});
   const nlohmann::json definition = nlohmann::json::parse(db::to_text(st.rows[0][1]));
   // every name any variant judges, read once (each declared by the kind: the base kinds' metrics)
-  std::vector<std::string> names = {"h_m", "cells_per_radius"};
-  std::vector<std::string> variants = {""};
-  for (const nlohmann::json& v : definition.value("variants", nlohmann::json::array()))
-    variants.push_back(v.value("name", ""));
-  for (const std::string& v : variants)
-    for (const std::string& q : variant_quantities(definition, v))
-      if (std::find(names.begin(), names.end(), q) == names.end()) names.push_back(q);
+  const std::vector<std::string> names = db::convergence_metric_names(definition);
   const db::Quantities& declared = studies::find_kind("convergence")->quantities();
   for (const std::string& n : names)
     if (!declared.find(db::Quantity::Type::number, n))
@@ -54,44 +38,21 @@ int convergence_from_study(const std::string& db_path, const std::string& study,
           "command line",
           InputIssue{"--from-study", "a study whose quantities are numeric metrics of its base kind",
                      "'" + n + "' in study '" + study + "'"});
-  const db::QueryResult rows = db::metric_columns(db, study, names);
-  // variant -> quantity -> samples
-  std::map<std::string, std::map<std::string, std::vector<db::GridSample>>> samples;
-  std::size_t complete = 0;
-  for (const auto& r : rows.rows) {
-    const double h = db::to_double(r[3]), cells = db::to_double(r[4]);
-    if (!(h > 0)) continue;
-    ++complete;
-    const std::string variant = db::to_text(r[1]);
-    for (const std::string& q : variant_quantities(definition, variant)) {
-      const auto k = std::find(names.begin(), names.end(), q) - names.begin();
-      const db::Value& v = r[3 + k];
-      if (std::holds_alternative<double>(v) || std::holds_alternative<std::int64_t>(v))
-        samples[variant][q].push_back({h, cells, db::to_double(v)});
-    }
-  }
-  std::vector<db::ConvergenceAnalysis> analyses;
-  std::size_t grids = SIZE_MAX;
-  for (const auto& [variant, by_quantity] : samples)
-    for (const std::string& q : variant_quantities(definition, variant)) {
-      const auto it = by_quantity.find(q);
-      if (it == by_quantity.end()) continue;
-      analyses.push_back(db::analyse_convergence(variant, q, it->second));
-      grids = std::min(grids, analyses.back().levels.size());
-    }
-  if (analyses.empty() || grids < 3)
+  const db::ConvergenceStudy analysed =
+      db::analyse_convergence_study(definition, db::metric_columns(db, study, names));
+  const std::size_t complete = analysed.complete_runs, grids = analysed.grids();
+  if (grids < 3)
     throw InputError(
         "command line",
         InputIssue{"--from-study", "a convergence study with complete runs on at least three grids",
-                   fmt::format("'{}' has {} complete runs on {} grids", study, complete,
-                               analyses.empty() ? 0 : grids)});
+                   fmt::format("'{}' has {} complete runs on {} grids", study, complete, grids)});
   const db::Value runs = db.query(
                                "SELECT count(*) FROM runs r JOIN studies s ON s.id = r.study_id WHERE "
                                "s.name = ?1",
                                {study})
                              .rows[0][0];
   fmt::print(stderr, "study {}: {} complete runs of {}\n", study, complete, db::to_text(runs));
-  fmt::print("{}", format_result(db::convergence_table(analyses), format));
+  fmt::print("{}", format_result(db::convergence_table(analysed.analyses), format));
   return 0;
 }
 

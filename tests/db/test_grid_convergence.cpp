@@ -168,5 +168,94 @@ TEST(GridConvergence, TableLeavesOutWhatAClassHasNot) {
   EXPECT_NEAR(std::get<double>(t.rows[0][t.column("uncertainty")]), 0.075, 1e-15);
 }
 
+// The rule the reports apply to a run's value (db::grid_uncertainty): on φ(h) = φ0 + C h^2 over
+// four grids, the finest grid gets GCI21 |φ1| and the next GCI32 |φ2| of the finest triplet, which for
+// an exact power law are 1.25 |φ1 − φ0| and 1.25 |φ2 − φ0| (Celik's 1.25 times the exact error); the
+// third grid is the middle grid of the next triplet (1.25 |φ3 − φ0| again); the coarsest is grid 3
+// only and a grid the study lacks has none. The order comes back to 1e-10 (above), so 1e-9 relative.
+TEST(GridUncertainty, FineAndMiddleGridOfTheFinestTripletThatHasThem) {
+  const double phi0 = 9.0e-5, c = 0.4;
+  std::vector<GridSample> samples;
+  for (double cells : {24.0, 32.0, 48.0, 64.0}) {
+    const double h = 0.05 / cells;
+    samples.push_back({h, cells, phi0 + c * h * h});
+  }
+  const ConvergenceAnalysis a = analyse_convergence("", "kb_NsJ", samples);
+  ASSERT_EQ(a.triplets.size(), 2u);
+  EXPECT_EQ(a.samples.size(), 4u);
+  const auto err = [&](double cells) { return 1.25 * c * (0.05 / cells) * (0.05 / cells); };
+  const auto u64 = grid_uncertainty(a, 64), u48 = grid_uncertainty(a, 48), u32 = grid_uncertainty(a, 32);
+  ASSERT_TRUE(u64 && u48 && u32);
+  EXPECT_EQ(u64->triplet, 0u);
+  EXPECT_EQ(u64->grid, 1);
+  EXPECT_EQ(u48->triplet, 0u);
+  EXPECT_EQ(u48->grid, 2);
+  EXPECT_EQ(u32->triplet, 1u);
+  EXPECT_EQ(u32->grid, 2);
+  EXPECT_EQ(u48->cells, (std::array<double, 3>{64, 48, 32}));
+  EXPECT_EQ(u48->cls, ConvergenceClass::monotone);
+  ASSERT_TRUE(u64->u && u48->u && u32->u && u48->gci);
+  EXPECT_NEAR(*u64->u, err(64), 1e-9 * err(64));
+  EXPECT_NEAR(*u48->u, err(48), 1e-9 * err(48));
+  EXPECT_NEAR(*u32->u, err(32), 1e-9 * err(32));
+  EXPECT_DOUBLE_EQ(*u48->u, *u48->gci * std::abs(u48->phi));
+  EXPECT_FALSE(grid_uncertainty(a, 24));  // the coarsest grid: only ever grid 3
+  EXPECT_FALSE(grid_uncertainty(a, 40));  // not one of the study's grids
+}
+
+// Oscillatory: half the range of the triplet's three values, to its fine and its middle grid alike;
+// divergent: the grid is found but there is no uncertainty.
+TEST(GridUncertainty, OscillatoryHalfRangeAndDivergentNone) {
+  const ConvergenceAnalysis osc = analyse_convergence(
+      "", "dU_x_mps", {{0.05 / 24, 24, 1.02}, {0.05 / 32, 32, 0.99}, {0.05 / 48, 48, 1.01}});
+  for (double cells : {48.0, 32.0}) {
+    const auto u = grid_uncertainty(osc, cells);
+    ASSERT_TRUE(u && u->u);
+    EXPECT_EQ(u->cls, ConvergenceClass::oscillatory);
+    EXPECT_NEAR(*u->u, 0.015, 1e-15);  // (1.02 − 0.99)/2
+    EXPECT_FALSE(u->gci);
+  }
+  const ConvergenceAnalysis div =
+      analyse_convergence("", "dU_x_mps", {{0.05 / 24, 24, 1.0}, {0.05 / 32, 32, 1.1}, {0.05 / 48, 48, 1.3}});
+  const auto d = grid_uncertainty(div, 48);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->cls, ConvergenceClass::divergent);
+  EXPECT_FALSE(d->u);
+}
+
+// The one grouping of `beamride convergence` and the report: a variant judges its own quantities
+// (else the study's), a NULL value is no sample, a run without h is left out, the order is the
+// variants' first runs and the lists' order.
+TEST(GridUncertainty, StudyGroupingPerVariantAndItsQuantities) {
+  const nlohmann::json def = {
+      {"quantities", {"kb_NsJ", "dU_x_mps"}},
+      {"variants", {{{"name", "a"}}, {{"name", "b"}, {"quantities", {"peak_force_N"}}}}}};
+  EXPECT_EQ(convergence_quantities(def, "a"), (std::vector<std::string>{"kb_NsJ", "dU_x_mps"}));
+  EXPECT_EQ(convergence_quantities(def, "b"), std::vector<std::string>{"peak_force_N"});
+  EXPECT_EQ(convergence_metric_names(def),
+            (std::vector<std::string>{"h_m", "cells_per_radius", "kb_NsJ", "dU_x_mps", "peak_force_N"}));
+  QueryResult cols;
+  cols.columns = {"run_id",           "variant", "seed",     "h_m",
+                  "cells_per_radius", "kb_NsJ",  "dU_x_mps", "peak_force_N"};
+  std::int64_t id = 0;
+  for (const char* v : {"b", "a"})
+    for (double cells : {16.0, 24.0, 32.0})
+      cols.rows.push_back({++id, std::string(v), std::int64_t(1), 0.05 / cells, cells, 1e-4 + cells * 1e-7,
+                           cells == 24 ? Value(nullptr) : Value(1.0 + cells / 100), 5000.0 + cells});
+  cols.rows.push_back({++id, std::string("a"), std::int64_t(1), nullptr, 48.0, 1.0, 1.0, 1.0});  // no h
+  const ConvergenceStudy s = analyse_convergence_study(def, cols);
+  EXPECT_EQ(s.complete_runs, 6u);
+  ASSERT_EQ(s.analyses.size(), 3u);
+  EXPECT_EQ(s.analyses[0].variant, "b");
+  EXPECT_EQ(s.analyses[0].quantity, "peak_force_N");
+  EXPECT_EQ(s.analyses[1].quantity, "kb_NsJ");
+  EXPECT_EQ(s.analyses[2].quantity, "dU_x_mps");
+  EXPECT_EQ(s.analyses[2].levels.size(), 2u);  // the NULLs at 24 cells
+  EXPECT_EQ(s.grids(), 2u);
+  ASSERT_TRUE(s.find("a", "kb_NsJ"));
+  EXPECT_EQ(s.find("a", "kb_NsJ")->triplets.size(), 1u);
+  EXPECT_FALSE(s.find("b", "kb_NsJ"));
+}
+
 }  // namespace
 }  // namespace beamride::db
