@@ -56,19 +56,37 @@ struct Comparison {
   std::string quantity;
   double paper, beamride;
   std::string unit, where;
+  // The grid uncertainty of beamride's value (docs/convergence.md#grid-uncertainty-in-the-reports): U in the
+  // unit (NaN: none) and where it comes from, or why there is none ("" when no study was looked up).
+  double u = std::nan("");
+  std::string u_source = {};
 };
 
 // The table: quantity, the paper's value, beamride's, the relative difference, the unit and where
-// the paper gives it.
+// the paper gives it; when a row has a grid uncertainty looked up (u_source), three columns more:
+// beamride's value +- U, the relative difference +- U/paper, and where U comes from.
 inline Table beside_the_paper(const std::vector<Comparison>& rows, std::string caption) {
   Table t;
   t.title = "Beside the paper";
   t.columns = {"quantity", "paper", "beamride", "relative difference", "unit", "paper's source"};
-  for (const auto& c : rows)
-    t.rows.push_back(
-        {c.quantity, c.paper, std::isfinite(c.beamride) ? db::Value(c.beamride) : db::Value(nullptr),
-         std::isfinite(c.beamride) ? db::Value(relative_difference(c.beamride, c.paper)) : db::Value(nullptr),
-         c.unit, c.where});
+  bool with_u = false;
+  for (const auto& c : rows) with_u = with_u || !c.u_source.empty();
+  if (with_u)
+    t.columns.insert(t.columns.end(), {"beamride +- U", "relative difference +- U", "grid uncertainty"});
+  for (const auto& c : rows) {
+    const bool ours = std::isfinite(c.beamride);
+    t.rows.push_back({c.quantity, c.paper, ours ? db::Value(c.beamride) : db::Value(nullptr),
+                      ours ? db::Value(relative_difference(c.beamride, c.paper)) : db::Value(nullptr), c.unit,
+                      c.where});
+    if (!with_u) continue;
+    const bool u = ours && std::isfinite(c.u);
+    t.rows.back().push_back(u ? db::Value(plus_minus(c.beamride, c.u)) : db::Value(nullptr));
+    t.rows.back().push_back(u ? db::Value(plus_minus(100 * relative_difference(c.beamride, c.paper),
+                                                     100 * c.u / std::abs(c.paper)) +
+                                          " %")
+                              : db::Value(nullptr));
+    t.rows.back().push_back(c.u_source);
+  }
   t.caption = std::move(caption);
   return t;
 }

@@ -312,9 +312,93 @@ void label_figures(Section& sec, const std::vector<StudyInfo>& studies) {
 
 }  // namespace
 
+namespace {
+
+std::string fmt_count(const StudyInfo& s) {
+  return "'" + s.name + "' with " + std::to_string(s.complete) + " complete runs of " +
+         std::to_string(s.runs);
+}
+
+// The grid studies of a report: the named ones, each checked, or every complete convergence study of
+// the database (docs/convergence.md#grid-uncertainty-in-the-reports).
+std::vector<GridStudy> grid_studies(const db::ReadOnlyDatabase& db,
+                                    const std::map<std::string, StudyInfo>& by_name,
+                                    const std::vector<std::string>& order, const ReportOptions& options) {
+  std::vector<std::string> wanted;
+  for (const std::string& n : options.uncertainty_from)
+    if (std::find(wanted.begin(), wanted.end(), n) == wanted.end()) wanted.push_back(n);
+  const bool named = !wanted.empty();
+  if (!named)
+    for (const std::string& n : order)
+      if (by_name.at(n).kind == "convergence") wanted.push_back(n);
+  std::vector<GridStudy> out;
+  for (const std::string& n : wanted) {
+    const auto it = by_name.find(n);
+    if (it == by_name.end())
+      throw OptionError("--uncertainty-from", "a convergence study in " + db.path(),
+                        "'" + n + "' (no such study)");
+    const StudyInfo& s = it->second;
+    if (s.kind != "convergence") {
+      if (named)
+        throw OptionError("--uncertainty-from", "a study of kind convergence",
+                          "'" + n + "' of kind " + s.kind);
+      continue;
+    }
+    GridStudy g;
+    g.name = s.name, g.named = named;
+    g.base_kind = s.definition.value("base_kind", std::string());
+    const bool complete = s.runs > 0 && s.complete == s.runs;
+    if (complete)
+      g.analysis = db::analyse_convergence_study(
+          s.definition, declared_metrics(db, s, db::convergence_metric_names(s.definition)));
+    if (!complete || g.analysis.grids() < 3) {
+      if (named)
+        throw OptionError("--uncertainty-from",
+                          "a complete convergence study (every run complete, three grids or more)",
+                          fmt_count(s));
+      continue;
+    }
+    for (const db::ConvergenceAnalysis& a : g.analysis.analyses)
+      for (const db::GridLevel& l : a.levels)
+        if (std::find(g.cells.begin(), g.cells.end(), l.cells_per_radius) == g.cells.end())
+          g.cells.push_back(l.cells_per_radius);
+    std::sort(g.cells.begin(), g.cells.end());
+    // per variant: the base case (a variant's "case" replaces the study's) completed with what its
+    // first complete run recorded
+    if (options.case_key)
+      for (const CompleteRun& r : complete_runs(db, s)) {
+        if (g.keys.count(r.variant)) continue;
+        json base = s.definition.value("case", json::object());
+        for (const json& v : s.definition.value("variants", json::array()))
+          if (v.value("name", "") == r.variant && v.contains("case")) base = v.at("case");
+        std::optional<json> key;
+        try {
+          key = options.case_key(g.base_kind, base);
+        } catch (const std::exception&) {
+          // a base case this binary cannot read (another version's): it covers no run
+        }
+        if (key)
+          g.keys[r.variant] = resolve_case_key(
+              g.base_kind, *key, [&](const std::string& m) { return r.number(m); },
+              [&](const std::string& m) { return r.text(m); });
+      }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+}  // namespace
+
 Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names,
                     const KindQuantities& declared) {
+  return build_report(db, names, ReportOptions{declared, {}, {}});
+}
+
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& names,
+                    const ReportOptions& options) {
+  const KindQuantities& declared = options.declared;
   Report report;
+  report.case_key = options.case_key;
   const auto all = db.query(
       "SELECT s.id, s.name, s.kind, s.file_path, s.file_sha256, s.tool_version, s.git_commit, s.host, "
       "s.created_at, "
@@ -359,6 +443,7 @@ Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::strin
   }
   if (report.studies.empty())
     throw std::invalid_argument("the database " + db.path() + " has no studies to report");
+  report.grid_studies = grid_studies(db, by_name, order, options);
   report.title = report.studies.size() == 1
                      ? "beamride report: " + report.studies[0].name
                      : "beamride report: " + std::to_string(report.studies.size()) + " studies";

@@ -5,11 +5,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <functional>
 #include <map>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "db/grid_convergence.hpp"
 #include "db/quantities.hpp"
 #include "db/query.hpp"
 
@@ -47,10 +51,41 @@ struct StudyInfo {
   const db::Quantities* declared = nullptr;  // what the kind records (nullptr: a kind this binary lacks)
 };
 
+// The physics of a run's case without its grid (the reported kind's parameters, or a convergence
+// study's base case): equal keys are the same case on different grids; nullopt for a kind without
+// one. The CLI gives the kinds' (studies/kinds/single_pulse/pulse_case.hpp, pulse_physics_key).
+using CaseKey =
+    std::function<std::optional<nlohmann::json>(const std::string& kind, const nlohmann::json& params)>;
+
+// A completed convergence study whose grid uncertainties the report's other sections may quote
+// (docs/convergence.md#grid-uncertainty-in-the-reports): per variant its base case's key and analysis.
+struct GridStudy {
+  std::string name, base_kind;
+  bool named = false;  // given by --uncertainty-from (else found in the database)
+  db::ConvergenceStudy analysis;
+  std::vector<double> cells;  // every grid of the study, coarse to fine
+  // per variant of the study: the key of its base case (with the values its runs recorded for what
+  // the vehicle file fills: resolve_case_key)
+  std::map<std::string, nlohmann::json> keys;
+};
+
 struct Report {
   std::string title;
   std::vector<StudyInfo> studies;
   std::vector<Section> sections;
+  std::vector<GridStudy> grid_studies;  // what the kinds' sections may take uncertainties from
+  CaseKey case_key;
+};
+
+// A report option that names something unusable (--uncertainty-from with a study that does not
+// exist, is of another kind or is not complete): the CLI's exit 2 naming the option.
+struct OptionError : std::invalid_argument {
+  OptionError(std::string option_, std::string expected_, std::string found_)
+      : std::invalid_argument(option_ + ": expected " + expected_ + ", found " + found_),
+        option(std::move(option_)),
+        expected(std::move(expected_)),
+        found(std::move(found_)) {}
+  std::string option, expected, found;
 };
 
 // Adds the sections of one kind for all the report's studies of that kind.
@@ -65,6 +100,47 @@ using KindQuantities = std::function<const db::Quantities*(const std::string& ki
 // Each study's summary lists its kind's declared quantities as the legend of its metrics.
 Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names,
                     const KindQuantities& declared = {});
+// The same with the grid uncertainties (docs/convergence.md#grid-uncertainty-in-the-reports): the convergence
+// studies named in uncertainty_from (each must exist, be of kind convergence and be complete: OptionError
+// otherwise), or when none is named every complete convergence study in the database; a kind's
+// section quotes one for a run whose case key (case_key) equals the study's base case's and whose
+// grid is one of the study's (uncertainty_for).
+struct ReportOptions {
+  KindQuantities declared;
+  CaseKey case_key;
+  std::vector<std::string> uncertainty_from;
+};
+Report build_report(const db::ReadOnlyDatabase& db, const std::vector<std::string>& study_names,
+                    const ReportOptions& options);
+
+// The grid uncertainty of one reported value: the study that covers the run's case and quantity
+// (nullptr: none does) and, when the run's grid is one its rule applies to, what it gives.
+struct ValueUncertainty {
+  const GridStudy* study = nullptr;
+  std::optional<db::GridUncertainty> grid;
+  double value = 0;  // the reported value
+  // "9.54e-5 +- 0.52e-5" (the value with U), or the value alone when there is none
+  std::string value_text() const;
+  // "oscillatory 32-48-64 (middle grid), study NAME" or "no uncertainty for this grid (study NAME
+  // covers 16/24/32/48/64/96)" or "divergent 48-64-96 (fine grid): no uncertainty, study NAME"
+  std::string source_text() const;
+  bool has_u() const { return grid && grid->u; }
+  double u() const { return grid && grid->u ? *grid->u : std::nan(""); }
+};
+// key: the run's case key (resolve_case_key), cells: its cells per radius. Named studies come first
+// (in their order), then the others in the database's order; the first whose key matches and that
+// judges the quantity is the one.
+ValueUncertainty uncertainty_for(const Report& report, const nlohmann::json& key, const std::string& quantity,
+                                 double cells, double value);
+// A kind's case key completed with the values its run recorded for what its parameters may leave
+// to a file or an automatic choice (single_pulse: mass_kg, energy_J, inertia_exponent and mode), so
+// that a case that names 420 J and one that takes the vehicle file's 420 J compare equal.
+nlohmann::json resolve_case_key(const std::string& kind, nlohmann::json key,
+                                const std::function<double(const std::string&)>& number,
+                                const std::function<std::string(const std::string&)>& text);
+// "9.54e-5 ± 0.52e-5" or "1.148 ± 0.067": U to two significant figures and the value to as many
+// decimals (at least three figures), both in the value's power of ten when it is below 0.01 or from 1e5.
+std::string plus_minus(double value, double u);
 
 std::string render_html(const Report& report);  // self-contained, offline
 std::string render_markdown(const Report& report);

@@ -29,6 +29,7 @@ struct Run {
   std::string variant, mode, resolution, source;
   CompleteRun metrics;  // read through the kind's declarations
   std::string legend;   // what differs from the study's other runs (split_parameters)
+  json key = nullptr;   // the case without its grid (Report::case_key), null when there is none
   double get(const std::string& k) const { return metrics.number(k); }
   std::string label() const {
     char buf[160];
@@ -59,11 +60,25 @@ struct Runs {
   ParameterSplit split;
 };
 
-Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
+Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study, const Report& report) {
   Runs out;
   for (auto& c : complete_runs(db, study))
     out.runs.push_back(
-        {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c), ""});
+        {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c), "", nullptr});
+  if (report.case_key && !report.grid_studies.empty())
+    for (Run& r : out.runs) {
+      const auto rows = db.query("SELECT params FROM runs WHERE id = ?1", {r.id});
+      const json params = json::parse(db::to_text(rows.rows.at(0)[0]), nullptr, false);
+      if (params.is_discarded()) continue;
+      try {
+        if (const std::optional<json> key = report.case_key("single_pulse", params))
+          r.key = resolve_case_key(
+              "single_pulse", *key, [&](const std::string& m) { return r.metrics.number(m); },
+              [&](const std::string& m) { return r.metrics.text(m); });
+      } catch (const std::exception&) {
+        // parameters this binary cannot read (another version's): no key, no uncertainty
+      }
+    }
   std::vector<Parameters> params;
   for (const Run& r : out.runs) params.push_back(r.parameters());
   out.split = split_parameters(params);
@@ -75,6 +90,50 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
 
 db::Value num(double x) {
   return std::isnan(x) ? db::Value(nullptr) : db::Value(x);
+}
+
+// The grid uncertainty of one of a run's values (docs/convergence.md#grid-uncertainty-in-the-reports); no
+// study when the run has no key.
+ValueUncertainty run_uncertainty(const Report& report, const Run& r, const std::string& quantity) {
+  if (r.key.is_null()) return {};
+  return uncertainty_for(report, r.key, quantity, r.get("cells_per_radius"), r.get(quantity));
+}
+
+// Every quantity some grid study judges for a run's case, in the studies' order.
+std::vector<std::string> covered_quantities(const Report& report, const Run& r) {
+  std::vector<std::string> out;
+  if (r.key.is_null()) return out;
+  for (const GridStudy& g : report.grid_studies)
+    for (const auto& [variant, key] : g.keys)
+      if (key == r.key)
+        for (const db::ConvergenceAnalysis& a : g.analysis.analyses)
+          if (a.variant == variant && std::find(out.begin(), out.end(), a.quantity) == out.end())
+            out.push_back(a.quantity);
+  return out;
+}
+
+// The grid uncertainty of every value a convergence study covers: value +- U and where U comes from,
+// or why there is none. Empty when no study covers any run.
+Table grid_uncertainty_table(const Report& report, const std::vector<Run>& runs) {
+  Table t;
+  t.title = "Grid uncertainty";
+  t.columns = {"run", "quantity", "value", "U", "U %", "value +- U", "resolution", "from"};
+  for (const Run& r : runs)
+    for (const std::string& q : covered_quantities(report, r)) {
+      const ValueUncertainty u = run_uncertainty(report, r, q);
+      if (!u.study || std::isnan(u.value)) continue;
+      t.rows.push_back({r.label(), q, num(u.value), num(u.u()),
+                        num(u.has_u() && u.value != 0 ? 100 * u.u() / std::abs(u.value) : std::nan("")),
+                        u.value_text(), r.resolution, u.source_text()});
+    }
+  t.caption =
+      "From the complete convergence studies whose base case is the run's case but for its grid "
+      "(docs/convergence.md#grid-uncertainty-in-the-reports): U is GCI21 |phi1| on a study's fine grid, "
+      "GCI32 |phi2| on its "
+      "middle grid (Celik et al., J. Fluids Eng. 130, 078001, 2008), half the range of the three values "
+      "for an oscillatory triplet; the finest triplet in which the run's grid is the fine or the middle "
+      "grid. A run on another grid has none.";
+  return t;
 }
 
 Table runs_table(const std::vector<Run>& runs) {
@@ -236,8 +295,12 @@ json fit_and_residuals(const json& points, const json& fit, const char* y, const
           {"vconcat", json::array({top, bottom})}};
 }
 
+std::string fmt_runs(std::size_t with_u, std::size_t n) {
+  return std::to_string(with_u) + " of the " + std::to_string(n) + " runs have a grid uncertainty";
+}
+
 // Fig. 2: impulse and interaction time against energy, at one mass, beside the paper's values.
-void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
+void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec, const Report& report) {
   const auto& runs = rs.runs;
   double sie = 0, see = 0, e0 = std::nan("");
   std::vector<double> ratio;
@@ -261,8 +324,32 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
     num_ += r.get("interaction_time_s") * s, den += s * s;
   }
   const double dtb0 = num_ / den;
-  json points = json::array();
+  // The grid uncertainty of each run's impulse (docs/convergence.md#grid-uncertainty-in-the-reports): a
+  // study's impulse_x_Ns, else its kb_NsJ times the run's energy (k_b is the impulse over the beam energy,
+  // Eq. 30, at the run's fixed energy). The fit through the origin, k_b = sum(I E)/sum(E^2), gets sum(U_I
+  // E)/sum(E^2) when every run has one: the grid's error taken as fully correlated between energies (the same
+  // grid, the same walls), the bound of the linear sum.
+  std::vector<ValueUncertainty> impulse_u;
+  std::size_t with_u = 0;
+  double sue = 0;
   for (const Run& r : runs) {
+    ValueUncertainty u = run_uncertainty(report, r, "impulse_x_Ns");
+    if (!u.has_u()) {
+      ValueUncertainty k = run_uncertainty(report, r, "kb_NsJ");
+      if (k.has_u() || !u.study) {
+        if (k.grid && k.grid->u) k.grid->u = *k.grid->u * r.get("energy_J");
+        k.value = r.get("impulse_x_Ns");
+        u = k;
+      }
+    }
+    if (u.has_u()) ++with_u, sue += u.u() * r.get("energy_J");
+    impulse_u.push_back(u);
+  }
+  const bool fit_u = with_u == runs.size() && !runs.empty();
+  const double kb_u = fit_u ? sue / see : std::nan("");
+  json points = json::array();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const Run& r = runs[k];
     const double e = r.get("energy_J"), i = r.get("impulse_x_Ns"), dt = r.get("interaction_time_s");
     points.push_back({{"energy_J", e},
                       {"impulse_Ns", i},
@@ -270,6 +357,13 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
                       {"dt_b_us", 1e6 * dt},
                       {"dt_b_residual_pct", 100 * (dt - dtb0 * eq31(r)) / (dtb0 * eq31(r))},
                       {"dt_b90_us", 1e6 * r.get("interaction_time_90_s")}});
+    if (impulse_u[k].has_u()) {
+      const double u = impulse_u[k].u();
+      points.back()["impulse_u_Ns"] = u;
+      points.back()["impulse_lo_Ns"] = i - u;
+      points.back()["impulse_hi_Ns"] = i + u;
+      points.back()["impulse_u_from"] = impulse_u[k].source_text();
+    }
   }
   json fit = json::array();
   double emin = INFINITY, emax = 0;
@@ -279,9 +373,12 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
     const double e = emin * 0.9 + (emax * 1.05 - emin * 0.9) * k / 40;
     fit.push_back({{"energy_J", e},
                    {"impulse_fit_Ns", kb * e},
+
                    {"impulse_paper_Ns", paper::kImpulseCoefficient.value * e},
                    {"dt_b_fit_us", 1e6 * dtb0 * std::pow(rr, 2.5) * std::sqrt(e0 / e)},
                    {"dt_b32_us", 1e6 * dtb0 * std::cbrt(e / e0)}});
+    if (fit_u)
+      fit.back()["impulse_fit_lo_Ns"] = (kb - kb_u) * e, fit.back()["impulse_fit_hi_Ns"] = (kb + kb_u) * e;
   }
   char buf[600];
   std::snprintf(buf, sizeof buf,
@@ -301,10 +398,38 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
        {"encoding",
         {{"x", {{"field", "energy_J"}, {"type", "quantitative"}}},
          {"y", {{"field", "impulse_paper_Ns"}, {"type", "quantitative"}}}}}});
+  std::string band_caption;
+  if (with_u > 0) {
+    const json x = {{"field", "energy_J"}, {"type", "quantitative"}};
+    kb_fig["vconcat"][0]["layer"].push_back(
+        {{"data", {{"values", points}}},
+         {"transform", json::array({{{"filter", "isValid(datum.impulse_lo_Ns)"}}})},
+         {"mark", {{"type", "errorbar"}, {"color", "#d62728"}, {"ticks", true}}},
+         {"encoding",
+          {{"x", x},
+           {"y", {{"field", "impulse_lo_Ns"}, {"type", "quantitative"}, {"title", "axial impulse (N s)"}}},
+           {"y2", {{"field", "impulse_hi_Ns"}}}}}});
+    if (fit_u)
+      kb_fig["vconcat"][0]["layer"].push_back(
+          {{"data", {{"values", fit}}},
+           {"mark", {{"type", "area"}, {"color", "#d62728"}, {"opacity", 0.12}}},
+           {"encoding",
+            {{"x", x},
+             {"y", {{"field", "impulse_fit_lo_Ns"}, {"type", "quantitative"}}},
+             {"y2", {{"field", "impulse_fit_hi_Ns"}}}}}});
+    for (const ValueUncertainty& u : impulse_u)
+      if (u.has_u()) {
+        band_caption = " Red bars: the grid uncertainty of " + std::to_string(with_u) + " of the " +
+                       std::to_string(runs.size()) + " runs (" + u.source_text() + ")" +
+                       (fit_u ? "; shaded: the fit's, k_b +- sum(U E)/sum(E^2)." : ".");
+        break;
+      }
+  }
   sec.figures.push_back(
       {"Fig. 2a: axial impulse against energy", kb_fig,
        with_shared("Dashed: k_b E with the fitted k_b (Eq. 30); grey dotted: the paper's k_b = 1.1e-4 "
-                   "N s/J (Fig. 2a). Below: each run's impulse less the fit, in % of the fit.",
+                   "N s/J (Fig. 2a). Below: each run's impulse less the fit, in % of the fit." +
+                       band_caption,
                    rs.split, "runs")});
   // The thrust history on a log time axis (the blast is over in microseconds, the tail lasts a
   // millisecond) and, below it, the running impulse as a fraction of the final one, whose approach to
@@ -360,19 +485,43 @@ void fig2(const db::ReadOnlyDatabase& db, const Runs& rs, Section& sec) {
            rs.split, "runs")});
   // Beside the paper, for its reference vehicle (the 32.5-g type 200 at E0 = 420 J, r/r0 = 1).
   if (std::abs(rr - 1) < 1e-9 &&
-      std::abs(e0 - paper::kReferenceEnergy.value) < 1e-9 * paper::kReferenceEnergy.value)
+      std::abs(e0 - paper::kReferenceEnergy.value) < 1e-9 * paper::kReferenceEnergy.value) {
+    std::vector<paper::Comparison> rows = {
+        {"k_b", paper::kImpulseCoefficient.value, kb, paper::kImpulseCoefficient.unit,
+         paper::kImpulseCoefficient.where},
+        {"Dt_b0", 1e6 * paper::kInteractionTime.value, 1e6 * dtb0, "us", paper::kInteractionTime.where},
+        {"u_lim (Eq. 34)", paper::kLimitVelocity.value, paper::limit_velocity(kb, dtb0, e0),
+         paper::kLimitVelocity.unit, paper::kLimitVelocity.where}};
+    // The grid uncertainty where a convergence study covers the runs: the fit's when every run has
+    // one, and the k_b of the run at E0 itself (the quantity a study at E0 measures) as a row of its own.
+    if (with_u > 0 || std::any_of(impulse_u.begin(), impulse_u.end(),
+                                  [](const ValueUncertainty& u) { return u.study != nullptr; })) {
+      rows[0].quantity = "k_b (fit over " + std::to_string(runs.size()) + " energies)";
+      rows[0].u = kb_u;
+      rows[0].u_source = fit_u ? "the runs' U, fully correlated: sum(U E)/sum(E^2)"
+                               : fmt_runs(with_u, runs.size()) + ": none for the fit";
+      rows[1].u_source = rows[2].u_source = "no convergence study of this fit";
+      for (const Run& r : runs)
+        if (std::abs(r.get("energy_J") - e0) <= 1e-9 * e0) {
+          const ValueUncertainty u = run_uncertainty(report, r, "kb_NsJ");
+          if (!u.study) break;
+          paper::Comparison c{"k_b of the run at E0", paper::kImpulseCoefficient.value, r.get("kb_NsJ"),
+                              paper::kImpulseCoefficient.unit, paper::kImpulseCoefficient.where};
+          c.u = u.u();
+          c.u_source = u.source_text();
+          rows.insert(rows.begin() + 1, c);
+          break;
+        }
+    }
     sec.tables.push_back(paper::beside_the_paper(
-        {{"k_b", paper::kImpulseCoefficient.value, kb, paper::kImpulseCoefficient.unit,
-          paper::kImpulseCoefficient.where},
-         {"Dt_b0", 1e6 * paper::kInteractionTime.value, 1e6 * dtb0, "us", paper::kInteractionTime.where},
-         {"u_lim (Eq. 34)", paper::kLimitVelocity.value, paper::limit_velocity(kb, dtb0, e0),
-          paper::kLimitVelocity.unit, paper::kLimitVelocity.where}},
+        rows,
         "beamride: the fits above (k_b through the origin, Dt_b0 by Eq. 31) over this study's runs at its "
         "resolution, and Eq. 34's limit velocity from them with the paper's rho = 1.0 kg/m3, S_0 = pi "
         "(0.0612 m)^2 "
         "and C_D = 0.731 (its own k_b and Dt_b0 give 103.6 m/s, printed 104); the paper reads its values off "
         "its "
         "Fig. 2 (\"about 1000 us\")."));
+  }
 }
 
 // The pressure on the symmetry plane at the run's pictures (plane_p_Pa_K over the tiles plane_x_m,
@@ -529,7 +678,7 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
         "body (paper Section II.C, docs/coupling.md): the beam is ray traced, the absorbed energy deposited "
         "in the gas, "
         "and flow and body advance together until the blast load has died away.");
-    const Runs rs = load_runs(db, s);
+    const Runs rs = load_runs(db, s, report);
     const std::vector<Run>& runs = rs.runs;
     if (runs.empty()) {
       sec.paragraphs.push_back("No complete run.");
@@ -542,7 +691,7 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     fig1(db, rs, sec);
     pressure_plane(db, runs.front(), sec);
     if (masses.size() == 1 && energies.size() >= 2)
-      fig2(db, rs, sec);
+      fig2(db, rs, sec, report);
     else
       sec.paragraphs.push_back(not_drawn(
           "Fig. 2, impulse and interaction time against energy",
@@ -562,6 +711,8 @@ void single_pulse_sections(const db::ReadOnlyDatabase& db, const std::vector<Stu
     if (Table law = inertia_law_table(runs); !law.rows.empty()) sec.tables.push_back(std::move(law));
     const Table maps = map_table(runs);
     if (!maps.rows.empty()) sec.tables.push_back(maps);
+    if (Table grid = grid_uncertainty_table(report, runs); !grid.rows.empty())
+      sec.tables.push_back(std::move(grid));
     report.sections.push_back(std::move(sec));
   }
 }

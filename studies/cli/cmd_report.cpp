@@ -1,5 +1,8 @@
 // beamride report STUDY [STUDY…] [--db results.db] [-o report.html] [--format html|md|csv]
 //                 [--figures DIR]   (every figure as DIR/NAME.svg, .png with rsvg-convert, .csv)
+//                 [--uncertainty-from STUDY]...  (the convergence studies whose grid uncertainty the
+//                 report quotes; default every complete one in the database:
+//                 docs/convergence.md#grid-uncertainty-in-the-reports)
 #include <fmt/core.h>
 
 #include <unistd.h>
@@ -16,6 +19,7 @@
 #include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/output_file.hpp"
+#include "studies/kinds/single_pulse/pulse_case.hpp"
 
 namespace beamride::cli {
 
@@ -93,7 +97,7 @@ void write_figures(const reports::Report& report, const std::string& dir, const 
 
 void add_report_command(CLI::App& app, Action& action) {
   struct Options {
-    std::vector<std::string> studies;
+    std::vector<std::string> studies, uncertainty_from;
     std::string db = "results.db", output, format, figures;
   };
   auto o = std::make_shared<Options>();
@@ -108,6 +112,10 @@ void add_report_command(CLI::App& app, Action& action) {
       cmd->add_option("--figures", o->figures,
                       "also write every figure to this directory (created if missing): NAME.svg, NAME.png "
                       "(with rsvg-convert), NAME.csv (its data) and figures.csv (the index)");
+  cmd->add_option("--uncertainty-from", o->uncertainty_from,
+                  "a complete convergence study whose grid uncertainties the report quotes (repeatable; "
+                  "default: every complete convergence study in the database whose base case is a "
+                  "reported run's case but for its grid)");
   cmd->callback([o, figures, &action] {
     const bool with_figures = figures->count() > 0;  // an empty name given is an error, not "none"
     action = [o, with_figures] {
@@ -132,10 +140,21 @@ void add_report_command(CLI::App& app, Action& action) {
       const auto database = open_results_database(o->db);
       reports::Report report;
       try {
-        report = reports::build_report(*database, o->studies, [](const std::string& kind) {
+        reports::ReportOptions options;
+        options.declared = [](const std::string& kind) {
           const studies::StudyKind* k = studies::find_kind(kind);
           return k ? &k->quantities() : nullptr;
-        });
+        };
+        // The physics of a case without its grid, for the kinds that have one.
+        options.case_key = [](const std::string& kind,
+                              const nlohmann::json& params) -> std::optional<nlohmann::json> {
+          if (kind == "single_pulse") return studies::pulse_physics_key(params);
+          return std::nullopt;
+        };
+        options.uncertainty_from = o->uncertainty_from;
+        report = reports::build_report(*database, o->studies, options);
+      } catch (const reports::OptionError& e) {
+        throw studies::InputError("command line", studies::InputIssue{e.option, e.expected, e.found});
       } catch (const std::invalid_argument& e) {
         throw studies::InputError(
             o->db, studies::InputIssue{"study", "the name of a study in the database", e.what()});

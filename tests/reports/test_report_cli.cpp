@@ -300,3 +300,31 @@ TEST(ReportCli, UnwritableFiguresDirectoryExitsTwo) {
   EXPECT_FALSE(fs::exists(t.path / "ro/figs"));
   fs::permissions(t.path / "ro", fs::perms::owner_all);
 }
+
+// --uncertainty-from (docs/convergence.md#grid-uncertainty-in-the-reports): a study that does not exist, one
+// of another kind and an incomplete one exit 2 naming the option and the study, and write nothing; a complete
+// convergence study of the run's case puts k_b +- U and its grid in the report, as the automatic
+// search does without the option.
+TEST(ReportCli, UncertaintyFromIsCheckedAndQuoted) {
+  TempDir t;
+  beamride::testing::write_uncertainty_fixture(t.path / "u.db");
+  for (const std::string bad : {"nope", "sweep40", "partial"}) {
+    const auto r =
+        run_beamride({"report", "sweep", "--db", "u.db", "-o", "r.md", "--uncertainty-from", bad}, t.path);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--uncertainty-from"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'" + bad + "'"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(t.path / "r.md")) << bad;
+  }
+  for (const bool named : {true, false}) {
+    std::vector<std::string> args = {"report", "sweep", "--db", "u.db", "-o", "r.md"};
+    if (named) args.insert(args.end(), {"--uncertainty-from", "conv"});
+    const auto r = run_beamride(args, t.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::string md = read_file(t.path / "r.md");
+    // k_b = kb0 + C h^2 at 48 cells, U = 1.25 C h^2 (tests/reports/test_report_figures.cpp)
+    EXPECT_NE(md.find("9.000e-5 ± 0.054e-5"), std::string::npos) << md;
+    EXPECT_NE(md.find("monotone 32-48-64-cell triplet (middle grid, GCI32), study conv"), std::string::npos);
+    fs::remove(t.path / "r.md");
+  }
+}

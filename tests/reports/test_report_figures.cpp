@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "db/query.hpp"
@@ -15,6 +17,7 @@
 #include "reports/paper.hpp"
 #include "reports/report.hpp"
 #include "studies/contract/kind.hpp"
+#include "studies/kinds/single_pulse/pulse_case.hpp"
 #include "tests/support/cli_helpers.hpp"
 
 using namespace beamride;
@@ -231,4 +234,216 @@ TEST(FigureFiles, NamesTitlesAndData) {
   // the Markdown report gives each figure's caption too (what the runs share), as the HTML does
   EXPECT_NE(reports::render_markdown(r).find("plotted in the HTML report) All runs: 32.5 g"),
             std::string::npos);
+}
+
+// Grid uncertainty (docs/convergence.md#grid-uncertainty-in-the-reports) on the fixture of
+// tests/support/cli_helpers.hpp (write_uncertainty_fixture): "conv" judges the 420-J on-axis pulse at
+// 24-64 cells with k_b = kb0 + C h^2 exactly and an oscillating dU_x; "sweep" reports 100 and 420 J at
+// 48 cells, "sweep40" the same at 40.
+namespace {
+
+struct UncertaintyFixture {
+  std::filesystem::path dir;
+  UncertaintyFixture() {
+    dir = std::filesystem::temp_directory_path() / ("beamride-uncertainty-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    beamride::testing::write_uncertainty_fixture(dir / "u.db");
+  }
+  ~UncertaintyFixture() { std::filesystem::remove_all(dir); }
+  Report report(const std::vector<std::string>& studies, const std::vector<std::string>& from = {}) const {
+    const db::ReadOnlyDatabase db((dir / "u.db").string());
+    reports::ReportOptions o;
+    o.declared = [](const std::string& kind) {
+      const studies::StudyKind* k = studies::find_kind(kind);
+      return k ? &k->quantities() : nullptr;
+    };
+    o.case_key = [](const std::string& kind, const json& params) -> std::optional<json> {
+      if (kind == "single_pulse") return studies::pulse_physics_key(params);
+      return std::nullopt;
+    };
+    o.uncertainty_from = from;
+    return reports::build_report(db, studies, o);
+  }
+};
+
+const reports::Section& section_of(const Report& r, const std::string& prefix) {
+  for (const auto& s : r.sections)
+    if (s.title.starts_with(prefix)) return s;
+  throw std::runtime_error("no section " + prefix);
+}
+
+const reports::Table* table_of(const reports::Section& s, const std::string& title) {
+  for (const auto& t : s.tables)
+    if (t.title == title) return &t;
+  return nullptr;
+}
+
+std::size_t column(const reports::Table& t, const std::string& name) {
+  const auto it = std::find(t.columns.begin(), t.columns.end(), name);
+  if (it == t.columns.end()) throw std::runtime_error("no column " + name);
+  return std::size_t(it - t.columns.begin());
+}
+
+// The exact U of the fixture's k_b at 48 cells: the middle grid of the 64-48-32 triplet, GCI32 |phi2|
+// = 1.25 C h48^2 for an exact h^2 law (tests/db/test_grid_convergence.cpp); the order comes back to
+// 1e-10, so 1e-9 relative.
+constexpr double kH48 = 0.05 / 48;
+const double kKb48 = beamride::testing::kUncertaintyKb0 + beamride::testing::kUncertaintyKbC * kH48 * kH48;
+const double kU48 = 1.25 * beamride::testing::kUncertaintyKbC * kH48 * kH48;
+
+}  // namespace
+
+// The 420-J run at 48 cells is the case of "conv" (its base case names no energy: the vehicle file's
+// 420 J, which the run recorded) on one of its grids: k_b +- GCI32 |phi2| and dU_x +- the half range
+// (1.01 - 0.98)/2 of the oscillating 64-48-32 triplet, each with the triplet, the grid and the study.
+// The 100-J run is another case: no row. "other" (300 J) and "partial" (incomplete) cover nothing.
+TEST(GridUncertaintyReport, TheRunOnAStudyGridShowsPlusMinusAndTheGrid) {
+  const UncertaintyFixture f;
+  const Report r = f.report({"sweep"});
+  ASSERT_EQ(r.grid_studies.size(), 2u);  // conv and other; partial is not complete
+  const reports::Table* t = table_of(section_of(r, "sweep: coupled"), "Grid uncertainty");
+  ASSERT_TRUE(t);
+  ASSERT_EQ(t->rows.size(), 2u);  // kb_NsJ and dU_x_mps of the 420-J run
+  const auto& kb = t->rows[0];
+  EXPECT_EQ(db::to_text(kb[column(*t, "quantity")]), "kb_NsJ");
+  EXPECT_NE(db::to_text(kb[column(*t, "run")]).find("E = 420 J"), std::string::npos);
+  EXPECT_NEAR(db::to_double(kb[column(*t, "value")]), kKb48, 1e-15 * kKb48);
+  EXPECT_NEAR(db::to_double(kb[column(*t, "U")]), kU48, 1e-9 * kU48);
+  EXPECT_EQ(db::to_text(kb[column(*t, "value +- U")]), reports::plus_minus(kKb48, kU48));
+  EXPECT_EQ(reports::plus_minus(kKb48, kU48), "9.000e-5 ± 0.054e-5");  // U to two figures
+  EXPECT_EQ(reports::plus_minus(9.54e-5, 0.52e-5), "9.54e-5 ± 0.52e-5");
+  EXPECT_EQ(reports::plus_minus(1.148, 0.067), "1.148 ± 0.067");
+  EXPECT_EQ(reports::plus_minus(6060, 526), "6060 ± 526");
+  EXPECT_EQ(db::to_text(kb[column(*t, "from")]),
+            "monotone 32-48-64-cell triplet (middle grid, GCI32), study conv");
+  const auto& du = t->rows[1];
+  EXPECT_EQ(db::to_text(du[column(*t, "quantity")]), "dU_x_mps");
+  EXPECT_NEAR(db::to_double(du[column(*t, "U")]), 0.015, 1e-12);
+  EXPECT_EQ(db::to_text(du[column(*t, "value +- U")]), "1.010 ± 0.015");
+  EXPECT_EQ(db::to_text(du[column(*t, "from")]),
+            "oscillatory 32-48-64-cell triplet (middle grid), study conv");
+}
+
+// 40 cells is not one of "conv"'s grids: the run says so and gives no U, in the table and in Fig. 2a.
+TEST(GridUncertaintyReport, ARunOnAnotherGridHasNone) {
+  const UncertaintyFixture f;
+  const Report r = f.report({"sweep40"});
+  const reports::Section& s = section_of(r, "sweep40: coupled");
+  const reports::Table* t = table_of(s, "Grid uncertainty");
+  ASSERT_TRUE(t);
+  ASSERT_EQ(t->rows.size(), 2u);
+  for (const auto& row : t->rows) {
+    EXPECT_EQ(row[column(*t, "U")], db::Value(nullptr));
+    EXPECT_EQ(db::to_text(row[column(*t, "from")]),
+              "no uncertainty for this grid (study conv covers 24/32/48/64)");
+  }
+  const reports::Figure* f2a = figure(s, "Fig. 2a");
+  ASSERT_TRUE(f2a);
+  EXPECT_EQ(f2a->vega_lite.dump().find("errorbar"), std::string::npos);
+}
+
+// Fig. 2a: an errorbar layer on the 420-J point, I +- U_kb E with I = k_b E, none on the 100-J point
+// (no study of its case), no band on the fit (it needs every run's U); the beside-the-paper table
+// gives the run's k_b +- U and its difference to the paper's 1.1e-4 +- U/1.1e-4.
+TEST(GridUncertaintyReport, Fig2aErrorbarAndBesideThePaper) {
+  const UncertaintyFixture f;
+  const Report r = f.report({"sweep"});
+  const reports::Section& s = section_of(r, "sweep: coupled");
+  const reports::Figure* f2a = figure(s, "Fig. 2a");
+  ASSERT_TRUE(f2a);
+  const json& layers = f2a->vega_lite.at("vconcat").at(0).at("layer");
+  const json* bar = nullptr;
+  for (const json& l : layers)
+    if (l.at("mark").at("type") == "errorbar") bar = &l;
+  ASSERT_TRUE(bar);
+  EXPECT_EQ(bar->at("encoding").at("y").at("field"), "impulse_lo_Ns");
+  EXPECT_EQ(bar->at("encoding").at("y2").at("field"), "impulse_hi_Ns");
+  int with = 0;
+  for (const json& p : bar->at("data").at("values")) {
+    if (!p.contains("impulse_lo_Ns")) {
+      EXPECT_EQ(p.at("energy_J"), 100.0);
+      continue;
+    }
+    ++with;
+    EXPECT_EQ(p.at("energy_J"), 420.0);
+    EXPECT_NEAR(p.at("impulse_lo_Ns").get<double>(), 420 * (kKb48 - kU48), 1e-9 * 420 * kU48);
+    EXPECT_NEAR(p.at("impulse_hi_Ns").get<double>(), 420 * (kKb48 + kU48), 1e-9 * 420 * kU48);
+  }
+  EXPECT_EQ(with, 1);
+  for (const json& l : layers) EXPECT_NE(l.at("mark").at("type"), "area");
+  EXPECT_NE(f2a->caption.find("1 of the 2 runs"), std::string::npos) << f2a->caption;
+  const reports::Table* paper = table_of(s, "Beside the paper");
+  ASSERT_TRUE(paper);
+  ASSERT_EQ(paper->rows.size(), 4u);
+  const auto& run = paper->rows[1];
+  EXPECT_EQ(db::to_text(run[0]), "k_b of the run at E0");
+  EXPECT_NEAR(db::to_double(run[2]), kKb48, 1e-15);
+  EXPECT_EQ(db::to_text(run[column(*paper, "beamride +- U")]), reports::plus_minus(kKb48, kU48));
+  EXPECT_EQ(db::to_text(run[column(*paper, "relative difference +- U")]),
+            reports::plus_minus(100 * (kKb48 - 1.1e-4) / 1.1e-4, 100 * kU48 / 1.1e-4) + " %");
+  EXPECT_EQ(db::to_text(run[column(*paper, "grid uncertainty")]),
+            "monotone 32-48-64-cell triplet (middle grid, GCI32), study conv");
+  // the fit over both energies: one run of two has a U, so none
+  EXPECT_EQ(paper->rows[0][column(*paper, "beamride +- U")], db::Value(nullptr));
+  EXPECT_NE(db::to_text(paper->rows[0][column(*paper, "grid uncertainty")]).find("1 of the 2 runs"),
+            std::string::npos);
+  // the figure's CSV carries the uncertainty columns
+  const auto files = reports::figure_files(r);
+  const auto csv =
+      std::find_if(files.begin(), files.end(), [](const auto& x) { return x.title.starts_with("Fig. 2a"); });
+  ASSERT_NE(csv, files.end());
+  const std::string header = csv->csv.substr(0, csv->csv.find('\n'));
+  for (const char* c : {"impulse_u_Ns", "impulse_lo_Ns", "impulse_hi_Ns", "impulse_u_from"})
+    EXPECT_NE(header.find(c), std::string::npos) << header;
+}
+
+// Named studies replace the search and are checked: one that does not exist, one of another kind and
+// an incomplete one are OptionErrors naming --uncertainty-from and the study; naming "other" (300 J)
+// leaves the 420-J run without a study; naming "conv" gives the same rows as the search.
+TEST(GridUncertaintyReport, NamedStudiesAreCheckedAndReplaceTheSearch) {
+  const UncertaintyFixture f;
+  for (const char* bad : {"nope", "sweep40", "partial"}) {
+    try {
+      f.report({"sweep"}, {bad});
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const reports::OptionError& e) {
+      EXPECT_EQ(e.option, "--uncertainty-from");
+      EXPECT_NE(e.found.find(bad), std::string::npos) << e.found;
+    }
+  }
+  const Report other = f.report({"sweep"}, {"other"});
+  ASSERT_EQ(other.grid_studies.size(), 1u);
+  EXPECT_TRUE(other.grid_studies[0].named);
+  EXPECT_FALSE(table_of(section_of(other, "sweep: coupled"), "Grid uncertainty"));
+  const Report conv = f.report({"sweep"}, {"conv"});
+  const reports::Table* t = table_of(section_of(conv, "sweep: coupled"), "Grid uncertainty");
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->rows.size(), 2u);
+}
+
+// The convergence report: the quantity against h with an errorbar on the finest and the middle grid
+// of the finest triplet (phi +- U, the numbers the other reports quote) and the fine grid's strip.
+TEST(GridUncertaintyReport, ConvergenceFigureHasTheBarsOfBothGrids) {
+  const UncertaintyFixture f;
+  const Report r = f.report({"conv"});
+  const reports::Section& s = section_of(r, "conv: grid convergence");
+  const reports::Figure* kb = figure(s, "kb_NsJ against the grid spacing");
+  ASSERT_TRUE(kb);
+  bool errorbar = false;
+  for (const json& l : kb->vega_lite.at("layer"))
+    errorbar = errorbar || l.at("mark").at("type") == "errorbar";
+  EXPECT_TRUE(errorbar);
+  std::map<int, json> bars;
+  int strips = 0;
+  for (const json& v : kb->vega_lite.at("data").at("values")) {
+    if (v.at("what") == "band") bars[v.at("grid").get<int>()] = v;
+    if (v.at("what") == "strip") ++strips;
+  }
+  ASSERT_EQ(bars.size(), 2u);
+  EXPECT_EQ(strips, 1);
+  const double h64 = 0.05 / 64, u64 = 1.25 * beamride::testing::kUncertaintyKbC * h64 * h64;
+  EXPECT_NEAR(bars[1].at("u").get<double>(), u64, 1e-9 * u64);
+  EXPECT_NEAR(bars[2].at("u").get<double>(), kU48, 1e-9 * kU48);
+  EXPECT_NEAR(bars[2].at("hi").get<double>() - bars[2].at("lo").get<double>(), 2 * kU48, 1e-9 * kU48);
 }

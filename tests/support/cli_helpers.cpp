@@ -285,4 +285,89 @@ void write_pulse_sweep(const std::filesystem::path& path, bool off_axis, double 
   }
 }
 
+namespace {
+
+std::vector<db::MetricRow> pulse_metrics(double cells, double energy, double kb, double dux) {
+  return {{"energy_J", energy, std::nullopt},
+          {"mass_kg", 0.0325, std::nullopt},
+          {"inertia_exponent", 4.0 / 3.0, std::nullopt},
+          {"offset_y_m", 0.0, std::nullopt},
+          {"tilt_deg", 0.0, std::nullopt},
+          {"cells_per_radius", cells, std::nullopt},
+          {"impulse_x_Ns", kb * energy, std::nullopt},
+          {"kb_NsJ", kb, std::nullopt},
+          {"reference_energy_J", 420.0, std::nullopt},
+          {"radius_ratio", 1.0, std::nullopt},
+          {"interaction_time_s", 1e-3 * std::sqrt(420 / energy), std::nullopt},
+          {"interaction_time_90_s", 0.5e-3 * std::sqrt(420 / energy), std::nullopt},
+          {"tstar_s", 1e-4, std::nullopt},
+          {"dU_x_mps", dux, std::nullopt},
+          {"dU_y_mps", 0.0, std::nullopt},
+          {"dOmega_z_radps", 0.0, std::nullopt},
+          {"mode", std::nullopt, std::string("axisymmetric")},
+          {"resolution", std::nullopt, std::to_string(int(cells))},
+          {"source", std::nullopt, std::string("rays")}};
+}
+
+double fixture_kb(double cells) {
+  const double h = 0.05 / cells;
+  return kUncertaintyKb0 + kUncertaintyKbC * h * h;
+}
+
+// dU_x of the fixture's grids: 1.02, 0.99, 1.01, 0.98 m/s at 24, 32, 48, 64 cells (oscillatory).
+double fixture_dux(double cells) {
+  return cells == 24 ? 1.02 : cells == 32 ? 0.99 : cells == 48 ? 1.01 : cells == 64 ? 0.98 : 1.0;
+}
+
+void write_convergence(db::Writer& w, const std::string& name, const nlohmann::json& base,
+                       const std::vector<int>& cells, std::size_t complete) {
+  const nlohmann::json def = {
+      {"name", name}, {"kind", "convergence"}, {"base_kind", "single_pulse"},
+      {"case", base}, {"resolutions", cells},  {"quantities", {"kb_NsJ", "dU_x_mps"}}};
+  const auto sid = w.open_study({name, "convergence", "", name + ".json", "h" + name, def.dump(), 0}, false);
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    nlohmann::json c = base;
+    c["resolution"] = cells[k];
+    const nlohmann::json params = {{"base_kind", "single_pulse"}, {"case", c}, {"lattice_shift_cells", 0.0}};
+    const auto run = w.begin_run(
+        sid, {name + std::to_string(k), std::int64_t(k), "", 1, params.dump(), {}, "h" + name, "w"});
+    if (k >= complete) continue;  // left 'running'
+    const double energy = base.value("energy_J", 420.0);
+    std::vector<db::MetricRow> m =
+        pulse_metrics(cells[k], energy, fixture_kb(cells[k]), fixture_dux(cells[k]));
+    m.push_back({"h_m", 0.05 / cells[k], std::nullopt});
+    m.push_back({"lattice_shift_cells", 0.0, std::nullopt});
+    w.finish_run(run, "complete", "", 0.5, std::move(m));
+  }
+}
+
+void write_sweep(db::Writer& w, const std::string& name, int cells) {
+  const nlohmann::json def = {{"name", name},         {"kind", "single_pulse"},
+                              {"vehicle", "type200"}, {"resolution", cells},
+                              {"seeds", {1}},         {"matrix", {{"energy_J", {100, 420}}}}};
+  const auto sid = w.open_study({name, "single_pulse", "", name + ".json", "h" + name, def.dump(), 0}, false);
+  int index = 0;
+  for (const double e : {100.0, 420.0}) {
+    const nlohmann::json params = {{"vehicle", "type200"}, {"resolution", cells}, {"energy_J", e}};
+    const auto run =
+        w.begin_run(sid, {name + std::to_string(index), index, "", 1, params.dump(), {}, "h" + name, "w"});
+    ++index;
+    w.finish_run(run, "complete", "", 0.5, pulse_metrics(cells, e, fixture_kb(cells), fixture_dux(cells)));
+  }
+}
+
+}  // namespace
+
+void write_uncertainty_fixture(const std::filesystem::path& path) {
+  db::Writer w(path.string());
+  const nlohmann::json base = {{"vehicle", "type200"}, {"mode", "axisymmetric"}, {"threads", 1}};
+  write_convergence(w, "conv", base, {24, 32, 48, 64}, 4);
+  write_sweep(w, "sweep", 48);
+  write_sweep(w, "sweep40", 40);
+  write_convergence(w, "partial", base, {24, 32}, 1);
+  nlohmann::json other = base;
+  other["energy_J"] = 300.0;
+  write_convergence(w, "other", other, {24, 32, 48, 64}, 4);
+}
+
 }  // namespace beamride::testing

@@ -59,6 +59,21 @@ std::string ga_flights_study(int seeds);
 // mass_kg replaces the vehicle's mass (nothing else changes with it).
 void write_pulse_sweep(const std::filesystem::path& db, bool off_axis = false, double mass_kg = 0.0325);
 
+// A results database at `db` for the reports' grid uncertainty, written through db::Writer
+// (docs/convergence.md#grid-uncertainty-in-the-reports):
+// - "conv", a complete convergence study of the type 200's on-axis pulse at its file's 420 J
+//   (base case {"vehicle": "type200", "mode": "axisymmetric", "threads": 1}), at 24, 32, 48 and 64
+//   cells per radius (h = 0.05 m / cells), one lattice position each, judging kb_NsJ and dU_x_mps:
+//   kb_NsJ = kUncertaintyKb0 + kUncertaintyKbC h^2 exactly (monotone, p = 2), dU_x_mps alternating
+//   around 1 m/s (+-0.01, +-0.02: oscillatory);
+// - "sweep", single_pulse at 48 cells ({"vehicle": "type200", "resolution": 48}, matrix energy_J
+//   100 and 420 J): k_b and dU_x of the 420-J run are those of "conv" at 48 cells, the impulse k_b E;
+// - "sweep40", the same two pulses at 40 cells (a grid "conv" does not have);
+// - "partial", a convergence study with one of its two runs complete; "other", a convergence study
+//   of another energy (energy_J 300 in its case).
+inline constexpr double kUncertaintyKb0 = 9.0e-5, kUncertaintyKbC = 0.4;  // N s/J, N s/(J m^2)
+void write_uncertainty_fixture(const std::filesystem::path& db);
+
 // No duplicate run keys, no orphan rows, integrity and foreign keys intact.
 void expect_consistent(const std::filesystem::path& db);
 

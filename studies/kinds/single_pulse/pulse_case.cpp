@@ -79,6 +79,61 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   return r;
 }
 
+nlohmann::json pulse_physics_key(const nlohmann::json& params) {
+  const PulseParams p = PulseParams::from_json(params);
+  const auto opt = [](const auto& v) -> nlohmann::json {
+    if (v) return *v;
+    return nullptr;
+  };
+  // the schema's defaults of the margins (single_pulse.schema.json, "domain")
+  const nlohmann::json& margins =
+      embedded_schema("single_pulse.schema.json").at("properties").at("domain").at("properties");
+  const nlohmann::json& props = embedded_schema("single_pulse.schema.json").at("properties");
+  const auto or_default = [&](const auto& v, const char* name) -> nlohmann::json {
+    if (v) return *v;
+    return props.at(name).at("default");
+  };
+  const auto margin = [&](const std::optional<double>& v, const char* name) {
+    return v ? *v : margins.at(name).at("default").get<double>();
+  };
+  return {{"vehicle", p.vehicle},
+          {"mass_kg", opt(p.mass_kg)},
+          {"energy_J", opt(p.energy_J)},
+          {"beam_radius_m", opt(p.beam_radius_m)},
+          {"inertia_exponent", opt(p.inertia_exponent)},
+          {"geometry", opt(p.geometry)},
+          {"beam_profile", opt(p.beam_profile)},
+          {"offset_y_m", p.offset_y_m},
+          {"offset_z_m", p.offset_z_m},
+          {"tilt_deg", p.tilt_deg},
+          {"source", p.source},
+          {"mode", p.mode},
+          {"source_width_m", opt(p.source_width_m)},
+          {"symmetry_plane", p.symmetry_plane},
+          {"gravity", p.gravity},
+          {"spin_coupling", p.spin_coupling},
+          {"rotation_feedback", p.rotation_feedback},
+          {"altitude_m", p.altitude_m},
+          {"domain",
+           {{"lateral", margin(p.domain_lateral, "lateral")},
+            {"aft", margin(p.domain_aft, "aft")},
+            {"fore", margin(p.domain_fore, "fore")}}},
+          {"flux", p.flux},
+          {"reconstruction", p.reconstruction},
+          {"time", p.time},
+          {"cfl", p.cfl},
+          {"viscous", p.viscous},
+          {"steady_initial", p.steady_initial},
+          {"turbulence", p.turbulence},
+          {"steady_tolerance", or_default(p.steady_tolerance, "steady_tolerance")},
+          {"steady_max_iterations", or_default(p.steady_max_iterations, "steady_max_iterations")},
+          {"rings", p.rings},
+          {"azimuths", p.azimuths},
+          {"end_force_fraction", p.end_force_fraction},
+          {"end_quiet_tstar", p.end_quiet_tstar},
+          {"max_tstar", p.max_tstar}};
+}
+
 PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string& source) {
   const PulseParams p = PulseParams::from_json(params);
   const VehicleFile file = load_vehicle_parameter(params);

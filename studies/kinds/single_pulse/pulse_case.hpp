@@ -65,6 +65,14 @@ struct PulseCase {
   std::optional<impulse::Increment> map_increment;
 };
 
+// The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every
+// parameter of PulseParams with its default filled in (an optional the vehicle file fills, such as mass_kg,
+// is null when absent), less the resolution (the grid the convergence study varies) and the parameters that
+// change how a pulse is run or recorded but not its answer: threads, history_every, max_memory_GB, max_steps
+// and compare_map. Two cases with equal keys are the same pulse on different grids. params must satisfy
+// single_pulse.schema.json.
+nlohmann::json pulse_physics_key(const nlohmann::json& params);
+
 // params must already satisfy single_pulse.schema.json; throws InputError (source) for what the
 // schema cannot check: an odd azimuth count, a vehicle file that does not load, a flow block whose
 // memory estimate is over the limit, a placement whose beam misses the mirror.
