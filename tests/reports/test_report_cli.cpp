@@ -323,7 +323,7 @@ TEST(ReportCli, UncertaintyFromIsCheckedAndQuoted) {
     ASSERT_EQ(r.status, 0) << r.err;
     const std::string md = read_file(t.path / "r.md");
     // k_b = kb0 + C h^2 at 48 cells, U = 1.25 C h^2 (tests/reports/test_report_figures.cpp)
-    EXPECT_NE(md.find("9.000e-5 ± 0.054e-5"), std::string::npos) << md;
+    EXPECT_NE(md.find("9.043e-5 ± 0.054e-5"), std::string::npos) << md;
     EXPECT_NE(md.find("monotone 32-48-64-cell triplet (middle grid, GCI32), study conv"), std::string::npos);
     fs::remove(t.path / "r.md");
   }

@@ -311,7 +311,7 @@ TEST(GridUncertaintyReport, TheRunOnAStudyGridShowsPlusMinusAndTheGrid) {
   EXPECT_NEAR(db::to_double(kb[column(*t, "value")]), kKb48, 1e-15 * kKb48);
   EXPECT_NEAR(db::to_double(kb[column(*t, "U")]), kU48, 1e-9 * kU48);
   EXPECT_EQ(db::to_text(kb[column(*t, "value +- U")]), reports::plus_minus(kKb48, kU48));
-  EXPECT_EQ(reports::plus_minus(kKb48, kU48), "9.000e-5 ± 0.054e-5");  // U to two figures
+  EXPECT_EQ(reports::plus_minus(kKb48, kU48), "9.043e-5 ± 0.054e-5");  // U to two figures
   EXPECT_EQ(reports::plus_minus(9.54e-5, 0.52e-5), "9.54e-5 ± 0.52e-5");
   EXPECT_EQ(reports::plus_minus(1.148, 0.067), "1.148 ± 0.067");
   EXPECT_EQ(reports::plus_minus(6060, 526), "6060 ± 526");

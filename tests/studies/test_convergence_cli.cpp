@@ -113,6 +113,38 @@ TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
   EXPECT_NE(md.find("dU\\_x\\_mps against the grid spacing"), std::string::npos);
 }
 
+// The report quotes the study for real runs of its case
+// (docs/convergence.md#grid-uncertainty-in-the-reports): a single_pulse study of the same pulse (no threads,
+// which the key leaves out) at 8 cells, the fine grid of the 4-6-8 triplet, and at 5, a grid the study does
+// not have; the first gets the class and the triplet `beamride convergence` gives, the second says the study
+// covers 4/6/8. ~3 s.
+TEST(ConvergenceCli, ReportQuotesTheStudyForTheSamePulseOnItsGrids) {
+  TempDir t;
+  write_file(t.path / "s.json", tiny_pulse_study().dump());
+  json pulse = {{"name", "tiny-pulse"},
+                {"kind", "single_pulse"},
+                {"vehicle", "type200"},
+                {"mode", "axisymmetric"},
+                {"max_tstar", 6},
+                {"end_quiet_tstar", 1},
+                {"matrix", {{"resolution", {8, 5}}}}};
+  write_file(t.path / "p.json", pulse.dump());
+  ASSERT_EQ(run_beamride({"run", "s.json", "--db", "r.db", "--jobs", "2"}, t.path).status, 0);
+  ASSERT_EQ(run_beamride({"run", "p.json", "--db", "r.db", "--jobs", "2"}, t.path).status, 0);
+  auto r = run_beamride({"convergence", "--from-study", "tiny", "--db", "r.db", "--format", "json"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string kb_class;
+  for (const json& row : json::parse(r.out))
+    if (row.at("quantity") == "kb_NsJ" && row.at("triplet") == 1) kb_class = row.at("class");
+  ASSERT_FALSE(kb_class.empty());
+  r = run_beamride({"report", "tiny-pulse", "--db", "r.db", "--format", "md", "-o", "r.md"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string md = read_file(t.path / "r.md");
+  EXPECT_NE(md.find("Grid uncertainty"), std::string::npos) << md;
+  EXPECT_NE(md.find(kb_class + " 4-6-8-cell triplet (fine grid"), std::string::npos) << md;
+  EXPECT_NE(md.find("no uncertainty for this grid (study tiny covers 4/6/8)"), std::string::npos) << md;
+}
+
 TEST(ConvergenceCli, AeroBaseCaseShiftsTheDownstreamMargin) {
   TempDir t;
   const json s = {{"name", "aero"},
