@@ -79,7 +79,7 @@ Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::string& unit
   const json y = {
       {"field", "value"}, {"type", "quantitative"}, {"title", title}, {"scale", {{"zero", false}}}};
   json spec = vega_lite(values, 420, 260);
-  spec["layer"] = json::array(
+  json layers = json::array(
       {layer("strip", {{"type", "rect"}, {"color", "#d62728"}, {"opacity", 0.12}},
              {{"x", x},
               {"x2", {{"field", "h2"}}},
@@ -94,6 +94,13 @@ Figure quantity_figure(const db::ConvergenceAnalysis& a, const std::string& unit
              {{"x", x},
               {"y", {{"field", "lo"}, {"type", "quantitative"}, {"title", title}}},
               {"y2", {{"field", "hi"}}}})});
+  // a layer without data would draw nothing and make Vega warn of an empty extent
+  spec["layer"] = json::array();
+  for (const json& l : layers) {
+    const json& what = l.at("transform").at(0).at("filter").at("equal");
+    if (std::any_of(values.begin(), values.end(), [&](const json& v) { return v.at("what") == what; }))
+      spec["layer"].push_back(l);
+  }
   return {(a.variant.empty() ? "" : a.variant + ": ") + a.quantity + " against the grid spacing", spec,
           caption};
 }

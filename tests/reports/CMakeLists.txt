@@ -10,5 +10,5 @@ beamride_add_test(test_report_cli SOURCES test_report_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 EXPAT::EXPAT LABELS integration
   SLOW ReportCli.HtmlReportRendersInHeadlessChromium ReportCli.WideTablesScrollInTheirBoxAndEveryFigureNamesItsStudy
   ReportCli.PulseSweepReportRendersInHeadlessChromium ReportCli.FiguresAsFilesSvgPngAndCsvPerFigure
-  ReportCli.FiguresWithoutRsvgConvertAreSvgOnlyAndSaySo)
+  ReportCli.FiguresWithoutRsvgConvertAreSvgOnlyAndSaySo ReportCli.UncertaintyReportRendersInHeadlessChromiumAndAsFiles)
 add_dependencies(test_report_cli beamride)

@@ -328,3 +328,34 @@ TEST(ReportCli, UncertaintyFromIsCheckedAndQuoted) {
     fs::remove(t.path / "r.md");
   }
 }
+
+// The error bars and bands (Fig. 2a of a covered sweep, the convergence figures) render in headless
+// Chromium with every figure drawn and no console message, and --figures renders them in node with
+// the uncertainty columns in the CSV.
+TEST(ReportCli, UncertaintyReportRendersInHeadlessChromiumAndAsFiles) {
+  TempDir t;
+  beamride::testing::write_uncertainty_fixture(t.path / "u.db");
+  const auto r = run_beamride(
+      {"report", "sweep", "conv", "--db", "u.db", "-o", "report.html", "--figures", "figs"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "report.html");
+  const std::size_t figures = count(html, "class=\"vega\"");
+  EXPECT_GE(figures, 7u);
+  EXPECT_NE(html.find("errorbar"), std::string::npos);
+  EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
+      << "every figure must render an SVG";
+  std::istringstream lines(read_file(t.path / "console.txt"));
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
+      ADD_FAILURE() << "console message: " << line;
+  bool found = false;
+  for (const auto& e : fs::directory_iterator(t.path / "figs"))
+    if (e.path().extension() == ".csv" && e.path().filename().string().find("fig-2a") != std::string::npos) {
+      const std::string csv = read_file(e.path());
+      const std::string header = csv.substr(0, csv.find('\n'));
+      EXPECT_NE(header.find("impulse_lo_Ns"), std::string::npos) << header;
+      EXPECT_NE(header.find("impulse_u_from"), std::string::npos) << header;
+      found = true;
+    }
+  EXPECT_TRUE(found);
+}

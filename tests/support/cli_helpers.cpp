@@ -352,6 +352,17 @@ void write_sweep(db::Writer& w, const std::string& name, int cells) {
     const auto run =
         w.begin_run(sid, {name + std::to_string(index), index, "", 1, params.dump(), {}, "h" + name, "w"});
     ++index;
+    // the histories of write_pulse_sweep: F_x = F0 exp(-t / 50 us), dU_x its running integral
+    const double impulse = fixture_kb(cells) * e, tau = 50e-6, f0 = impulse / tau;
+    std::vector<db::SeriesRow> series;
+    for (int k = 0; k < 60; ++k) {
+      const double t = 1e-6 * std::pow(1.15, k);
+      series.push_back({"Fx_N", k, t, f0 * std::exp(-t / tau)});
+      series.push_back({"Ux_mps", k, t, impulse * (1 - std::exp(-t / tau)) / 0.0325});
+      series.push_back({"Uy_mps", k, t, 0.0});
+      series.push_back({"r_radps", k, t, 0.0});
+    }
+    w.add_series(run, std::move(series));
     w.finish_run(run, "complete", "", 0.5, pulse_metrics(cells, e, fixture_kb(cells), fixture_dux(cells)));
   }
 }
