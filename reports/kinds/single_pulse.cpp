@@ -296,7 +296,7 @@ json fit_and_residuals(const json& points, const json& fit, const char* y, const
 }
 
 std::string fmt_runs(std::size_t with_u, std::size_t n) {
-  return std::to_string(with_u) + " of the " + std::to_string(n) + " runs have a grid uncertainty";
+  return "a grid uncertainty on " + std::to_string(with_u) + " of the " + std::to_string(n) + " runs";
 }
 
 // Fig. 2: impulse and interaction time against energy, at one mass, beside the paper's values.

@@ -386,7 +386,7 @@ TEST(GridUncertaintyReport, Fig2aErrorbarAndBesideThePaper) {
             "monotone 32-48-64-cell triplet (middle grid, GCI32), study conv");
   // the fit over both energies: one run of two has a U, so none
   EXPECT_EQ(paper->rows[0][column(*paper, "beamride +- U")], db::Value(nullptr));
-  EXPECT_NE(db::to_text(paper->rows[0][column(*paper, "grid uncertainty")]).find("1 of the 2 runs"),
+  EXPECT_NE(db::to_text(paper->rows[0][column(*paper, "grid uncertainty")]).find("on 1 of the 2 runs: none"),
             std::string::npos);
   // the figure's CSV carries the uncertainty columns
   const auto files = reports::figure_files(r);
