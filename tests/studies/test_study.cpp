@@ -346,4 +346,37 @@ TEST(PulseCase, TheInertiaExponentScalesTheMomentsOfInertia) {
   }
 }
 
+// The physics key of a pulse case (docs/convergence.md#grid-uncertainty-in-the-reports): the schema's
+// defaults count as given, the grid and the run controls (threads, history_every, max_memory_GB,
+// max_steps, compare_map) are left out, and any parameter of the physics, margins included, tells two
+// cases apart.
+TEST(PulseCase, PhysicsKeyLeavesOutTheGridAndTheRunControlsOnly) {
+  const json base = {{"vehicle", "type200"}};
+  const json key = pulse_physics_key(base);
+  EXPECT_EQ(pulse_physics_key({{"vehicle", "type200"},
+                               {"cfl", 0.5},
+                               {"domain", {{"aft", 1.5}}},
+                               {"mode", "auto"},
+                               {"resolution", 96},
+                               {"threads", 4},
+                               {"history_every", 3},
+                               {"max_memory_GB", 2},
+                               {"max_steps", 1000},
+                               {"compare_map", "m.map.json"}}),
+            key);
+  EXPECT_FALSE(key.contains("resolution"));
+  EXPECT_TRUE(key.at("energy_J").is_null());  // the vehicle file's: the report fills the recorded value
+  for (const auto& [field, value] : std::vector<std::pair<std::string, json>>{{"cfl", 0.4},
+                                                                              {"energy_J", 420.0},
+                                                                              {"mode", "axisymmetric"},
+                                                                              {"offset_y_m", 0.01},
+                                                                              {"flux", "hllc"},
+                                                                              {"domain", {{"aft", 1.6}}},
+                                                                              {"max_tstar", 30}}) {
+    json p = base;
+    p[field] = value;
+    EXPECT_NE(pulse_physics_key(p), key) << field;
+  }
+}
+
 }  // namespace
