@@ -300,3 +300,62 @@ TEST(ReportCli, UnwritableFiguresDirectoryExitsTwo) {
   EXPECT_FALSE(fs::exists(t.path / "ro/figs"));
   fs::permissions(t.path / "ro", fs::perms::owner_all);
 }
+
+// --uncertainty-from (docs/convergence.md#grid-uncertainty-in-the-reports): a study that does not exist, one
+// of another kind and an incomplete one exit 2 naming the option and the study, and write nothing; a complete
+// convergence study of the run's case puts k_b +- U and its grid in the report, as the automatic
+// search does without the option.
+TEST(ReportCli, UncertaintyFromIsCheckedAndQuoted) {
+  TempDir t;
+  beamride::testing::write_uncertainty_fixture(t.path / "u.db");
+  for (const std::string bad : {"nope", "sweep40", "partial"}) {
+    const auto r =
+        run_beamride({"report", "sweep", "--db", "u.db", "-o", "r.md", "--uncertainty-from", bad}, t.path);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--uncertainty-from"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'" + bad + "'"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(t.path / "r.md")) << bad;
+  }
+  for (const bool named : {true, false}) {
+    std::vector<std::string> args = {"report", "sweep", "--db", "u.db", "-o", "r.md"};
+    if (named) args.insert(args.end(), {"--uncertainty-from", "conv"});
+    const auto r = run_beamride(args, t.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const std::string md = read_file(t.path / "r.md");
+    // k_b = kb0 + C h^2 at 48 cells, U = 1.25 C h^2 (tests/reports/test_report_figures.cpp)
+    EXPECT_NE(md.find("9.043e-5 ± 0.054e-5"), std::string::npos) << md;
+    EXPECT_NE(md.find("monotone 32-48-64-cell triplet (middle grid, GCI32), study conv"), std::string::npos);
+    fs::remove(t.path / "r.md");
+  }
+}
+
+// The error bars and bands (Fig. 2a of a covered sweep, the convergence figures) render in headless
+// Chromium with every figure drawn and no console message, and --figures renders them in node with
+// the uncertainty columns in the CSV.
+TEST(ReportCli, UncertaintyReportRendersInHeadlessChromiumAndAsFiles) {
+  TempDir t;
+  beamride::testing::write_uncertainty_fixture(t.path / "u.db");
+  const auto r = run_beamride(
+      {"report", "sweep", "conv", "--db", "u.db", "-o", "report.html", "--figures", "figs"}, t.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = read_file(t.path / "report.html");
+  const std::size_t figures = count(html, "class=\"vega\"");
+  EXPECT_GE(figures, 7u);
+  EXPECT_NE(html.find("errorbar"), std::string::npos);
+  EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
+      << "every figure must render an SVG";
+  std::istringstream lines(read_file(t.path / "console.txt"));
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
+      ADD_FAILURE() << "console message: " << line;
+  bool found = false;
+  for (const auto& e : fs::directory_iterator(t.path / "figs"))
+    if (e.path().extension() == ".csv" && e.path().filename().string().find("fig-2a") != std::string::npos) {
+      const std::string csv = read_file(e.path());
+      const std::string header = csv.substr(0, csv.find('\n'));
+      EXPECT_NE(header.find("impulse_lo_Ns"), std::string::npos) << header;
+      EXPECT_NE(header.find("impulse_u_from"), std::string::npos) << header;
+      found = true;
+    }
+  EXPECT_TRUE(found);
+}
