@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "studies/contract/evaluation_services.hpp"
@@ -377,6 +378,17 @@ TEST(PulseCase, PhysicsKeyLeavesOutTheGridAndTheRunControlsOnly) {
     p[field] = value;
     EXPECT_NE(pulse_physics_key(p), key) << field;
   }
+}
+
+// Every parameter of a pulse case is in its physics key or is one of the run controls: a parameter
+// added to the schema and forgotten by the key would let a convergence study lend its uncertainty to
+// a run of other physics.
+TEST(PulseCase, PhysicsKeyNamesEveryParameterButTheRunControls) {
+  const json key = pulse_physics_key({{"vehicle", "type200"}});
+  const std::set<std::string> controls = {"resolution",    "threads",   "history_every",
+                                          "max_memory_GB", "max_steps", "compare_map"};
+  for (const auto& [name, _] : embedded_schema("single_pulse.schema.json").at("properties").items())
+    EXPECT_TRUE(key.contains(name) != (controls.count(name) > 0)) << name;
 }
 
 }  // namespace
