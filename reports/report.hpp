@@ -138,6 +138,26 @@ ValueUncertainty uncertainty_for(const Report& report, const nlohmann::json& key
 nlohmann::json resolve_case_key(const std::string& kind, nlohmann::json key,
                                 const std::function<double(const std::string&)>& number,
                                 const std::function<std::string(const std::string&)>& text);
+class CompleteRun;
+// One reported run as the grid-uncertainty table sees it: its label, its case key (resolve_case_key;
+// null: no study can cover it), its resolution as recorded and its values by metric name.
+struct KeyedRun {
+  std::string label;
+  nlohmann::json key;
+  std::string resolution;
+  std::function<double(const std::string&)> number;
+};
+// The key of run `id` of a `kind` study (Report::case_key of its parameters, resolve_case_key with its
+// metrics), or null when the report has no grid study, the kind no key, or the parameters cannot be
+// read by this binary.
+nlohmann::json run_case_key(const db::ReadOnlyDatabase& db, const Report& report, const std::string& kind,
+                            const CompleteRun& run);
+// Every quantity some grid study judges for a run of this key, in the studies' order.
+std::vector<std::string> covered_quantities(const Report& report, const nlohmann::json& key);
+// The table "Grid uncertainty": per run and covered quantity the value, U, U %, value ± U, the
+// resolution and where U comes from. Empty (no rows) when no study covers any run.
+Table grid_uncertainty_table(const Report& report, const std::vector<KeyedRun>& runs);
+
 // "9.54e-5 ± 0.52e-5" or "1.148 ± 0.067": U to two significant figures and the value to as many
 // decimals (at least three figures), both in the value's power of ten when it is below 0.01 or from 1e5.
 std::string plus_minus(double value, double u);

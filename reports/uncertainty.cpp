@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "db/query.hpp"
 #include "reports/report.hpp"
 
 namespace beamride::reports {
@@ -33,7 +34,61 @@ json resolve_case_key(const std::string& kind, json key,
       if (const double v = number(name); std::isfinite(v)) key[name] = v;
     if (const std::string mode = text("mode"); !mode.empty()) key["mode"] = mode;
   }
+  if (kind == "aero" && key.is_object())
+    if (const std::string mode = text("mode"); !mode.empty()) key["mode"] = mode;
   return key;
+}
+
+json run_case_key(const db::ReadOnlyDatabase& db, const Report& report, const std::string& kind,
+                  const CompleteRun& run) {
+  if (!report.case_key || report.grid_studies.empty()) return nullptr;
+  const auto rows = db.query("SELECT params FROM runs WHERE id = ?1", {run.id});
+  if (rows.rows.empty()) return nullptr;
+  const json params = json::parse(db::to_text(rows.rows.at(0)[0]), nullptr, false);
+  if (params.is_discarded()) return nullptr;
+  try {
+    if (const std::optional<json> key = report.case_key(kind, params))
+      return resolve_case_key(
+          kind, *key, [&](const std::string& m) { return run.number(m); },
+          [&](const std::string& m) { return run.text(m); });
+  } catch (const std::exception&) {
+    // parameters this binary cannot read (another version's): no key, no uncertainty
+  }
+  return nullptr;
+}
+
+std::vector<std::string> covered_quantities(const Report& report, const json& key) {
+  std::vector<std::string> out;
+  if (key.is_null()) return out;
+  for (const GridStudy& g : report.grid_studies)
+    for (const auto& [variant, k] : g.keys)
+      if (k == key)
+        for (const db::ConvergenceAnalysis& a : g.analysis.analyses)
+          if (a.variant == variant && std::find(out.begin(), out.end(), a.quantity) == out.end())
+            out.push_back(a.quantity);
+  return out;
+}
+
+Table grid_uncertainty_table(const Report& report, const std::vector<KeyedRun>& runs) {
+  const auto num = [](double x) { return std::isnan(x) ? db::Value(nullptr) : db::Value(x); };
+  Table t;
+  t.title = "Grid uncertainty";
+  t.columns = {"run", "quantity", "value", "U", "U %", "value +- U", "resolution", "from"};
+  for (const KeyedRun& r : runs)
+    for (const std::string& q : covered_quantities(report, r.key)) {
+      const ValueUncertainty u = uncertainty_for(report, r.key, q, r.number("cells_per_radius"), r.number(q));
+      if (!u.study || std::isnan(u.value)) continue;
+      t.rows.push_back({r.label, q, num(u.value), num(u.u()),
+                        num(u.has_u() && u.value != 0 ? 100 * u.u() / std::abs(u.value) : std::nan("")),
+                        u.value_text(), r.resolution, u.source_text()});
+    }
+  t.caption =
+      "From the complete convergence studies whose base case is the run's case but for its grid "
+      "(docs/convergence.md#grid-uncertainty-in-the-reports): U is GCI21 |phi1| on a study's fine grid, "
+      "GCI32 |phi2| on its middle grid (Celik et al., J. Fluids Eng. 130, 078001, 2008), half the range "
+      "of the three values for an oscillatory triplet; the finest triplet in which the run's grid is the "
+      "fine or the middle grid. A run on another grid has none.";
+  return t;
 }
 
 namespace {

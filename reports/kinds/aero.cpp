@@ -100,31 +100,74 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
           cmp,
           "The paper's C_D of the type 200 enters its limit velocity (Eq. 34); it does not say at which "
           "Mach number or how it was found. beamride: each zero-incidence run of this study."));
+    // The grid uncertainty of the coefficients where a convergence study covers a point's case
+    // (docs/convergence.md#grid-uncertainty-in-the-reports).
+    std::vector<KeyedRun> keyed;
+    for (const CompleteRun& r : runs) {
+      char label[200];
+      std::snprintf(label, sizeof label, "%s, alpha %.3g deg", curve(r).c_str(), get(r, "alpha_deg"));
+      keyed.push_back({label, run_case_key(db, report, "aero", r), r.text("resolution"),
+                       [&r](const std::string& m) { return r.number(m); }});
+    }
     json values = json::array();
-    for (const CompleteRun& r : runs)
-      for (const char* c : {"CD", "CN", "Cm"})
-        values.push_back({{"curve", name_of[r.id]},
-                          {"coefficient", c},
-                          {"alpha_deg", get(r, "alpha_deg")},
-                          {"value", get(r, c)},
-                          {"band", get(r, std::string(c) + "_band")}});
+    std::size_t with_u = 0;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const CompleteRun& r = runs[k];
+      for (const char* c : {"CD", "CN", "Cm"}) {
+        json v = {{"curve", name_of[r.id]},
+                  {"coefficient", c},
+                  {"alpha_deg", get(r, "alpha_deg")},
+                  {"value", get(r, c)},
+                  {"band", get(r, std::string(c) + "_band")}};
+        const ValueUncertainty u =
+            keyed[k].key.is_null()
+                ? ValueUncertainty{}
+                : uncertainty_for(report, keyed[k].key, c, get(r, "cells_per_radius"), get(r, c));
+        // a value without U gets a bar of zero length (nothing drawn): a facet whose values all lack
+        // one would otherwise give the bars' layer an empty extent, which Vega warns about
+        const double bar = u.has_u() ? u.u() : 0.0;
+        if (u.has_u()) v["u"] = bar, ++with_u;
+        v["lo"] = get(r, c) - bar;
+        v["hi"] = get(r, c) + bar;
+        values.push_back(std::move(v));
+      }
+    }
+    const json x = {{"field", "alpha_deg"}, {"type", "quantitative"}, {"title", "angle of attack (deg)"}};
+    const json color = {{"field", "curve"},
+                        {"type", "nominal"},
+                        {"title", split.legend_title("curve")},
+                        {"legend", {{"labelLimit", 0}}}};
     json spec = vega_lite(values, 260, 220);
-    spec["mark"] = {{"type", "line"}, {"point", true}};
-    spec["encoding"] = {
-        {"x", {{"field", "alpha_deg"}, {"type", "quantitative"}, {"title", "angle of attack (deg)"}}},
-        {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "coefficient"}}},
-        {"color",
-         {{"field", "curve"},
-          {"type", "nominal"},
-          {"title", split.legend_title("curve")},
-          {"legend", {{"labelLimit", 0}}}}},
-        {"column", {{"field", "coefficient"}, {"type", "nominal"}}}};
+    json line = {{"mark", {{"type", "line"}, {"point", true}}},
+                 {"encoding",
+                  {{"x", x},
+                   {"y", {{"field", "value"}, {"type", "quantitative"}, {"title", "coefficient"}}},
+                   {"color", color}}}};
+    std::string caption =
+        "One curve per Mach number, resolution and method; the flight interpolates the tables linearly in "
+        "the angle.";
+    if (with_u == 0) {
+      spec["mark"] = line["mark"];
+      spec["encoding"] = line["encoding"];
+      spec["encoding"]["column"] = {{"field", "coefficient"}, {"type", "nominal"}};
+    } else {
+      // a facet of two layers: the curves and the grid uncertainty's bars
+      json bars = {{"mark", {{"type", "rule"}, {"strokeWidth", 2}, {"color", "#c0392b"}}},
+                   {"encoding",
+                    {{"x", x},
+                     {"y", {{"field", "lo"}, {"type", "quantitative"}, {"title", "coefficient"}}},
+                     {"y2", {{"field", "hi"}}}}}};
+      spec["facet"] = {{"column", {{"field", "coefficient"}, {"type", "nominal"}}}};
+      spec["spec"] = {
+          {"width", spec["width"]}, {"height", spec["height"]}, {"layer", json::array({line, bars})}};
+      spec.erase("width");
+      spec.erase("height");
+      caption += " Red bars: value ± U, the grid uncertainty of " + std::to_string(with_u) + " of the " +
+                 std::to_string(values.size()) + " values (table \"Grid uncertainty\").";
+    }
     spec["resolve"] = {{"scale", {{"y", "independent"}}}};
     sec.figures.push_back(
-        {"C_D, C_N and C_m against the angle of attack", spec,
-         with_shared("One curve per Mach number, resolution and method; the flight interpolates the tables "
-                     "linearly in the angle.",
-                     split)});
+        {"C_D, C_N and C_m against the angle of attack", spec, with_shared(caption, split)});
     json hist = json::array();
     for (const CompleteRun& r : runs) {
       const auto rows =
@@ -154,6 +197,8 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
         {"C_D during each run", h,
          with_shared("From the impulsive start; the average is taken over the last part of each run.", split,
                      "runs")});
+    if (Table grid = grid_uncertainty_table(report, keyed); !grid.rows.empty())
+      sec.tables.push_back(std::move(grid));
     report.sections.push_back(std::move(sec));
   }
 }

@@ -65,20 +65,7 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study, const Rep
   for (auto& c : complete_runs(db, study))
     out.runs.push_back(
         {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c), "", nullptr});
-  if (report.case_key && !report.grid_studies.empty())
-    for (Run& r : out.runs) {
-      const auto rows = db.query("SELECT params FROM runs WHERE id = ?1", {r.id});
-      const json params = json::parse(db::to_text(rows.rows.at(0)[0]), nullptr, false);
-      if (params.is_discarded()) continue;
-      try {
-        if (const std::optional<json> key = report.case_key("single_pulse", params))
-          r.key = resolve_case_key(
-              "single_pulse", *key, [&](const std::string& m) { return r.metrics.number(m); },
-              [&](const std::string& m) { return r.metrics.text(m); });
-      } catch (const std::exception&) {
-        // parameters this binary cannot read (another version's): no key, no uncertainty
-      }
-    }
+  for (Run& r : out.runs) r.key = run_case_key(db, report, "single_pulse", r.metrics);
   std::vector<Parameters> params;
   for (const Run& r : out.runs) params.push_back(r.parameters());
   out.split = split_parameters(params);
@@ -99,41 +86,12 @@ ValueUncertainty run_uncertainty(const Report& report, const Run& r, const std::
   return uncertainty_for(report, r.key, quantity, r.get("cells_per_radius"), r.get(quantity));
 }
 
-// Every quantity some grid study judges for a run's case, in the studies' order.
-std::vector<std::string> covered_quantities(const Report& report, const Run& r) {
-  std::vector<std::string> out;
-  if (r.key.is_null()) return out;
-  for (const GridStudy& g : report.grid_studies)
-    for (const auto& [variant, key] : g.keys)
-      if (key == r.key)
-        for (const db::ConvergenceAnalysis& a : g.analysis.analyses)
-          if (a.variant == variant && std::find(out.begin(), out.end(), a.quantity) == out.end())
-            out.push_back(a.quantity);
-  return out;
-}
-
-// The grid uncertainty of every value a convergence study covers: value +- U and where U comes from,
-// or why there is none. Empty when no study covers any run.
+// The grid uncertainty of every value a convergence study covers (the shared table of report.hpp).
 Table grid_uncertainty_table(const Report& report, const std::vector<Run>& runs) {
-  Table t;
-  t.title = "Grid uncertainty";
-  t.columns = {"run", "quantity", "value", "U", "U %", "value +- U", "resolution", "from"};
+  std::vector<KeyedRun> keyed;
   for (const Run& r : runs)
-    for (const std::string& q : covered_quantities(report, r)) {
-      const ValueUncertainty u = run_uncertainty(report, r, q);
-      if (!u.study || std::isnan(u.value)) continue;
-      t.rows.push_back({r.label(), q, num(u.value), num(u.u()),
-                        num(u.has_u() && u.value != 0 ? 100 * u.u() / std::abs(u.value) : std::nan("")),
-                        u.value_text(), r.resolution, u.source_text()});
-    }
-  t.caption =
-      "From the complete convergence studies whose base case is the run's case but for its grid "
-      "(docs/convergence.md#grid-uncertainty-in-the-reports): U is GCI21 |phi1| on a study's fine grid, "
-      "GCI32 |phi2| on its "
-      "middle grid (Celik et al., J. Fluids Eng. 130, 078001, 2008), half the range of the three values "
-      "for an oscillatory triplet; the finest triplet in which the run's grid is the fine or the middle "
-      "grid. A run on another grid has none.";
-  return t;
+    keyed.push_back({r.label(), r.key, r.resolution, [&r](const std::string& m) { return r.get(m); }});
+  return reports::grid_uncertainty_table(report, keyed);
 }
 
 Table runs_table(const std::vector<Run>& runs) {

@@ -19,6 +19,7 @@
 #include "studies/contract/kind.hpp"
 #include "studies/files/input_error.hpp"
 #include "studies/files/output_file.hpp"
+#include "studies/kinds/aero/aero_case.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
 namespace beamride::cli {
@@ -149,6 +150,7 @@ void add_report_command(CLI::App& app, Action& action) {
         options.case_key = [](const std::string& kind,
                               const nlohmann::json& params) -> std::optional<nlohmann::json> {
           if (kind == "single_pulse") return studies::pulse_physics_key(params);
+          if (kind == "aero") return studies::aero_physics_key(params);
           return std::nullopt;
         };
         options.uncertainty_from = o->uncertainty_from;

@@ -341,7 +341,7 @@ TEST(ReportCli, UncertaintyReportRendersInHeadlessChromiumAndAsFiles) {
   const std::string html = read_file(t.path / "report.html");
   const std::size_t figures = count(html, "class=\"vega\"");
   EXPECT_GE(figures, 7u);
-  EXPECT_NE(html.find("errorbar"), std::string::npos);
+  EXPECT_NE(html.find("\"y2\":{\"field\":\"hi\"}"), std::string::npos);  // the bars' layer
   EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
       << "every figure must render an SVG";
   std::istringstream lines(read_file(t.path / "console.txt"));
@@ -358,4 +358,68 @@ TEST(ReportCli, UncertaintyReportRendersInHeadlessChromiumAndAsFiles) {
       found = true;
     }
   EXPECT_TRUE(found);
+}
+
+// An aero study on a grid of a complete aero convergence study of its case quotes C_D +- U (half the
+// range of the oscillatory 3-4-5 triplet on its middle grid: U = |C_D(3) - C_D(4)| / 2 with C_D(5)
+// between them) and draws its bar; one on another grid says it has none; the facet of curves and bars
+// renders in headless Chromium with no console message. The run controls (threads) and a list of one
+// Mach number or angle do not tell the cases apart (studies/kinds/aero/aero_case.hpp, aero_physics_key).
+TEST(ReportCli, AeroReportQuotesAConvergenceStudysGridUncertainty) {
+  TempDir t;
+  const std::string tiny =
+      R"("vehicle": "type200", "domain": {"lateral": 2, "upstream": 2, "downstream": 4},
+         "duration_lengths": 3, "average_lengths": 1)";
+  beamride::testing::write_file(t.path / "conv.json", R"({"name": "aero-conv", "kind": "convergence",
+      "base_kind": "aero", "resolutions": [3, 4, 5], "quantities": ["CD"],
+      "case": {"mach": 0.3, "alpha_deg": 0, "threads": 1, )" +
+                                                          tiny + "}}");
+  beamride::testing::write_file(t.path / "drag.json", R"({"name": "drag", "kind": "aero", "mach": 0.3,
+      "alpha_deg": [0], "resolution": 4, "threads": 2, )" +
+                                                          tiny + "}");
+  beamride::testing::write_file(t.path / "drag6.json", R"({"name": "drag6", "kind": "aero", "mach": [0.3],
+      "alpha_deg": 0, "resolution": 6, )" + tiny + "}");
+  for (const char* s : {"conv.json", "drag.json", "drag6.json"})
+    ASSERT_EQ(run_beamride({"run", s, "--db", "a.db", "--progress", "none"}, t.path).status, 0) << s;
+  const auto cd = [&](int cells) {
+    const auto r =
+        run_beamride({"query", "--db", "a.db", "--format", "csv",
+                      "SELECT CD FROM metrics_wide WHERE study = 'aero-conv' AND cells_per_radius = " +
+                          std::to_string(cells)},
+                     t.path);
+    return std::stod(r.out.substr(r.out.find('\n') + 1));
+  };
+  const double c3 = cd(3), c4 = cd(4), c5 = cd(5);
+  ASSERT_TRUE((c5 - c4) * (c4 - c3) < 0)
+      << "the triplet is no longer oscillatory: " << c3 << " " << c4 << " " << c5;
+  ASSERT_EQ(
+      run_beamride({"report", "drag", "drag6", "--db", "a.db", "--format", "csv", "-o", "r.csv"}, t.path)
+          .status,
+      0);
+  const std::string csv = read_file(t.path / "r.csv");
+  // the row of the 4-cell run: "LABEL",CD,value,U,... (the label holds commas, so it is quoted)
+  const std::size_t row = csv.find("alpha 0 deg\",CD,");
+  ASSERT_NE(row, std::string::npos) << csv;
+  const std::string line = csv.substr(row, csv.find('\n', row) - row);
+  std::vector<std::string> fields;
+  std::stringstream ss(line.substr(line.find(",CD,") + 1));
+  for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+  ASSERT_GE(fields.size(), 3u) << line;
+  EXPECT_NEAR(std::stod(fields[1]), c4, 1e-12 * std::abs(c4));
+  const double half_range = (std::max({c3, c4, c5}) - std::min({c3, c4, c5})) / 2;
+  EXPECT_NEAR(std::stod(fields[2]), half_range, 1e-12 * half_range);
+  EXPECT_NE(line.find("oscillatory 3-4-5-cell triplet (middle grid), study aero-conv"), std::string::npos)
+      << line;
+  EXPECT_NE(csv.find("no uncertainty for this grid (study aero-conv covers 3/4/5)"), std::string::npos)
+      << csv;
+
+  ASSERT_EQ(run_beamride({"report", "drag", "--db", "a.db", "-o", "report.html"}, t.path).status, 0);
+  const std::string html = read_file(t.path / "report.html");
+  EXPECT_NE(html.find("\"y2\":{\"field\":\"hi\"}"), std::string::npos);  // the bars' layer
+  const std::size_t figures = count(html, "class=\"vega\"");
+  EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures);
+  std::istringstream lines(read_file(t.path / "console.txt"));
+  for (std::string l; std::getline(lines, l);)
+    if (l.find("CONSOLE") != std::string::npos || l.find("Uncaught") != std::string::npos)
+      ADD_FAILURE() << "console message: " << l;
 }

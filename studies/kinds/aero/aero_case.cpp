@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <set>
 
 #include "core/dynamics/atmosphere.hpp"
 #include "core/vehicle/scaling.hpp"
@@ -269,6 +270,28 @@ std::string aero_points_csv(const std::vector<AeroPoint>& points) {
                        p.drag, p.lift, p.axial, p.normal, p.pitching_moment, p.drag_band,
                        p.pitching_moment_band, p.converged ? 1 : 0);
   return out;
+}
+
+nlohmann::json aero_physics_key(const nlohmann::json& params) {
+  static const std::set<std::string> controls = {"resolution",    "threads",       "max_steps",
+                                                 "max_memory_GB", "history_every", "table_mach"};
+  const nlohmann::json& props = embedded_schema("aero.schema.json").at("properties");
+  nlohmann::json key = nlohmann::json::object();
+  for (const auto& [name, prop] : props.items()) {
+    if (controls.count(name)) continue;
+    if (name == "domain") {
+      nlohmann::json margins = nlohmann::json::object();
+      const nlohmann::json given = params.value("domain", nlohmann::json::object());
+      for (const auto& [m, mp] : prop.at("properties").items())
+        margins[m] = given.contains(m) ? given.at(m) : mp.value("default", nlohmann::json());
+      key[name] = margins;
+      continue;
+    }
+    key[name] = params.contains(name) ? params.at(name) : prop.value("default", nlohmann::json());
+  }
+  for (const char* list : {"mach", "alpha_deg"})
+    if (key[list].is_array() && key[list].size() == 1) key[list] = key[list][0];
+  return key;
 }
 
 }  // namespace beamride::studies

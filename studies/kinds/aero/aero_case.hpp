@@ -53,6 +53,11 @@ struct AeroCase {
 // a vehicle file that does not load, turbulence without viscous flow, a table_mach not among mach, a
 // flow block over the memory limit.
 AeroCase aero_case_from_params(const nlohmann::json& params, const std::string& source);
+// The physics of an aero point's case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports):
+// every parameter of aero.schema.json with its default filled in (the domain's margins too), a list
+// of one Mach number or angle as that number, without the run controls (resolution, threads,
+// max_steps, max_memory_GB, history_every) and table_mach (the study's tables, not a point's flow).
+nlohmann::json aero_physics_key(const nlohmann::json& params);
 AeroCase load_aero_case(const std::string& path);
 
 // One point's summary: its Mach number and angle, the coefficients (mean, band, last iterate), the
