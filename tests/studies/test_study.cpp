@@ -16,6 +16,7 @@
 #include "studies/files/study.hpp"
 #include "studies/files/validator.hpp"
 #include "studies/files/vehicle_file.hpp"
+#include "studies/kinds/aero/aero_case.hpp"
 #include "studies/kinds/datamap/map_study.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
 
@@ -377,6 +378,32 @@ TEST(PulseCase, PhysicsKeyLeavesOutTheGridAndTheRunControlsOnly) {
     json p = base;
     p[field] = value;
     EXPECT_NE(pulse_physics_key(p), key) << field;
+  }
+}
+
+// The aero key: every parameter but the run controls and table_mach, defaults filled, a list of one
+// Mach number or angle as that number; another angle or flux is another case.
+TEST(AeroCase, PhysicsKeyLeavesOutTheGridAndTheRunControlsOnly) {
+  const json base = {{"vehicle", "type200"}, {"mach", 0.3}, {"alpha_deg", 0}};
+  const json key = aero_physics_key(base);
+  const std::set<std::string> controls = {"resolution",    "threads",       "max_steps",
+                                          "max_memory_GB", "history_every", "table_mach"};
+  for (const auto& [name, _] : embedded_schema("aero.schema.json").at("properties").items())
+    EXPECT_TRUE(key.contains(name) != (controls.count(name) > 0)) << name;
+  EXPECT_EQ(aero_physics_key({{"vehicle", "type200"},
+                              {"mach", {0.3}},
+                              {"alpha_deg", {0}},
+                              {"flux", "ausmdv"},
+                              {"domain", {{"upstream", 6.0}}},
+                              {"resolution", 24},
+                              {"threads", 2},
+                              {"table_mach", 0.3}}),
+            key);
+  for (const auto& [field, value] : std::vector<std::pair<std::string, json>>{
+           {"alpha_deg", 2}, {"flux", "hllc"}, {"domain", {{"upstream", 5}}}}) {
+    json p = base;
+    p[field] = value;
+    EXPECT_NE(aero_physics_key(p), key) << field;
   }
 }
 
