@@ -5,6 +5,7 @@ set(cfd_sources
   boundary.cpp
   body_of_revolution.cpp
   immersed.cpp
+  cut_cell.cpp
   solver.cpp
   sweep.cpp
   solver_viscous.cpp

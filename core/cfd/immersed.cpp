@@ -53,16 +53,38 @@ Vec3 SolidShape::normal_at(const Vec3& p, double h) const {
   return (1.0 / l) * g;
 }
 
-ImmersedBoundary::ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body)
-    : ImmersedBoundary(grid, SolidShape::of(body)) {}
+ImmersedBoundary::ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body, WallModel walls)
+    : ImmersedBoundary(grid, SolidShape::of(body), walls) {}
 
-ImmersedBoundary::ImmersedBoundary(const Grid& grid, const SolidShape& shape) {
+ImmersedBoundary::ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls) {
   if (!grid.has_lattice())
     throw std::invalid_argument(
         "ImmersedBoundary: needs a block with a uniform lattice (Cartesian or axisymmetric)");
   if (!shape.distance) throw std::invalid_argument("ImmersedBoundary: no signed distance");
   shape_ = shape;
-  classify(grid, shape);
+  if (walls == WallModel::cut_cell)
+    classify_cut(grid, shape);
+  else
+    classify(grid, shape);
+}
+
+// Cut-cell walls: fluid wherever kappa > 0; the covered cells near the fluid are ghost cells as
+// with the staircase (their image points feed the reconstruction stencils of the cut cells).
+void ImmersedBoundary::classify_cut(const Grid& grid, const SolidShape& shape) {
+  cut_.emplace(grid, shape);
+  const Extent& e = grid.extent();
+  fluid_.assign(e.cells_with_ghosts(), 1.0);
+  walls_.assign(e.cells_with_ghosts(), 0);
+  const std::vector<double>& kappa = cut_->kappa();
+  for (int k = -e.ng; k < e.nk + e.ng; ++k)
+    for (int j = -e.ng; j < e.nj + e.ng; ++j)
+      for (int i = -e.ng; i < e.ni + e.ng; ++i) {
+        const std::size_t c = e.index(i, j, k);
+        if (kappa[c] > 0.0) continue;
+        fluid_[c] = 0.0;
+        if (i >= 0 && i < e.ni && j >= 0 && j < e.nj && k >= 0 && k < e.nk) ++solid_count_;
+      }
+  find_ghosts(grid, shape, cut_->center_distance());
 }
 
 void ImmersedBoundary::classify(const Grid& grid, const SolidShape& shape) {
@@ -140,6 +162,8 @@ void ImmersedBoundary::find_ghosts(const Grid& grid, const SolidShape& shape,
       for (int i = -e.ng; i < e.ni + e.ng; ++i) {
         const std::size_t c = e.index(i, j, k);
         if (fluid_[c] != 0.0) continue;
+        // cut cells: the block's ghost layers keep the boundary condition's states
+        if (cut_ && !(i >= 0 && i < e.ni && j >= 0 && j < e.nj && k >= 0 && k < e.nk)) continue;
         bool near = false;
         for (int d = 0; d < 3 && !near; ++d)
           for (int m = -e.ng; m <= e.ng && !near; ++m) {

@@ -14,14 +14,20 @@
 //   The load on the solids is the momentum that the wall faces take out of the fluid, accumulated by
 //   the sweep over the stages with the time scheme's weights: the fluid's momentum change and the
 //   impulse on the solids balance to round-off (a staircase surface, first order in the geometry).
+//
+// WallModel::cut_cell replaces the staircase by embedded-boundary cut cells (cut_cell.hpp: select
+// them with SolverOptions::walls = WallModel::cut_cell or Solver::set_body(shape, WallModel::cut_cell)):
+// a cell is fluid when any of it is (kappa > 0), faces are open by their aperture, no wall faces.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "core/cfd/body_of_revolution.hpp"
+#include "core/cfd/cut_cell.hpp"
 #include "core/cfd/field.hpp"
 #include "core/cfd/grid.hpp"
 
@@ -60,8 +66,15 @@ struct ForceMoment {
 
 class ImmersedBoundary {
  public:
-  ImmersedBoundary(const Grid& grid, const SolidShape& shape);
-  ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body);
+  ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls = WallModel::staircase);
+  ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body, WallModel walls = WallModel::staircase);
+
+  WallModel walls() const { return cut_ ? WallModel::cut_cell : WallModel::staircase; }
+  // Cut-cell walls: the geometry (fractions, apertures, cut cells, redistribution), else nullptr.
+  const CutCellGeometry* cut_cells() const { return cut_ ? &*cut_ : nullptr; }
+  // Cut-cell walls: cells whose fluid falls in disjoint parts (a wall thinner than the cell; the
+  // solver refuses them); 0 with staircase walls (see thin_wall_faces).
+  std::size_t thin_cells() const { return cut_ ? cut_->thin_cells() : 0; }
 
   // 1 for fluid cells, 0 for solid ones (ghosts included), indexed by Extent::index.
   const std::vector<double>& fluid_mask() const { return fluid_; }
@@ -94,6 +107,8 @@ class ImmersedBoundary {
 
  private:
   void classify(const Grid& grid, const SolidShape& shape);
+  void classify_cut(const Grid& grid, const SolidShape& shape);
+  std::optional<CutCellGeometry> cut_;
   void find_ghosts(const Grid& grid, const SolidShape& shape, const std::vector<double>& phi);
   std::vector<double> fluid_;
   std::vector<std::uint8_t> walls_;

@@ -74,9 +74,32 @@ void Solver::initialize(const std::function<Primitive(const Vec3&)>& state) {
 }
 
 void Solver::set_body(const SolidShape& shape) {
+  set_body(shape, options_.walls);
+}
+
+void Solver::set_body(const SolidShape& shape, WallModel walls) {
   if (viscous_ && !grid_.is_uniform())
     throw std::invalid_argument("Solver: viscous immersed walls need a uniform Cartesian block");
-  body_.emplace(grid_, shape);
+  if (walls == WallModel::cut_cell && viscous_)
+    throw std::invalid_argument(
+        "Solver: cut-cell walls are not supported with viscous flow yet (use walls: staircase)");
+  body_.reset();
+  body_.emplace(grid_, shape, walls);
+  if (const CutCellGeometry* cut = body_->cut_cells(); cut && cut->thin_cells() > 0) {
+    const Extent& e = grid_.extent();
+    const std::size_t c = cut->thin().front();
+    const int si = e.si(), sj = e.sj();
+    const int i = int(c % si) - e.ng, j = int((c / si) % sj) - e.ng,
+              k = int(c / (std::size_t(si) * sj)) - e.ng;
+    const Vec3 x = grid_.center(i, j, k);
+    std::ostringstream os;
+    os << "Solver: cut-cell walls: " << cut->thin_cells()
+       << " cells hold fluid on both sides of a wall thinner than the cell, the first at cell (" << i << ", "
+       << j << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
+       << ") m; refine the lattice below the wall's thickness or use staircase walls";
+    body_.reset();
+    throw std::invalid_argument(os.str());
+  }
   body_->set_no_slip(options_.viscous);
   prim_current_ = false;
   prepared_ = false;
@@ -356,7 +379,8 @@ Totals Solver::totals() const {
       for (int i = 0; i < e.ni; ++i) {
         const std::size_t c = e.index(i, j, k);
         if (body_ && !body_->is_fluid(c)) continue;
-        const double v = grid_.volume(i, j, k);
+        const CutCellGeometry* cut = body_ ? body_->cut_cells() : nullptr;
+        const double v = cut ? cut->fluid_volume(c) : grid_.volume(i, j, k);
         t.mass += v * u_.var(IDN)[c];
         for (int m = 0; m < 3; ++m) t.momentum[m] += v * u_.var(IM1 + m)[c];
         t.energy += v * u_.var(IEN)[c];
@@ -385,6 +409,7 @@ void Solver::throw_bad_cell(const std::string& what, const Field& u, std::size_t
 std::size_t Solver::memory_bytes() const {
   std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + sound_.size() * sizeof(double) +
                   grid_.metric_bytes();
+  if (body_ && body_->cut_cells()) b += body_->cut_cells()->memory_bytes();
   if (body_)
     b += body_->fluid_mask().size() * (sizeof(double) + 1) +
          body_->ghosts().size() * (sizeof(GhostCell) + sizeof(Vec3));

@@ -45,6 +45,9 @@ struct SolverOptions {
   // A uniform momentum source density f (N/m^3) and its work f . u in the energy equation (e.g. a mean
   // pressure gradient driving a periodic channel).
   Vec3 momentum_source{0, 0, 0};
+  // Immersed solids' walls (docs/cfd.md, "Cut-cell walls"): the staircase of cell faces, or cut cells
+  // (cut_cell.hpp). Used by set_body(shape).
+  WallModel walls = WallModel::staircase;
 };
 
 struct Totals {
@@ -64,8 +67,11 @@ class Solver {
   // Initial state from a function of the cell centre.
   void initialize(const std::function<Primitive(const Vec3&)>& state);
   // Adds immersed solids; call after initialize (solid cells keep their initial state).
+  // Walls as options().walls says, or as given (cut cells: not with viscous flow, and a cell whose
+  // fluid falls in two parts — a wall thinner than the cell — is refused: std::invalid_argument).
   void set_body(const SolidShape& shape);
   void set_body(const BodyOfRevolution& body);
+  void set_body(const SolidShape& shape, WallModel walls);
   // Rigid motion of the solids in the solver's frame (wall velocity; moments about its center).
   void set_wall_motion(const RigidMotion& motion);
   // The load on the solids over the last step, averaged over it (its impulse is wall_load() × dt):
@@ -109,7 +115,7 @@ class Solver {
   Primitive primitive(int i, int j, int k) const;  // from the conserved variables
   Field& conserved() { return u_; }
   const Field& conserved() const { return u_; }
-  Totals totals() const;  // sums over interior fluid cells, times cell volume
+  Totals totals() const;  // sums over interior fluid cells, times the cell's fluid volume
 
   const Grid& grid() const { return grid_; }
   const SolverOptions& options() const { return options_; }

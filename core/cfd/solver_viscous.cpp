@@ -15,6 +15,9 @@ namespace beamride::cfd {
 void Solver::prepare_stage() {
   fill_boundaries(w_);
   if (body_) body_->fill(w_);
+  // cut cells: the boundary ghosts again, from the covered cells' image states (a mirror boundary
+  // then mirrors exactly what the cells next to it reconstruct from)
+  if (body_ && body_->cut_cells()) fill_boundaries(w_);
   if (viscous_) prepare_viscous();
 }
 

@@ -52,6 +52,8 @@ struct StageArgs {
   Field* residual;
   std::vector<BoundaryFaceFlux>* record;
   int record_dir, record_side;
+  // cut-cell walls (nullptr: none or staircase): apertures, cut cells, 1/kappa
+  const CutCellGeometry* cut;
 };
 
 template <bool kCurv>
@@ -87,6 +89,7 @@ class RowSweep {
         if (A.has_source) add_source(o);
         if (axisym) add_axisymmetric_source(o, S.du.row());
         if (axisym && A.viscous) add_axisymmetric_viscous_source(o, S.du.row());
+        if (A.cut) cut_walls(j, k);
         if (A.residual) {
           store_residual(o);
           continue;
@@ -171,7 +174,8 @@ class RowSweep {
         for (int i = 0; i < ni; ++i)
           out[i] = a * base[i] + b * in[i] + cdt * (m ? m[i] : 1.0) * dv[i] / vol[i];
       } else if (A.mask) {
-        const double* __restrict m = A.mask + o;
+        // cut cells: 1/kappa (dU = -dt/(kappa V) sum), 0 in covered cells
+        const double* __restrict m = (A.cut ? A.cut->inv_kappa().data() : A.mask) + o;
 #pragma omp simd
         for (int i = 0; i < ni; ++i) out[i] = a * base[i] + b * in[i] + cdt * m[i] * dv[i];
       } else if (a == 0.0) {
@@ -260,9 +264,11 @@ class RowSweep {
     int bad = 0;
 #pragma omp simd reduction(| : bad)
     for (int i = 0; i < ni; ++i) bad |= !ok(i);
+    // cut cells: the cells that state redistribution changes are checked after it
+    const std::uint8_t* skip = A.cut ? A.cut->touched().data() + o : nullptr;
     if (bad)
       for (int i = 0; i < ni; ++i)
-        if (!ok(i)) return o + i;
+        if (!ok(i) && !(skip && skip[i])) return o + i;
     return kNoCell;
   }
 
@@ -337,7 +343,69 @@ class RowSweep {
     if constexpr (kCurv) from_face_frame(d, of, n, f);
     if constexpr (kCurv)
       if (A.viscous) viscous_fluxes(d, of, n, f);
+    if (A.cut) apply_apertures(d, of, n, f);
     if (A.record && d == A.record_dir) record_boundary_faces(d, of, n, f);
+  }
+
+  // Cut-cell walls: each face's flux times its open aperture (0 beside a covered cell).
+  void apply_apertures(int d, std::size_t of, int n, const Row& f) const {
+    const double* __restrict al = A.cut->aperture(d) + of;
+    for (int v = 0; v < kNumVars; ++v) {
+      double* __restrict fv = f.v[v];
+#pragma omp simd
+      for (int i = 0; i < n; ++i) fv[i] *= al[i];
+    }
+  }
+
+  // Cut-cell walls of row (j, k) (docs/cfd.md, "Cut-cell walls"): the wall's momentum p* A_w n_w and
+  // energy p* V_wall . n_w A_w per unit volume, p* the exact pressure of the cell state reflected off
+  // the moving wall; the axisymmetric geometric source scaled to the cell's meridional fluid area. The
+  // load on the solids is minus the momentum put into the gas.
+  void cut_walls(int j, int k) {
+    const std::vector<CutCell>& cells = A.cut->cells();
+    const std::size_t r = std::size_t(k) * e.nj + j;
+    const std::uint32_t c0 = A.cut->row_start()[r], c1 = A.cut->row_start()[r + 1];
+    if (c0 == c1) return;
+    const Row du = S.du.row();
+    const std::size_t o = e.index(0, j, k);
+    const double vol = A.grid.volume(0, j, k);
+    ForceMoment& load = A.plane_loads[plane_];
+    for (std::uint32_t q = c0; q < c1; ++q) {
+      const CutCell& cc = cells[q];
+      const std::size_t c = cc.cell;
+      const int i = int(c - o);
+      const double rho = A.w.var(IDN)[c], p = A.w.var(IPR)[c];
+      const Vec3 v{A.w.var(IVX)[c], A.w.var(IVY)[c], A.w.var(IVZ)[c]};
+      if (axisym) {
+        const double inv_r = 1.0 / A.grid.ring_radius(j), s = cc.meridional - 1.0;
+        du.v[IM2][i] += s * inv_r * (p + rho * v[2] * v[2]);
+        du.v[IM3][i] -= s * inv_r * rho * v[1] * v[2];
+      }
+      const double len = norm(cc.wall);
+      if (!(len > 0.0)) continue;
+      const Vec3 vw = A.motion->at(cc.centroid);
+      const Vec3 n = (1.0 / len) * cc.wall;
+      const double ps = reflected_pressure(rho, p, -dot(v - vw, n));
+      for (int m = 0; m < 3; ++m) du.v[IM1 + m][i] += ps * cc.wall[m];
+      du.v[IEN][i] += ps * dot(vw, cc.wall);
+      const Vec3 force = (-ps * vol) * cc.wall;
+      load.force = load.force + force;
+      load.moment = load.moment + cross(cc.centroid - A.motion->center, force);
+    }
+  }
+
+  // The exact pressure at a wall of a gas of density rho and pressure p moving towards it with u
+  // (Toro ch. 4, the Riemann problem of the state against its mirror image): u > 0 a shock,
+  // A (p* - p)^2 = u^2 (p* + B) with A = 2/((g+1) rho), B = (g-1)/(g+1) p; u <= 0 a rarefaction,
+  // p* = p (1 + (g-1)/2 u/c)^(2g/(g-1)) (0 at cavitation).
+  double reflected_pressure(double rho, double p, double u) const {
+    if (u > 0.0) {
+      const double a = 2.0 / ((gamma + 1.0) * rho), b = (gamma - 1.0) / (gamma + 1.0) * p;
+      return p + u * u / (2.0 * a) + u * std::sqrt(4.0 * a * (p + b) + u * u) / (2.0 * a);
+    }
+    const double c = std::sqrt(gamma * p / rho);
+    const double base = std::max(0.0, 1.0 + 0.5 * (gamma - 1.0) * u / c);
+    return p * std::pow(base, 2.0 * gamma / (gamma - 1.0));
   }
 
   // The viscous flux row (viscous/viscous.hpp), subtracted from the inviscid one: in the direction
@@ -712,7 +780,8 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
                        residual_out_,
                        face_record_,
                        record_dir_,
-                       record_side_};
+                       record_side_,
+                       body_ ? body_->cut_cells() : nullptr};
   std::fill(bad_cell_.begin(), bad_cell_.end(), kNoCell);
   const int nt = std::min(threads_, e.nk);
 #pragma omp parallel num_threads(nt) if (nt > 1)
@@ -734,6 +803,18 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
     return;
   }
   if (bad == kNoCell && body_) bad = apply_wall_corrections(uout, cdt);
+  if (const CutCellGeometry* cut = body_ ? body_->cut_cells() : nullptr; cut && bad == kNoCell) {
+    // state redistribution of the provisional update, then the positivity of what it changed
+    cut->redistribute(uout);
+    for (std::size_t c : cut->touched_cells()) {
+      const double r = uout.var(IDN)[c], m1 = uout.var(IM1)[c], m2 = uout.var(IM2)[c], m3 = uout.var(IM3)[c];
+      const double eint = uout.var(IEN)[c] - 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / r;
+      if (!(r > 0.0 && eint > 0.0 && std::isfinite(eint))) {
+        bad = c;
+        break;
+      }
+    }
+  }
   if (bad != kNoCell)
     throw_bad_cell("non-physical state after the update (density or pressure not positive, or not finite)",
                    uout, bad);

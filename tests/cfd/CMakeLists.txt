@@ -1,9 +1,9 @@
 # Flow-solver verification: exact Riemann solutions, Sedov, free stream on curvilinear blocks,
 # immersed body, thread independence; plus the `beamride cfd` command end to end.
 beamride_add_test(test_cfd
-  SOURCES test_shock_tube.cpp test_solver.cpp test_sedov.cpp test_immersed.cpp test_walls.cpp test_axisymmetric.cpp test_cfd_cli.cpp
+  SOURCES test_shock_tube.cpp test_solver.cpp test_sedov.cpp test_immersed.cpp test_walls.cpp test_axisymmetric.cpp test_cut_cell.cpp test_cfd_cli.cpp
     test_viscous_terms.cpp test_viscous_flows.cpp test_viscous_plate.cpp test_viscous_axisymmetric.cpp viscous_cases.cpp
   LIBS beamride_core nlohmann_json::nlohmann_json
   LABELS cfd
-  SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov)
+  SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov CutCell.SupersonicVortexConvergesAtSecondOrder)
 add_dependencies(test_cfd beamride)

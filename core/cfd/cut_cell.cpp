@@ -1,0 +1,315 @@
+#include "core/cfd/cut_cell.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/cfd/immersed.hpp"
+
+namespace beamride::cfd {
+
+namespace {
+
+// Fluid fraction of a sub-cell (or sub-face) whose centre is at signed distance phi, for a plane of
+// the given extent across it, sum_d |n_d| s_d: exact for a plane along a lattice direction, the
+// linear-phi estimate otherwise.
+double fraction(double phi, double extent) {
+  return std::clamp(0.5 + phi / extent, 0.0, 1.0);
+}
+
+// Number of 2*dims-connected components of the set cells of an m^3 grid (inactive directions of
+// size 1).
+int components(const std::vector<std::uint8_t>& set, const int n[3]) {
+  std::vector<std::uint8_t> seen(set.size(), 0);
+  std::vector<int> stack;
+  int count = 0;
+  for (int s = 0; s < int(set.size()); ++s) {
+    if (!set[s] || seen[s]) continue;
+    ++count;
+    stack.push_back(s);
+    seen[s] = 1;
+    while (!stack.empty()) {
+      const int q = stack.back();
+      stack.pop_back();
+      const int a = q % n[0], b = (q / n[0]) % n[1], c = q / (n[0] * n[1]);
+      const int nb[6][3] = {{a - 1, b, c}, {a + 1, b, c}, {a, b - 1, c},
+                            {a, b + 1, c}, {a, b, c - 1}, {a, b, c + 1}};
+      for (const auto& t : nb) {
+        if (t[0] < 0 || t[0] >= n[0] || t[1] < 0 || t[1] >= n[1] || t[2] < 0 || t[2] >= n[2]) continue;
+        const int r = (t[2] * n[1] + t[1]) * n[0] + t[0];
+        if (set[r] && !seen[r]) seen[r] = 1, stack.push_back(r);
+      }
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
+CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int m) {
+  if (!grid.has_lattice()) throw std::invalid_argument("cut-cell walls need a block with a uniform lattice");
+  if (m < 2) throw std::invalid_argument("cut-cell walls: at least 2 sub-cells per direction");
+  const Extent& e = grid.extent();
+  const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
+  const bool axi = grid.is_axisymmetric();
+  const std::size_t ncell = e.cells_with_ghosts();
+  double hmax = 0.0, diag2 = 0.0;
+  double sub[3];
+  int ns[3];
+  for (int d = 0; d < 3; ++d) {
+    ns[d] = act[d] ? m : 1;
+    sub[d] = grid.spacing(d) / ns[d];
+    if (act[d]) hmax = std::max(hmax, grid.spacing(d)), diag2 += grid.spacing(d) * grid.spacing(d);
+  }
+  const double half_diag = 0.5 * std::sqrt(diag2);
+  kappa_.assign(ncell, 1.0);
+  phi_.assign(ncell, 0.0);
+  volume_.assign(ncell, 0.0);
+  std::vector<double> meridional(ncell, 1.0);
+  std::vector<std::uint8_t> near(ncell, 0);
+  std::vector<std::uint8_t> signs(std::size_t(ns[0]) * ns[1] * ns[2]);
+  for (int k = -e.ng; k < e.nk + e.ng; ++k)
+    for (int j = -e.ng; j < e.nj + e.ng; ++j)
+      for (int i = -e.ng; i < e.ni + e.ng; ++i) {
+        const std::size_t c = e.index(i, j, k);
+        const Vec3 xc = grid.center(i, j, k);
+        const double phi = shape.distance(xc);
+        if (!std::isfinite(phi)) throw std::invalid_argument("cut-cell walls: signed distance not finite");
+        phi_[c] = phi;
+        volume_[c] = grid.volume(i, j, k);
+        if (phi > half_diag) continue;
+        if (phi < -half_diag) {
+          kappa_[c] = meridional[c] = 0.0;
+          continue;
+        }
+        near[c] = 1;
+        const Vec3 n = shape.normal_at(xc, hmax);
+        double extent = 0.0;
+        for (int d = 0; d < 3; ++d)
+          if (act[d]) extent += std::fabs(n[d]) * sub[d];
+        extent = std::max(extent, 1e-12 * hmax);
+        double wf = 0.0, w = 0.0, f_sum = 0.0;
+        int s = 0;
+        for (int c2 = 0; c2 < ns[2]; ++c2)
+          for (int b = 0; b < ns[1]; ++b)
+            for (int a = 0; a < ns[0]; ++a, ++s) {
+              const int q[3] = {a, b, c2};
+              Vec3 p = xc;
+              for (int d = 0; d < 3; ++d)
+                if (act[d]) p[d] += ((q[d] + 0.5) / ns[d] - 0.5) * grid.spacing(d);
+              const double ph = shape.distance(p);
+              const double f = fraction(ph, extent);
+              const double wt = axi ? std::fabs(p[1]) : 1.0;
+              wf += wt * f, w += wt, f_sum += f;
+              signs[s] = ph > 0.0;
+            }
+        kappa_[c] = wf / w;
+        meridional[c] = f_sum / s;
+        if (kappa_[c] < 1e-10) kappa_[c] = meridional[c] = 0.0;  // a sliver of nothing: covered
+        const bool interior = i >= 0 && i < e.ni && j >= 0 && j < e.nj && k >= 0 && k < e.nk;
+        if (interior && kappa_[c] > 0.0 && components(signs, ns) > 1) thin_.push_back(c);
+      }
+  inv_kappa_.assign(ncell, 0.0);
+  for (std::size_t c = 0; c < ncell; ++c)
+    if (kappa_[c] > 0.0) inv_kappa_[c] = 1.0 / kappa_[c];
+
+  // Apertures of the faces the sweep computes (the interior cells' faces and the block's boundary
+  // faces), indexed by the upper cell: closed beside a covered cell, sampled beside a cut one.
+  for (int d = 0; d < 3; ++d) {
+    alpha_[d].assign(ncell, 1.0);
+    if (!act[d]) continue;
+    const std::ptrdiff_t st = e.stride(d);
+    const int t1 = (d + 1) % 3, t2 = (d + 2) % 3;
+    for (int k = 0; k < e.nk + (d == 2); ++k)
+      for (int j = 0; j < e.nj + (d == 1); ++j)
+        for (int i = 0; i < e.ni + (d == 0); ++i) {
+          const std::size_t c = e.index(i, j, k), lo = c - st;
+          // closed beside a covered interior cell (conservation); a block ghost's fraction does not
+          // matter (the boundary condition fills it), so a boundary face keeps the geometry's aperture
+          const bool lo_inside = (d == 0   ? i
+                                  : d == 1 ? j
+                                           : k) > 0,
+                     hi_inside = (d == 0   ? i
+                                  : d == 1 ? j
+                                           : k) < e.n(d);
+          if ((hi_inside && kappa_[c] == 0.0) || (lo_inside && kappa_[lo] == 0.0) ||
+              (kappa_[c] == 0.0 && kappa_[lo] == 0.0)) {
+            alpha_[d][c] = 0.0;
+            continue;
+          }
+          if (!near[c] && !near[lo]) continue;
+          Vec3 xf = grid.center(i, j, k);
+          xf[d] -= 0.5 * grid.spacing(d);
+          const Vec3 n = shape.normal_at(xf, hmax);
+          double extent = 0.0;
+          for (int t : {t1, t2})
+            if (act[t]) extent += std::fabs(n[t]) * sub[t];
+          extent = std::max(extent, 1e-12 * hmax);
+          double wf = 0.0, w = 0.0;
+          for (int b = 0; b < ns[t2]; ++b)
+            for (int a = 0; a < ns[t1]; ++a) {
+              Vec3 p = xf;
+              if (act[t1]) p[t1] += ((a + 0.5) / ns[t1] - 0.5) * grid.spacing(t1);
+              if (act[t2]) p[t2] += ((b + 0.5) / ns[t2] - 0.5) * grid.spacing(t2);
+              const double wt = axi && d == 0 ? std::fabs(p[1]) : 1.0;
+              wf += wt * fraction(shape.distance(p), extent);
+              w += wt;
+            }
+          alpha_[d][c] = wf / w;
+        }
+  }
+
+  // The wall of every cut cell from the closure of its faces.
+  row_start_.assign(std::size_t(e.nj) * e.nk + 1, 0);
+  for (int k = 0; k < e.nk; ++k)
+    for (int j = 0; j < e.nj; ++j) {
+      row_start_[std::size_t(k) * e.nj + j] = std::uint32_t(cut_.size());
+      for (int i = 0; i < e.ni; ++i) {
+        const std::size_t c = e.index(i, j, k);
+        if (!near[c] || kappa_[c] == 0.0) continue;
+        min_kappa_ = std::min(min_kappa_, kappa_[c]);
+        Vec3 a{0, 0, 0};
+        bool open_face_cut = false;
+        for (int d = 0; d < 3; ++d) {
+          if (!act[d]) continue;
+          const double lo = alpha_[d][c], hi = alpha_[d][c + e.stride(d)];
+          open_face_cut = open_face_cut || lo != 1.0 || hi != 1.0;
+          if (axi && d == 1) {
+            const double dr = grid.spacing(1);
+            a[1] = (hi * grid.face_radius(j + 1) - lo * grid.face_radius(j) - meridional[c] * dr) /
+                   (grid.ring_radius(j) * dr);
+          } else {
+            a[d] = (hi - lo) / grid.spacing(d);
+          }
+        }
+        if (kappa_[c] == 1.0 && !open_face_cut) continue;
+        const Vec3 xc = grid.center(i, j, k);
+        const Vec3 n = shape.normal_at(xc, hmax);
+        cut_.push_back({c, a, xc - phi_[c] * n, axi ? meridional[c] : 1.0});
+      }
+    }
+  row_start_.back() = std::uint32_t(cut_.size());
+  build_neighbourhoods(grid);
+}
+
+// Merging neighbourhoods of the small cells (kappa < 1/2), after Berger & Giuliani (2021), Sec. 3:
+// the cell, its neighbour along the dominant component of the wall normal (into the fluid), the
+// neighbours along the other components of more than sin(22.5 deg) and the diagonals between them;
+// then the 3^d and 5^d blocks around the cell until the neighbourhood holds half a cell of fluid.
+void CutCellGeometry::build_neighbourhoods(const Grid& grid) {
+  const Extent& e = grid.extent();
+  const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
+  std::vector<std::int64_t> touched_index(kappa_.size(), -1);
+  std::vector<std::vector<std::size_t>> hoods;
+  auto ijk = [&](std::size_t c, int q[3]) {
+    const int si = e.si(), sj = e.sj();
+    q[0] = int(c % si) - e.ng, q[1] = int((c / si) % sj) - e.ng,
+    q[2] = int(c / (std::size_t(si) * sj)) - e.ng;
+  };
+  for (const CutCell& cc : cut_) {
+    if (kappa_[cc.cell] >= 0.5) continue;
+    std::vector<std::size_t> hood{cc.cell};
+    double vol = fluid_volume(cc.cell);
+    int q[3];
+    ijk(cc.cell, q);
+    auto add = [&](int di, int dj, int dk) {
+      const int p[3] = {q[0] + di, q[1] + dj, q[2] + dk};
+      for (int d = 0; d < 3; ++d)
+        if (p[d] < 0 || p[d] >= e.n(d)) return;
+      const std::size_t c = e.index(p[0], p[1], p[2]);
+      if (kappa_[c] == 0.0 || std::find(hood.begin(), hood.end(), c) != hood.end()) return;
+      hood.push_back(c);
+      vol += fluid_volume(c);
+    };
+    const double len = norm(cc.wall);
+    if (len > 0.0) {
+      const Vec3 n = (1.0 / len) * cc.wall;
+      int order[3] = {0, 1, 2};
+      std::sort(order, order + 3, [&](int x, int y) {
+        const double ax = act[x] ? std::fabs(n[x]) : -1.0, ay = act[y] ? std::fabs(n[y]) : -1.0;
+        return ax > ay || (ax == ay && x < y);
+      });
+      int sgn[3];
+      for (int d = 0; d < 3; ++d) sgn[d] = n[d] >= 0.0 ? 1 : -1;
+      auto step = [&](std::initializer_list<int> dirs) {
+        int o[3] = {0, 0, 0};
+        for (int d : dirs) o[d] = sgn[d];
+        add(o[0], o[1], o[2]);
+      };
+      const int d1 = order[0], d2 = order[1], d3 = order[2];
+      constexpr double kOblique = 0.38268343236508984;  // sin(22.5 deg)
+      step({d1});
+      if (act[d2] && std::fabs(n[d2]) >= kOblique) step({d2}), step({d1, d2});
+      if (act[d3] && std::fabs(n[d3]) >= kOblique)
+        step({d3}), step({d1, d3}), step({d2, d3}), step({d1, d2, d3});
+      for (int r = 1; r <= 2 && vol < 0.5 * volume_[cc.cell]; ++r)
+        for (int dk = act[2] ? -r : 0; dk <= (act[2] ? r : 0); ++dk)
+          for (int dj = act[1] ? -r : 0; dj <= (act[1] ? r : 0); ++dj)
+            for (int di = act[0] ? -r : 0; di <= (act[0] ? r : 0); ++di) add(di, dj, dk);
+    }
+    small_.push_back(cc.cell);
+    hoods.push_back(std::move(hood));
+  }
+  // touched cells, their overlap counts and holders
+  touched_mask_.assign(kappa_.size(), 0);
+  for (const auto& h : hoods)
+    for (std::size_t c : h)
+      if (touched_index[c] < 0) {
+        touched_index[c] = std::int64_t(touched_.size());
+        touched_.push_back(c);
+        touched_mask_[c] = 1;
+      }
+  overlap_.assign(touched_.size(), 0.0);
+  for (std::size_t t = 0; t < touched_.size(); ++t)
+    if (kappa_[touched_[t]] >= 0.5) overlap_[t] = 1.0;  // its own neighbourhood: itself
+  std::vector<std::vector<std::uint32_t>> holders(touched_.size());
+  nb_start_.assign(1, 0);
+  for (std::size_t n = 0; n < hoods.size(); ++n) {
+    for (std::size_t c : hoods[n]) {
+      const std::size_t t = std::size_t(touched_index[c]);
+      nb_.push_back(t);
+      overlap_[t] += 1.0;
+      holders[t].push_back(std::uint32_t(n));
+    }
+    nb_start_.push_back(std::uint32_t(nb_.size()));
+  }
+  holder_start_.assign(1, 0);
+  for (const auto& h : holders) {
+    holder_.insert(holder_.end(), h.begin(), h.end());
+    holder_start_.push_back(std::uint32_t(holder_.size()));
+  }
+  qhat_.assign(small_.size() * kNumVars, 0.0);
+}
+
+// Q^_n = sum_{j in N_n} (kappa_j V_j / N_j) U_j / V^_n,  V^_n = sum_{j in N_n} kappa_j V_j / N_j;
+// U_j <- (sum_{n holding j} Q^_n [+ U_j if kappa_j >= 1/2]) / N_j. Sum kappa V U is unchanged.
+void CutCellGeometry::redistribute(Field& u) const {
+  for (std::size_t n = 0; n < small_.size(); ++n) {
+    double q[kNumVars] = {0, 0, 0, 0, 0}, vhat = 0.0;
+    for (std::uint32_t s = nb_start_[n]; s < nb_start_[n + 1]; ++s) {
+      const std::size_t t = nb_[s], c = touched_[t];
+      const double w = fluid_volume(c) / overlap_[t];
+      vhat += w;
+      for (int v = 0; v < kNumVars; ++v) q[v] += w * u.var(v)[c];
+    }
+    for (int v = 0; v < kNumVars; ++v) qhat_[n * kNumVars + v] = q[v] / vhat;
+  }
+  for (std::size_t t = 0; t < touched_.size(); ++t) {
+    const std::size_t c = touched_[t];
+    double q[kNumVars] = {0, 0, 0, 0, 0};
+    if (kappa_[c] >= 0.5)
+      for (int v = 0; v < kNumVars; ++v) q[v] = u.var(v)[c];
+    for (std::uint32_t s = holder_start_[t]; s < holder_start_[t + 1]; ++s)
+      for (int v = 0; v < kNumVars; ++v) q[v] += qhat_[holder_[s] * kNumVars + v];
+    for (int v = 0; v < kNumVars; ++v) u.var(v)[c] = q[v] / overlap_[t];
+  }
+}
+
+std::size_t CutCellGeometry::memory_bytes() const {
+  return (kappa_.size() * 7) * sizeof(double) + touched_mask_.size() + cut_.size() * sizeof(CutCell) +
+         (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
+         (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
+         (overlap_.size() + qhat_.size()) * sizeof(double);
+}
+
+}  // namespace beamride::cfd

@@ -1,0 +1,97 @@
+// Cut-cell (embedded-boundary) walls on a block with a uniform lattice (docs/cfd.md, "Cut-cell walls").
+//
+// Selecting them (the default stays the staircase of immersed.hpp):
+//
+//   SolverOptions o;  o.walls = WallModel::cut_cell;   Solver s(grid, o, bcs);  s.set_body(shape);
+//   // or, whatever the options say:                   s.set_body(shape, WallModel::cut_cell);
+//
+// 3-D Cartesian blocks, 2-D blocks (one cell in z: the shape is sampled in the plane z = centre) and
+// axisymmetric (x, r) blocks. Not with viscous flow (Solver::set_body refuses), nor with a wall
+// thinner than a cell: a cell whose fluid falls in two disjoint parts is refused, naming the cell.
+//
+// Geometry, from the signed distance phi: per cell the fluid volume fraction kappa (axisymmetric:
+// r-weighted), per face the open aperture alpha (axisymmetric: x-faces r-weighted, r-faces length
+// fractions), both by m x m (x m) sub-cells with the linear-phi estimate of each sub-cell's fraction;
+// per cut cell the wall's area vector A_w n_w (n_w into the fluid) from the divergence theorem,
+//   A_w n_w = sum_d (alpha_{d,hi} A_{d,hi} - alpha_{d,lo} A_{d,lo}) e_d   (- A_m e_r, axisymmetric),
+// so that the faces and the wall of every cell close exactly and a gas at rest stays at rest.
+// Fluxes: the sweep's face fluxes times alpha; the wall flux of a cut cell is p* n_w A_w (momentum)
+// and p* V_wall . n_w A_w (energy), p* the exact reflective Riemann pressure of the cell state.
+// Small cells: state redistribution (Berger & Giuliani, J. Comput. Phys. 428, 109820, 2021),
+// piecewise constant, after every stage: conservative to round-off, no smaller time step.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/cfd/field.hpp"
+#include "core/cfd/grid.hpp"
+
+namespace beamride::cfd {
+
+struct SolidShape;
+
+enum class WallModel { staircase, cut_cell };
+
+// One cut cell: a fluid cell (kappa > 0) with a wall in it.
+struct CutCell {
+  std::size_t cell;   // Extent::index
+  Vec3 wall;          // A_w n_w / V: the wall's area vector per unit (full) cell volume, into the fluid
+  Vec3 centroid;      // the surface point closest to the cell centre (wall velocity, moments)
+  double meridional;  // axisymmetric: fluid fraction of the meridional area (scales the geometric
+                      // source); 1 elsewhere
+};
+
+class CutCellGeometry {
+ public:
+  // m sub-cells per active direction (m >= 2).
+  CutCellGeometry(const Grid& grid, const SolidShape& shape, int m = 8);
+
+  // Per cell (ghosts included): fluid fraction, 1/kappa (0 in covered cells), centre distance.
+  const std::vector<double>& kappa() const { return kappa_; }
+  const std::vector<double>& inv_kappa() const { return inv_kappa_; }
+  const std::vector<double>& center_distance() const { return phi_; }
+  // Aperture of the lower face of each cell in direction d (the faces the sweep computes; 1 elsewhere).
+  const double* aperture(int d) const { return alpha_[d].data(); }
+  // The interior cut cells in index order, and per interior row (j, k) the range of its cut cells:
+  // [row_start[r], row_start[r + 1]) with r = k nj + j.
+  const std::vector<CutCell>& cells() const { return cut_; }
+  const std::vector<std::uint32_t>& row_start() const { return row_start_; }
+  // Cells whose fluid sub-cells form two or more disjoint parts (a wall thinner than the cell).
+  std::size_t thin_cells() const { return thin_.size(); }
+  const std::vector<std::size_t>& thin() const { return thin_; }
+  std::size_t small_cells() const { return small_.size(); }  // kappa < 1/2
+  double min_kappa() const { return min_kappa_; }
+
+  // State redistribution of the conserved field u over the small cells' neighbourhoods.
+  void redistribute(Field& u) const;
+  // Per cell: 1 if redistribution may change it (its positivity is checked after redistribution).
+  const std::vector<std::uint8_t>& touched() const { return touched_mask_; }
+  const std::vector<std::size_t>& touched_cells() const { return touched_; }
+  // Fluid volume of cell c: kappa V (axisymmetric: per radian).
+  double fluid_volume(std::size_t c) const { return kappa_[c] * volume_[c]; }
+  std::size_t memory_bytes() const;
+
+ private:
+  void build_neighbourhoods(const Grid& grid);
+  std::vector<double> kappa_, inv_kappa_, phi_, volume_;
+  std::array<std::vector<double>, 3> alpha_;
+  std::vector<CutCell> cut_;
+  std::vector<std::uint32_t> row_start_;
+  std::vector<std::size_t> thin_;
+  double min_kappa_ = 1.0;
+  // redistribution: small cells' neighbourhoods (CSR), and per touched cell its overlap count and
+  // the neighbourhoods holding it (CSR)
+  std::vector<std::size_t> small_;
+  std::vector<std::uint32_t> nb_start_;
+  std::vector<std::size_t> nb_;
+  std::vector<std::size_t> touched_;
+  std::vector<std::uint8_t> touched_mask_;
+  std::vector<std::uint32_t> holder_start_, holder_;
+  std::vector<double> overlap_;  // per touched cell: number of neighbourhoods holding it (own incl.)
+  mutable std::vector<double> qhat_;
+};
+
+}  // namespace beamride::cfd

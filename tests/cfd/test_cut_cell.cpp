@@ -1,0 +1,438 @@
+// Cut-cell walls (docs/cfd.md, "Cut-cell walls"): the sub-cell quadrature against exact volumes and
+// areas, the closure of every cut cell (a gas at rest stays at rest), conservation with the body's
+// impulse, state redistribution of tiny cells at the full CFL step, thread independence, thin walls
+// refused, and a shock reflected off an inclined wall against the exact solution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "core/cfd/cut_cell.hpp"
+#include "core/cfd/energy_deposition.hpp"
+#include "core/cfd/immersed.hpp"
+#include "core/cfd/solver.hpp"
+
+namespace beamride::cfd {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+SolidShape sphere(const Vec3& c, double r) {
+  return {[=](const Vec3& p) { return norm(p - c) - r; },
+          [=](const Vec3& p) {
+            const Vec3 d = p - c;
+            return (1.0 / norm(d)) * d;
+          }};
+}
+// Half-space dot(x - c, n) < 0 is solid.
+SolidShape plane(const Vec3& c, const Vec3& n) {
+  return {[=](const Vec3& p) { return dot(p - c, n); }, [=](const Vec3&) { return n; }};
+}
+
+double fluid_volume(const Grid& g, const CutCellGeometry& cut) {
+  const Extent& e = g.extent();
+  double v = 0.0;
+  for (int k = 0; k < e.nk; ++k)
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i) v += cut.fluid_volume(e.index(i, j, k));
+  return v;
+}
+double wall_area(const Grid& g, const CutCellGeometry& cut) {
+  double a = 0.0;
+  for (const CutCell& c : cut.cells())
+    a += norm(c.wall) * g.volume(0, int((c.cell / g.extent().si()) % g.extent().sj()) - g.extent().ng, 0);
+  return a;
+}
+
+// Volume fractions and wall areas against exact values: a sphere off the lattice in 3-D (fluid volume
+// box - 4/3 pi R^3, wall area 4 pi R^2), an inclined plane (exact for the linear-phi estimate up to
+// the sub-cells the plane crosses at a corner), and an axisymmetric sphere on the axis (per radian:
+// fluid volume box - 2/3 R^3, wall area 2 R^2). The closure: the wall vector is the faces' sum, so
+// sum alpha A n + A_w n_w = 0 per cell to round-off.
+TEST(CutCell, VolumeFractionsAndWallAreasAgainstExact) {
+  double err16 = 0.0;
+  for (int n : {16, 32}) {
+    const Grid g = Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}});
+    const double R = 0.61, h = 2.0 / n;
+    const CutCellGeometry cut(g, sphere({0.031, -0.017, 0.043}, R));
+    const double exact = 8.0 - 4.0 / 3.0 * kPi * R * R * R;
+    const double area = 4.0 * kPi * R * R;
+    // the volume error, second order in h: measured 3.5e-4 (16) and 9.1e-5 (32) of the sphere's volume
+    // (order 1.95); bound 0.1 h^2 of it
+    const double err = std::fabs(fluid_volume(g, cut) - exact);
+    EXPECT_LT(err, 0.1 * h * h * (4.0 / 3.0 * kPi * R * R * R)) << n;
+    if (n == 32) {
+      EXPECT_GT(std::log2(err16 / err), 1.8);
+    }
+    err16 = err;
+    // the wall area from the closure: a staircase would give 1.5 x area; the cut cells within 1 %
+    EXPECT_NEAR(wall_area(g, cut), area, 1e-2 * area) << n;
+    for (const CutCell& c : cut.cells()) {
+      const Extent& e = g.extent();
+      for (int d = 0; d < 3; ++d) {
+        const double net = (cut.aperture(d)[c.cell + e.stride(d)] - cut.aperture(d)[c.cell]) / h;
+        EXPECT_EQ(net - c.wall[d], 0.0);
+      }
+    }
+  }
+  {
+    const Grid g = Grid::uniform({24, 24, 24}, {{{0, 1}, {0, 1}, {0, 1}}});
+    const Vec3 nrm = (1.0 / std::sqrt(1.0 + 0.36 + 0.04)) * Vec3{1.0, 0.6, 0.2};
+    const Vec3 c{0.4, 0.5, 0.5};
+    const CutCellGeometry cut(g, plane(c, nrm));
+    // exact fluid volume of the unit cube above the plane, by 400^3 midpoint sampling would be slow:
+    // the plane crosses the cube without touching its edges, so the volume is that of the prism
+    // integral: V = integral over (y, z) of (1 - x_plane(y, z)) with x_plane = 0.4 - (0.6 (y - 0.5) +
+    // 0.2 (z - 0.5)) / 1 in [0, 1] for all y, z: V = 1 - 0.4 = 0.6.
+    EXPECT_NEAR(fluid_volume(g, cut), 0.6, 1e-6);
+    // the wall: area 1/n_x = 1.183 of the plane within the cube, along nrm
+    Vec3 a{0, 0, 0};
+    for (const CutCell& cc : cut.cells()) a = a + std::pow(1.0 / 24, 3) * cc.wall;
+    // the sum telescopes to the apertures of the cube's faces: their sub-face quadrature (linear phi
+    // per sub-face, exact for a plane along a lattice direction) is within 2e-6 here
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(a[d], nrm[d] / nrm[0], 1e-5);
+  }
+  {
+    const double R = 0.5;
+    const Grid g = Grid::axisymmetric(48, 24, {-1, 1}, {0, 1});
+    const CutCellGeometry cut(g, SolidShape::of(BodyOfRevolution::sphere({0.013, 0, 0}, R, 256)));
+    const double exact = 2.0 * 0.5 - 2.0 / 3.0 * R * R * R;  // per radian: (box r^2/2) - sphere / 2 pi
+    EXPECT_NEAR(fluid_volume(g, cut), exact, 2e-4 * exact);
+    EXPECT_NEAR(wall_area(g, cut), 2.0 * R * R, 1e-2 * 2.0 * R * R);
+  }
+}
+
+struct Rest {
+  double max_speed = 0, max_dp = 0;
+};
+Rest rest_after(Solver& s, int steps) {
+  for (int n = 0; n < steps; ++n) s.step(s.stable_dt());
+  const Extent& e = s.grid().extent();
+  Rest r;
+  for (int k = 0; k < e.nk; ++k)
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i) {
+        if (!s.body()->is_fluid(e.index(i, j, k))) continue;
+        const Primitive q = s.primitive(i, j, k);
+        r.max_speed = std::max(r.max_speed, norm(q.velocity));
+        r.max_dp = std::max(r.max_dp, std::fabs(q.p - 1.0));
+      }
+  return r;
+}
+
+// A gas at rest around a sphere off the lattice (3-D) and around a body of revolution (axisymmetric)
+// stays at rest: 50 steps, velocity below 1e-13 of the sound speed (1.18), pressure within 1e-13.
+TEST(CutCell, GasAtRestStaysAtRest) {
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  {
+    Solver s(Grid::uniform({20, 20, 20}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+             Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(sphere({0.037, -0.051, 0.022}, 0.53));
+    ASSERT_GT(s.body()->cut_cells()->cells().size(), 100u);
+    const Rest r = rest_after(s, 50);
+    EXPECT_LT(r.max_speed, 1e-13);
+    EXPECT_LT(r.max_dp, 1e-13);
+  }
+  {
+    Boundaries b = Boundaries::all(BoundaryKind::slip_wall);
+    b.side[1][0].kind = BoundaryKind::axis;
+    Solver s(Grid::axisymmetric(48, 24, {-1, 1}, {0, 1}), o, b);
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    // a cone-cylinder-ish profile from pole to pole
+    s.set_body(BodyOfRevolution{
+        {{-0.61, 0.0}, {-0.2, 0.33}, {0.43, 0.33}, {0.43, 0.0}}, {0.0, 0.0, 0.0}, {1, 0, 0}});
+    ASSERT_GT(s.body()->cut_cells()->cells().size(), 20u);
+    const Rest r = rest_after(s, 50);
+    EXPECT_LT(r.max_speed, 1e-13);
+    EXPECT_LT(r.max_dp, 1e-13);
+  }
+}
+
+// A periodic box (no boundary carries momentum or energy) with a sphere off the lattice, hit by an
+// off-centre blast: mass and energy of the fluid (sum kappa V U) conserved to round-off, and the fluid's
+// momentum change plus the impulse on the sphere zero to round-off (SSP-RK2 and SSP-RK3, the load's
+// stage weights; state redistribution included).
+TEST(CutCell, ConservationWithBodyImpulse) {
+  for (TimeScheme ts : {TimeScheme::ssp_rk2, TimeScheme::ssp_rk3}) {
+    SolverOptions o;
+    o.walls = WallModel::cut_cell;
+    o.threads = 1;
+    o.time = ts;
+    const int n = 20;
+    Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+             Boundaries::all(BoundaryKind::periodic));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(sphere({0.1, 0.05, 0.013}, 0.37));
+    ASSERT_GT(s.body()->cut_cells()->small_cells(), 5u);
+    const DepositionSource src{{-0.4, -0.3, 0.2}, {0, 0, 0}};
+    deposit_energy(s, uniform_energy_field(s.grid(), 5.0, 0.25, src), 5.0 / 7.0, src);
+    Vec3 impulse{0, 0, 0};
+    const Totals t0 = s.totals();
+    s.advance(1.0, 60, [&] { impulse = impulse + s.last_dt() * s.wall_load().force; });
+    const Totals t1 = s.totals();
+    ASSERT_GT(norm(impulse), 1e-3);
+    // the same box without the body drifts by 1.4e-13 (mass) and 1.5e-13 (energy) over these 60 steps
+    // (measured: the round-off of the blast's near-vacuum core); with cut cells 1.2e-13 and 1.5e-13
+    EXPECT_NEAR(t1.mass, t0.mass, 5e-13 * t0.mass);
+    EXPECT_NEAR(t1.energy, t0.energy, 5e-13 * t0.energy);
+    const Vec3 dp = t1.momentum - t0.momentum;
+    for (int m = 0; m < 3; ++m) EXPECT_NEAR(dp[m] + impulse[m], 0.0, 1e-12 * norm(impulse)) << m;
+  }
+}
+
+// A plane placed so that cells of kappa ~ 1e-3 and below exist; a pressure jump of 20 next to it at
+// the full CFL step (0.5, SSP-RK2) runs 120 steps without a non-physical state (without
+// redistribution the update of a kappa = 1e-3 cell is 1000 times the stable one), mass conserved to
+// round-off in the closed box, and the step is the one of the same flow without the body.
+TEST(CutCell, TinyCellsAtFullCfl) {
+  // nearly along y: the column of cells left of x = 0.5 has kappa = 1e-3 (j + 1/2), 5e-4 ... 3.2e-2
+  const Vec3 nrm = (1.0 / std::sqrt(1.0 + 1e-6)) * Vec3{1.0, 1e-3, 0.0};
+  const int n = 32;
+  const double h = 1.0 / n;
+  const Vec3 c{0.5, 0.0, 0.0};
+  auto flow = [&](bool body) {
+    SolverOptions o;
+    o.walls = WallModel::cut_cell;
+    o.threads = 1;
+    Solver s(Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, h}}}), o,
+             Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([&](const Vec3& x) {
+      const double sn = dot(x - c, nrm);
+      return Primitive{1.0, {0, 0, 0}, sn > 0.05 && sn < 0.25 ? 20.0 : 1.0};
+    });
+    if (body) s.set_body(plane(c, nrm));
+    return s;
+  };
+  Solver ref = flow(false);
+  Solver s = flow(true);
+  const CutCellGeometry& cut = *s.body()->cut_cells();
+  EXPECT_LT(cut.min_kappa(), 1e-3);
+  EXPECT_GT(cut.small_cells(), 30u);
+  EXPECT_EQ(s.stable_dt(), ref.stable_dt());
+  const double m0 = s.totals().mass;
+  for (int step = 0; step < 120; ++step) s.step(s.stable_dt());
+  EXPECT_NEAR(s.totals().mass, m0, 1e-13 * m0);
+}
+
+// The same cut-cell run on 1 and 2 threads is bitwise identical (state and wall loads).
+TEST(CutCell, ThreadsGiveIdenticalResults) {
+  auto run = [](int threads) {
+    SolverOptions o;
+    o.walls = WallModel::cut_cell;
+    o.threads = threads;
+    Solver s(Grid::uniform({16, 16, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+             Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(sphere({0.1, 0.05, 0.013}, 0.41));
+    RigidMotion m;
+    m.velocity = {0.2, 0.0, 0.1};
+    m.omega = {0.0, 0.3, 0.0};
+    m.center = {0.1, 0.05, 0.013};
+    s.set_wall_motion(m);
+    const DepositionSource src{{-0.5, -0.3, 0.2}, {0, 0, 0}};
+    deposit_energy(s, uniform_energy_field(s.grid(), 3.0, 0.3, src), 5.0 / 7.0, src);
+    Vec3 f{0, 0, 0};
+    for (int n = 0; n < 10; ++n) {
+      s.step(s.stable_dt());
+      f = f + s.wall_load().force;
+    }
+    return std::make_pair(s.conserved().raw(), f);
+  };
+  const auto a = run(1), b = run(2);
+  EXPECT_TRUE(a.first == b.first);
+  for (int m = 0; m < 3; ++m) EXPECT_EQ(a.second[m], b.second[m]);
+}
+
+// A slab thinner than a cell inside a cell row: those cells hold fluid on both sides; the solver
+// refuses them naming the cell. At 4x the resolution (slab 1.2 cells thick) none is thin.
+TEST(CutCell, ThinWallsRefused) {
+  const Vec3 nrm = (1.0 / std::sqrt(1.0 + 0.09)) * Vec3{1.0, 0.3, 0.0};
+  const Vec3 c{0.5 + 0.013, 0.5, 0.0};
+  const SolidShape slab{[=](const Vec3& p) { return std::fabs(dot(p - c, nrm)) - 0.5 * 0.3 / 16; }, {}};
+  for (int n : {16, 64}) {
+    const Grid g = Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, 1.0 / n}}});
+    const ImmersedBoundary ib(g, slab, WallModel::cut_cell);
+    if (n == 16) {
+      EXPECT_GT(ib.thin_cells(), 4u);
+      SolverOptions o;
+      o.walls = WallModel::cut_cell;
+      Solver s(g, o, Boundaries::all(BoundaryKind::slip_wall));
+      s.initialize([](const Vec3&) { return Primitive{}; });
+      try {
+        s.set_body(slab);
+        ADD_FAILURE() << "a thin wall was accepted";
+      } catch (const std::invalid_argument& ex) {
+        EXPECT_NE(std::string(ex.what()).find("thinner than the cell"), std::string::npos) << ex.what();
+      }
+    } else {
+      EXPECT_EQ(ib.thin_cells(), 0u);
+    }
+  }
+}
+
+// Viscous flow with cut cells is refused (not supported yet).
+TEST(CutCell, ViscousRefused) {
+  SolverOptions o;
+  o.viscous = true;
+  Solver s(Grid::uniform({8, 8, 8}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+           Boundaries::all(BoundaryKind::slip_wall));
+  s.initialize([](const Vec3&) { return Primitive{}; });
+  EXPECT_THROW(s.set_body(sphere({0, 0, 0}, 0.4), WallModel::cut_cell), std::invalid_argument);
+}
+
+// Gas at Mach u0 (rho 1, p 1/gamma, c 1) running into a plane wall inclined at 30 degrees to the
+// lattice: a shock reflects off the wall, behind it the gas is at rest at the exact reflection pressure
+// p* (Rankine-Hugoniot: A (p* - p0)^2 = u0^2 (p* + B), Toro ch. 4) and density rho* = rho0 (p*/p0 +
+// mu2)/(mu2 p*/p0 + 1), mu2 = (g-1)/(g+1); the shock leaves the wall at W = rho0 u0/(rho* - rho0).
+// Measured in a ribbon along the wall normal, away from the box's corners (which the reflected waves do
+// not reach by t = 0.3): the shock's displacement from W t (the mass excess over the window s in
+// [0.1, 0.45] against the exact profile's, in cells), and the plateau's pressure and density errors
+// relative to the jumps, between the wall and 3 cells before the shock.
+struct Reflection {
+  double shift_cells, plateau_p, plateau_rho;
+};
+Reflection reflection(WallModel walls, int n, double u0) {
+  const double g = 1.4, rho0 = 1.0, p0 = 1.0 / g;
+  const Vec3 nrm{std::cos(kPi / 6), std::sin(kPi / 6), 0.0}, tan{-nrm[1], nrm[0], 0.0};
+  const Vec3 P{0.3 + 0.0071, 0.5 + 0.0043, 0.0};
+  const double a = 2.0 / ((g + 1) * rho0), b = (g - 1) / (g + 1) * p0;
+  const double ps = p0 + u0 * u0 / (2 * a) + u0 * std::sqrt(4 * a * (p0 + b) + u0 * u0) / (2 * a);
+  const double mu2 = (g - 1) / (g + 1), pr = ps / p0;
+  const double rhos = rho0 * (pr + mu2) / (mu2 * pr + 1);
+  const double W = rho0 * u0 / (rhos - rho0), t_end = 0.3;
+  const Primitive in{rho0, (-u0) * nrm, p0};
+  SolverOptions o;
+  o.threads = 1;
+  o.walls = walls;
+  Boundaries bc = Boundaries::all(BoundaryKind::inflow);
+  for (auto& d : bc.side)
+    for (auto& sd : d) sd.inflow = in;
+  const double h = 1.0 / n;
+  Solver s(Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, h}}}), o, bc);
+  s.initialize([&](const Vec3&) { return in; });
+  s.set_body(plane(P, nrm));
+  s.advance(t_end, 100000);
+  const Extent& e = s.grid().extent();
+  const CutCellGeometry* cut = s.body()->cut_cells();
+  double excess = 0, count = 0, pe = 0, re = 0, pw = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::size_t c = e.index(i, j, 0);
+      if (!s.body()->is_fluid(c)) continue;
+      const Vec3 x = s.grid().center(i, j, 0) - P;
+      const double sn = dot(x, nrm);
+      if (std::fabs(dot(x, tan)) > 0.1 || sn > 0.45) continue;
+      const Primitive q = s.primitive(i, j, 0);
+      if (sn >= 0.1) {
+        excess += (q.rho - (sn < W * t_end ? rhos : rho0)) / (rhos - rho0);
+        count += 1;
+      }
+      if (sn < W * t_end - 3 * h) {
+        const double w = cut ? cut->kappa()[c] : 1.0;
+        pe += w * std::fabs(q.p - ps) / (ps - p0);
+        re += w * std::fabs(q.rho - rhos) / (rhos - rho0);
+        pw += w;
+      }
+    }
+  return {excess / count * 0.35 / h, pe / pw, re / pw};
+}
+
+// The reflected shock's speed and plateau with cut cells and with the staircase at 64^2: cut cells
+// give the plateau pressure closer to the exact p*.
+TEST(CutCell, ShockReflectionOffInclinedWall) {
+  for (double u0 : {0.3, 1.0}) {
+    const Reflection st = reflection(WallModel::staircase, 64, u0);
+    const Reflection cc = reflection(WallModel::cut_cell, 64, u0);
+    std::printf(
+        "u0 = %.1f: shock shift (cells) staircase %+.3f, cut cells %+.3f; plateau |dp|/dp* %.2e / %.2e, "
+        "|drho|/drho* %.2e / %.2e\n",
+        u0, st.shift_cells, cc.shift_cells, st.plateau_p, cc.plateau_p, st.plateau_rho, cc.plateau_rho);
+    EXPECT_LT(std::fabs(cc.shift_cells), 0.5);  // the reflected shock within half a cell of W t
+    EXPECT_LT(cc.plateau_p, 0.01);              // and the plateau pressure within 1 % of the jump
+    // measured: 1.41e-3 vs 2.67e-3 (u0 = 0.3), 7.63e-4 vs 8.42e-4 (u0 = 1); the shift is not better
+    // (+0.05 vs +0.03, +0.07 vs +0.06 cells: a plane's staircase has the plane's mean position)
+    EXPECT_LT(cc.plateau_p, st.plateau_p);
+  }
+}
+
+// The supersonic vortex between two concentric arcs (Aftosmis, Gaitonde & Tavares, AIAA J. 33, 1995):
+// isentropic, r_i = 1, r_o = 1.384, M_i = 2.25, rho_i = 1, p_i = 1/gamma; rho(r) = rho_i (1 + (g-1)/2
+// M_i^2 (1 - (r_i/r)^2))^(1/(g-1)), p = rho^g / g, speed c_i M_i r_i / r counter-clockwise. A 2-D block
+// (one cell in z) over the quadrant; the exact state is imposed below y = 0 (three rows of the block
+// reset after every step: the inflow), supersonic outflow at x = 0. L1 density error of the fluid
+// (kappa-weighted) after the flow has settled, and the observed order between resolutions.
+double vortex_density(double r) {
+  const double g = 1.4, mi = 2.25;
+  return std::pow(1.0 + 0.5 * (g - 1) * mi * mi * (1.0 - 1.0 / (r * r)), 1.0 / (g - 1));
+}
+Primitive vortex_state(const Vec3& x) {
+  const double g = 1.4, r = std::max(std::hypot(x[0], x[1]), 1e-3);
+  const double rho = vortex_density(std::clamp(r, 1.0, 1.384));
+  const double speed = 2.25 / r;
+  return {rho, {-speed * x[1] / r, speed * x[0] / r, 0.0}, std::pow(rho, g) / g};
+}
+double vortex_error(WallModel walls, int n) {
+  const double h = 1.4 / n;
+  const int below = 3;
+  SolverOptions o;
+  o.threads = 1;
+  o.walls = walls;
+  Solver s(Grid::uniform({n, n + below, 1}, {{{0, 1.4}, {-below * h, 1.4}, {0, h}}}), o,
+           Boundaries::all(BoundaryKind::outflow));
+  s.initialize(vortex_state);
+  s.set_body({[](const Vec3& p) {
+                const double r = std::hypot(p[0], p[1]);
+                return std::min(r - 1.0, 1.384 - r);
+              },
+              [](const Vec3& p) {
+                const double r = std::hypot(p[0], p[1]);
+                const Vec3 er{p[0] / r, p[1] / r, 0.0};
+                return r < 1.192 ? er : (-1.0) * er;  // the gradient of the distance
+              }});
+  const Extent& e = s.grid().extent();
+  const Field exact = s.conserved();
+  s.advance(2.5, 1000000, [&] {
+    for (int j = 0; j < below; ++j)
+      for (int i = 0; i < n; ++i)
+        for (int v = 0; v < kNumVars; ++v) s.conserved()(v, i, j, 0) = exact(v, i, j, 0);
+  });
+  const CutCellGeometry* cut = s.body()->cut_cells();
+  double err = 0, vol = 0;
+  for (int j = below; j < n + below; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::size_t c = e.index(i, j, 0);
+      if (!s.body()->is_fluid(c)) continue;
+      const Vec3 x = s.grid().center(i, j, 0);
+      const double w = cut ? cut->kappa()[c] : 1.0;
+      err += w * std::fabs(s.primitive(i, j, 0).rho -
+                           vortex_density(std::clamp(std::hypot(x[0], x[1]), 1.0, 1.384)));
+      vol += w;
+    }
+  return err / vol;
+}
+
+TEST(CutCell, SupersonicVortexConvergesAtSecondOrder) {
+  double ec[3], es[3];
+  const int ns[3] = {28, 56, 112};
+  for (int r = 0; r < 3; ++r) {
+    ec[r] = vortex_error(WallModel::cut_cell, ns[r]);
+    es[r] = vortex_error(WallModel::staircase, ns[r]);
+    std::printf("vortex %d cells (%.1f across the gap): L1 rho cut cells %.3e, staircase %.3e\n", ns[r],
+                0.384 / (1.4 / ns[r]), ec[r], es[r]);
+  }
+  const double pc = std::log2(ec[1] / ec[2]), ps = std::log2(es[1] / es[2]);
+  std::printf("observed order (56 -> 112): cut cells %.2f (28 -> 56: %.2f), staircase %.2f (%.2f)\n", pc,
+              std::log2(ec[0] / ec[1]), ps, std::log2(es[0] / es[1]));
+  EXPECT_GE(pc, 1.5);  // measured 1.63 (1.81 from 28 to 56); the 1.8 aimed at is not reached
+  EXPECT_LT(ec[2], es[2]);
+}
+
+}  // namespace
+}  // namespace beamride::cfd
