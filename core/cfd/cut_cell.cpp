@@ -66,6 +66,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
   phi_.assign(ncell, 0.0);
   volume_.assign(ncell, 0.0);
   std::vector<double> meridional(ncell, 1.0);
+  std::vector<Vec3> fcentroid(ncell, Vec3{0, 0, 0});
   std::vector<std::uint8_t> near(ncell, 0);
   std::vector<std::uint8_t> signs(std::size_t(ns[0]) * ns[1] * ns[2]);
   for (int k = -e.ng; k < e.nk + e.ng; ++k)
@@ -89,6 +90,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
           if (act[d]) extent += std::fabs(n[d]) * sub[d];
         extent = std::max(extent, 1e-12 * hmax);
         double wf = 0.0, w = 0.0, f_sum = 0.0;
+        Vec3 fc{0, 0, 0};
         int s = 0;
         for (int c2 = 0; c2 < ns[2]; ++c2)
           for (int b = 0; b < ns[1]; ++b)
@@ -101,10 +103,12 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
               const double f = fraction(ph, extent);
               const double wt = axi ? std::fabs(p[1]) : 1.0;
               wf += wt * f, w += wt, f_sum += f;
+              fc = fc + (wt * f) * p;
               signs[s] = ph > 0.0;
             }
         kappa_[c] = wf / w;
         meridional[c] = f_sum / s;
+        fcentroid[c] = wf > 0.0 ? (1.0 / wf) * fc : xc;
         if (kappa_[c] < 1e-10) kappa_[c] = meridional[c] = 0.0;  // a sliver of nothing: covered
         const bool interior = i >= 0 && i < e.ni && j >= 0 && j < e.nj && k >= 0 && k < e.nk;
         if (interior && kappa_[c] > 0.0 && components(signs, ns) > 1) thin_.push_back(c);
@@ -185,10 +189,12 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         if (kappa_[c] == 1.0 && !open_face_cut) continue;
         const Vec3 xc = grid.center(i, j, k);
         const Vec3 n = shape.normal_at(xc, hmax);
-        cut_.push_back({c, a, xc - phi_[c] * n, axi ? meridional[c] : 1.0});
+        cut_.push_back({c, a, xc - phi_[c] * n, fcentroid[c], axi ? meridional[c] : 1.0});
       }
     }
   row_start_.back() = std::uint32_t(cut_.size());
+  cut_index_.assign(ncell, -1);
+  for (std::size_t q = 0; q < cut_.size(); ++q) cut_index_[cut_[q].cell] = std::int32_t(q);
   build_neighbourhoods(grid);
 }
 
@@ -306,7 +312,8 @@ void CutCellGeometry::redistribute(Field& u) const {
 }
 
 std::size_t CutCellGeometry::memory_bytes() const {
-  return (kappa_.size() * 7) * sizeof(double) + touched_mask_.size() + cut_.size() * sizeof(CutCell) +
+  return (kappa_.size() * 7) * sizeof(double) + touched_mask_.size() + cut_index_.size() * 4 +
+         cut_.size() * sizeof(CutCell) +
          (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
          (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
          (overlap_.size() + qhat_.size()) * sizeof(double);

@@ -37,11 +37,12 @@ enum class WallModel { staircase, cut_cell };
 
 // One cut cell: a fluid cell (kappa > 0) with a wall in it.
 struct CutCell {
-  std::size_t cell;   // Extent::index
-  Vec3 wall;          // A_w n_w / V: the wall's area vector per unit (full) cell volume, into the fluid
-  Vec3 centroid;      // the surface point closest to the cell centre (wall velocity, moments)
-  double meridional;  // axisymmetric: fluid fraction of the meridional area (scales the geometric
-                      // source); 1 elsewhere
+  std::size_t cell;     // Extent::index
+  Vec3 wall;            // A_w n_w / V: the wall's area vector per unit (full) cell volume, into the fluid
+  Vec3 centroid;        // the surface point closest to the cell centre (wall velocity, moments)
+  Vec3 fluid_centroid;  // centroid of the cell's fluid (axisymmetric: of its volume)
+  double meridional;    // axisymmetric: fluid fraction of the meridional area (scales the geometric
+                        // source); 1 elsewhere
 };
 
 class CutCellGeometry {
@@ -59,6 +60,11 @@ class CutCellGeometry {
   // [row_start[r], row_start[r + 1]) with r = k nj + j.
   const std::vector<CutCell>& cells() const { return cut_; }
   const std::vector<std::uint32_t>& row_start() const { return row_start_; }
+  // Centroid of the fluid of cell c (its centre unless it is a cut cell), any cell of the block.
+  Vec3 fluid_centroid(std::size_t c, const Vec3& center) const {
+    const std::int32_t q = cut_index_[c];
+    return q < 0 ? center : cut_[std::size_t(q)].fluid_centroid;
+  }
   // Cells whose fluid sub-cells form two or more disjoint parts (a wall thinner than the cell).
   std::size_t thin_cells() const { return thin_.size(); }
   const std::vector<std::size_t>& thin() const { return thin_; }
@@ -80,6 +86,7 @@ class CutCellGeometry {
   std::array<std::vector<double>, 3> alpha_;
   std::vector<CutCell> cut_;
   std::vector<std::uint32_t> row_start_;
+  std::vector<std::int32_t> cut_index_;
   std::vector<std::size_t> thin_;
   double min_kappa_ = 1.0;
   // redistribution: small cells' neighbourhoods (CSR), and per touched cell its overlap count and

@@ -15,6 +15,8 @@
 //                      from_face_frame.
 #include <omp.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -385,13 +387,45 @@ class RowSweep {
       if (!(len > 0.0)) continue;
       const Vec3 vw = A.motion->at(cc.centroid);
       const Vec3 n = (1.0 / len) * cc.wall;
-      const double ps = reflected_pressure(rho, p, -dot(v - vw, n));
+      const double ps = reflected_pressure(rho, wall_pressure(cc, p), -dot(v - vw, n));
       for (int m = 0; m < 3; ++m) du.v[IM1 + m][i] += ps * cc.wall[m];
       du.v[IEN][i] += ps * dot(vw, cc.wall);
       const Vec3 force = (-ps * vol) * cc.wall;
       load.force = load.force + force;
       load.moment = load.moment + cross(cc.centroid - A.motion->center, force);
     }
+  }
+
+  // The cell's pressure extrapolated from its fluid centroid to the wall point with the least-squares
+  // gradient over its fluid neighbours (3^d block, their fluid centroids), bounded by the neighbours'
+  // values: without it the wall sees the centroid's pressure, a wall displaced by O(h).
+  double wall_pressure(const CutCell& cc, double p0) const {
+    const std::size_t c = cc.cell;
+    const Vec3 x0 = cc.fluid_centroid;
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double lo = p0, hi = p0;
+    const double* pr = A.w.var(IPR);
+    for (int dk = act[2] ? -1 : 0; dk <= (act[2] ? 1 : 0); ++dk)
+      for (int dj = act[1] ? -1 : 0; dj <= (act[1] ? 1 : 0); ++dj)
+        for (int di = act[0] ? -1 : 0; di <= (act[0] ? 1 : 0); ++di) {
+          if (di == 0 && dj == 0 && dk == 0) continue;
+          const std::size_t q = c + di * e.stride(0) + dj * e.stride(1) + dk * e.stride(2);
+          if (A.mask[q] == 0.0) continue;
+          const Vec3 dx = A.cut->fluid_centroid(q, center(q)) - x0;
+          const Eigen::Vector3d d(dx[0], dx[1], dx[2]);
+          m += d * d.transpose();
+          b += (pr[q] - p0) * d;
+          lo = std::min(lo, pr[q]), hi = std::max(hi, pr[q]);
+        }
+    for (int d = 0; d < 3; ++d)
+      if (!act[d]) m(d, d) = 1.0, b(d) = 0.0;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(m);
+    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-8)) return p0;
+    const Eigen::Vector3d g = ldlt.solve(b);
+    const Vec3 dw = cc.centroid - x0;
+    const double pw = p0 + g(0) * dw[0] + g(1) * dw[1] + g(2) * dw[2];
+    return std::isfinite(pw) ? std::clamp(pw, lo, hi) : p0;
   }
 
   // The exact pressure at a wall of a gas of density rho and pressure p moving towards it with u

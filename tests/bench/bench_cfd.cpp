@@ -72,6 +72,42 @@ void args(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(Sedov)->Apply(args)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// Mach 2 past a sphere of radius 0.3 in a 64^3 box (the target scheme, SSP-RK2): walls 0 no body
+// (the uniform block's step), 1 staircase, 2 cut cells (docs/cfd.md, "Cut-cell walls").
+//   build/bench/bench_cfd --benchmark_filter=SphereWalls
+void SphereWalls(benchmark::State& state) {
+  const int n = int(state.range(0)), threads = int(state.range(1)), walls = int(state.range(2));
+  SolverOptions o;
+  o.threads = threads;
+  o.cfl = 0.5;
+  const Primitive inf{1.0, {2.0 * std::sqrt(1.4), 0.0, 0.0}, 1.0};
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[0][0] = BoundarySide(BoundaryKind::inflow);
+  b.side[0][0].inflow = inf;
+  Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, b);
+  s.initialize([&](const Vec3&) { return inf; });
+  if (walls > 0)
+    s.set_body({[](const Vec3& p) {
+                  return norm(p - Vec3{0.013, 0.021, -0.017}) - 0.3;
+                },
+                {}},
+               walls == 1 ? WallModel::staircase : WallModel::cut_cell);
+  s.advance(1.0, 20);  // the bow shock forms
+  const std::clock_t c0 = std::clock();
+  for (auto _ : state) s.step(s.stable_dt());
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double cells = double(n) * n * n;
+  state.counters["cell_updates_per_s"] =
+      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+  state.SetLabel(walls == 0 ? "no body" : walls == 1 ? "staircase" : "cut cells");
+}
+BENCHMARK(SphereWalls)
+    ->ArgsProduct({{64}, {1}, {0, 1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
 // A boundary layer over a no-slip wall at y = 0 in a 64^3 box (u = 60 m/s, air at 300 K, farfield in x
 // and on top): the target scheme with the viscous fluxes (model 1) and Spalart-Allmaras (model 2);
 // model 0 is the same flow inviscid (slip wall), the reference for the cost ratio.

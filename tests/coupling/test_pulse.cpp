@@ -7,7 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
+#include "core/cfd/immersed.hpp"
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_grid.hpp"
 #include "core/vehicle/scaling.hpp"
@@ -174,6 +176,40 @@ TEST(Pulse, ShroudWallsFoundOnBothFaces) {
           checked += crosses;
         }
   EXPECT_GT(checked, 100u);
+}
+
+// Cut-cell walls on the pulse's axisymmetric block of the type-200 vehicle (docs/cfd.md, "Cut-cell
+// walls", thin walls): the block's spacing is r/N, so the 3-mm shroud's outer surface (r = 61 mm) lies on
+// a face of the lattice at every N and no cell holds fluid on both of its sides, from 8 cells per radius
+// (7.6 mm, 2.5 times the shroud's thickness) up. The sharp lip where the mirror meets the forebody
+// (station 10 mm, r ~ 50 mm) gives one cell with fluid on both sides of it at some resolutions (16, 48,
+// 64 of those below): a zero-thickness edge does that at any resolution, depending on where the lattice
+// cuts it (the solver refuses such a block with cut-cell walls).
+TEST(Pulse, CutCellThinCellsOfTheType200Shroud) {
+  PulseSetup s = small_case();
+  for (int cpr : {8, 12, 16, 20, 24, 32, 48, 64}) {
+    s.cells_per_radius = cpr;
+    s.mode = PulseMode::axisymmetric;
+    const PulseEstimate p = detail::plan(s);
+    const cfd::Grid g = detail::make_grid(p);
+    const cfd::ImmersedBoundary ib(g, detail::vehicle_shape(s.geometry, true), cfd::WallModel::cut_cell);
+    std::printf("%d cells per radius: %zu thin cells, %zu cut cells, min kappa %.2e\n", cpr, ib.thin_cells(),
+                ib.cut_cells()->cells().size(), ib.cut_cells()->min_kappa());
+    const double h = p.spacing_m;
+    int in_shroud = 0, at_lip = 0;
+    for (std::size_t c : ib.cut_cells()->thin()) {
+      const cfd::Extent& e = g.extent();
+      const cfd::Vec3 x = g.center(int(c % e.si()) - e.ng, int((c / e.si()) % e.sj()) - e.ng, 0);
+      const double station = s.geometry.station(x[0]);
+      std::printf("  thin cell at station %.4f m, r = %.4f m\n", station, x[1]);
+      if (x[1] > s.geometry.shroud_inner_radius_m - h && x[1] < s.geometry.shroud_outer_radius_m + h)
+        ++in_shroud;
+      if (std::fabs(station - 0.010) < 2 * h + 1e-3) ++at_lip;
+    }
+    EXPECT_EQ(in_shroud, 0) << cpr;
+    EXPECT_EQ(at_lip, int(ib.thin_cells())) << cpr;
+    EXPECT_LE(ib.thin_cells(), 1u) << cpr;
+  }
 }
 
 }  // namespace
