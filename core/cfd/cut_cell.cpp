@@ -163,6 +163,17 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         }
   }
 
+  // Rows with fractions or apertures other than 1 (the sweep skips the others' multiplications).
+  const std::size_t nrows = std::size_t(e.sj()) * e.sk();
+  row_kappa_.assign(nrows, 0);
+  for (int d = 0; d < 3; ++d) row_alpha_[d].assign(nrows, 0);
+  for (std::size_t c = 0; c < ncell; ++c) {
+    const std::size_t r = c / std::size_t(e.si());
+    if (kappa_[c] != 1.0) row_kappa_[r] = 1;
+    for (int d = 0; d < 3; ++d)
+      if (alpha_[d][c] != 1.0) row_alpha_[d][r] = 1;
+  }
+
   // The wall of every cut cell from the closure of its faces.
   row_start_.assign(std::size_t(e.nj) * e.nk + 1, 0);
   for (int k = 0; k < e.nk; ++k)
@@ -312,8 +323,8 @@ void CutCellGeometry::redistribute(Field& u) const {
 }
 
 std::size_t CutCellGeometry::memory_bytes() const {
-  return (kappa_.size() * 7) * sizeof(double) + touched_mask_.size() + cut_index_.size() * 4 +
-         cut_.size() * sizeof(CutCell) +
+  return (kappa_.size() * 7) * sizeof(double) + row_kappa_.size() * 4 + touched_mask_.size() +
+         cut_index_.size() * 4 + cut_.size() * sizeof(CutCell) +
          (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
          (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
          (overlap_.size() + qhat_.size()) * sizeof(double);

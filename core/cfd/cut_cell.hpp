@@ -56,6 +56,10 @@ class CutCellGeometry {
   const std::vector<double>& center_distance() const { return phi_; }
   // Aperture of the lower face of each cell in direction d (the faces the sweep computes; 1 elsewhere).
   const double* aperture(int d) const { return alpha_[d].data(); }
+  // Per row of the block (ghost rows included, r = (k + ng) sj + j + ng = linear index / si): whether
+  // some face of the row in direction d has an aperture other than 1, whether some cell has kappa != 1.
+  bool row_has_apertures(int d, std::size_t r) const { return row_alpha_[d][r] != 0; }
+  bool row_has_fractions(std::size_t r) const { return row_kappa_[r] != 0; }
   // The interior cut cells in index order, and per interior row (j, k) the range of its cut cells:
   // [row_start[r], row_start[r + 1]) with r = k nj + j.
   const std::vector<CutCell>& cells() const { return cut_; }
@@ -84,6 +88,8 @@ class CutCellGeometry {
   void build_neighbourhoods(const Grid& grid);
   std::vector<double> kappa_, inv_kappa_, phi_, volume_;
   std::array<std::vector<double>, 3> alpha_;
+  std::array<std::vector<std::uint8_t>, 3> row_alpha_;
+  std::vector<std::uint8_t> row_kappa_;
   std::vector<CutCell> cut_;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::int32_t> cut_index_;

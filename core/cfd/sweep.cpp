@@ -175,8 +175,8 @@ class RowSweep {
 #pragma omp simd
         for (int i = 0; i < ni; ++i)
           out[i] = a * base[i] + b * in[i] + cdt * (m ? m[i] : 1.0) * dv[i] / vol[i];
-      } else if (A.mask) {
-        // cut cells: 1/kappa (dU = -dt/(kappa V) sum), 0 in covered cells
+      } else if (A.mask && !(A.cut && !A.cut->row_has_fractions(o / std::size_t(e.si())))) {
+        // cut cells: 1/kappa (dU = -dt/(kappa V) sum), 0 in covered cells (rows without either: below)
         const double* __restrict m = (A.cut ? A.cut->inv_kappa().data() : A.mask) + o;
 #pragma omp simd
         for (int i = 0; i < ni; ++i) out[i] = a * base[i] + b * in[i] + cdt * m[i] * dv[i];
@@ -351,6 +351,7 @@ class RowSweep {
 
   // Cut-cell walls: each face's flux times its open aperture (0 beside a covered cell).
   void apply_apertures(int d, std::size_t of, int n, const Row& f) const {
+    if (!A.cut->row_has_apertures(d, of / std::size_t(e.si()))) return;
     const double* __restrict al = A.cut->aperture(d) + of;
     for (int v = 0; v < kNumVars; ++v) {
       double* __restrict fv = f.v[v];
