@@ -154,6 +154,27 @@ TEST(CutCell, GasAtRestStaysAtRest) {
   }
 }
 
+// Residual mode (steady marching) at rest: R = V dU/dt vanishes to round-off in every cell, cut cells
+// included, and the current load on a sphere in uniform pressure is zero to round-off of p times its
+// area (the wall vectors sum to the block's open faces, which cancel).
+TEST(CutCell, ResidualAndLoadAtRest) {
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  Solver s(Grid::uniform({16, 16, 16}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+           Boundaries::all(BoundaryKind::slip_wall));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  s.set_body(sphere({0.037, -0.051, 0.022}, 0.53));
+  Field r;
+  s.residual(r);
+  double rmax = 0.0;
+  for (double x : r.raw()) rmax = std::max(rmax, std::fabs(x));
+  const double h = 2.0 / 16;
+  EXPECT_LT(rmax, 1e-14 * h * h);  // momentum fluxes p h^2 = 1.6e-2 cancel to round-off
+  const ForceMoment fm = s.current_wall_load();
+  EXPECT_LT(norm(fm.force), 1e-13 * 4.0 * kPi * 0.53 * 0.53);
+}
+
 // A periodic box (no boundary carries momentum or energy) with a sphere off the lattice, hit by an
 // off-centre blast: mass and energy of the fluid (sum kappa V U) conserved to round-off, and the fluid's
 // momentum change plus the impulse on the sphere zero to round-off (SSP-RK2 and SSP-RK3, the load's
