@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+
 #include "core/cfd/immersed.hpp"
 
 namespace beamride::cfd {
@@ -46,7 +48,9 @@ int components(const std::vector<std::uint8_t>& set, const int n[3]) {
 
 }  // namespace
 
-CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int m) {
+CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int m,
+                                 Redistribution redistribution)
+    : redistribution_(redistribution) {
   if (!grid.has_lattice()) throw std::invalid_argument("cut-cell walls need a block with a uniform lattice");
   if (m < 2) throw std::invalid_argument("cut-cell walls: at least 2 sub-cells per direction");
   const Extent& e = grid.extent();
@@ -296,6 +300,69 @@ void CutCellGeometry::build_neighbourhoods(const Grid& grid) {
     holder_start_.push_back(std::uint32_t(holder_.size()));
   }
   qhat_.assign(small_.size() * kNumVars, 0.0);
+  grad_.assign(small_.size() * kNumVars * 3, 0.0);
+
+  // Linear redistribution (Berger & Giuliani 2021, Sec. 3.2): each neighbourhood's average is the
+  // value at its centroid (weighted like the average, so the slopes conserve), with the least-squares
+  // slope over the neighbourhoods of the 3^d block around its cell (a cell of kappa >= 1/2 is its own).
+  std::vector<std::int32_t> hood_of(kappa_.size(), -1);
+  for (std::size_t n = 0; n < small_.size(); ++n) hood_of[small_[n]] = std::int32_t(n);
+  auto centre = [&](std::size_t c) {
+    int q[3];
+    ijk(c, q);
+    return fluid_centroid(c, grid.center(q[0], q[1], q[2]));
+  };
+  touched_centroid_.resize(touched_.size());
+  for (std::size_t t = 0; t < touched_.size(); ++t) touched_centroid_[t] = centre(touched_[t]);
+  hood_centroid_.assign(small_.size(), Vec3{0, 0, 0});
+  for (std::size_t n = 0; n < small_.size(); ++n) {
+    double w = 0.0;
+    Vec3 x{0, 0, 0};
+    for (std::uint32_t s = nb_start_[n]; s < nb_start_[n + 1]; ++s) {
+      const std::size_t t = nb_[s];
+      const double wt = fluid_volume(touched_[t]) / overlap_[t];
+      x = x + wt * touched_centroid_[t];
+      w += wt;
+    }
+    hood_centroid_[n] = (1.0 / w) * x;
+  }
+  stencil_start_.assign(1, 0);
+  for (std::size_t n = 0; n < small_.size(); ++n) {
+    int q[3];
+    ijk(small_[n], q);
+    std::vector<StencilEntry> entries;
+    std::vector<Vec3> dxs;
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    for (int dk = act[2] ? -1 : 0; dk <= (act[2] ? 1 : 0); ++dk)
+      for (int dj = act[1] ? -1 : 0; dj <= (act[1] ? 1 : 0); ++dj)
+        for (int di = act[0] ? -1 : 0; di <= (act[0] ? 1 : 0); ++di) {
+          if (di == 0 && dj == 0 && dk == 0) continue;
+          const int p[3] = {q[0] + di, q[1] + dj, q[2] + dk};
+          bool inside = true;
+          for (int d = 0; d < 3; ++d) inside = inside && p[d] >= 0 && p[d] < e.n(d);
+          if (!inside) continue;
+          const std::size_t c = e.index(p[0], p[1], p[2]);
+          if (kappa_[c] == 0.0) continue;
+          const std::int32_t h = hood_of[c];
+          const Vec3 dx = (h >= 0 ? hood_centroid_[std::size_t(h)] : centre(c)) - hood_centroid_[n];
+          const Eigen::Vector3d d(dx[0], dx[1], dx[2]);
+          m += d * d.transpose();
+          entries.push_back({h, c, Vec3{0, 0, 0}});
+          dxs.push_back(dx);
+        }
+    for (int d = 0; d < 3; ++d)
+      if (!act[d]) m(d, d) = 1.0;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(m);
+    if (ldlt.info() == Eigen::Success && ldlt.rcond() > 1e-8)
+      for (std::size_t s = 0; s < entries.size(); ++s) {
+        Eigen::Vector3d w = ldlt.solve(Eigen::Vector3d(dxs[s][0], dxs[s][1], dxs[s][2]));
+        for (int d = 0; d < 3; ++d)
+          if (!act[d]) w(d) = 0.0;
+        entries[s].weight = Vec3{w(0), w(1), w(2)};
+        stencil_.push_back(entries[s]);
+      }
+    stencil_start_.push_back(std::uint32_t(stencil_.size()));
+  }
 }
 
 // Q^_n = sum_{j in N_n} (kappa_j V_j / N_j) U_j / V^_n,  V^_n = sum_{j in N_n} kappa_j V_j / N_j;
@@ -311,13 +378,41 @@ void CutCellGeometry::redistribute(Field& u) const {
     }
     for (int v = 0; v < kNumVars; ++v) qhat_[n * kNumVars + v] = q[v] / vhat;
   }
+  // limited slopes (Barth & Jespersen: the neighbourhood's values at its cells' centroids stay within
+  // the stencil's values)
+  const bool slopes = redistribution_ == Redistribution::linear;
+  for (std::size_t n = 0; slopes && n < small_.size(); ++n)
+    for (int v = 0; v < kNumVars; ++v) {
+      const double q0 = qhat_[n * kNumVars + v];
+      Vec3 g{0, 0, 0};
+      double lo = q0, hi = q0;
+      for (std::uint32_t s = stencil_start_[n]; s < stencil_start_[n + 1]; ++s) {
+        const StencilEntry& st = stencil_[s];
+        const double val = st.hood >= 0 ? qhat_[std::size_t(st.hood) * kNumVars + v] : u.var(v)[st.cell];
+        g = g + (val - q0) * st.weight;
+        lo = std::min(lo, val), hi = std::max(hi, val);
+      }
+      double phi = 1.0;
+      for (std::uint32_t s = nb_start_[n]; s < nb_start_[n + 1]; ++s) {
+        const double dq = dot(g, touched_centroid_[nb_[s]] - hood_centroid_[n]);
+        if (dq > 0.0) phi = std::min(phi, (hi - q0) / dq);
+        if (dq < 0.0) phi = std::min(phi, (lo - q0) / dq);
+      }
+      for (int d = 0; d < 3; ++d) grad_[(n * kNumVars + v) * 3 + d] = phi * g[d];
+    }
   for (std::size_t t = 0; t < touched_.size(); ++t) {
     const std::size_t c = touched_[t];
     double q[kNumVars] = {0, 0, 0, 0, 0};
     if (kappa_[c] >= 0.5)
       for (int v = 0; v < kNumVars; ++v) q[v] = u.var(v)[c];
-    for (std::uint32_t s = holder_start_[t]; s < holder_start_[t + 1]; ++s)
-      for (int v = 0; v < kNumVars; ++v) q[v] += qhat_[holder_[s] * kNumVars + v];
+    for (std::uint32_t s = holder_start_[t]; s < holder_start_[t + 1]; ++s) {
+      const std::size_t n = holder_[s];
+      const Vec3 dx = touched_centroid_[t] - hood_centroid_[n];
+      for (int v = 0; v < kNumVars; ++v) {
+        const double* g = &grad_[(n * kNumVars + v) * 3];
+        q[v] += qhat_[n * kNumVars + v] + (g[0] * dx[0] + g[1] * dx[1] + g[2] * dx[2]);
+      }
+    }
     for (int v = 0; v < kNumVars; ++v) u.var(v)[c] = q[v] / overlap_[t];
   }
 }

@@ -34,6 +34,9 @@ namespace beamride::cfd {
 struct SolidShape;
 
 enum class WallModel { staircase, cut_cell };
+// State redistribution of the small cells: the neighbourhood averages as they are, or with their
+// limited least-squares slopes (Berger & Giuliani 2021, Sec. 3.2).
+enum class Redistribution { piecewise_constant, linear };
 
 // One cut cell: a fluid cell (kappa > 0) with a wall in it.
 struct CutCell {
@@ -48,7 +51,8 @@ struct CutCell {
 class CutCellGeometry {
  public:
   // m sub-cells per active direction (m >= 2).
-  CutCellGeometry(const Grid& grid, const SolidShape& shape, int m = 8);
+  CutCellGeometry(const Grid& grid, const SolidShape& shape, int m = 8,
+                  Redistribution redistribution = Redistribution::linear);
 
   // Per cell (ghosts included): fluid fraction, 1/kappa (0 in covered cells), centre distance.
   const std::vector<double>& kappa() const { return kappa_; }
@@ -86,6 +90,7 @@ class CutCellGeometry {
 
  private:
   void build_neighbourhoods(const Grid& grid);
+  Redistribution redistribution_;
   std::vector<double> kappa_, inv_kappa_, phi_, volume_;
   std::array<std::vector<double>, 3> alpha_;
   std::array<std::vector<std::uint8_t>, 3> row_alpha_;
@@ -104,7 +109,18 @@ class CutCellGeometry {
   std::vector<std::uint8_t> touched_mask_;
   std::vector<std::uint32_t> holder_start_, holder_;
   std::vector<double> overlap_;  // per touched cell: number of neighbourhoods holding it (own incl.)
-  mutable std::vector<double> qhat_;
+  mutable std::vector<double> qhat_, grad_;
+  // linear redistribution: centroids of the touched cells and of the neighbourhoods, and per
+  // neighbourhood its least-squares stencil (value of a neighbour's neighbourhood or cell, weight
+  // vector M^-1 dx)
+  struct StencilEntry {
+    std::int32_t hood;  // >= 0: that neighbourhood's average; -1: the cell's own value
+    std::size_t cell;
+    Vec3 weight;
+  };
+  std::vector<Vec3> touched_centroid_, hood_centroid_;
+  std::vector<std::uint32_t> stencil_start_;
+  std::vector<StencilEntry> stencil_;
 };
 
 }  // namespace beamride::cfd

@@ -56,22 +56,24 @@ Vec3 SolidShape::normal_at(const Vec3& p, double h) const {
 ImmersedBoundary::ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body, WallModel walls)
     : ImmersedBoundary(grid, SolidShape::of(body), walls) {}
 
-ImmersedBoundary::ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls) {
+ImmersedBoundary::ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls,
+                                   Redistribution redistribution) {
   if (!grid.has_lattice())
     throw std::invalid_argument(
         "ImmersedBoundary: needs a block with a uniform lattice (Cartesian or axisymmetric)");
   if (!shape.distance) throw std::invalid_argument("ImmersedBoundary: no signed distance");
   shape_ = shape;
   if (walls == WallModel::cut_cell)
-    classify_cut(grid, shape);
+    classify_cut(grid, shape, redistribution);
   else
     classify(grid, shape);
 }
 
 // Cut-cell walls: fluid wherever kappa > 0; the covered cells near the fluid are ghost cells as
 // with the staircase (their image points feed the reconstruction stencils of the cut cells).
-void ImmersedBoundary::classify_cut(const Grid& grid, const SolidShape& shape) {
-  cut_.emplace(grid, shape);
+void ImmersedBoundary::classify_cut(const Grid& grid, const SolidShape& shape,
+                                    Redistribution redistribution) {
+  cut_.emplace(grid, shape, 8, redistribution);
   const Extent& e = grid.extent();
   fluid_.assign(e.cells_with_ghosts(), 1.0);
   walls_.assign(e.cells_with_ghosts(), 0);

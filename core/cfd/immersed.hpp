@@ -66,7 +66,8 @@ struct ForceMoment {
 
 class ImmersedBoundary {
  public:
-  ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls = WallModel::staircase);
+  ImmersedBoundary(const Grid& grid, const SolidShape& shape, WallModel walls = WallModel::staircase,
+                   Redistribution redistribution = Redistribution::linear);
   ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body, WallModel walls = WallModel::staircase);
 
   WallModel walls() const { return cut_ ? WallModel::cut_cell : WallModel::staircase; }
@@ -107,7 +108,7 @@ class ImmersedBoundary {
 
  private:
   void classify(const Grid& grid, const SolidShape& shape);
-  void classify_cut(const Grid& grid, const SolidShape& shape);
+  void classify_cut(const Grid& grid, const SolidShape& shape, Redistribution redistribution);
   std::optional<CutCellGeometry> cut_;
   void find_ghosts(const Grid& grid, const SolidShape& shape, const std::vector<double>& phi);
   std::vector<double> fluid_;

@@ -84,7 +84,7 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
     throw std::invalid_argument(
         "Solver: cut-cell walls are not supported with viscous flow yet (use walls: staircase)");
   body_.reset();
-  body_.emplace(grid_, shape, walls);
+  body_.emplace(grid_, shape, walls, options_.redistribution);
   if (const CutCellGeometry* cut = body_->cut_cells(); cut && cut->thin_cells() > 0) {
     const Extent& e = grid_.extent();
     const std::size_t c = cut->thin().front();

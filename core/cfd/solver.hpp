@@ -48,6 +48,7 @@ struct SolverOptions {
   // Immersed solids' walls (docs/cfd.md, "Cut-cell walls"): the staircase of cell faces, or cut cells
   // (cut_cell.hpp). Used by set_body(shape).
   WallModel walls = WallModel::staircase;
+  Redistribution redistribution = Redistribution::linear;  // cut cells' small-cell redistribution
 };
 
 struct Totals {
