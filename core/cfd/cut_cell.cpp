@@ -399,6 +399,23 @@ void CutCellGeometry::redistribute(Field& u) const {
         if (dq < 0.0) phi = std::min(phi, (lo - q0) / dq);
       }
       for (int d = 0; d < 3; ++d) grad_[(n * kNumVars + v) * 3 + d] = phi * g[d];
+      if (v + 1 < kNumVars) continue;
+      // positivity: the neighbourhood's linear state must be physical at each of its cells (the
+      // cells then average physical states); else its slopes are dropped (conservative either way)
+      bool ok = true;
+      for (std::uint32_t s = nb_start_[n]; ok && s < nb_start_[n + 1]; ++s) {
+        const Vec3 dx = touched_centroid_[nb_[s]] - hood_centroid_[n];
+        double q[kNumVars];
+        for (int w = 0; w < kNumVars; ++w) {
+          const double* gw = &grad_[(n * kNumVars + w) * 3];
+          q[w] = qhat_[n * kNumVars + w] + gw[0] * dx[0] + gw[1] * dx[1] + gw[2] * dx[2];
+        }
+        const double eint = q[4] - 0.5 * (q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) / q[0];
+        ok = q[0] > 0.0 && eint > 0.0 && std::isfinite(eint);
+      }
+      if (!ok)
+        std::fill(grad_.begin() + std::ptrdiff_t(n * kNumVars * 3),
+                  grad_.begin() + std::ptrdiff_t((n + 1) * kNumVars * 3), 0.0);
     }
   for (std::size_t t = 0; t < touched_.size(); ++t) {
     const std::size_t c = touched_[t];

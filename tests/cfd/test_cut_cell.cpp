@@ -243,6 +243,26 @@ TEST(CutCell, TinyCellsAtFullCfl) {
   EXPECT_NEAR(s.totals().mass, m0, 1e-13 * m0);
 }
 
+// Mach 2 past a sphere at the centre of a 24^3 box, 150 steps at CFL 0.5 through the bow shock's
+// formation (the case where the linear redistribution's slopes must keep the states physical): the drag
+// is positive and the lateral force below 1e-3 of it (the lattice is symmetric about the sphere).
+TEST(CutCell, SupersonicSphere) {
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  const Primitive inf{1.0, {2.0 * std::sqrt(1.4), 0.0, 0.0}, 1.0};
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[0][0] = BoundarySide(BoundaryKind::inflow);
+  b.side[0][0].inflow = inf;
+  Solver s(Grid::uniform({24, 24, 24}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o, b);
+  s.initialize([&](const Vec3&) { return inf; });
+  s.set_body(sphere({0.0, 0.0, 0.0}, 0.37));
+  for (int n = 0; n < 150; ++n) s.step(s.stable_dt());
+  const Vec3 f = s.wall_load().force;
+  EXPECT_GT(f[0], 0.0);
+  EXPECT_LT(std::hypot(f[1], f[2]), 1e-3 * f[0]);
+}
+
 // The same cut-cell run on 1 and 2 threads is bitwise identical (state and wall loads).
 TEST(CutCell, ThreadsGiveIdenticalResults) {
   auto run = [](int threads) {
