@@ -17,8 +17,9 @@
 // so that the faces and the wall of every cell close exactly and a gas at rest stays at rest.
 // Fluxes: the sweep's face fluxes times alpha; the wall flux of a cut cell is p* n_w A_w (momentum)
 // and p* V_wall . n_w A_w (energy), p* the exact reflective Riemann pressure of the cell state.
-// Small cells: state redistribution (Berger & Giuliani, J. Comput. Phys. 428, 109820, 2021),
-// piecewise constant, after every stage: conservative to round-off, no smaller time step.
+// Small cells: state redistribution (Berger & Giuliani, J. Comput. Phys. 428, 109820, 2021), with
+// limited slopes (SolverOptions::redistribution; or piecewise constant), after every stage:
+// conservative to round-off, no smaller time step.
 #pragma once
 
 #include <array>
