@@ -209,6 +209,34 @@ TEST(CutCell, ConservationWithBodyImpulse) {
     }
 }
 
+// The same balance on an axisymmetric block (per radian), periodic in x, the axis below and a slip wall
+// at r = 1: mass conserved to round-off, and the axial momentum change plus the axial impulse on a body
+// of revolution (a sphere off the lattice) zero to round-off, after a pressure jump of 10 beside it.
+TEST(CutCell, AxisymmetricConservationWithBodyImpulse) {
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  Boundaries b = Boundaries::all(BoundaryKind::slip_wall);
+  b.side[0][0].kind = b.side[0][1].kind = BoundaryKind::periodic;
+  b.side[1][0].kind = BoundaryKind::axis;
+  Solver s(Grid::axisymmetric(48, 24, {-1, 1}, {0, 1}), o, b);
+  s.initialize([](const Vec3& x) {
+    return Primitive{1.0, {0, 0, 0}, x[0] < -0.3 && x[0] > -0.7 ? 10.0 : 1.0};
+  });
+  s.set_body(BodyOfRevolution::sphere({0.013, 0, 0}, 0.41, 256));
+  ASSERT_GT(s.body()->cut_cells()->small_cells(), 2u);
+  const Totals t0 = s.totals();
+  double impulse = 0.0;
+  for (int n = 0; n < 80; ++n) {
+    s.step(s.stable_dt());
+    impulse += s.last_dt() * s.wall_load().force[0];
+  }
+  const Totals t1 = s.totals();
+  ASSERT_GT(std::fabs(impulse), 1e-3);
+  EXPECT_NEAR(t1.mass, t0.mass, 1e-13 * t0.mass);
+  EXPECT_NEAR(t1.momentum[0] - t0.momentum[0] + impulse, 0.0, 1e-12 * std::fabs(impulse));
+}
+
 // A plane placed so that cells of kappa ~ 1e-3 and below exist; a pressure jump of 20 next to it at
 // the full CFL step (0.5, SSP-RK2) runs 120 steps without a non-physical state (without
 // redistribution the update of a kappa = 1e-3 cell is 1000 times the stable one), mass conserved to
