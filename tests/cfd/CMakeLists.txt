@@ -5,5 +5,5 @@ beamride_add_test(test_cfd
     test_viscous_terms.cpp test_viscous_flows.cpp test_viscous_plate.cpp test_viscous_axisymmetric.cpp viscous_cases.cpp
   LIBS beamride_core nlohmann_json::nlohmann_json
   LABELS cfd
-  SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov CutCell.SupersonicVortexConvergesAtSecondOrder)
+  SLOW FlatPlate.* Sphere.* Sedov.ShockRadiusAndEnergy Sedov.SymmetricUnderBoxSymmetries TaylorCouette.* Axisymmetric.AxisBlastFollowsSedov CutCell.SupersonicVortexConvergesAtSecondOrder CutCell.SteadyMarchingPastACylinder)
 add_dependencies(test_cfd beamride)

@@ -291,6 +291,36 @@ TEST(CutCell, SupersonicSphere) {
   EXPECT_LT(std::hypot(f[1], f[2]), 1e-3 * f[0]);
 }
 
+// Steady marching (LU-SGS) with cut cells: Mach 0.3 past a cylinder (a 2-D block, one cell in z, 32 cells
+// per diameter), 3000 iterations. Neither wall model converges to 1e-6 here (the inviscid wake behind
+// the cylinder stays unsteady: drops of 2.0e-3 with cut cells, 1.8e-3 with the staircase); the cut
+// cells march as far (drop below 1e-2) and their drag, zero for the exact inviscid flow
+// (d'Alembert), is 0.39 q d against the staircase's 2.08 q d.
+TEST(CutCell, SteadyMarchingPastACylinder) {
+  double drag[2], drop[2];
+  for (int m = 0; m < 2; ++m) {
+    SolverOptions o;
+    o.walls = m == 0 ? WallModel::staircase : WallModel::cut_cell;
+    o.threads = 1;
+    const double c = std::sqrt(1.4), u = 0.3 * c;
+    const Primitive inf{1.0, {u, 0.0, 0.0}, 1.0};
+    Boundaries b = Boundaries::all(BoundaryKind::far_field);
+    for (auto& d : b.side)
+      for (auto& sd : d) sd.inflow = inf;
+    const double h = 4.0 / 64;
+    Solver s(Grid::uniform({64, 64, 1}, {{{-2, 2}, {-2, 2}, {0, h}}}), o, b);
+    s.initialize([&](const Vec3&) { return inf; });
+    s.set_body({[](const Vec3& p) { return std::hypot(p[0] - 0.013, p[1] + 0.007) - 0.5; }, {}});
+    const SteadyResult r = s.solve_steady(lusgs_ramp(50.0, 1e-6, 3000, 100));
+    drop[m] = r.drop;
+    drag[m] = s.current_wall_load().force[0] / (0.5 * u * u * 1.0 * h);
+    std::printf("LU-SGS, %s: drop %.2e after %ld iterations, drag %.3f q d\n", m ? "cut cells" : "staircase",
+                r.drop, r.iterations, drag[m]);
+  }
+  EXPECT_LT(drop[1], 1e-2);
+  EXPECT_LT(std::fabs(drag[1]), 0.5 * std::fabs(drag[0]));
+}
+
 // The same cut-cell run on 1 and 2 threads is bitwise identical (state and wall loads).
 TEST(CutCell, ThreadsGiveIdenticalResults) {
   auto run = [](int threads) {
