@@ -70,7 +70,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
   phi_.assign(ncell, 0.0);
   volume_.assign(ncell, 0.0);
   std::vector<double> meridional(ncell, 1.0);
-  std::vector<Vec3> fcentroid(ncell, Vec3{0, 0, 0});
+  std::vector<Vec3> fcentroid(ncell);  // value-initialised: zero
   std::vector<std::uint8_t> near(ncell, 0);
   std::vector<std::uint8_t> signs(std::size_t(ns[0]) * ns[1] * ns[2]);
   for (int k = -e.ng; k < e.nk + e.ng; ++k)

@@ -100,18 +100,21 @@ void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIss
 }
 
 void apply_staircase(cfd::Solver& s, const cfd::SolidShape& solid) {
-  s.set_body(solid);
+  s.set_body(solid, cfd::WallModel::staircase);
+}
+
+void apply_cut_cell(cfd::Solver& s, const cfd::SolidShape& solid) {
+  s.set_body(solid, cfd::WallModel::cut_cell);
 }
 
 }  // namespace
 
 const std::vector<WallModel>& wall_models() {
-  // One entry per model. The cut cells of core/cfd are one more line once merged, e.g.
-  //   {"cut_cell", [](cfd::Solver& s, const cfd::SolidShape& solid) { s.set_body(solid, /* cut cells */); }},
-  // with the solver's cut-cell entry point; the schema takes any string and the tests that need a
-  // model ask this table (through the case validation) whether it is there.
+  // One entry per model (docs/cfd.md, "Cut-cell walls"); the schema takes any string and the tests
+  // that need a model ask this table (through the case validation) whether it is there.
   static const std::vector<WallModel> models{
       {"staircase", &apply_staircase},
+      {"cut_cell", &apply_cut_cell},
   };
   return models;
 }
