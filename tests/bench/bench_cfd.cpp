@@ -33,6 +33,17 @@ const Scheme kSchemes[] = {
     {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk3},
 };
 
+// Times the CFL steps of the benchmark's iterations: cell updates per second of wall time and of CPU
+// time (the second is what a machine shared with other work can still measure).
+void time_steps(benchmark::State& state, Solver& s, double cells) {
+  const std::clock_t c0 = std::clock();
+  for (auto _ : state) s.step(s.stable_dt());
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  state.counters["cell_updates_per_s"] =
+      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+}
+
 // args: cells per side, threads, scheme index
 void Sedov(benchmark::State& state) {
   const int n = int(state.range(0));
@@ -50,13 +61,8 @@ void Sedov(benchmark::State& state) {
   const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
   deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 3.5 / n, src), 1.0, src);
   s.advance(1.0, 3);  // first steps (allocation of scratch, blast formed)
-  const std::clock_t c0 = std::clock();
-  for (auto _ : state) s.step(s.stable_dt());
-  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   const double cells = double(n) * n * n;
-  state.counters["cell_updates_per_s"] =
-      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+  time_steps(state, s, cells);
   state.counters["bytes_per_cell"] = double(s.memory_bytes()) / cells;
   state.SetLabel(to_string(sc.flux) + "/" + to_string(sc.rec) + "/" + to_string(sc.time));
 }
@@ -93,13 +99,7 @@ void SphereWalls(benchmark::State& state) {
                 {}},
                walls == 1 ? WallModel::staircase : WallModel::cut_cell);
   s.advance(1.0, 20);  // the bow shock forms
-  const std::clock_t c0 = std::clock();
-  for (auto _ : state) s.step(s.stable_dt());
-  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
-  const double cells = double(n) * n * n;
-  state.counters["cell_updates_per_s"] =
-      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+  time_steps(state, s, double(n) * n * n);
   state.SetLabel(walls == 0 ? "no body" : walls == 1 ? "staircase" : "cut cells");
 }
 BENCHMARK(SphereWalls)
@@ -137,13 +137,8 @@ void Viscous(benchmark::State& state) {
   const int n = int(state.range(0)), threads = int(state.range(1)), model = int(state.range(2));
   Solver s = boundary_layer(n, threads, model);
   s.advance(1.0, 3);
-  const std::clock_t c0 = std::clock();
-  for (auto _ : state) s.step(s.stable_dt());
-  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   const double cells = double(n) * n * n;
-  state.counters["cell_updates_per_s"] =
-      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+  time_steps(state, s, cells);
   state.counters["bytes_per_cell"] = double(s.memory_bytes()) / cells;
   state.SetLabel(model == 0 ? "euler" : model == 1 ? "navier-stokes" : "navier-stokes + sa-neg");
 }

@@ -47,6 +47,15 @@ std::string render_in_chromium(const fs::path& html, const fs::path& dir) {
       << "chromium failed: " << read_file(dir / "console.txt");
   return read_file(dir / "dom.html");
 }
+
+// No console message and no uncaught error in the browser's log of render_in_chromium (dir/console.txt).
+void expect_quiet_console(const fs::path& dir) {
+  std::istringstream lines(read_file(dir / "console.txt"));
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
+      ADD_FAILURE() << "console message: " << line;
+}
+
 }  // namespace
 
 TEST(ReportCli, FormatsAndAnUnknownStudy) {
@@ -272,10 +281,7 @@ TEST(ReportCli, PulseSweepReportRendersInHeadlessChromium) {
   EXPECT_GE(figures, 5u);
   EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
       << "every figure must render an SVG";
-  std::istringstream lines(read_file(t.path / "console.txt"));
-  for (std::string line; std::getline(lines, line);)
-    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
-      ADD_FAILURE() << "console message: " << line;
+  expect_quiet_console(t.path);
 }
 
 // A --figures directory the process cannot write is refused before anything is read or written.
@@ -344,10 +350,7 @@ TEST(ReportCli, UncertaintyReportRendersInHeadlessChromiumAndAsFiles) {
   EXPECT_NE(html.find("\"y2\":{\"field\":\"hi\"}"), std::string::npos);  // the bars' layer
   EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures)
       << "every figure must render an SVG";
-  std::istringstream lines(read_file(t.path / "console.txt"));
-  for (std::string line; std::getline(lines, line);)
-    if (line.find("CONSOLE") != std::string::npos || line.find("Uncaught") != std::string::npos)
-      ADD_FAILURE() << "console message: " << line;
+  expect_quiet_console(t.path);
   bool found = false;
   for (const auto& e : fs::directory_iterator(t.path / "figs"))
     if (e.path().extension() == ".csv" && e.path().filename().string().find("fig-2a") != std::string::npos) {
@@ -418,8 +421,5 @@ TEST(ReportCli, AeroReportQuotesAConvergenceStudysGridUncertainty) {
   EXPECT_NE(html.find("\"y2\":{\"field\":\"hi\"}"), std::string::npos);  // the bars' layer
   const std::size_t figures = count(html, "class=\"vega\"");
   EXPECT_EQ(count(render_in_chromium(t.path / "report.html", t.path), "class=\"marks\""), figures);
-  std::istringstream lines(read_file(t.path / "console.txt"));
-  for (std::string l; std::getline(lines, l);)
-    if (l.find("CONSOLE") != std::string::npos || l.find("Uncaught") != std::string::npos)
-      ADD_FAILURE() << "console message: " << l;
+  expect_quiet_console(t.path);
 }
