@@ -31,9 +31,10 @@ if(BEAMRIDE_BUILD_FUZZERS)
     message(FATAL_ERROR "BEAMRIDE_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
   endif()
   # Every library is instrumented for coverage (fuzzer-no-link); the harnesses link libFuzzer's main.
+  # -gline-tables-only: the line numbers of a crash's stack, without the full debug info's compile time.
   string(REGEX REPLACE "-O[0-9s]" "-O1" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
   string(REGEX REPLACE "-O[0-9s]" "-O1" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(BEAMRIDE_SANITIZE)

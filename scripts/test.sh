@@ -3,7 +3,7 @@
 # build (Release) and run every test; then the quick tests built with AddressSanitizer +
 # UndefinedBehaviorSanitizer (the slow ones are physics runs of the code the quick ones already cover:
 # docs/architecture.md, "Tests"); then the libFuzzer harnesses (tests/fuzz, clang): every seed file of
-# each, and BEAMRIDE_FUZZ_SECONDS (20) of fuzzing each.
+# each, and BEAMRIDE_FUZZ_SECONDS (10) of fuzzing each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

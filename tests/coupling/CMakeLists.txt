@@ -8,7 +8,8 @@ beamride_add_test(test_pulse_cli SOURCES test_pulse_cli.cpp test_pulse_fields.cp
 add_dependencies(test_pulse_cli beamride)
 beamride_add_test(test_datamap_cli SOURCES test_datamap_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS coupling integration
-  SLOW DatamapCli.MirroredNodesEqualTheNodesComputedExplicitly)
+  SLOW DatamapCli.MirroredNodesEqualTheNodesComputedExplicitly DatamapCli.KilledBuildResumesToTheSameMapAndJobsDoNotMatter
+  DatamapCli.OnAxisNodeIsThePulseAndFlightsOnTheMapAreDeterministic)
 add_dependencies(test_datamap_cli beamride)
 beamride_add_test(test_aero_cli SOURCES test_aero_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS coupling integration

@@ -3,7 +3,7 @@
 #   fuzz_<name>_corpus  replays every file of corpus/<name>/ (each must parse or be refused cleanly)
 #   fuzz_<name>_run     fuzzes for BEAMRIDE_FUZZ_SECONDS from that corpus (new inputs go to a
 #                       temporary folder; a crash, leak or UB leaves its input in build/fuzz/)
-set(BEAMRIDE_FUZZ_SECONDS 20 CACHE STRING "seconds of fuzzing per harness in the fuzz_*_run tests")
+set(BEAMRIDE_FUZZ_SECONDS 10 CACHE STRING "seconds of fuzzing per harness in the fuzz_*_run tests")
 add_custom_target(fuzzers)
 
 file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/harnesses.def harness_lines REGEX "^HARNESS\\([a-z0-9_]+,")

@@ -7,5 +7,6 @@ beamride_add_test(test_optimizers
 beamride_add_test(test_optimizer_benchmark
   SOURCES test_optimizer_benchmark.cpp
   LIBS beamride_test_support beamride_db beamride_optimizers SQLite::SQLite3 nlohmann_json::nlohmann_json
-  LABELS optimizers integration)
+  LABELS optimizers integration
+  SLOW OptimizerBenchmark.TheIssuesExampleRunsAndRecordsEveryEvaluation)
 add_dependencies(test_optimizer_benchmark beamride)

@@ -5,7 +5,7 @@ beamride_add_test(test_study SOURCES test_study.cpp test_optimizer_schema.cpp te
 beamride_add_test(test_input_limits SOURCES test_input_limits.cpp LIBS beamride_studies LABELS unit)
 beamride_add_test(test_cli SOURCES test_cli.cpp test_did_you_mean.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration
-  SLOW Cli.EveryShippedStudyValidates)
+  SLOW Cli.EveryShippedStudyValidates Cli.CommandsRunAtOnceInOneDirectoryReadTheirOwnOutput)
 beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
   LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
 # Outputs written whole or not at all (studies/files/output_file), unit-level on /dev/full; and
@@ -14,11 +14,13 @@ beamride_add_test(test_hostile_cli SOURCES test_hostile_cli.cpp
 beamride_add_test(test_output_file SOURCES test_output_file.cpp
   LIBS beamride_studies beamride_test_support LABELS unit)
 beamride_add_test(test_output_reliability_cli SOURCES test_output_reliability_cli.cpp
-  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration
+  SLOW OutputReliabilityCli.AeroOutputsAreWholeOrAbsent OutputReliabilityCli.MergeOnAFullDiskLeavesNoDatabase)
 add_dependencies(test_output_reliability_cli beamride)
 # Shards, merge, claims and a killed 30,000-run study, through build/beamride.
 beamride_add_test(test_scale SOURCES test_scale.cpp
-  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration)
+  LIBS beamride_test_support beamride_db SQLite::SQLite3 LABELS integration
+  SLOW Scale.AKilledStudyOf30000RunsResumesToEveryRunExactlyOnce Shards.TheShardsOfAStudyMergeIntoWhatOneProcessWrites)
 # Bounds on every case (run counts, memory, steps, physical ranges), through build/beamride.
 beamride_add_test(test_bounds_cli SOURCES test_bounds_cli.cpp
   LIBS beamride_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS integration)
