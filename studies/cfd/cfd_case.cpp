@@ -64,10 +64,15 @@ void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIss
     c.mach_inner = doc.value("mach_inner", 2.25);
     c.rho = doc.value("rho_inner", 1.0);
     c.p_ambient = doc.value("p_inner", 1.0 / gamma);
-    if (!(c.r_outer > c.r_inner))
-      issues.push_back(
-          {"/r_outer", "a radius above r_inner = " + std::to_string(c.r_inner), describe(doc.at("r_outer"))});
-    else {
+    if (!(c.r_outer > c.r_inner)) {
+      // name the field the user wrote: r_outer if given, else r_inner against the default r_outer
+      if (doc.contains("r_outer"))
+        issues.push_back(
+            {"/r_outer", "a radius above r_inner = " + std::to_string(c.r_inner), describe(doc["r_outer"])});
+      else
+        issues.push_back({"/r_inner", "a radius below the default r_outer = " + std::to_string(c.r_outer),
+                          describe(doc["r_inner"])});
+    } else {
       const cfd::IsentropicVortex v{gamma, c.r_inner, c.mach_inner, c.rho, c.p_ambient};
       // the inflow (a fixed state) and the outflow (extrapolated) need a supersonic flow across the gap
       if (!(v.mach(c.r_outer) > 1.0))
@@ -218,7 +223,8 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
       for (int d = 0; d < 3; ++d) c.center[d] = 0.5 * (c.box[d][0] + c.box[d][1]);
       if (doc.contains("center")) c.center = vec3(doc["center"]);
       if (!inside(c.center))
-        issues.push_back({"/center", "a point inside the box", describe(doc.at("center"))});
+        issues.push_back({"/center", "a point inside the box",
+                          doc.contains("center") ? describe(doc["center"]) : "the box's centre (default)"});
       double hmin = 1e300;
       for (int d = 0; d < 3; ++d)
         if (c.cells[d] > 1) hmin = std::min(hmin, (c.box[d][1] - c.box[d][0]) / c.cells[d]);

@@ -254,6 +254,9 @@ TEST(Wedge, CutCellShockAngleWithinOneCellOfBodyFitted) {
 TEST(WallCases, BadInputNamesTheField) {
   EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"walls", "stairs"}}), "/walls");
   EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"r_outer", 0.9}}), "/r_outer");
+  // r_inner above the default r_outer, r_outer not given: the field named is the one written (this threw
+  // json out_of_range before, found by the fuzzer)
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"r_inner", 2.0}}), "/r_inner");
   EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"mach_inner", 1.05}}),
             "/mach_inner");  // subsonic at the outer arc
   EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 2}}), "/cells_across");
