@@ -247,6 +247,14 @@ std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const Stu
     if (!std::holds_alternative<std::nullptr_t>(row[4])) r.numbers_[name] = db::to_double(row[4]);
     if (!std::holds_alternative<std::nullptr_t>(row[5])) r.texts_[name] = db::to_text(row[5]);
   }
+  // the parameters in one query (not one per run, nor repeated on every metric row)
+  const auto params = db.query(
+      "SELECT r.id, r.params FROM runs r JOIN studies st ON st.id = r.study_id WHERE st.name = ?1 AND "
+      "r.status = 'complete'",
+      {study.name});
+  for (const auto& row : params.rows)
+    if (const auto it = position.find(std::get<std::int64_t>(row[0])); it != position.end())
+      runs[it->second].params_ = db::to_text(row[1]);
   return runs;
 }
 

@@ -127,9 +127,9 @@ struct ValueUncertainty {
   bool has_u() const { return grid && grid->u; }
   double u() const { return grid && grid->u ? *grid->u : std::nan(""); }
 };
-// key: the run's case key (resolve_case_key), cells: its cells per radius. Named studies come first
-// (in their order), then the others in the database's order; the first whose key matches and that
-// judges the quantity is the one.
+// key: the run's case key (resolve_case_key; null: none, and no study), cells: its cells per radius. Named
+// studies come first (in their order), then the others in the database's order; the first whose key matches
+// and that judges the quantity is the one.
 ValueUncertainty uncertainty_for(const Report& report, const nlohmann::json& key, const std::string& quantity,
                                  double cells, double value);
 // A kind's case key completed with the values its run recorded for what its parameters may leave
@@ -147,11 +147,10 @@ struct KeyedRun {
   std::string resolution;
   std::function<double(const std::string&)> number;
 };
-// The key of run `id` of a `kind` study (Report::case_key of its parameters, resolve_case_key with its
+// The key of a run of a `kind` study (Report::case_key of its parameters, resolve_case_key with its
 // metrics), or null when the report has no grid study, the kind no key, or the parameters cannot be
 // read by this binary.
-nlohmann::json run_case_key(const db::ReadOnlyDatabase& db, const Report& report, const std::string& kind,
-                            const CompleteRun& run);
+nlohmann::json run_case_key(const Report& report, const std::string& kind, const CompleteRun& run);
 // Every quantity some grid study judges for a run of this key, in the studies' order.
 std::vector<std::string> covered_quantities(const Report& report, const nlohmann::json& key);
 // The table "Grid uncertainty": per run and covered quantity the value, U, U %, value ± U, the
@@ -236,6 +235,8 @@ class CompleteRun {
   double number(const std::string& name) const;
   std::string text(const std::string& name) const;
   bool has_numbers() const { return !numbers_.empty(); }
+  // The run's parameters as recorded (the runs table's JSON text).
+  const std::string& params() const { return params_; }
 
  private:
   friend std::vector<CompleteRun> complete_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study);
@@ -243,6 +244,7 @@ class CompleteRun {
   const db::Quantities* declared_ = nullptr;
   std::map<std::string, double> numbers_;     // value not NULL
   std::map<std::string, std::string> texts_;  // text not NULL
+  std::string params_;
 };
 
 // The complete runs of a study that recorded metrics, in run order.

@@ -39,12 +39,9 @@ json resolve_case_key(const std::string& kind, json key,
   return key;
 }
 
-json run_case_key(const db::ReadOnlyDatabase& db, const Report& report, const std::string& kind,
-                  const CompleteRun& run) {
+json run_case_key(const Report& report, const std::string& kind, const CompleteRun& run) {
   if (!report.case_key || report.grid_studies.empty()) return nullptr;
-  const auto rows = db.query("SELECT params FROM runs WHERE id = ?1", {run.id});
-  if (rows.rows.empty()) return nullptr;
-  const json params = json::parse(db::to_text(rows.rows.at(0)[0]), nullptr, false);
+  const json params = json::parse(run.params(), nullptr, false);
   if (params.is_discarded()) return nullptr;
   try {
     if (const std::optional<json> key = report.case_key(kind, params))
@@ -122,6 +119,7 @@ ValueUncertainty uncertainty_for(const Report& report, const json& key, const st
                                  double cells, double value) {
   ValueUncertainty out;
   out.value = value;
+  if (key.is_null()) return out;  // a run without a case key: no study can cover it
   for (int named = 1; named >= 0; --named)
     for (const GridStudy& g : report.grid_studies) {
       if (g.named != bool(named)) continue;

@@ -106,7 +106,7 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
     for (const CompleteRun& r : runs) {
       char label[200];
       std::snprintf(label, sizeof label, "%s, alpha %.3g deg", curve(r).c_str(), get(r, "alpha_deg"));
-      keyed.push_back({label, run_case_key(db, report, "aero", r), r.text("resolution"),
+      keyed.push_back({label, run_case_key(report, "aero", r), r.text("resolution"),
                        [&r](const std::string& m) { return r.number(m); }});
     }
     json values = json::array();
@@ -120,9 +120,7 @@ void aero_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>&
                   {"value", get(r, c)},
                   {"band", get(r, std::string(c) + "_band")}};
         const ValueUncertainty u =
-            keyed[k].key.is_null()
-                ? ValueUncertainty{}
-                : uncertainty_for(report, keyed[k].key, c, get(r, "cells_per_radius"), get(r, c));
+            uncertainty_for(report, keyed[k].key, c, get(r, "cells_per_radius"), get(r, c));
         // a value without U gets a bar of zero length (nothing drawn): a facet whose values all lack
         // one would otherwise give the bars' layer an empty extent, which Vega warns about
         const double bar = u.has_u() ? u.u() : 0.0;

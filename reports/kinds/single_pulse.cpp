@@ -65,7 +65,7 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study, const Rep
   for (auto& c : complete_runs(db, study))
     out.runs.push_back(
         {c.id, c.variant, c.text("mode"), c.text("resolution"), c.text("source"), std::move(c), "", nullptr});
-  for (Run& r : out.runs) r.key = run_case_key(db, report, "single_pulse", r.metrics);
+  for (Run& r : out.runs) r.key = run_case_key(report, "single_pulse", r.metrics);
   std::vector<Parameters> params;
   for (const Run& r : out.runs) params.push_back(r.parameters());
   out.split = split_parameters(params);
@@ -82,7 +82,6 @@ db::Value num(double x) {
 // The grid uncertainty of one of a run's values (docs/convergence.md#grid-uncertainty-in-the-reports); no
 // study when the run has no key.
 ValueUncertainty run_uncertainty(const Report& report, const Run& r, const std::string& quantity) {
-  if (r.key.is_null()) return {};
   return uncertainty_for(report, r.key, quantity, r.get("cells_per_radius"), r.get(quantity));
 }
 

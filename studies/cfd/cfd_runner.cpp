@@ -153,18 +153,9 @@ long advance(cfd::Solver& s, const CfdCase& c, const std::function<void()>& afte
 // What every case reports: the run's size and speed, the scheme, and mass and energy before and after.
 void summarize_run(json& summary, const cfd::Solver& s, const CfdCase& c, long steps, double wall_s,
                    const cfd::Totals& t0, const cfd::Totals& t1) {
-  const std::size_t cells = std::size_t(c.cells[0]) * c.cells[1] * c.cells[2];
-  summary["cells"] = cells;
-  summary["grid"] = c.cells;
+  summarize_size_and_scheme(summary, s, c, steps, wall_s);
   summary["steps"] = steps;
   summary["time_s"] = s.time();
-  summary["wall_s"] = wall_s;
-  summary["cell_updates_per_s"] = wall_s > 0 ? double(cells) * steps / wall_s : 0.0;
-  summary["threads"] = s.threads();
-  summary["memory_bytes"] = s.memory_bytes();
-  summary["flux"] = cfd::to_string(c.options.flux);
-  summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
-  summary["time_scheme"] = cfd::to_string(c.options.time);
   summary["cfl"] = c.options.cfl;
   summary["mass_initial"] = t0.mass;
   summary["mass_final"] = t1.mass;
@@ -212,6 +203,20 @@ void body_profile(cfd::Solver& s, const CfdCase& c, const fs::path& dir) {
 }
 
 }  // namespace
+
+void summarize_size_and_scheme(json& summary, const cfd::Solver& s, const CfdCase& c, long updates,
+                               double wall_s) {
+  const std::size_t cells = std::size_t(c.cells[0]) * c.cells[1] * c.cells[2];
+  summary["cells"] = cells;
+  summary["grid"] = c.cells;
+  summary["wall_s"] = wall_s;
+  summary["cell_updates_per_s"] = wall_s > 0 ? double(cells) * double(updates) / wall_s : 0.0;
+  summary["threads"] = s.threads();
+  summary["memory_bytes"] = s.memory_bytes();
+  summary["flux"] = cfd::to_string(c.options.flux);
+  summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
+  summary["time_scheme"] = cfd::to_string(c.options.time);
+}
 
 std::uint64_t estimate_cfd_memory_bytes(const CfdCase& c) {
   std::array<int, 3> probe_cells{};

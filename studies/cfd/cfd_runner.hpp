@@ -13,6 +13,11 @@ namespace beamride::studies {
 
 // Returns the summary (also written to DIR/summary.json). Solver errors propagate (exit status 1).
 nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir);
+// What every case's summary says of the run's size, speed and scheme: cells, grid, wall_s,
+// cell_updates_per_s (cells x updates / wall_s; updates: time steps or steady iterations), threads,
+// memory_bytes, flux, reconstruction, time_scheme.
+void summarize_size_and_scheme(nlohmann::json& summary, const cfd::Solver& s, const CfdCase& c, long updates,
+                               double wall_s);
 
 // The memory the case's solver will take, before it is allocated: the solver's bytes per cell
 // (ghost layers included) measured on a block of at most 8 cells a side with the case's options and

@@ -16,6 +16,7 @@
 #include "core/cfd/block_grids.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/vtk.hpp"
+#include "studies/cfd/cfd_runner.hpp"
 #include "studies/files/output_file.hpp"
 
 namespace beamride::studies {
@@ -196,9 +197,7 @@ cfd::Boundaries case_boundaries(const CfdCase& c) {
 
 // The summary of the steady march and the run's size and scheme.
 void summarize_march(json& summary, const cfd::Solver& s, const CfdCase& c, const cfd::SteadyResult& r) {
-  const std::size_t cells = std::size_t(c.cells[0]) * c.cells[1] * c.cells[2];
-  summary["cells"] = cells;
-  summary["grid"] = c.cells;
+  summarize_size_and_scheme(summary, s, c, r.iterations, r.wall_s);
   summary["cell_size_m"] = cell_size(c);
   summary["walls"] = c.walls;
   summary["steady_method"] = cfd::to_string(c.steady.method);
@@ -208,13 +207,6 @@ void summarize_march(json& summary, const cfd::Solver& s, const CfdCase& c, cons
   summary["residual_drop"] = r.drop;
   summary["initial_density_residual"] = r.initial_density_residual;
   summary["final_density_residual"] = r.final_density_residual;
-  summary["wall_s"] = r.wall_s;
-  summary["cell_updates_per_s"] = r.wall_s > 0 ? double(cells) * double(r.iterations) / r.wall_s : 0.0;
-  summary["threads"] = s.threads();
-  summary["memory_bytes"] = s.memory_bytes();
-  summary["flux"] = cfd::to_string(c.options.flux);
-  summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
-  summary["time_scheme"] = cfd::to_string(c.options.time);
   summary["solid_cells"] = s.body() ? s.body()->solid_cells() : 0;
 }
 
