@@ -13,7 +13,7 @@ namespace beamride::impulse {
 
 namespace {
 
-std::vector<double> uniform(double lo, double hi, std::size_t n) {
+std::vector<double> evenly_spaced(double lo, double hi, std::size_t n) {
   std::vector<double> v(n);
   for (std::size_t i = 0; i < n; ++i)
     v[i] = lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1);
@@ -106,9 +106,9 @@ Increment RayImpulseModel::increment(double y_m, double z_m, double tilt_rad) co
 Axes ray_impulse_axes(const vehicle::Vehicle& v, const vehicle::LightcraftGeometry& g) {
   const double reach = v.beam.radius_m + g.focal_ring_radius_m - 0.005;
   Axes a;
-  a.y_m = uniform(-reach, reach, 25);
+  a.y_m = evenly_spaced(-reach, reach, 25);
   a.z_m = a.y_m;
-  a.tilt_rad = uniform(0.0, 10.0 * std::numbers::pi / 180.0, 6);
+  a.tilt_rad = evenly_spaced(0.0, 10.0 * std::numbers::pi / 180.0, 6);
   return a;
 }
 

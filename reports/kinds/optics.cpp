@@ -15,7 +15,7 @@ using nlohmann::json;
 
 namespace {
 
-struct Run {
+struct OpticsRun {
   std::int64_t id = 0;
   std::string variant;
   CompleteRun metrics;  // read through the kind's declarations
@@ -41,13 +41,13 @@ json q(const char* field, const char* title) {
 }
 
 // The complete runs with their numeric metrics, in run order.
-struct Runs {
-  std::vector<Run> list;
+struct OpticsRuns {
+  std::vector<OpticsRun> list;
   std::map<std::int64_t, std::size_t> index_of;  // run id -> position in list
 };
 
-Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
-  Runs runs;
+OpticsRuns load_optics_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
+  OpticsRuns runs;
   for (auto& c : complete_runs(db, study)) {
     if (!c.has_numbers()) continue;  // the kind's runs all have numbers; a text-only run has no point
     runs.index_of.emplace(c.id, runs.list.size());
@@ -56,7 +56,7 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const StudyInfo& study) {
   return runs;
 }
 
-Table runs_table(const Runs& runs) {
+Table runs_table(const OpticsRuns& runs) {
   Table t;
   t.title = "Runs: energy balance, blast source, ray-impulse increments";
   t.columns = {"variant",        "offset_y_m",         "offset_z_m", "tilt_deg",  "captured_fraction",
@@ -86,7 +86,7 @@ Table runs_table(const Runs& runs) {
 // Energy along the focal ring, one line per run: only the untilted runs (all runs when none is),
 // coloured by the offset.
 std::optional<Figure> ring_figure(const db::ReadOnlyDatabase& db, const std::string& study,
-                                  const Runs& runs) {
+                                  const OpticsRuns& runs) {
   const auto ring = db.query(
       "SELECT r.id, se.t, se.value FROM series se JOIN runs r ON r.id = se.run_id JOIN studies st ON st.id "
       "= r.study_id WHERE st.name = ?1 AND r.status = 'complete' AND se.name = 'ring_energy_J' "
@@ -98,7 +98,7 @@ std::optional<Figure> ring_figure(const db::ReadOnlyDatabase& db, const std::str
   for (const auto& row : ring.rows) {
     const auto it = runs.index_of.find(std::get<std::int64_t>(row[0]));
     if (it == runs.index_of.end()) continue;
-    const Run& r = runs.list[it->second];
+    const OpticsRun& r = runs.list[it->second];
     if (any_untilted && r.get("beam_tilt_deg") != 0) continue;
     values.push_back({{"azimuth_deg", db::to_double(row[1])},
                       {"energy_J", db::to_double(row[2])},
@@ -129,7 +129,7 @@ struct Slices {
   json lateral = json::array(), tilt = json::array(), capture = json::array();
 };
 
-Slices slices(const Runs& runs) {
+Slices slices(const OpticsRuns& runs) {
   Slices out;
   for (const auto& r : runs.list) {
     const double y = r.get("beam_offset_y_m"), z = r.get("beam_offset_z_m"), th = r.get("beam_tilt_deg");
@@ -202,7 +202,7 @@ void optics_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo
         "mirror onto the focal ring, a fraction mu is absorbed along their paths through the focal grid, the "
         "densest cell is the blast source (paper Section II.D). The ray-impulse model turns the deposition "
         "into dU and dOmega (docs/optics.md).");
-    const Runs runs = load_runs(db, s);
+    const OpticsRuns runs = load_optics_runs(db, s);
     if (runs.list.empty()) {
       sec.paragraphs.push_back("No complete runs.");
       report.sections.push_back(std::move(sec));

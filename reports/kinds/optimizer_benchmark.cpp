@@ -30,7 +30,7 @@ std::vector<std::int64_t> log_grid(std::int64_t n) {
   return {g.begin(), g.end()};
 }
 
-struct Run {
+struct BenchmarkRun {
   std::int64_t id = 0;
   std::string variant, problem;
   std::int64_t seed = 0;
@@ -39,23 +39,23 @@ struct Run {
 
   double get(const char* name) const { return metrics.number(name); }
 };
-using Runs = std::map<std::int64_t, Run>;
+using BenchmarkRuns = std::map<std::int64_t, BenchmarkRun>;
 // The runs of one (problem, variant).
-using Groups = std::map<std::pair<std::string, std::string>, std::vector<const Run*>>;
+using Groups = std::map<std::pair<std::string, std::string>, std::vector<const BenchmarkRun*>>;
 
 constexpr double kFloor = 1e-16;  // errors below are drawn at the floor of the log axis
 
 // The complete runs, each with its problem ("rosenbrock 4-D", from its run_params).
-Runs load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
+BenchmarkRuns load_benchmark_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
   const auto rows = db.query(
       "SELECT r.id, r.variant, r.seed, f.text, d.value FROM runs r JOIN studies s ON s.id = r.study_id "
       "LEFT JOIN run_params f ON f.run_id = r.id AND f.name = 'function' "
       "LEFT JOIN run_params d ON d.run_id = r.id AND d.name = 'dimension' "
       "WHERE s.name = ?1 AND r.status = 'complete' ORDER BY r.id",
       {study});
-  Runs runs;
+  BenchmarkRuns runs;
   for (const auto& row : rows.rows) {
-    Run r;
+    BenchmarkRun r;
     r.id = std::get<std::int64_t>(row[0]);
     r.variant = db::to_text(row[1]);
     r.seed = static_cast<std::int64_t>(db::to_double(row[2]));
@@ -66,13 +66,13 @@ Runs load_runs(const db::ReadOnlyDatabase& db, const std::string& study) {
 }
 
 // Numeric metrics and text metrics (optimizer_status, …) of those runs.
-void load_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study, Runs& runs) {
+void load_metrics(const db::ReadOnlyDatabase& db, const StudyInfo& study, BenchmarkRuns& runs) {
   for (CompleteRun& c : complete_runs(db, study))
     if (auto it = runs.find(c.id); it != runs.end()) it->second.metrics = std::move(c);
 }
 
 // The best feasible error so far after each evaluation (a failed or infeasible one changes nothing).
-void load_best_errors(const db::ReadOnlyDatabase& db, const std::string& study, Runs& runs) {
+void load_best_errors(const db::ReadOnlyDatabase& db, const std::string& study, BenchmarkRuns& runs) {
   const auto rows = db.query(
       "SELECT e.run_id, e.seq, e.f, e.status, x.value FROM evaluations e JOIN runs r ON r.id = e.run_id "
       "JOIN studies s ON s.id = r.study_id LEFT JOIN evaluation_extras x ON x.run_id = e.run_id AND "
@@ -82,7 +82,7 @@ void load_best_errors(const db::ReadOnlyDatabase& db, const std::string& study, 
   for (const auto& row : rows.rows) {
     auto it = runs.find(std::get<std::int64_t>(row[0]));
     if (it == runs.end()) continue;
-    Run& r = it->second;
+    BenchmarkRun& r = it->second;
     const double f_opt = std::isnan(r.get("f_opt")) ? 0.0 : r.get("f_opt");
     double best = r.best_error.empty() ? INFINITY : r.best_error.back();
     const bool feasible = std::holds_alternative<std::nullptr_t>(row[4]) || db::to_double(row[4]) == 0.0;
@@ -98,12 +98,12 @@ json convergence_values(const Groups& groups) {
   json values = json::array();
   for (const auto& [key, members] : groups) {
     std::int64_t n = 0;
-    for (const Run* r : members)
+    for (const BenchmarkRun* r : members)
       n = std::max<std::int64_t>(n, static_cast<std::int64_t>(r->best_error.size()));
     if (n == 0) continue;
     for (std::int64_t k : log_grid(n)) {
       std::vector<double> v;
-      for (const Run* r : members)
+      for (const BenchmarkRun* r : members)
         if (!r->best_error.empty())
           v.push_back(
               r->best_error[static_cast<std::size_t>(std::min<std::int64_t>(k, r->best_error.size()) - 1)]);
@@ -162,7 +162,7 @@ Figure convergence_figure(json values) {
 
 // Per variant, over every problem and seed: the fraction of runs that had reached the target after
 // k evaluations.
-json ecdf_values(const Runs& runs) {
+json ecdf_values(const BenchmarkRuns& runs) {
   std::map<std::string, std::vector<double>> to_target;  // variant -> evaluations (inf = never)
   std::int64_t n_max = 1;
   for (const auto& [id, r] : runs) {
@@ -215,7 +215,7 @@ Table summary_table(const Groups& groups) {
     std::vector<double> best, err, evals, tt, wall;
     std::map<std::string, int> statuses;
     int reached = 0;
-    for (const Run* r : members) {
+    for (const BenchmarkRun* r : members) {
       best.push_back(r->get("best_f"));
       err.push_back(r->get("error"));
       evals.push_back(r->get("evaluations"));
@@ -251,7 +251,7 @@ Table summary_table(const Groups& groups) {
 void optimizer_benchmark_sections(const db::ReadOnlyDatabase& db, const std::vector<StudyInfo>& studies,
                                   Report& report) {
   for (const auto& s : studies) {
-    Runs runs = load_runs(db, s.name);
+    BenchmarkRuns runs = load_benchmark_runs(db, s.name);
     load_metrics(db, s, runs);
     load_best_errors(db, s.name, runs);
     Groups groups;

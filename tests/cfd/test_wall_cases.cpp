@@ -39,16 +39,6 @@ json run(const json& doc) {
   return s;
 }
 
-// Whether the case files accept the wall model `name` (checked by the case validation itself).
-bool wall_model_accepted(const std::string& name) {
-  try {
-    parse({{"case", "supersonic_vortex"}, {"cells_across", 8}, {"walls", name}});
-    return true;
-  } catch (const InputError&) {
-    return false;
-  }
-}
-
 // The path of the first issue of a case the parser refuses ("" when it accepts it).
 std::string refused_at(const json& doc) {
   try {
@@ -152,9 +142,6 @@ TEST(SupersonicVortex, StaircaseErrorFallsSlowerThanFirstOrder) {
 // reconstruction). The body-fitted block gives 1.82 from 16 to 32 cells (1.68 from 8 to 16), so the
 // order >= 1.8 is asked where exact walls reach it.
 TEST(SupersonicVortex, CutCellConvergesAtSecondOrder) {
-  if (!wall_model_accepted("cut_cell"))
-    GTEST_SKIP()
-        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
   const std::vector<double> l1 = vortex_errors({8, 16, 32}, false, "cut_cell");
   EXPECT_GT(order(l1[0], l1[1], 2.0), 1.5);
   EXPECT_GE(order(l1[1], l1[2], 2.0), 1.8);
@@ -196,9 +183,6 @@ TEST(BowShock, CylinderStandOffBesideBillig) {
 // The cut cells' target: 3 % of the body-fitted stand-off at 20 cells per radius (the Euler
 // solution's, since Billig's correlation differs from it by 7.8 %).
 TEST(BowShock, CutCellStandOffWithinThreePercent) {
-  if (!wall_model_accepted("cut_cell"))
-    GTEST_SKIP()
-        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
   const double d_bf = run(cylinder(20, true))["shock_standoff_m"];
   const double d_cc = run(cylinder(20, false, "cut_cell"))["shock_standoff_m"];
   EXPECT_NEAR(d_cc / d_bf, 1.0, 0.03);
@@ -243,9 +227,6 @@ TEST(Wedge, ShockAngleBodyFittedAndStaircase) {
 }
 
 TEST(Wedge, CutCellShockAngleWithinOneCellOfBodyFitted) {
-  if (!wall_model_accepted("cut_cell"))
-    GTEST_SKIP()
-        << "the case files do not accept walls = cut_cell yet (wall_models(), studies/cfd/cfd_case.cpp)";
   const json bf = run(ramp(40, true)), cc = run(ramp(40, false, "cut_cell"));
   EXPECT_NEAR(cc["shock_angle_deg"].get<double>(), bf["shock_angle_deg"].get<double>(),
               bf["one_cell_angle_deg"].get<double>());
