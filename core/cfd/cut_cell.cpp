@@ -19,17 +19,17 @@ double fraction(double phi, double extent) {
   return std::clamp(0.5 + phi / extent, 0.0, 1.0);
 }
 
-// Number of 2*dims-connected components of the set cells of an m^3 grid (inactive directions of
-// size 1).
-int components(const std::vector<std::uint8_t>& set, const int n[3]) {
-  std::vector<std::uint8_t> seen(set.size(), 0);
+// The 2*dims-connected components of the set cells of an n[0] x n[1] x n[2] grid (inactive
+// directions of size 1): label[s] = the component of cell s (0, 1, ...), -1 outside the set; returns
+// their number.
+int components(const std::vector<std::uint8_t>& set, const int n[3], std::vector<int>& label) {
+  label.assign(set.size(), -1);
   std::vector<int> stack;
   int count = 0;
   for (int s = 0; s < int(set.size()); ++s) {
-    if (!set[s] || seen[s]) continue;
-    ++count;
+    if (!set[s] || label[s] >= 0) continue;
     stack.push_back(s);
-    seen[s] = 1;
+    label[s] = count;
     while (!stack.empty()) {
       const int q = stack.back();
       stack.pop_back();
@@ -39,11 +39,45 @@ int components(const std::vector<std::uint8_t>& set, const int n[3]) {
       for (const auto& t : nb) {
         if (t[0] < 0 || t[0] >= n[0] || t[1] < 0 || t[1] >= n[1] || t[2] < 0 || t[2] >= n[2]) continue;
         const int r = (t[2] * n[1] + t[1]) * n[0] + t[0];
-        if (set[r] && !seen[r]) seen[r] = 1, stack.push_back(r);
+        if (set[r] && label[r] < 0) label[r] = count, stack.push_back(r);
       }
     }
+    ++count;
   }
   return count;
+}
+
+// Covering the minor parts of a split cell: the sub-cells to make solid, given the components of its
+// fluid-centred sub-cells and the r-weighted fluid wt f of every sub-cell. The part of largest fluid
+// is kept; a sub-cell of another part is covered, and so is a sub-cell whose centre is in the solid
+// (a sliver of fluid at most half its volume) with a face neighbour in a covered part and none in the
+// kept one (its fluid lies on the covered side). Returns the covered fluid sum of wt f.
+double cover_minor_parts(const std::vector<int>& label, int count, const std::vector<double>& wf,
+                         const int n[3], std::vector<std::uint8_t>& covered) {
+  std::vector<double> part(std::size_t(count), 0.0);
+  for (std::size_t s = 0; s < label.size(); ++s)
+    if (label[s] >= 0) part[std::size_t(label[s])] += wf[s];
+  const int keep = int(std::max_element(part.begin(), part.end()) - part.begin());
+  covered.assign(label.size(), 0);
+  double sum = 0.0;
+  for (int s = 0; s < int(label.size()); ++s) {
+    bool cover = label[s] >= 0 && label[s] != keep;
+    if (label[s] < 0 && wf[s] > 0.0) {
+      const int a = s % n[0], b = (s / n[0]) % n[1], c = s / (n[0] * n[1]);
+      const int nb[6][3] = {{a - 1, b, c}, {a + 1, b, c}, {a, b - 1, c},
+                            {a, b + 1, c}, {a, b, c - 1}, {a, b, c + 1}};
+      bool minor = false, kept = false;
+      for (const auto& t : nb) {
+        if (t[0] < 0 || t[0] >= n[0] || t[1] < 0 || t[1] >= n[1] || t[2] < 0 || t[2] >= n[2]) continue;
+        const int l = label[std::size_t((t[2] * n[1] + t[1]) * n[0] + t[0])];
+        minor = minor || (l >= 0 && l != keep);
+        kept = kept || l == keep;
+      }
+      cover = minor && !kept;
+    }
+    if (cover) covered[std::size_t(s)] = 1, sum += wf[std::size_t(s)];
+  }
+  return sum;
 }
 
 }  // namespace
@@ -70,9 +104,16 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
   phi_.assign(ncell, 0.0);
   volume_.assign(ncell, 0.0);
   std::vector<double> meridional(ncell, 1.0);
-  std::vector<Vec3> fcentroid(ncell);  // value-initialised: zero
+  std::vector<Vec3> fcentroid(ncell);
   std::vector<std::uint8_t> near(ncell, 0);
-  std::vector<std::uint8_t> signs(std::size_t(ns[0]) * ns[1] * ns[2]);
+  const std::size_t nsub = std::size_t(ns[0]) * ns[1] * ns[2];
+  std::vector<std::uint8_t> signs(nsub), mask;
+  std::vector<int> label;
+  std::vector<double> sub_wf(nsub), sub_f(nsub), sub_wt(nsub);
+  std::vector<Vec3> sub_p(nsub);
+  // the covered sub-cells of each covered cell (nsub per cell, in the order of covered_)
+  std::vector<std::uint8_t> covered_subcells;
+  std::vector<std::int32_t> covered_index(ncell, -1);
   for (int k = -e.ng; k < e.nk + e.ng; ++k)
     for (int j = -e.ng; j < e.nj + e.ng; ++j)
       for (int i = -e.ng; i < e.ni + e.ng; ++i) {
@@ -82,6 +123,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         if (!std::isfinite(phi)) throw std::invalid_argument("cut-cell walls: signed distance not finite");
         phi_[c] = phi;
         volume_[c] = grid.volume(i, j, k);
+        fcentroid[c] = xc;
         if (phi > half_diag) continue;
         if (phi < -half_diag) {
           kappa_[c] = meridional[c] = 0.0;
@@ -93,8 +135,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         for (int d = 0; d < 3; ++d)
           if (act[d]) extent += std::fabs(n[d]) * sub[d];
         extent = std::max(extent, 1e-12 * hmax);
-        double wf = 0.0, w = 0.0, f_sum = 0.0;
-        Vec3 fc{0, 0, 0};
+        double w = 0.0;
         int s = 0;
         for (int c2 = 0; c2 < ns[2]; ++c2)
           for (int b = 0; b < ns[1]; ++b)
@@ -104,23 +145,50 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
               for (int d = 0; d < 3; ++d)
                 if (act[d]) p[d] += ((q[d] + 0.5) / ns[d] - 0.5) * grid.spacing(d);
               const double ph = shape.distance(p);
-              const double f = fraction(ph, extent);
-              const double wt = axi ? std::fabs(p[1]) : 1.0;
-              wf += wt * f, w += wt, f_sum += f;
-              fc = fc + (wt * f) * p;
+              sub_f[s] = fraction(ph, extent);
+              sub_wt[s] = axi ? std::fabs(p[1]) : 1.0;
+              sub_wf[s] = sub_wt[s] * sub_f[s];
+              sub_p[s] = p;
+              w += sub_wt[s];
               signs[s] = ph > 0.0;
             }
-        kappa_[c] = wf / w;
-        meridional[c] = f_sum / s;
-        fcentroid[c] = wf > 0.0 ? (1.0 / wf) * fc : xc;
-        if (kappa_[c] < 1e-10) kappa_[c] = meridional[c] = 0.0;  // a sliver of nothing: covered
+        // a split cell (interior, with fluid): cover its minor parts if they are small enough
+        mask.assign(nsub, 0);
         const bool interior = i >= 0 && i < e.ni && j >= 0 && j < e.nj && k >= 0 && k < e.nk;
-        if (interior && kappa_[c] > 0.0 && components(signs, ns) > 1) thin_.push_back(c);
+        const int parts = interior ? components(signs, ns, label) : 1;
+        if (parts > 1) {
+          thin_.push_back(c);
+          const double fraction_covered = cover_minor_parts(label, parts, sub_wf, ns, mask) / w;
+          if (fraction_covered <= kMaxCoveredFraction) {
+            covered_index[c] = std::int32_t(covered_.size());
+            covered_.push_back(c);
+            covered_fraction_.push_back(fraction_covered);
+            covered_subcells.insert(covered_subcells.end(), mask.begin(), mask.end());
+            covered_volume_ += fraction_covered * volume_[c];
+            max_covered_fraction_ = std::max(max_covered_fraction_, fraction_covered);
+          } else {
+            refused_.push_back(c);
+            mask.assign(nsub, 0);  // left as sampled: the solver refuses the body
+          }
+        }
+        double wf = 0.0, f_sum = 0.0;
+        Vec3 fc{0, 0, 0};
+        for (std::size_t q = 0; q < nsub; ++q) {
+          if (mask[q]) continue;
+          wf += sub_wf[q], f_sum += sub_f[q];
+          fc = fc + sub_wf[q] * sub_p[q];
+        }
+        kappa_[c] = wf / w;
+        meridional[c] = f_sum / double(nsub);
+        fcentroid[c] = wf > 0.0 ? (1.0 / wf) * fc : xc;
+        // a sliver of nothing: covered (never a split cell: a fluid-centred sub-cell is half fluid)
+        if (kappa_[c] < 1e-10) kappa_[c] = meridional[c] = 0.0;
       }
   inv_kappa_.assign(ncell, 0.0);
   for (std::size_t c = 0; c < ncell; ++c)
     if (kappa_[c] > 0.0) inv_kappa_[c] = 1.0 / kappa_[c];
 
+  std::vector<std::uint8_t> beside_covered(ncell, 0);  // a face with sub-faces closed by covering
   // Apertures of the faces the sweep computes (the interior cells' faces and the block's boundary
   // faces), indexed by the upper cell: closed beside a covered cell, sampled beside a cut one.
   for (int d = 0; d < 3; ++d) {
@@ -153,17 +221,38 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
           for (int t : {t1, t2})
             if (act[t]) extent += std::fabs(n[t]) * sub[t];
           extent = std::max(extent, 1e-12 * hmax);
+          // the sub-face (a, b) lies between sub-cell q[d] = 0, q[t1] = a, q[t2] = b of the upper cell
+          // and sub-cell q[d] = m - 1 of the lower one (the same sub-lattice): closed if either is
+          // covered, so that both cells see the same wall there
+          const std::uint8_t* cov_hi =
+              covered_index[c] >= 0 ? &covered_subcells[std::size_t(covered_index[c]) * nsub] : nullptr;
+          const std::uint8_t* cov_lo =
+              covered_index[lo] >= 0 ? &covered_subcells[std::size_t(covered_index[lo]) * nsub] : nullptr;
           double wf = 0.0, w = 0.0;
+          bool closed_some = false;
           for (int b = 0; b < ns[t2]; ++b)
             for (int a = 0; a < ns[t1]; ++a) {
               Vec3 p = xf;
               if (act[t1]) p[t1] += ((a + 0.5) / ns[t1] - 0.5) * grid.spacing(t1);
               if (act[t2]) p[t2] += ((b + 0.5) / ns[t2] - 0.5) * grid.spacing(t2);
               const double wt = axi && d == 0 ? std::fabs(p[1]) : 1.0;
-              wf += wt * fraction(shape.distance(p), extent);
               w += wt;
+              if (cov_hi || cov_lo) {
+                int q[3];
+                q[t1] = a, q[t2] = b, q[d] = 0;
+                const std::size_t s_hi = std::size_t((q[2] * ns[1] + q[1]) * ns[0] + q[0]);
+                q[d] = ns[d] - 1;
+                const std::size_t s_lo = std::size_t((q[2] * ns[1] + q[1]) * ns[0] + q[0]);
+                if ((cov_hi && cov_hi[s_hi]) || (cov_lo && cov_lo[s_lo])) {
+                  closed_some = true;
+                  continue;
+                }
+              }
+              wf += wt * fraction(shape.distance(p), extent);
             }
           alpha_[d][c] = wf / w;
+          // a neighbour of a covered cell may be all fluid: it gets a wall (a cut cell) here
+          if (closed_some) beside_covered[c] = beside_covered[lo] = 1;
         }
   }
 
@@ -185,7 +274,7 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
       row_start_[std::size_t(k) * e.nj + j] = std::uint32_t(cut_.size());
       for (int i = 0; i < e.ni; ++i) {
         const std::size_t c = e.index(i, j, k);
-        if (!near[c] || kappa_[c] == 0.0) continue;
+        if ((!near[c] && !beside_covered[c]) || kappa_[c] == 0.0) continue;
         min_kappa_ = std::min(min_kappa_, kappa_[c]);
         Vec3 a{0, 0, 0};
         bool open_face_cut = false;

@@ -6,8 +6,10 @@
 //   // or, whatever the options say:                   s.set_body(shape, WallModel::cut_cell);
 //
 // 3-D Cartesian blocks, 2-D blocks (one cell in z: the shape is sampled in the plane z = centre) and
-// axisymmetric (x, r) blocks. Not with viscous flow (Solver::set_body refuses), nor with a wall
-// thinner than a cell: a cell whose fluid falls in two disjoint parts is refused, naming the cell.
+// axisymmetric (x, r) blocks. Not with viscous flow (Solver::set_body refuses). A cell whose fluid
+// falls in two or more disjoint parts (a wall thinner than the cell, a knife edge) keeps its largest
+// part and covers the others (made solid, their sub-faces closed on both sides) when they hold at
+// most kMaxCoveredFraction of the cell; above that the solver refuses it, naming the cell.
 //
 // Geometry, from the signed distance phi: per cell the fluid volume fraction kappa (axisymmetric:
 // r-weighted), per face the open aperture alpha (axisymmetric: x-faces r-weighted, r-faces length
@@ -51,6 +53,10 @@ struct CutCell {
 
 class CutCellGeometry {
  public:
+  // The largest fluid volume (fraction of the cell's volume, axisymmetric: r-weighted) that covering
+  // the minor parts of a split cell may make solid (docs/cfd.md, "Cut-cell walls", thin walls).
+  static constexpr double kMaxCoveredFraction = 0.25;
+
   // m sub-cells per active direction (m >= 2).
   CutCellGeometry(const Grid& grid, const SolidShape& shape, int m = 8,
                   Redistribution redistribution = Redistribution::linear);
@@ -74,9 +80,22 @@ class CutCellGeometry {
     const std::int32_t q = cut_index_[c];
     return q < 0 ? center : cut_[std::size_t(q)].fluid_centroid;
   }
-  // Cells whose fluid sub-cells form two or more disjoint parts (a wall thinner than the cell).
+  // Interior cells whose fluid sub-cells form two or more disjoint parts (a wall thinner than the
+  // cell): the covered ones and the refused ones, in index order.
   std::size_t thin_cells() const { return thin_.size(); }
   const std::vector<std::size_t>& thin() const { return thin_; }
+  // Thin cells whose minor parts were covered (kappa, fluid centroid, meridional fraction and the
+  // apertures of their faces from the largest part only), the fluid volume covered in all of them
+  // (m^3; axisymmetric: per radian) and the largest covered fraction of one cell's volume.
+  std::size_t covered_cells() const { return covered_.size(); }
+  const std::vector<std::size_t>& covered() const { return covered_; }
+  const std::vector<double>& covered_fractions() const { return covered_fraction_; }  // per covered()
+  double covered_volume() const { return covered_volume_; }
+  double max_covered_fraction() const { return max_covered_fraction_; }
+  // Thin cells whose minor parts hold more than kMaxCoveredFraction of the cell: left as sampled
+  // (two parts in one control volume); Solver::set_body refuses a body with any.
+  std::size_t refused_cells() const { return refused_.size(); }
+  const std::vector<std::size_t>& refused() const { return refused_; }
   std::size_t small_cells() const { return small_.size(); }  // kappa < 1/2
   double min_kappa() const { return min_kappa_; }
 
@@ -99,7 +118,9 @@ class CutCellGeometry {
   std::vector<CutCell> cut_;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::int32_t> cut_index_;
-  std::vector<std::size_t> thin_;
+  std::vector<std::size_t> thin_, covered_, refused_;
+  std::vector<double> covered_fraction_;
+  double covered_volume_ = 0.0, max_covered_fraction_ = 0.0;
   double min_kappa_ = 1.0;
   // redistribution: small cells' neighbourhoods (CSR), and per touched cell its overlap count and
   // the neighbourhoods holding it (CSR)

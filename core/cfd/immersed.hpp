@@ -73,9 +73,15 @@ class ImmersedBoundary {
   WallModel walls() const { return cut_ ? WallModel::cut_cell : WallModel::staircase; }
   // Cut-cell walls: the geometry (fractions, apertures, cut cells, redistribution), else nullptr.
   const CutCellGeometry* cut_cells() const { return cut_ ? &*cut_ : nullptr; }
-  // Cut-cell walls: cells whose fluid falls in disjoint parts (a wall thinner than the cell; the
-  // solver refuses them); 0 with staircase walls (see thin_wall_faces).
+  // Cut-cell walls: cells whose fluid falls in disjoint parts (a wall thinner than the cell), of
+  // which the covered ones (their minor parts made solid; the fluid volume covered, m^3 or per radian,
+  // and the largest covered fraction of a cell) and the refused ones (the solver refuses the body);
+  // 0 with staircase walls (see thin_wall_faces).
   std::size_t thin_cells() const { return cut_ ? cut_->thin_cells() : 0; }
+  std::size_t covered_cells() const { return cut_ ? cut_->covered_cells() : 0; }
+  double covered_volume() const { return cut_ ? cut_->covered_volume() : 0.0; }
+  double max_covered_fraction() const { return cut_ ? cut_->max_covered_fraction() : 0.0; }
+  std::size_t refused_cells() const { return cut_ ? cut_->refused_cells() : 0; }
 
   // 1 for fluid cells, 0 for solid ones (ghosts included), indexed by Extent::index.
   const std::vector<double>& fluid_mask() const { return fluid_; }

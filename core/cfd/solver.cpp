@@ -85,17 +85,18 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
         "Solver: cut-cell walls are not supported with viscous flow yet (use walls: staircase)");
   body_.reset();
   body_.emplace(grid_, shape, walls, options_.redistribution);
-  if (const CutCellGeometry* cut = body_->cut_cells(); cut && cut->thin_cells() > 0) {
+  if (const CutCellGeometry* cut = body_->cut_cells(); cut && cut->refused_cells() > 0) {
     const Extent& e = grid_.extent();
-    const std::size_t c = cut->thin().front();
+    const std::size_t c = cut->refused().front();
     const int si = e.si(), sj = e.sj();
     const int i = int(c % si) - e.ng, j = int((c / si) % sj) - e.ng,
               k = int(c / (std::size_t(si) * sj)) - e.ng;
     const Vec3 x = grid_.center(i, j, k);
     std::ostringstream os;
-    os << "Solver: cut-cell walls: " << cut->thin_cells()
-       << " cells hold fluid on both sides of a wall thinner than the cell, the first at cell (" << i << ", "
-       << j << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
+    os << "Solver: cut-cell walls: " << cut->refused_cells()
+       << " cells hold fluid on both sides of a wall thinner than the cell (too much of it to cover: over "
+       << CutCellGeometry::kMaxCoveredFraction << " of the cell), the first at cell (" << i << ", " << j
+       << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
        << ") m; refine the lattice below the wall's thickness or use staircase walls";
     body_.reset();
     throw std::invalid_argument(os.str());

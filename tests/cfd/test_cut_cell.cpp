@@ -1,7 +1,7 @@
 // Cut-cell walls (docs/cfd.md, "Cut-cell walls"): the sub-cell quadrature against exact volumes and
 // areas, the closure of every cut cell (a gas at rest stays at rest), conservation with the body's
-// impulse, state redistribution of tiny cells at the full CFL step, thread independence, thin walls
-// refused, and a shock reflected off an inclined wall against the exact solution.
+// impulse, state redistribution of tiny cells at the full CFL step, thread independence, knife edges
+// covered and thin walls refused, and a shock reflected off an inclined wall against the exact solution.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +14,8 @@
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/solver.hpp"
+#include "core/coupling/pulse_grid.hpp"
+#include "core/vehicle/scaling.hpp"
 
 namespace beamride::cfd {
 namespace {
@@ -350,8 +352,10 @@ TEST(CutCell, ThreadsGiveIdenticalResults) {
   for (int m = 0; m < 3; ++m) EXPECT_EQ(a.second[m], b.second[m]);
 }
 
-// A slab thinner than a cell inside a cell row: those cells hold fluid on both sides; the solver
-// refuses them naming the cell. At 4x the resolution (slab 1.2 cells thick) none is thin.
+// A slab 0.3 cells thick inside a cell row, inclined to the lattice: 13 cells hold fluid on both of its
+// sides; in the 4 it crosses near their middle each side holds about a third of the cell, too much to
+// cover (the 9 it crosses nearer a corner or side are covered, 0.03 to 0.20 of the cell), and the
+// solver refuses the body naming a cell. At 4x the resolution (slab 1.2 cells thick) none is thin.
 TEST(CutCell, ThinWallsRefused) {
   const Vec3 nrm = (1.0 / std::sqrt(1.0 + 0.09)) * Vec3{1.0, 0.3, 0.0};
   const Vec3 c{0.5 + 0.013, 0.5, 0.0};
@@ -361,6 +365,8 @@ TEST(CutCell, ThinWallsRefused) {
     const ImmersedBoundary ib(g, slab, WallModel::cut_cell);
     if (n == 16) {
       EXPECT_GT(ib.thin_cells(), 4u);
+      EXPECT_GE(ib.refused_cells(), 4u);
+      EXPECT_EQ(ib.covered_cells() + ib.refused_cells(), ib.thin_cells());
       SolverOptions o;
       o.walls = WallModel::cut_cell;
       Solver s(g, o, Boundaries::all(BoundaryKind::slip_wall));
@@ -374,6 +380,126 @@ TEST(CutCell, ThinWallsRefused) {
     } else {
       EXPECT_EQ(ib.thin_cells(), 0u);
     }
+  }
+}
+
+// A solid 2-D wedge: tip at `tip`, axis (into the solid) at axis_deg to x, half-angle half_deg, cut
+// off `length` behind the tip. phi = the largest of the three faces' plane distances: exact inside and
+// beside the faces, a lower bound past the tip (the sub-cells' signs are exact).
+SolidShape wedge(const Vec3& tip, double axis_deg, double half_deg, double length) {
+  const double a = axis_deg * kPi / 180.0, b = half_deg * kPi / 180.0;
+  const Vec3 u{std::cos(a), std::sin(a), 0.0}, v{-std::sin(a), std::cos(a), 0.0};
+  return {[=](const Vec3& p) {
+            const Vec3 q = p - tip;
+            const double xi = dot(q, u), eta = dot(q, v);
+            return std::max(
+                {eta * std::cos(b) - xi * std::sin(b), -eta * std::cos(b) - xi * std::sin(b), xi - length});
+          },
+          {}};
+}
+// The knife edge of the tests below: 30 deg included angle, its tip off the lattice in the unit square.
+SolidShape knife_edge() {
+  return wedge({0.531, 0.517, 0.0}, 200.0, 15.0, 0.35);
+}
+
+// A knife edge splits the cells it crosses where it is thinner than a cell (within about
+// h / (2 tan 15 deg) = 1.9 h of its tip); on the 48 x 48 block two such cells, their minor parts
+// covered. The covering closes sub-faces on both sides of the cells' faces, and every cut cell's wall
+// is still the closure of its faces: a gas at rest stays at rest (50 steps; measured speed 3.7e-16 and
+// pressure change 4.4e-16, bound 1e-13 as for the sphere: round-off of O(1) states), and in a
+// periodic box a blast beside the edge conserves mass and energy (60 steps).
+TEST(CutCell, KnifeEdgeCoveredAtRestAndConservative) {
+  const int n = 48;
+  const Grid g = Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, 1.0 / n}}});
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  {
+    Solver s(g, o, Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(knife_edge());
+    ASSERT_EQ(s.body()->covered_cells(), 2u);
+    EXPECT_EQ(s.body()->refused_cells(), 0u);
+    EXPECT_GT(s.body()->max_covered_fraction(), 0.05);  // measured 0.161: a real part of the cell
+    const Rest r = rest_after(s, 50);
+    EXPECT_LT(r.max_speed, 1e-13);
+    EXPECT_LT(r.max_dp, 1e-13);
+  }
+  {
+    Solver s(g, o, Boundaries::all(BoundaryKind::periodic));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(knife_edge());
+    ASSERT_EQ(s.body()->covered_cells(), 2u);
+    const DepositionSource src{{0.62, 0.47, 0.5 / n}, {0, 0, 0}};
+    deposit_energy(s, uniform_energy_field(s.grid(), 0.05, 0.08, src), 5.0 / 7.0, src);
+    const Totals t0 = s.totals();
+    for (int k = 0; k < 60; ++k) s.step(s.stable_dt());
+    const Totals t1 = s.totals();
+    // measured drifts 1.5e-14 (mass) and 2.6e-14 (energy) of the totals: round-off of 2304 cells'
+    // sums over 60 steps with a near-vacuum blast core; the bound is the sphere's of
+    // AxisymmetricConservationWithBodyImpulse
+    EXPECT_NEAR(t1.mass, t0.mass, 1e-13 * t0.mass);
+    EXPECT_NEAR(t1.energy, t0.energy, 1e-13 * t0.energy);
+  }
+}
+
+// The geometric error of covering vanishes like h^2 (2-D): the covered area is the sum of the covered
+// cells' fractions times h^2, each fraction at most kMaxCoveredFraction, and a knife edge splits a
+// bounded number of cells near its tip whatever h. The same wedge at 16, 32 and 64 cells: one covered
+// cell each (measured fractions 0.0092, 0.044, 0.025), covered area below h^2 / 4 at every h.
+TEST(CutCell, KnifeEdgeCoveredAreaFallsLikeHSquared) {
+  double area16 = 0.0;
+  for (int n : {16, 32, 64}) {
+    const Grid g = Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, 1.0 / n}}});
+    const CutCellGeometry cut(g, knife_edge());
+    const double h = 1.0 / n, area = cut.covered_volume() / h;  // per unit depth: the block is h deep
+    EXPECT_GE(cut.covered_cells(), 1u) << n;
+    EXPECT_LE(cut.covered_cells(), 2u) << n;
+    EXPECT_EQ(cut.refused_cells(), 0u) << n;
+    EXPECT_GT(area, 0.0) << n;
+    EXPECT_LT(area, 0.25 * h * h) << n;
+    if (n == 16) area16 = area;
+    if (n == 64) {
+      EXPECT_LT(area, area16) << "the covered area at 64 cells is not below the one at 16";
+    }
+  }
+}
+
+// The type-200 vehicle on the pulse's axisymmetric block (core/coupling/pulse_grid.cpp, the small
+// vehicle of the pulse tests): the knife edge where the mirror meets the forebody (station 10 mm,
+// included angle about 29.5 deg) splits one cell at 16, 48 and 64 cells per radius (docs/cfd.md,
+// "Cut-cell walls", thin walls). Its minor part is covered (measured fractions 0.0222, 0.0159, 0.0928
+// of the cell) and set_body accepts the body with cut-cell walls (it refused it before covering).
+// The fractions are fixed by the geometry's arithmetic: to 1e-6 (a different FMA contraction moves
+// them by round-off only).
+TEST(CutCell, Type200LipCoveredOnThePulseBlock) {
+  coupling::PulseSetup s;
+  const vehicle::Vehicle ref;
+  vehicle::ScalingExponents ex = ref.scaling;
+  ex.inertia = 4.0 / 3.0;
+  s.vehicle = vehicle::scaled_vehicle(ref, 0.0325, ex);
+  s.geometry = vehicle::LightcraftGeometry{}.scaled(s.vehicle.reference_radius_m / ref.reference_radius_m);
+  s.mode = coupling::PulseMode::axisymmetric;
+  const std::pair<int, double> cases[] = {{16, 0.022166}, {48, 0.015858}, {64, 0.092813}};
+  for (const auto& [cpr, fraction] : cases) {
+    s.cells_per_radius = cpr;
+    const coupling::PulseEstimate p = coupling::detail::plan(s);
+    SolverOptions o;
+    o.walls = WallModel::cut_cell;
+    o.threads = 1;
+    Solver solver(coupling::detail::make_grid(p), o,
+                  coupling::detail::make_boundaries(p, Primitive{1.2, {0, 0, 0}, 1e5}));
+    solver.initialize([](const Vec3&) { return Primitive{1.2, {0, 0, 0}, 1e5}; });
+    ASSERT_NO_THROW(solver.set_body(coupling::detail::vehicle_shape(s.geometry, true))) << cpr;
+    const ImmersedBoundary& ib = *solver.body();
+    EXPECT_EQ(ib.thin_cells(), 1u) << cpr;
+    EXPECT_EQ(ib.covered_cells(), 1u) << cpr;
+    EXPECT_EQ(ib.refused_cells(), 0u) << cpr;
+    EXPECT_NEAR(ib.max_covered_fraction(), fraction, 1e-6) << cpr;
+    const std::size_t c = ib.cut_cells()->covered().front();
+    const Extent& e = solver.grid().extent();
+    const Vec3 x = solver.grid().center(int(c % e.si()) - e.ng, int((c / e.si()) % e.sj()) - e.ng, 0);
+    EXPECT_NEAR(s.geometry.station(x[0]), 0.010, 2.0 * p.spacing_m) << cpr;  // at the lip
   }
 }
 
