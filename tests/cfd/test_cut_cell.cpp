@@ -499,8 +499,38 @@ TEST(CutCell, Type200LipCoveredOnThePulseBlock) {
     const std::size_t c = ib.cut_cells()->covered().front();
     const Extent& e = solver.grid().extent();
     const Vec3 x = solver.grid().center(int(c % e.si()) - e.ng, int((c / e.si()) % e.sj()) - e.ng, 0);
-    EXPECT_NEAR(s.geometry.station(x[0]), 0.010, 2.0 * p.spacing_m) << cpr;  // at the lip
+    const vehicle::LightcraftGeometry& v = s.geometry;  // at the lip: within 2 h of the rim
+    EXPECT_LT(std::hypot(v.station(x[0]) - v.mirror_rim_station_m(), x[1] - v.focal_ring_radius_m),
+              2.0 * p.spacing_m)
+        << cpr;
   }
+  // 3-D (the symmetric half block) at 16 cells per radius: the lip is a ring across the lattice and
+  // splits 56 cells, and the 3-mm shroud (0.78 h thick), off the lattice's faces in 3-D, 76: all
+  // covered, the largest fraction 0.1635 (at the lip; the shroud's up to 0.090)
+  s.mode = coupling::PulseMode::three_d;
+  s.cells_per_radius = 16;
+  const coupling::PulseEstimate p = coupling::detail::plan(s);
+  const Grid g = coupling::detail::make_grid(p);
+  const CutCellGeometry cut(g, coupling::detail::vehicle_shape(s.geometry, false));
+  EXPECT_EQ(cut.covered_cells(), 132u);
+  EXPECT_EQ(cut.refused_cells(), 0u);
+  EXPECT_NEAR(cut.max_covered_fraction(), 0.163513, 1e-6);
+  // lip cells: centres within 2 h of the rim (station f, radius r_f); shroud cells: centres within a
+  // cell of the shroud's radii
+  int lip = 0, shroud = 0;
+  const Extent& e = g.extent();
+  const vehicle::LightcraftGeometry& v = s.geometry;
+  for (std::size_t c : cut.covered()) {
+    const Vec3 x = g.center(int(c % e.si()) - e.ng, int((c / e.si()) % e.sj()) - e.ng,
+                            int(c / (std::size_t(e.si()) * e.sj())) - e.ng);
+    const double r = std::hypot(x[1], x[2]), h = p.spacing_m;
+    if (std::hypot(v.station(x[0]) - v.mirror_rim_station_m(), r - v.focal_ring_radius_m) < 2.0 * h)
+      ++lip;
+    else if (r > v.shroud_inner_radius_m - h && r < v.shroud_outer_radius_m + h)
+      ++shroud;
+  }
+  EXPECT_EQ(lip, 56);
+  EXPECT_EQ(shroud, 76);
 }
 
 // Viscous flow with cut cells is refused (not supported yet).
