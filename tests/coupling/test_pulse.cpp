@@ -184,7 +184,7 @@ TEST(Pulse, ShroudWallsFoundOnBothFaces) {
 // (7.6 mm, 2.5 times the shroud's thickness) up. The sharp lip where the mirror meets the forebody
 // (station 10 mm, r ~ 50 mm) gives one cell with fluid on both sides of it at some resolutions (16, 48,
 // 64 of those below): a zero-thickness edge does that at any resolution, depending on where the lattice
-// cuts it (the solver refuses such a block with cut-cell walls).
+// cuts it (the cut cells cover its minor part; CutCell.Type200LipCoveredOnThePulseBlock in test_cfd).
 TEST(Pulse, CutCellThinCellsOfTheType200Shroud) {
   PulseSetup s = small_case();
   for (int cpr : {8, 12, 16, 20, 24, 32, 48, 64}) {
