@@ -465,13 +465,13 @@ TEST(CutCell, KnifeEdgeCoveredAreaFallsLikeHSquared) {
   }
 }
 
-// The type-200 vehicle on the pulse's axisymmetric block (core/coupling/pulse_grid.cpp, the small
-// vehicle of the pulse tests): the knife edge where the mirror meets the forebody (station 10 mm,
-// included angle about 29.5 deg) splits one cell at 16, 48 and 64 cells per radius (docs/cfd.md,
-// "Cut-cell walls", thin walls). Its minor part is covered (measured fractions 0.0222, 0.0159, 0.0928
-// of the cell) and set_body accepts the body with cut-cell walls (it refused it before covering).
-// The fractions are fixed by the geometry's arithmetic: to 1e-6 (a different FMA contraction moves
-// them by round-off only).
+// The type-200 vehicle on the pulse's axisymmetric block (core/coupling/pulse_grid.cpp; the vehicle
+// of the pulse tests, at its reference size): the knife edge where the mirror meets the forebody
+// (station 10 mm, r = 53 mm, included angle about 29.5 deg) splits one cell at 16, 48 and 64 cells per radius
+// (docs/cfd.md, "Cut-cell walls", thin walls). Its minor part is covered (measured fractions 0.0222, 0.0159,
+// 0.0928 of the cell) and set_body accepts the body with cut-cell walls (it refused it before covering). The
+// fractions are fixed by the geometry's arithmetic: to 1e-6 (a different FMA contraction moves them by
+// round-off only).
 TEST(CutCell, Type200LipCoveredOnThePulseBlock) {
   coupling::PulseSetup s;
   const vehicle::Vehicle ref;
