@@ -4,11 +4,13 @@
 // covered and thin walls refused, and a shock reflected off an inclined wall against the exact solution.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/cfd/cut_cell.hpp"
 #include "core/cfd/energy_deposition.hpp"
@@ -383,12 +385,15 @@ TEST(CutCell, ThinWallsRefused) {
   }
 }
 
-// A solid 2-D wedge: tip at `tip`, axis (into the solid) at axis_deg to x, half-angle half_deg, cut
-// off `length` behind the tip. phi = the largest of the three faces' plane distances: exact inside and
-// beside the faces, a lower bound past the tip (the sub-cells' signs are exact).
-SolidShape wedge(const Vec3& tip, double axis_deg, double half_deg, double length) {
-  const double a = axis_deg * kPi / 180.0, b = half_deg * kPi / 180.0;
-  const Vec3 u{std::cos(a), std::sin(a), 0.0}, v{-std::sin(a), std::cos(a), 0.0};
+// A solid wedge: tip at `tip`, axis (into the solid) at axis_deg to x in the (x, y) plane, half-angle
+// half_deg, cut off `length` behind the tip; its plane of symmetry turned about the axis by tilt_deg out
+// of the (x, y) plane (0: a 2-D wedge whose edge is along z). phi = the largest of the three faces'
+// plane distances: exact inside and beside the faces, a lower bound past the tip (the sub-cells' signs
+// are exact).
+SolidShape wedge(const Vec3& tip, double axis_deg, double half_deg, double length, double tilt_deg = 0.0) {
+  const double a = axis_deg * kPi / 180.0, b = half_deg * kPi / 180.0, t = tilt_deg * kPi / 180.0;
+  const Vec3 u{std::cos(a), std::sin(a), 0.0};
+  const Vec3 v = std::cos(t) * Vec3{-std::sin(a), std::cos(a), 0.0} + std::sin(t) * Vec3{0.0, 0.0, 1.0};
   return {[=](const Vec3& p) {
             const Vec3 q = p - tip;
             const double xi = dot(q, u), eta = dot(q, v);
@@ -440,6 +445,49 @@ TEST(CutCell, KnifeEdgeCoveredAtRestAndConservative) {
     // AxisymmetricConservationWithBodyImpulse
     EXPECT_NEAR(t1.mass, t0.mass, 1e-13 * t0.mass);
     EXPECT_NEAR(t1.energy, t0.energy, 1e-13 * t0.energy);
+  }
+}
+
+// The same knife edge in 3-D (20^3), its edge tilted 25 deg out of z: a band of 34 covered cells
+// along the edge, 15 pairs of them face to face (a face between two covered cells, closed from either
+// side's covered sub-cells). A gas at rest stays at rest (40 steps; measured speed 4.7e-16, pressure
+// change 6.7e-16; bound 1e-13), and a blast beside the edge in the closed box conserves mass and energy:
+// measured 1.07e-13 and 1.39e-13, as the same box drifts with the untilted edge, which splits no cell
+// (1.05e-13, 1.33e-13: the blast's round-off); bound 5e-13 as in ConservationWithBodyImpulse.
+TEST(CutCell, KnifeEdge3DWithNeighbouringCoveredCells) {
+  const int n = 20;
+  const Grid g = Grid::uniform({n, n, n}, {{{0, 1}, {0, 1}, {0, 1}}});
+  const SolidShape edge = wedge({0.531, 0.517, 0.5}, 200.0, 15.0, 0.35, 25.0);
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  for (bool blast : {false, true}) {
+    Solver s(g, o, Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    s.set_body(edge);
+    const CutCellGeometry& cut = *s.body()->cut_cells();
+    ASSERT_EQ(cut.covered_cells(), 34u);
+    EXPECT_EQ(cut.refused_cells(), 0u);
+    const Extent& e = g.extent();
+    std::vector<char> covered(e.cells_with_ghosts(), 0);
+    for (std::size_t c : cut.covered()) covered[c] = 1;
+    int pairs = 0;
+    for (std::size_t c : cut.covered())
+      for (int d = 0; d < 3; ++d) pairs += covered[c + e.stride(d)];
+    EXPECT_EQ(pairs, 15);
+    if (!blast) {
+      const Rest r = rest_after(s, 40);
+      EXPECT_LT(r.max_speed, 1e-13);
+      EXPECT_LT(r.max_dp, 1e-13);
+      continue;
+    }
+    const DepositionSource src{{0.65, 0.45, 0.5}, {0, 0, 0}};
+    deposit_energy(s, uniform_energy_field(s.grid(), 0.5, 0.12, src), 5.0 / 7.0, src);
+    const Totals t0 = s.totals();
+    for (int k = 0; k < 40; ++k) s.step(s.stable_dt());
+    const Totals t1 = s.totals();
+    EXPECT_NEAR(t1.mass, t0.mass, 5e-13 * t0.mass);
+    EXPECT_NEAR(t1.energy, t0.energy, 5e-13 * t0.energy);
   }
 }
 
