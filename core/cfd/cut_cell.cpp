@@ -528,7 +528,8 @@ std::size_t CutCellGeometry::memory_bytes() const {
          cut_index_.size() * 4 + cut_.size() * sizeof(CutCell) +
          (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
          (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
-         (overlap_.size() + qhat_.size()) * sizeof(double);
+         (overlap_.size() + qhat_.size() + covered_fraction_.size()) * sizeof(double) +
+         (thin_.size() + covered_.size() + refused_.size()) * sizeof(std::size_t);
 }
 
 }  // namespace beamride::cfd
