@@ -10,30 +10,10 @@
 #include <cstdio>
 
 #include "core/cfd/solver.hpp"
+#include "tests/cfd/viscous_cases.hpp"
 
 namespace beamride::cfd {
 namespace {
-
-constexpr double kGamma = 1.4;
-
-GasTransport constant_viscosity(double mu) {
-  GasTransport g;
-  g.law = ViscosityLaw::constant;
-  g.viscosity_Pa_s = mu;
-  return g;
-}
-
-SteadyOptions lusgs(double tol) {
-  SteadyOptions o;
-  o.method = SteadyMethod::lu_sgs;
-  o.cfl = 1e4;
-  o.cfl_start = 10.0;
-  o.cfl_growth = 1.2;
-  o.tolerance = tol;
-  o.max_iterations = 20000;
-  o.history_every = 100;
-  return o;
-}
 
 BoundarySide isothermal_wall(double Tw) {
   BoundarySide w(BoundaryKind::no_slip_wall);

@@ -10,18 +10,10 @@
 
 #include "core/cfd/block_grids.hpp"
 #include "core/cfd/solver.hpp"
+#include "tests/cfd/viscous_cases.hpp"
 
 namespace beamride::cfd {
 namespace {
-
-constexpr double kGamma = 1.4;
-
-GasTransport constant_viscosity(double mu) {
-  GasTransport g;
-  g.law = ViscosityLaw::constant;
-  g.viscosity_Pa_s = mu;
-  return g;
-}
 
 SolverOptions viscous_options(const GasTransport& gas, int threads = 1) {
   SolverOptions o;
@@ -51,18 +43,6 @@ Solver channel_solver(const Channel& c, const SolverOptions& o) {
   const double rho = c.p / (o.gas.gas_constant * c.Tw);
   s.initialize([&](const Vec3&) { return Primitive{rho, {0.0, 0.0, 0.0}, c.p}; });
   return s;
-}
-
-SteadyOptions lusgs(double tol = 1e-10) {
-  SteadyOptions o;
-  o.method = SteadyMethod::lu_sgs;
-  o.cfl = 1e4;
-  o.cfl_start = 10.0;
-  o.cfl_growth = 1.2;
-  o.tolerance = tol;
-  o.max_iterations = 20000;
-  o.history_every = 100;
-  return o;
 }
 
 // Compressible Couette flow, constant mu: u = U y / h exactly; k T'' + mu u'^2 = 0 gives

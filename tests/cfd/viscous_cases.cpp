@@ -21,6 +21,25 @@ FreeStream freestream(double mach, double reynolds, double length, double T, con
 
 }  // namespace
 
+GasTransport constant_viscosity(double mu) {
+  GasTransport g;
+  g.law = ViscosityLaw::constant;
+  g.viscosity_Pa_s = mu;
+  return g;
+}
+
+SteadyOptions lusgs(double tol) {
+  SteadyOptions o;
+  o.method = SteadyMethod::lu_sgs;
+  o.cfl = 1e4;
+  o.cfl_start = 10.0;
+  o.cfl_growth = 1.2;
+  o.tolerance = tol;
+  o.max_iterations = 20000;
+  o.history_every = 100;
+  return o;
+}
+
 FreeStream flat_plate_freestream(const FlatPlateSetup& s) {
   return freestream(s.mach, s.reynolds_per_m, 1.0, s.temperature_K, s.base);
 }

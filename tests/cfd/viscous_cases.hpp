@@ -1,4 +1,5 @@
-// Set-ups of the viscous verification cases of tests/cfd/test_viscous_plate.cpp (docs/viscous.md):
+// Set-ups of the viscous verification cases of tests/cfd (docs/viscous.md): the constant-viscosity gas
+// and the LU-SGS march the analytic flows share;
 //   the zero-pressure-gradient flat plate of the NASA Turbulence Modeling Resource ("2DZP",
 //   https://turbmodels.larc.nasa.gov/flatplate.html: M = 0.2, Re = 5e6 per m, T = 300 K, plate
 //   0 <= x <= 2 behind a symmetry plane from x = -0.33333, domain height 1 m), laminar (Blasius) or with
@@ -11,6 +12,12 @@
 #include "core/cfd/solver.hpp"
 
 namespace beamride::cfd {
+
+inline constexpr double kGamma = 1.4;
+// A gas of constant viscosity mu (Pa s), the other properties air's.
+GasTransport constant_viscosity(double mu);
+// The LU-SGS march of the viscous verification cases to a density residual drop of tol.
+SteadyOptions lusgs(double tol = 1e-10);
 
 struct FlatPlateSetup {
   double mach = 0.2, reynolds_per_m = 5e6, temperature_K = 300.0;
