@@ -35,6 +35,8 @@ double deposit_energy(Solver& solver, const std::vector<double>& energy_J, doubl
     throw std::invalid_argument(
         "deposit_energy: the energy field must have one value per cell (ghosts included)");
   Field& u = solver.conserved();
+  // cut-cell walls: the conserved variables are densities per fluid volume kappa V (cut_cell.hpp)
+  const CutCellGeometry* cut = solver.body() ? solver.body()->cut_cells() : nullptr;
   double total = 0.0;
   for (int k = 0; k < e.nk; ++k)
     for (int j = 0; j < e.nj; ++j)
@@ -45,7 +47,7 @@ double deposit_energy(Solver& solver, const std::vector<double>& energy_J, doubl
         if (!(q > 0.0) || !std::isfinite(q))
           throw std::invalid_argument("deposit_energy: energies must be positive and finite");
         if (solver.body() && !solver.body()->is_fluid(c)) continue;
-        const double vol = g.volume(i, j, k);
+        const double vol = cut ? cut->fluid_volume(c) : g.volume(i, j, k);
         const double de = q / vol;  // J/m^3
         const double rho = u.var(IDN)[c];
         Vec3 dir = away(source, g.center(i, j, k));

@@ -20,7 +20,9 @@ struct DepositionSource {
   double ring_radius = 0.0;
 };
 
-// energy_J[Extent::index(i,j,k)] for interior cells (other entries ignored), J per cell.
+// energy_J[Extent::index(i,j,k)] for interior cells (other entries ignored), J per cell: the energy
+// density of a cell rises by energy_J / V, and with cut-cell walls by energy_J / (kappa V), its fluid
+// volume (energy on a covered cell, kappa = 0, is not deposited).
 // internal_fraction in [0, 1]. Returns the deposited total, J. Cells on the source get it all as heat.
 double deposit_energy(Solver& solver, const std::vector<double>& energy_J, double internal_fraction,
                       const DepositionSource& source);

@@ -42,6 +42,8 @@ void AeroSetup::validate() const {
   if (!(ambient_density_kgm3 > 0.0) || !(ambient_pressure_Pa > 0.0))
     bad("altitude_m", "an atmosphere with air");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
+  if (viscous && solver.walls == cfd::WallModel::cut_cell)
+    bad("walls", "staircase with viscous flow (cut-cell walls are inviscid only, docs/cfd.md)");
   if (average_iterations < 1) bad("average_iterations", "at least 1");
   if (method == AeroMethod::time_accurate &&
       !(duration_lengths > 0.0 && average_lengths > 0.0 && average_lengths < duration_lengths))
@@ -108,9 +110,9 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
   cfd::Solver solver(detail::make_grid(plan), sopt, detail::make_boundaries(plan, stream));
   solver.initialize([&](const cfd::Vec3&) { return stream; });
   if (s.body)  // no-slip walls at rest when viscous
-    solver.set_body(axisym ? s.body->shape_meridian : s.body->shape_3d);
+    detail::set_vehicle_body(solver, axisym ? s.body->shape_meridian : s.body->shape_3d);
   else
-    solver.set_body(detail::vehicle_shape(s.geometry, axisym));
+    detail::set_vehicle_body(solver, detail::vehicle_shape(s.geometry, axisym));
   const double t_inf = stream.p / (stream.rho * sopt.gas.gas_constant);
   const double mu = sopt.gas.viscosity(t_inf);
   if (s.turbulence)
@@ -203,6 +205,7 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
   res.last = res.history.back().c;
   res.solid_cells = solver.body()->solid_cells();
   res.wall_faces = solver.body()->wall_faces();
+  if (const cfd::CutCellGeometry* cut = solver.body()->cut_cells()) res.cut_cells = cut->cells().size();
   res.threads = solver.threads();
   res.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return res;

@@ -68,9 +68,10 @@ struct AeroSetup {
   AeroMargins margins;
   double ambient_density_kgm3 = 1.225;
   double ambient_pressure_Pa = 101325.0;
-  cfd::SolverOptions solver;  // scheme, threads (viscous is set from `viscous`)
-  bool viscous = false;       // Navier-Stokes, no-slip walls at rest
-  bool turbulence = false;    // Spalart-Allmaras (SA-neg), fully turbulent (viscous only)
+  // scheme, threads, walls (staircase or cut cells: inviscid only); viscous is set from `viscous`
+  cfd::SolverOptions solver;
+  bool viscous = false;     // Navier-Stokes, no-slip walls at rest
+  bool turbulence = false;  // Spalart-Allmaras (SA-neg), fully turbulent (viscous only)
   AeroMethod method = AeroMethod::time_accurate;
   cfd::SteadyOptions steady = cfd::lusgs_ramp(100.0, 1e-6, 4000, 1, 1.5);
   long average_iterations = 500;  // steady: the loads are the mean over the march's last iterations
@@ -111,6 +112,7 @@ struct AeroResult {
   cfd::SteadyResult march;                              // steady: the march; time accurate: only wall_s
   std::vector<AeroSample> history;                      // every iteration of the march, or every time step
   std::size_t solid_cells = 0, wall_faces = 0;
+  std::size_t cut_cells = 0;  // cut-cell walls (solver.walls): the cells the walls cut
   int threads = 1;
   double wall_s = 0, cell_updates_per_s = 0;
 };

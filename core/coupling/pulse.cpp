@@ -87,6 +87,8 @@ void PulseSetup::validate() const {
   if (rays_rings < 1 || rays_azimuths < 2 || rays_azimuths % 2)
     bad("rays", "rings >= 1 and an even azimuth count");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
+  if (viscous && solver.walls == cfd::WallModel::cut_cell)
+    bad("walls", "staircase with viscous flow (cut-cell walls are inviscid only, docs/cfd.md)");
   if (steady_initial && !viscous)
     bad("steady_initial", "needs viscous flow (an inviscid vehicle at rest in still air is steady)");
   if (steady_initial && !(steady.tolerance > 0.0 && steady.tolerance < 1.0 && steady.max_iterations >= 1))
@@ -104,6 +106,13 @@ double minimum_steps(const PulseSetup& setup, const PulseEstimate& e) {
                                              v.pulse.absorption * v.pulse.energy_J);
   const double c0 = std::sqrt(setup.solver.gamma * setup.ambient_pressure_Pa / setup.ambient_density_kgm3);
   return setup.max_tstar * tstar * c0 / (setup.solver.cfl * e.spacing_m);
+}
+
+std::size_t thin_cut_cells(const PulseSetup& setup, const PulseEstimate& e) {
+  const cfd::ImmersedBoundary ib(detail::make_grid(e),
+                                 detail::vehicle_shape(setup.geometry, e.mode == PulseMode::axisymmetric),
+                                 cfd::WallModel::cut_cell);
+  return ib.thin_cells();
 }
 
 namespace {
@@ -214,7 +223,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   cfd::Solver solver(detail::make_grid(plan), sopt, detail::make_boundaries(plan, ambient));
   solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
-  solver.set_body(shape);
+  detail::set_vehicle_body(solver, shape);
   const double spin = v.spin_rpm * M_PI / 30.0;
   if (setup.viscous) {  // no-slip walls spinning about the axis through the centre of mass
     solver.set_wall_motion({{0, 0, 0}, {spin, 0, 0}, {0, 0, 0}});
@@ -237,6 +246,11 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   res.solid_cells = solver.body()->solid_cells();
   res.wall_faces = solver.body()->wall_faces();
   res.thin_wall_faces = solver.body()->thin_wall_faces();
+  if (const cfd::CutCellGeometry* cut = solver.body()->cut_cells()) {
+    res.cut_cells = cut->cells().size();
+    res.small_cells = cut->small_cells();
+    res.min_kappa = cut->min_kappa();
+  }
   res.threads = solver.threads();
   res.tstar_s = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3,
                                       v.pulse.absorption * v.pulse.energy_J);

@@ -86,7 +86,9 @@ struct PulseSetup {
   bool rotation_feedback = true;  // the body's transverse rotation as the walls' velocity (3-D)
   // Ray tracing of the beam.
   int rays_rings = 48, rays_azimuths = 64;
-  // Flow solver.
+  // Flow solver. Its `walls` choose the walls of the vehicle's solids: the staircase of wall faces
+  // (core/cfd/immersed.hpp) or cut cells (core/cfd/cut_cell.hpp, docs/cfd.md "Cut-cell walls": fluid
+  // fractions kappa, face apertures; inviscid only, and no cell with fluid on both sides of a wall).
   cfd::SolverOptions solver;
   // Viscous flow (docs/viscous.md): Navier-Stokes with solver.gas (Sutherland's law), no-slip walls
   // moving with the vehicle's spin about its axis (and, in 3-D with rotation_feedback, its transverse
@@ -127,6 +129,11 @@ PulseEstimate estimate(const PulseSetup& setup);
 // max_steps, unended.
 double minimum_steps(const PulseSetup& setup, const PulseEstimate& e);
 
+// Cut-cell walls: the cells of the block e (estimate(setup)) that hold fluid on both sides of a wall
+// thinner than the cell, which the solver refuses (core/cfd/cut_cell.hpp); builds the block's cut-cell
+// geometry, so it is cheap on an axisymmetric block only.
+std::size_t thin_cut_cells(const PulseSetup& setup, const PulseEstimate& e);
+
 struct PulseSample {
   double t_s = 0;
   Eigen::Vector3d force_N = Eigen::Vector3d::Zero();       // blast load (wall faces), tilt-aligned frame
@@ -163,6 +170,10 @@ struct PulseResult {
   double wall_s = 0, flow_wall_s = 0, setup_wall_s = 0;
   double cell_updates_per_s = 0;  // of the flow solver during the coupled run
   std::size_t solid_cells = 0, wall_faces = 0, thin_wall_faces = 0;
+  // Cut-cell walls: the cells the walls cut (0 < kappa < 1), those of them below kappa 1/2 (state
+  // redistribution) and the smallest fluid fraction (1 with staircase walls, whose counts are above).
+  std::size_t cut_cells = 0, small_cells = 0;
+  double min_kappa = 1.0;
   // The steady spinning initial flow (steady_initial): the march that reached it (or the cached one's),
   // whether it came from the cache, and its axial torque on the whole vehicle (viscous friction against
   // the spin, N m; the angular momentum the vehicle would lose per second).

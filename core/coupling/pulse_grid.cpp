@@ -99,6 +99,15 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
           {}};
 }
 
+void set_vehicle_body(cfd::Solver& solver, const cfd::SolidShape& shape) {
+  if (solver.options().walls != cfd::WallModel::cut_cell) return solver.set_body(shape);
+  try {
+    solver.set_body(shape);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("walls: ") + e.what());
+  }
+}
+
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g) {
   return {{g.body_x(0.0), 0.0, 0.0}, {1.0, 0.0, 0.0}, g.focal_ring_radius_m};
 }
@@ -167,6 +176,7 @@ KernelDeposit energy_on_cells(const cfd::Solver& solver, const PulseEstimate& p,
   if (solver.body()) {
     block.fluid = solver.body()->fluid_mask();
     block.distance = solver.body()->shape().distance;
+    if (const cfd::CutCellGeometry* cut = solver.body()->cut_cells()) block.kappa = cut->kappa();
   }
   block.mirror_z = p.symmetric;
   return deposit_with_kernel(block, source_points(p, t, source, width_m), width_m);

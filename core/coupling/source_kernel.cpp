@@ -149,6 +149,7 @@ KernelDeposit deposit_with_kernel(const KernelBlock& block, const std::vector<Ke
           cfd::Vec3 x = g.center(i, j, k < 0 ? -1 - k : k);
           cut_cell = std::fabs(block.distance(x)) < half_diagonal;
         }
+        double all = 0.0, gas = 0.0;  // the cell's node weights, and those of its gas nodes
         for (int nc = 0; nc < L.per[2]; ++nc)
           for (int nb = 0; nb < n; ++nb)
             for (int na = 0; na < n; ++na) {
@@ -157,9 +158,21 @@ KernelDeposit deposit_with_kernel(const KernelBlock& block, const std::vector<Ke
               const double v = axisym ? x[1] : 1.0;
               const std::size_t q = L.at(a, b, cc);
               vol[q] = v;
+              all += v;
               if (!fluid) continue;
               if (cut_cell && !(block.distance(cfd::Vec3{x[0], x[1], std::fabs(x[2])}) > 0.0)) continue;
               W[q] = v;
+              gas += v;
+            }
+        if (block.kappa.empty() || !fluid) continue;
+        // cut-cell walls: the cell's nodes weigh its fluid volume, kappa times the cell's
+        const double kappa = block.kappa[c];
+        const double scale = gas > 0.0 ? kappa * all / gas : 0.0;
+        for (int nc = 0; nc < L.per[2]; ++nc)
+          for (int nb = 0; nb < n; ++nb)
+            for (int na = 0; na < n; ++na) {
+              const std::size_t q = L.at(ci * n + na, cj * n + nb, ck * L.per[2] + nc);
+              W[q] = gas > 0.0 ? scale * W[q] : kappa * vol[q];
             }
       }
 

@@ -6,7 +6,8 @@
 // subtracting its second-order Taylor polynomial in t² about the cutoff (1.4 % of the peak at t = 0,
 // so the product is isotropic to that level). Its energy goes to the gas inside the kernel's support only:
 // each point's kernel is integrated over the fluid part of the block (the solver's fluid cells, and in the
-// cells the surface cuts only the quadrature nodes outside the solids by the signed distance) and
+// cells the surface cuts only the quadrature nodes outside the solids by the signed distance; with
+// cut-cell walls those nodes weigh the cell's fluid volume kappa V together) and
 // normalised by that integral, so the block receives exactly the points' energy (to round-off), none
 // of it on a solid cell, and the share of the kernel that the solids cover goes to the rest of the
 // same kernel's gas (reported as `in_solid_J`).
@@ -50,6 +51,12 @@ struct KernelBlock {
   std::vector<double> fluid;
   // Signed distance of the solids (negative inside); empty: the fluid cells are all gas.
   std::function<double(const cfd::Vec3&)> distance;
+  // Cut-cell walls (core/cfd/cut_cell.hpp): the fluid fraction of each cell (Extent::index, ghosts
+  // included), whose conserved variables are densities per fluid volume kappa V. Given, the gas nodes
+  // of a cell with 0 < kappa < 1 weigh kappa V together (the nodes outside the solids by the signed
+  // distance, scaled; all nodes alike where none is outside), so that the kernel integrates over the
+  // cells' fluid volumes. Empty: the fluid cells' gas nodes weigh their volume (staircase walls).
+  std::vector<double> kappa;
   // The block is the half z >= 0 of a box symmetric under z -> -z (its lower z face at 0).
   bool mirror_z = false;
 };

@@ -5,8 +5,10 @@
 #include <fmt/format.h>
 
 #include <string>
+#include <vector>
 
 #include "core/coupling/pulse.hpp"
+#include "optimizers/nearest_names.hpp"
 #include "studies/files/input_error.hpp"
 
 namespace beamride::studies {
@@ -43,6 +45,22 @@ inline void check_flow_cost(const coupling::PulseEstimate& e, double min_steps, 
                                                     kMaxCellUpdates),
                                         fmt::format("at least {:.3g} steps x {} cells = {:.3g} ({})",
                                                     min_steps, e.cell_count, updates, why)});
+}
+
+// The walls of a pulse or aero case's solids (its "walls"): the staircase of wall faces or cut cells
+// (docs/cfd.md, "Cut-cell walls"). Throws InputError (source) at /walls for another name (with the
+// nearest one) and for cut cells with viscous flow (they are inviscid only).
+inline cfd::WallModel parse_case_walls(const std::string& walls, bool viscous, const std::string& source) {
+  const std::vector<std::string> names{"staircase", "cut_cell"};
+  if (walls == "staircase") return cfd::WallModel::staircase;
+  if (walls != "cut_cell")
+    throw InputError(source, InputIssue{"/walls", "a wall model: staircase or cut_cell",
+                                        "'" + walls + "'" + opt::did_you_mean(walls, names)});
+  if (viscous)
+    throw InputError(source,
+                     InputIssue{"/walls", "staircase with viscous: true (cut-cell walls are inviscid only)",
+                                "'cut_cell'"});
+  return cfd::WallModel::cut_cell;
 }
 
 }  // namespace beamride::studies

@@ -91,6 +91,9 @@ TEST(AeroCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "bogus": 1})", "bogus"},
       {R"({"vehicle": "type200", "mach": "fast", "alpha_deg": 0})", "/mach"},
       {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": [0, 5], "mode": "axisymmetric"})", "/mode"},
+      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "walls": "staircases"})", "/walls"},
+      {R"({"vehicle": "type200", "mach": 0.3, "alpha_deg": 0, "walls": "cut_cell", "viscous": true})",
+       "/walls"},
   };
   for (const Case& c : cases) {
     write_file(dir.path / "bad.json", c.json);

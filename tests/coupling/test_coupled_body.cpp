@@ -67,9 +67,10 @@ TEST(CoupledBody, FreeSlabFollowsTheReflectedShockPiston) {
 // sum rho (u' + V) vol plus the body's m V is conserved to round-off, step by step; the gas in the
 // body's frame is shifted by -ΔV every step. (The walls do not take the body's rotation here: a
 // rotating staircase surface lets a little mass through its faces, the swept volume.)
-TEST(CoupledBody, PeriodicBoxConservesGasPlusBodyMomentum) {
+void periodic_box_momentum(cfd::WallModel walls) {
   cfd::SolverOptions o;
   o.threads = 1;
+  o.walls = walls;
   const int n = 20;
   cfd::Solver s(cfd::Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
                 cfd::Boundaries::all(cfd::BoundaryKind::periodic));
@@ -97,6 +98,16 @@ TEST(CoupledBody, PeriodicBoxConservesGasPlusBodyMomentum) {
   const double scale = coupled.body().mass * coupled.body().velocity.norm();
   ASSERT_GT(scale, 1e-3);
   EXPECT_LT((p1 - p0).norm(), 1e-12 * (scale + p0.norm()) + 1e-14) << (p1 - p0).transpose();
+}
+
+TEST(CoupledBody, PeriodicBoxConservesGasPlusBodyMomentum) {
+  periodic_box_momentum(cfd::WallModel::staircase);
+}
+
+// The same with cut-cell walls: the gas of every cell with kappa > 0 (its momentum a density per fluid
+// volume) shifts with the frame, and the walls' load is the momentum they take out of the gas.
+TEST(CoupledBody, PeriodicBoxConservesGasPlusBodyMomentumWithCutCells) {
+  periodic_box_momentum(cfd::WallModel::cut_cell);
 }
 
 // Galilean invariance: a sphere started impulsively through still air (walls moving at V) and the

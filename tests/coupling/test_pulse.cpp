@@ -9,9 +9,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_grid.hpp"
+#include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
 
 namespace beamride::coupling {
@@ -209,6 +211,139 @@ TEST(Pulse, CutCellThinCellsOfTheType200Shroud) {
     EXPECT_EQ(in_shroud, 0) << cpr;
     EXPECT_EQ(at_lip, int(ib.thin_cells())) << cpr;
     EXPECT_LE(ib.thin_cells(), 1u) << cpr;
+  }
+}
+
+// Cut-cell walls (docs/coupling.md, "Cut-cell walls"): the conserved variables of a cut cell are
+// densities per fluid volume kappa V. The traced beam's energy spread by the source kernel over the
+// axisymmetric block and deposited: the gas receives exactly the kernels' energy, sum of
+// dE_c kappa_c V_c = E to round-off (with the energy density raised by E_c / V, the cut cells would
+// keep only kappa_c of theirs), none on a covered cell, and cut cells do receive energy.
+TEST(Pulse, CutCellDepositGivesTheGasExactlyTheKernelsEnergy) {
+  PulseSetup s = small_case();
+  s.mode = PulseMode::axisymmetric;
+  s.solver.walls = cfd::WallModel::cut_cell;
+  for (int cpr : {8, 12}) {
+    s.cells_per_radius = cpr;
+    const PulseEstimate plan = detail::plan(s);
+    const cfd::Primitive ambient{1.225, {0, 0, 0}, 101325.0};
+    cfd::Solver solver(detail::make_grid(plan), s.solver, detail::make_boundaries(plan, ambient));
+    solver.initialize([&](const cfd::Vec3&) { return ambient; });
+    detail::set_vehicle_body(solver, detail::vehicle_shape(s.geometry, true));
+    const cfd::CutCellGeometry* cut = solver.body()->cut_cells();
+    ASSERT_NE(cut, nullptr);
+    optics::TraceOptions topt;
+    topt.absorption = s.vehicle.pulse.absorption;
+    topt.pattern = {s.rays_rings, s.rays_azimuths};
+    const optics::TraceResult trace =
+        optics::trace(s.geometry, optics::BeamSpec::from_vehicle(s.vehicle), s.placement, topt);
+    const double width = detail::source_width(s, plan.spacing_m);
+    const KernelDeposit k = detail::energy_on_cells(solver, plan, trace, s.source, width);
+    const cfd::Field before = solver.conserved();
+    const double q =
+        cfd::deposit_energy(solver, k.energy_J, 5.0 / 7.0, detail::focal_ring_source(s.geometry));
+    EXPECT_NEAR(q, k.deposited_J, 1e-12 * k.deposited_J);
+    EXPECT_NEAR(2.0 * M_PI * k.deposited_J, trace.deposited_J, 1e-12 * trace.deposited_J) << cpr;
+    const cfd::Extent& e = solver.grid().extent();
+    double gained = 0.0, in_cut = 0.0;
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i) {
+        const std::size_t c = e.index(i, j, 0);
+        const double de = solver.conserved().var(cfd::IEN)[c] - before.var(cfd::IEN)[c];
+        const double kappa = cut->kappa()[c];
+        if (kappa == 0.0) {
+          EXPECT_EQ(k.energy_J[c], 0.0) << i << " " << j;
+          EXPECT_EQ(de, 0.0) << i << " " << j;
+        }
+        gained += de * cut->fluid_volume(c);
+        if (kappa > 0.0 && kappa < 1.0) in_cut += k.energy_J[c];
+      }
+    EXPECT_NEAR(gained, k.deposited_J, 1e-12 * k.deposited_J) << cpr;
+    EXPECT_GT(in_cut, 1e-3 * k.deposited_J) << cpr;  // the cut cells are part of the test
+  }
+}
+
+// The kernel's gas weights with cut-cell walls: each cut cell's nodes weigh its fluid volume kappa V,
+// so the energy density a cut cell receives, E_c / (kappa_c V_c), is the kernel's mean over its gas
+// nodes. Against the same kernel on the block without solids (E_c / V_c, the kernel's mean over the
+// whole cell), every full fluid cell has the same ratio (the kernel's normalisation over the gas) and
+// a cut cell differs from it only by how much the kernel varies across the cell; with the gas nodes
+// weighing what they count (the staircase's weights) a cut cell's density is off by its node count's
+// fluid fraction over kappa instead. One ring in the focal cavity, a kernel 8 cells wide. Measured at
+// 12 cells per radius: full cells 1.1243 to 1.1301 (kappa = 1 cells with nodes inside by the signed
+// distance), cut cells within 10 % of them, the node count up to 100 % off (a cut cell with no gas node).
+TEST(Pulse, CutCellKernelPutsTheKernelsDensityOnTheCutCells) {
+  PulseSetup s = small_case();
+  s.mode = PulseMode::axisymmetric;
+  s.cells_per_radius = 12;
+  const PulseEstimate plan = detail::plan(s);
+  const cfd::Grid grid = detail::make_grid(plan);
+  const cfd::ImmersedBoundary ib(grid, detail::vehicle_shape(s.geometry, true), cfd::WallModel::cut_cell);
+  const double width = 8.0 * plan.spacing_m;
+  const KernelPoint p{{s.geometry.body_x(0.0),
+                       0.5 * (s.geometry.focal_ring_radius_m + s.geometry.shroud_inner_radius_m), 0.0},
+                      1.0};
+  KernelBlock free_block;
+  free_block.grid = &grid;
+  const KernelDeposit free = deposit_with_kernel(free_block, {p}, width);
+  KernelBlock block = free_block;
+  block.fluid = ib.fluid_mask();
+  block.distance = ib.shape().distance;
+  const KernelDeposit counted = deposit_with_kernel(block, {p}, width);
+  block.kappa = ib.cut_cells()->kappa();
+  const KernelDeposit d = deposit_with_kernel(block, {p}, width);
+  EXPECT_NEAR(d.deposited_J, 1.0, 1e-12);
+  const cfd::Extent& e = grid.extent();
+  const std::vector<double>& kappa = ib.cut_cells()->kappa();
+  double full_lo = 1e300, full_hi = 0.0, cut_worst = 0.0, counted_worst = 0.0;
+  int checked = 0;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i) {
+        const std::size_t c = e.index(i, j, 0);
+        if (kappa[c] == 0.0 || free.energy_J[c] < 1e-3 * free.deposited_J / 64.0) continue;
+        const double ratio = d.energy_J[c] / (kappa[c] * free.energy_J[c]);
+        if (pass == 0 && kappa[c] == 1.0)
+          full_lo = std::min(full_lo, ratio), full_hi = std::max(full_hi, ratio);
+        if (pass == 1 && kappa[c] < 1.0) {
+          const double full = 0.5 * (full_lo + full_hi);
+          cut_worst = std::max(cut_worst, std::fabs(ratio / full - 1.0));
+          counted_worst = std::max(
+              counted_worst, std::fabs(counted.energy_J[c] / (kappa[c] * free.energy_J[c]) / full - 1.0));
+          ++checked;
+        }
+      }
+  std::printf(
+      "full cells' ratio %.6f to %.6f; %d cut cells: largest gap %.3f (kappa weights), %.3f (node count)\n",
+      full_lo, full_hi, checked, cut_worst, counted_worst);
+  EXPECT_NEAR(full_hi, full_lo, 1e-2 * full_lo);  // kappa = 1 cells with nodes inside by the distance
+  EXPECT_GT(checked, 10);
+  EXPECT_LT(cut_worst, 0.2);
+  EXPECT_GT(counted_worst, 0.5);
+}
+
+// A cut-cell pulse on the axisymmetric block: the walls take out of the gas exactly the momentum the
+// body gets (dU = impulse / m - g t to round-off), all the absorbed energy reaches the gas, and the
+// walls are cut cells, not wall faces. Cut-cell walls with viscous flow are refused naming walls.
+TEST(Pulse, CutCellAxisymmetricPulseBalancesImpulseAndVelocity) {
+  PulseSetup s = small_case();
+  s.mode = PulseMode::axisymmetric;
+  s.solver.walls = cfd::WallModel::cut_cell;
+  const PulseResult r = run_pulse(s);
+  ASSERT_GT(r.impulse_Ns.x(), 0.0);
+  EXPECT_NEAR(r.dU_mps.x(), r.impulse_Ns.x() / s.vehicle.mass_kg - 9.80665 * r.end_time_s,
+              1e-12 * r.dU_mps.x());
+  EXPECT_NEAR(r.deposited_J, r.absorbed_J, 1e-9 * r.absorbed_J);
+  EXPECT_EQ(r.wall_faces, 0u);
+  EXPECT_GT(r.cut_cells, 20u);
+  EXPECT_GT(r.min_kappa, 0.0);
+  EXPECT_LT(r.min_kappa, 0.5);
+  s.viscous = true;
+  try {
+    run_pulse(s);
+    ADD_FAILURE() << "viscous cut-cell pulse accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("walls:", 0), 0u) << e.what();
   }
 }
 

@@ -65,6 +65,22 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   EXPECT_EQ(lines, s["steps"].get<long>() + 1);  // the start and every step
 }
 
+// walls: cut_cell end to end: the summary records the walls and their cut cells (no wall faces), and
+// the cut-cell pulse keeps dU = impulse / m.
+TEST(PulseCli, CutCellWallsRunEndToEnd) {
+  TempDir dir;
+  write_file(dir.path / "case.json",
+             std::string("{") + kSmall + R"(, "gravity": false, "walls": "cut_cell"})");
+  const auto r = run_beamride({"pulse", "case.json", "--out", "out"}, dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json s = json::parse(read_file(dir.path / "out" / "summary.json"));
+  EXPECT_EQ(s["walls"], "cut_cell");
+  EXPECT_EQ(s["wall_faces"].get<long>(), 0);
+  EXPECT_GT(s["cut_cells"].get<long>(), 0);
+  EXPECT_GT(s["dU_mps"][0].get<double>(), 0.0);
+  EXPECT_NEAR(s["dU_mps"][0].get<double>(), s["impulse_Ns"][0].get<double>() / 0.0325, 1e-9);
+}
+
 TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
   TempDir dir;
   struct Case {
@@ -87,6 +103,12 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "source_width_m": -0.005})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": "wide"})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": NaN})", "/source_width_m"},
+      // the walls: an unknown model (with the nearest name), cut cells with viscous flow, cut cells at
+      // a resolution with a cell holding fluid on both sides of the knife-edge lip (16 per radius)
+      {R"({"vehicle": "type200", "walls": "cutcell"})", "/walls"},
+      {R"({"vehicle": "type200", "walls": "cutcell"})", "cut_cell"},
+      {R"({"vehicle": "type200", "walls": "cut_cell", "viscous": true})", "/walls"},
+      {R"({"vehicle": "type200", "walls": "cut_cell", "resolution": 16, "mode": "axisymmetric"})", "/walls"},
   };
   for (const Case& c : cases) {
     write_file(dir.path / "bad.json", c.json);

@@ -56,6 +56,7 @@ AeroParams AeroParams::from_json(const nlohmann::json& p) {
   read(p, "viscous", r.viscous);
   read(p, "turbulence", r.turbulence);
   read(p, "flux", r.flux);
+  read(p, "walls", r.walls);
   read(p, "reconstruction", r.reconstruction);
   read(p, "threads", r.threads);
   read(p, "method", r.method);
@@ -114,6 +115,7 @@ AeroCase aero_case_from_params(const nlohmann::json& params, const std::string& 
   s.solver.flux = cfd::parse_flux(p.flux);
   s.solver.reconstruction = cfd::parse_reconstruction(p.reconstruction);
   s.solver.threads = p.threads;
+  s.solver.walls = parse_case_walls(p.walls, s.viscous, source);
   s.method = coupling::aero_method_from_string(p.method);
   s.duration_lengths = p.duration_lengths.value_or(s.duration_lengths);
   s.average_lengths = p.average_lengths.value_or(s.average_lengths);
@@ -211,6 +213,8 @@ nlohmann::json aero_summary(const AeroCase& c, double mach, double alpha_deg, co
   j["spacing_m"] = r.grid.spacing_m;
   j["solid_cells"] = r.solid_cells;
   j["wall_faces"] = r.wall_faces;
+  j["walls"] = c.base.solver.walls == cfd::WallModel::cut_cell ? "cut_cell" : "staircase";
+  j["cut_cells"] = r.cut_cells;
   j["threads"] = r.threads;
   j["wall_s"] = r.wall_s;
   j["cell_updates_per_s"] = r.cell_updates_per_s;

@@ -28,7 +28,7 @@ struct AeroParams {
   std::optional<double> domain_lateral, domain_upstream, domain_downstream;  // "domain"
   bool symmetry_plane = true, viscous = false;
   std::string mode = "auto", turbulence = "none", flux = "ausmdv", reconstruction = "muscl-characteristic",
-              method = "time-accurate";
+              method = "time-accurate", walls = "staircase";
   int threads = 0;
   std::optional<double> duration_lengths, average_lengths, cfl, steady_tolerance;
   std::optional<long> steady_max_iterations, average_iterations;

@@ -60,6 +60,7 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   read(p, "flux", r.flux);
   read(p, "reconstruction", r.reconstruction);
   read(p, "time", r.time);
+  read(p, "walls", r.walls);
   read(p, "cfl", r.cfl);
   read(p, "threads", r.threads);
   read(p, "viscous", r.viscous);
@@ -121,6 +122,7 @@ nlohmann::json pulse_physics_key(const nlohmann::json& params) {
           {"flux", p.flux},
           {"reconstruction", p.reconstruction},
           {"time", p.time},
+          {"walls", p.walls},
           {"cfl", p.cfl},
           {"viscous", p.viscous},
           {"steady_initial", p.steady_initial},
@@ -198,6 +200,7 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   s.viscous = p.viscous;
   s.turbulence = p.turbulence == "spalart-allmaras";
   s.steady_initial = p.steady_initial;
+  s.solver.walls = parse_case_walls(p.walls, s.viscous, source);
   s.steady.tolerance = p.steady_tolerance.value_or(s.steady.tolerance);
   s.steady.max_iterations = p.steady_max_iterations.value_or(s.steady.max_iterations);
   if (!s.viscous && s.turbulence)
@@ -267,6 +270,18 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
                                                     s.placement.offset_y_m, s.placement.offset_z_m,
                                                     s.placement.tilt_rad / kDeg)});
   check_flow_block_memory(e, s.max_memory_bytes, source);
+  // cut-cell walls on an axisymmetric block (a plane of cells: milliseconds): a cell with fluid on both
+  // sides of a wall thinner than it is refused here rather than when the pulse starts
+  if (s.solver.walls == cfd::WallModel::cut_cell && e.mode == coupling::PulseMode::axisymmetric) {
+    const std::size_t thin = coupling::thin_cut_cells(s, e);
+    if (thin > 0)
+      throw InputError(
+          source, InputIssue{"/walls",
+                             "staircase, or cut_cell at a resolution where no cell holds fluid on "
+                             "both sides of a wall (docs/coupling.md, \"Cut-cell walls\")",
+                             fmt::format("cut_cell at {} cells per radius: {} such cells", s.cells_per_radius,
+                                         thin)});
+  }
   check_flow_cost(e, coupling::minimum_steps(s, e), s.max_steps,
                   fmt::format("max_tstar {} x t* {:.3g} s over a step of at most cfl {} x dx {:.3g} m / c0 "
                               "{:.4g} m/s",
@@ -341,6 +356,10 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["solid_cells"] = r.solid_cells;
   j["wall_faces"] = r.wall_faces;
   j["thin_wall_faces"] = r.thin_wall_faces;
+  j["walls"] = s.solver.walls == cfd::WallModel::cut_cell ? "cut_cell" : "staircase";
+  j["cut_cells"] = r.cut_cells;
+  j["small_cells"] = r.small_cells;
+  j["min_kappa"] = r.min_kappa;
   j["viscous"] = s.viscous;
   j["turbulence"] = s.turbulence ? "spalart-allmaras" : "none";
   if (r.steady_initial) {
@@ -435,7 +454,11 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("spacing_m", "m", "cell size"),
       num("memory_estimate_bytes", "B", "the flow block's memory estimate"),
       num("solid_cells", "", "cells inside the vehicle"),
-      num("{wall|thin_wall}_faces", "", "faces on the vehicle's walls; of thin walls"),
+      num("{wall|thin_wall}_faces", "", "faces on the vehicle's walls; of thin walls (staircase walls)"),
+      txt("walls", "the walls of the solids: staircase or cut_cell"),
+      num("cut_cells", "", "cut-cell walls: the cells the walls cut (0 < kappa < 1)"),
+      num("small_cells", "", "cut-cell walls: the cut cells below kappa 1/2 (state redistribution)"),
+      num("min_kappa", "", "cut-cell walls: the smallest fluid fraction (1 with staircase walls)"),
       txt("turbulence", "the turbulence model"),
       num("steady_from_cache", "", "1 when the steady initial flow came from the cache"),
       num("steady_converged", "", "1 when the steady initial flow converged"),

@@ -37,6 +37,7 @@ struct PulseParams {
   double altitude_m = 0;
   std::optional<double> domain_lateral, domain_aft, domain_fore;  // "domain"
   std::string flux = "ausmdv", reconstruction = "muscl-characteristic", time = "ssp-rk2";
+  std::string walls = "staircase";
   double cfl = 0.5;
   int threads = 0;
   bool viscous = false, steady_initial = false;
