@@ -22,6 +22,7 @@
 #include "studies/files/output_file.hpp"
 #include "studies/files/study.hpp"
 #include "studies/kinds/aero/aero_case.hpp"
+#include "studies/kinds/flow_block.hpp"
 
 namespace beamride::cli {
 
@@ -78,7 +79,8 @@ int run_aero_case(const std::string& file, const std::string& out) {
       fmt::print("aero: Mach {}, alpha {} deg: {} mode, {} x {} x {} cells ({:.3g} mm) ...\n", m, a,
                  coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m);
       std::fflush(stdout);
-      const coupling::AeroResult r = coupling::run_aero(s);
+      const coupling::AeroResult r =
+          studies::refusing_thin_cut_cells(file, [&] { return coupling::run_aero(s); });
       summaries.push_back(studies::aero_summary(c, m, a, r));
       std::string h = "iteration,t_s,density_residual,CD,CL,CA,CN,Cm\n";
       for (const coupling::AeroSample& x : r.history)

@@ -109,6 +109,10 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "walls": "cutcell"})", "cut_cell"},
       {R"({"vehicle": "type200", "walls": "cut_cell", "viscous": true})", "/walls"},
       {R"({"vehicle": "type200", "walls": "cut_cell", "resolution": 16, "mode": "axisymmetric"})", "/walls"},
+      // in 3-D the 3-mm shroud crosses the cells obliquely: found when the pulse starts, still exit 2
+      {R"({"vehicle": "type200", "walls": "cut_cell", "resolution": 8, "mode": "3d", "max_tstar": 3,
+          "end_quiet_tstar": 1})",
+       "/walls"},
   };
   for (const Case& c : cases) {
     write_file(dir.path / "bad.json", c.json);

@@ -14,6 +14,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/kinds/aero/aero_case.hpp"
+#include "studies/kinds/flow_block.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"  // for_each_pulse_number
 
 namespace beamride::studies {
@@ -113,7 +114,9 @@ class AeroKind final : public StudyKind {
     const double mach = c.mach.front(), alpha = c.alpha_deg.front();
     coupling::AeroResult r;
     try {
-      r = coupling::run_aero(c.point(mach, alpha), [&] { return rec.stop_requested(); });
+      r = refusing_thin_cut_cells("study " + spec.study, [&] {
+        return coupling::run_aero(c.point(mach, alpha), [&] { return rec.stop_requested(); });
+      });
     } catch (const coupling::PulseStopped&) {
       throw Interrupted();
     }

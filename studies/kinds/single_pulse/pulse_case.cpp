@@ -142,6 +142,7 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   PulseCase c;
   coupling::PulseSetup& s = c.setup;
   c.vehicle_name = p.vehicle;
+  c.source = source;
   s.vehicle = file.vehicle;
   vehicle::ScalingExponents exponents = file.vehicle.scaling;
   exponents.inertia = p.inertia_exponent.value_or(exponents.inertia);
@@ -302,7 +303,8 @@ PulseCase load_pulse_case(const std::string& path) {
 
 coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
                                      const coupling::FlowSnapshots& snapshots) {
-  coupling::PulseResult r = coupling::run_pulse(c.setup, should_stop, snapshots);
+  coupling::PulseResult r =
+      refusing_thin_cut_cells(c.source, [&] { return coupling::run_pulse(c.setup, should_stop, snapshots); });
   if (r.end_reason == "max_steps")
     throw std::runtime_error(
         fmt::format("max_steps: the pulse took {} flow steps to t = {:.3g} t* of its {} "

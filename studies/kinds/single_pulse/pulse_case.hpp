@@ -64,6 +64,7 @@ struct PulseCase {
   std::string compare_map;
   std::string map_similarity;  // exact | extrapolated (impulse::map_similarity)
   std::optional<impulse::Increment> map_increment;
+  std::string source;  // the case's file or study, for the problems found when the pulse starts
 };
 
 // The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every
