@@ -108,11 +108,11 @@ double minimum_steps(const PulseSetup& setup, const PulseEstimate& e) {
   return setup.max_tstar * tstar * c0 / (setup.solver.cfl * e.spacing_m);
 }
 
-std::size_t thin_cut_cells(const PulseSetup& setup, const PulseEstimate& e) {
+std::size_t refused_cut_cells(const PulseSetup& setup, const PulseEstimate& e) {
   const cfd::ImmersedBoundary ib(detail::make_grid(e),
                                  detail::vehicle_shape(setup.geometry, e.mode == PulseMode::axisymmetric),
                                  cfd::WallModel::cut_cell);
-  return ib.thin_cells();
+  return ib.refused_cells();
 }
 
 namespace {
@@ -249,6 +249,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   if (const cfd::CutCellGeometry* cut = solver.body()->cut_cells()) {
     res.cut_cells = cut->cells().size();
     res.small_cells = cut->small_cells();
+    res.covered_cells = cut->covered_cells();
     res.min_kappa = cut->min_kappa();
   }
   res.threads = solver.threads();

@@ -130,9 +130,10 @@ PulseEstimate estimate(const PulseSetup& setup);
 double minimum_steps(const PulseSetup& setup, const PulseEstimate& e);
 
 // Cut-cell walls: the cells of the block e (estimate(setup)) that hold fluid on both sides of a wall
-// thinner than the cell, which the solver refuses (core/cfd/cut_cell.hpp); builds the block's cut-cell
-// geometry, so it is cheap on an axisymmetric block only.
-std::size_t thin_cut_cells(const PulseSetup& setup, const PulseEstimate& e);
+// thinner than the cell with too much of it to cover, which the solver refuses (core/cfd/cut_cell.hpp,
+// kMaxCoveredFraction); builds the block's cut-cell geometry, so it is cheap on an axisymmetric block
+// only.
+std::size_t refused_cut_cells(const PulseSetup& setup, const PulseEstimate& e);
 
 struct PulseSample {
   double t_s = 0;
@@ -171,8 +172,9 @@ struct PulseResult {
   double cell_updates_per_s = 0;  // of the flow solver during the coupled run
   std::size_t solid_cells = 0, wall_faces = 0, thin_wall_faces = 0;
   // Cut-cell walls: the cells the walls cut (0 < kappa < 1), those of them below kappa 1/2 (state
-  // redistribution) and the smallest fluid fraction (1 with staircase walls, whose counts are above).
-  std::size_t cut_cells = 0, small_cells = 0;
+  // redistribution), the split cells whose minor parts were covered and the smallest fluid fraction (1 with
+  // staircase walls, whose counts are above).
+  std::size_t cut_cells = 0, small_cells = 0, covered_cells = 0;
   double min_kappa = 1.0;
   // The steady spinning initial flow (steady_initial): the march that reached it (or the cached one's),
   // whether it came from the cache, and its axial torque on the whole vehicle (viscous friction against

@@ -103,13 +103,12 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "source_width_m": -0.005})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": "wide"})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": NaN})", "/source_width_m"},
-      // the walls: an unknown model (with the nearest name), cut cells with viscous flow, cut cells at
-      // a resolution with a cell holding fluid on both sides of the knife-edge lip (16 per radius)
+      // the walls: an unknown model (with the nearest name), cut cells with viscous flow
       {R"({"vehicle": "type200", "walls": "cutcell"})", "/walls"},
       {R"({"vehicle": "type200", "walls": "cutcell"})", "cut_cell"},
       {R"({"vehicle": "type200", "walls": "cut_cell", "viscous": true})", "/walls"},
-      {R"({"vehicle": "type200", "walls": "cut_cell", "resolution": 16, "mode": "axisymmetric"})", "/walls"},
-      // in 3-D the 3-mm shroud crosses the cells obliquely: found when the pulse starts, still exit 2
+      // in 3-D at 8 cells per radius the 3-mm shroud splits 4 cells with over a quarter of a cell on
+      // the minor side (too much to cover): found when the solver takes the solids, still exit 2
       {R"({"vehicle": "type200", "walls": "cut_cell", "resolution": 8, "mode": "3d", "max_tstar": 3,
           "end_quiet_tstar": 1})",
        "/walls"},

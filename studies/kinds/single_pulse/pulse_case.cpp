@@ -274,14 +274,15 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   // cut-cell walls on an axisymmetric block (a plane of cells: milliseconds): a cell with fluid on both
   // sides of a wall thinner than it is refused here rather than when the pulse starts
   if (s.solver.walls == cfd::WallModel::cut_cell && e.mode == coupling::PulseMode::axisymmetric) {
-    const std::size_t thin = coupling::thin_cut_cells(s, e);
+    const std::size_t thin = coupling::refused_cut_cells(s, e);
     if (thin > 0)
-      throw InputError(
-          source, InputIssue{"/walls",
-                             "staircase, or cut_cell at a resolution where no cell holds fluid on "
-                             "both sides of a wall (docs/coupling.md, \"Cut-cell walls\")",
-                             fmt::format("cut_cell at {} cells per radius: {} such cells", s.cells_per_radius,
-                                         thin)});
+      throw InputError(source,
+                       InputIssue{"/walls",
+                                  "staircase, or cut_cell at a resolution where no cell holds fluid on "
+                                  "both sides of a wall (docs/coupling.md, \"Cut-cell walls\")",
+                                  fmt::format("cut_cell at {} cells per radius: {} such cells (their minor "
+                                              "parts over a quarter of the cell)",
+                                              s.cells_per_radius, thin)});
   }
   check_flow_cost(e, coupling::minimum_steps(s, e), s.max_steps,
                   fmt::format("max_tstar {} x t* {:.3g} s over a step of at most cfl {} x dx {:.3g} m / c0 "
@@ -360,6 +361,7 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["thin_wall_faces"] = r.thin_wall_faces;
   j["walls"] = s.solver.walls == cfd::WallModel::cut_cell ? "cut_cell" : "staircase";
   j["cut_cells"] = r.cut_cells;
+  j["covered_cells"] = r.covered_cells;
   j["small_cells"] = r.small_cells;
   j["min_kappa"] = r.min_kappa;
   j["viscous"] = s.viscous;
@@ -459,6 +461,8 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("{wall|thin_wall}_faces", "", "faces on the vehicle's walls; of thin walls (staircase walls)"),
       txt("walls", "the walls of the solids: staircase or cut_cell"),
       num("cut_cells", "", "cut-cell walls: the cells the walls cut (0 < kappa < 1)"),
+      num("covered_cells", "",
+          "cut-cell walls: cells with fluid on both sides of a thin wall, their minor parts covered"),
       num("small_cells", "", "cut-cell walls: the cut cells below kappa 1/2 (state redistribution)"),
       num("min_kappa", "", "cut-cell walls: the smallest fluid fraction (1 with staircase walls)"),
       txt("turbulence", "the turbulence model"),
