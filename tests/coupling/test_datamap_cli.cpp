@@ -60,6 +60,29 @@ double max_abs(const json& values) {
 
 }  // namespace
 
+// The nodes are pulse cases: `walls` reaches them. A name that is not a wall model is refused at /walls
+// with the nearest one when the study is read; cut cells at 8 cells per radius reach the node's pulse,
+// whose 3-D block the solver refuses (4 cells split by the 3-mm shroud, too much to cover): the node
+// fails naming /walls, where staircase walls run.
+TEST(DatamapCli, NodesTakeTheWallsOfThePulseCase) {
+  TempDir t;
+  json s = study("walls", {{"y_m", {0.03}}, {"z_m", {0.0}}, {"tilt_deg", {2}}});
+  s["resolution"] = 8;
+  s["walls"] = "cutcel";
+  write_file(t.path / "bad.json", s.dump());
+  auto r = run_beamride({"validate", "bad.json"}, t.path);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/walls"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cut_cell"), std::string::npos) << r.err;
+  s["walls"] = "cut_cell";
+  write_file(t.path / "cut.json", s.dump());
+  r = run_beamride({"run", "cut.json", "--db", "w.db", "--progress", "none"}, t.path);
+  EXPECT_NE(r.status, 0);
+  EXPECT_EQ(sql_int(t.path / "w.db", "SELECT COUNT(*) FROM runs WHERE status = 'failed'"), 1);
+  const std::string error = sql_text(t.path / "w.db", "SELECT error FROM runs");
+  EXPECT_NE(error.find("/walls"), std::string::npos) << error;
+}
+
 TEST(DatamapCli, KilledBuildResumesToTheSameMapAndJobsDoNotMatter) {
   TempDir t;
   write_file(t.path / "tiny.json", study("tiny", kTinyAxes).dump());
