@@ -73,10 +73,12 @@ auto refusing_thin_cut_cells(const std::string& source, Run&& run) -> decltype(r
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     if (what.rfind("walls: ", 0) != 0) throw;
-    throw InputError(source, InputIssue{"/walls",
-                                        "staircase, or cut_cell at a resolution where no cell holds fluid on "
-                                        "both sides of a wall (docs/coupling.md, \"Cut-cell walls\")",
-                                        what.substr(7)});
+    throw InputError(
+        source,
+        InputIssue{"/walls",
+                   "staircase, or cut_cell at a resolution where no cell holds more than a "
+                   "quarter of itself on the minor side of a wall (docs/coupling.md, \"Cut-cell walls\")",
+                   what.substr(7)});
   }
 }
 
