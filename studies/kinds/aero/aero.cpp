@@ -14,6 +14,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/kinds/aero/aero_case.hpp"
+#include "studies/kinds/flow_block.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"  // for_each_pulse_number
 
 namespace beamride::studies {
@@ -62,7 +63,9 @@ class AeroKind final : public StudyKind {
         number("grid_{x|y|z}", "", "cells along each axis"),
         number("spacing_m", "m", "cell size"),
         number("solid_cells", "", "cells inside the vehicle"),
-        number("wall_faces", "", "faces on the vehicle's walls"),
+        number("wall_faces", "", "faces on the vehicle's walls (staircase walls)"),
+        text("walls", "the walls of the solids: staircase or cut_cell"),
+        number("cut_cells", "", "cut-cell walls: the cells the walls cut"),
         number("threads", "", "flow-solver threads"),
         number("wall_s", "s", "wall time of the point"),
         number("cell_updates_per_s", "1/s", "cell updates per second of wall time"),
@@ -111,7 +114,9 @@ class AeroKind final : public StudyKind {
     const double mach = c.mach.front(), alpha = c.alpha_deg.front();
     coupling::AeroResult r;
     try {
-      r = coupling::run_aero(c.point(mach, alpha), [&] { return rec.stop_requested(); });
+      r = refusing_thin_cut_cells("study " + spec.study, [&] {
+        return coupling::run_aero(c.point(mach, alpha), [&] { return rec.stop_requested(); });
+      });
     } catch (const coupling::PulseStopped&) {
       throw Interrupted();
     }

@@ -37,6 +37,7 @@ struct PulseParams {
   double altitude_m = 0;
   std::optional<double> domain_lateral, domain_aft, domain_fore;  // "domain"
   std::string flux = "ausmdv", reconstruction = "muscl-characteristic", time = "ssp-rk2";
+  std::string walls = "staircase";
   double cfl = 0.5;
   int threads = 0;
   bool viscous = false, steady_initial = false;
@@ -63,6 +64,7 @@ struct PulseCase {
   std::string compare_map;
   std::string map_similarity;  // exact | extrapolated (impulse::map_similarity)
   std::optional<impulse::Increment> map_increment;
+  std::string source;  // the case's file or study, for the problems found when the pulse starts
 };
 
 // The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every
