@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config git
   libeigen3-dev nlohmann-json3-dev libsqlite3-dev sqlite3 libnlopt-dev libnlopt-cxx-dev coinor-libipopt-dev libdlib-dev
   libcli11-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev libssl-dev
-  libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin libp4est-dev
   clang libclang-rt-dev clang-format
   libexpat1-dev
   pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-optuna

@@ -34,3 +34,4 @@ target_sources(beamride_core PRIVATE ${cfd_sources})
 # the solver's own checks, not by errno or floating-point traps.
 set_source_files_properties(${cfd_sources} TARGET_DIRECTORY beamride_core
   PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+add_subdirectory(amr)

@@ -18,20 +18,27 @@ double measured_shock_radius(const Solver& solver, const Vec3& center, double am
   for (int d = 0; d < 3; ++d)
     if (e.n(d) > 1) h = std::max(h, g.is_uniform() ? g.spacing(d) : 0.0);
   if (!(h > 0.0)) throw std::invalid_argument("measured_shock_radius: needs a uniform block");
-  const double bin = 0.5 * h;
-  std::vector<double> sum, cnt, rsum;
+  std::vector<ShellSample> samples;
+  samples.reserve(e.interior_cells());
   for (int k = 0; k < e.nk; ++k)
     for (int j = 0; j < e.nj; ++j)
       for (int i = 0; i < e.ni; ++i) {
         const std::size_t c = e.index(i, j, k);
         if (solver.body() && !solver.body()->is_fluid(c)) continue;
-        const double rc = norm(g.center(i, j, k) - center);
-        const std::size_t b = std::size_t(rc / bin);
-        if (b >= sum.size()) sum.resize(b + 1, 0.0), cnt.resize(b + 1, 0.0), rsum.resize(b + 1, 0.0);
-        sum[b] += solver.conserved().var(IDN)[c];
-        rsum[b] += rc;
-        cnt[b] += 1.0;
+        samples.push_back({norm(g.center(i, j, k) - center), solver.conserved().var(IDN)[c], 1.0});
       }
+  return shell_peak_radius(samples, 0.5 * h, ambient_rho);
+}
+
+double shell_peak_radius(const std::vector<ShellSample>& samples, double bin, double ambient_rho) {
+  std::vector<double> sum, cnt, rsum;
+  for (const ShellSample& s : samples) {
+    const std::size_t b = std::size_t(s.r / bin);
+    if (b >= sum.size()) sum.resize(b + 1, 0.0), cnt.resize(b + 1, 0.0), rsum.resize(b + 1, 0.0);
+    sum[b] += s.weight * s.rho;
+    rsum[b] += s.weight * s.r;
+    cnt[b] += s.weight;
+  }
   // non-empty shells only, at the mean radius of their cells
   std::vector<double> mean, r;
   for (std::size_t b = 0; b < sum.size(); ++b)

@@ -1,6 +1,8 @@
 // Blast-wave diagnostics: the Sedov-Taylor radius and the shock radius measured on a solution.
 #pragma once
 
+#include <vector>
+
 #include "core/cfd/solver.hpp"
 
 namespace beamride::cfd {
@@ -15,5 +17,13 @@ double sedov_radius(double energy_J, double rho0, double t, double xi0 = 1.033);
 // peak sits at the shell, while the steepest fall or the half-height point lie ahead of it, biased
 // outward by 0.5-0.8 cells at 20 cells per radius (docs/cfd.md).
 double measured_shock_radius(const Solver& solver, const Vec3& center, double ambient_rho);
+
+// The same measure on cells of any size: (radius, density, weight) samples, shells `bin` wide, each
+// shell's density and radius weighted means (weight 1: measured_shock_radius; the cell volume on a
+// refined forest).
+struct ShellSample {
+  double r, rho, weight;
+};
+double shell_peak_radius(const std::vector<ShellSample>& samples, double bin, double ambient_rho);
 
 }  // namespace beamride::cfd

@@ -1,0 +1,36 @@
+// The interface between AmrSolver and its forest: one implementation per dimension (forest_impl.hpp,
+// compiled as p4est in forest2.cpp and as p8est in forest3.cpp).
+#pragma once
+
+#include <functional>
+#include <memory>
+
+#include "core/cfd/amr/amr_solver.hpp"
+
+namespace beamride::cfd {
+
+class AmrForest {
+ public:
+  virtual ~AmrForest() = default;
+  virtual void initialize(const std::function<Primitive(const Vec3&)>& state) = 0;
+  virtual double deposit_energy(const Vec3& center, double radius, double energy_J) = 0;
+  virtual double stable_dt() = 0;
+  virtual void step(double dt) = 0;
+  virtual void regrid() = 0;
+  virtual Totals totals() const = 0;
+  virtual AmrStats stats() const = 0;
+  virtual void for_each_cell(const std::function<void(const AmrCell&)>& fn) const = 0;
+  virtual std::size_t patch_bytes() const = 0;
+  virtual double time() const = 0;
+  virtual long steps() const = 0;
+};
+
+// Initialises MPI (if not yet) and libsc/p4est once; the forests live on MPI_COMM_SELF.
+void amr_init_library();
+
+std::unique_ptr<AmrForest> make_forest_2d(const AmrOptions& amr, const SolverOptions& options,
+                                          const Boundaries& boundaries);
+std::unique_ptr<AmrForest> make_forest_3d(const AmrOptions& amr, const SolverOptions& options,
+                                          const Boundaries& boundaries);
+
+}  // namespace beamride::cfd

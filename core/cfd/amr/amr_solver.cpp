@@ -1,0 +1,166 @@
+#include "core/cfd/amr/amr_solver.hpp"
+
+#include <mpi.h>
+#include <p4est_base.h>
+#include <sc.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include "core/cfd/amr/amr_forest.hpp"
+#include "core/cfd/blast.hpp"
+
+namespace beamride::cfd {
+
+void amr_init_library() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    int up = 0;
+    MPI_Initialized(&up);
+    if (!up) MPI_Init(nullptr, nullptr);
+    // errors only: p4est logs every refine and balance otherwise
+    sc_init(MPI_COMM_SELF, 0, 0, nullptr, SC_LP_ERROR);
+    p4est_init(nullptr, SC_LP_ERROR);
+  });
+}
+
+bool RefineRegion::intersects(const Vec3& lo_p, const Vec3& hi_p, int dim) const {
+  if (shape == Shape::box) {
+    for (int d = 0; d < dim; ++d)
+      if (hi_p[d] <= lo[d] || lo_p[d] >= hi[d]) return false;
+    return true;
+  }
+  double r2 = 0.0;
+  for (int d = 0; d < dim; ++d) {
+    const double x = std::clamp(center[d], lo_p[d], hi_p[d]) - center[d];
+    r2 += x * x;
+  }
+  return r2 <= radius * radius;
+}
+
+std::string check(const AmrOptions& o) {
+  if (o.dim != 2 && o.dim != 3) return "dim: 2 or 3";
+  if (o.patch < 4 || o.patch % 2 != 0 || o.patch > 64) return "patch: an even size in [4, 64]";
+  for (int d = 0; d < o.dim; ++d)
+    if (o.trees[d] < 1) return "trees: at least one tree per direction";
+  if (o.dim == 2 && o.trees[2] != 1) return "trees: one tree along z in 2-D";
+  if (o.min_level < 0 || o.min_level > 12) return "min_level: in [0, 12]";
+  if (o.max_level < o.min_level || o.max_level > 12) return "max_level: in [min_level, 12]";
+  if (!(o.threshold > 0.0) || !std::isfinite(o.threshold)) return "threshold: a positive number";
+  if (!(o.coarsen_fraction > 0.0 && o.coarsen_fraction < 1.0)) return "coarsen_fraction: in (0, 1)";
+  if (o.regrid_every < 0) return "regrid_every: not negative";
+  for (int d = 0; d < 3; ++d)
+    if (!(o.box[d][1] > o.box[d][0])) return "box: hi > lo in every direction";
+  if (o.region && o.region->shape == RefineRegion::Shape::sphere && !(o.region->radius > 0.0))
+    return "region: a positive radius";
+  return {};
+}
+
+AmrSolver::AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries) {
+  if (const std::string bad = check(amr); !bad.empty()) throw std::invalid_argument("AmrSolver: " + bad);
+  if (options.viscous || options.shock_fix)
+    throw std::invalid_argument("AmrSolver: viscous terms and the shock fix are not built on patches");
+  if (!(options.gamma > 1.0)) throw std::invalid_argument("AmrSolver: gamma must exceed 1");
+  if (!(options.cfl > 0.0 && options.cfl <= 1.0))
+    throw std::invalid_argument("AmrSolver: cfl must be in (0, 1]");
+  for (int d = 0; d < 3; ++d)
+    for (int s = 0; s < 2; ++s) {
+      const BoundarySide& b = boundaries.side[d][s];
+      if (!b.patches.empty()) throw std::invalid_argument("AmrSolver: boundary patches are not built");
+      if (b.kind == BoundaryKind::periodic || b.kind == BoundaryKind::axis ||
+          b.kind == BoundaryKind::polar_axis || b.kind == BoundaryKind::no_slip_wall)
+        throw std::invalid_argument("AmrSolver: boundary '" + to_string(b.kind) +
+                                    "' is not built on a forest");
+    }
+  impl_ = amr.dim == 2 ? make_forest_2d(amr, options, boundaries) : make_forest_3d(amr, options, boundaries);
+  amr_ = amr;
+}
+
+AmrSolver::~AmrSolver() = default;
+
+void AmrSolver::initialize(const std::function<Primitive(const Vec3&)>& state) {
+  impl_->initialize(state);
+}
+double AmrSolver::deposit_energy(const Vec3& center, double radius, double energy_J) {
+  return impl_->deposit_energy(center, radius, energy_J);
+}
+double AmrSolver::stable_dt() {
+  return impl_->stable_dt();
+}
+void AmrSolver::step(double dt) {
+  impl_->step(dt);
+}
+void AmrSolver::regrid() {
+  impl_->regrid();
+}
+Totals AmrSolver::totals() const {
+  return impl_->totals();
+}
+AmrStats AmrSolver::stats() const {
+  return impl_->stats();
+}
+void AmrSolver::for_each_cell(const std::function<void(const AmrCell&)>& fn) const {
+  impl_->for_each_cell(fn);
+}
+std::size_t AmrSolver::patch_bytes() const {
+  return impl_->patch_bytes();
+}
+double AmrSolver::time() const {
+  return impl_->time();
+}
+long AmrSolver::steps() const {
+  return impl_->steps();
+}
+const AmrOptions& AmrSolver::amr_options() const {
+  return amr_;
+}
+
+double AmrSolver::finest_spacing(int dir) const {
+  const int trees = dir < amr_.dim ? amr_.trees[dir] : 1;
+  const double len = amr_.box[dir][1] - amr_.box[dir][0];
+  if (dir >= amr_.dim) return len;
+  return len / trees / double(1 << amr_.max_level) / amr_.patch;
+}
+
+long AmrSolver::advance(double t_end, long max_steps, const std::function<void()>& after_step) {
+  long n = 0;
+  while (time() < t_end && n < max_steps) {
+    double dt = stable_dt();
+    if (time() + dt > t_end) dt = t_end - time();
+    step(dt);
+    ++n;
+    if (after_step) after_step();
+  }
+  return n;
+}
+
+std::size_t amr_estimated_bytes(const AmrOptions& o, double fill) {
+  // the patch arrays: u, u0, w with ghosts, and the face fluxes
+  const std::size_t n = std::size_t(o.patch), g = n + 4;
+  const std::size_t cells = o.dim == 3 ? g * g * g : g * g * 5;
+  const std::size_t faces = o.dim == 3 ? 3 * (n + 1) * n * n : 2 * (n + 1) * n;
+  const std::size_t per_patch = (3 * cells + faces) * kNumVars * sizeof(double);
+  double leaves = 1.0;
+  for (int d = 0; d < o.dim; ++d) leaves *= o.trees[d] * std::pow(2.0, o.max_level);
+  const double covered = std::clamp(fill, 0.0, 1.0) * leaves;
+  double coarse = 1.0;
+  for (int d = 0; d < o.dim; ++d) coarse *= o.trees[d] * std::pow(2.0, o.min_level);
+  return std::size_t(std::max(covered, coarse) * double(per_patch));
+}
+
+double measured_shock_radius(const AmrSolver& solver, const Vec3& center, double ambient_rho) {
+  const int dim = solver.amr_options().dim;
+  std::vector<ShellSample> samples;
+  solver.for_each_cell([&](const AmrCell& c) {
+    double r2 = 0.0;
+    for (int d = 0; d < dim; ++d) r2 += (c.center[d] - center[d]) * (c.center[d] - center[d]);
+    samples.push_back({std::sqrt(r2), c[IDN], c.volume});
+  });
+  double h = 0.0;
+  for (int d = 0; d < dim; ++d) h = std::max(h, solver.finest_spacing(d));
+  return shell_peak_radius(samples, 0.5 * h, ambient_rho);
+}
+
+}  // namespace beamride::cfd

@@ -1,0 +1,110 @@
+// Block-structured adaptive refinement on a p4est forest (docs/cfd.md, "Adaptive refinement"): a brick
+// of quadtrees (2-D, p4est) or octrees (3-D, p8est) over the box; every leaf holds a patch of n^d cells
+// with two ghost layers, advanced with the uniform block's reconstruction and flux row kernels
+// (reconstruct/, flux/). Ghost layers are filled each stage from face neighbours (same-level copy,
+// coarse-to-fine limited-linear prolongation of the primitives, fine-to-coarse volume average) and at
+// the box by the block's boundary conditions (fill_ghost_cells); the coarse face flux at a coarse-fine
+// face is replaced by the mean of the fine faces' fluxes, so mass, momentum and energy are conserved to
+// round-off. One global time step (the finest cells' CFL), no subcycling by level.
+// References: Berger & Colella, J. Comput. Phys. 82 (1989); Burstedde, Wilcox & Ghattas, SIAM J. Sci.
+// Comput. 33 (2011) (p4est); Calhoun & Burstedde, ForestClaw (2017).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/cfd/boundary.hpp"
+#include "core/cfd/solver.hpp"
+
+namespace beamride::cfd {
+
+// Where the forest is always refined to max_level (a box or a sphere; the geometric tag).
+struct RefineRegion {
+  enum class Shape { sphere, box } shape = Shape::sphere;
+  Vec3 center{0, 0, 0};
+  double radius = 0.0;            // sphere
+  Vec3 lo{0, 0, 0}, hi{0, 0, 0};  // box
+  bool intersects(const Vec3& lo_p, const Vec3& hi_p, int dim) const;
+};
+
+struct AmrOptions {
+  int dim = 2;                        // 2 (p4est, x-y; z one inactive cell) or 3 (p8est)
+  std::array<int, 3> trees{1, 1, 1};  // the brick of root trees along x, y, z (z: 1 in 2-D)
+  std::array<std::array<double, 2>, 3> box{{{0, 1}, {0, 1}, {0, 1}}};
+  int patch = 8;  // cells per patch side, even, >= 4
+  int min_level = 0, max_level = 2;
+  // Gradient tag: a patch is refined where max over its cells and directions of the normalised
+  // difference |q(i+1) - q(i-1)| / (2 q(i)), q density or pressure, exceeds `threshold`; a family
+  // is coarsened where all of its patches are below coarsen_fraction * threshold.
+  double threshold = 0.1;
+  double coarsen_fraction = 0.25;
+  int regrid_every = 4;  // steps between regrids (0: never)
+  std::optional<RefineRegion> region;
+};
+
+// Returns a description of the first bad option ("patch: an even size >= 4"), or empty.
+std::string check(const AmrOptions& o);
+
+// One cell of the forest, as for_each_cell reports it.
+struct AmrCell {
+  Vec3 center;
+  double volume;
+  const double* u;  // kNumVars conserved values (stride: u[v * plane])
+  std::size_t plane;
+  int level;
+  double operator[](int v) const { return u[std::size_t(v) * plane]; }
+};
+
+struct AmrStats {
+  long leaves = 0;
+  long cells = 0;
+  int finest_level = 0;
+};
+
+class AmrForest;  // the p4est/p8est implementation
+
+class AmrSolver {
+ public:
+  // SolverOptions: gamma, flux, reconstruction, time scheme, cfl (shock_fix, viscous, bodies: not on
+  // patches; refused). Boundaries: one kind per box side (no side patches), not periodic.
+  AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries);
+  ~AmrSolver();
+  AmrSolver(const AmrSolver&) = delete;
+  AmrSolver& operator=(const AmrSolver&) = delete;
+
+  // The initial state; the forest is adapted to it (region and gradient tags) up to max_level.
+  void initialize(const std::function<Primitive(const Vec3&)>& state);
+  // Adds energy_J as heat, uniformly by volume, to the cells whose centre lies within `radius` of
+  // `center`; returns what was deposited (exactly energy_J). Throws if no cell centre is inside.
+  double deposit_energy(const Vec3& center, double radius, double energy_J);
+
+  double stable_dt();
+  void step(double dt);  // one step of the time scheme; regrids every regrid_every steps after it
+  long advance(double t_end, long max_steps, const std::function<void()>& after_step = {});
+  void regrid();
+
+  Totals totals() const;
+  AmrStats stats() const;
+  double finest_spacing(int dir) const;  // the spacing of max_level cells
+  void for_each_cell(const std::function<void(const AmrCell&)>& fn) const;
+  std::size_t patch_bytes() const;  // bytes of one patch's arrays
+  double time() const;
+  long steps() const;
+  const AmrOptions& amr_options() const;
+
+ private:
+  std::unique_ptr<AmrForest> impl_;
+  AmrOptions amr_;
+};
+
+// Bytes of the forest's patch arrays if every leaf were at max_level somewhere in a fraction `fill` of
+// the box (the memory estimate a case checks against its limit).
+std::size_t amr_estimated_bytes(const AmrOptions& o, double fill);
+
+// The shock radius of a blast on the forest: measured_shock_radius's shells, cells weighted by volume.
+double measured_shock_radius(const AmrSolver& solver, const Vec3& center, double ambient_rho);
+
+}  // namespace beamride::cfd

@@ -1,0 +1,756 @@
+// The forest of patches, written once for both dimensions in p4est's names: forest2.cpp includes it as
+// is (quadtrees), forest3.cpp after p4est_to_p8est.h (octrees), the usual p4est idiom. See
+// amr_solver.hpp and docs/cfd.md, "Adaptive refinement".
+//
+// A patch stores the conserved state u (and u0, the step's start) and the primitives w on the uniform
+// block's Extent (n^d cells, two ghost layers; 2-D: nk = 1). A stage: primitives of the interiors;
+// the box sides' ghosts by fill_ghost_cells on the patch's own small Grid (its inner sides too, then
+// overwritten); same-level copies and fine-to-coarse averages from face neighbours; then, coarsest
+// level first, coarse-to-fine prolongation (which reads the coarse patch's face ghosts, final by then).
+// The row sweeps read only face ghosts: x-rows the x-ghosts of interior rows, y-rows the y-ghosts, so
+// edge and corner ghosts are never filled.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/cfd/amr/amr_forest.hpp"
+#include "core/cfd/flux/flux.hpp"
+#include "core/cfd/reconstruct/reconstruct.hpp"
+#include "core/cfd/sweep_scratch.hpp"
+
+namespace beamride::cfd {
+namespace {
+
+constexpr int kDim = P4EST_DIM;
+constexpr int kFaces = P4EST_FACES;
+constexpr int kHalf = P4EST_HALF;
+constexpr int kChildren = P4EST_CHILDREN;
+constexpr int kSameSize = kFaces * kHalf;  // quad_to_face values below this: one same-size neighbour
+
+double minmod(double a, double b) {
+  return a * b <= 0.0 ? 0.0 : (std::fabs(a) < std::fabs(b) ? a : b);
+}
+
+// Pairwise sum of 2^m values (exact for equal values: a uniform state stays uniform bit for bit).
+double pairwise_sum(double* v, int count) {
+  for (int w = count; w > 1; w /= 2)
+    for (int i = 0; i < w / 2; ++i) v[i] = v[2 * i] + v[2 * i + 1];
+  return v[0];
+}
+
+// Conserved-variable index of face-frame component v of direction d (the sweep's permutation).
+int conserved_index(int d, int v) {
+  return v == 0 || v == 4 ? v : IM1 + (d + v - 1) % 3;
+}
+
+struct Patch {
+  int level = 0;
+  Vec3 lo{0, 0, 0}, hi{0, 0, 0}, h{1, 1, 1};
+  Grid grid;
+  Boundaries bc;
+  Field u, u0, w;
+  std::array<std::vector<double>, 3> flux;  // per direction: kNumVars blocks of face fluxes
+  double indicator = 0.0;
+  bool ghosts_valid = false;  // u's face ghosts hold the last fill (regrid slopes)
+};
+
+Patch*& patch_of(p4est_quadrant_t* q) {
+  return *static_cast<Patch**>(q->p.user_data);
+}
+
+class Forest final : public AmrForest {
+ public:
+  Forest(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries)
+      : amr_(amr), opt_(options), bnd_(boundaries), n_(amr.patch) {
+    ext_.ni = ext_.nj = n_;
+    ext_.nk = kDim == 3 ? n_ : 1;
+    ext_.ng = 2;
+    rk_ = rk_table(opt_.time);
+    recon_ = reconstruction_row(opt_.reconstruction);
+    flux_ = flux_row(opt_.flux);
+    for (int d = 0; d < 3; ++d)
+      tree_len_[d] = (amr_.box[d][1] - amr_.box[d][0]) / (d < kDim ? amr_.trees[d] : 1);
+#ifndef P4_TO_P8
+    conn_ = p4est_connectivity_new_brick(amr_.trees[0], amr_.trees[1], 0, 0);
+#else
+    conn_ = p8est_connectivity_new_brick(amr_.trees[0], amr_.trees[1], amr_.trees[2], 0, 0, 0);
+#endif
+    p4est_ = p4est_new_ext(sc_MPI_COMM_SELF, conn_, 0, amr_.min_level, 1, sizeof(Patch*), &init_cb, this);
+    for_each_quadrant([&](p4est_topidx_t t, p4est_quadrant_t* q) { patch_of(q) = make_patch(t, q); });
+    collect();
+    for (auto* b : {&lo_, &hi_, &hi_prev_, &frow_}) b->resize(n_ + 2);
+  }
+
+  ~Forest() override {
+    for (Patch* p : leaves_) delete p;
+    if (mesh_) p4est_mesh_destroy(mesh_);
+    if (ghost_) p4est_ghost_destroy(ghost_);
+    p4est_destroy(p4est_);
+    p4est_connectivity_destroy(conn_);
+  }
+
+  void initialize(const std::function<Primitive(const Vec3&)>& state) override {
+    for (Patch* p : leaves_) sample(*p, state);
+    for (int l = amr_.min_level; l < amr_.max_level; ++l) {
+      fill_ghosts();
+      for (Patch* p : leaves_) p->indicator = indicator(*p);
+      const p4est_gloidx_t before = p4est_->global_num_quadrants;
+      p4est_refine_ext(p4est_, 0, amr_.max_level, &refine_cb, &init_cb, &replace_cb);
+      p4est_balance_ext(p4est_, P4EST_CONNECT_FACE, &init_cb, &replace_cb);
+      collect();
+      for (Patch* p : leaves_) sample(*p, state);
+      if (p4est_->global_num_quadrants == before) break;
+    }
+    time_ = 0.0;
+    steps_ = 0;
+  }
+
+  double deposit_energy(const Vec3& center, double radius, double energy_J) override {
+    double vol = 0.0;
+    auto inside = [&](const Patch& p, int i, int j, int k) {
+      const Vec3 x = cell_center(p, i, j, k);
+      double r2 = 0.0;
+      for (int d = 0; d < kDim; ++d) r2 += (x[d] - center[d]) * (x[d] - center[d]);
+      return r2 <= radius * radius;
+    };
+    for (const Patch* p : leaves_)
+      for_interior([&](int i, int j, int k) {
+        if (inside(*p, i, j, k)) vol += cell_volume(*p);
+      });
+    if (!(vol > 0.0)) throw std::invalid_argument("deposit_energy: no cell centre within the source radius");
+    double total = 0.0;
+    for (Patch* p : leaves_)
+      for_interior([&](int i, int j, int k) {
+        if (!inside(*p, i, j, k)) return;
+        const double e = energy_J * cell_volume(*p) / vol;
+        p->u(IEN, i, j, k) += e / cell_volume(*p);
+        total += e;
+      });
+    return total;
+  }
+
+  double stable_dt() override {
+    double rate = 0.0;
+    for (Patch* p : leaves_) rate = std::max(rate, to_primitive(*p, true));
+    if (!(std::isfinite(rate) && rate > 0.0)) throw std::runtime_error("AMR: no finite wave speed");
+    return opt_.cfl / rate;
+  }
+
+  void step(double dt) override {
+    for (Patch* p : leaves_) p->u0.raw() = p->u.raw();
+    for (int s = 0; s < rk_.stages; ++s) {
+      fill_ghosts();
+      for (Patch* p : leaves_) face_fluxes(*p);
+      reflux();
+      for (Patch* p : leaves_) update(*p, rk_.a[s], rk_.b[s], rk_.c[s] * dt);
+    }
+    time_ += dt;
+    ++steps_;
+    if (amr_.regrid_every > 0 && steps_ % amr_.regrid_every == 0) regrid();
+  }
+
+  void regrid() override {
+    fill_ghosts();
+    for (Patch* p : leaves_) {
+      ghosts_to_conserved(*p);
+      p->indicator = indicator(*p);
+    }
+    p4est_refine_ext(p4est_, 0, amr_.max_level, &refine_cb, &init_cb, &replace_cb);
+    p4est_coarsen_ext(p4est_, 0, 0, &coarsen_cb, &init_cb, &replace_cb);
+    p4est_balance_ext(p4est_, P4EST_CONNECT_FACE, &init_cb, &replace_cb);
+    collect();
+    for (Patch* p : leaves_) p->ghosts_valid = false;
+  }
+
+  Totals totals() const override {
+    Totals t;
+    for (const Patch* p : leaves_) {
+      const double vol = cell_volume(*p);
+      for_interior([&](int i, int j, int k) {
+        t.mass += vol * p->u(IDN, i, j, k);
+        for (int m = 0; m < 3; ++m) t.momentum[m] += vol * p->u(IM1 + m, i, j, k);
+        t.energy += vol * p->u(IEN, i, j, k);
+      });
+    }
+    return t;
+  }
+
+  AmrStats stats() const override {
+    AmrStats s;
+    s.leaves = long(leaves_.size());
+    s.cells = s.leaves * long(ext_.interior_cells());
+    for (const Patch* p : leaves_) s.finest_level = std::max(s.finest_level, p->level);
+    return s;
+  }
+
+  void for_each_cell(const std::function<void(const AmrCell&)>& fn) const override {
+    const std::size_t plane = ext_.cells_with_ghosts();
+    for (const Patch* p : leaves_)
+      for_interior([&](int i, int j, int k) {
+        fn({cell_center(*p, i, j, k), cell_volume(*p), &p->u.raw()[ext_.index(i, j, k)], plane, p->level});
+      });
+  }
+
+  std::size_t patch_bytes() const override {
+    std::size_t faces = 0;
+    for (int d = 0; d < kDim; ++d) faces += face_count(d);
+    return 3 * ext_.cells_with_ghosts() * kNumVars * sizeof(double) + faces * kNumVars * sizeof(double) +
+           sizeof(Patch);
+  }
+  double time() const override {
+    return time_;
+  }
+  long steps() const override {
+    return steps_;
+  }
+
+ private:
+  // --- the forest -----------------------------------------------------------------------------
+
+  static void init_cb(p4est_t*, p4est_topidx_t, p4est_quadrant_t* q) {
+    patch_of(q) = nullptr;
+  }
+
+  static int refine_cb(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* q) {
+    const Forest& f = *static_cast<Forest*>(p4->user_pointer);
+    const Patch& p = *patch_of(q);
+    if (p.level >= f.amr_.max_level) return 0;
+    return p.indicator > f.amr_.threshold || f.in_region(p);
+  }
+
+  static int coarsen_cb(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* children[]) {
+    const Forest& f = *static_cast<Forest*>(p4->user_pointer);
+    for (int c = 0; c < kChildren; ++c) {
+      const Patch& p = *patch_of(children[c]);
+      if (p.level <= f.amr_.min_level || f.in_region(p) ||
+          !(p.indicator < f.amr_.coarsen_fraction * f.amr_.threshold))
+        return 0;
+    }
+    return 1;
+  }
+
+  // Refinement (one outgoing, 2^d incoming) or coarsening (2^d outgoing, one incoming): the state moves
+  // conservatively (prolong / restrict_patch), the old patches are freed.
+  static void replace_cb(p4est_t* p4, p4est_topidx_t t, int nout, p4est_quadrant_t* out[], int nin,
+                         p4est_quadrant_t* in[]) {
+    Forest& f = *static_cast<Forest*>(p4->user_pointer);
+    if (nout == 1) {
+      Patch* parent = patch_of(out[0]);
+      for (int c = 0; c < nin; ++c) {
+        Patch* child = f.make_patch(t, in[c]);
+        f.prolong_patch(*parent, *child);
+        child->indicator = parent->indicator;
+        patch_of(in[c]) = child;
+      }
+      delete parent;
+    } else {
+      Patch* parent = f.make_patch(t, in[0]);
+      parent->indicator = 0.0;
+      for (int c = 0; c < nout; ++c) {
+        Patch* child = patch_of(out[c]);
+        f.restrict_patch(*child, *parent);
+        parent->indicator = std::max(parent->indicator, child->indicator);
+        delete child;
+      }
+      patch_of(in[0]) = parent;
+    }
+  }
+
+  template <class Fn>
+  void for_each_quadrant(Fn&& fn) {
+    for (p4est_topidx_t t = p4est_->first_local_tree; t <= p4est_->last_local_tree; ++t) {
+      p4est_tree_t* tree = p4est_tree_array_index(p4est_->trees, t);
+      for (std::size_t i = 0; i < tree->quadrants.elem_count; ++i)
+        fn(t, p4est_quadrant_array_index(&tree->quadrants, i));
+    }
+  }
+
+  // The leaves in p4est's local order (the mesh's quadrant numbers) and the face-neighbour mesh.
+  void collect() {
+    leaves_.clear();
+    for_each_quadrant([&](p4est_topidx_t, p4est_quadrant_t* q) { leaves_.push_back(patch_of(q)); });
+    if (mesh_) p4est_mesh_destroy(mesh_);
+    if (ghost_) p4est_ghost_destroy(ghost_);
+    ghost_ = p4est_ghost_new(p4est_, P4EST_CONNECT_FACE);
+    mesh_ = p4est_mesh_new_ext(p4est_, ghost_, 0, 0, P4EST_CONNECT_FACE);
+    if (ghost_->ghosts.elem_count != 0) throw std::logic_error("AMR: the forest must be on one process");
+  }
+
+  Patch* make_patch(p4est_topidx_t t, const p4est_quadrant_t* q) const {
+    auto* p = new Patch;
+    p->level = q->level;
+    double v[3];
+#ifndef P4_TO_P8
+    p4est_qcoord_to_vertex(conn_, t, q->x, q->y, v);
+#else
+    p8est_qcoord_to_vertex(conn_, t, q->x, q->y, q->z, v);
+#endif
+    const double frac = double(P4EST_QUADRANT_LEN(q->level)) / double(P4EST_ROOT_LEN);
+    std::array<std::array<double, 2>, 3> box{};
+    for (int d = 0; d < 3; ++d) {
+      if (d < kDim) {
+        p->lo[d] = amr_.box[d][0] + v[d] * tree_len_[d];
+        p->hi[d] = p->lo[d] + frac * tree_len_[d];
+        p->h[d] = (p->hi[d] - p->lo[d]) / n_;
+      } else {
+        p->lo[d] = amr_.box[d][0];
+        p->hi[d] = amr_.box[d][1];
+        p->h[d] = p->hi[d] - p->lo[d];
+      }
+      box[d] = {p->lo[d], p->hi[d]};
+    }
+    p->grid = Grid::uniform({ext_.ni, ext_.nj, ext_.nk}, box, ext_.ng);
+    // the box's conditions on the sides the patch shares with it; outflow (a placeholder the
+    // neighbours' values overwrite) inside
+    p->bc = Boundaries::all(BoundaryKind::outflow);
+    for (int d = 0; d < 3; ++d) {
+      const double tol = 1e-9 * (amr_.box[d][1] - amr_.box[d][0]);
+      if (d >= kDim || std::fabs(p->lo[d] - amr_.box[d][0]) < tol) p->bc.side[d][0] = bnd_.side[d][0];
+      if (d >= kDim || std::fabs(p->hi[d] - amr_.box[d][1]) < tol) p->bc.side[d][1] = bnd_.side[d][1];
+    }
+    p->u = Field(ext_, kNumVars);
+    p->u0 = Field(ext_, kNumVars);
+    p->w = Field(ext_, kNumVars);
+    for (int d = 0; d < kDim; ++d) p->flux[d].assign(face_count(d) * kNumVars, 0.0);
+    return p;
+  }
+
+  bool in_region(const Patch& p) const {
+    return amr_.region && amr_.region->intersects(p.lo, p.hi, kDim);
+  }
+
+  // --- cells ----------------------------------------------------------------------------------
+
+  template <class Fn>
+  void for_interior(Fn&& fn) const {
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j)
+        for (int i = 0; i < ext_.ni; ++i) fn(i, j, k);
+  }
+  Vec3 cell_center(const Patch& p, int i, int j, int k) const {
+    return {p.lo[0] + (i + 0.5) * p.h[0], p.lo[1] + (j + 0.5) * p.h[1], p.lo[2] + (k + 0.5) * p.h[2]};
+  }
+  double cell_volume(const Patch& p) const {
+    return p.h[0] * p.h[1] * p.h[2];
+  }
+
+  void sample(Patch& p, const std::function<Primitive(const Vec3&)>& state) const {
+    const double gm1 = opt_.gamma - 1.0;
+    for_interior([&](int i, int j, int k) {
+      const Primitive q = state(cell_center(p, i, j, k));
+      p.u(IDN, i, j, k) = q.rho;
+      for (int m = 0; m < 3; ++m) p.u(IM1 + m, i, j, k) = q.rho * q.velocity[m];
+      p.u(IEN, i, j, k) = q.p / gm1 + 0.5 * q.rho * dot(q.velocity, q.velocity);
+    });
+  }
+
+  // Primitives of the interior; the largest sum_d (|u_d| + c)/h_d when asked.
+  double to_primitive(Patch& p, bool want_rate) const {
+    const double gamma = opt_.gamma, gm1 = gamma - 1.0;
+    double rate = 0.0;
+    for_interior([&](int i, int j, int k) {
+      const double rho = p.u(IDN, i, j, k), inv = 1.0 / rho;
+      const double v[3] = {p.u(IM1, i, j, k) * inv, p.u(IM2, i, j, k) * inv, p.u(IM3, i, j, k) * inv};
+      const double pr =
+          gm1 * (p.u(IEN, i, j, k) -
+                 0.5 * (p.u(IM1, i, j, k) * v[0] + p.u(IM2, i, j, k) * v[1] + p.u(IM3, i, j, k) * v[2]));
+      if (!(rho > 0.0 && pr > 0.0 && std::isfinite(pr) && std::isfinite(v[0] + v[1] + v[2]))) {
+        const Vec3 x = cell_center(p, i, j, k);
+        throw std::runtime_error("AMR: non-physical state (density or pressure not positive) at (" +
+                                 std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                                 std::to_string(x[2]) + ") m, level " + std::to_string(p.level));
+      }
+      p.w(IDN, i, j, k) = rho;
+      for (int m = 0; m < 3; ++m) p.w(IVX + m, i, j, k) = v[m];
+      p.w(IPR, i, j, k) = pr;
+      if (want_rate) {
+        const double c = std::sqrt(gamma * pr / rho);
+        double r = 0.0;
+        for (int d = 0; d < kDim; ++d) r += (std::fabs(v[d]) + c) / p.h[d];
+        rate = std::max(rate, r);
+      }
+    });
+    return rate;
+  }
+
+  void store_primitive(Patch& p, int i, int j, int k, const double* uc) const {
+    const double inv = 1.0 / uc[IDN];
+    double ke = 0.0;
+    for (int m = 0; m < 3; ++m) {
+      p.w(IVX + m, i, j, k) = uc[IM1 + m] * inv;
+      ke += uc[IM1 + m] * uc[IM1 + m] * inv;
+    }
+    p.w(IDN, i, j, k) = uc[IDN];
+    p.w(IPR, i, j, k) = (opt_.gamma - 1.0) * (uc[IEN] - 0.5 * ke);
+  }
+
+  // --- ghost layers ---------------------------------------------------------------------------
+
+  // The ghost cells of face f (direction f/2, side f%2): two layers over the interior of the face.
+  template <class Fn>
+  void for_face_ghosts(int f, Fn&& fn) const {
+    const int d = f / 2, s = f % 2;
+    int lo[3] = {0, 0, 0}, hi[3] = {ext_.ni, ext_.nj, ext_.nk};
+    lo[d] = s ? n_ : -2;
+    hi[d] = s ? n_ + 2 : 0;
+    for (int k = lo[2]; k < hi[2]; ++k)
+      for (int j = lo[1]; j < hi[1]; ++j)
+        for (int i = lo[0]; i < hi[0]; ++i) fn(i, j, k);
+  }
+
+  void fill_ghosts() {
+    for (Patch* p : leaves_) to_primitive(*p, false);
+    for (Patch* p : leaves_) fill_ghost_cells(p->grid, p->bc, opt_.gamma, p->w, 1);
+    struct Prolong {
+      Patch *fine, *coarse;
+      int face;
+    };
+    std::vector<Prolong> prolong;
+    const p4est_locidx_t nq = mesh_->local_num_quadrants;
+    for (p4est_locidx_t q = 0; q < nq; ++q)
+      for (int f = 0; f < kFaces; ++f) {
+        const int v = mesh_->quad_to_face[kFaces * q + f];
+        const p4est_locidx_t nb = mesh_->quad_to_quad[kFaces * q + f];
+        if (nb == q && v == f) continue;  // a side of the box
+        if (v >= 0 && v < kSameSize) {
+          copy_same(*leaves_[q], *leaves_[nb], f);
+        } else if (v >= kSameSize) {
+          prolong.push_back({leaves_[q], leaves_[nb], f});
+        } else {
+          const auto* half = static_cast<const p4est_locidx_t*>(sc_array_index(mesh_->quad_to_half, nb));
+          for (int h = 0; h < kHalf; ++h) restrict_ghosts(*leaves_[q], f, *leaves_[half[h]]);
+        }
+      }
+    std::stable_sort(prolong.begin(), prolong.end(),
+                     [](const Prolong& a, const Prolong& b) { return a.fine->level < b.fine->level; });
+    for (const Prolong& p : prolong) prolong_ghosts(*p.fine, p.face, *p.coarse);
+  }
+
+  void copy_same(Patch& p, const Patch& nb, int f) const {
+    const int d = f / 2, shift = f % 2 ? -n_ : n_;
+    for_face_ghosts(f, [&](int i, int j, int k) {
+      int s[3] = {i, j, k};
+      s[d] += shift;
+      for (int v = 0; v < kNumVars; ++v) p.w(v, i, j, k) = nb.w(v, s[0], s[1], s[2]);
+    });
+  }
+
+  // Coarse ghosts on face f of `coarse` covered by `fine`: the volume average of the fine cells.
+  void restrict_ghosts(Patch& coarse, int f, const Patch& fine) const {
+    for_face_ghosts(f, [&](int i, int j, int k) {
+      const Vec3 x = cell_center(coarse, i, j, k);
+      for (int d = 0; d < kDim; ++d)
+        if (!(x[d] > fine.lo[d] && x[d] < fine.hi[d])) return;
+      int a[3] = {0, 0, 0};
+      for (int d = 0; d < kDim; ++d)
+        a[d] = int(std::lround((x[d] - 0.5 * coarse.h[d] - fine.lo[d]) / fine.h[d]));
+      double uc[kNumVars];
+      for (int v = 0; v < kNumVars; ++v) {
+        double vals[kChildren];
+        for (int c = 0; c < kChildren; ++c)
+          vals[c] = fine.u(v, a[0] + (c & 1), a[1] + ((c >> 1) & 1), a[2] + (kDim == 3 ? (c >> 2) & 1 : 0));
+        uc[v] = pairwise_sum(vals, kChildren) / kChildren;
+      }
+      store_primitive(coarse, i, j, k, uc);
+    });
+  }
+
+  // Fine ghosts on face f of `fine` from the coarse neighbour: limited-linear in the primitives.
+  void prolong_ghosts(Patch& fine, int f, const Patch& coarse) const {
+    for_face_ghosts(f, [&](int i, int j, int k) {
+      const Vec3 x = cell_center(fine, i, j, k);
+      int c[3] = {0, 0, 0};
+      double xi[3] = {0, 0, 0};
+      for (int d = 0; d < kDim; ++d) {
+        c[d] = int(std::floor((x[d] - coarse.lo[d]) / coarse.h[d]));
+        if (c[d] < 0 || c[d] >= n_) throw std::logic_error("AMR: a prolonged ghost outside its coarse patch");
+        xi[d] = (x[d] - (coarse.lo[d] + (c[d] + 0.5) * coarse.h[d])) / coarse.h[d];
+      }
+      for (int v = 0; v < kNumVars; ++v) {
+        const double w0 = coarse.w(v, c[0], c[1], c[2]);
+        double val = w0;
+        for (int d = 0; d < kDim; ++d) {
+          int m[3] = {c[0], c[1], c[2]}, q[3] = {c[0], c[1], c[2]};
+          --m[d];
+          ++q[d];
+          val += xi[d] * minmod(coarse.w(v, q[0], q[1], q[2]) - w0, w0 - coarse.w(v, m[0], m[1], m[2]));
+        }
+        fine.w(v, i, j, k) = val;
+      }
+    });
+  }
+
+  // Conserved face ghosts from the primitive ones (the regrid's slopes read them).
+  void ghosts_to_conserved(Patch& p) const {
+    const double gm1 = opt_.gamma - 1.0;
+    for (int f = 0; f < kFaces; ++f)
+      for_face_ghosts(f, [&](int i, int j, int k) {
+        const double rho = p.w(IDN, i, j, k);
+        double ke = 0.0;
+        for (int m = 0; m < 3; ++m) {
+          p.u(IM1 + m, i, j, k) = rho * p.w(IVX + m, i, j, k);
+          ke += rho * p.w(IVX + m, i, j, k) * p.w(IVX + m, i, j, k);
+        }
+        p.u(IDN, i, j, k) = rho;
+        p.u(IEN, i, j, k) = p.w(IPR, i, j, k) / gm1 + 0.5 * ke;
+      });
+    p.ghosts_valid = true;
+  }
+
+  // --- regrid transfers -----------------------------------------------------------------------
+
+  // Child's cells from the parent's: U_parent + sum_d s_d xi_d, xi_d = ±1/4, minmod slopes of the
+  // conserved variables (one-sided cells at a patch edge without valid ghosts: no slope); the 2^d
+  // children of a parent cell sum to its content exactly. A parent cell whose children would not all
+  // have positive density and pressure gets no slopes.
+  void prolong_patch(const Patch& parent, Patch& child) const {
+    int off[3] = {0, 0, 0};
+    for (int d = 0; d < kDim; ++d) off[d] = int(std::lround((child.lo[d] - parent.lo[d]) / parent.h[d]));
+    const int half = n_ / 2, gm = kDim == 3 ? half : 1;
+    const double gm1 = opt_.gamma - 1.0;
+    for (int K = 0; K < gm; ++K)
+      for (int J = 0; J < half; ++J)
+        for (int I = 0; I < half; ++I) {
+          const int P[3] = {off[0] + I, off[1] + J, off[2] + K};
+          double base[kNumVars], slope[3][kNumVars] = {};
+          for (int v = 0; v < kNumVars; ++v) base[v] = parent.u(v, P[0], P[1], P[2]);
+          for (int d = 0; d < kDim; ++d) {
+            int m[3] = {P[0], P[1], P[2]}, q[3] = {P[0], P[1], P[2]};
+            --m[d];
+            ++q[d];
+            if (!parent.ghosts_valid && (m[d] < 0 || q[d] >= n_)) continue;
+            for (int v = 0; v < kNumVars; ++v)
+              slope[d][v] =
+                  minmod(parent.u(v, q[0], q[1], q[2]) - base[v], base[v] - parent.u(v, m[0], m[1], m[2]));
+          }
+          double vals[kChildren][kNumVars];
+          bool ok = true;
+          for (int c = 0; c < kChildren; ++c) {
+            for (int v = 0; v < kNumVars; ++v) {
+              double x = base[v];
+              for (int d = 0; d < kDim; ++d) x += ((c >> d) & 1 ? 0.25 : -0.25) * slope[d][v];
+              vals[c][v] = x;
+            }
+            const double ke =
+                0.5 *
+                (vals[c][IM1] * vals[c][IM1] + vals[c][IM2] * vals[c][IM2] + vals[c][IM3] * vals[c][IM3]) /
+                vals[c][IDN];
+            ok = ok && vals[c][IDN] > 0.0 && gm1 * (vals[c][IEN] - ke) > 0.0;
+          }
+          for (int c = 0; c < kChildren; ++c) {
+            const int i = 2 * I + (c & 1), j = 2 * J + ((c >> 1) & 1),
+                      k = kDim == 3 ? 2 * K + ((c >> 2) & 1) : 0;
+            for (int v = 0; v < kNumVars; ++v) child.u(v, i, j, k) = ok ? vals[c][v] : base[v];
+          }
+        }
+  }
+
+  // Parent's cells covered by the child: the volume average of their 2^d fine cells.
+  void restrict_patch(const Patch& child, Patch& parent) const {
+    int off[3] = {0, 0, 0};
+    for (int d = 0; d < kDim; ++d) off[d] = int(std::lround((child.lo[d] - parent.lo[d]) / parent.h[d]));
+    const int half = n_ / 2, gm = kDim == 3 ? half : 1;
+    for (int K = 0; K < gm; ++K)
+      for (int J = 0; J < half; ++J)
+        for (int I = 0; I < half; ++I)
+          for (int v = 0; v < kNumVars; ++v) {
+            double vals[kChildren];
+            for (int c = 0; c < kChildren; ++c)
+              vals[c] =
+                  child.u(v, 2 * I + (c & 1), 2 * J + ((c >> 1) & 1), kDim == 3 ? 2 * K + ((c >> 2) & 1) : 0);
+            parent.u(v, off[0] + I, off[1] + J, off[2] + K) = pairwise_sum(vals, kChildren) / kChildren;
+          }
+  }
+
+  // The gradient tag: max over cells and directions of |q(+1) - q(-1)| / (2 q), q density and pressure.
+  double indicator(const Patch& p) const {
+    double e = 0.0;
+    for_interior([&](int i, int j, int k) {
+      for (int d = 0; d < kDim; ++d) {
+        int m[3] = {i, j, k}, q[3] = {i, j, k};
+        --m[d];
+        ++q[d];
+        for (int v : {int(IDN), int(IPR)}) {
+          const double diff = std::fabs(p.w(v, q[0], q[1], q[2]) - p.w(v, m[0], m[1], m[2]));
+          e = std::max(e, diff / (2.0 * std::fabs(p.w(v, i, j, k))));
+        }
+      }
+    });
+    return e;
+  }
+
+  // --- fluxes and the update ------------------------------------------------------------------
+
+  std::size_t face_count(int d) const {
+    return std::size_t(ext_.ni + (d == 0)) * (ext_.nj + (d == 1)) * (ext_.nk + (d == 2));
+  }
+  std::size_t face_index(int d, int i, int j, int k) const {
+    const int ni = ext_.ni + (d == 0), nj = ext_.nj + (d == 1);
+    return (std::size_t(k) * nj + j) * ni + i;
+  }
+
+  // The primitive cells of a row in the frame of direction d (the sweep's permuted components).
+  ConstRow cells(const Patch& p, int d, std::size_t o) const {
+    const Field& w = p.w;
+    return {{w.var(IDN) + o, w.var(IVX + d) + o, w.var(IVX + (d + 1) % 3) + o, w.var(IVX + (d + 2) % 3) + o,
+             w.var(IPR) + o}};
+  }
+
+  // The sweep's positivity fallback: a face whose reconstructed states are not all positive takes the
+  // first-order states (the cell averages) on both sides.
+  void positivity_fallback(const Patch& p, int d, std::size_t of, int n, const Row& wl, const Row& wr) const {
+    const ConstRow cl = cells(p, d, of - ext_.stride(d)), cr = cells(p, d, of);
+    for (int i = 0; i < n; ++i) {
+      if (wl.v[0][i] > 0.0 && wl.v[4][i] > 0.0 && wr.v[0][i] > 0.0 && wr.v[4][i] > 0.0) continue;
+      for (int v = 0; v < kNumVars; ++v) wl.v[v][i] = cl.v[v][i], wr.v[v][i] = cr.v[v][i];
+    }
+  }
+
+  void store_fluxes(Patch& p, int d, int n, int i, int j, int k) {
+    const std::size_t nf = face_count(d), f0 = face_index(d, i, j, k);
+    const Row fr = frow_.row();
+    for (int v = 0; v < kNumVars; ++v) {
+      double* dst = p.flux[d].data() + conserved_index(d, v) * nf + f0;
+      std::copy(fr.v[v], fr.v[v] + n, dst);
+    }
+  }
+
+  // Face fluxes of the patch per unit area (global frame, conserved order), with the uniform block's
+  // row kernels: rows along i, the three-cell stencils shifted by the direction's stride.
+  void face_fluxes(Patch& p) {
+    const double gamma = opt_.gamma;
+    const int n = n_;
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const std::size_t o = ext_.index(-1, j, k);
+        recon_(cells(p, 0, o - 1), cells(p, 0, o), cells(p, 0, o + 1), n + 2, gamma, lo_.row(), hi_.row());
+        const Row wl = hi_.row(), wr = lo_.row(1);
+        positivity_fallback(p, 0, o + 1, n + 1, wl, wr);
+        flux_(wl, wr, n + 1, gamma, frow_.row());
+        store_fluxes(p, 0, n + 1, 0, j, k);
+      }
+    for (int d = 1; d < kDim; ++d) {
+      const std::ptrdiff_t s = ext_.stride(d);
+      const int outer = d == 1 ? ext_.nk : ext_.nj;
+      for (int a = 0; a < outer; ++a) {
+        auto origin = [&](int m) { return d == 1 ? ext_.index(0, m, a) : ext_.index(0, a, m); };
+        std::size_t o = origin(-1);
+        recon_(cells(p, d, o - s), cells(p, d, o), cells(p, d, o + s), n, gamma, lo_.row(), hi_prev_.row());
+        for (int m = 0; m <= n; ++m) {
+          o = origin(m);
+          recon_(cells(p, d, o - s), cells(p, d, o), cells(p, d, o + s), n, gamma, lo_.row(), hi_.row());
+          positivity_fallback(p, d, o, n, hi_prev_.row(), lo_.row());
+          flux_(hi_prev_.row(), lo_.row(), n, gamma, frow_.row());
+          if (d == 1)
+            store_fluxes(p, 1, n, 0, m, a);
+          else
+            store_fluxes(p, 2, n, 0, a, m);
+          std::swap(hi_prev_, hi_);
+        }
+      }
+    }
+  }
+
+  // Refluxing (Berger & Colella 1989): at every coarse-fine face the coarse patch's flux becomes the
+  // mean of the 2^(d-1) fine fluxes through it, so both sides move the same content.
+  void reflux() {
+    const p4est_locidx_t nq = mesh_->local_num_quadrants;
+    for (p4est_locidx_t q = 0; q < nq; ++q)
+      for (int f = 0; f < kFaces; ++f) {
+        const int v = mesh_->quad_to_face[kFaces * q + f];
+        if (v < kSameSize) continue;
+        const Patch& fine = *leaves_[q];
+        Patch& coarse = *leaves_[mesh_->quad_to_quad[kFaces * q + f]];
+        const int d = f / 2;
+        const int mf = f % 2 ? n_ : 0, mc = f % 2 ? 0 : n_;  // the face's normal index on each side
+        int off[3] = {0, 0, 0}, cnt[3] = {1, 1, 1};
+        for (int t = 0; t < kDim; ++t)
+          if (t != d) off[t] = int(std::lround((fine.lo[t] - coarse.lo[t]) / coarse.h[t])), cnt[t] = n_ / 2;
+        const std::size_t nf = face_count(d);
+        const int nsub = kHalf;
+        for (int K = 0; K < cnt[2]; ++K)
+          for (int J = 0; J < cnt[1]; ++J)
+            for (int I = 0; I < cnt[0]; ++I) {
+              int C[3] = {off[0] + I, off[1] + J, off[2] + K};
+              C[d] = mc;
+              const std::size_t fc = face_index(d, C[0], C[1], C[2]);
+              std::size_t ff[kHalf];
+              int sub = 0;
+              for (int b = 0; b < 4 && sub < nsub; ++b) {
+                int F[3] = {2 * I, 2 * J, 2 * K}, bit = 0;
+                for (int t = 0; t < kDim; ++t)
+                  if (t != d) F[t] += (b >> bit++) & 1;
+                if (kDim == 2) F[2] = 0;
+                F[d] = mf;
+                if ((kDim == 2 && b >= 2)) break;
+                ff[sub++] = face_index(d, F[0], F[1], F[2]);
+              }
+              for (int var = 0; var < kNumVars; ++var) {
+                double vals[kHalf];
+                for (int s = 0; s < nsub; ++s) vals[s] = fine.flux[d][var * nf + ff[s]];
+                coarse.flux[d][var * nf + fc] = pairwise_sum(vals, nsub) / nsub;
+              }
+            }
+      }
+  }
+
+  // U = a U0 + b U + c dt L, L = sum_d (F_lo - F_hi) / h_d (the sweep's accumulation order).
+  void update(Patch& p, double a, double b, double cdt) const {
+    double inv_h[3];
+    for (int d = 0; d < 3; ++d) inv_h[d] = 1.0 / p.h[d];
+    std::size_t nf[3] = {0, 0, 0};
+    for (int d = 0; d < kDim; ++d) nf[d] = face_count(d);
+    const double gm1 = opt_.gamma - 1.0;
+    for_interior([&](int i, int j, int k) {
+      for (int v = 0; v < kNumVars; ++v) {
+        double du = 0.0;
+        for (int d = 0; d < kDim; ++d) {
+          const std::size_t lo = face_index(d, i, j, k);
+          const std::size_t hi = lo + (d == 0   ? 1
+                                       : d == 1 ? std::size_t(ext_.ni)
+                                                : std::size_t(ext_.ni) * ext_.nj);
+          const double* f = p.flux[d].data() + v * nf[d];
+          du += (f[lo] - f[hi]) * inv_h[d];
+        }
+        double& u = p.u(v, i, j, k);
+        u = a * p.u0(v, i, j, k) + b * u + cdt * du;
+      }
+      const double rho = p.u(IDN, i, j, k);
+      const double eint = p.u(IEN, i, j, k) -
+                          0.5 *
+                              (p.u(IM1, i, j, k) * p.u(IM1, i, j, k) + p.u(IM2, i, j, k) * p.u(IM2, i, j, k) +
+                               p.u(IM3, i, j, k) * p.u(IM3, i, j, k)) /
+                              rho;
+      if (!(rho > 0.0 && gm1 * eint > 0.0 && std::isfinite(eint))) {
+        const Vec3 x = cell_center(p, i, j, k);
+        throw std::runtime_error("AMR: non-physical state after the update at (" + std::to_string(x[0]) +
+                                 ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m, level " +
+                                 std::to_string(p.level));
+      }
+    });
+  }
+
+  AmrOptions amr_;
+  SolverOptions opt_;
+  Boundaries bnd_;
+  int n_;
+  Extent ext_;
+  RkTable rk_{};
+  ReconstructRowFn recon_ = nullptr;
+  FluxRowFn flux_ = nullptr;
+  Vec3 tree_len_{1, 1, 1};
+  p4est_connectivity_t* conn_ = nullptr;
+  p4est_t* p4est_ = nullptr;
+  p4est_ghost_t* ghost_ = nullptr;
+  p4est_mesh_t* mesh_ = nullptr;
+  std::vector<Patch*> leaves_;
+  RowBuffer lo_, hi_, hi_prev_, frow_;
+  double time_ = 0.0;
+  long steps_ = 0;
+};
+
+}  // namespace
+}  // namespace beamride::cfd
