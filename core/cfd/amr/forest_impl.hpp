@@ -469,17 +469,34 @@ class Forest final : public AmrForest {
         if (c[d] < 0 || c[d] >= n_) throw std::logic_error("AMR: a prolonged ghost outside its coarse patch");
         xi[d] = (x[d] - (coarse.lo[d] + (c[d] + 0.5) * coarse.h[d])) / coarse.h[d];
       }
-      for (int v = 0; v < kNumVars; ++v) {
-        const double w0 = coarse.w(v, c[0], c[1], c[2]);
-        double val = w0;
-        for (int d = 0; d < kDim; ++d) {
-          int m[3] = {c[0], c[1], c[2]}, q[3] = {c[0], c[1], c[2]};
-          --m[d];
-          ++q[d];
-          val += xi[d] * minmod(coarse.w(v, q[0], q[1], q[2]) - w0, w0 - coarse.w(v, m[0], m[1], m[2]));
+      const double gm1 = opt_.gamma - 1.0;
+      auto cons = [&](const int* a, double* uc) {
+        const double rho = coarse.w(IDN, a[0], a[1], a[2]);
+        double ke = 0.0;
+        for (int m = 0; m < 3; ++m) {
+          const double vm = coarse.w(IVX + m, a[0], a[1], a[2]);
+          uc[IM1 + m] = rho * vm;
+          ke += rho * vm * vm;
         }
-        fine.w(v, i, j, k) = val;
+        uc[IDN] = rho;
+        uc[IEN] = coarse.w(IPR, a[0], a[1], a[2]) / gm1 + 0.5 * ke;
+      };
+      double u0[kNumVars], val[kNumVars];
+      cons(c, u0);
+      std::copy(u0, u0 + kNumVars, val);
+      for (int d = 0; d < kDim; ++d) {
+        int m[3] = {c[0], c[1], c[2]}, q[3] = {c[0], c[1], c[2]};
+        --m[d];
+        ++q[d];
+        double um[kNumVars], up[kNumVars];
+        cons(m, um);
+        cons(q, up);
+        for (int v = 0; v < kNumVars; ++v) {
+          const double a = up[v] - u0[v], b = u0[v] - um[v];
+          val[v] += xi[d] * minmod(minmod(2 * a, 2 * b), 0.5 * (a + b));
+        }
       }
+      store_primitive(fine, i, j, k, val);
     });
   }
 

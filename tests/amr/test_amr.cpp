@@ -1,0 +1,237 @@
+// The patch forest (core/cfd/amr): what refinement must not change (uniform flow, conservation) and
+// what it must reproduce (the uniform block at the finest spacing, Sedov-Taylor, a clean shock passage).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/cfd/amr/amr_solver.hpp"
+#include "core/cfd/blast.hpp"
+#include "core/cfd/energy_deposition.hpp"
+#include "core/cfd/solver.hpp"
+
+namespace beamride::cfd {
+namespace {
+
+SolverOptions options() {
+  SolverOptions o;
+  o.shock_fix = false;  // not on patches
+  o.cfl = 0.4;
+  return o;
+}
+
+RefineRegion sphere(const Vec3& c, double r) {
+  RefineRegion g;
+  g.center = c;
+  g.radius = r;
+  return g;
+}
+
+// A uniform moving state stays bit for bit the same through same-level, coarse-fine and box faces.
+void check_uniform(int dim) {
+  AmrOptions a;
+  a.dim = dim;
+  a.box = {{{0, 1}, {0, 1}, {0, 1}}};
+  a.min_level = 1;
+  a.max_level = 3;
+  a.region = sphere({0.3, 0.6, 0.5}, 0.15);
+  a.regrid_every = 0;
+  AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
+  const Primitive q{1.3, {0.4, -0.25, dim == 3 ? 0.1 : 0.0}, 2.0};
+  s.initialize([&](const Vec3&) { return q; });
+  const AmrStats st = s.stats();
+  ASSERT_EQ(st.finest_level, 3);
+  ASSERT_GT(st.leaves, 1 << (dim * 1));
+  std::vector<double> before;
+  s.for_each_cell([&](const AmrCell& c) {
+    for (int v = 0; v < kNumVars; ++v) before.push_back(c[v]);
+  });
+  for (int n = 0; n < 5; ++n) s.step(s.stable_dt());
+  std::size_t i = 0, differ = 0;
+  s.for_each_cell([&](const AmrCell& c) {
+    for (int v = 0; v < kNumVars; ++v) differ += c[v] != before[i++];
+  });
+  EXPECT_EQ(differ, 0u) << "of " << before.size() << " values";
+}
+
+TEST(AmrUniform, FlowPreservedAcrossCoarseFineFaces2d) {
+  check_uniform(2);
+}
+TEST(AmrUniform, FlowPreservedAcrossCoarseFineFaces3d) {
+  check_uniform(3);
+}
+
+// A Sedov blast in a closed box (slip walls: nothing crosses its sides, while an outflow side lets the
+// blast's first-order precursor out) on a forest that regrids every other step: mass and energy to
+// round-off.
+void check_conservation(int dim, int patch, int max_level, int steps) {
+  AmrOptions a;
+  a.dim = dim;
+  a.patch = patch;
+  a.box = {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}};
+  a.min_level = 1;
+  a.max_level = max_level;
+  a.threshold = 0.05;
+  a.regrid_every = 2;
+  AmrSolver s(a, options(), Boundaries::all(BoundaryKind::slip_wall));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-3}; });
+  // on the coarse cells at the centre (level min_level) until the first regrids refine them
+  s.deposit_energy({0, 0, 0}, 0.15, 1.0);
+  const Totals t0 = s.totals();
+  long max_cells = 0;
+  int regrids_changed = 0;
+  long last = s.stats().leaves;
+  for (int n = 0; n < steps; ++n) {
+    s.step(s.stable_dt());
+    const AmrStats st = s.stats();
+    max_cells = std::max(max_cells, st.cells);
+    regrids_changed += st.leaves != last;
+    last = st.leaves;
+  }
+  const Totals t1 = s.totals();
+  std::printf(
+      "AMR %dD conservation: %d steps, %d regrids changed the forest, leaves %ld, mass %.3e, energy %.3e\n",
+      dim, steps, regrids_changed, s.stats().leaves, t1.mass / t0.mass - 1.0, t1.energy / t0.energy - 1.0);
+  EXPECT_GE(regrids_changed, 2);
+  EXPECT_EQ(s.stats().finest_level, max_level);
+  EXPECT_NEAR(t1.mass / t0.mass, 1.0, 1e-12);
+  EXPECT_NEAR(t1.energy / t0.energy, 1.0, 1e-12);
+}
+
+TEST(AmrConservation, SedovWithRegridding2d) {
+  check_conservation(2, 8, 3, 40);
+}
+TEST(AmrConservation, SedovWithRegridding3d) {
+  check_conservation(3, 4, 3, 20);
+}
+
+// The 2-D (cylindrical) Sedov blast, E = 1 J per metre, on a forest of levels 1..3 against the uniform
+// block at the finest spacing (64^2): the same deposit (3.5 finest cells), the same schemes.
+TEST(AmrSedov, CylindricalBlastMatchesUniformBlock) {
+  const double t_end = 0.04, p0 = 1e-3, e = 1.0;
+  const int n = 64;
+  const double h = 1.0 / n;
+  Solver u(Grid::uniform({n, n, 1}, {{{-0.5, 0.5}, {-0.5, 0.5}, {0, 1}}}), options(),
+           Boundaries::all(BoundaryKind::outflow));
+  u.initialize([&](const Vec3&) { return Primitive{1.0, {0, 0, 0}, p0}; });
+  const DepositionSource src{{0, 0, 0.5}, {0, 0, 0}};
+  deposit_energy(u, uniform_energy_field(u.grid(), e, 3.5 * h, src), 1.0, src);
+  u.advance(t_end, 100000);
+  const double r_uniform = measured_shock_radius(u, {0, 0, 0.5}, 1.0);
+
+  AmrOptions a;
+  a.box = {{{-0.5, 0.5}, {-0.5, 0.5}, {0, 1}}};
+  a.min_level = 1;
+  a.max_level = 3;
+  a.threshold = 0.2;
+  a.regrid_every = 2;
+  a.region = sphere({0, 0, 0}, 4 * h);  // the source at the finest level from the start
+  AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
+  s.initialize([&](const Vec3&) { return Primitive{1.0, {0, 0, 0}, p0}; });
+  ASSERT_DOUBLE_EQ(s.finest_spacing(0), h);
+  s.deposit_energy({0, 0, 0}, 3.5 * h, e);
+  long max_cells = 0;
+  double sum_cells = 0;
+  const long steps = s.advance(t_end, 100000, [&] {
+    max_cells = std::max(max_cells, s.stats().cells);
+    sum_cells += double(s.stats().cells);
+  });
+  const double r_amr = measured_shock_radius(s, {0, 0, 0}, 1.0);
+  std::printf(
+      "AMR 2D Sedov: R = %.5f, uniform 64^2 R = %.5f (%+.3f %%), cells max %ld mean %.0f of %d uniform\n",
+      r_amr, r_uniform, 100 * (r_amr / r_uniform - 1), max_cells, sum_cells / double(steps), n * n);
+  EXPECT_LT(std::fabs(r_amr / r_uniform - 1.0), 0.005);
+  EXPECT_LT(sum_cells / double(steps), 0.6 * n * n);
+}
+
+// One octant of the 3-D Sedov case of tests/cfd/test_sedov.cpp (E = 1, rho = 1, p = 1e-5, t = 0.05,
+// symmetry planes through the centre) at its finest spacing 1/64, levels 1..2 of 8^3 patches: the
+// radius within that test's 2 %.
+TEST(AmrSedov, Octant3dFollowsSedovTaylor) {
+  AmrOptions a;
+  a.dim = 3;
+  a.box = {{{0, 0.5}, {0, 0.5}, {0, 0.5}}};
+  a.min_level = 1;
+  a.max_level = 2;
+  a.threshold = 0.05;
+  a.regrid_every = 2;
+  const double h = 0.5 / 32;
+  a.region = sphere({0, 0, 0}, 4 * h);
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::symmetry;
+  AmrSolver s(a, options(), b);
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
+  s.deposit_energy({0, 0, 0}, 3.5 * h, 1.0 / 8.0);
+  const double e0 = s.totals().energy;
+  s.advance(0.05, 100000);
+  const double r = measured_shock_radius(s, {0, 0, 0}, 1.0), exact = sedov_radius(1.0, 1.0, 0.05);
+  std::printf("AMR 3D Sedov octant: R = %.5f, exact %.5f (%+.2f %%), leaves %ld\n", r, exact,
+              100 * (r / exact - 1), s.stats().leaves);
+  EXPECT_LT(std::fabs(r / exact - 1.0), 0.02);
+  EXPECT_NEAR(s.totals().energy / e0, 1.0, 1e-12);
+}
+
+// A Mach-1.5 plane shock running along x from a coarse region into a fine one (static interface at
+// x = 0.5). The uniform coarse block, stepped with the forest's steps, is the reference: away from the
+// interface the coarse cells match it to round-off; what differs is the wave the interface sent back
+// (left-going at u2 - c2 = -0.54 c1, seen once the shock is at x = 0.92), under 0.5 % of the jump.
+// (A Mach-2 shock's reflection has u2 - c2 ~ 0: it stays at the interface, ~1 %; docs/cfd.md.)
+TEST(AmrShock, PlaneShockCrossesCoarseFineInterface) {
+  const double g = 1.4, m = 1.5, rho1 = 1.0, p1 = 1.0, c1 = std::sqrt(g * p1 / rho1);
+  const double p2 = p1 * (1 + 2 * g / (g + 1) * (m * m - 1));
+  const double rho2 = rho1 * (g + 1) * m * m / ((g - 1) * m * m + 2);
+  const double us = m * c1, u2 = us * (1 - rho1 / rho2);
+  const double x0 = 0.2, t_end = 0.72 / us;
+  auto init = [&](const Vec3& x) {
+    return x[0] < x0 ? Primitive{rho2, {u2, 0, 0}, p2} : Primitive{rho1, {0, 0, 0}, p1};
+  };
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[1][0].kind = b.side[1][1].kind = BoundaryKind::slip_wall;
+  const int nx = 64;
+  Solver u(Grid::uniform({nx, 8, 1}, {{{0, 1}, {0, 0.125}, {0, 1}}}), options(), b);
+  u.initialize(init);
+
+  AmrOptions a;
+  a.trees = {8, 1, 1};
+  a.box = {{{0, 1}, {0, 0.125}, {0, 1}}};
+  a.min_level = 0;
+  a.max_level = 1;
+  a.regrid_every = 0;
+  a.threshold = 1e9;  // no gradient tags: the interface stays where the region puts it
+  RefineRegion fine;
+  fine.shape = RefineRegion::Shape::box;
+  fine.lo = {0.5, -1, -1};
+  fine.hi = {2, 2, 2};
+  a.region = fine;
+  AmrSolver s(a, options(), b);
+  s.initialize(init);
+  ASSERT_EQ(s.stats().leaves, 4 + 4 * 4);
+  while (s.time() < t_end) {
+    const double dt = std::min(s.stable_dt(), t_end - s.time());
+    s.step(dt);
+    u.step(dt);
+  }
+  double worst = 0.0, far = 0.0, shock = 0.0, x_worst = 0.0;
+  s.for_each_cell([&](const AmrCell& c) {
+    const double rho = c[IDN], vx = c[IM1] / rho, vy = c[IM2] / rho;
+    const double p = (g - 1) * (c[IEN] - 0.5 * rho * (vx * vx + vy * vy));
+    if (c.level == 0 && c.center[0] < 0.5) {
+      const Primitive q = u.primitive(int(c.center[0] * nx), int(c.center[1] * nx), 0);
+      const double d = std::fabs(p - q.p) / (p2 - p1);
+      if (d > worst) worst = d, x_worst = c.center[0];
+      if (c.center[0] < 0.1) far = std::max(far, d);
+    }
+    if (c.level == 1 && p > 0.5 * (p1 + p2)) shock = std::max(shock, c.center[0]);
+  });
+  std::printf(
+      "AMR plane shock M 1.5: reflected %.2e of the jump at x = %.3f (%.1e far from it), shock at %.3f\n",
+      worst, x_worst, far, shock);
+  EXPECT_GT(shock, 0.85);  // it crossed
+  EXPECT_GT(worst, 1e-4);  // the reflection is there to measure (the comparison sees it)
+  EXPECT_LT(worst, 0.005);
+  EXPECT_LT(far, 1e-6);  // the coarse cells it has not reached are the uniform block's
+}
+
+}  // namespace
+}  // namespace beamride::cfd
