@@ -233,5 +233,57 @@ TEST(AmrShock, PlaneShockCrossesCoarseFineInterface) {
   EXPECT_LT(far, 1e-6);  // the coarse cells it has not reached are the uniform block's
 }
 
+// A density pulse carried along x at uniform pressure (an entropy wave): the forest refines where it
+// goes and coarsens where it has been, between min_level and max_level, with 2:1 balance.
+TEST(AmrRegrid, FollowsAnAdvectedPulse) {
+  AmrOptions a;
+  a.trees = {4, 1, 1};
+  a.box = {{{0, 2}, {0, 0.5}, {0, 1}}};
+  a.min_level = 0;
+  a.max_level = 2;
+  a.threshold = 0.02;
+  a.regrid_every = 2;
+  AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
+  auto pulse = [](const Vec3& x) {
+    const double r = (x[0] - 0.5) / 0.08;
+    return Primitive{1.0 + 0.5 * std::exp(-r * r), {1.0, 0, 0}, 1.0};
+  };
+  s.initialize(pulse);
+  auto finest_span = [&] {
+    double lo = 1e9, hi = -1e9;
+    int min_level = 99;
+    s.for_each_cell([&](const AmrCell& c) {
+      min_level = std::min(min_level, c.level);
+      if (c.level == 2) lo = std::min(lo, c.center[0]), hi = std::max(hi, c.center[0]);
+    });
+    return std::array<double, 3>{lo, hi, double(min_level)};
+  };
+  const auto s0 = finest_span();
+  EXPECT_LT(s0[0], 0.5);
+  EXPECT_GT(s0[1], 0.5);
+  EXPECT_EQ(s0[2], 0.0);
+  s.advance(0.6, 100000);  // the pulse moves to x = 1.1
+  const auto s1 = finest_span();
+  std::printf("AMR pulse: finest cells over [%.3f, %.3f] at t = 0, [%.3f, %.3f] at t = 0.6\n", s0[0], s0[1],
+              s1[0], s1[1]);
+  EXPECT_GT(s1[0], 0.6);  // coarsened behind
+  EXPECT_LT(s1[0], 1.1);
+  EXPECT_GT(s1[1], 1.1);  // refined ahead
+  EXPECT_EQ(s1[2], 0.0);
+  double peak = 0.0, x_peak = 0.0;
+  s.for_each_cell([&](const AmrCell& c) {
+    if (c[IDN] > peak) peak = c[IDN], x_peak = c.center[0];
+  });
+  // carried on the finest cells, the pulse keeps the height it keeps on the uniform block at their spacing
+  Solver u(Grid::uniform({128, 32, 1}, a.box), options(), Boundaries::all(BoundaryKind::outflow));
+  u.initialize(pulse);
+  u.advance(0.6, 100000);
+  double peak_u = 0.0;
+  for (int i = 0; i < 128; ++i) peak_u = std::max(peak_u, u.conserved()(IDN, i, 16, 0));
+  std::printf("AMR pulse: peak %.4f at x = %.3f, uniform 128 x 32 block: %.4f\n", peak, x_peak, peak_u);
+  EXPECT_NEAR(peak, peak_u, 0.002 * peak_u);
+  EXPECT_NEAR(x_peak, 1.1, 0.02);
+}
+
 }  // namespace
 }  // namespace beamride::cfd
