@@ -22,7 +22,7 @@ add_custom_command(OUTPUT ${embedded_schemas}
 
 add_library(beamride_studies STATIC ${studies_sources} ${embedded_schemas})
 target_include_directories(beamride_studies PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(beamride_studies PUBLIC beamride_core beamride_optimizers beamride_db
+target_link_libraries(beamride_studies PUBLIC beamride_core beamride_amr beamride_optimizers beamride_db
   nlohmann_json::nlohmann_json fmt::fmt OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(beamride_studies PUBLIC BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(BEAMRIDE_WITH_MPI)

@@ -130,6 +130,103 @@ const WallModel* find_wall_model(const std::string& name) {
   return nullptr;
 }
 
+namespace {
+
+// The sedov case's `refinement` object: the forest whose finest level has the case's cells.
+void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
+  const nlohmann::json& r = doc["refinement"];
+  auto found = [&](const char* key) {
+    return r.contains(key) ? describe(r[key]) : std::string("the default");
+  };
+  cfd::AmrOptions a;
+  a.dim = c.cells[2] == 1 ? 2 : 3;
+  a.box = c.box;
+  a.max_level = r.at("max_level").get<int>();
+  a.min_level = r.value("min_level", 0);
+  a.patch = r.value("patch", 8);
+  a.threshold = r.value("threshold", 0.1);
+  a.coarsen_fraction = r.value("coarsen_fraction", 0.25);
+  a.regrid_every = r.value("regrid_every", 4);
+  c.refinement_fill = r.value("fill", 0.25);
+  const std::size_t before = issues.size();
+  if (a.max_level < 0 || a.max_level > 12)
+    issues.push_back({"/refinement/max_level", "a level in [0, 12]", found("max_level")});
+  if (a.min_level < 0 || a.min_level > a.max_level)
+    issues.push_back({"/refinement/min_level",
+                      "a level in [0, max_level = " + std::to_string(a.max_level) + "]", found("min_level")});
+  if (a.patch < 4 || a.patch > 64 || a.patch % 2 != 0)
+    issues.push_back({"/refinement/patch", "an even number of cells in [4, 64]", found("patch")});
+  if (!(a.threshold > 0.0))
+    issues.push_back({"/refinement/threshold", "a positive number", found("threshold")});
+  if (!(a.coarsen_fraction > 0.0 && a.coarsen_fraction < 1.0))
+    issues.push_back({"/refinement/coarsen_fraction", "a number in (0, 1)", found("coarsen_fraction")});
+  if (a.regrid_every < 1)
+    issues.push_back({"/refinement/regrid_every", "at least 1 step", found("regrid_every")});
+  if (!(c.refinement_fill > 0.0 && c.refinement_fill <= 1.0))
+    issues.push_back({"/refinement/fill", "a fraction in (0, 1]", found("fill")});
+  if (r.contains("region")) {
+    const nlohmann::json& g = r["region"];
+    cfd::RefineRegion region;
+    if (g.contains("radius_m") && g.contains("center") && !g.contains("lo") && !g.contains("hi")) {
+      region.center = vec3(g["center"]);
+      region.radius = g["radius_m"].get<double>();
+      if (!(region.radius > 0.0))
+        issues.push_back({"/refinement/region/radius_m", "a positive radius", describe(g["radius_m"])});
+    } else if (g.contains("lo") && g.contains("hi") && !g.contains("center") && !g.contains("radius_m")) {
+      region.shape = cfd::RefineRegion::Shape::box;
+      region.lo = vec3(g["lo"]);
+      region.hi = vec3(g["hi"]);
+      for (int d = 0; d < a.dim; ++d)
+        if (!(region.hi[d] > region.lo[d]))
+          issues.push_back({"/refinement/region/hi", "above lo in every direction", describe(g["hi"])});
+    } else {
+      issues.push_back({"/refinement/region", "a sphere (center, radius_m) or a box (lo, hi)", describe(g)});
+    }
+    a.regions.push_back(region);
+  }
+  if (issues.size() > before) return;
+  // the finest level's cells: trees x patch x 2^max_level per direction
+  const long per_tree = long(a.patch) << a.max_level;
+  for (int d = 0; d < 3; ++d) {
+    if (d == 2 && a.dim == 2) break;
+    if (c.cells[d] < 2 || c.cells[d] % per_tree != 0) {
+      issues.push_back({"/cells/" + std::to_string(d),
+                        "a multiple of patch x 2^max_level = " + std::to_string(per_tree) +
+                            " (the finest level's cells; cells[2] = 1 for 2-D)",
+                        describe(doc["cells"][d])});
+      continue;
+    }
+    a.trees[d] = int(c.cells[d] / per_tree);
+  }
+  long trees = 1;
+  for (int d = 0; d < a.dim; ++d) trees *= a.trees[d];
+  if (trees > 4096)
+    issues.push_back({"/refinement/max_level",
+                      "at most 4096 root trees (a higher max_level or a larger patch)",
+                      found("max_level") + " (" + std::to_string(trees) + " trees)"});
+  if (doc.value("shock_fix", false))
+    issues.push_back({"/shock_fix", "false with refinement (the shock fix is not built on patches)", "true"});
+  if (doc.value("vtk_every", 0L) > 0)
+    issues.push_back(
+        {"/vtk_every", "0 with refinement (no VTK output of a forest)", describe(doc["vtk_every"])});
+  for (int d = 0; d < 3; ++d)
+    for (int s = 0; s < 2; ++s) {
+      const cfd::BoundaryKind k = c.boundaries.side[d][s].kind;
+      if (k == cfd::BoundaryKind::periodic || k == cfd::BoundaryKind::axis ||
+          k == cfd::BoundaryKind::polar_axis || k == cfd::BoundaryKind::no_slip_wall)
+        issues.push_back(
+            {"/boundaries",
+             "outflow, inflow, slip-wall, symmetry, far-field or pressure-outlet with refinement",
+             cfd::to_string(k)});
+    }
+  if (issues.size() > before) return;
+  c.options.shock_fix = false;
+  c.options.threads = 1;
+  c.refinement = a;
+}
+
+}  // namespace
+
 CfdCase load_cfd_case(const std::string& path) {
   return parse_cfd_case(load_json_file(path), path);
 }
@@ -230,6 +327,7 @@ CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source) {
         if (c.cells[d] > 1) hmin = std::min(hmin, (c.box[d][1] - c.box[d][0]) / c.cells[d]);
       c.source_radius_m = doc.value("source_radius_cells", 3.5) * hmin;
       c.internal_fraction = 1.0;
+      if (doc.contains("refinement")) parse_refinement(doc, c, issues);
     } else {
       c.center = vec3(doc.at("blast_center"));
       if (!inside(c.center))

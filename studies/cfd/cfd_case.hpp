@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cfd/amr/amr_solver.hpp"
 #include "core/cfd/body_of_revolution.hpp"
 #include "core/cfd/boundary.hpp"
 #include "core/cfd/solver.hpp"
@@ -41,6 +42,11 @@ struct CfdCase {
   double energy_J = 0.0, rho = 1.0, p_ambient = 1.0;
   cfd::Vec3 velocity{0, 0, 0};
   cfd::Vec3 center{0, 0, 0};  // blast centre
+  // sedov: adaptive refinement (docs/cfd.md, "Adaptive refinement"); `cells` are then the finest
+  // level's cells over the box. refinement_fill: the box's fraction at max_level the memory estimate
+  // assumes.
+  std::optional<cfd::AmrOptions> refinement;
+  double refinement_fill = 0.25;
   double source_radius_m = 0.0;
   cfd::Vec3 source_direction{0, 0, 0};
   double internal_fraction = 1.0;
@@ -57,10 +63,11 @@ struct CfdCase {
   }
   // The field that sets the block's size: "/cells", or the wall case's resolution field.
   std::string cells_field() const {
-    return kind == Kind::supersonic_vortex ? "/cells_across"
-           : kind == Kind::bow_shock       ? "/cells_per_radius"
-           : kind == Kind::wedge           ? "/cells_per_length"
-                                           : "/cells";
+    return refinement                        ? "/refinement"
+           : kind == Kind::supersonic_vortex ? "/cells_across"
+           : kind == Kind::bow_shock         ? "/cells_per_radius"
+           : kind == Kind::wedge             ? "/cells_per_length"
+                                             : "/cells";
   }
   cfd::SteadyOptions steady;
   std::string walls = "staircase";

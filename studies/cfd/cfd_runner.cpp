@@ -211,9 +211,110 @@ void body_profile(cfd::Solver& s, const CfdCase& c, const fs::path& dir) {
   write_profile(s, c.center + tmin * dir_v, c.center + tmax * dir_v, n, tmin, dir / "profile.csv");
 }
 
+// The sedov case on a forest (docs/cfd.md, "Adaptive refinement"): the deposit's sphere always at
+// max_level; the summary of the uniform run (shock radius, mass and energy) with the forest's size over
+// the steps against the uniform block at the finest spacing, and profile.csv from the cells the line
+// along x through the centre crosses. No flow.vtk.
+json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
+  cfd::AmrOptions a = *c.refinement;
+  cfd::RefineRegion source;
+  source.center = c.center;
+  source.radius = c.source_radius_m;
+  a.regions.push_back(source);
+  cfd::AmrSolver s(a, c.options, c.boundaries);
+  s.initialize([&](const cfd::Vec3&) { return cfd::Primitive{c.rho, {0, 0, 0}, c.p_ambient}; });
+  json summary;
+  summary["case"] = c.name;
+  summary["energy_deposited_J"] = s.deposit_energy(c.center, c.source_radius_m, energy_share(c) * c.energy_J);
+  const cfd::Totals t0 = s.totals();
+  long max_cells = s.stats().cells, max_leaves = s.stats().leaves;
+  double sum_cells = 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  auto after_step = [&] {
+    const cfd::AmrStats st = s.stats();
+    max_cells = std::max(max_cells, st.cells);
+    max_leaves = std::max(max_leaves, st.leaves);
+    sum_cells += double(st.cells);
+  };
+  const long steps = c.t_end ? s.advance(*c.t_end, c.max_steps, after_step)
+                             : s.advance(std::numeric_limits<double>::infinity(), *c.steps, after_step);
+  if (c.t_end && s.time() < *c.t_end)
+    throw std::runtime_error(fmt::format("max_steps = {} reached at t = {:.6g} s before t_end = {:.6g} s",
+                                         c.max_steps, s.time(), *c.t_end));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const cfd::Totals t1 = s.totals();
+  const cfd::AmrStats st = s.stats();
+  const double uniform = double(c.cells[0]) * c.cells[1] * c.cells[2];
+  const double mean_cells = steps > 0 ? sum_cells / double(steps) : double(st.cells);
+  summary["cells"] = st.cells;
+  summary["grid"] = c.cells;
+  summary["steps"] = steps;
+  summary["time_s"] = s.time();
+  summary["wall_s"] = wall;
+  summary["cell_updates_per_s"] = wall > 0 ? sum_cells / wall : 0.0;
+  summary["threads"] = 1;
+  summary["memory_bytes"] = std::size_t(max_leaves) * s.patch_bytes();
+  summary["flux"] = cfd::to_string(c.options.flux);
+  summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
+  summary["time_scheme"] = cfd::to_string(c.options.time);
+  summary["cfl"] = c.options.cfl;
+  summary["mass_initial"] = t0.mass;
+  summary["mass_final"] = t1.mass;
+  summary["energy_initial_J"] = t0.energy;
+  summary["energy_final_J"] = t1.energy;
+  summary["energy_relative_change"] = t1.energy / t0.energy - 1.0;
+  const double r = cfd::measured_shock_radius(s, c.center, c.rho);
+  const double exact = cfd::sedov_radius(c.energy_J, c.rho, s.time());
+  summary["shock_radius_m"] = r;
+  summary["shock_radius_sedov_m"] = exact;
+  summary["shock_radius_relative_error"] = r / exact - 1.0;
+  json& f = summary["refinement"];
+  f["dim"] = a.dim;
+  f["patch"] = a.patch;
+  f["min_level"] = a.min_level;
+  f["max_level"] = a.max_level;
+  f["trees"] = a.trees;
+  f["finest_spacing_m"] = s.finest_spacing(0);
+  f["leaves_final"] = st.leaves;
+  f["leaves_max"] = max_leaves;
+  f["cells_final"] = st.cells;
+  f["cells_max"] = max_cells;
+  f["cells_mean"] = mean_cells;
+  f["uniform_cells"] = uniform;
+  f["cells_ratio_max"] = double(max_cells) / uniform;
+  f["cells_ratio_mean"] = mean_cells / uniform;
+  // profile.csv: the cells the line y = centre, z = centre crosses, by x
+  std::vector<std::array<double, 6>> rows;
+  s.for_each_cell([&](const cfd::AmrCell& cell) {
+    for (int d = 1; d < a.dim; ++d) {
+      const double h = s.finest_spacing(d) * double(1 << (a.max_level - cell.level));
+      if (!(std::fabs(cell.center[d] - c.center[d]) <= 0.5 * h) || cell.center[d] - c.center[d] == 0.5 * h)
+        return;
+    }
+    const double rho = cell[cfd::IDN], gm1 = c.options.gamma - 1.0;
+    const double u = cell[cfd::IM1] / rho, v = cell[cfd::IM2] / rho, w = cell[cfd::IM3] / rho;
+    rows.push_back({cell.center[0] - c.center[0], rho, u, v, w,
+                    gm1 * (cell[cfd::IEN] - 0.5 * rho * (u * u + v * v + w * w))});
+  });
+  std::sort(rows.begin(), rows.end());
+  OutputFile file(dir / "profile.csv");
+  file.stream() << "x,rho,u,v,w,p\n";
+  for (const auto& q : rows)
+    file.stream() << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", q[0], q[1], q[2], q[3],
+                                 q[4], q[5]);
+  file.commit();
+  write_output_file(dir / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
 }  // namespace
 
 std::uint64_t estimate_cfd_memory_bytes(const CfdCase& c) {
+  if (c.refinement) {
+    const double bytes =
+        double(cfd::amr_estimated_bytes(*c.refinement, c.refinement_fill)) + 64.0 * (1 << 20);
+    return bytes >= 1.8e19 ? UINT64_MAX : static_cast<std::uint64_t>(bytes);
+  }
   std::array<int, 3> probe_cells{};
   for (int d = 0; d < 3; ++d) probe_cells[d] = std::min(c.cells[d], 8);
   cfd::SolverOptions o = c.options;
@@ -242,6 +343,7 @@ json run_cfd_case(const CfdCase& c, const std::string& out_dir) {
   if (c.is_steady()) return run_wall_case(c, out_dir);
   const fs::path dir(out_dir);
   fs::create_directories(dir);
+  if (c.refinement) return run_amr_sedov(c, dir);
   cfd::Solver s(cfd::Grid::uniform(c.cells, c.box), c.options, c.boundaries);
   json summary;
   summary["case"] = c.name;

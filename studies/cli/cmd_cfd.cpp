@@ -76,8 +76,13 @@ void add_cfd_command(CLI::App& app, Action& action) {
                 c.cells_field(),
                 "a grid whose memory fits in " + studies::byte_size_text(limit) +
                     (o->max_memory.empty() ? " (this machine's memory; --max-memory)" : " (--max-memory)"),
-                fmt::format("{} x {} x {} cells needing about {}", c.cells[0], c.cells[1], c.cells[2],
-                            studies::byte_size_text(estimate))});
+                c.refinement
+                    ? fmt::format("a forest of {}-cell patches to level {}, {:.3g} of the box at it (fill), "
+                                  "needing about {}",
+                                  c.refinement->patch, c.refinement->max_level, c.refinement_fill,
+                                  studies::byte_size_text(estimate))
+                    : fmt::format("{} x {} x {} cells needing about {}", c.cells[0], c.cells[1], c.cells[2],
+                                  studies::byte_size_text(estimate))});
       std::error_code ec;
       const auto status = std::filesystem::status(o->out, ec);
       if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))

@@ -1,8 +1,14 @@
 # Adaptive refinement on p4est (docs/cfd.md, "Adaptive refinement"): conservation with regridding,
-# uniform flow across coarse-fine faces, a shock through a static coarse-fine interface, Sedov blasts
-# against the uniform block and Sedov-Taylor; plus the sedov case's `refinement` object through the CLI.
+# uniform flow across coarse-fine faces, a shock through a static coarse-fine interface, an advected
+# pulse the forest follows, Sedov blasts against the uniform block and Sedov-Taylor.
 beamride_add_test(test_amr
   SOURCES test_amr.cpp
   LIBS beamride_amr
   LABELS cfd amr
   SLOW AmrSedov.Octant3dFollowsSedovTaylor)
+# The sedov case's `refinement` object through `beamride cfd`.
+beamride_add_test(test_amr_cli
+  SOURCES test_amr_cli.cpp
+  LIBS beamride_test_support nlohmann_json::nlohmann_json
+  LABELS cfd amr)
+add_dependencies(test_amr_cli beamride)

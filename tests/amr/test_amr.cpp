@@ -35,7 +35,7 @@ void check_uniform(int dim) {
   a.box = {{{0, 1}, {0, 1}, {0, 1}}};
   a.min_level = 1;
   a.max_level = 3;
-  a.region = sphere({0.3, 0.6, 0.5}, 0.15);
+  a.regions = {sphere({0.3, 0.6, 0.5}, 0.15)};
   a.regrid_every = 0;
   AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
   const Primitive q{1.3, {0.4, -0.25, dim == 3 ? 0.1 : 0.0}, 2.0};
@@ -126,7 +126,7 @@ TEST(AmrSedov, CylindricalBlastMatchesUniformBlock) {
   a.max_level = 3;
   a.threshold = 0.2;
   a.regrid_every = 2;
-  a.region = sphere({0, 0, 0}, 4 * h);  // the source at the finest level from the start
+  a.regions = {sphere({0, 0, 0}, 4 * h)};  // the source at the finest level from the start
   AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
   s.initialize([&](const Vec3&) { return Primitive{1.0, {0, 0, 0}, p0}; });
   ASSERT_DOUBLE_EQ(s.finest_spacing(0), h);
@@ -157,7 +157,7 @@ TEST(AmrSedov, Octant3dFollowsSedovTaylor) {
   a.threshold = 0.05;
   a.regrid_every = 2;
   const double h = 0.5 / 32;
-  a.region = sphere({0, 0, 0}, 4 * h);
+  a.regions = {sphere({0, 0, 0}, 4 * h)};
   Boundaries b = Boundaries::all(BoundaryKind::outflow);
   for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::symmetry;
   AmrSolver s(a, options(), b);
@@ -203,7 +203,7 @@ TEST(AmrShock, PlaneShockCrossesCoarseFineInterface) {
   fine.shape = RefineRegion::Shape::box;
   fine.lo = {0.5, -1, -1};
   fine.hi = {2, 2, 2};
-  a.region = fine;
+  a.regions = {fine};
   AmrSolver s(a, options(), b);
   s.initialize(init);
   ASSERT_EQ(s.stats().leaves, 4 + 4 * 4);

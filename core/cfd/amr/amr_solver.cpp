@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 
@@ -17,9 +18,18 @@ namespace beamride::cfd {
 void amr_init_library() {
   static std::once_flag once;
   std::call_once(once, [] {
+    // PMPI_: Ipopt's sequential MUMPS exports do-nothing MPI_Init and MPI_Finalize that can shadow the
+    // library's (studies/run/mpi_runner.cpp)
     int up = 0;
     MPI_Initialized(&up);
-    if (!up) MPI_Init(nullptr, nullptr);
+    if (!up) {
+      PMPI_Init(nullptr, nullptr);
+      std::atexit([] {
+        int finalized = 0;
+        MPI_Finalized(&finalized);
+        if (!finalized) PMPI_Finalize();
+      });
+    }
     // errors only: p4est logs every refine and balance otherwise
     sc_init(MPI_COMM_SELF, 0, 0, nullptr, SC_LP_ERROR);
     p4est_init(nullptr, SC_LP_ERROR);
@@ -53,8 +63,8 @@ std::string check(const AmrOptions& o) {
   if (o.regrid_every < 0) return "regrid_every: not negative";
   for (int d = 0; d < 3; ++d)
     if (!(o.box[d][1] > o.box[d][0])) return "box: hi > lo in every direction";
-  if (o.region && o.region->shape == RefineRegion::Shape::sphere && !(o.region->radius > 0.0))
-    return "region: a positive radius";
+  for (const RefineRegion& r : o.regions)
+    if (r.shape == RefineRegion::Shape::sphere && !(r.radius > 0.0)) return "regions: a positive radius";
   return {};
 }
 

@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/cfd/boundary.hpp"
 #include "core/cfd/solver.hpp"
@@ -41,8 +42,8 @@ struct AmrOptions {
   // is coarsened where all of its patches are below coarsen_fraction * threshold.
   double threshold = 0.1;
   double coarsen_fraction = 0.25;
-  int regrid_every = 4;  // steps between regrids (0: never)
-  std::optional<RefineRegion> region;
+  int regrid_every = 4;               // steps between regrids (0: never)
+  std::vector<RefineRegion> regions;  // always at max_level
 };
 
 // Returns a description of the first bad option ("patch: an even size >= 4"), or empty.

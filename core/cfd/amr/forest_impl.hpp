@@ -319,7 +319,9 @@ class Forest final : public AmrForest {
   }
 
   bool in_region(const Patch& p) const {
-    return amr_.region && amr_.region->intersects(p.lo, p.hi, kDim);
+    for (const RefineRegion& r : amr_.regions)
+      if (r.intersects(p.lo, p.hi, kDim)) return true;
+    return false;
   }
 
   // --- cells ----------------------------------------------------------------------------------
