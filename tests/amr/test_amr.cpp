@@ -175,7 +175,7 @@ TEST(AmrSedov, Octant3dFollowsSedovTaylor) {
 // A Mach-1.5 plane shock running along x from a coarse region into a fine one (static interface at
 // x = 0.5). The uniform coarse block, stepped with the forest's steps, is the reference: away from the
 // interface the coarse cells match it to round-off; what differs is the wave the interface sent back
-// (left-going at u2 - c2 = -0.54 c1, seen once the shock is at x = 0.92), under 0.5 % of the jump.
+// (left-going at u2 - c2 = -0.45 c1, seen once the shock is at x = 0.92), under 0.5 % of the jump.
 // (A Mach-2 shock's reflection has u2 - c2 ~ 0: it stays at the interface, ~1 %; docs/cfd.md.)
 TEST(AmrShock, PlaneShockCrossesCoarseFineInterface) {
   const double g = 1.4, m = 1.5, rho1 = 1.0, p1 = 1.0, c1 = std::sqrt(g * p1 / rho1);

@@ -2,7 +2,7 @@
 // of quadtrees (2-D, p4est) or octrees (3-D, p8est) over the box; every leaf holds a patch of n^d cells
 // with two ghost layers, advanced with the uniform block's reconstruction and flux row kernels
 // (reconstruct/, flux/). Ghost layers are filled each stage from face neighbours (same-level copy,
-// coarse-to-fine limited-linear prolongation of the primitives, fine-to-coarse volume average) and at
+// coarse-to-fine linear prolongation with MC-limited slopes, fine-to-coarse volume average) and at
 // the box by the block's boundary conditions (fill_ghost_cells); the coarse face flux at a coarse-fine
 // face is replaced by the mean of the fine faces' fluxes, so mass, momentum and energy are conserved to
 // round-off. One global time step (the finest cells' CFL), no subcycling by level.

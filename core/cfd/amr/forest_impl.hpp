@@ -460,7 +460,8 @@ class Forest final : public AmrForest {
     });
   }
 
-  // Fine ghosts on face f of `fine` from the coarse neighbour: limited-linear in the primitives.
+  // Fine ghosts on face f of `fine` from the coarse neighbour: linear in the conserved variables with
+  // MC-limited slopes (monotonized central: minmod of 2a, 2b and (a + b)/2), stored as primitives.
   void prolong_ghosts(Patch& fine, int f, const Patch& coarse) const {
     for_face_ghosts(f, [&](int i, int j, int k) {
       const Vec3 x = cell_center(fine, i, j, k);
