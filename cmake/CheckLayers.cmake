@@ -6,10 +6,13 @@
 # A rule per folder, the most specific folder first: the project folders its sources may include
 # ("*" for all), then the project headers and system headers they must not include even so.
 set(layers
-  core optimizers db reports studies/cli studies/python studies/contract studies/kinds studies/run studies)
+  core/cfd/amr core optimizers db reports studies/cli studies/python studies/contract studies/kinds studies/run studies)
 set(allowed_core "core/")
 set(refused_core "<nlohmann/" "<sqlite3.h>" "<fmt/" "<CLI/" "<iostream>" "<mpi.h>" "<nlopt.h>" "<coin/")
 set(why_core "core is pure: no JSON, SQLite, printing, optimizer or MPI")
+set(allowed_core/cfd/amr "core/")
+set(refused_core/cfd/amr "<nlohmann/" "<sqlite3.h>" "<fmt/" "<CLI/" "<iostream>" "<nlopt.h>" "<coin/")
+set(why_core/cfd/amr "core/cfd/amr is core with p4est, which runs on MPI: it alone may include <mpi.h> (to initialise MPI for p4est)")
 set(allowed_optimizers "optimizers/")
 set(refused_optimizers "<sqlite3.h>" "<CLI/" "<mpi.h>")
 set(why_optimizers "optimizers depend on nothing else of the project")
