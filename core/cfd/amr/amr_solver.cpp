@@ -6,29 +6,43 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 
 #include "core/cfd/amr/amr_forest.hpp"
 #include "core/cfd/blast.hpp"
 
+// Under LeakSanitizer, what OpenMPI's initialisation keeps until the exit is not a leak of ours: its
+// plugins (dlopen'ed, some closed again) have no module name a suppressions file could match.
+#if defined(__SANITIZE_ADDRESS__)
+#define BEAMRIDE_LSAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BEAMRIDE_LSAN 1
+#endif
+#endif
+#ifdef BEAMRIDE_LSAN
+#include <sanitizer/lsan_interface.h>
+#endif
+
 namespace beamride::cfd {
 
 void amr_init_library() {
   static std::once_flag once;
   std::call_once(once, [] {
-    // PMPI_: Ipopt's sequential MUMPS exports do-nothing MPI_Init and MPI_Finalize that can shadow the
-    // library's (studies/run/mpi_runner.cpp)
+    // PMPI_Init: Ipopt's sequential MUMPS exports a do-nothing MPI_Init that can shadow the library's
+    // (studies/run/mpi_runner.cpp). Not finalised here: the process's exit ends it (finalising unloads
+    // OpenMPI's plugins, whose blocks LeakSanitizer would then report as leaks).
     int up = 0;
     MPI_Initialized(&up);
     if (!up) {
+#ifdef BEAMRIDE_LSAN
+      __lsan_disable();
+#endif
       PMPI_Init(nullptr, nullptr);
-      std::atexit([] {
-        int finalized = 0;
-        MPI_Finalized(&finalized);
-        if (!finalized) PMPI_Finalize();
-      });
+#ifdef BEAMRIDE_LSAN
+      __lsan_enable();
+#endif
     }
     // errors only: p4est logs every refine and balance otherwise
     sc_init(MPI_COMM_SELF, 0, 0, nullptr, SC_LP_ERROR);
