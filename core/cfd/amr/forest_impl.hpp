@@ -55,6 +55,7 @@ struct Patch {
   std::array<std::vector<double>, 3> flux;  // per direction: kNumVars blocks of face fluxes
   double indicator = 0.0;
   bool ghosts_valid = false;  // u's face ghosts hold the last fill (regrid slopes)
+  bool on_box = false;        // a side on the box's: its ghosts come from the boundary conditions
 };
 
 Patch*& patch_of(p4est_quadrant_t* q) {
@@ -308,8 +309,11 @@ class Forest final : public AmrForest {
     p->bc = Boundaries::all(BoundaryKind::outflow);
     for (int d = 0; d < 3; ++d) {
       const double tol = 1e-9 * (amr_.box[d][1] - amr_.box[d][0]);
-      if (d >= kDim || std::fabs(p->lo[d] - amr_.box[d][0]) < tol) p->bc.side[d][0] = bnd_.side[d][0];
-      if (d >= kDim || std::fabs(p->hi[d] - amr_.box[d][1]) < tol) p->bc.side[d][1] = bnd_.side[d][1];
+      const bool lo = std::fabs(p->lo[d] - amr_.box[d][0]) < tol,
+                 hi = std::fabs(p->hi[d] - amr_.box[d][1]) < tol;
+      if (d >= kDim || lo) p->bc.side[d][0] = bnd_.side[d][0];
+      if (d >= kDim || hi) p->bc.side[d][1] = bnd_.side[d][1];
+      if (d < kDim && (lo || hi)) p->on_box = true;
     }
     p->u = Field(ext_, kNumVars);
     p->u0 = Field(ext_, kNumVars);
@@ -349,32 +353,57 @@ class Forest final : public AmrForest {
     });
   }
 
-  // Primitives of the interior; the largest sum_d (|u_d| + c)/h_d when asked.
+  // Primitives of the interior; the largest sum_d (|u_d| + c)/h_d when asked. Row by row along i.
   double to_primitive(Patch& p, bool want_rate) const {
     const double gamma = opt_.gamma, gm1 = gamma - 1.0;
     double rate = 0.0;
-    for_interior([&](int i, int j, int k) {
-      const double rho = p.u(IDN, i, j, k), inv = 1.0 / rho;
-      const double v[3] = {p.u(IM1, i, j, k) * inv, p.u(IM2, i, j, k) * inv, p.u(IM3, i, j, k) * inv};
-      const double pr =
-          gm1 * (p.u(IEN, i, j, k) -
-                 0.5 * (p.u(IM1, i, j, k) * v[0] + p.u(IM2, i, j, k) * v[1] + p.u(IM3, i, j, k) * v[2]));
-      if (!(rho > 0.0 && pr > 0.0 && std::isfinite(pr) && std::isfinite(v[0] + v[1] + v[2]))) {
-        const Vec3 x = cell_center(p, i, j, k);
-        throw std::runtime_error("AMR: non-physical state (density or pressure not positive) at (" +
-                                 std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
-                                 std::to_string(x[2]) + ") m, level " + std::to_string(p.level));
+    const int ni = ext_.ni;
+    double inv_h[3] = {0, 0, 0};
+    for (int d = 0; d < kDim; ++d) inv_h[d] = 1.0 / p.h[d];
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const std::size_t o = ext_.index(0, j, k);
+        const double* __restrict u0 = p.u.var(IDN) + o;
+        const double* __restrict u1 = p.u.var(IM1) + o;
+        const double* __restrict u2 = p.u.var(IM2) + o;
+        const double* __restrict u3 = p.u.var(IM3) + o;
+        const double* __restrict u4 = p.u.var(IEN) + o;
+        double* __restrict w0 = p.w.var(IDN) + o;
+        double* __restrict w1 = p.w.var(IVX) + o;
+        double* __restrict w2 = p.w.var(IVY) + o;
+        double* __restrict w3 = p.w.var(IVZ) + o;
+        double* __restrict w4 = p.w.var(IPR) + o;
+        int bad = 0;
+#pragma omp simd reduction(| : bad)
+        for (int i = 0; i < ni; ++i) {
+          const double rho = u0[i], inv = 1.0 / rho;
+          const double vx = u1[i] * inv, vy = u2[i] * inv, vz = u3[i] * inv;
+          const double pr = gm1 * (u4[i] - 0.5 * (u1[i] * vx + u2[i] * vy + u3[i] * vz));
+          w0[i] = rho;
+          w1[i] = vx;
+          w2[i] = vy;
+          w3[i] = vz;
+          w4[i] = pr;
+          bad |= !(rho > 0.0 && pr > 0.0 && std::isfinite(pr) && std::isfinite(vx + vy + vz));
+        }
+        if (bad)
+          for (int i = 0; i < ni; ++i)
+            if (!(w0[i] > 0.0 && w4[i] > 0.0 && std::isfinite(w4[i]) &&
+                  std::isfinite(w1[i] + w2[i] + w3[i]))) {
+              const Vec3 x = cell_center(p, i, j, k);
+              throw std::runtime_error("AMR: non-physical state (density or pressure not positive) at (" +
+                                       std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                                       std::to_string(x[2]) + ") m, level " + std::to_string(p.level));
+            }
+        if (!want_rate) continue;
+        for (int i = 0; i < ni; ++i) {
+          const double c = std::sqrt(gamma * w4[i] / w0[i]);
+          const double v[3] = {w1[i], w2[i], w3[i]};
+          double r = 0.0;
+          for (int d = 0; d < kDim; ++d) r += (std::fabs(v[d]) + c) * inv_h[d];
+          rate = std::max(rate, r);
+        }
       }
-      p.w(IDN, i, j, k) = rho;
-      for (int m = 0; m < 3; ++m) p.w(IVX + m, i, j, k) = v[m];
-      p.w(IPR, i, j, k) = pr;
-      if (want_rate) {
-        const double c = std::sqrt(gamma * pr / rho);
-        double r = 0.0;
-        for (int d = 0; d < kDim; ++d) r += (std::fabs(v[d]) + c) / p.h[d];
-        rate = std::max(rate, r);
-      }
-    });
     return rate;
   }
 
@@ -405,7 +434,10 @@ class Forest final : public AmrForest {
 
   void fill_ghosts() {
     for (Patch* p : leaves_) to_primitive(*p, false);
-    for (Patch* p : leaves_) fill_ghost_cells(p->grid, p->bc, opt_.gamma, p->w, 1);
+    // the box's conditions, on the patches that touch it (the others' face ghosts all come from
+    // neighbours; in 2-D nothing reads the z ghosts)
+    for (Patch* p : leaves_)
+      if (p->on_box) fill_ghost_cells(p->grid, p->bc, opt_.gamma, p->w, 1);
     struct Prolong {
       Patch *fine, *coarse;
       int face;
@@ -717,40 +749,56 @@ class Forest final : public AmrForest {
       }
   }
 
-  // U = a U0 + b U + c dt L, L = sum_d (F_lo - F_hi) / h_d (the sweep's accumulation order).
-  void update(Patch& p, double a, double b, double cdt) const {
-    double inv_h[3];
-    for (int d = 0; d < 3; ++d) inv_h[d] = 1.0 / p.h[d];
-    std::size_t nf[3] = {0, 0, 0};
+  // U = a U0 + b U + c dt L, L = sum_d (F_lo - F_hi) / h_d (the sweep's accumulation order), row by
+  // row along i.
+  void update(Patch& p, double a, double b, double cdt) {
+    double inv_h[3] = {0, 0, 0};
+    for (int d = 0; d < kDim; ++d) inv_h[d] = 1.0 / p.h[d];
+    std::size_t nf[3] = {0, 0, 0}, step[3] = {1, std::size_t(ext_.ni), std::size_t(ext_.ni) * ext_.nj};
     for (int d = 0; d < kDim; ++d) nf[d] = face_count(d);
+    const int ni = ext_.ni;
     const double gm1 = opt_.gamma - 1.0;
-    for_interior([&](int i, int j, int k) {
-      for (int v = 0; v < kNumVars; ++v) {
-        double du = 0.0;
-        for (int d = 0; d < kDim; ++d) {
-          const std::size_t lo = face_index(d, i, j, k);
-          const std::size_t hi = lo + (d == 0   ? 1
-                                       : d == 1 ? std::size_t(ext_.ni)
-                                                : std::size_t(ext_.ni) * ext_.nj);
-          const double* f = p.flux[d].data() + v * nf[d];
-          du += (f[lo] - f[hi]) * inv_h[d];
+    double* __restrict du = lo_.data.data();  // n + 2 >= ni values
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const std::size_t o = ext_.index(0, j, k);
+        for (int v = 0; v < kNumVars; ++v) {
+          for (int d = 0; d < kDim; ++d) {
+            const double* __restrict lo = p.flux[d].data() + v * nf[d] + face_index(d, 0, j, k);
+            const double* __restrict hi = lo + step[d];
+            const double s = inv_h[d];
+            if (d == 0) {
+#pragma omp simd
+              for (int i = 0; i < ni; ++i) du[i] = (lo[i] - hi[i]) * s;
+            } else {
+#pragma omp simd
+              for (int i = 0; i < ni; ++i) du[i] += (lo[i] - hi[i]) * s;
+            }
+          }
+          double* out = p.u.var(v) + o;
+          const double* __restrict base = p.u0.var(v) + o;
+#pragma omp simd
+          for (int i = 0; i < ni; ++i) out[i] = a * base[i] + b * out[i] + cdt * du[i];
         }
-        double& u = p.u(v, i, j, k);
-        u = a * p.u0(v, i, j, k) + b * u + cdt * du;
+        const double* r = p.u.var(IDN) + o;
+        const double *m1 = p.u.var(IM1) + o, *m2 = p.u.var(IM2) + o, *m3 = p.u.var(IM3) + o;
+        const double* en = p.u.var(IEN) + o;
+        int bad = 0;
+#pragma omp simd reduction(| : bad)
+        for (int i = 0; i < ni; ++i) {
+          const double eint = en[i] - 0.5 * (m1[i] * m1[i] + m2[i] * m2[i] + m3[i] * m3[i]) / r[i];
+          bad |= !(r[i] > 0.0 && gm1 * eint > 0.0 && eint < std::numeric_limits<double>::infinity());
+        }
+        if (!bad) continue;
+        for (int i = 0; i < ni; ++i) {
+          const double eint = en[i] - 0.5 * (m1[i] * m1[i] + m2[i] * m2[i] + m3[i] * m3[i]) / r[i];
+          if (r[i] > 0.0 && gm1 * eint > 0.0 && eint < std::numeric_limits<double>::infinity()) continue;
+          const Vec3 x = cell_center(p, i, j, k);
+          throw std::runtime_error("AMR: non-physical state after the update at (" + std::to_string(x[0]) +
+                                   ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m, level " +
+                                   std::to_string(p.level));
+        }
       }
-      const double rho = p.u(IDN, i, j, k);
-      const double eint = p.u(IEN, i, j, k) -
-                          0.5 *
-                              (p.u(IM1, i, j, k) * p.u(IM1, i, j, k) + p.u(IM2, i, j, k) * p.u(IM2, i, j, k) +
-                               p.u(IM3, i, j, k) * p.u(IM3, i, j, k)) /
-                              rho;
-      if (!(rho > 0.0 && gm1 * eint > 0.0 && std::isfinite(eint))) {
-        const Vec3 x = cell_center(p, i, j, k);
-        throw std::runtime_error("AMR: non-physical state after the update at (" + std::to_string(x[0]) +
-                                 ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m, level " +
-                                 std::to_string(p.level));
-      }
-    });
   }
 
   AmrOptions amr_;

@@ -1,0 +1,83 @@
+// Patch throughput against the uniform block (docs/cfd.md, "Adaptive refinement"): cell updates per
+// second of the Sedov blast of bench_cfd (64^3, and 256^2 in 2-D) on a forest refined uniformly to the
+// same cells (patches of 8 or 16 cells a side) and on the uniform block, 1 thread, shock fix off on both
+// (it is not built on patches). The ratio of the two is the patches' overhead: ghost filling, the flux
+// arrays, the per-patch rows.
+//   build/bench/bench_amr
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+
+#include "core/cfd/amr/amr_solver.hpp"
+#include "core/cfd/energy_deposition.hpp"
+#include "core/cfd/solver.hpp"
+
+namespace {
+
+using namespace beamride::cfd;
+
+SolverOptions options() {
+  SolverOptions o;
+  o.cfl = 0.4;
+  o.threads = 1;
+  o.shock_fix = false;
+  return o;
+}
+
+template <class S>
+void time_steps(benchmark::State& state, S& s, double cells) {
+  const std::clock_t c0 = std::clock();
+  for (auto _ : state) s.step(s.stable_dt());
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  state.counters["cell_updates_per_s"] =
+      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
+}
+
+// args: dim, cells per side
+void UniformBlock(benchmark::State& state) {
+  const int dim = int(state.range(0)), n = int(state.range(1));
+  Solver s(Grid::uniform({n, n, dim == 3 ? n : 1}, {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}}), options(),
+           Boundaries::all(BoundaryKind::outflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
+  const DepositionSource src{{0, 0, 0}, {0, 0, 0}};
+  deposit_energy(s, uniform_energy_field(s.grid(), 1.0, 3.5 / n, src), 1.0, src);
+  s.advance(1.0, 3);
+  time_steps(state, s, dim == 3 ? double(n) * n * n : double(n) * n);
+}
+
+// args: dim, cells per side, patch: every leaf at the level that gives n cells a side, no regrids
+void Patches(benchmark::State& state) {
+  const int dim = int(state.range(0)), n = int(state.range(1)), patch = int(state.range(2));
+  AmrOptions a;
+  a.dim = dim;
+  a.box = {{{-0.5, 0.5}, {-0.5, 0.5}, {-0.5, 0.5}}};
+  a.patch = patch;
+  int level = 0;
+  while ((patch << level) < n) ++level;
+  a.min_level = a.max_level = level;
+  a.regrid_every = 0;
+  AmrSolver s(a, options(), Boundaries::all(BoundaryKind::outflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-5}; });
+  s.deposit_energy({0, 0, 0}, 3.5 / n, 1.0);
+  for (int i = 0; i < 3; ++i) s.step(s.stable_dt());
+  time_steps(state, s, double(s.stats().cells));
+  state.counters["leaves"] = double(s.stats().leaves);
+}
+
+BENCHMARK(UniformBlock)
+    ->Args({3, 64})
+    ->Args({2, 256})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(Patches)
+    ->Args({3, 64, 8})
+    ->Args({3, 64, 16})
+    ->Args({2, 256, 8})
+    ->Args({2, 256, 16})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+}  // namespace
