@@ -22,6 +22,7 @@ class AmrForest {
   virtual void for_each_cell(const std::function<void(const AmrCell&)>& fn) const = 0;
   virtual std::size_t patch_bytes() const = 0;
   virtual double time() const = 0;
+  virtual void set_time(double t) = 0;  // the exact landing on t_end
   virtual long steps() const = 0;
 };
 

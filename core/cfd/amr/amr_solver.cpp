@@ -150,10 +150,16 @@ double AmrSolver::finest_spacing(int dir) const {
 
 long AmrSolver::advance(double t_end, long max_steps, const std::function<void()>& after_step) {
   long n = 0;
-  while (time() < t_end && n < max_steps) {
+  while (n < max_steps && time() < t_end) {
     double dt = stable_dt();
-    if (time() + dt > t_end) dt = t_end - time();
+    bool last = false;
+    if (time() + dt >= t_end) dt = t_end - time(), last = true;
+    if (first_dt_ == 0.0) first_dt_ = dt;
+    if (!last && dt < 1e-6 * first_dt_)
+      throw std::runtime_error("AMR: time step collapsed to " + std::to_string(dt) + " s (first step " +
+                               std::to_string(first_dt_) + " s) at t = " + std::to_string(time()) + " s");
     step(dt);
+    if (last) impl_->set_time(t_end);  // exact landing despite round-off in the sum of steps
     ++n;
     if (after_step) after_step();
   }

@@ -99,6 +99,7 @@ class AmrSolver {
  private:
   std::unique_ptr<AmrForest> impl_;
   AmrOptions amr_;
+  double first_dt_ = 0.0;
 };
 
 // Bytes of the forest's patch arrays if every leaf were at max_level somewhere in a fraction `fill` of

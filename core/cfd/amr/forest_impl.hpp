@@ -204,6 +204,9 @@ class Forest final : public AmrForest {
   double time() const override {
     return time_;
   }
+  void set_time(double t) override {
+    time_ = t;
+  }
   long steps() const override {
     return steps_;
   }
