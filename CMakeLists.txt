@@ -17,6 +17,11 @@ option(BEAMRIDE_BUILD_BENCHMARKS "Build the benchmarks (tests/bench) with the te
 option(BEAMRIDE_WITH_MPI "Build the MPI executor (default ON when MPI is found)" ON)
 option(BEAMRIDE_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (clang; with ASan and UBSan)" OFF)
 option(BEAMRIDE_BUILD_PYTHON "Build the Python module beamride, studies/python (default ON when pybind11 and Python are found)" ON)
+option(BEAMRIDE_UNITY_BUILD "Compile each target's sources in units of 8 (CMake's unity build: a full build in about half the CPU time; docs/architecture.md, \"Building\")" ON)
+if(BEAMRIDE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 add_compile_options(-Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -21,6 +21,11 @@ add_custom_command(OUTPUT ${embedded_schemas}
   VERBATIM)
 
 add_library(beamride_studies STATIC ${studies_sources} ${embedded_schemas})
+# In the unity build (BEAMRIDE_UNITY_BUILD) each study kind's file stays its own unit: every kind names
+# its parameters Params and its helpers alike in an anonymous namespace.
+set(kind_sources ${studies_sources})
+list(FILTER kind_sources INCLUDE REGEX "/kinds/")
+set_source_files_properties(${kind_sources} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(beamride_studies PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(beamride_studies PUBLIC beamride_core beamride_amr beamride_optimizers beamride_db
   nlohmann_json::nlohmann_json fmt::fmt OpenSSL::Crypto Threads::Threads)
