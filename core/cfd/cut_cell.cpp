@@ -294,8 +294,51 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         const Vec3 xc = grid.center(i, j, k);
         const Vec3 n = shape.normal_at(xc, hmax);
         cut_.push_back({c, a, xc - phi_[c] * n, fcentroid[c], axi ? meridional[c] : 1.0});
+        // a sharp edge: the sub-cells' surface elements (normal times area, the linear-phi surface
+        // of each cut sub-cell: its volume over the ramp's extent) in two groups by the sign of
+        // their normals' x; split where both groups hold a comparable axial area
+        // (not in small cells, whose stability redistribution keeps, nor in covered ones, whose kept
+        // part is one-sided: a pressure difference across a few sub-cells of wall there is no edge)
+        if (!act[0] || kappa_[c] < 0.5 || covered_index[c] >= 0) continue;
+        Vec3 g[2] = {{0, 0, 0}, {0, 0, 0}}, gp[2] = {{0, 0, 0}, {0, 0, 0}};
+        double gw[2] = {0, 0};
+        double subvol = 1.0;
+        for (int d = 0; d < 3; ++d)
+          if (act[d]) subvol *= sub[d];
+        for (int c2 = 0; c2 < ns[2]; ++c2)
+          for (int b = 0; b < ns[1]; ++b)
+            for (int a2 = 0; a2 < ns[0]; ++a2) {
+              const int q[3] = {a2, b, c2};
+              Vec3 p = xc;
+              for (int d = 0; d < 3; ++d)
+                if (act[d]) p[d] += ((q[d] + 0.5) / ns[d] - 0.5) * grid.spacing(d);
+              const Vec3 ns_ = shape.normal_at(p, hmax);
+              double ext = 0.0;
+              for (int d = 0; d < 3; ++d)
+                if (act[d]) ext += std::fabs(ns_[d]) * sub[d];
+              ext = std::max(ext, 1e-12 * hmax);
+              const double f = fraction(shape.distance(p), ext);
+              if (!(f > 0.0 && f < 1.0)) continue;
+              const double area = (axi ? std::fabs(p[1]) : 1.0) * subvol / ext / volume_[c];
+              const int side = ns_[0] >= 0.0 ? 1 : 0;
+              g[side] = g[side] + area * ns_;
+              gp[side] = gp[side] + area * p;
+              gw[side] += area;
+            }
+        const double lo = std::fabs(g[0][0]), hi = std::fabs(g[1][0]);
+        if (!(gw[0] > 0.0 && gw[1] > 0.0) || std::min(lo, hi) < 0.25 * std::max(lo, hi)) continue;
+        EdgeWall ew;
+        ew.cut = std::uint32_t(cut_.size() - 1);
+        const Vec3 rest = 0.5 * (a - g[0] - g[1]);  // the closure's share: exactly a in sum
+        for (int side = 0; side < 2; ++side) {
+          ew.wall[side] = g[side] + rest;
+          ew.point[side] = (1.0 / gw[side]) * gp[side];
+        }
+        edge_.push_back(ew);
       }
     }
+  edge_index_.assign(cut_.size(), -1);
+  for (std::size_t q = 0; q < edge_.size(); ++q) edge_index_[edge_[q].cut] = std::int32_t(q);
   row_start_.back() = std::uint32_t(cut_.size());
   cut_index_.assign(ncell, -1);
   for (std::size_t q = 0; q < cut_.size(); ++q) cut_index_[cut_[q].cell] = std::int32_t(q);

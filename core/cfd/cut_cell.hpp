@@ -51,6 +51,15 @@ struct CutCell {
                         // source); 1 elsewhere
 };
 
+// The wall of a cut cell that holds a sharp edge (two facets whose normals oppose along x, as where a
+// mirror meets a forebody in a lip): the wall vector split in its two facets, wall[0] + wall[1] =
+// CutCell::wall exactly, each with its own point, so that each facet feels its own side's pressure.
+struct EdgeWall {
+  std::uint32_t cut;  // index into CutCellGeometry::cells()
+  Vec3 wall[2];       // per unit (full) cell volume, into the fluid
+  Vec3 point[2];      // the facets' centroids
+};
+
 class CutCellGeometry {
  public:
   // The largest fluid volume (fraction of the cell's volume, axisymmetric: r-weighted) that covering
@@ -75,6 +84,9 @@ class CutCellGeometry {
   // [row_start[r], row_start[r + 1]) with r = k nj + j.
   const std::vector<CutCell>& cells() const { return cut_; }
   const std::vector<std::uint32_t>& row_start() const { return row_start_; }
+  // The cut cells with a sharp edge (EdgeWall), and per cut cell its index there (-1: none).
+  const std::vector<EdgeWall>& edge_walls() const { return edge_; }
+  const std::vector<std::int32_t>& edge_index() const { return edge_index_; }
   // Centroid of the fluid of cell c (its centre unless it is a cut cell), any cell of the block.
   Vec3 fluid_centroid(std::size_t c, const Vec3& center) const {
     const std::int32_t q = cut_index_[c];
@@ -116,6 +128,8 @@ class CutCellGeometry {
   std::array<std::vector<std::uint8_t>, 3> row_alpha_;
   std::vector<std::uint8_t> row_kappa_;
   std::vector<CutCell> cut_;
+  std::vector<EdgeWall> edge_;
+  std::vector<std::int32_t> edge_index_;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::int32_t> cut_index_;
   std::vector<std::size_t> thin_, covered_, refused_;

@@ -384,23 +384,37 @@ class RowSweep {
         du.v[IM2][i] += s * inv_r * (p + rho * v[2] * v[2]);
         du.v[IM3][i] -= s * inv_r * rho * v[1] * v[2];
       }
-      const double len = norm(cc.wall);
-      if (!(len > 0.0)) continue;
-      const Vec3 vw = A.motion->at(cc.centroid);
-      const Vec3 n = (1.0 / len) * cc.wall;
-      const double ps = reflected_pressure(rho, wall_pressure(cc, p), -dot(v - vw, n));
-      for (int m = 0; m < 3; ++m) du.v[IM1 + m][i] += ps * cc.wall[m];
-      du.v[IEN][i] += ps * dot(vw, cc.wall);
-      const Vec3 force = (-ps * vol) * cc.wall;
-      load.force = load.force + force;
-      load.moment = load.moment + cross(cc.centroid - A.motion->center, force);
+      if (const std::int32_t ex = A.cut->edge_index()[q]; ex >= 0) {  // a sharp edge: per facet
+        const EdgeWall& ew = A.cut->edge_walls()[std::size_t(ex)];
+        for (int f = 0; f < 2; ++f)
+          wall_facet(i, rho, v, wall_pressure(cc, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load);
+        continue;
+      }
+      wall_facet(i, rho, v, wall_pressure(cc, p, cc.centroid), cc.wall, cc.centroid, vol, du, load);
     }
+  }
+
+  // One wall of cell i (area vector per unit volume `wall`, at `point`): the reflected pressure of the
+  // cell state moving against it, into the cell's momentum and energy and, with the opposite sign, the
+  // load on the solids.
+  void wall_facet(int i, double rho, const Vec3& v, double pw, const Vec3& wall, const Vec3& point,
+                  double vol, const Row& du, ForceMoment& load) const {
+    const double len = norm(wall);
+    if (!(len > 0.0)) return;
+    const Vec3 vw = A.motion->at(point);
+    const Vec3 n = (1.0 / len) * wall;
+    const double ps = reflected_pressure(rho, pw, -dot(v - vw, n));
+    for (int m = 0; m < 3; ++m) du.v[IM1 + m][i] += ps * wall[m];
+    du.v[IEN][i] += ps * dot(vw, wall);
+    const Vec3 force = (-ps * vol) * wall;
+    load.force = load.force + force;
+    load.moment = load.moment + cross(point - A.motion->center, force);
   }
 
   // The cell's pressure extrapolated from its fluid centroid to the wall point with the least-squares
   // gradient over its fluid neighbours (3^d block, their fluid centroids), bounded by the neighbours'
   // values: without it the wall sees the centroid's pressure, a wall displaced by O(h).
-  double wall_pressure(const CutCell& cc, double p0) const {
+  double wall_pressure(const CutCell& cc, double p0, const Vec3& wall_point) const {
     const std::size_t c = cc.cell;
     const Vec3 x0 = cc.fluid_centroid;
     Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
@@ -424,7 +438,7 @@ class RowSweep {
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(m);
     if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-8)) return p0;
     const Eigen::Vector3d g = ldlt.solve(b);
-    const Vec3 dw = cc.centroid - x0;
+    const Vec3 dw = wall_point - x0;
     const double pw = p0 + g(0) * dw[0] + g(1) * dw[1] + g(2) * dw[2];
     return std::isfinite(pw) ? std::clamp(pw, lo, hi) : p0;
   }

@@ -179,6 +179,55 @@ TEST(CutCell, ResidualAndLoadAtRest) {
   EXPECT_LT(norm(fm.force), 1e-13 * 4.0 * kPi * 0.53 * 0.53);
 }
 
+// A triangle's sharp tip inside one cell (docs/cfd.md, "Cut-cell walls"; docs/coupling.md, "Why the
+// lattice scatter"): its two facets' axial areas cancel in the cell's wall vector, so with one wall
+// pressure per cell the tip annulus carries no axial load. In a gas at rest with p = 1 + G x, the load
+// on a closed solid is -G (its area) e_x exactly (the divergence theorem), and the least-squares wall
+// pressure is exact for a linear field, at the wall point of each cut cell. Measured: the load is
+// 3.2 % short per facet (EdgeWall), 7.4 % short with the tip cell's single wall vector; the 3.2 % left
+// is the other cut cells' wall points (the surface point closest to the cell centre, not the facet's
+// centroid), the same with either. At rest (G = 0) the load is zero to round-off.
+TEST(CutCell, SharpTipLoadsEachFacetWithItsOwnPressure) {
+  const int n = 32;
+  const Grid g = Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, 1.0 / n}}});
+  // the triangle (0.3, 0.2), (0.7, 0.2), (0.5 + 0.1 / n, 0.62): its tip in the cell (16, 19)
+  const Vec3 a{0.3, 0.2, 0}, b{0.7, 0.2, 0}, c{0.5 + 0.1 / n, 0.62, 0};
+  auto edge_plane = [](const Vec3& p, const Vec3& q) {  // outward unit normal of edge p -> q (ccw)
+    const Vec3 d = q - p;
+    return (1.0 / norm(d)) * Vec3{d[1], -d[0], 0};
+  };
+  const Vec3 n0 = edge_plane(a, b), n1 = edge_plane(b, c), n2 = edge_plane(c, a);
+  const SolidShape tri{[=](const Vec3& x) {
+                         return std::max({dot(x - a, n0), dot(x - b, n1), dot(x - c, n2)});
+                       },
+                       [=](const Vec3& x) {
+                         const double d0 = dot(x - a, n0), d1 = dot(x - b, n1), d2 = dot(x - c, n2);
+                         return d0 >= d1 && d0 >= d2 ? n0 : (d1 >= d2 ? n1 : n2);
+                       }};
+  const double area = 0.5 * 0.4 * 0.42;
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  for (const double grad : {0.0, 0.5}) {
+    Solver s(g, o, Boundaries::all(BoundaryKind::slip_wall));
+    s.initialize([&](const Vec3& x) { return Primitive{1.0, {0, 0, 0}, 1.0 + grad * x[0]}; });
+    s.set_body(tri);
+    const CutCellGeometry& cut = *s.body()->cut_cells();
+    ASSERT_EQ(cut.edge_walls().size(), 1u);
+    const EdgeWall& ew = cut.edge_walls()[0];
+    const CutCell& cc = cut.cells()[ew.cut];
+    EXPECT_EQ(int(cc.cell % g.extent().si()) - g.extent().ng, 16);
+    EXPECT_LT(std::fabs(cc.wall[0]), 0.25 * std::fabs(ew.wall[0][0]));  // the facets' axial areas cancel
+    EXPECT_LT(ew.wall[0][0] * ew.wall[1][0], 0.0);
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(ew.wall[0][d] + ew.wall[1][d], cc.wall[d], 1e-12 * n);
+    const double depth = 1.0 / n, fx = s.current_wall_load().force[0] / depth;
+    if (grad == 0.0)
+      EXPECT_LT(std::fabs(fx), 1e-13);
+    else
+      EXPECT_NEAR(fx, -grad * area, 0.05 * grad * area);
+  }
+}
+
 // A periodic box (no boundary carries momentum or energy) with a sphere off the lattice, hit by an
 // off-centre blast: mass and energy of the fluid (sum kappa V U) conserved to round-off, and the fluid's
 // momentum change plus the impulse on the sphere zero to round-off (SSP-RK2 and SSP-RK3, the load's
