@@ -294,11 +294,12 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
         const Vec3 xc = grid.center(i, j, k);
         const Vec3 n = shape.normal_at(xc, hmax);
         cut_.push_back({c, a, xc - phi_[c] * n, fcentroid[c], axi ? meridional[c] : 1.0});
-        // a sharp edge: the sub-cells' surface elements (normal times area, the linear-phi surface
-        // of each cut sub-cell: its volume over the ramp's extent) in two groups by the sign of
-        // their normals' x; split where both groups hold a comparable axial area
-        // (not in small cells, whose stability redistribution keeps, nor in covered ones, whose kept
-        // part is one-sided: a pressure difference across a few sub-cells of wall there is no edge)
+        // A sharp edge (EdgeWall): the surface elements of the cut sub-cells (normal times area, the
+        // linear-phi surface of a sub-cell being its volume over the ramp's extent) in two groups by
+        // the sign of their normals' x, split where each group holds at least a quarter of the other's
+        // axial area. Only in cells of kappa >= 1/2 that are not covered: a small cell's wall load
+        // stays the single vector that its redistribution was built for, and a covered cell's kept
+        // part lies on one side of its wall.
         if (!act[0] || kappa_[c] < 0.5 || covered_index[c] >= 0) continue;
         Vec3 g[2] = {{0, 0, 0}, {0, 0, 0}}, gp[2] = {{0, 0, 0}, {0, 0, 0}};
         double gw[2] = {0, 0};
@@ -307,21 +308,21 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
           if (act[d]) subvol *= sub[d];
         for (int c2 = 0; c2 < ns[2]; ++c2)
           for (int b = 0; b < ns[1]; ++b)
-            for (int a2 = 0; a2 < ns[0]; ++a2) {
-              const int q[3] = {a2, b, c2};
+            for (int ia = 0; ia < ns[0]; ++ia) {
+              const int q[3] = {ia, b, c2};
               Vec3 p = xc;
               for (int d = 0; d < 3; ++d)
                 if (act[d]) p[d] += ((q[d] + 0.5) / ns[d] - 0.5) * grid.spacing(d);
-              const Vec3 ns_ = shape.normal_at(p, hmax);
+              const Vec3 nrm = shape.normal_at(p, hmax);
               double ext = 0.0;
               for (int d = 0; d < 3; ++d)
-                if (act[d]) ext += std::fabs(ns_[d]) * sub[d];
+                if (act[d]) ext += std::fabs(nrm[d]) * sub[d];
               ext = std::max(ext, 1e-12 * hmax);
               const double f = fraction(shape.distance(p), ext);
               if (!(f > 0.0 && f < 1.0)) continue;
               const double area = (axi ? std::fabs(p[1]) : 1.0) * subvol / ext / volume_[c];
-              const int side = ns_[0] >= 0.0 ? 1 : 0;
-              g[side] = g[side] + area * ns_;
+              const int side = nrm[0] >= 0.0 ? 1 : 0;
+              g[side] = g[side] + area * nrm;
               gp[side] = gp[side] + area * p;
               gw[side] += area;
             }
@@ -568,8 +569,8 @@ void CutCellGeometry::redistribute(Field& u) const {
 
 std::size_t CutCellGeometry::memory_bytes() const {
   return (kappa_.size() * 7) * sizeof(double) + row_kappa_.size() * 4 + touched_mask_.size() +
-         cut_index_.size() * 4 + cut_.size() * sizeof(CutCell) +
-         (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
+         cut_index_.size() * 4 + cut_.size() * sizeof(CutCell) + edge_.size() * sizeof(EdgeWall) +
+         edge_index_.size() * 4 + (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
          (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
          (overlap_.size() + qhat_.size() + covered_fraction_.size()) * sizeof(double) +
          (thin_.size() + covered_.size() + refused_.size()) * sizeof(std::size_t);
