@@ -4,8 +4,11 @@
 // for fluxes. The scheme is chosen once per row through a function pointer, never per face.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 
+#include "core/cfd/field.hpp"
 #include "core/cfd/state.hpp"
 
 namespace beamride::cfd {
@@ -41,5 +44,40 @@ using FluxRowFn = void (*)(const ConstRow& wl, const ConstRow& wr, int n, double
 // Single-face flux used to overwrite individual faces (the shock fix).
 using FluxFaceFn = void (*)(const double wl[kNumVars], const double wr[kNumVars], double gamma,
                             double flux[kNumVars]);
+
+// The primitive variables (rho, v, p) of the ni cells of a row of a block from linear index o on, from
+// its conserved ones (ideal gas, gm1 = gamma - 1): the uniform block's and the refinement patches' one
+// conversion. Returns the first cell (0 .. ni - 1) whose density or pressure is not positive or whose
+// state is not finite, or -1 when all are physical.
+inline int primitives_of_row(const Field& u, Field& w, std::size_t o, int ni, double gm1) {
+  const double* __restrict u0 = u.var(IDN) + o;
+  const double* __restrict u1 = u.var(IM1) + o;
+  const double* __restrict u2 = u.var(IM2) + o;
+  const double* __restrict u3 = u.var(IM3) + o;
+  const double* __restrict u4 = u.var(IEN) + o;
+  double* __restrict w0 = w.var(IDN) + o;
+  double* __restrict w1 = w.var(IVX) + o;
+  double* __restrict w2 = w.var(IVY) + o;
+  double* __restrict w3 = w.var(IVZ) + o;
+  double* __restrict w4 = w.var(IPR) + o;
+  int bad = 0;
+#pragma omp simd reduction(| : bad)
+  for (int i = 0; i < ni; ++i) {
+    const double rho = u0[i], inv = 1.0 / rho;
+    const double vx = u1[i] * inv, vy = u2[i] * inv, vz = u3[i] * inv;
+    const double p = gm1 * (u4[i] - 0.5 * (u1[i] * vx + u2[i] * vy + u3[i] * vz));
+    w0[i] = rho;
+    w1[i] = vx;
+    w2[i] = vy;
+    w3[i] = vz;
+    w4[i] = p;
+    bad |= !(rho > 0.0 && p > 0.0 && std::isfinite(p) && std::isfinite(vx + vy + vz));
+  }
+  if (bad)
+    for (int i = 0; i < ni; ++i)
+      if (!(w0[i] > 0.0 && w4[i] > 0.0 && std::isfinite(w4[i]) && std::isfinite(w1[i] + w2[i] + w3[i])))
+        return i;
+  return -1;
+}
 
 }  // namespace beamride::cfd

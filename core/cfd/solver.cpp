@@ -7,6 +7,8 @@
 #include <limits>
 #include <sstream>
 
+#include "core/cfd/row.hpp"
+
 namespace beamride::cfd {
 
 namespace {
@@ -142,37 +144,13 @@ double Solver::cons_to_prim(const Field& u, bool want_rate) {
     for (int k = 0; k < e.nk; ++k)
       for (int j = 0; j < e.nj; ++j) {
         const std::size_t o = e.index(0, j, k);
-        const double* __restrict u0 = u.var(IDN) + o;
-        const double* __restrict u1 = u.var(IM1) + o;
-        const double* __restrict u2 = u.var(IM2) + o;
-        const double* __restrict u3 = u.var(IM3) + o;
-        const double* __restrict u4 = u.var(IEN) + o;
-        double* __restrict w0 = w_.var(IDN) + o;
-        double* __restrict w1 = w_.var(IVX) + o;
-        double* __restrict w2 = w_.var(IVY) + o;
-        double* __restrict w3 = w_.var(IVZ) + o;
-        double* __restrict w4 = w_.var(IPR) + o;
-        int bad = 0;
-#pragma omp simd reduction(| : bad)
-        for (int i = 0; i < e.ni; ++i) {
-          const double rho = u0[i], inv = 1.0 / rho;
-          const double vx = u1[i] * inv, vy = u2[i] * inv, vz = u3[i] * inv;
-          const double p = gm1 * (u4[i] - 0.5 * (u1[i] * vx + u2[i] * vy + u3[i] * vz));
-          w0[i] = rho;
-          w1[i] = vx;
-          w2[i] = vy;
-          w3[i] = vz;
-          w4[i] = p;
-          bad |= !(rho > 0.0 && p > 0.0 && std::isfinite(p) && std::isfinite(vx + vy + vz));
-        }
-        if (bad) {
-          for (int i = 0; i < e.ni; ++i) {
-            const double rho = w0[i], p = w4[i];
-            if (!(rho > 0.0 && p > 0.0 && std::isfinite(p) && std::isfinite(w1[i] + w2[i] + w3[i])) &&
-                bad_cell_[tid] == kNoCell)
-              bad_cell_[tid] = o + i;
-          }
-        }
+        if (const int i = primitives_of_row(u, w_, o, e.ni, gm1); i >= 0 && bad_cell_[tid] == kNoCell)
+          bad_cell_[tid] = o + std::size_t(i);
+        const double* w0 = w_.var(IDN) + o;
+        const double* w1 = w_.var(IVX) + o;
+        const double* w2 = w_.var(IVY) + o;
+        const double* w3 = w_.var(IVZ) + o;
+        const double* w4 = w_.var(IPR) + o;
         if (!want_rate) continue;
         for (int i = 0; i < e.ni; ++i) {
           const std::size_t c = o + i;

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -291,9 +290,12 @@ TEST(PulseFields, SinglePulseReportShowsThePressurePlaneAtFourTimes) {
   EXPECT_NE(html.find("Pressure on the symmetry plane at 4 times"), std::string::npos);
   // the heatmaps' labels: the first step at or after 0, 0.5, 1 and 2 t* (steps ~0.1 t* apart)
   std::set<double> labels;
-  const std::regex label(R"re("time":"t = ([0-9.]+) t\*")re");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), label); it != std::sregex_iterator(); ++it)
-    labels.insert(std::stod((*it)[1]));
+  // (found by string search: std::regex draws GCC 12's -Wmaybe-uninitialized false positive at -O1)
+  const std::string key = R"("time":"t = )";
+  for (std::size_t at = html.find(key); at != std::string::npos; at = html.find(key, at + 1)) {
+    const std::size_t from = at + key.size(), to = html.find(" t*\"", from);
+    if (to != std::string::npos && to > from) labels.insert(std::stod(html.substr(from, to - from)));
+  }
   ASSERT_EQ(labels.size(), 4u);
   const double planned[] = {0.0, 0.5, 1.0, 2.0};
   int k = 0;

@@ -19,6 +19,7 @@
 #include "core/cfd/amr/amr_forest.hpp"
 #include "core/cfd/flux/flux.hpp"
 #include "core/cfd/reconstruct/reconstruct.hpp"
+#include "core/cfd/row.hpp"
 #include "core/cfd/sweep_scratch.hpp"
 
 namespace beamride::cfd {
@@ -366,38 +367,17 @@ class Forest final : public AmrForest {
     for (int k = 0; k < ext_.nk; ++k)
       for (int j = 0; j < ext_.nj; ++j) {
         const std::size_t o = ext_.index(0, j, k);
-        const double* __restrict u0 = p.u.var(IDN) + o;
-        const double* __restrict u1 = p.u.var(IM1) + o;
-        const double* __restrict u2 = p.u.var(IM2) + o;
-        const double* __restrict u3 = p.u.var(IM3) + o;
-        const double* __restrict u4 = p.u.var(IEN) + o;
-        double* __restrict w0 = p.w.var(IDN) + o;
-        double* __restrict w1 = p.w.var(IVX) + o;
-        double* __restrict w2 = p.w.var(IVY) + o;
-        double* __restrict w3 = p.w.var(IVZ) + o;
-        double* __restrict w4 = p.w.var(IPR) + o;
-        int bad = 0;
-#pragma omp simd reduction(| : bad)
-        for (int i = 0; i < ni; ++i) {
-          const double rho = u0[i], inv = 1.0 / rho;
-          const double vx = u1[i] * inv, vy = u2[i] * inv, vz = u3[i] * inv;
-          const double pr = gm1 * (u4[i] - 0.5 * (u1[i] * vx + u2[i] * vy + u3[i] * vz));
-          w0[i] = rho;
-          w1[i] = vx;
-          w2[i] = vy;
-          w3[i] = vz;
-          w4[i] = pr;
-          bad |= !(rho > 0.0 && pr > 0.0 && std::isfinite(pr) && std::isfinite(vx + vy + vz));
+        if (const int i = primitives_of_row(p.u, p.w, o, ni, gm1); i >= 0) {
+          const Vec3 x = cell_center(p, i, j, k);
+          throw std::runtime_error("AMR: non-physical state (density or pressure not positive) at (" +
+                                   std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                                   std::to_string(x[2]) + ") m, level " + std::to_string(p.level));
         }
-        if (bad)
-          for (int i = 0; i < ni; ++i)
-            if (!(w0[i] > 0.0 && w4[i] > 0.0 && std::isfinite(w4[i]) &&
-                  std::isfinite(w1[i] + w2[i] + w3[i]))) {
-              const Vec3 x = cell_center(p, i, j, k);
-              throw std::runtime_error("AMR: non-physical state (density or pressure not positive) at (" +
-                                       std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
-                                       std::to_string(x[2]) + ") m, level " + std::to_string(p.level));
-            }
+        const double* w0 = p.w.var(IDN) + o;
+        const double* w1 = p.w.var(IVX) + o;
+        const double* w2 = p.w.var(IVY) + o;
+        const double* w3 = p.w.var(IVZ) + o;
+        const double* w4 = p.w.var(IPR) + o;
         if (!want_rate) continue;
         for (int i = 0; i < ni; ++i) {
           const double c = std::sqrt(gamma * w4[i] / w0[i]);
