@@ -6,15 +6,15 @@
 //   build/bench/bench_amr
 #include <benchmark/benchmark.h>
 
-#include <ctime>
-
 #include "core/cfd/amr/amr_solver.hpp"
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/solver.hpp"
+#include "tests/bench/step_timer.hpp"
 
 namespace {
 
 using namespace beamride::cfd;
+using beamride::bench::time_steps;
 
 SolverOptions options() {
   SolverOptions o;
@@ -22,16 +22,6 @@ SolverOptions options() {
   o.threads = 1;
   o.shock_fix = false;
   return o;
-}
-
-template <class S>
-void time_steps(benchmark::State& state, S& s, double cells) {
-  const std::clock_t c0 = std::clock();
-  for (auto _ : state) s.step(s.stable_dt());
-  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
-  state.counters["cell_updates_per_s"] =
-      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
 }
 
 // args: dim, cells per side

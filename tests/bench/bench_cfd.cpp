@@ -13,10 +13,12 @@
 
 #include "core/cfd/energy_deposition.hpp"
 #include "core/cfd/solver.hpp"
+#include "tests/bench/step_timer.hpp"
 
 namespace {
 
 using namespace beamride::cfd;
+using beamride::bench::time_steps;
 
 struct Scheme {
   Flux flux;
@@ -32,17 +34,6 @@ const Scheme kSchemes[] = {
     {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::euler},
     {Flux::ausmdv, Reconstruction::muscl_characteristic, TimeScheme::ssp_rk3},
 };
-
-// Times the CFL steps of the benchmark's iterations: cell updates per second of wall time and of CPU
-// time (the second is what a machine shared with other work can still measure).
-void time_steps(benchmark::State& state, Solver& s, double cells) {
-  const std::clock_t c0 = std::clock();
-  for (auto _ : state) s.step(s.stable_dt());
-  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
-  state.counters["cell_updates_per_s"] =
-      benchmark::Counter(cells, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["cpu_updates_per_s"] = cpu > 0 ? cells * double(state.iterations()) / cpu : 0.0;
-}
 
 // args: cells per side, threads, scheme index
 void Sedov(benchmark::State& state) {
