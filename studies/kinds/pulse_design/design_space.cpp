@@ -24,7 +24,6 @@ const char* const kGeometryKeys[] = {
     "shroud_outer_radius_m",  "shroud_aft_station_m", "shroud_fore_station_m",
     "forebody_base_radius_m", "nose_station_m",       "cg_station_m"};
 const char* const kCaseKeys[] = {"offset_y_m", "offset_z_m", "tilt_deg", "energy_J"};
-const char* const kDerivedKeys[] = {"shroud_thickness_m", "shroud_length_m", "shroud_centre_station_m"};
 
 bool is_one_of(const std::string& name, const auto& list) {
   return std::find(std::begin(list), std::end(list), name) != std::end(list);
