@@ -157,11 +157,7 @@ void summarize_run(json& summary, const cfd::Solver& s, const CfdCase& c, long s
   summary["steps"] = steps;
   summary["time_s"] = s.time();
   summary["cfl"] = c.options.cfl;
-  summary["mass_initial"] = t0.mass;
-  summary["mass_final"] = t1.mass;
-  summary["energy_initial_J"] = t0.energy;
-  summary["energy_final_J"] = t1.energy;
-  summary["energy_relative_change"] = t1.energy / t0.energy - 1.0;
+  summarize_totals(summary, t0, t1);
 }
 
 // The tube's axis at the cell centres, x from the tube's start.
@@ -245,15 +241,9 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
   summary["cell_updates_per_s"] = wall > 0 ? sum_cells / wall : 0.0;
   summary["threads"] = 1;
   summary["memory_bytes"] = std::size_t(max_leaves) * s.patch_bytes();
-  summary["flux"] = cfd::to_string(c.options.flux);
-  summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
-  summary["time_scheme"] = cfd::to_string(c.options.time);
+  summarize_scheme(summary, c);
   summary["cfl"] = c.options.cfl;
-  summary["mass_initial"] = t0.mass;
-  summary["mass_final"] = t1.mass;
-  summary["energy_initial_J"] = t0.energy;
-  summary["energy_final_J"] = t1.energy;
-  summary["energy_relative_change"] = t1.energy / t0.energy - 1.0;
+  summarize_totals(summary, t0, t1);
   const double r = cfd::measured_shock_radius(s, c.center, c.rho);
   const double exact = cfd::sedov_radius(c.energy_J, c.rho, s.time());
   summary["shock_radius_m"] = r;
@@ -309,9 +299,21 @@ void summarize_size_and_scheme(json& summary, const cfd::Solver& s, const CfdCas
   summary["cell_updates_per_s"] = wall_s > 0 ? double(cells) * double(updates) / wall_s : 0.0;
   summary["threads"] = s.threads();
   summary["memory_bytes"] = s.memory_bytes();
+  summarize_scheme(summary, c);
+}
+
+void summarize_scheme(json& summary, const CfdCase& c) {
   summary["flux"] = cfd::to_string(c.options.flux);
   summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
   summary["time_scheme"] = cfd::to_string(c.options.time);
+}
+
+void summarize_totals(json& summary, const cfd::Totals& t0, const cfd::Totals& t1) {
+  summary["mass_initial"] = t0.mass;
+  summary["mass_final"] = t1.mass;
+  summary["energy_initial_J"] = t0.energy;
+  summary["energy_final_J"] = t1.energy;
+  summary["energy_relative_change"] = t1.energy / t0.energy - 1.0;
 }
 
 std::uint64_t estimate_cfd_memory_bytes(const CfdCase& c) {

@@ -18,6 +18,10 @@ nlohmann::json run_cfd_case(const CfdCase& c, const std::string& out_dir);
 // memory_bytes, flux, reconstruction, time_scheme.
 void summarize_size_and_scheme(nlohmann::json& summary, const cfd::Solver& s, const CfdCase& c, long updates,
                                double wall_s);
+// The scheme alone (flux, reconstruction, time_scheme), and the mass and energy before and after
+// (mass_*, energy_*_J, energy_relative_change): the parts a forest's run reports alike.
+void summarize_scheme(nlohmann::json& summary, const CfdCase& c);
+void summarize_totals(nlohmann::json& summary, const cfd::Totals& t0, const cfd::Totals& t1);
 
 // The memory the case's solver will take, before it is allocated: the solver's bytes per cell
 // (ghost layers included) measured on a block of at most 8 cells a side with the case's options and
