@@ -100,8 +100,9 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
        << CutCellGeometry::kMaxCoveredFraction << " of the cell), the first at cell (" << i << ", " << j
        << ", " << k << "), x = (" << x[0] << ", " << x[1] << ", " << x[2]
        << ") m; refine the lattice below the wall's thickness or use staircase walls";
+    const std::size_t refused = cut->refused_cells();
     body_.reset();
-    throw std::invalid_argument(os.str());
+    throw CutCellsRefused(os.str(), refused);
   }
   body_->set_no_slip(options_.viscous);
   prim_current_ = false;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -32,6 +33,17 @@ class SolverError : public std::runtime_error {
   double time_;
   long step_;
   std::array<double, kNumVars> conserved_;
+};
+
+// Solver::set_body with cut-cell walls on a block where `cells` cells hold fluid on both sides of a wall
+// thinner than the cell with too much of it to cover (cut_cell.hpp): an input the block cannot take.
+class CutCellsRefused : public std::invalid_argument {
+ public:
+  CutCellsRefused(const std::string& what, std::size_t cells) : std::invalid_argument(what), cells_(cells) {}
+  std::size_t cells() const { return cells_; }
+
+ private:
+  std::size_t cells_;
 };
 
 }  // namespace beamride::cfd

@@ -110,9 +110,9 @@ AeroResult run_aero(const AeroSetup& s, const std::function<bool()>& should_stop
   cfd::Solver solver(detail::make_grid(plan), sopt, detail::make_boundaries(plan, stream));
   solver.initialize([&](const cfd::Vec3&) { return stream; });
   if (s.body)  // no-slip walls at rest when viscous
-    detail::set_vehicle_body(solver, axisym ? s.body->shape_meridian : s.body->shape_3d);
+    solver.set_body(axisym ? s.body->shape_meridian : s.body->shape_3d);
   else
-    detail::set_vehicle_body(solver, detail::vehicle_shape(s.geometry, axisym));
+    solver.set_body(detail::vehicle_shape(s.geometry, axisym));
   const double t_inf = stream.p / (stream.rho * sopt.gas.gas_constant);
   const double mu = sopt.gas.viscosity(t_inf);
   if (s.turbulence)

@@ -223,7 +223,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   cfd::Solver solver(detail::make_grid(plan), sopt, detail::make_boundaries(plan, ambient));
   solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
-  detail::set_vehicle_body(solver, shape);
+  solver.set_body(shape);
   const double spin = v.spin_rpm * M_PI / 30.0;
   if (setup.viscous) {  // no-slip walls spinning about the axis through the centre of mass
     solver.set_wall_motion({{0, 0, 0}, {spin, 0, 0}, {0, 0, 0}});

@@ -99,15 +99,6 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
           {}};
 }
 
-void set_vehicle_body(cfd::Solver& solver, const cfd::SolidShape& shape) {
-  if (solver.options().walls != cfd::WallModel::cut_cell) return solver.set_body(shape);
-  try {
-    solver.set_body(shape);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("walls: ") + e.what());
-  }
-}
-
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g) {
   return {{g.body_x(0.0), 0.0, 0.0}, {1.0, 0.0, 0.0}, g.focal_ring_radius_m};
 }

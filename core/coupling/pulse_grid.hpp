@@ -28,10 +28,6 @@ cfd::Grid make_grid(const PulseEstimate& plan);
 // Far field (the ambient air) on the open sides, the symmetry plane or the axis on the others.
 cfd::Boundaries make_boundaries(const PulseEstimate& plan, const cfd::Primitive& ambient);
 cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymmetric);
-// solver.set_body(shape) with the walls of the solver's options; the refusal of a cut-cell block (a
-// cell with fluid on both sides of a wall thinner than it) rethrown as std::invalid_argument naming
-// "walls".
-void set_vehicle_body(cfd::Solver& solver, const cfd::SolidShape& shape);
 
 // The kinetic share of the deposit points away from the focal ring.
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g);

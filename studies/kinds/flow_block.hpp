@@ -63,22 +63,23 @@ inline cfd::WallModel parse_case_walls(const std::string& walls, bool viscous, c
   return cfd::WallModel::cut_cell;
 }
 
-// run() (a pulse or an aero point), with the solver's refusal of cut-cell walls on a block where a
-// cell holds fluid on both sides of a wall thinner than it (std::invalid_argument "walls: ...", found
-// when the solver takes the solids) as an InputError (source) at /walls.
+// The input issue of cut-cell walls on a block the solver refuses (cells holding fluid on both sides
+// of a wall thinner than them, with over a quarter of the cell on the minor side), `found` saying what.
+inline InputIssue refused_cut_cells_issue(const std::string& found) {
+  return {"/walls",
+          "staircase, or cut_cell at a resolution where no cell holds more than a quarter of itself on the "
+          "minor side of a wall (docs/coupling.md, \"Cut-cell walls\")",
+          found};
+}
+
+// run() (a pulse or an aero point), with the solver's refusal of such a block (cfd::CutCellsRefused,
+// found when the solver takes the solids) as an InputError (source) at /walls.
 template <class Run>
 auto refusing_thin_cut_cells(const std::string& source, Run&& run) -> decltype(run()) {
   try {
     return run();
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    if (what.rfind("walls: ", 0) != 0) throw;
-    throw InputError(
-        source,
-        InputIssue{"/walls",
-                   "staircase, or cut_cell at a resolution where no cell holds more than a "
-                   "quarter of itself on the minor side of a wall (docs/coupling.md, \"Cut-cell walls\")",
-                   what.substr(7)});
+  } catch (const cfd::CutCellsRefused& e) {
+    throw InputError(source, refused_cut_cells_issue(e.what()));
   }
 }
 

@@ -452,6 +452,16 @@ SolidShape wedge(const Vec3& tip, double axis_deg, double half_deg, double lengt
           {}};
 }
 // The knife edge of the tests below: 30 deg included angle, its tip off the lattice in the unit square.
+// Mass and energy totals before and after `steps` steps of a blast of energy `energy` and radius
+// `radius` deposited at `at` (5/7 of it as heat) in the solver's gas.
+std::pair<Totals, Totals> blast_totals(Solver& s, const Vec3& at, double energy, double radius, int steps) {
+  const DepositionSource src{at, {0, 0, 0}};
+  deposit_energy(s, uniform_energy_field(s.grid(), energy, radius, src), 5.0 / 7.0, src);
+  const Totals t0 = s.totals();
+  for (int k = 0; k < steps; ++k) s.step(s.stable_dt());
+  return {t0, s.totals()};
+}
+
 SolidShape knife_edge() {
   return wedge({0.531, 0.517, 0.0}, 200.0, 15.0, 0.35);
 }
@@ -484,11 +494,7 @@ TEST(CutCell, KnifeEdgeCoveredAtRestAndConservative) {
     s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
     s.set_body(knife_edge());
     ASSERT_EQ(s.body()->covered_cells(), 2u);
-    const DepositionSource src{{0.62, 0.47, 0.5 / n}, {0, 0, 0}};
-    deposit_energy(s, uniform_energy_field(s.grid(), 0.05, 0.08, src), 5.0 / 7.0, src);
-    const Totals t0 = s.totals();
-    for (int k = 0; k < 60; ++k) s.step(s.stable_dt());
-    const Totals t1 = s.totals();
+    const auto [t0, t1] = blast_totals(s, {0.62, 0.47, 0.5 / n}, 0.05, 0.08, 60);
     // measured drifts 1.5e-14 (mass) and 2.6e-14 (energy) of the totals: round-off of 2304 cells'
     // sums over 60 steps with a near-vacuum blast core; the bound is the sphere's of
     // AxisymmetricConservationWithBodyImpulse
@@ -530,11 +536,7 @@ TEST(CutCell, KnifeEdge3DWithNeighbouringCoveredCells) {
       EXPECT_LT(r.max_dp, 1e-13);
       continue;
     }
-    const DepositionSource src{{0.65, 0.45, 0.5}, {0, 0, 0}};
-    deposit_energy(s, uniform_energy_field(s.grid(), 0.5, 0.12, src), 5.0 / 7.0, src);
-    const Totals t0 = s.totals();
-    for (int k = 0; k < 40; ++k) s.step(s.stable_dt());
-    const Totals t1 = s.totals();
+    const auto [t0, t1] = blast_totals(s, {0.65, 0.45, 0.5}, 0.5, 0.12, 40);
     EXPECT_NEAR(t1.mass, t0.mass, 5e-13 * t0.mass);
     EXPECT_NEAR(t1.energy, t0.energy, 5e-13 * t0.energy);
   }

@@ -229,7 +229,7 @@ TEST(Pulse, CutCellDepositGivesTheGasExactlyTheKernelsEnergy) {
     const cfd::Primitive ambient{1.225, {0, 0, 0}, 101325.0};
     cfd::Solver solver(detail::make_grid(plan), s.solver, detail::make_boundaries(plan, ambient));
     solver.initialize([&](const cfd::Vec3&) { return ambient; });
-    detail::set_vehicle_body(solver, detail::vehicle_shape(s.geometry, true));
+    solver.set_body(detail::vehicle_shape(s.geometry, true));
     const cfd::CutCellGeometry* cut = solver.body()->cut_cells();
     ASSERT_NE(cut, nullptr);
     optics::TraceOptions topt;

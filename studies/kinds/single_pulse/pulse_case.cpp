@@ -276,14 +276,10 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   if (s.solver.walls == cfd::WallModel::cut_cell && e.mode == coupling::PulseMode::axisymmetric) {
     const std::size_t thin = coupling::refused_cut_cells(s, e);
     if (thin > 0)
-      throw InputError(
-          source,
-          InputIssue{"/walls",
-                     "staircase, or cut_cell at a resolution where no cell holds more than a "
-                     "quarter of itself on the minor side of a wall (docs/coupling.md, \"Cut-cell walls\")",
-                     fmt::format("cut_cell at {} cells per radius: {} such cells (their minor "
-                                 "parts over a quarter of the cell)",
-                                 s.cells_per_radius, thin)});
+      throw InputError(source, refused_cut_cells_issue(fmt::format(
+                                   "cut_cell at {} cells per radius: {} such cells (their minor parts "
+                                   "over a quarter of the cell)",
+                                   s.cells_per_radius, thin)));
   }
   check_flow_cost(e, coupling::minimum_steps(s, e), s.max_steps,
                   fmt::format("max_tstar {} x t* {:.3g} s over a step of at most cfl {} x dx {:.3g} m / c0 "
