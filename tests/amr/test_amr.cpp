@@ -110,26 +110,16 @@ TEST(AmrConservation, SedovWithRegridding3d) {
 }
 
 // OpenMP over patches: every ghost cell and every patch's update is one thread's work and the time
-// step a maximum, so a Sedov blast with regrids (symmetry and outflow sides, levels 1..3) ends bit for
-// bit the same on 1, 2 and 3 threads (3: uneven shares of the leaves), and on 2 asked for inside another
-// parallel region, where OpenMP gives the forest's loops one thread.
-void check_threads(int dim, int patch, int steps) {
+// step a maximum, so a blast with regrids (levels 1..3) ends bit for bit the same on 1, 2 and 3 threads
+// (3: uneven shares of the leaves), and on 2 asked for inside another parallel region, where OpenMP gives
+// the forest's loops a team of one. `a` and `b` are the forest and its sides; the blast is `radius` wide.
+void check_threads(const AmrOptions& a, const Boundaries& b, double radius, int steps) {
   auto step_all = [&](int threads, AmrStats& st, int& changed) {
-    AmrOptions a;
-    a.dim = dim;
-    a.patch = patch;
-    a.box = {{{0, 0.5}, {0, 0.5}, {0, 0.5}}};
-    a.min_level = 1;
-    a.max_level = 3;
-    a.threshold = 0.05;
-    a.regrid_every = 2;
     SolverOptions o = options();
     o.threads = threads;
-    Boundaries b = Boundaries::all(BoundaryKind::outflow);
-    for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::symmetry;
     AmrSolver s(a, o, b);
     s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-3}; });
-    s.deposit_energy({0, 0, 0}, 0.1, 1.0);
+    s.deposit_energy({0, 0, 0}, radius, 1.0);
     changed = 0;
     long last = s.stats().leaves;
     for (int n = 0; n < steps; ++n) {
@@ -137,7 +127,8 @@ void check_threads(int dim, int patch, int steps) {
       changed += s.stats().leaves != last;
       last = s.stats().leaves;
     }
-    EXPECT_EQ(s.threads(), threads);  // the parallel loops ran on that many
+    // the team the loops really ran on: as asked, or one inside the outer region
+    EXPECT_EQ(s.threads(), omp_in_parallel() ? 1 : threads);
     st = s.stats();
     std::vector<double> state{s.time()};
     s.for_each_cell([&](const AmrCell& c) {
@@ -178,15 +169,31 @@ void check_threads(int dim, int patch, int steps) {
     EXPECT_EQ(differ, 0u) << threads << " threads" << (nested ? ", nested" : "") << ", of " << one.size()
                           << " values";
   }
-  std::printf("AMR %dD threads: %ld leaves, %d regrids changed the forest, 1, 2, 3 and 2 nested identical\n",
-              dim, st1.leaves, changed);
+  std::printf(
+      "AMR %dD%s threads: %ld leaves, %d regrids changed the forest, 1, 2, 3 and 2 nested identical\n", a.dim,
+      a.axisymmetric ? " axisymmetric" : "", st1.leaves, changed);
+}
+
+// The planar blasts: symmetry and outflow sides.
+void check_planar_threads(int dim, int patch, int steps) {
+  AmrOptions a;
+  a.dim = dim;
+  a.patch = patch;
+  a.box = {{{0, 0.5}, {0, 0.5}, {0, 0.5}}};
+  a.min_level = 1;
+  a.max_level = 3;
+  a.threshold = 0.05;
+  a.regrid_every = 2;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  for (int d = 0; d < 3; ++d) b.side[d][0].kind = BoundaryKind::symmetry;
+  check_threads(a, b, 0.1, steps);
 }
 
 TEST(AmrThreads, SedovBitwiseIdenticalOn1And2Threads2d) {
-  check_threads(2, 8, 24);
+  check_planar_threads(2, 8, 24);
 }
 TEST(AmrThreads, SedovBitwiseIdenticalOn1And2Threads3d) {
-  check_threads(3, 4, 12);
+  check_planar_threads(3, 4, 12);
 }
 
 // The 2-D (cylindrical) Sedov blast, E = 1 J per metre, on a forest of levels 1..3 against the uniform
@@ -523,35 +530,13 @@ TEST(AmrAxisymmetric, AxisBlastMatchesUniformBlockAndSedov) {
   EXPECT_NEAR(s.totals().energy / e0, 1.0, 1e-3);  // outflow sides: what the precursor carries out
 }
 
-// OpenMP over patches on an axisymmetric forest: the blast of ConservedThroughRegrids bit for bit the
-// same on 1, 2 and 3 threads.
+// OpenMP over patches on an axisymmetric forest: the blast of ConservedThroughRegrids (the axis and slip
+// walls) bit for bit the same on 1, 2 and 3 threads and nested.
 TEST(AmrAxisymmetric, BitwiseIdenticalOn1To3Threads) {
-  auto run = [](int threads) {
-    AmrOptions a = axisymmetric_forest(1, 3);
-    a.threshold = 0.05;
-    a.regrid_every = 2;
-    SolverOptions o = options();
-    o.threads = threads;
-    AmrSolver s(a, o, axis_box(BoundaryKind::slip_wall));
-    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1e-3}; });
-    s.deposit_energy({0, 0, 0}, 0.12, 1.0);
-    for (int n = 0; n < 24; ++n) s.step(s.stable_dt());
-    EXPECT_EQ(s.threads(), threads);
-    std::vector<double> state{s.time()};
-    s.for_each_cell([&](const AmrCell& c) {
-      for (int v = 0; v < kNumVars; ++v) state.push_back(c[v]);
-    });
-    return state;
-  };
-  const std::vector<double> one = run(1);
-  for (int threads : {2, 3}) {
-    const std::vector<double> other = run(threads);
-    ASSERT_EQ(other.size(), one.size()) << threads << " threads";
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < one.size(); ++i)
-      differ += std::memcmp(&one[i], &other[i], sizeof(double)) != 0;
-    EXPECT_EQ(differ, 0u) << threads << " threads, of " << one.size() << " values";
-  }
+  AmrOptions a = axisymmetric_forest(1, 3);
+  a.threshold = 0.05;
+  a.regrid_every = 2;
+  check_threads(a, axis_box(BoundaryKind::slip_wall), 0.12, 24);
 }
 
 // Solid-body rotation w = Omega r with its centrifugal pressure p0 + rho Omega^2 r^2 / 2 (the uniform

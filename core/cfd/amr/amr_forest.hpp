@@ -24,7 +24,7 @@ class AmrForest {
   virtual double time() const = 0;
   virtual void set_time(double t) = 0;  // the exact landing on t_end
   virtual long steps() const = 0;
-  virtual int threads() const = 0;  // the most threads a stage has run on so far
+  virtual int threads() const = 0;  // the largest team a loop over patches has run on so far
 };
 
 // Initialises MPI (if not yet) and libsc/p4est once; the forests live on MPI_COMM_SELF.

@@ -101,7 +101,8 @@ class AmrSolver {
   double time() const;
   long steps() const;
   // OpenMP threads over patches: SolverOptions::threads, or (0) OpenMP's default while the forest holds
-  // at least 32768 cells and one below, as the uniform block; the most used so far
+  // at least 32768 cells and one below, as the uniform block. Returns the largest team OpenMP has given
+  // a loop over patches so far (1 inside another parallel region with nesting off).
   int threads() const;
   const AmrOptions& amr_options() const;
 

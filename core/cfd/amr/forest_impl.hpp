@@ -338,7 +338,6 @@ class Forest final : public AmrForest {
     const long cells = long(leaves_.size()) * long(ext_.interior_cells());
     threads_ = opt_.threads > 0 ? opt_.threads : cells >= 32768 ? omp_get_max_threads() : 1;
     threads_ = std::max(1, threads_);
-    max_threads_ = std::max(max_threads_, threads_);
     if (int(scratch_.size()) != threads_) {
       scratch_.assign(std::size_t(threads_), PatchScratch{});
       for (PatchScratch& sc : scratch_) {
@@ -400,9 +399,11 @@ class Forest final : public AmrForest {
       return;
     }
     std::vector<std::exception_ptr> error(static_cast<std::size_t>(nt), nullptr);
+    int given = 1;  // the team OpenMP gave (one inside another parallel region with nesting off)
 #pragma omp parallel num_threads(nt)
     {
       const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      if (t == 0) given = team;
       const int b = int(std::int64_t(t) * count / team), e = int(std::int64_t(t + 1) * count / team);
       for (int i = b; i < e; ++i) {
         try {
@@ -413,6 +414,7 @@ class Forest final : public AmrForest {
         }
       }
     }
+    max_threads_ = std::max(max_threads_, given);
     for (const std::exception_ptr& x : error)
       if (x) std::rethrow_exception(x);
   }
