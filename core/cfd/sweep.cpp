@@ -18,6 +18,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -411,9 +412,45 @@ class RowSweep {
     load.moment = load.moment + cross(point - A.motion->center, force);
   }
 
+  // Whether the neighbour of cell c at offset `off` (each of -1, 0, 1) is reached from c through open
+  // faces, one axis at a time in some order, every cell on the way fluid and inside the block (the
+  // ghost layers' faces carry no apertures; only the last step may cross the block's side). A neighbour
+  // behind a wall thinner than the stencil (a closed face between two fluid cells: a thin plate, a
+  // covered cell's closed faces beside a knife edge) is not: its gas is on the wall's other side.
+  bool reachable(std::size_t c, const std::array<int, 3>& off) const {
+    const std::array<int, 3> c0{int(c % std::size_t(e.si())) - e.ng,
+                                int(c / std::size_t(e.si()) % std::size_t(e.sj())) - e.ng,
+                                int(c / (std::size_t(e.si()) * std::size_t(e.sj()))) - e.ng};
+    std::array<int, 3> axes{};
+    int n = 0;
+    for (int d = 0; d < 3; ++d)
+      if (off[std::size_t(d)] != 0) axes[std::size_t(n++)] = d;
+    do {
+      std::size_t a = c;
+      std::array<int, 3> at = c0;
+      bool open = true;
+      for (int s = 0; s < n && open; ++s) {
+        const int d = axes[std::size_t(s)];
+        const bool up = off[std::size_t(d)] > 0;
+        const std::size_t b = up ? a + e.stride(d) : a - e.stride(d);
+        at[std::size_t(d)] += up ? 1 : -1;
+        bool inside = true;
+        for (int q = 0; q < 3; ++q) inside = inside && at[std::size_t(q)] >= 0 && at[std::size_t(q)] < e.n(q);
+        open = A.cut->aperture(d)[up ? b : a] > 0.0 && A.mask[b] != 0.0 && (inside || s == n - 1);
+        a = b;
+      }
+      if (open) return true;
+    } while (std::next_permutation(axes.begin(), axes.begin() + n));
+    return false;
+  }
+
   // The cell's pressure extrapolated from its fluid centroid to the wall point with the least-squares
-  // gradient over its fluid neighbours (3^d block, their fluid centroids), bounded by the neighbours'
-  // values: without it the wall sees the centroid's pressure, a wall displaced by O(h).
+  // gradient over its fluid neighbours on its side of the wall (3^d block, their fluid centroids; the
+  // neighbours `reachable` through open faces), bounded by those neighbours' values: without it the
+  // wall sees the centroid's pressure, a wall displaced by O(h). With the gas behind a thin wall in the
+  // stencil the wall pushed the cell's gas with the other side's pressure and did no work: the type
+  // 200's on-axis pulse at 192 cells per radius drove the cell behind the lip's covered cell to a
+  // negative pressure in 94 steps.
   double wall_pressure(const CutCell& cc, double p0, const Vec3& wall_point) const {
     const std::size_t c = cc.cell;
     const Vec3 x0 = cc.fluid_centroid;
@@ -426,7 +463,7 @@ class RowSweep {
         for (int di = act[0] ? -1 : 0; di <= (act[0] ? 1 : 0); ++di) {
           if (di == 0 && dj == 0 && dk == 0) continue;
           const std::size_t q = c + di * e.stride(0) + dj * e.stride(1) + dk * e.stride(2);
-          if (A.mask[q] == 0.0) continue;
+          if (A.mask[q] == 0.0 || !reachable(c, {di, dj, dk})) continue;
           const Vec3 dx = A.cut->fluid_centroid(q, center(q)) - x0;
           const Eigen::Vector3d d(dx[0], dx[1], dx[2]);
           m += d * d.transpose();

@@ -504,6 +504,42 @@ TEST(CutCell, KnifeEdgeCoveredAtRestAndConservative) {
   }
 }
 
+// A plate 0.8 cells thick between two gases at rest at different pressures (10 and 1), its faces 0.4 of
+// a cell either side of a lattice face: the cells beside it are cut (kappa 0.6) and the face between
+// them is closed. Each side's wall pressure must come from its own gas, so both stay at rest to
+// round-off. Before, the wall pressure's least-squares stencil took in the gas behind the plate: after
+// 20 steps the gas beside the plate moved at up to 0.79 of its sound speed and its pressure was 68 %
+// off (measured).
+TEST(CutCell, WallPressureStaysOnItsSideOfAThinPlate) {
+  const int n = 16;
+  const double h = 1.0 / n, xc = 8 * h;
+  SolverOptions o;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  Solver s(Grid::uniform({n, n, 1}, {{{0, 1}, {0, 1}, {0, h}}}), o, Boundaries::all(BoundaryKind::slip_wall));
+  auto p_of = [&](double x) { return x < xc ? 10.0 : 1.0; };
+  s.initialize([&](const Vec3& x) { return Primitive{1.0, {0, 0, 0}, p_of(x[0])}; });
+  s.set_body(SolidShape{[=](const Vec3& p) { return std::fabs(p[0] - xc) - 0.4 * h; },
+                        [=](const Vec3& p) {
+                          return Vec3{p[0] < xc ? -1.0 : 1.0, 0, 0};
+                        }});
+  ASSERT_EQ(s.body()->cut_cells()->cells().size(), std::size_t(2 * n));
+  EXPECT_EQ(s.body()->covered_cells(), 0u);
+  for (int step = 0; step < 20; ++step) s.step(s.stable_dt());
+  double speed = 0.0, dp = 0.0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (s.body()->cut_cells()->kappa()[s.grid().extent().index(i, j, 0)] == 0.0) continue;
+      const Primitive w = s.primitive(i, j, 0);
+      const double x = (i + 0.5) * h;
+      speed = std::max(speed, norm(w.velocity) / std::sqrt(1.4 * p_of(x)));
+      dp = std::max(dp, std::fabs(w.p / p_of(x) - 1.0));
+    }
+  std::printf("thin plate at rest: max speed %.3g of the sound speed, max |dp/p| %.3g\n", speed, dp);
+  EXPECT_LT(speed, 1e-12);
+  EXPECT_LT(dp, 1e-12);
+}
+
 // The same knife edge in 3-D (20^3), its edge tilted 25 deg out of z: a band of 34 covered cells
 // along the edge, 15 pairs of them face to face (a face between two covered cells, closed from either
 // side's covered sub-cells). A gas at rest stays at rest (40 steps; measured speed 4.7e-16, pressure
