@@ -36,6 +36,14 @@ if(BEAMRIDE_WITH_MPI)
 endif()
 
 add_executable(beamride ${cli_sources})
+# MPI's library first: Ipopt's sequential MUMPS (libdmumps_seq) exports do-nothing MPI_Comm_rank, MPI_Init
+# and MPI_Finalize, and a library searched before libmpi would answer p4est's and libsc's MPI_Comm_rank
+# with rank 0 on every rank (a forest partitioned over mpirun's ranks: docs/cfd.md, "Adaptive
+# refinement"). MUMPS itself never calls them (no relocation names them), so the stubs are not missed.
+# The library is named ahead of the objects (and kept there: not as needed), where the loader searches it
+# first.
+find_package(MPI REQUIRED COMPONENTS C)
+target_link_options(beamride PRIVATE "LINKER:--push-state,--no-as-needed" ${MPI_C_LIBRARIES} "LINKER:--pop-state")
 target_link_libraries(beamride PRIVATE beamride_studies beamride_reports CLI11::CLI11)
 set_target_properties(beamride PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 # One compilation unit per 7 command files: every file includes CLI11 (2.1, header-only), whose

@@ -15,6 +15,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/cfd/amr/amr_vtk.hpp"
@@ -41,9 +42,16 @@ void write_vtk_file(cfd::Solver& s, const fs::path& p) {
   f.commit();
 }
 
-void write_vtk_file(const cfd::AmrSolver& s, double gamma, const fs::path& p) {
+// The forest's VTK text (collective on several ranks: the cells gathered to rank 0, empty elsewhere).
+std::string amr_vtk_text(const cfd::AmrSolver& s, double gamma) {
+  std::ostringstream text;
+  cfd::write_vtk(s, gamma, text, fmt::format("beamride cfd t={:.9g} step={}", s.time(), s.steps()));
+  return text.str();
+}
+
+void write_text_file(const std::string& text, const fs::path& p) {
   OutputFile f(p);
-  cfd::write_vtk(s, gamma, f.stream(), fmt::format("beamride cfd t={:.9g} step={}", s.time(), s.steps()));
+  f.stream() << text;
   f.commit();
 }
 
@@ -211,18 +219,34 @@ void body_profile(cfd::Solver& s, const CfdCase& c, const fs::path& dir) {
 // max_level; the summary of the uniform run (shock radius, mass and energy) with the forest's size over
 // the steps against the uniform block at the finest spacing, and profile.csv from the cells the line
 // along x through the centre crosses; flow.vtk (and flow_NNNNNN.vtk every vtk_every steps) of the leaves.
+// Under mpirun with several ranks the forest is partitioned over MPI_COMM_WORLD: every rank steps its
+// leaves, rank 0 alone writes (the cells gathered to it; the files those of one process), and the
+// summary gives the ranks and their leaves.
 json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
   cfd::AmrOptions a = *c.refinement;
   cfd::RefineRegion source;
   source.center = c.center;
   source.radius = c.source_radius_m;
   a.regions.push_back(source);
-  cfd::AmrSolver s(a, c.options, c.boundaries);
+  cfd::AmrSolver s(a, c.options, c.boundaries,
+                   cfd::amr_world_size() > 1 ? cfd::AmrComm::world : cfd::AmrComm::self);
+  const bool root = s.rank() == 0;
+  // rank 0's file: an error writing it ends every rank
+  auto write_on_root = [&](const std::string& text, const fs::path& p) {
+    std::exception_ptr error;
+    if (root) try {
+        write_text_file(text, p);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    s.agree(error);
+  };
   s.initialize([&](const cfd::Vec3&) { return cfd::Primitive{c.rho, {0, 0, 0}, c.p_ambient}; });
   json summary;
   summary["case"] = c.name;
   summary["energy_deposited_J"] = s.deposit_energy(c.center, c.source_radius_m, energy_share(c) * c.energy_J);
   const cfd::Totals t0 = s.totals();
+  const std::vector<long> leaves_per_rank_initial = s.stats().leaves_per_rank;
   long max_cells = s.stats().cells, max_leaves = s.stats().leaves;
   double sum_cells = 0.0;
   const auto start = std::chrono::steady_clock::now();
@@ -232,7 +256,7 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
     max_leaves = std::max(max_leaves, st.leaves);
     sum_cells += double(st.cells);
     if (c.vtk_every > 0 && s.steps() % c.vtk_every == 0)
-      write_vtk_file(s, c.options.gamma, dir / fmt::format("flow_{:06d}.vtk", s.steps()));
+      write_on_root(amr_vtk_text(s, c.options.gamma), dir / fmt::format("flow_{:06d}.vtk", s.steps()));
   };
   const long steps = c.t_end ? s.advance(*c.t_end, c.max_steps, after_step)
                              : s.advance(std::numeric_limits<double>::infinity(), *c.steps, after_step);
@@ -276,6 +300,9 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
   f["uniform_cells"] = uniform;
   f["cells_ratio_max"] = double(max_cells) / uniform;
   f["cells_ratio_mean"] = mean_cells / uniform;
+  f["ranks"] = s.ranks();  // MPI ranks the forest was partitioned over, and their leaves
+  f["leaves_per_rank_initial"] = leaves_per_rank_initial;
+  f["leaves_per_rank_final"] = st.leaves_per_rank;
   // profile.csv: the cells the line y = centre, z = centre crosses, by x
   std::vector<std::array<double, 6>> rows;
   s.for_each_cell([&](const cfd::AmrCell& cell) {
@@ -294,13 +321,16 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
                     gm1 * (cell[cfd::IEN] - 0.5 * rho * (u * u + v * v + w * w))});
   });
   std::sort(rows.begin(), rows.end());
+  const std::string vtk = c.vtk ? amr_vtk_text(s, c.options.gamma) : std::string();
+  // the last collective call is behind: rank 0 writes, the others have nothing to write
+  if (!root) return summary;
   OutputFile file(dir / "profile.csv");
   file.stream() << "x,rho,u,v,w,p\n";
   for (const auto& q : rows)
     file.stream() << fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}\n", q[0], q[1], q[2], q[3],
                                  q[4], q[5]);
   file.commit();
-  if (c.vtk) write_vtk_file(s, c.options.gamma, dir / "flow.vtk");
+  if (c.vtk) write_text_file(vtk, dir / "flow.vtk");
   write_output_file(dir / "summary.json", summary.dump(2) + "\n");
   return summary;
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "core/cfd/amr/amr_solver.hpp"
 #include "studies/cfd/cfd_case.hpp"
 #include "studies/cfd/cfd_runner.hpp"
 #include "studies/cli/commands.hpp"
@@ -98,7 +99,20 @@ void add_cfd_command(CLI::App& app, Action& action) {
       for (const char* name : {"summary.json", "profile.csv", "forces.csv", "flow.vtk", "shock.csv"})
         studies::refuse_output_over_input({"--out", (std::filesystem::path(o->out) / name).string()},
                                           {{"CASE", o->file}});
-      const nlohmann::json s = studies::run_cfd_case(c, o->out);
+      // a forest under mpirun: partitioned over the ranks, rank 0 the one that writes and prints (the
+      // others end with the same status, silently)
+      const bool quiet = c.refinement && cfd::amr_world_rank() != 0;
+      nlohmann::json s;
+      try {
+        s = studies::run_cfd_case(c, o->out);
+      } catch (const studies::InputError&) {
+        if (quiet) return 2;
+        throw;
+      } catch (const std::exception&) {
+        if (quiet) return 1;
+        throw;
+      }
+      if (quiet) return 0;
       if (c.is_steady()) {
         print_wall_case(c, s, o->out);
         return 0;

@@ -2,6 +2,7 @@
 // compiled as p4est in forest2.cpp and as p8est in forest3.cpp).
 #pragma once
 
+#include <exception>
 #include <functional>
 #include <memory>
 
@@ -25,14 +26,19 @@ class AmrForest {
   virtual void set_time(double t) = 0;  // the exact landing on t_end
   virtual long steps() const = 0;
   virtual int threads() const = 0;  // the most threads a stage has run on so far
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+  virtual void broadcast(double* values, int count) const = 0;  // rank 0's values to every rank
+  virtual void agree(std::exception_ptr local) = 0;
 };
 
-// Initialises MPI (if not yet) and libsc/p4est once; the forests live on MPI_COMM_SELF.
+// Initialises MPI (if not yet) and libsc/p4est once.
 void amr_init_library();
 
+// world: the forest on MPI_COMM_WORLD (partitioned over its ranks), else on MPI_COMM_SELF.
 std::unique_ptr<AmrForest> make_forest_2d(const AmrOptions& amr, const SolverOptions& options,
-                                          const Boundaries& boundaries);
+                                          const Boundaries& boundaries, bool world);
 std::unique_ptr<AmrForest> make_forest_3d(const AmrOptions& amr, const SolverOptions& options,
-                                          const Boundaries& boundaries);
+                                          const Boundaries& boundaries, bool world);
 
 }  // namespace beamride::cfd

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
 #include <stdexcept>
 
@@ -31,23 +32,51 @@ void amr_init_library() {
   static std::once_flag once;
   std::call_once(once, [] {
     // PMPI_Init: Ipopt's sequential MUMPS exports a do-nothing MPI_Init that can shadow the library's
-    // (studies/run/mpi_runner.cpp). Not finalised here: the process's exit ends it (finalising unloads
-    // OpenMPI's plugins, whose blocks LeakSanitizer would then report as leaks).
+    // (studies/run/mpi_runner.cpp); likewise MPI_Comm_rank (rank 0 everywhere), so this code calls
+    // PMPI_Comm_rank, and build/beamride links libmpi ahead of MUMPS for p4est's and libsc's calls. Not
+    // finalised here: the process's exit ends it (finalising unloads OpenMPI's plugins, whose blocks
+    // LeakSanitizer would then report as leaks).
     int up = 0;
     MPI_Initialized(&up);
     if (!up) {
 #ifdef BEAMRIDE_LSAN
       __lsan_disable();
 #endif
-      PMPI_Init(nullptr, nullptr);
+      // funneled: the OpenMP threads inside a rank never call MPI
+      int provided = 0;
+      PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
 #ifdef BEAMRIDE_LSAN
       __lsan_enable();
 #endif
+      // Started by mpirun (one rank or several): finalised at the exit, which a launched process must
+      // do before it ends
+      int size = 1;
+      MPI_Comm_size(MPI_COMM_WORLD, &size);
+      if (size > 1 || std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE"))
+        std::atexit([] {
+          int done = 0;
+          MPI_Finalized(&done);
+          if (!done) PMPI_Finalize();
+        });
     }
     // errors only: p4est logs every refine and balance otherwise
     sc_init(MPI_COMM_SELF, 0, 0, nullptr, SC_LP_ERROR);
     p4est_init(nullptr, SC_LP_ERROR);
   });
+}
+
+int amr_world_size() {
+  amr_init_library();
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  return size;
+}
+
+int amr_world_rank() {
+  amr_init_library();
+  int rank = 0;
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank);  // PMPI_: see amr_init_library
+  return rank;
 }
 
 bool RefineRegion::intersects(const Vec3& lo_p, const Vec3& hi_p, int dim) const {
@@ -84,7 +113,8 @@ std::string check(const AmrOptions& o) {
   return {};
 }
 
-AmrSolver::AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries) {
+AmrSolver::AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries,
+                     AmrComm comm) {
   if (const std::string bad = check(amr); !bad.empty()) throw std::invalid_argument("AmrSolver: " + bad);
   if (options.viscous || options.shock_fix)
     throw std::invalid_argument("AmrSolver: viscous terms and the shock fix are not built on patches");
@@ -103,7 +133,9 @@ AmrSolver::AmrSolver(const AmrOptions& amr, const SolverOptions& options, const 
         throw std::invalid_argument("AmrSolver: boundary '" + to_string(b.kind) +
                                     "' is not built on a forest");
     }
-  impl_ = amr.dim == 2 ? make_forest_2d(amr, options, boundaries) : make_forest_3d(amr, options, boundaries);
+  const bool world = comm == AmrComm::world;
+  impl_ = amr.dim == 2 ? make_forest_2d(amr, options, boundaries, world)
+                       : make_forest_3d(amr, options, boundaries, world);
   amr_ = amr;
 }
 
@@ -148,6 +180,19 @@ long AmrSolver::steps() const {
 }
 const AmrOptions& AmrSolver::amr_options() const {
   return amr_;
+}
+int AmrSolver::rank() const {
+  return impl_->rank();
+}
+int AmrSolver::ranks() const {
+  return impl_->ranks();
+}
+double AmrSolver::broadcast(double value) const {
+  impl_->broadcast(&value, 1);
+  return value;
+}
+void AmrSolver::agree(std::exception_ptr local) const {
+  impl_->agree(local);
 }
 
 double AmrSolver::finest_spacing(int dir) const {
@@ -203,7 +248,17 @@ double measured_shock_radius(const AmrSolver& solver, const Vec3& center, double
   });
   double h = 0.0;
   for (int d = 0; d < dim; ++d) h = std::max(h, solver.finest_spacing(d));
-  return shell_peak_radius(samples, 0.5 * h, ambient_rho);
+  if (solver.ranks() == 1) return shell_peak_radius(samples, 0.5 * h, ambient_rho);
+  // rank 0 holds every cell; an error there (no shell) is every rank's
+  double r = 0.0;
+  std::exception_ptr error;
+  if (solver.rank() == 0) try {
+      r = shell_peak_radius(samples, 0.5 * h, ambient_rho);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  solver.agree(error);
+  return solver.broadcast(r);
 }
 
 }  // namespace beamride::cfd

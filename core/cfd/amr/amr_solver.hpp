@@ -7,12 +7,15 @@
 // face is replaced by the mean of the fine faces' fluxes, so mass, momentum and energy are conserved to
 // round-off. One global time step (the finest cells' CFL), no subcycling by level. Axisymmetric 2-D
 // forests (x, r) weight all of it by the radius: volumes r_c dx dr, radial faces r_f dx, r-weighted
-// restriction and refluxing, prolongation about the cells' volume centroids, the axis at r = 0.
+// restriction and refluxing, prolongation about the cells' volume centroids, the axis at r = 0. On
+// MPI_COMM_WORLD the forest is partitioned over the ranks (p4est's partition, the neighbours' patches
+// exchanged through its ghost layer) with the one-process result bit for bit.
 // References: Berger & Colella, J. Comput. Phys. 82 (1989); Burstedde, Wilcox & Ghattas, SIAM J. Sci.
 // Comput. 33 (2011) (p4est); Calhoun & Burstedde, ForestClaw (2017).
 #pragma once
 
 #include <array>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -65,11 +68,22 @@ struct AmrCell {
   double operator[](int v) const { return u[std::size_t(v) * plane]; }
 };
 
+// Of the whole forest, on every rank.
 struct AmrStats {
   long leaves = 0;
   long cells = 0;
   int finest_level = 0;
+  std::vector<long> leaves_per_rank;  // the partition: rank r's leaves (one entry on one process)
 };
+
+// The processes a forest lives on: one (MPI_COMM_SELF), or every rank of MPI_COMM_WORLD, over which it
+// is partitioned (docs/cfd.md, "Adaptive refinement"). On the world every AmrSolver call is collective:
+// all ranks make the same calls in the same order.
+enum class AmrComm { self, world };
+
+// MPI_COMM_WORLD's size and this process's rank in it (MPI initialised if nobody has).
+int amr_world_size();
+int amr_world_rank();
 
 class AmrForest;  // the p4est/p8est implementation
 
@@ -77,7 +91,8 @@ class AmrSolver {
  public:
   // SolverOptions: gamma, flux, reconstruction, time scheme, cfl (shock_fix, viscous, bodies: not on
   // patches; refused). Boundaries: one kind per box side (no side patches), not periodic.
-  AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries);
+  AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries,
+            AmrComm comm = AmrComm::self);
   ~AmrSolver();
   AmrSolver(const AmrSolver&) = delete;
   AmrSolver& operator=(const AmrSolver&) = delete;
@@ -93,9 +108,11 @@ class AmrSolver {
   long advance(double t_end, long max_steps, const std::function<void()>& after_step = {});
   void regrid();
 
-  Totals totals() const;
+  Totals totals() const;  // the same on every rank (summed on rank 0 in leaf order, as one process)
   AmrStats stats() const;
   double finest_spacing(int dir) const;  // the spacing of max_level cells
+  // Every cell in leaf order. On several ranks: rank 0 visits every cell of the forest (gathered to it in
+  // the global leaf order), the others none.
   void for_each_cell(const std::function<void(const AmrCell&)>& fn) const;
   std::size_t patch_bytes() const;  // bytes of one patch's arrays
   double time() const;
@@ -104,6 +121,12 @@ class AmrSolver {
   // at least 32768 cells and one below, as the uniform block; the most used so far
   int threads() const;
   const AmrOptions& amr_options() const;
+  int rank() const;                      // in the forest's communicator (0 on one process)
+  int ranks() const;                     // its size
+  double broadcast(double value) const;  // rank 0's value on every rank
+  // Rethrows on every rank the exception of the lowest rank that has one (local: this rank's, or
+  // null), so that an error on one rank (an output file) ends them all; nothing if none has.
+  void agree(std::exception_ptr local) const;
 
  private:
   std::unique_ptr<AmrForest> impl_;
@@ -115,7 +138,8 @@ class AmrSolver {
 // the box (the memory estimate a case checks against its limit).
 std::size_t amr_estimated_bytes(const AmrOptions& o, double fill);
 
-// The shock radius of a blast on the forest: measured_shock_radius's shells, cells weighted by volume.
+// The shock radius of a blast on the forest: measured_shock_radius's shells, cells weighted by volume
+// (on rank 0, the same value returned on every rank).
 double measured_shock_radius(const AmrSolver& solver, const Vec3& center, double ambient_rho);
 
 }  // namespace beamride::cfd

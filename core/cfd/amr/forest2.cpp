@@ -1,4 +1,5 @@
 // The 2-D forest: quadtrees (p4est). See forest_impl.hpp.
+#include <p4est_communication.h>
 #include <p4est_extended.h>
 #include <p4est_ghost.h>
 #include <p4est_mesh.h>
@@ -8,9 +9,9 @@
 namespace beamride::cfd {
 
 std::unique_ptr<AmrForest> make_forest_2d(const AmrOptions& amr, const SolverOptions& options,
-                                          const Boundaries& boundaries) {
+                                          const Boundaries& boundaries, bool world) {
   amr_init_library();
-  return std::make_unique<Forest>(amr, options, boundaries);
+  return std::make_unique<Forest>(amr, options, boundaries, world);
 }
 
 }  // namespace beamride::cfd

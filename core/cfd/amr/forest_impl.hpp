@@ -10,14 +10,26 @@
 // no finer one borders first. Each step is a parallel loop over patches (OpenMP). The row sweeps read
 // only face ghosts: x-rows the x-ghosts of interior rows, y-rows the y-ghosts, so edge and corner
 // ghosts are never filled.
+//
+// On several ranks (MPI_COMM_WORLD) the forest is p4est's partition: each rank steps its leaves, and the
+// face neighbours another rank owns are ghost patches, copies received each stage through p4est's ghost
+// layer (its mirrors and ghosts, point to point): the interiors before the ghost fill, each level's
+// primitives with their face ghosts before the finer level's prolongation, and after each sweep group
+// the kept fine-face fluxes a coarse neighbour refluxes. The ghost fill and the sweep then read a ghost
+// patch as a local one, so the arithmetic and the result are those of one process bit for bit. Errors
+// are agreed on collectively each stage (the earliest phase's lowest rank's, as one process's).
+#include <mpi.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/cfd/amr/amr_forest.hpp"
@@ -67,6 +79,7 @@ struct Patch {
   // kept for the coarse patch's refluxing; empty on the other faces
   std::array<std::vector<double>, P4EST_FACES> fine_face;
   std::vector<Neighbour> same, restrict_from, prolong_from, reflux_from;
+  int group = 0;  // the sweep group (see Forest::step)
   double indicator = 0.0;
   bool ghosts_valid = false;  // u's face ghosts hold the last fill (regrid slopes)
   bool on_box = false;        // a side on the box's: its ghosts come from the boundary conditions
@@ -97,8 +110,13 @@ Patch*& patch_of(p4est_quadrant_t* q) {
 
 class Forest final : public AmrForest {
  public:
-  Forest(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries)
+  Forest(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries, bool world)
       : amr_(amr), opt_(options), bnd_(boundaries), n_(amr.patch), axi_(amr.axisymmetric && kDim == 2) {
+    if (world) {
+      MPI_Comm_dup(MPI_COMM_WORLD, &comm_);
+      PMPI_Comm_rank(comm_, &rank_);  // PMPI_: see amr_init_library
+      MPI_Comm_size(comm_, &size_);
+    }
     ext_.ni = ext_.nj = n_;
     ext_.nk = kDim == 3 ? n_ : 1;
     ext_.ng = 2;
@@ -112,17 +130,23 @@ class Forest final : public AmrForest {
 #else
     conn_ = p8est_connectivity_new_brick(amr_.trees[0], amr_.trees[1], amr_.trees[2], 0, 0, 0);
 #endif
-    p4est_ = p4est_new_ext(sc_MPI_COMM_SELF, conn_, 0, amr_.min_level, 1, sizeof(Patch*), &init_cb, this);
+    p4est_ = p4est_new_ext(comm_, conn_, 0, amr_.min_level, 1, sizeof(Patch*), &init_cb, this);
+    if (p4est_->mpirank != rank_)
+      throw std::logic_error(
+          "AMR: p4est's MPI_Comm_rank is not MPI's (a library exporting a stub of it is searched before "
+          "libmpi: link libmpi first, as studies/CMakeLists.txt does for build/beamride)");
     for_each_quadrant([&](p4est_topidx_t t, p4est_quadrant_t* q) { patch_of(q) = make_patch(t, q); });
     collect();
   }
 
   ~Forest() override {
     for (Patch* p : leaves_) delete p;
+    for (Patch* p : ghosts_) delete p;
     if (mesh_) p4est_mesh_destroy(mesh_);
     if (ghost_) p4est_ghost_destroy(ghost_);
     p4est_destroy(p4est_);
     p4est_connectivity_destroy(conn_);
+    if (comm_ != MPI_COMM_SELF) MPI_Comm_free(&comm_);
   }
 
   void initialize(const std::function<Primitive(const Vec3&)>& state) override {
@@ -130,10 +154,12 @@ class Forest final : public AmrForest {
     for (Patch* p : leaves_) sample(*p, state);
     for (int l = amr_.min_level; l < amr_.max_level; ++l) {
       fill_ghosts();
+      agree();
       for (Patch* p : leaves_) p->indicator = indicator(*p);
       const p4est_gloidx_t before = p4est_->global_num_quadrants;
       p4est_refine_ext(p4est_, 0, amr_.max_level, &refine_cb, &init_cb, &replace_cb);
       p4est_balance_ext(p4est_, P4EST_CONNECT_FACE, &init_cb, &replace_cb);
+      partition();
       collect();
       for (Patch* p : leaves_) sample(*p, state);
       prims_fresh_ = false;
@@ -151,32 +177,48 @@ class Forest final : public AmrForest {
       for (int d = 0; d < kDim; ++d) r2 += (x[d] - center[d]) * (x[d] - center[d]);
       return r2 <= radius * radius;
     };
+    // several ranks: the terms of the sums in leaf order, summed on rank 0 in the global order (one
+    // process's sums bit for bit)
+    std::vector<double> terms;
     for (const Patch* p : leaves_)
       for_interior([&](int i, int j, int k) {
-        if (inside(*p, i, j, k)) vol += cell_volume(*p, j);
+        if (!inside(*p, i, j, k)) return;
+        if (size_ > 1)
+          terms.push_back(cell_volume(*p, j));
+        else
+          vol += cell_volume(*p, j);
       });
+    if (size_ > 1) vol = ordered_sum(terms);
     if (!(vol > 0.0)) throw std::invalid_argument("deposit_energy: no cell centre within the source radius");
     double total = 0.0;
+    terms.clear();
     prims_fresh_ = false;
     for (Patch* p : leaves_)
       for_interior([&](int i, int j, int k) {
         if (!inside(*p, i, j, k)) return;
         const double e = energy_J * cell_volume(*p, j) / vol;
         p->u(IEN, i, j, k) += e / cell_volume(*p, j);
-        total += e;
+        if (size_ > 1)
+          terms.push_back(e);
+        else
+          total += e;
       });
-    return total;
+    return size_ > 1 ? ordered_sum(terms) : total;
   }
 
   // The primitives of every interior (unless the last stage left them current) and the largest rate: the
   // patches' rates in parallel, their maximum in leaf order.
   double stable_dt() override {
     const bool fresh = prims_fresh_;
-    parallel_for(int(leaves_.size()),
-                 [&](int q, int) { rate_[q] = to_primitive(*leaves_[q], true, !fresh); });
+    guarded([&] {
+      parallel_for(int(leaves_.size()),
+                   [&](int q, int) { rate_[q] = to_primitive(*leaves_[q], true, !fresh); });
+    });
+    agree();
     prims_fresh_ = true;
     double rate = 0.0;
     for (const double r : rate_) rate = std::max(rate, r);
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &rate, 1, MPI_DOUBLE, MPI_MAX, comm_);  // order-free
     if (!(std::isfinite(rate) && rate > 0.0)) throw std::runtime_error("AMR: no finite wave speed");
     return opt_.cfl / rate;
   }
@@ -188,11 +230,22 @@ class Forest final : public AmrForest {
     for (int s = 0; s < rk_.stages; ++s) {
       fill_ghosts();
       prims_fresh_ = false;  // until every pass has converted its rows (one that throws leaves them mixed)
-      for (const std::vector<int>& group : sweep_groups_)
-        parallel_for(int(group.size()), [&](int i, int t) {
-          Patch& p = *leaves_[group[i]];
-          sweep(p, scratch_[t], rk_.a[s], rk_.b[s], rk_.c[s] * dt, s == 0);
+      for (std::size_t g = 0; g < sweep_groups_.size(); ++g) {
+        const std::vector<int>& group = sweep_groups_[g];
+        guarded([&] {
+          parallel_for(int(group.size()), [&](int i, int t) {
+            Patch& p = *leaves_[group[i]];
+            sweep(p, scratch_[t], rk_.a[s], rk_.b[s], rk_.c[s] * dt, s == 0);
+          });
         });
+        // the group's kept fine-face fluxes to the ranks whose coarse patches reflux them
+        exchange(
+            face_doubles(), [&](const Patch& p) { return p.group == int(g) && keeps_faces(p); },
+            [&](int gi) { return ghost_group_[std::size_t(gi)] == int(g); },
+            [&](const Patch& p, double* out) { pack_faces(p, out); },
+            [&](int gi, double* in) { unpack_faces(*ghosts_[std::size_t(gi)], in); });
+      }
+      agree();
       prims_fresh_ = true;  // each pass converted its rows as it updated them
     }
     time_ += dt;
@@ -202,6 +255,7 @@ class Forest final : public AmrForest {
 
   void regrid() override {
     fill_ghosts();
+    agree();
     for (Patch* p : leaves_) {
       ghosts_to_conserved(*p);
       p->indicator = indicator(*p);
@@ -209,33 +263,31 @@ class Forest final : public AmrForest {
     p4est_refine_ext(p4est_, 0, amr_.max_level, &refine_cb, &init_cb, &replace_cb);
     p4est_coarsen_ext(p4est_, 0, 0, &coarsen_cb, &init_cb, &replace_cb);
     p4est_balance_ext(p4est_, P4EST_CONNECT_FACE, &init_cb, &replace_cb);
+    partition();
     collect();
     prims_fresh_ = false;
     for (Patch* p : leaves_) p->ghosts_valid = false;
   }
 
+  // Running sums over the cells in leaf order (several ranks: on rank 0 over the cells gathered to it, the
+  // same terms in the same order, then broadcast).
   Totals totals() const override {
     Totals t;
-    for (const Patch* p : leaves_) {
-      for_interior([&](int i, int j, int k) {
-        const double vol = cell_volume(*p, j);
-        t.mass += vol * p->u(IDN, i, j, k);
-        for (int m = 0; m < 3; ++m) t.momentum[m] += vol * p->u(IM1 + m, i, j, k);
-        t.energy += vol * p->u(IEN, i, j, k);
-      });
+    for_each_cell([&](const AmrCell& c) { add_totals(t, c.volume, c.u, c.plane); });
+    if (size_ > 1) {
+      double v[5] = {t.mass, t.momentum[0], t.momentum[1], t.momentum[2], t.energy};
+      broadcast(v, 5);
+      t.mass = v[0], t.momentum = {v[1], v[2], v[3]}, t.energy = v[4];
     }
     return t;
   }
 
   AmrStats stats() const override {
-    AmrStats s;
-    s.leaves = long(leaves_.size());
-    s.cells = s.leaves * long(ext_.interior_cells());
-    for (const Patch* p : leaves_) s.finest_level = std::max(s.finest_level, p->level);
-    return s;
+    return stats_;
   }
 
   void for_each_cell(const std::function<void(const AmrCell&)>& fn) const override {
+    if (size_ > 1) return gathered_cells(fn);
     const std::size_t plane = ext_.cells_with_ghosts();
     for (const Patch* p : leaves_)
       for_interior([&](int i, int j, int k) {
@@ -262,6 +314,19 @@ class Forest final : public AmrForest {
   }
   int threads() const override {
     return max_threads_;
+  }
+  int rank() const override {
+    return rank_;
+  }
+  int ranks() const override {
+    return size_;
+  }
+  void broadcast(double* values, int count) const override {
+    if (size_ > 1) MPI_Bcast(values, count, MPI_DOUBLE, 0, comm_);
+  }
+  void agree(std::exception_ptr local) override {
+    if (local && !pending_) pending_ = local;
+    agree();
   }
 
  private:
@@ -325,16 +390,43 @@ class Forest final : public AmrForest {
     }
   }
 
-  // The leaves in p4est's local order (the mesh's quadrant numbers) and the face-neighbour mesh.
+  // The leaves in p4est's local order (the mesh's quadrant numbers), the ghost patches (the face
+  // neighbours other ranks own, in the ghost layer's order) and the face-neighbour mesh over both.
   void collect() {
     leaves_.clear();
     for_each_quadrant([&](p4est_topidx_t, p4est_quadrant_t* q) { leaves_.push_back(patch_of(q)); });
     if (mesh_) p4est_mesh_destroy(mesh_);
     if (ghost_) p4est_ghost_destroy(ghost_);
+    for (Patch* g : ghosts_) delete g;
+    ghosts_.clear();
     ghost_ = p4est_ghost_new(p4est_, P4EST_CONNECT_FACE);
     mesh_ = p4est_mesh_new_ext(p4est_, ghost_, 0, 0, P4EST_CONNECT_FACE);
-    if (ghost_->ghosts.elem_count != 0) throw std::logic_error("AMR: the forest must be on one process");
+    for (std::size_t g = 0; g < ghost_->ghosts.elem_count; ++g) {
+      const p4est_quadrant_t* q = p4est_quadrant_array_index(&ghost_->ghosts, g);
+      Patch* p = make_patch(q->p.piggy3.which_tree, q);
+      for (int f = 0; f < kFaces; ++f) p->fine_face[f].assign(plane_count(f / 2) * kNumVars, 0.0);
+      ghosts_.push_back(p);
+    }
+    all_ = leaves_;
+    all_.insert(all_.end(), ghosts_.begin(), ghosts_.end());
     link_neighbours();
+    // the whole forest's size, and the ghosts' sweep groups (whose fine faces arrive after which group)
+    stats_.leaves = long(p4est_->global_num_quadrants);
+    stats_.cells = stats_.leaves * long(ext_.interior_cells());
+    stats_.finest_level = 0;
+    for (const Patch* p : leaves_) stats_.finest_level = std::max(stats_.finest_level, p->level);
+    stats_.leaves_per_rank.assign(std::size_t(size_), 0);
+    for (int r = 0; r < size_; ++r)
+      stats_.leaves_per_rank[std::size_t(r)] =
+          long(p4est_->global_first_quadrant[r + 1] - p4est_->global_first_quadrant[r]);
+    ghost_group_.assign(ghosts_.size(), -1);
+    if (size_ > 1) {
+      MPI_Allreduce(MPI_IN_PLACE, &stats_.finest_level, 1, MPI_INT, MPI_MAX, comm_);
+      exchange(
+          1, [](const Patch&) { return true; }, [](int) { return true; },
+          [&](const Patch& p, double* out) { out[0] = keeps_faces(p) ? p.group : -1; },
+          [&](int g, double* in) { ghost_group_[std::size_t(g)] = int(in[0]); });
+    }
     const long cells = long(leaves_.size()) * long(ext_.interior_cells());
     threads_ = opt_.threads > 0 ? opt_.threads : cells >= 32768 ? omp_get_max_threads() : 1;
     threads_ = std::max(1, threads_);
@@ -359,6 +451,7 @@ class Forest final : public AmrForest {
       for (auto* l : {&p->same, &p->restrict_from, &p->prolong_from, &p->reflux_from}) l->clear();
       for (auto& plane : p->fine_face) plane.clear();
     }
+    // neighbour numbers from nq on are ghost patches (all_)
     const p4est_locidx_t nq = mesh_->local_num_quadrants;
     for (p4est_locidx_t q = 0; q < nq; ++q)
       for (int f = 0; f < kFaces; ++f) {
@@ -367,23 +460,29 @@ class Forest final : public AmrForest {
         if (nb == q && v == f) continue;  // a side of the box
         Patch& p = *leaves_[q];
         if (v >= 0 && v < kSameSize) {
-          p.same.push_back({f, leaves_[nb]});
+          p.same.push_back({f, all_[nb]});
         } else if (v >= kSameSize) {
-          p.prolong_from.push_back({f, leaves_[nb]});
-          leaves_[nb]->reflux_from.push_back({f, &p});
+          p.prolong_from.push_back({f, all_[nb]});
+          if (nb < nq) leaves_[nb]->reflux_from.push_back({f, &p});
           p.fine_face[f].assign(plane_count(f / 2) * kNumVars, 0.0);
         } else {
           const auto* half = static_cast<const p4est_locidx_t*>(sc_array_index(mesh_->quad_to_half, nb));
-          for (int h = 0; h < kHalf; ++h) p.restrict_from.push_back({f, leaves_[half[h]]});
+          for (int h = 0; h < kHalf; ++h) {
+            p.restrict_from.push_back({f, all_[half[h]]});
+            // a fine ghost's fluxes through its face f ^ 1 (brick trees: no face rotation); a local fine
+            // patch lists itself above
+            if (half[h] >= nq) p.reflux_from.push_back({f ^ 1, all_[half[h]]});
+          }
         }
       }
     prolong_levels_.assign(std::size_t(amr_.max_level) + 1, {});
     sweep_groups_.assign(std::size_t(amr_.max_level) + 2, {});
     for (std::size_t q = 0; q < leaves_.size(); ++q) {
-      const Patch& p = *leaves_[q];
+      Patch& p = *leaves_[q];
       if (!p.prolong_from.empty()) prolong_levels_[p.level].push_back(int(q));
       // group 0: no finer neighbour; then level max_level, max_level - 1, ...
-      sweep_groups_[p.reflux_from.empty() ? 0 : 1 + amr_.max_level - p.level].push_back(int(q));
+      p.group = p.reflux_from.empty() ? 0 : 1 + amr_.max_level - p.level;
+      sweep_groups_[std::size_t(p.group)].push_back(int(q));
     }
   }
 
@@ -582,23 +681,248 @@ class Forest final : public AmrForest {
   // same-level copies and fine-to-coarse averages (they read only interiors); then, coarsest level
   // first, the prolongations (they read the coarse patch's face ghosts, final by then). Each step in
   // parallel over patches: every ghost cell is written by one patch's fill.
+  // Several ranks: the ghost patches' u and w after the first step, and each level's w with its face
+  // ghosts (final by then) before the next finer level's prolongation.
   void fill_ghosts() {
     const bool fresh = prims_fresh_;
-    parallel_for(int(leaves_.size()), [&](int q, int) {
-      Patch& p = *leaves_[q];
-      if (!fresh) to_primitive(p, false);
-      if (p.on_box) box_ghosts(p);
-    });
-    parallel_for(int(leaves_.size()), [&](int q, int) {
-      Patch& p = *leaves_[q];
-      for (const Neighbour& nb : p.same) copy_same(p, *nb.patch, nb.face);
-      for (const Neighbour& nb : p.restrict_from) restrict_ghosts(p, nb.face, *nb.patch);
-    });
-    for (const std::vector<int>& level : prolong_levels_)
-      parallel_for(int(level.size()), [&](int i, int t) {
-        Patch& p = *leaves_[level[i]];
-        for (const Neighbour& nb : p.prolong_from) prolong_ghosts(p, nb.face, *nb.patch, scratch_[t].prolong);
+    guarded([&] {
+      parallel_for(int(leaves_.size()), [&](int q, int) {
+        Patch& p = *leaves_[q];
+        if (!fresh) to_primitive(p, false);
+        if (p.on_box) box_ghosts(p);
       });
+    });
+    const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
+    exchange(
+        2 * field, [](const Patch&) { return true; }, [](int) { return true; },
+        [&](const Patch& p, double* out) {
+          std::memcpy(out, p.u.raw().data(), field * sizeof(double));
+          std::memcpy(out + field, p.w.raw().data(), field * sizeof(double));
+        },
+        [&](int g, double* in) {
+          std::memcpy(ghosts_[std::size_t(g)]->u.raw().data(), in, field * sizeof(double));
+          std::memcpy(ghosts_[std::size_t(g)]->w.raw().data(), in + field, field * sizeof(double));
+        });
+    guarded([&] {
+      parallel_for(int(leaves_.size()), [&](int q, int) {
+        Patch& p = *leaves_[q];
+        for (const Neighbour& nb : p.same) copy_same(p, *nb.patch, nb.face);
+        for (const Neighbour& nb : p.restrict_from) restrict_ghosts(p, nb.face, *nb.patch);
+      });
+    });
+    for (std::size_t l = 0; l < prolong_levels_.size(); ++l) {
+      if (l > 0) {
+        const int coarse = int(l) - 1;
+        exchange(
+            field, [&](const Patch& p) { return p.level == coarse; },
+            [&](int g) { return ghosts_[std::size_t(g)]->level == coarse; },
+            [&](const Patch& p, double* out) { std::memcpy(out, p.w.raw().data(), field * sizeof(double)); },
+            [&](int g, double* in) {
+              std::memcpy(ghosts_[std::size_t(g)]->w.raw().data(), in, field * sizeof(double));
+            });
+      }
+      const std::vector<int>& level = prolong_levels_[l];
+      guarded([&] {
+        parallel_for(int(level.size()), [&](int i, int t) {
+          Patch& p = *leaves_[level[i]];
+          for (const Neighbour& nb : p.prolong_from)
+            prolong_ghosts(p, nb.face, *nb.patch, scratch_[t].prolong);
+        });
+      });
+    }
+  }
+
+  // --- several ranks --------------------------------------------------------------------------
+
+  // Runs fn; on several ranks an exception is kept (the first, with its phase: the count of guarded
+  // calls since the last agreement) and the rank skips its work until the agreement, still taking part
+  // in every exchange, so that no rank waits for one that has failed.
+  template <class Fn>
+  void guarded(Fn&& fn) {
+    ++phase_;
+    if (size_ == 1) return fn();
+    if (pending_) return;
+    try {
+      fn();
+    } catch (...) {
+      pending_ = std::current_exception();
+      pending_phase_ = phase_;
+    }
+  }
+
+  // Collective: if a rank has failed, every rank throws the error of the earliest phase's lowest rank
+  // (the one whose patch comes first in leaf order: one process's error). That rank rethrows its own.
+  void agree() {
+    phase_ = 0;
+    if (size_ == 1) {
+      if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
+      return;
+    }
+    long key = pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
+    MPI_Allreduce(MPI_IN_PLACE, &key, 1, MPI_LONG, MPI_MIN, comm_);
+    if (key == LONG_MAX) return;
+    const int from = int(key % size_);
+    std::string what;
+    if (rank_ == from) try {
+        std::rethrow_exception(pending_);
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (...) {
+        what = "unknown exception";
+      }
+    long len = long(what.size());
+    MPI_Bcast(&len, 1, MPI_LONG, from, comm_);
+    what.resize(std::size_t(len));
+    MPI_Bcast(what.data(), int(len), MPI_CHAR, from, comm_);
+    const std::exception_ptr mine = std::exchange(pending_, nullptr);
+    if (rank_ == from) std::rethrow_exception(mine);
+    throw std::runtime_error(what);
+  }
+
+  // Point to point with the ranks that share faces (p4est's mirrors and ghosts, in the same order on
+  // both sides): `len` doubles per patch, from the mirrors send(patch) selects (pack), into the ghosts
+  // receive(ghost index) selects (unpack). Both selections must agree on which patches travel (a
+  // level, or a group both sides know). Nothing on one process.
+  template <class Send, class Receive, class Pack, class Unpack>
+  void exchange(std::size_t len, Send&& send, Receive&& receive, Pack&& pack, Unpack&& unpack) {
+    if (size_ == 1) return;
+    const auto ranks = static_cast<std::size_t>(size_);
+    std::vector<std::vector<double>> out(ranks), in(ranks);
+    std::vector<std::vector<int>> into(ranks);
+    std::vector<MPI_Request> requests;
+    requests.reserve(2 * std::size_t(size_));
+    for (int r = 0; r < size_; ++r) {
+      if (r == rank_) continue;
+      for (p4est_locidx_t g = ghost_->proc_offsets[r]; g < ghost_->proc_offsets[r + 1]; ++g)
+        if (receive(int(g))) into[std::size_t(r)].push_back(int(g));
+      if (into[std::size_t(r)].empty()) continue;
+      in[std::size_t(r)].resize(into[std::size_t(r)].size() * len);
+      requests.emplace_back();
+      MPI_Irecv(in[std::size_t(r)].data(), int(in[std::size_t(r)].size()), MPI_DOUBLE, r, 7, comm_,
+                &requests.back());
+    }
+    for (int r = 0; r < size_; ++r) {
+      if (r == rank_) continue;
+      std::vector<double>& buf = out[std::size_t(r)];
+      for (p4est_locidx_t m = ghost_->mirror_proc_offsets[r]; m < ghost_->mirror_proc_offsets[r + 1]; ++m) {
+        const p4est_quadrant_t* q =
+            p4est_quadrant_array_index(&ghost_->mirrors, std::size_t(ghost_->mirror_proc_mirrors[m]));
+        const Patch& p = *leaves_[std::size_t(q->p.piggy3.local_num)];
+        if (!send(p)) continue;
+        buf.resize(buf.size() + len);
+        pack(p, buf.data() + buf.size() - len);
+      }
+      if (buf.empty()) continue;
+      requests.emplace_back();
+      MPI_Isend(buf.data(), int(buf.size()), MPI_DOUBLE, r, 7, comm_, &requests.back());
+    }
+    MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    for (int r = 0; r < size_; ++r)
+      for (std::size_t i = 0; i < into[std::size_t(r)].size(); ++i)
+        unpack(into[std::size_t(r)][i], in[std::size_t(r)].data() + i * len);
+  }
+
+  // The kept fine-face planes of a patch (all its faces, zeros where none is kept), for refluxing on
+  // another rank.
+  std::size_t face_doubles() const {
+    std::size_t len = 0;
+    for (int f = 0; f < kFaces; ++f) len += plane_count(f / 2) * kNumVars;
+    return len;
+  }
+  static bool keeps_faces(const Patch& p) {
+    for (const auto& plane : p.fine_face)
+      if (!plane.empty()) return true;
+    return false;
+  }
+  void pack_faces(const Patch& p, double* out) const {
+    for (int f = 0; f < kFaces; ++f) {
+      const std::size_t len = plane_count(f / 2) * kNumVars;
+      if (p.fine_face[f].empty())
+        std::fill_n(out, len, 0.0);
+      else
+        std::copy_n(p.fine_face[f].data(), len, out);
+      out += len;
+    }
+  }
+  void unpack_faces(Patch& p, const double* in) const {
+    for (int f = 0; f < kFaces; ++f) {
+      const std::size_t len = plane_count(f / 2) * kNumVars;
+      std::copy_n(in, len, p.fine_face[f].data());
+      in += len;
+    }
+  }
+
+  // Rank 0 sums the terms of every rank in rank order (the global leaf order) as one running sum: one
+  // process's sum bit for bit; the sum on every rank.
+  double ordered_sum(const std::vector<double>& terms) const {
+    std::vector<double> all = gather(terms);
+    double sum = 0.0;
+    for (const double t : all) sum += t;
+    broadcast(&sum, 1);
+    return sum;
+  }
+  // Every rank's values on rank 0, in rank order (empty on the others).
+  std::vector<double> gather(const std::vector<double>& mine) const {
+    const int count = int(mine.size());
+    const auto ranks = static_cast<std::size_t>(size_);
+    std::vector<int> counts(ranks), offsets(ranks + 1, 0);
+    MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+    for (int r = 0; r < size_; ++r)
+      offsets[std::size_t(r) + 1] = offsets[std::size_t(r)] + counts[std::size_t(r)];
+    std::vector<double> all(rank_ == 0 ? std::size_t(offsets.back()) : 0);
+    MPI_Gatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0,
+                comm_);
+    return all;
+  }
+  // for_each_cell on several ranks: every cell (centre, volume, level, conserved values) to rank 0 in
+  // the global leaf order, visited there.
+  void gathered_cells(const std::function<void(const AmrCell&)>& fn) const {
+    constexpr std::size_t rec = 5 + kNumVars;
+    std::vector<double> mine;
+    mine.reserve(leaves_.size() * ext_.interior_cells() * rec);
+    for (const Patch* p : leaves_)
+      for_interior([&](int i, int j, int k) {
+        const Vec3 x = cell_center(*p, i, j, k);
+        mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level)});
+        for (int v = 0; v < kNumVars; ++v) mine.push_back(p->u(v, i, j, k));
+      });
+    const std::vector<double> all = gather(mine);
+    for (std::size_t c = 0; c + rec <= all.size(); c += rec)
+      fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 5], 1, int(all[c + 4])});
+  }
+  static void add_totals(Totals& t, double vol, const double* u, std::size_t plane) {
+    t.mass += vol * u[IDN * plane];
+    for (int m = 0; m < 3; ++m) t.momentum[m] += vol * u[(IM1 + m) * plane];
+    t.energy += vol * u[IEN * plane];
+  }
+
+  // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
+  // it as one process would; uniform weights: every leaf holds n^d cells), the interiors moved to the
+  // leaves' new owners (p4est_transfer_fixed) into new patches. Nothing on one process.
+  void partition() {
+    if (size_ == 1) return;
+    std::vector<Patch*> old;
+    for_each_quadrant([&](p4est_topidx_t, p4est_quadrant_t* q) { old.push_back(patch_of(q)); });
+    const std::vector<p4est_gloidx_t> before(p4est_->global_first_quadrant,
+                                             p4est_->global_first_quadrant + size_ + 1);
+    if (p4est_partition_ext(p4est_, 1, nullptr) == 0) return;  // nothing shipped: the patches stay
+    const std::size_t len = ext_.interior_cells() * kNumVars;
+    std::vector<double> out(old.size() * len), in(std::size_t(p4est_->local_num_quadrants) * len);
+    for (std::size_t q = 0; q < old.size(); ++q) {
+      double* o = out.data() + q * len;
+      for (int v = 0; v < kNumVars; ++v)
+        for_interior([&](int i, int j, int k) { *o++ = old[q]->u(v, i, j, k); });
+      delete old[q];
+    }
+    p4est_transfer_fixed(p4est_->global_first_quadrant, before.data(), comm_, 8, in.data(), out.data(),
+                         len * sizeof(double));
+    std::size_t q = 0;
+    for_each_quadrant([&](p4est_topidx_t t, p4est_quadrant_t* quad) {
+      Patch* p = make_patch(t, quad);
+      const double* o = in.data() + q++ * len;
+      for (int v = 0; v < kNumVars; ++v) for_interior([&](int i, int j, int k) { p->u(v, i, j, k) = *o++; });
+      patch_of(quad) = p;
+    });
   }
 
   // The face ghosts of the box sides: outflow, symmetry and slip walls, and inflow directly (what
@@ -1153,6 +1477,14 @@ class Forest final : public AmrForest {
   p4est_ghost_t* ghost_ = nullptr;
   p4est_mesh_t* mesh_ = nullptr;
   std::vector<Patch*> leaves_;
+  std::vector<Patch*> ghosts_;    // several ranks: the face neighbours other ranks own
+  std::vector<Patch*> all_;       // leaves_ then ghosts_ (the mesh's numbers)
+  std::vector<int> ghost_group_;  // per ghost: its sweep group if it keeps fine faces, else -1
+  AmrStats stats_;
+  MPI_Comm comm_ = MPI_COMM_SELF;
+  int rank_ = 0, size_ = 1;
+  std::exception_ptr pending_;  // several ranks: this rank's error until the agreement (guarded)
+  int phase_ = 0, pending_phase_ = 0;
   std::vector<std::vector<int>> prolong_levels_;  // per level: the patches with a coarser neighbour
   std::vector<std::vector<int>> sweep_groups_;    // see step
   std::vector<PatchScratch> scratch_;             // one per thread
