@@ -13,3 +13,14 @@ beamride_add_test(test_amr_cli
   LIBS beamride_test_support nlohmann_json::nlohmann_json
   LABELS cfd amr)
 add_dependencies(test_amr_cli beamride)
+# The forest partitioned over MPI ranks: `mpirun -n 1, 2, 3 beamride cfd` against the plain run, 2-D, 3-D
+# and axisymmetric; an error on one rank, bad input. Label mpi (OpenMPI's runtime is not clean under
+# LeakSanitizer: the sanitizer job skips it).
+if(BEAMRIDE_WITH_MPI)
+  beamride_add_test(test_amr_mpi
+    SOURCES test_amr_mpi.cpp
+    LIBS beamride_test_support nlohmann_json::nlohmann_json
+    LABELS cfd amr mpi
+    SLOW AmrMpi.*)
+  add_dependencies(test_amr_mpi beamride)
+endif()

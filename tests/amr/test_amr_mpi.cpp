@@ -1,0 +1,142 @@
+// A forest partitioned over MPI ranks through `mpirun beamride cfd` (docs/cfd.md, "Adaptive
+// refinement"): small Sedov blasts with regrids that move the partition, 2-D, 3-D and axisymmetric, give
+// under `mpirun -n 1`, `-n 2` and `-n 3` the plain one-process summary.json bit for bit (every number but
+// the run's timing and its ranks) and byte-identical flow.vtk and profile.csv; the summary reports the
+// ranks and their leaves (really split). An error on rank 0 alone (no shell to measure) ends every rank
+// with the one-process exit status 1 and writes nothing (a blast too weak to measure); bad input exits 2
+// naming the field.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <numeric>
+#include <string>
+
+#include "tests/support/cli_helpers.hpp"
+
+namespace beamride {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::read_file;
+using testing::run_beamride;
+using testing::TempDir;
+using testing::write_file;
+
+// Exit status of `mpirun -n ranks beamride cfd case.json --out out` in dir (124: it hung), its output in log.
+int mpirun_cfd(const fs::path& dir, int ranks, const std::string& out, std::string& log) {
+  const std::string cmd = "cd " + dir.string() +
+                          " && timeout 120 mpirun --allow-run-as-root --oversubscribe -n " +
+                          std::to_string(ranks) + " " + BEAMRIDE_BINARY + " cfd case.json --out " + out +
+                          " >" + out + ".log 2>&1";
+  const int raw = std::system(cmd.c_str());
+  log = read_file(dir / (out + ".log"));
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+// The summary without what depends on the run's timing and ranks.
+json comparable(json s) {
+  for (const char* k : {"wall_s", "cell_updates_per_s", "threads"}) s.erase(k);
+  for (const char* k : {"ranks", "leaves_per_rank_initial", "leaves_per_rank_final"})
+    s["refinement"].erase(k);
+  return s;
+}
+
+// The plain run against mpirun -n 1, 2, 3.
+void expect_same_on_ranks(const std::string& case_json) {
+  TempDir d;
+  write_file(d.path / "case.json", case_json);
+  const auto plain = run_beamride({"cfd", "case.json", "--out", "plain"}, d.path);
+  ASSERT_EQ(plain.status, 0) << plain.out << plain.err;
+  const json one = json::parse(read_file(d.path / "plain" / "summary.json"));
+  EXPECT_EQ(one["refinement"]["ranks"], 1);
+  const std::string vtk = read_file(d.path / "plain" / "flow.vtk"),
+                    profile = read_file(d.path / "plain" / "profile.csv");
+  ASSERT_GT(vtk.size(), 1000u);
+  for (int n : {1, 2, 3}) {
+    const std::string out = "n" + std::to_string(n);
+    std::string log;
+    ASSERT_EQ(mpirun_cfd(d.path, n, out, log), 0) << n << " ranks: " << log;
+    EXPECT_NE(log.find("shock radius"), std::string::npos) << log;
+    // rank 0 alone prints its line
+    EXPECT_EQ(log.find("results in"), log.rfind("results in")) << log;
+    const json s = json::parse(read_file(d.path / out / "summary.json"));
+    EXPECT_EQ(comparable(s), comparable(one)) << n << " ranks";
+    EXPECT_TRUE(read_file(d.path / out / "flow.vtk") == vtk) << n << " ranks: flow.vtk differs";
+    EXPECT_TRUE(read_file(d.path / out / "profile.csv") == profile) << n << " ranks: profile.csv differs";
+    // the leaves really split, and the regrids moved the partition
+    const json& f = s["refinement"];
+    EXPECT_EQ(f["ranks"], n);
+    for (const char* k : {"leaves_per_rank_initial", "leaves_per_rank_final"}) {
+      const auto per = f[k].get<std::vector<long>>();
+      ASSERT_EQ(per.size(), std::size_t(n)) << k;
+      for (long l : per) EXPECT_GT(l, 0) << k << " on " << n << " ranks";
+    }
+    const auto final_leaves = f["leaves_per_rank_final"].get<std::vector<long>>();
+    EXPECT_EQ(std::accumulate(final_leaves.begin(), final_leaves.end(), 0L), f["leaves_final"].get<long>());
+    if (n > 1) {
+      EXPECT_NE(f["leaves_per_rank_initial"], f["leaves_per_rank_final"]);
+    }
+  }
+}
+
+// 40 leaves to 88 over 32 steps (levels 1-3 of 4^2 patches)
+TEST(AmrMpi, Sedov2dSameOnOneTwoThreeRanks) {
+  expect_same_on_ranks(
+      R"({"case": "sedov", "cells": [64, 64, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4, "shock_fix": false,
+ "refinement": {"max_level": 3, "min_level": 1, "patch": 4, "threshold": 0.1, "regrid_every": 2}})");
+}
+
+// the octant, symmetry planes: 71 leaves to 92 over 33 steps (levels 1-2 of 4^3 patches)
+TEST(AmrMpi, Sedov3dSameOnOneTwoThreeRanks) {
+  expect_same_on_ranks(
+      R"({"case": "sedov", "cells": [32, 32, 32], "box": [[0, 0.5], [0, 0.5], [0, 0.5]], "center": [0, 0, 0],
+ "boundaries": {"x_lo": "symmetry", "y_lo": "symmetry", "z_lo": "symmetry"},
+ "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "t_end": 0.002, "cfl": 0.4, "shock_fix": false,
+ "refinement": {"max_level": 2, "min_level": 1, "patch": 4, "threshold": 0.2, "regrid_every": 2}})");
+}
+
+// on the axis: 38 leaves to 50 over 42 steps (levels 1-2 of 4^2 patches)
+TEST(AmrMpi, AxisymmetricSedovSameOnOneTwoThreeRanks) {
+  expect_same_on_ranks(
+      R"({"case": "sedov", "cells": [64, 32, 1], "box": [[-0.5, 0.5], [0, 0.5], [-0.5, 0.5]],
+ "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "t_end": 0.004, "cfl": 0.4,
+ "shock_fix": false, "boundaries": {"x_lo": "slip-wall", "x_hi": "slip-wall", "y_hi": "slip-wall"},
+ "refinement": {"axisymmetric": true, "max_level": 2, "min_level": 1, "patch": 4, "threshold": 0.05,
+                "regrid_every": 2}})");
+}
+
+// A blast too weak to compress a shell, so the shock radius (measured on rank 0 from the gathered cells)
+// fails there alone: every rank ends, with the one-process status 1 and message, nothing written. Bad
+// input: exit 2 naming the field on every rank, nothing written.
+TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
+  TempDir d;
+  write_file(
+      d.path / "case.json",
+      R"({"case": "sedov", "cells": [32, 32, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1e-9,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.001, "cfl": 0.4, "shock_fix": false,
+ "refinement": {"max_level": 1, "min_level": 0, "patch": 8, "threshold": 0.1, "regrid_every": 2}})");
+  const auto plain = run_beamride({"cfd", "case.json", "--out", "plain"}, d.path);
+  ASSERT_EQ(plain.status, 1) << plain.out << plain.err;
+  ASSERT_NE(plain.err.find("no compressed shell"), std::string::npos) << plain.err;
+  std::string log;
+  EXPECT_EQ(mpirun_cfd(d.path, 2, "n2", log), 1) << log;
+  EXPECT_NE(log.find("no compressed shell"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d.path / "n2" / "summary.json"));
+  EXPECT_FALSE(fs::exists(d.path / "n2" / "flow.vtk"));
+
+  write_file(
+      d.path / "case.json",
+      R"({"case": "sedov", "cells": [64, 64, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4, "shock_fix": false,
+ "refinement": {"max_level": 3, "min_level": 1, "patch": 5, "threshold": 0.1, "regrid_every": 2}})");
+  EXPECT_EQ(mpirun_cfd(d.path, 2, "bad", log), 2) << log;
+  EXPECT_NE(log.find("patch"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d.path / "bad"));
+}
+
+}  // namespace
+}  // namespace beamride
