@@ -214,11 +214,18 @@ class Forest final : public AmrForest {
       parallel_for(int(leaves_.size()),
                    [&](int q, int) { rate_[q] = to_primitive(*leaves_[q], true, !fresh); });
     });
-    agree();
-    prims_fresh_ = true;
     double rate = 0.0;
     for (const double r : rate_) rate = std::max(rate, r);
-    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &rate, 1, MPI_DOUBLE, MPI_MAX, comm_);  // order-free
+    if (size_ == 1) {
+      agree();
+    } else {  // the maximum (order-free, so the one-process value) and the agreement in one reduction
+      const double none = -std::numeric_limits<double>::infinity();
+      double v[2] = {rate, pending_ ? -double(failure_key()) : none};
+      MPI_Allreduce(MPI_IN_PLACE, v, 2, MPI_DOUBLE, MPI_MAX, comm_);
+      rate = v[0];
+      raise(v[1] == none ? LONG_MAX : long(-v[1]));
+    }
+    prims_fresh_ = true;
     if (!(std::isfinite(rate) && rate > 0.0)) throw std::runtime_error("AMR: no finite wave speed");
     return opt_.cfl / rate;
   }
@@ -245,9 +252,9 @@ class Forest final : public AmrForest {
             [&](const Patch& p, double* out) { pack_faces(p, out); },
             [&](int gi, double* in) { unpack_faces(*ghosts_[std::size_t(gi)], in); });
       }
-      agree();
       prims_fresh_ = true;  // each pass converted its rows as it updated them
     }
+    agree();  // the step's stages (a rank that failed skipped its work since, still exchanging)
     time_ += dt;
     ++steps_;
     if (amr_.regrid_every > 0 && steps_ % amr_.regrid_every == 0) regrid();
@@ -692,17 +699,19 @@ class Forest final : public AmrForest {
         if (p.on_box) box_ghosts(p);
       });
     });
-    const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
+    // the interiors (what the copies read of w and the averages of u)
+    const std::size_t inner = ext_.interior_cells() * kNumVars;
     exchange(
-        2 * field, [](const Patch&) { return true; }, [](int) { return true; },
+        2 * inner, [](const Patch&) { return true; }, [](int) { return true; },
         [&](const Patch& p, double* out) {
-          std::memcpy(out, p.u.raw().data(), field * sizeof(double));
-          std::memcpy(out + field, p.w.raw().data(), field * sizeof(double));
+          pack_interior(p.u, out);
+          pack_interior(p.w, out + inner);
         },
         [&](int g, double* in) {
-          std::memcpy(ghosts_[std::size_t(g)]->u.raw().data(), in, field * sizeof(double));
-          std::memcpy(ghosts_[std::size_t(g)]->w.raw().data(), in + field, field * sizeof(double));
+          unpack_interior(ghosts_[std::size_t(g)]->u, in);
+          unpack_interior(ghosts_[std::size_t(g)]->w, in + inner);
         });
+    const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
         Patch& p = *leaves_[q];
@@ -734,6 +743,20 @@ class Forest final : public AmrForest {
 
   // --- several ranks --------------------------------------------------------------------------
 
+  // A field's interior to a buffer and back, row by row.
+  void pack_interior(const Field& f, double* out) const {
+    for (int v = 0; v < kNumVars; ++v)
+      for (int k = 0; k < ext_.nk; ++k)
+        for (int j = 0; j < ext_.nj; ++j, out += ext_.ni)
+          std::copy_n(f.var(v) + ext_.index(0, j, k), ext_.ni, out);
+  }
+  void unpack_interior(Field& f, const double* in) const {
+    for (int v = 0; v < kNumVars; ++v)
+      for (int k = 0; k < ext_.nk; ++k)
+        for (int j = 0; j < ext_.nj; ++j, in += ext_.ni)
+          std::copy_n(in, ext_.ni, f.var(v) + ext_.index(0, j, k));
+  }
+
   // Runs fn; on several ranks an exception is kept (the first, with its phase: the count of guarded
   // calls since the last agreement) and the rank skips its work until the agreement, still taking part
   // in every exchange, so that no rank waits for one that has failed.
@@ -753,13 +776,22 @@ class Forest final : public AmrForest {
   // Collective: if a rank has failed, every rank throws the error of the earliest phase's lowest rank
   // (the one whose patch comes first in leaf order: one process's error). That rank rethrows its own.
   void agree() {
-    phase_ = 0;
     if (size_ == 1) {
+      phase_ = 0;
       if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
       return;
     }
-    long key = pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
+    long key = failure_key();
     MPI_Allreduce(MPI_IN_PLACE, &key, 1, MPI_LONG, MPI_MIN, comm_);
+    raise(key);
+  }
+  // This rank's error as (phase, rank), LONG_MAX if none; the earliest is the smallest.
+  long failure_key() const {
+    return pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
+  }
+  // The agreed key's error, thrown on every rank (nothing if none).
+  void raise(long key) {
+    phase_ = 0;
     if (key == LONG_MAX) return;
     const int from = int(key % size_);
     std::string what;
@@ -909,9 +941,7 @@ class Forest final : public AmrForest {
     const std::size_t len = ext_.interior_cells() * kNumVars;
     std::vector<double> out(old.size() * len), in(std::size_t(p4est_->local_num_quadrants) * len);
     for (std::size_t q = 0; q < old.size(); ++q) {
-      double* o = out.data() + q * len;
-      for (int v = 0; v < kNumVars; ++v)
-        for_interior([&](int i, int j, int k) { *o++ = old[q]->u(v, i, j, k); });
+      pack_interior(old[q]->u, out.data() + q * len);
       delete old[q];
     }
     p4est_transfer_fixed(p4est_->global_first_quadrant, before.data(), comm_, 8, in.data(), out.data(),
@@ -919,8 +949,7 @@ class Forest final : public AmrForest {
     std::size_t q = 0;
     for_each_quadrant([&](p4est_topidx_t t, p4est_quadrant_t* quad) {
       Patch* p = make_patch(t, quad);
-      const double* o = in.data() + q++ * len;
-      for (int v = 0; v < kNumVars; ++v) for_interior([&](int i, int j, int k) { p->u(v, i, j, k) = *o++; });
+      unpack_interior(p->u, in.data() + q++ * len);
       patch_of(quad) = p;
     });
   }
