@@ -17,7 +17,7 @@
 // primitives with their face ghosts before the finer level's prolongation, and after each sweep group
 // the kept fine-face fluxes a coarse neighbour refluxes. The ghost fill and the sweep then read a ghost
 // patch as a local one, so the arithmetic and the result are those of one process bit for bit. Errors
-// are agreed on collectively each stage (the earliest phase's lowest rank's, as one process's).
+// are agreed on collectively once a step (the earliest phase's lowest rank's, as one process's).
 #include <mpi.h>
 #include <omp.h>
 
