@@ -79,7 +79,6 @@ struct Patch {
   // kept for the coarse patch's refluxing; empty on the other faces
   std::array<std::vector<double>, P4EST_FACES> fine_face;
   std::vector<Neighbour> same, restrict_from, prolong_from, reflux_from;
-  int group = 0;  // the sweep group (see Forest::step)
   double indicator = 0.0;
   bool ghosts_valid = false;  // u's face ghosts hold the last fill (regrid slopes)
   bool on_box = false;        // a side on the box's: its ghosts come from the boundary conditions
@@ -178,17 +177,19 @@ class Forest final : public AmrForest {
       return r2 <= radius * radius;
     };
     // several ranks: the terms of the sums in leaf order, summed on rank 0 in the global order (one
-    // process's sums bit for bit)
+    // process's sums bit for bit; the volume as its two factors, each term a fused multiply-add written
+    // out, the same rounding on one process and on rank 0)
     std::vector<double> terms;
     for (const Patch* p : leaves_)
       for_interior([&](int i, int j, int k) {
         if (!inside(*p, i, j, k)) return;
+        const auto [a, b] = volume_factors(*p, j);
         if (size_ > 1)
-          terms.push_back(cell_volume(*p, j));
+          terms.insert(terms.end(), {a, b});
         else
-          vol += cell_volume(*p, j);
+          vol = std::fma(a, b, vol);
       });
-    if (size_ > 1) vol = ordered_sum(terms);
+    if (size_ > 1) vol = ordered_sum(terms, true);
     if (!(vol > 0.0)) throw std::invalid_argument("deposit_energy: no cell centre within the source radius");
     double total = 0.0;
     terms.clear();
@@ -247,9 +248,12 @@ class Forest final : public AmrForest {
         });
         // the group's kept fine-face fluxes to the ranks whose coarse patches reflux them
         exchange(
-            face_doubles(), [&](const Patch& p) { return p.group == int(g) && keeps_faces(p); },
-            [&](int gi) { return ghost_group_[std::size_t(gi)] == int(g); },
-            [&](const Patch& p, double* out) { pack_faces(p, out); },
+            face_doubles(),
+            [&](std::size_t q, int r) { return group_[q] == int(g) && contains(faces_to_[q], r); },
+            [&](int gi) {
+              return ghost_group_[std::size_t(gi)] == int(g) && reflux_source_[std::size_t(gi)];
+            },
+            [&](std::size_t q, double* out) { pack_faces(*leaves_[q], out); },
             [&](int gi, double* in) { unpack_faces(*ghosts_[std::size_t(gi)], in); });
       }
       prims_fresh_ = true;  // each pass converted its rows as it updated them
@@ -277,7 +281,8 @@ class Forest final : public AmrForest {
   }
 
   // Running sums over the cells in leaf order (several ranks: on rank 0 over the cells gathered to it, the
-  // same terms in the same order, then broadcast).
+  // same terms in the same order, then broadcast), each term a fused multiply-add written out: the same
+  // rounding whatever the compiler would contract where.
   Totals totals() const override {
     Totals t;
     for_each_cell([&](const AmrCell& c) { add_totals(t, c.volume, c.u, c.plane); });
@@ -430,8 +435,8 @@ class Forest final : public AmrForest {
     if (size_ > 1) {
       MPI_Allreduce(MPI_IN_PLACE, &stats_.finest_level, 1, MPI_INT, MPI_MAX, comm_);
       exchange(
-          1, [](const Patch&) { return true; }, [](int) { return true; },
-          [&](const Patch& p, double* out) { out[0] = keeps_faces(p) ? p.group : -1; },
+          1, [](std::size_t, int) { return true; }, [](int) { return true; },
+          [&](std::size_t q, double* out) { out[0] = keeps_faces(*leaves_[q]) ? group_[q] : -1; },
           [&](int g, double* in) { ghost_group_[std::size_t(g)] = int(in[0]); });
     }
     const long cells = long(leaves_.size()) * long(ext_.interior_cells());
@@ -460,6 +465,14 @@ class Forest final : public AmrForest {
     }
     // neighbour numbers from nq on are ghost patches (all_)
     const p4est_locidx_t nq = mesh_->local_num_quadrants;
+    faces_to_.assign(leaves_.size(), {});
+    field_to_.assign(leaves_.size(), {});
+    prolong_source_.assign(ghosts_.size(), 0);
+    reflux_source_.assign(ghosts_.size(), 0);
+    auto add = [&](std::vector<int>& to, p4est_locidx_t ghost) {
+      const int r = mesh_->ghost_to_proc[ghost - nq];
+      if (std::find(to.begin(), to.end(), r) == to.end()) to.push_back(r);
+    };
     for (p4est_locidx_t q = 0; q < nq; ++q)
       for (int f = 0; f < kFaces; ++f) {
         const int v = mesh_->quad_to_face[kFaces * q + f];
@@ -470,7 +483,12 @@ class Forest final : public AmrForest {
           p.same.push_back({f, all_[nb]});
         } else if (v >= kSameSize) {
           p.prolong_from.push_back({f, all_[nb]});
-          if (nb < nq) leaves_[nb]->reflux_from.push_back({f, &p});
+          if (nb < nq) {
+            leaves_[nb]->reflux_from.push_back({f, &p});
+          } else {  // the coarse ghost's rank refluxes p's fluxes, and p prolongs from it
+            add(faces_to_[std::size_t(q)], nb);
+            prolong_source_[std::size_t(nb - nq)] = 1;
+          }
           p.fine_face[f].assign(plane_count(f / 2) * kNumVars, 0.0);
         } else {
           const auto* half = static_cast<const p4est_locidx_t*>(sc_array_index(mesh_->quad_to_half, nb));
@@ -478,18 +496,23 @@ class Forest final : public AmrForest {
             p.restrict_from.push_back({f, all_[half[h]]});
             // a fine ghost's fluxes through its face f ^ 1 (brick trees: no face rotation); a local fine
             // patch lists itself above
-            if (half[h] >= nq) p.reflux_from.push_back({f ^ 1, all_[half[h]]});
+            if (half[h] >= nq) {
+              p.reflux_from.push_back({f ^ 1, all_[half[h]]});
+              add(field_to_[std::size_t(q)], half[h]);  // the fine ghost's rank prolongs from p
+              reflux_source_[std::size_t(half[h] - nq)] = 1;
+            }
           }
         }
       }
     prolong_levels_.assign(std::size_t(amr_.max_level) + 1, {});
     sweep_groups_.assign(std::size_t(amr_.max_level) + 2, {});
+    group_.assign(leaves_.size(), 0);
     for (std::size_t q = 0; q < leaves_.size(); ++q) {
-      Patch& p = *leaves_[q];
+      const Patch& p = *leaves_[q];
       if (!p.prolong_from.empty()) prolong_levels_[p.level].push_back(int(q));
       // group 0: no finer neighbour; then level max_level, max_level - 1, ...
-      p.group = p.reflux_from.empty() ? 0 : 1 + amr_.max_level - p.level;
-      sweep_groups_[std::size_t(p.group)].push_back(int(q));
+      group_[q] = p.reflux_from.empty() ? 0 : 1 + amr_.max_level - p.level;
+      sweep_groups_[std::size_t(group_[q])].push_back(int(q));
     }
   }
 
@@ -593,6 +616,10 @@ class Forest final : public AmrForest {
   // per radian on an axisymmetric forest (r_c dr dx, Grid::volume's product)
   double cell_volume(const Patch& p, int j) const {
     return axi_ ? ring_radius(p, j) * p.h[1] * p.h[0] : p.h[0] * p.h[1] * p.h[2];
+  }
+  // its two factors: the product of the first two, the last
+  std::pair<double, double> volume_factors(const Patch& p, int j) const {
+    return axi_ ? std::pair{ring_radius(p, j) * p.h[1], p.h[0]} : std::pair{p.h[0] * p.h[1], p.h[2]};
   }
   // Axisymmetric forests: the radius of row j's centres and of its lower faces (j in [-2, n + 2)), as
   // Grid::ring_radius and face_radius of the uniform block over the box at the patch's spacing (the
@@ -702,10 +729,10 @@ class Forest final : public AmrForest {
     // the interiors (what the copies read of w and the averages of u)
     const std::size_t inner = ext_.interior_cells() * kNumVars;
     exchange(
-        2 * inner, [](const Patch&) { return true; }, [](int) { return true; },
-        [&](const Patch& p, double* out) {
-          pack_interior(p.u, out);
-          pack_interior(p.w, out + inner);
+        2 * inner, [](std::size_t, int) { return true; }, [](int) { return true; },
+        [&](std::size_t q, double* out) {
+          pack_interior(leaves_[q]->u, out);
+          pack_interior(leaves_[q]->w, out + inner);
         },
         [&](int g, double* in) {
           unpack_interior(ghosts_[std::size_t(g)]->u, in);
@@ -723,9 +750,14 @@ class Forest final : public AmrForest {
       if (l > 0) {
         const int coarse = int(l) - 1;
         exchange(
-            field, [&](const Patch& p) { return p.level == coarse; },
-            [&](int g) { return ghosts_[std::size_t(g)]->level == coarse; },
-            [&](const Patch& p, double* out) { std::memcpy(out, p.w.raw().data(), field * sizeof(double)); },
+            field,
+            [&](std::size_t q, int r) { return leaves_[q]->level == coarse && contains(field_to_[q], r); },
+            [&](int g) {
+              return ghosts_[std::size_t(g)]->level == coarse && prolong_source_[std::size_t(g)];
+            },
+            [&](std::size_t q, double* out) {
+              std::memcpy(out, leaves_[q]->w.raw().data(), field * sizeof(double));
+            },
             [&](int g, double* in) {
               std::memcpy(ghosts_[std::size_t(g)]->w.raw().data(), in, field * sizeof(double));
             });
@@ -812,9 +844,12 @@ class Forest final : public AmrForest {
   }
 
   // Point to point with the ranks that share faces (p4est's mirrors and ghosts, in the same order on
-  // both sides): `len` doubles per patch, from the mirrors send(patch) selects (pack), into the ghosts
-  // receive(ghost index) selects (unpack). Both selections must agree on which patches travel (a
-  // level, or a group both sides know). Nothing on one process.
+  // both sides): `len` doubles per patch, from the mirrors send(leaf, rank) selects for a rank (pack),
+  // into the ghosts receive(ghost index) selects (unpack). Both selections must agree on which patches
+  // travel: all of them; or a level's coarse patches to the ranks of their finer ghost neighbours, which
+  // prolong from them; or a sweep group's fine patches to the ranks of their coarser ghost neighbours,
+  // which reflux them (each side's neighbour lists are the other's, seen from across the face; the
+  // ghosts' groups are sent once a regrid). Nothing on one process.
   template <class Send, class Receive, class Pack, class Unpack>
   void exchange(std::size_t len, Send&& send, Receive&& receive, Pack&& pack, Unpack&& unpack) {
     if (size_ == 1) return;
@@ -839,10 +874,10 @@ class Forest final : public AmrForest {
       for (p4est_locidx_t m = ghost_->mirror_proc_offsets[r]; m < ghost_->mirror_proc_offsets[r + 1]; ++m) {
         const p4est_quadrant_t* q =
             p4est_quadrant_array_index(&ghost_->mirrors, std::size_t(ghost_->mirror_proc_mirrors[m]));
-        const Patch& p = *leaves_[std::size_t(q->p.piggy3.local_num)];
-        if (!send(p)) continue;
+        const auto local = std::size_t(q->p.piggy3.local_num);
+        if (!send(local, r)) continue;
         buf.resize(buf.size() + len);
-        pack(p, buf.data() + buf.size() - len);
+        pack(local, buf.data() + buf.size() - len);
       }
       if (buf.empty()) continue;
       requests.emplace_back();
@@ -860,6 +895,9 @@ class Forest final : public AmrForest {
     std::size_t len = 0;
     for (int f = 0; f < kFaces; ++f) len += plane_count(f / 2) * kNumVars;
     return len;
+  }
+  static bool contains(const std::vector<int>& v, int x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
   }
   static bool keeps_faces(const Patch& p) {
     for (const auto& plane : p.fine_face)
@@ -885,11 +923,14 @@ class Forest final : public AmrForest {
   }
 
   // Rank 0 sums the terms of every rank in rank order (the global leaf order) as one running sum: one
-  // process's sum bit for bit; the sum on every rank.
-  double ordered_sum(const std::vector<double>& terms) const {
+  // process's sum bit for bit; the sum on every rank. products: the terms are pairs of factors.
+  double ordered_sum(const std::vector<double>& terms, bool products = false) const {
     std::vector<double> all = gather(terms);
     double sum = 0.0;
-    for (const double t : all) sum += t;
+    if (products)
+      for (std::size_t i = 0; i + 1 < all.size(); i += 2) sum = std::fma(all[i], all[i + 1], sum);
+    else
+      for (const double t : all) sum += t;
     broadcast(&sum, 1);
     return sum;
   }
@@ -923,9 +964,9 @@ class Forest final : public AmrForest {
       fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 5], 1, int(all[c + 4])});
   }
   static void add_totals(Totals& t, double vol, const double* u, std::size_t plane) {
-    t.mass += vol * u[IDN * plane];
-    for (int m = 0; m < 3; ++m) t.momentum[m] += vol * u[(IM1 + m) * plane];
-    t.energy += vol * u[IEN * plane];
+    t.mass = std::fma(vol, u[IDN * plane], t.mass);
+    for (int m = 0; m < 3; ++m) t.momentum[m] = std::fma(vol, u[(IM1 + m) * plane], t.momentum[m]);
+    t.energy = std::fma(vol, u[IEN * plane], t.energy);
   }
 
   // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
@@ -1509,6 +1550,11 @@ class Forest final : public AmrForest {
   std::vector<Patch*> ghosts_;    // several ranks: the face neighbours other ranks own
   std::vector<Patch*> all_;       // leaves_ then ghosts_ (the mesh's numbers)
   std::vector<int> ghost_group_;  // per ghost: its sweep group if it keeps fine faces, else -1
+  std::vector<int> group_;        // per leaf: its sweep group (see step)
+  // per leaf: the ranks of its coarser ghost neighbours (which reflux its kept fine faces) and of its
+  // finer ones (which prolong from its primitives); per ghost: local patches prolong from it, reflux it
+  std::vector<std::vector<int>> faces_to_, field_to_;
+  std::vector<char> prolong_source_, reflux_source_;
   AmrStats stats_;
   MPI_Comm comm_ = MPI_COMM_SELF;
   int rank_ = 0, size_ = 1;
