@@ -970,8 +970,9 @@ class Forest final : public AmrForest {
   }
 
   // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
-  // it as one process would; uniform weights: every leaf holds n^d cells), the interiors moved to the
-  // leaves' new owners (p4est_transfer_fixed) into new patches. Nothing on one process.
+  // it as one process would; uniform weights: every leaf holds n^d cells), the interiors of the leaves
+  // that change rank moved to their new owners (p4est_transfer_fixed) into new patches; the others keep
+  // theirs. Nothing on one process.
   void partition() {
     if (size_ == 1) return;
     std::vector<Patch*> old;
@@ -979,9 +980,15 @@ class Forest final : public AmrForest {
     const std::vector<p4est_gloidx_t> before(p4est_->global_first_quadrant,
                                              p4est_->global_first_quadrant + size_ + 1);
     if (p4est_partition_ext(p4est_, 1, nullptr) == 0) return;  // nothing shipped: the patches stay
+    // the leaves in both the old and the new range keep their patches; the others' interiors move
+    const p4est_gloidx_t lo = std::max(before[std::size_t(rank_)], p4est_->global_first_quadrant[rank_]),
+                         hi = std::min(before[std::size_t(rank_) + 1],
+                                       p4est_->global_first_quadrant[rank_ + 1]);
+    auto stays = [&](p4est_gloidx_t g) { return g >= lo && g < hi; };
     const std::size_t len = ext_.interior_cells() * kNumVars;
     std::vector<double> out(old.size() * len), in(std::size_t(p4est_->local_num_quadrants) * len);
     for (std::size_t q = 0; q < old.size(); ++q) {
+      if (stays(before[std::size_t(rank_)] + p4est_gloidx_t(q))) continue;
       pack_interior(old[q]->u, out.data() + q * len);
       delete old[q];
     }
@@ -989,8 +996,15 @@ class Forest final : public AmrForest {
                          len * sizeof(double));
     std::size_t q = 0;
     for_each_quadrant([&](p4est_topidx_t t, p4est_quadrant_t* quad) {
-      Patch* p = make_patch(t, quad);
-      unpack_interior(p->u, in.data() + q++ * len);
+      const p4est_gloidx_t g = p4est_->global_first_quadrant[rank_] + p4est_gloidx_t(q);
+      Patch* p;
+      if (stays(g)) {
+        p = old[std::size_t(g - before[std::size_t(rank_)])];
+      } else {
+        p = make_patch(t, quad);
+        unpack_interior(p->u, in.data() + q * len);
+      }
+      ++q;
       patch_of(quad) = p;
     });
   }
