@@ -22,6 +22,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cmath>
 #include <cstring>
@@ -29,6 +30,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -222,7 +224,9 @@ class Forest final : public AmrForest {
     } else {  // the maximum (order-free, so the one-process value) and the agreement in one reduction
       const double none = -std::numeric_limits<double>::infinity();
       double v[2] = {rate, pending_ ? -double(failure_key()) : none};
-      MPI_Allreduce(MPI_IN_PLACE, v, 2, MPI_DOUBLE, MPI_MAX, comm_);
+      MPI_Request r;
+      MPI_Iallreduce(MPI_IN_PLACE, v, 2, MPI_DOUBLE, MPI_MAX, comm_, &r);
+      wait_all(1, &r);
       rate = v[0];
       raise(v[1] == none ? LONG_MAX : long(-v[1]));
     }
@@ -814,9 +818,23 @@ class Forest final : public AmrForest {
       return;
     }
     long key = failure_key();
-    MPI_Allreduce(MPI_IN_PLACE, &key, 1, MPI_LONG, MPI_MIN, comm_);
+    MPI_Request r;
+    MPI_Iallreduce(MPI_IN_PLACE, &key, 1, MPI_LONG, MPI_MIN, comm_, &r);
+    wait_all(1, &r);
     raise(key);
   }
+  // MPI_Waitall that lets the core go while it waits: 2000 polls (under a millisecond), then a poll
+  // every 20 us. An oversubscribed machine (more ranks and other work than cores) otherwise spends the
+  // time slices of the rank that is waited for on the waiting one's busy polling.
+  static void wait_all(int count, MPI_Request* requests) {
+    for (int polls = 0;; ++polls) {
+      int done = 0;
+      MPI_Testall(count, requests, &done, MPI_STATUSES_IGNORE);
+      if (done) return;
+      if (polls > 2000) std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+  }
+
   // This rank's error as (phase, rank), LONG_MAX if none; the earliest is the smallest.
   long failure_key() const {
     return pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
@@ -883,7 +901,7 @@ class Forest final : public AmrForest {
       requests.emplace_back();
       MPI_Isend(buf.data(), int(buf.size()), MPI_DOUBLE, r, 7, comm_, &requests.back());
     }
-    MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+    wait_all(int(requests.size()), requests.data());
     for (int r = 0; r < size_; ++r)
       for (std::size_t i = 0; i < into[std::size_t(r)].size(); ++i)
         unpack(into[std::size_t(r)][i], in[std::size_t(r)].data() + i * len);
