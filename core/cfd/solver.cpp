@@ -86,6 +86,8 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
     throw std::invalid_argument(
         "Solver: cut-cell walls are not supported with viscous flow yet (use walls: staircase)");
   body_.reset();
+  parts_ = 0;
+  cell_part_.clear(), cut_part_.clear(), stage_part_loads_.clear(), step_part_loads_.clear();
   body_.emplace(grid_, shape, walls, options_.redistribution);
   if (const CutCellGeometry* cut = body_->cut_cells(); cut && cut->refused_cells() > 0) {
     const Extent& e = grid_.extent();
@@ -107,6 +109,58 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
   body_->set_no_slip(options_.viscous);
   prim_current_ = false;
   prepared_ = false;
+}
+
+void Solver::set_wall_parts(int parts, const std::function<WallPart(const Vec3&)>& part_of) {
+  if (!body_) throw std::logic_error("Solver::set_wall_parts: no immersed body");
+  if (parts < 1 || parts > 255) throw std::invalid_argument("Solver::set_wall_parts: 1 to 255 parts");
+  auto tag = [&](const Vec3& x, std::uint8_t* out) {
+    const WallPart p = part_of(x);
+    for (const int q : {p.axial, p.transverse})
+      if (q < 0 || q >= parts)
+        throw std::invalid_argument("Solver::set_wall_parts: a part outside [0, parts)");
+    out[0] = std::uint8_t(p.axial), out[1] = std::uint8_t(p.transverse);
+  };
+  const Extent& e = grid_.extent();
+  std::vector<std::uint8_t> cell_part, cut_part;
+  if (const CutCellGeometry* cut = body_->cut_cells()) {
+    double h = grid_.spacing(0);
+    for (int d = 1; d < 3; ++d)
+      if (e.n(d) > 1) h = std::min(h, grid_.spacing(d));
+    auto off_wall = [&](const Vec3& point, const Vec3& wall) {
+      const double len = norm(wall);
+      return len > 0.0 ? point + (1e-3 * h / len) * wall : point;
+    };
+    const std::vector<CutCell>& cells = cut->cells();
+    cut_part.assign(4 * cells.size(), 0);  // facet f of cut cell q: 4 q + 2 f (axial), + 1 (transverse)
+    for (std::size_t q = 0; q < cells.size(); ++q) {
+      if (const std::int32_t ex = cut->edge_index()[q]; ex >= 0) {
+        const EdgeWall& ew = cut->edge_walls()[std::size_t(ex)];
+        for (int f = 0; f < 2; ++f) tag(off_wall(ew.point[f], ew.wall[f]), &cut_part[4 * q + 2 * f]);
+      } else {
+        tag(off_wall(cells[q].centroid, cells[q].wall), &cut_part[4 * q]);
+      }
+    }
+  } else {
+    const std::vector<std::uint8_t>& flags = body_->wall_flags();
+    const int si = e.si(), sj = e.sj();
+    auto center = [&](std::size_t c) {
+      return grid_.center(int(c % si) - e.ng, int((c / si) % sj) - e.ng,
+                          int(c / (std::size_t(si) * sj)) - e.ng);
+    };
+    cell_part.assign(2 * flags.size(), 0);  // cell c: 2 c (axial), 2 c + 1 (transverse)
+    for (std::size_t c = 0; c < flags.size(); ++c)
+      for (int d = 0; d < 3; ++d) {
+        if (!(flags[c] & (1u << d))) continue;
+        for (const std::size_t x : {c - std::size_t(e.stride(d)), c})
+          if (x < flags.size() && body_->is_fluid(x)) tag(center(x), &cell_part[2 * x]);
+      }
+  }
+  parts_ = parts;
+  cell_part_ = std::move(cell_part);
+  cut_part_ = std::move(cut_part);
+  stage_part_loads_.clear();
+  step_part_loads_.assign(std::size_t(parts), ForceMoment{});
 }
 
 void Solver::set_body(const BodyOfRevolution& body) {
@@ -291,6 +345,8 @@ void Solver::step(double dt) {
   // The step's wall load is sum_s beta_s L_s, beta_s the weight with which stage s's L enters the
   // final U = U_0 + dt sum_s beta_s L_s (U_s = a U_0 + b U_{s-1} + c dt L_{s-1}, with a + b = 1).
   ForceMoment load;
+  std::vector<ForceMoment>& part_load = step_part_loads_;  // sized parts_ by set_wall_parts
+  for (ForceMoment& l : part_load) l = ForceMoment{};
   for (int s = 0; s < tab.stages; ++s) {
     const Field& uin = s == 0 ? u_ : stage_;
     Field& uout = s == tab.stages - 1 ? u_ : stage_;
@@ -311,6 +367,15 @@ void Solver::step(double dt) {
       // rescale the stages recorded so far by b_s and add this one with c_s
       load.force = tab.b[s] * load.force + tab.c[s] * stage.force;
       load.moment = tab.b[s] * load.moment + tab.c[s] * stage.moment;
+      for (int q = 0; q < parts_; ++q) {  // the same for each part
+        ForceMoment part;
+        for (std::size_t k = 0; k * parts_ < stage_part_loads_.size(); ++k) {
+          const ForceMoment& p = stage_part_loads_[k * parts_ + q];
+          part.force = part.force + p.force, part.moment = part.moment + p.moment;
+        }
+        part_load[q].force = tab.b[s] * part_load[q].force + tab.c[s] * part.force;
+        part_load[q].moment = tab.b[s] * part_load[q].moment + tab.c[s] * part.moment;
+      }
     }
   }
   if (sa_) sa_->explicit_update(grid_, dt, body_ ? body_->fluid_mask().data() : nullptr);
@@ -390,6 +455,7 @@ std::size_t Solver::memory_bytes() const {
   std::size_t b = u_.bytes() + stage_.bytes() + w_.bytes() + shock_.size() + sound_.size() * sizeof(double) +
                   grid_.metric_bytes();
   if (body_ && body_->cut_cells()) b += body_->cut_cells()->memory_bytes();
+  b += cell_part_.size() + cut_part_.size() + stage_part_loads_.size() * sizeof(ForceMoment);
   if (body_)
     b += body_->fluid_mask().size() * (sizeof(double) + 1) +
          body_->ghosts().size() * (sizeof(GhostCell) + sizeof(Vec3));

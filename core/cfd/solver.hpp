@@ -51,6 +51,14 @@ struct SolverOptions {
   Redistribution redistribution = Redistribution::linear;  // cut cells' small-cell redistribution
 };
 
+// The parts of one wall (Solver::set_wall_parts): `axial` takes its load's component along the
+// block's x axis, `transverse` the rest; the same part for an ordinary wall, two where one wall
+// element spans a corner between faces whose normals lie along and across x (a ring's end face and
+// its cylinder in one cut cell or one fluid cell).
+struct WallPart {
+  int axial = 0, transverse = 0;
+};
+
 struct Totals {
   double mass = 0.0;
   Vec3 momentum{0, 0, 0};
@@ -79,6 +87,18 @@ class Solver {
   // the momentum the wall faces took out of the fluid, with the time scheme's stage weights.
   // Axisymmetric blocks: per radian.
   const ForceMoment& wall_load() const { return step_load_; }
+  // Wall loads by part (docs/cfd.md, "Wall loads by part"): tags the walls of the body set_body put
+  // in with `parts` parts (1 to 255), part_of(x) of a point x just on the fluid side of each wall: a
+  // staircase wall face's fluid cell centre (each side of a thin wall its own), a cut cell's wall
+  // point 10^-3 cells into the fluid along the wall's normal (an EdgeWall's two facets each their
+  // own). WallPart::axial takes the wall's load component along the block's x axis, transverse the
+  // rest. Then every step's wall_load_by_part()[p] is part p's share of wall_load(), with the same
+  // stage weights: the parts sum to wall_load() to round-off. Without it, or after set_body,
+  // wall_load_by_part() is empty. Throws std::logic_error without a body, std::invalid_argument for
+  // a part outside [0, parts).
+  void set_wall_parts(int parts, const std::function<WallPart(const Vec3& fluid_point)>& part_of);
+  int wall_parts() const { return parts_; }
+  const std::vector<ForceMoment>& wall_load_by_part() const { return step_part_loads_; }
   double last_dt() const { return last_dt_; }
 
   // Spalart-Allmaras turbulence (viscous flows only): wall distance to the block's no-slip walls and
@@ -96,6 +116,8 @@ class Solver {
   // The load on the solids of the current solution (the residual's wall-face momentum fluxes; zero
   // without solids). Axisymmetric blocks: per radian.
   ForceMoment current_wall_load();
+  // The same by wall part (set_wall_parts; empty without).
+  std::vector<ForceMoment> current_wall_load_by_part();
   // The face fluxes of the current solution through the faces of side (dir, side).
   std::vector<BoundaryFaceFlux> boundary_faces(int dir, int side);
   // Steady state by local time stepping, explicit or LU-SGS (steady.hpp); `monitor` sees every
@@ -161,6 +183,12 @@ class Solver {
   int record_dir_ = -1, record_side_ = 0;
   std::vector<ForceMoment> stage_loads_;  // one bucket per k plane, for the stage being swept
   ForceMoment step_load_;
+  // wall parts (set_wall_parts): per cell the (axial, transverse) parts of its staircase wall faces
+  // (fluid cells beside one), per cut cell its two facets' (axial, transverse) parts, and the loads
+  // per k plane and part (k parts_ + part)
+  int parts_ = 0;
+  std::vector<std::uint8_t> cell_part_, cut_part_;
+  std::vector<ForceMoment> stage_part_loads_, step_part_loads_;
   double last_dt_ = 0.0;
   std::vector<std::unique_ptr<SweepScratch>> scratch_;  // one per thread
   int threads_ = 1;

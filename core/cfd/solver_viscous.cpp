@@ -157,6 +157,19 @@ ForceMoment Solver::current_wall_load() {
   return load;
 }
 
+std::vector<ForceMoment> Solver::current_wall_load_by_part() {
+  std::vector<ForceMoment> parts(static_cast<std::size_t>(parts_));
+  if (!body_ || parts_ == 0) return parts;
+  Field r(grid_.extent(), kNumVars);
+  evaluate_residual(u_, r, nullptr, -1, 0);
+  for (std::size_t k = 0; k * parts_ < stage_part_loads_.size(); ++k)
+    for (int q = 0; q < parts_; ++q) {
+      const ForceMoment& p = stage_part_loads_[k * parts_ + q];
+      parts[q].force = parts[q].force + p.force, parts[q].moment = parts[q].moment + p.moment;
+    }
+  return parts;
+}
+
 std::vector<BoundaryFaceFlux> Solver::boundary_faces(int dir, int side) {
   if (dir < 0 || dir > 2 || side < 0 || side > 1)
     throw std::invalid_argument("Solver::boundary_faces: bad side");

@@ -56,6 +56,12 @@ struct StageArgs {
   int record_dir, record_side;
   // cut-cell walls (nullptr: none or staircase): apertures, cut cells, 1/kappa
   const CutCellGeometry* cut;
+  // wall parts (Solver::set_wall_parts; part_loads nullptr: none): the part of each fluid cell's
+  // staircase wall faces, of each cut cell's two facets, and the loads per plane and part
+  const std::uint8_t* cell_part;
+  const std::uint8_t* cut_part;
+  int parts;
+  ForceMoment* part_loads;
 };
 
 template <bool kCurv>
@@ -387,18 +393,25 @@ class RowSweep {
       if (const std::int32_t ex = A.cut->edge_index()[q]; ex >= 0) {  // a sharp edge: per facet
         const EdgeWall& ew = A.cut->edge_walls()[std::size_t(ex)];
         for (int f = 0; f < 2; ++f)
-          wall_facet(i, rho, v, wall_pressure(cc, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load);
+          wall_facet(i, rho, v, wall_pressure(cc, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load,
+                     part_load(q, f));
         continue;
       }
-      wall_facet(i, rho, v, wall_pressure(cc, p, cc.centroid), cc.wall, cc.centroid, vol, du, load);
+      wall_facet(i, rho, v, wall_pressure(cc, p, cc.centroid), cc.wall, cc.centroid, vol, du, load,
+                 part_load(q, 0));
     }
   }
 
   // One wall of cell i (area vector per unit volume `wall`, at `point`): the reflected pressure of the
   // cell state moving against it, into the cell's momentum and energy and, with the opposite sign, the
   // load on the solids.
+  // The (axial, transverse) parts of facet f of cut cell q (nullptr without wall parts).
+  const std::uint8_t* part_load(std::uint32_t q, int f) const {
+    return A.part_loads ? A.cut_part + 4 * std::size_t(q) + 2 * f : nullptr;
+  }
+
   void wall_facet(int i, double rho, const Vec3& v, double pw, const Vec3& wall, const Vec3& point,
-                  double vol, const Row& du, ForceMoment& load) const {
+                  double vol, const Row& du, ForceMoment& load, const std::uint8_t* parts) const {
     const double len = norm(wall);
     if (!(len > 0.0)) return;
     const Vec3 vw = A.motion->at(point);
@@ -409,6 +422,7 @@ class RowSweep {
     const Vec3 force = (-ps * vol) * wall;
     load.force = load.force + force;
     load.moment = load.moment + cross(point - A.motion->center, force);
+    if (parts) add_to_parts(parts, force, point);
   }
 
   // The cell's pressure extrapolated from its fluid centroid to the wall point with the least-squares
@@ -617,7 +631,25 @@ class RowSweep {
       if (fluid_hi) force = force - a * mom_hi;
       load.force = load.force + force;
       load.moment = load.moment + cross(xf - A.motion->center, force);
+      if (A.part_loads) {  // each side's momentum to the parts of its fluid cell
+        if (fluid_lo) add_to_parts(A.cell_part + 2 * lo, a * mom_lo, xf);
+        if (fluid_hi) add_to_parts(A.cell_part + 2 * hi, (-a) * mom_hi, xf);
+      }
     }
+  }
+
+  void add_load(ForceMoment& load, const Vec3& force, const Vec3& point) const {
+    load.force = load.force + force;
+    load.moment = load.moment + cross(point - A.motion->center, force);
+  }
+
+  // A wall's force (at point) to its parts in this plane: tags[0] takes the x component, tags[1] the
+  // rest (Solver::set_wall_parts).
+  void add_to_parts(const std::uint8_t* tags, const Vec3& force, const Vec3& point) const {
+    ForceMoment* pl = A.part_loads + std::size_t(plane_) * A.parts;
+    if (tags[0] == tags[1]) return add_load(pl[tags[0]], force, point);
+    add_load(pl[tags[0]], {force[0], 0.0, 0.0}, point);
+    add_load(pl[tags[1]], {0.0, force[1], force[2]}, point);
   }
 
   // No-slip wall stress through a wall face from fluid cell c (Cartesian lattice, face frame): the
@@ -780,6 +812,7 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
   if (scratch_.empty()) allocate_scratch(grid_, scratch_, threads_, viscous_.has_value(), scratch_bytes_);
   if (body_) {
     stage_loads_.assign(e.nk, ForceMoment{});
+    if (parts_) stage_part_loads_.assign(std::size_t(e.nk) * parts_, ForceMoment{});
     for (auto& sc : scratch_) sc->corrections.clear();
   }
   for (auto& sc : scratch_) sc->record.clear();
@@ -805,7 +838,11 @@ void Solver::sweep_and_update(const Field& uin, const Field& u0, Field& uout, do
                        face_record_,
                        record_dir_,
                        record_side_,
-                       body_ ? body_->cut_cells() : nullptr};
+                       body_ ? body_->cut_cells() : nullptr,
+                       cell_part_.empty() ? nullptr : cell_part_.data(),
+                       cut_part_.empty() ? nullptr : cut_part_.data(),
+                       parts_,
+                       body_ && parts_ ? stage_part_loads_.data() : nullptr};
   std::fill(bad_cell_.begin(), bad_cell_.end(), kNoCell);
   const int nt = std::min(threads_, e.nk);
 #pragma omp parallel num_threads(nt) if (nt > 1)

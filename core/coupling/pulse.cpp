@@ -224,6 +224,14 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
   solver.set_body(shape);
+  // each wall's part: the surface part nearest the point just off it (docs/coupling.md, "Impulse by part")
+  solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(setup.geometry, axisym));
+  // the ambient pressure's load on each part (the gas at rest), taken out of the parts' impulses
+  std::vector<Eigen::Vector3d> ambient_part_N;
+  for (const cfd::ForceMoment& l : solver.current_wall_load_by_part()) {
+    const cfd::Vec3 f = detail::whole_vehicle_load(l, plan).force;
+    ambient_part_N.emplace_back(f[0], f[1], f[2]);
+  }
   const double spin = v.spin_rpm * M_PI / 30.0;
   if (setup.viscous) {  // no-slip walls spinning about the axis through the centre of mass
     solver.set_wall_motion({{0, 0, 0}, {spin, 0, 0}, {0, 0, 0}});
@@ -293,6 +301,11 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     const RigidBody& body = coupled.body();
     res.impulse_Ns += s.dt_s * s.force_N;
     res.angular_impulse_Nms += s.dt_s * s.moment_Nm;
+    const std::vector<cfd::ForceMoment>& parts = solver.wall_load_by_part();
+    for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
+      const cfd::Vec3 f = detail::whole_vehicle_load(parts[q], plan).force;
+      res.part_impulse_Ns[q] += s.dt_s * (Eigen::Vector3d(f[0], f[1], f[2]) - ambient_part_N[q]);
+    }
     res.history.push_back({s.t_s, s.force_N, s.moment_Nm, body.velocity, body.rates});
     const double f = s.force_N.norm();
     if (f > res.peak_force_N) res.peak_force_N = f, res.peak_time_s = s.t_s, quiet_since = -1.0;

@@ -154,6 +154,12 @@ struct PulseResult {
   Eigen::Vector3d dOmega_body_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d impulse_Ns = Eigen::Vector3d::Zero();           // ∫F_blast dt
   Eigen::Vector3d angular_impulse_Nms = Eigen::Vector3d::Zero();  // ∫M dt
+  // ∫F_blast dt by part of the surface (index: vehicle::SurfacePart; docs/coupling.md, "Impulse by
+  // part"): each part's wall load less the ambient pressure's on it (the gas at rest; it cancels over
+  // each closed solid), with the frame, the whole vehicle (symmetry plane, 2π) and the stage weights of
+  // impulse_Ns, to which they sum to round-off. A part the vehicle lacks (vehicle::has_part) holds 0.
+  std::vector<Eigen::Vector3d> part_impulse_Ns =
+      std::vector<Eigen::Vector3d>(vehicle::kSurfaceParts, Eigen::Vector3d::Zero());
   // Interaction time Δt_b: after it the running axial impulse stays within 1 % of its final value
   // (10 % for the second); docs/coupling.md compares the definitions.
   double interaction_time_s = 0;

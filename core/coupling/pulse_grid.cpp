@@ -99,6 +99,21 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
           {}};
 }
 
+std::function<cfd::WallPart(const cfd::Vec3&)> wall_part_of(const vehicle::LightcraftGeometry& g,
+                                                            bool axisymmetric) {
+  using vehicle::part_bit;
+  using vehicle::SurfacePart;
+  return [g, axisymmetric](const cfd::Vec3& x) {
+    const double r = axisymmetric ? x[1] : std::hypot(x[1], x[2]), s = g.station(x[0]);
+    const SurfacePart p = vehicle::nearest_part(g, r, s);
+    if (p < SurfacePart::shroud_inner) return cfd::WallPart{int(p), int(p)};
+    const auto ends = part_bit(SurfacePart::shroud_aft) | part_bit(SurfacePart::shroud_fore);
+    const auto sides = part_bit(SurfacePart::shroud_inner) | part_bit(SurfacePart::shroud_outer);
+    return cfd::WallPart{int(vehicle::nearest_part(g, r, s, ends)),
+                         int(vehicle::nearest_part(g, r, s, sides))};
+  };
+}
+
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g) {
   return {{g.body_x(0.0), 0.0, 0.0}, {1.0, 0.0, 0.0}, g.focal_ring_radius_m};
 }

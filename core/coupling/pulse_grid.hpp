@@ -2,6 +2,8 @@
 // energy on its cells (core/coupling/pulse.hpp). Internal to core/coupling.
 #pragma once
 
+#include <functional>
+
 #include <vector>
 
 #include "core/cfd/energy_deposition.hpp"
@@ -28,6 +30,13 @@ cfd::Grid make_grid(const PulseEstimate& plan);
 // Far field (the ambient air) on the open sides, the symmetry plane or the axis on the others.
 cfd::Boundaries make_boundaries(const PulseEstimate& plan, const cfd::Primitive& ambient);
 cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymmetric);
+// The solver's wall parts of a point of the block just off a wall (cfd::Solver::set_wall_parts): the
+// vehicle::SurfacePart nearest it; on the shroud, whose faces are normal to the axis (aft, fore) or
+// across it (inner, outer), the axial load to the nearer end face and the rest to the nearer
+// cylinder, so a cell at a corner of its rectangle splits its wall between the two faces
+// (docs/coupling.md, "Impulse by part").
+std::function<cfd::WallPart(const cfd::Vec3&)> wall_part_of(const vehicle::LightcraftGeometry& g,
+                                                            bool axisymmetric);
 
 // The kinetic share of the deposit points away from the focal ring.
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g);

@@ -218,6 +218,35 @@ double profile_signed_distance(const LightcraftGeometry& g, double r_m, double s
   return std::min(centre_body_signed_distance(g, p), shroud_signed_distance(g, p));
 }
 
+bool has_part(const LightcraftGeometry& g, SurfacePart part) {
+  return part != SurfacePart::base || g.forebody_base_radius_m != g.focal_ring_radius_m;
+}
+
+SurfacePart nearest_part(const LightcraftGeometry& g, double r_m, double station_m, unsigned among) {
+  const Vec2 p(std::abs(r_m), station_m);
+  const double f = g.focal_length_m, rf = g.focal_ring_radius_m, rb = g.forebody_base_radius_m;
+  const Vec2 rim(rf, f), base_edge(rb, f), nose(0.0, g.nose_station_m);
+  const Vec2 ia(g.shroud_inner_radius_m, g.shroud_aft_station_m),
+      oa(g.shroud_outer_radius_m, g.shroud_aft_station_m);
+  const Vec2 of(g.shroud_outer_radius_m, g.shroud_fore_station_m),
+      inf(g.shroud_inner_radius_m, g.shroud_fore_station_m);
+  const double inf_d = std::numeric_limits<double>::infinity();
+  const double d[kSurfaceParts] = {
+      mirror_distance(g, p),
+      has_part(g, SurfacePart::base) ? segment_distance(p, rim, base_edge) : inf_d,
+      segment_distance(p, base_edge, nose),
+      segment_distance(p, inf, ia),
+      segment_distance(p, oa, of),
+      segment_distance(p, ia, oa),
+      segment_distance(p, of, inf),
+  };
+  int best = -1;
+  for (int q = 0; q < kSurfaceParts; ++q)
+    if ((among >> q) & 1u && d[q] < inf_d && (best < 0 || d[q] < d[best])) best = q;
+  if (best < 0) throw std::invalid_argument("nearest_part: no candidate part");
+  return SurfacePart(best);
+}
+
 double signed_distance(const LightcraftGeometry& g, const Eigen::Vector3d& q) {
   return profile_signed_distance(g, std::hypot(q.y(), q.z()), g.station(q.x()));
 }

@@ -62,6 +62,20 @@ enum class SurfacePart : std::uint8_t {
   shroud_fore,   // s = shroud fore station
 };
 const char* to_string(SurfacePart part);
+inline constexpr int kSurfaceParts = 7;  // SurfacePart's values are 0 .. kSurfaceParts - 1
+// Whether the part exists on g (the base only where the forebody's base radius exceeds the focal ring's).
+bool has_part(const LightcraftGeometry& g, SurfacePart part);
+
+// The part of the surface nearest the meridional point (r, station s), from the exact distances to
+// each part's curve (the mirror's parabola, the base and cone segments, the shroud's four faces), like
+// profile_signed_distance; on a tie the first in SurfacePart order (off a corner the two distances
+// are computed from different segments and may differ in the last bit).
+// `among`: the candidate parts, bit p for SurfacePart p (a part g lacks is never one).
+SurfacePart nearest_part(const LightcraftGeometry& g, double r_m, double station_m,
+                         unsigned among = (1u << kSurfaceParts) - 1);
+constexpr unsigned part_bit(SurfacePart p) {
+  return 1u << unsigned(p);
+}
 
 // Signed distance in the meridional half-plane (r >= 0, station s): negative inside a solid.
 double profile_signed_distance(const LightcraftGeometry& g, double r_m, double station_m);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -88,6 +89,12 @@ void add_pulse_command(CLI::App& app, Action& action) {
           "interaction time {:.4g} us\n",
           r.dU_mps.x(), r.dU_mps.y(), r.dU_mps.z(), r.dOmega_radps.x(), r.dOmega_radps.y(),
           r.dOmega_radps.z(), r.kb_NsJ, 1e6 * r.interaction_time_s);
+      std::string parts;
+      for (int q = 0; q < vehicle::kSurfaceParts; ++q)  // in SurfacePart order (the summary's is by name)
+        if (const auto part = vehicle::SurfacePart(q); vehicle::has_part(c.setup.geometry, part))
+          parts += fmt::format("{}{} {:.5g}", parts.empty() ? "" : ", ", vehicle::to_string(part),
+                               r.part_impulse_Ns[std::size_t(q)].x());
+      fmt::print("axial impulse by part (N s): {}\n", parts);
       fmt::print("{} steps to {:.4g} t* ({}) in {:.3g} s ({:.3g} cell updates/s); results in {}\n", r.steps,
                  r.end_time_s / r.tstar_s, r.end_reason, r.wall_s, r.cell_updates_per_s, o->out);
       return 0;

@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "tests/support/cli_helpers.hpp"
 
@@ -79,6 +84,63 @@ TEST(PulseCli, CutCellWallsRunEndToEnd) {
   EXPECT_GT(s["cut_cells"].get<long>(), 0);
   EXPECT_GT(s["dU_mps"][0].get<double>(), 0.0);
   EXPECT_NEAR(s["dU_mps"][0].get<double>(), s["impulse_Ns"][0].get<double>() / 0.0325, 1e-9);
+}
+
+// The impulse by part of the surface (docs/coupling.md, "Impulse by part"): `beamride pulse` writes
+// impulse_by_part with the type 200's six parts (no base), whose axial impulses sum to the total
+// (and so to dU m); the CLI prints them; a single_pulse study stores them as metrics
+// impulse_x_<part>_Ns, which `beamride query` reads by name from metrics_wide.
+TEST(PulseCli, ImpulseByPartSumsToTheTotalAndIsStoredPerPart) {
+  TempDir dir;
+  for (const char* walls : {"staircase", "cut_cell"}) {
+    write_file(dir.path / "case.json",
+               std::string("{") + kSmall + R"(, "gravity": false, "walls": ")" + walls + "\"}");
+    const auto r = run_beamride({"pulse", "case.json", "--out", "out"}, dir.path);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("axial impulse by part (N s): mirror "), std::string::npos) << r.out;
+    const json s = json::parse(read_file(dir.path / "out" / "summary.json"));
+    ASSERT_TRUE(s.contains("impulse_by_part")) << walls;
+    const json& parts = s["impulse_by_part"];
+    std::vector<std::string> names;
+    double sum = 0.0, largest = 0.0;
+    for (const auto& [part, v] : parts.items()) {
+      names.push_back(part);
+      ASSERT_EQ(v.size(), 3u);
+      sum += v[0].get<double>();
+      largest = std::max(largest, std::fabs(v[0].get<double>()));
+    }
+    EXPECT_EQ(names, (std::vector<std::string>{"forebody", "mirror", "shroud_aft", "shroud_fore",
+                                               "shroud_inner", "shroud_outer"}))
+        << walls;
+    const double total = s["impulse_Ns"][0].get<double>();
+    EXPECT_GT(total, 0.0);
+    EXPECT_NEAR(sum, total, 1e-10 * largest) << walls;
+    EXPECT_NEAR(sum, s["dU_mps"][0].get<double>() * 0.0325, 1e-9 * largest) << walls;
+    EXPECT_GT(parts["mirror"][0].get<double>(), 0.0) << walls;
+    std::filesystem::remove_all(dir.path / "out");
+  }
+  write_file(dir.path / "parts.json", std::string(R"({"name": "parts", "kind": "single_pulse", )") + kSmall +
+                                          R"(, "matrix": {"energy_J": [300, 420]}, "seeds": [1]})");
+  auto r = run_beamride({"run", "parts.json", "--db", "r.db", "--progress", "none"}, dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto db = dir.path / "r.db";
+  EXPECT_EQ(
+      sql_int(db, "SELECT count(*) FROM metrics WHERE name LIKE 'impulse_x_%_Ns' AND name != 'impulse_x_Ns'"),
+      12);  // six parts, two runs
+  EXPECT_EQ(sql_int(db, "SELECT count(*) FROM metrics WHERE name = 'impulse_x_base_Ns'"), 0);
+  // per run, the parts' axial impulses sum to the total
+  EXPECT_EQ(sql_int(db,
+                    "SELECT count(*) FROM (SELECT m.run_id, m.value AS total, (SELECT sum(value) FROM "
+                    "metrics p WHERE p.run_id = m.run_id AND p.name LIKE 'impulse_x_%_Ns' AND p.name != "
+                    "'impulse_x_Ns') AS parts FROM metrics m WHERE m.name = 'impulse_x_Ns') WHERE "
+                    "abs(parts - total) <= 1e-9 * abs(total)"),
+            2);
+  r = run_beamride({"query", "--db", "r.db",
+                    "SELECT impulse_x_mirror_Ns, impulse_x_shroud_inner_Ns, impulse_x_Ns FROM metrics_wide "
+                    "WHERE study = 'parts' ORDER BY impulse_x_Ns"},
+                   dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("impulse_x_mirror_Ns"), std::string::npos) << r.out;
 }
 
 TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {

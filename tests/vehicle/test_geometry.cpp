@@ -152,3 +152,58 @@ TEST(Geometry, MeridionalProfilesLieOnTheSurface) {
   for (std::size_t i = 0; i < p.shroud.size(); ++i)
     EXPECT_LE((p.shroud[(i + 1) % p.shroud.size()] - p.shroud[i]).norm(), 5e-4 * (1 + 1e-9));
 }
+
+// The part nearest a meridional point, against points placed by hand near each part of the default
+// type 200 (r_f 53 mm, f 10 mm, shroud 58-61 mm from s = -10 to 11 mm, cone to s = 40 mm) and of one
+// with a base annulus (forebody base 56 mm).
+TEST(Geometry, NearestPartOnHandPlacedPoints) {
+  using beamride::vehicle::nearest_part;
+  const LightcraftGeometry g;
+  // below the mirror at r = 20 mm (mirror at s = 10 - 33²/40 = -17.225 mm), below the spike tip
+  EXPECT_EQ(nearest_part(g, 0.02, -0.03), SurfacePart::mirror);
+  EXPECT_EQ(nearest_part(g, 0.0, g.spike_tip_station_m() - 0.01), SurfacePart::mirror);
+  EXPECT_EQ(nearest_part(g, 0.02, g.mirror_station(0.02)), SurfacePart::mirror);  // on it
+  // beside the cone (r = 17.7 mm at s = 30 mm)
+  EXPECT_EQ(nearest_part(g, 0.03, 0.03), SurfacePart::forebody);
+  // the focal ring: 5 mm from the shroud's inner wall, 10 mm from the mirror rim plane
+  EXPECT_EQ(nearest_part(g, 0.053, 0.0), SurfacePart::shroud_inner);
+  EXPECT_EQ(nearest_part(g, 0.0575, 0.0), SurfacePart::shroud_inner);
+  EXPECT_EQ(nearest_part(g, 0.062, 0.0), SurfacePart::shroud_outer);
+  EXPECT_EQ(nearest_part(g, 0.0595, -0.011), SurfacePart::shroud_aft);
+  EXPECT_EQ(nearest_part(g, 0.0595, 0.012), SurfacePart::shroud_fore);
+  // inside the shroud: the nearer wall (0.5 mm to the inner, 2.5 mm to the outer)
+  EXPECT_EQ(nearest_part(g, 0.0585, 0.0), SurfacePart::shroud_inner);
+  EXPECT_EQ(nearest_part(g, 0.0605, 0.0), SurfacePart::shroud_outer);
+  // the negative radius is the same meridian
+  EXPECT_EQ(nearest_part(g, -0.062, 0.0), SurfacePart::shroud_outer);
+  // off the aft-inner corner, each side of its diagonal
+  EXPECT_EQ(nearest_part(g, 0.0575, -0.0095), SurfacePart::shroud_inner);
+  EXPECT_EQ(nearest_part(g, 0.0581, -0.0115), SurfacePart::shroud_aft);
+  // no base on the default vehicle; with one, a point 1 mm aft of it
+  EXPECT_FALSE(beamride::vehicle::has_part(g, SurfacePart::base));
+  EXPECT_NE(nearest_part(g, 0.0545, 0.009), SurfacePart::base);
+  LightcraftGeometry b;
+  b.forebody_base_radius_m = 0.056;
+  ASSERT_NO_THROW(b.validate());
+  EXPECT_TRUE(beamride::vehicle::has_part(b, SurfacePart::base));
+  EXPECT_EQ(nearest_part(b, 0.0545, 0.009), SurfacePart::base);   // 1 mm; the rim is 1.8 mm away
+  EXPECT_EQ(nearest_part(b, 0.0545, 0.0095), SurfacePart::base);  // 0.5 mm
+  EXPECT_EQ(nearest_part(b, 0.03, 0.03), SurfacePart::forebody);
+  // among candidates only: the focal ring's nearest end face of the shroud is the aft one (10 mm
+  // against 11), its nearest cylinder the inner one; no candidate is an error
+  using beamride::vehicle::part_bit;
+  const unsigned ends = part_bit(SurfacePart::shroud_aft) | part_bit(SurfacePart::shroud_fore);
+  EXPECT_EQ(nearest_part(g, 0.053, 0.0, ends), SurfacePart::shroud_aft);
+  EXPECT_EQ(nearest_part(g, 0.053, 0.001, ends), SurfacePart::shroud_fore);
+  EXPECT_EQ(
+      nearest_part(g, 0.053, 0.0, part_bit(SurfacePart::shroud_inner) | part_bit(SurfacePart::shroud_outer)),
+      SurfacePart::shroud_inner);
+  EXPECT_EQ(nearest_part(b, 0.0535, 0.009, part_bit(SurfacePart::mirror) | part_bit(SurfacePart::forebody)),
+            SurfacePart::mirror);
+  EXPECT_THROW(nearest_part(g, 0.05, 0.0, part_bit(SurfacePart::base)), std::invalid_argument);
+  EXPECT_THROW(nearest_part(g, 0.05, 0.0, 0u), std::invalid_argument);
+  // scaling the vehicle and the point together keeps the part
+  const LightcraftGeometry big = g.scaled(2.0);
+  EXPECT_EQ(nearest_part(big, 0.124, 0.0), SurfacePart::shroud_outer);
+  EXPECT_EQ(nearest_part(big, 0.04, -0.06), SurfacePart::mirror);
+}

@@ -311,6 +311,14 @@ coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<boo
   return r;
 }
 
+nlohmann::json impulse_by_part(const vehicle::LightcraftGeometry& g, const coupling::PulseResult& r) {
+  nlohmann::json parts = nlohmann::json::object();
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q)
+    if (const auto part = vehicle::SurfacePart(q); vehicle::has_part(g, part))
+      parts[vehicle::to_string(part)] = vec(r.part_impulse_Ns[std::size_t(q)]);
+  return parts;
+}
+
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r) {
   const coupling::PulseSetup& s = c.setup;
   nlohmann::json j;
@@ -334,6 +342,7 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["dOmega_body_radps"] = vec(r.dOmega_body_radps);
   j["impulse_Ns"] = vec(r.impulse_Ns);
   j["angular_impulse_Nms"] = vec(r.angular_impulse_Nms);
+  j["impulse_by_part"] = impulse_by_part(s.geometry, r);
   j["interaction_time_s"] = r.interaction_time_s;
   j["interaction_time_90_s"] = r.interaction_time_90_s;
   j["peak_force_N"] = r.peak_force_N;
@@ -397,7 +406,11 @@ void for_each_pulse_number(const nlohmann::json& summary,
                            const std::function<void(const std::string&, double)>& fn) {
   static const char* axes[3] = {"x", "y", "z"};
   for (const auto& [key, value] : summary.items()) {
-    if (value.is_number()) {
+    if (key == "impulse_by_part" && value.is_object()) {  // impulse_x_mirror_Ns, ...
+      for (const auto& [part, v] : value.items())
+        for (int m = 0; m < 3; ++m)
+          fn("impulse_" + std::string(axes[m]) + "_" + part + "_Ns", v[m].get<double>());
+    } else if (value.is_number()) {
       fn(key, value.get<double>());
     } else if (value.is_array() && value.size() == 3 && value[0].is_number()) {
       // The axis goes before the unit: dU_mps -> dU_x_mps, map_dOmega_radps -> map_dOmega_x_radps; a key
@@ -435,6 +448,8 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("dOmega_body_{x|y|z}_radps", "rad/s", "angular-rate increment in body axes"),
       num("impulse_{x|y|z}_Ns", "N s", "impulse of the blast load"),
       num("angular_impulse_{x|y|z}_Nms", "N m s", "angular impulse about the centre of mass"),
+      num("impulse_{x|y|z}_{mirror|base|forebody|shroud_inner|shroud_outer|shroud_aft|shroud_fore}_Ns", "N s",
+          "impulse of the blast load on one part of the surface (docs/coupling.md, \"Impulse by part\")"),
       num("interaction_time_s", "s", "blast interaction time Delta t_b"),
       num("interaction_time_90_s", "s", "time to 90 % of the axial impulse"),
       num("peak_force_N", "N", "peak blast force"),

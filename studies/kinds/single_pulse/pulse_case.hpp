@@ -88,8 +88,12 @@ coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<boo
                                      const coupling::FlowSnapshots& snapshots = {});
 
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
+// The summary's impulse_by_part: per part present on g (vehicle::has_part), by its name, the
+// impulse vector (N s, the summary's frame).
+nlohmann::json impulse_by_part(const vehicle::LightcraftGeometry& g, const coupling::PulseResult& r);
 // The summary's numbers in its order, as metrics name them: scalars by their key, 3-vectors by
-// component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps); strings and other arrays are left out.
+// component (dU_mps -> dU_x_mps, dU_y_mps, dU_z_mps), impulse_by_part by axis and part
+// (impulse_x_mirror_Ns, ...); strings and other arrays are left out.
 void for_each_pulse_number(const nlohmann::json& summary,
                            const std::function<void(const std::string&, double)>& fn);
 // What a pulse records, declared once for the kinds that record it (single_pulse, datamap,

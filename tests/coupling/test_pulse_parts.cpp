@@ -1,0 +1,196 @@
+// The blast impulse by part of the surface (docs/coupling.md, "Impulse by part"): the solver's wall
+// loads per part sum to its total to round-off, step by step and over a pulse (staircase and cut-cell
+// walls, axisymmetric and 3-D); in a gas at rest every part's load is the ambient pressure's integral
+// over that part alone.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/coupling/pulse.hpp"
+#include "core/coupling/pulse_grid.hpp"
+#include "core/vehicle/scaling.hpp"
+
+namespace beamride::coupling {
+namespace {
+
+using cfd::operator+;
+using vehicle::SurfacePart;
+
+PulseSetup parts_case() {
+  PulseSetup s;
+  const vehicle::Vehicle ref;
+  s.vehicle = ref;
+  s.geometry = vehicle::LightcraftGeometry{};
+  s.cells_per_radius = 8;
+  s.max_tstar = 3.0;
+  s.end_quiet_tstar = 1.0;
+  s.solver.threads = 1;
+  s.rays_rings = 24;
+  s.rays_azimuths = 32;
+  return s;
+}
+
+double part_axial(const std::vector<cfd::ForceMoment>& l, SurfacePart p) {
+  return l[std::size_t(p)].force[0];
+}
+
+// Over a pulse (a few t* on the axisymmetric block; the first 40 steps, which take the blast onto the
+// mirror and the shroud, in 3-D): the parts' impulses sum to the total to round-off in every
+// component, the mirror takes most of the blast, and the base (absent on the type 200) nothing.
+TEST(PulseParts, SumToTheTotalImpulse) {
+  for (bool axisym : {true, false})
+    for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell}) {
+      PulseSetup s = parts_case();
+      s.mode = axisym ? PulseMode::axisymmetric : PulseMode::three_d;
+      s.solver.walls = walls;
+      if (!axisym) s.max_steps = 40;
+      if (!axisym && walls == cfd::WallModel::cut_cell)
+        s.cells_per_radius = 12;  // the 3-D shroud's cut cells
+      const PulseResult r = run_pulse(s);
+      const char* name = walls == cfd::WallModel::cut_cell ? "cut_cell" : "staircase";
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector3d& p : r.part_impulse_Ns) sum += p;
+      std::printf("%s %s: impulse %.6e N s, parts:", axisym ? "axisymmetric" : "3d", name, r.impulse_Ns.x());
+      for (int q = 0; q < vehicle::kSurfaceParts; ++q)
+        std::printf(" %s %.4e", vehicle::to_string(SurfacePart(q)), r.part_impulse_Ns[q].x());
+      std::printf("\n");
+      ASSERT_GT(std::fabs(r.impulse_Ns.x()), 0.0) << name;
+      double scale = 0.0;
+      for (const Eigen::Vector3d& p : r.part_impulse_Ns) scale = std::max(scale, p.norm());
+      for (int m = 0; m < 3; ++m)
+        EXPECT_NEAR(sum[m], r.impulse_Ns[m], 1e-12 * scale) << name << " axis " << m;
+      EXPECT_GT(r.part_impulse_Ns[std::size_t(SurfacePart::mirror)].x(), 0.0) << name;
+      EXPECT_EQ(r.part_impulse_Ns[std::size_t(SurfacePart::base)].norm(), 0.0) << name;
+    }
+}
+
+// Step by step in the solver, with moments: a blast on the block of the pulse at 12 cells per
+// radius (the 3-D one with its symmetry plane), each step's parts sum to wall_load().
+TEST(PulseParts, SolverPartsSumToTheWallLoadEveryStep) {
+  for (bool axisym : {true, false})
+    for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell}) {
+      PulseSetup s = parts_case();
+      s.cells_per_radius = 12;
+      s.mode = axisym ? PulseMode::axisymmetric : PulseMode::three_d;
+      const PulseEstimate plan = detail::plan(s);
+      const cfd::Primitive ambient{1.225, {0, 0, 0}, 101325.0};
+      cfd::SolverOptions o;
+      o.threads = 1;
+      o.walls = walls;
+      cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
+      const cfd::Vec3 ring{s.geometry.body_x(0.0), s.geometry.focal_ring_radius_m, 0.0};
+      solver.initialize([&](const cfd::Vec3& x) {
+        const double d = axisym ? std::hypot(x[0] - ring[0], x[1] - ring[1])
+                                : std::hypot(x[0] - ring[0], std::hypot(x[1], x[2]) - ring[1]);
+        return cfd::Primitive{1.225, {0, 0, 0}, d < 0.008 ? 50.0 * 101325.0 : 101325.0};
+      });
+      solver.set_body(detail::vehicle_shape(s.geometry, axisym));
+      EXPECT_TRUE(solver.wall_load_by_part().empty());
+      solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, axisym));
+      ASSERT_EQ(solver.wall_load_by_part().size(), std::size_t(vehicle::kSurfaceParts));
+      for (int n = 0; n < 15; ++n) {
+        solver.step(solver.stable_dt());
+        cfd::ForceMoment sum;
+        double scale = 0.0, mscale = 0.0;
+        for (const cfd::ForceMoment& p : solver.wall_load_by_part()) {
+          sum.force = sum.force + p.force, sum.moment = sum.moment + p.moment;
+          scale = std::max(scale, cfd::norm(p.force)), mscale = std::max(mscale, cfd::norm(p.moment));
+        }
+        const cfd::ForceMoment& total = solver.wall_load();
+        for (int m = 0; m < 3; ++m) {
+          EXPECT_NEAR(sum.force[m], total.force[m], 1e-12 * scale)
+              << axisym << " " << int(walls) << " step " << n;
+          EXPECT_NEAR(sum.moment[m], total.moment[m], 1e-12 * mscale + 1e-300)
+              << axisym << " " << int(walls) << " step " << n;
+        }
+      }
+      EXPECT_GT(cfd::norm(solver.wall_load_by_part()[std::size_t(SurfacePart::shroud_inner)].force), 0.0);
+      // a new body takes its tags away
+      solver.set_body(detail::vehicle_shape(s.geometry, axisym));
+      EXPECT_TRUE(solver.wall_load_by_part().empty());
+      EXPECT_THROW(solver.set_wall_parts(2,
+                                         [](const cfd::Vec3&) {
+                                           return cfd::WallPart{0, 2};
+                                         }),
+                   std::invalid_argument);
+      EXPECT_THROW(solver.set_wall_parts(0, [](const cfd::Vec3&) { return cfd::WallPart{}; }),
+                   std::invalid_argument);
+    }
+}
+
+// A gas at rest around the vehicle on the pulse's axisymmetric block (per radian): one step's load on
+// each part is the ambient pressure's integral over it, axially p (r_out^2 - r_in^2)/2 over its
+// projection: the mirror +p r_f^2/2 (its gas side faces aft), the cone -p r_b^2/2, the shroud's aft
+// face +p (r_o^2 - r_i^2)/2 and its fore face the opposite, its inner and outer walls 0 (radial
+// normals). Asserted:
+//   staircase: the inner and outer walls' axial loads are exactly 0 (their faces are r-faces, whose
+//     flux at rest is radial), each solid's axial loads sum to 0 to round-off (every column of solid
+//     cells has a face below and one above), and the aft, fore, mirror and cone loads are the exact
+//     integral within the lattice's rounding of the radii where the solid's columns end, half a cell:
+//     p r h (r the part's outer radius, h the spacing).
+//   cut cells: the faces and walls of every cell close exactly, so each solid's axial loads sum to 0
+//     to round-off; the inner and outer walls' axial loads are 0 to round-off (their cut cells' two
+//     x-faces have equal apertures, and a cell at a corner of the rectangle gives its wall's axial
+//     component to the end face, the rest to the cylinder: pulse_grid.hpp, wall_part_of); the aft and
+//     fore faces are the exact annulus within 10^-3 (measured 1.6e-4 at 8 cells per radius, 2e-5 at
+//     16: the r-weighted apertures of the x-faces the inner radius cuts are sub-cell estimates); the
+//     mirror and cone as the staircase (the lip's cut cells).
+TEST(PulseParts, GasAtRestLoadsAreTheAmbientPressureOnEachPart) {
+  for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell})
+    for (int cpr : {8, 16}) {
+      PulseSetup s = parts_case();
+      s.cells_per_radius = cpr;
+      s.mode = PulseMode::axisymmetric;
+      const PulseEstimate plan = detail::plan(s);
+      const double p = 101325.0, h = plan.spacing_m;
+      const cfd::Primitive ambient{1.225, {0, 0, 0}, p};
+      cfd::SolverOptions o;
+      o.threads = 1;
+      o.walls = walls;
+      cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
+      solver.initialize([&](const cfd::Vec3&) { return ambient; });
+      solver.set_body(detail::vehicle_shape(s.geometry, true));
+      solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, true));
+      solver.step(solver.stable_dt());
+      const std::vector<cfd::ForceMoment>& l = solver.wall_load_by_part();
+      const vehicle::LightcraftGeometry& g = s.geometry;
+      const double ri = g.shroud_inner_radius_m, ro = g.shroud_outer_radius_m, rf = g.focal_ring_radius_m,
+                   rb = g.forebody_base_radius_m;
+      const double ring = 0.5 * p * (ro * ro - ri * ri);
+      const char* name = walls == cfd::WallModel::cut_cell ? "cut_cell" : "staircase";
+      std::printf(
+          "%s, %d cells per radius (per radian, N): mirror %.6g (exact %.6g), forebody %.6g (%.6g), "
+          "shroud aft %.6g fore %.6g (exact +-%.6g), inner %.3g outer %.3g; p r_o h %.4g\n",
+          name, cpr, part_axial(l, SurfacePart::mirror), 0.5 * p * rf * rf,
+          part_axial(l, SurfacePart::forebody), -0.5 * p * rb * rb, part_axial(l, SurfacePart::shroud_aft),
+          part_axial(l, SurfacePart::shroud_fore), ring, part_axial(l, SurfacePart::shroud_inner),
+          part_axial(l, SurfacePart::shroud_outer), p * ro * h);
+      const double shroud = part_axial(l, SurfacePart::shroud_aft) + part_axial(l, SurfacePart::shroud_fore) +
+                            part_axial(l, SurfacePart::shroud_inner) +
+                            part_axial(l, SurfacePart::shroud_outer);
+      const double centre = part_axial(l, SurfacePart::mirror) + part_axial(l, SurfacePart::forebody) +
+                            part_axial(l, SurfacePart::base);
+      EXPECT_NEAR(shroud, 0.0, 1e-12 * p * ro * ro) << name << " " << cpr;
+      EXPECT_NEAR(centre, 0.0, 1e-12 * p * ro * ro) << name << " " << cpr;
+      EXPECT_EQ(part_axial(l, SurfacePart::base), 0.0);
+      if (walls == cfd::WallModel::staircase) {
+        EXPECT_EQ(part_axial(l, SurfacePart::shroud_inner), 0.0) << cpr;
+        EXPECT_EQ(part_axial(l, SurfacePart::shroud_outer), 0.0) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_aft), ring, p * ro * h) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_fore), -ring, p * ro * h) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::mirror), 0.5 * p * rf * rf, p * rf * h) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::forebody), -0.5 * p * rb * rb, p * rb * h) << cpr;
+      } else {
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_aft), ring, 1e-3 * ring) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_fore), -ring, 1e-3 * ring) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_inner), 0.0, 1e-12 * ring) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::shroud_outer), 0.0, 1e-12 * ring) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::mirror), 0.5 * p * rf * rf, p * rf * h) << cpr;
+        EXPECT_NEAR(part_axial(l, SurfacePart::forebody), -0.5 * p * rb * rb, p * rb * h) << cpr;
+      }
+    }
+}
+
+}  // namespace
+}  // namespace beamride::coupling
