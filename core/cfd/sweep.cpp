@@ -56,8 +56,9 @@ struct StageArgs {
   int record_dir, record_side;
   // cut-cell walls (nullptr: none or staircase): apertures, cut cells, 1/kappa
   const CutCellGeometry* cut;
-  // wall parts (Solver::set_wall_parts; part_loads nullptr: none): the part of each fluid cell's
-  // staircase wall faces, of each cut cell's two facets, and the loads per plane and part
+  // wall parts (Solver::set_wall_parts; part_loads nullptr: none): the (axial, transverse) parts of
+  // each fluid cell's staircase wall faces and of each cut cell's two facets, the loads per plane
+  // and part
   const std::uint8_t* cell_part;
   const std::uint8_t* cut_part;
   int parts;
@@ -394,21 +395,22 @@ class RowSweep {
         const EdgeWall& ew = A.cut->edge_walls()[std::size_t(ex)];
         for (int f = 0; f < 2; ++f)
           wall_facet(i, rho, v, wall_pressure(cc, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load,
-                     part_load(q, f));
+                     facet_parts(q, f));
         continue;
       }
       wall_facet(i, rho, v, wall_pressure(cc, p, cc.centroid), cc.wall, cc.centroid, vol, du, load,
-                 part_load(q, 0));
+                 facet_parts(q, 0));
     }
+  }
+
+  // The (axial, transverse) parts of facet f of cut cell q (nullptr without wall parts).
+  const std::uint8_t* facet_parts(std::uint32_t q, int f) const {
+    return A.part_loads && A.cut_part ? A.cut_part + 4 * std::size_t(q) + 2 * f : nullptr;
   }
 
   // One wall of cell i (area vector per unit volume `wall`, at `point`): the reflected pressure of the
   // cell state moving against it, into the cell's momentum and energy and, with the opposite sign, the
-  // load on the solids.
-  // The (axial, transverse) parts of facet f of cut cell q (nullptr without wall parts).
-  const std::uint8_t* part_load(std::uint32_t q, int f) const {
-    return A.part_loads ? A.cut_part + 4 * std::size_t(q) + 2 * f : nullptr;
-  }
+  // load on the solids (and on its parts, when given).
 
   void wall_facet(int i, double rho, const Vec3& v, double pw, const Vec3& wall, const Vec3& point,
                   double vol, const Row& du, ForceMoment& load, const std::uint8_t* parts) const {
@@ -631,7 +633,7 @@ class RowSweep {
       if (fluid_hi) force = force - a * mom_hi;
       load.force = load.force + force;
       load.moment = load.moment + cross(xf - A.motion->center, force);
-      if (A.part_loads) {  // each side's momentum to the parts of its fluid cell
+      if (A.part_loads && A.cell_part) {  // each side's momentum to the parts of its fluid cell
         if (fluid_lo) add_to_parts(A.cell_part + 2 * lo, a * mom_lo, xf);
         if (fluid_hi) add_to_parts(A.cell_part + 2 * hi, (-a) * mom_hi, xf);
       }

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <functional>
-
 #include <vector>
 
 #include "core/cfd/energy_deposition.hpp"
