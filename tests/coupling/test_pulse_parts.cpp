@@ -192,5 +192,52 @@ TEST(PulseParts, GasAtRestLoadsAreTheAmbientPressureOnEachPart) {
     }
 }
 
+// The same in 3-D (the half block behind the symmetry plane, 16 cells per radius, cut cells; whole
+// vehicle by pulse_grid's whole_vehicle_load): the shroud's cylinders' axial loads are 0 to round-off
+// (a cylinder along x cuts a cell's two x-faces alike), each solid's axial loads sum to 0 to
+// round-off, the symmetry leaves no lateral load on any part, and the end faces take +-p pi (r_o^2 -
+// r_i^2) within 5 %: at 3.8-mm cells the 3-mm ring's inner and outer edges fall in one cell in places
+// (split cells, their minor part covered: solid), which widens the annulus (measured +3.5 %, printed;
+// at 12 cells +7 %, and a cut cell there holds both the lip and the shroud, so the two solids' sums
+// trade 0.1 N: not asserted).
+TEST(PulseParts, GasAtRestLoadsOnEachPartIn3D) {
+  PulseSetup s = parts_case();
+  s.cells_per_radius = 16;
+  s.mode = PulseMode::three_d;
+  const PulseEstimate plan = detail::plan(s);
+  ASSERT_TRUE(plan.symmetric);
+  const double p = 101325.0;
+  const cfd::Primitive ambient{1.225, {0, 0, 0}, p};
+  cfd::SolverOptions o;
+  o.threads = 1;
+  o.walls = cfd::WallModel::cut_cell;
+  cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
+  solver.initialize([&](const cfd::Vec3&) { return ambient; });
+  solver.set_body(detail::vehicle_shape(s.geometry, false));
+  solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, false));
+  std::vector<cfd::ForceMoment> l;
+  for (const cfd::ForceMoment& b : solver.current_wall_load_by_part())
+    l.push_back(detail::whole_vehicle_load(b, plan));
+  const vehicle::LightcraftGeometry& g = s.geometry;
+  const double ri = g.shroud_inner_radius_m, ro = g.shroud_outer_radius_m;
+  const double ring = p * M_PI * (ro * ro - ri * ri), scale = p * M_PI * ro * ro;
+  std::printf(
+      "3-D cut cells, 16 cells per radius (N): shroud aft %.6g fore %.6g (exact +-%.6g), inner %.3g outer "
+      "%.3g, mirror %.6g forebody %.6g (exact +-%.6g)\n",
+      part_axial(l, SurfacePart::shroud_aft), part_axial(l, SurfacePart::shroud_fore), ring,
+      part_axial(l, SurfacePart::shroud_inner), part_axial(l, SurfacePart::shroud_outer),
+      part_axial(l, SurfacePart::mirror), part_axial(l, SurfacePart::forebody),
+      p * M_PI * g.focal_ring_radius_m * g.focal_ring_radius_m);
+  EXPECT_NEAR(part_axial(l, SurfacePart::shroud_aft), ring, 5e-2 * ring);
+  EXPECT_NEAR(part_axial(l, SurfacePart::shroud_fore), -ring, 5e-2 * ring);
+  EXPECT_NEAR(part_axial(l, SurfacePart::shroud_inner), 0.0, 1e-12 * scale);
+  EXPECT_NEAR(part_axial(l, SurfacePart::shroud_outer), 0.0, 1e-12 * scale);
+  const double shroud = part_axial(l, SurfacePart::shroud_aft) + part_axial(l, SurfacePart::shroud_fore) +
+                        part_axial(l, SurfacePart::shroud_inner) + part_axial(l, SurfacePart::shroud_outer);
+  EXPECT_NEAR(shroud, 0.0, 1e-12 * scale);
+  EXPECT_NEAR(part_axial(l, SurfacePart::mirror) + part_axial(l, SurfacePart::forebody), 0.0, 1e-12 * scale);
+  for (const cfd::ForceMoment& b : l) EXPECT_NEAR(b.force[1], 0.0, 1e-9 * scale);
+}
+
 }  // namespace
 }  // namespace beamride::coupling
