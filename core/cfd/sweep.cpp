@@ -412,7 +412,6 @@ class RowSweep {
   // One wall of cell i (area vector per unit volume `wall`, at `point`): the reflected pressure of the
   // cell state moving against it, into the cell's momentum and energy and, with the opposite sign, the
   // load on the solids (and on its parts, when given).
-
   void wall_facet(int i, double rho, const Vec3& v, double pw, const Vec3& wall, const Vec3& point,
                   double vol, const Row& du, ForceMoment& load, const std::uint8_t* parts) const {
     const double len = norm(wall);
