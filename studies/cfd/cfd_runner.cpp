@@ -307,7 +307,7 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
   std::vector<std::array<double, 6>> rows;
   s.for_each_cell([&](const cfd::AmrCell& cell) {
     for (int d = 1; d < a.dim; ++d) {
-      const double h = s.finest_spacing(d) * double(1 << (a.max_level - cell.level));
+      const double h = s.spacing(d, cell.level);
       if (a.axisymmetric && d == 1) {  // the centre is on the axis: the cells along it
         if (!(cell.center[1] < h)) return;
         continue;

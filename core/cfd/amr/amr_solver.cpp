@@ -202,6 +202,10 @@ double AmrSolver::finest_spacing(int dir) const {
   return len / trees / double(1 << amr_.max_level) / amr_.patch;
 }
 
+double AmrSolver::spacing(int dir, int level) const {
+  return finest_spacing(dir) * double(1 << (amr_.max_level - level));
+}
+
 long AmrSolver::advance(double t_end, long max_steps, const std::function<void()>& after_step) {
   long n = 0;
   while (n < max_steps && time() < t_end) {

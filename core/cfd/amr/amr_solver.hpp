@@ -110,7 +110,8 @@ class AmrSolver {
 
   Totals totals() const;  // the same on every rank (summed on rank 0 in leaf order, as one process)
   AmrStats stats() const;
-  double finest_spacing(int dir) const;  // the spacing of max_level cells
+  double finest_spacing(int dir) const;      // the spacing of max_level cells
+  double spacing(int dir, int level) const;  // the spacing of cells at `level`
   // Every cell in leaf order. On several ranks: rank 0 visits every cell of the forest (gathered to it in
   // the global leaf order), the others none.
   void for_each_cell(const std::function<void(const AmrCell&)>& fn) const;

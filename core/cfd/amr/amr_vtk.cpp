@@ -9,14 +9,13 @@
 namespace beamride::cfd {
 
 void write_vtk(const AmrSolver& solver, double gamma, std::ostream& out, const std::string& title) {
-  const int dim = solver.amr_options().dim, max_level = solver.amr_options().max_level;
+  const int dim = solver.amr_options().dim;
   const int corners = dim == 3 ? 8 : 4;
   std::vector<char> points, density, pressure, velocity, level;
   long cells = 0;
   solver.for_each_cell([&](const AmrCell& c) {
     std::array<double, 3> half{0, 0, 0};
-    for (int d = 0; d < dim; ++d)
-      half[d] = 0.5 * solver.finest_spacing(d) * double(1 << (max_level - c.level));
+    for (int d = 0; d < dim; ++d) half[d] = 0.5 * solver.spacing(d, c.level);
     // VTK_VOXEL / VTK_PIXEL corner order: x fastest, then y, then z
     for (int k = 0; k < corners; ++k)
       for (int d = 0; d < 3; ++d) put_be(points, float(c.center[d] + ((k >> d) & 1 ? half[d] : -half[d])));
