@@ -15,25 +15,10 @@
 #include "core/coupling/pulse_grid.hpp"
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "tests/coupling/small_pulse.hpp"
 
 namespace beamride::coupling {
 namespace {
-
-PulseSetup small_case(double mass_kg = 0.0325, double inertia_exponent = 4.0 / 3.0) {
-  PulseSetup s;
-  const vehicle::Vehicle ref;  // the type-200 defaults of the vehicle file
-  vehicle::ScalingExponents e = ref.scaling;
-  e.inertia = inertia_exponent;
-  s.vehicle = vehicle::scaled_vehicle(ref, mass_kg, e);
-  s.geometry = vehicle::LightcraftGeometry{}.scaled(s.vehicle.reference_radius_m / ref.reference_radius_m);
-  s.cells_per_radius = 8;
-  s.max_tstar = 3.0;
-  s.end_quiet_tstar = 1.0;
-  s.solver.threads = 1;
-  s.rays_rings = 24;
-  s.rays_azimuths = 32;
-  return s;
-}
 
 TEST(Pulse, OnAxisNoLateralLoadAndDeltaUIsImpulseOverMass) {
   PulseSetup s = small_case();

@@ -10,26 +10,13 @@
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_grid.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "tests/coupling/small_pulse.hpp"
 
 namespace beamride::coupling {
 namespace {
 
 using cfd::operator+;
 using vehicle::SurfacePart;
-
-PulseSetup parts_case() {
-  PulseSetup s;
-  const vehicle::Vehicle ref;
-  s.vehicle = ref;
-  s.geometry = vehicle::LightcraftGeometry{};
-  s.cells_per_radius = 8;
-  s.max_tstar = 3.0;
-  s.end_quiet_tstar = 1.0;
-  s.solver.threads = 1;
-  s.rays_rings = 24;
-  s.rays_azimuths = 32;
-  return s;
-}
 
 double part_axial(const std::vector<cfd::ForceMoment>& l, SurfacePart p) {
   return l[std::size_t(p)].force[0];
@@ -41,7 +28,7 @@ double part_axial(const std::vector<cfd::ForceMoment>& l, SurfacePart p) {
 TEST(PulseParts, SumToTheTotalImpulse) {
   for (bool axisym : {true, false})
     for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell}) {
-      PulseSetup s = parts_case();
+      PulseSetup s = small_case();
       s.mode = axisym ? PulseMode::axisymmetric : PulseMode::three_d;
       s.solver.walls = walls;
       if (!axisym) s.max_steps = 40;
@@ -70,7 +57,7 @@ TEST(PulseParts, SumToTheTotalImpulse) {
 TEST(PulseParts, SolverPartsSumToTheWallLoadEveryStep) {
   for (bool axisym : {true, false})
     for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell}) {
-      PulseSetup s = parts_case();
+      PulseSetup s = small_case();
       s.cells_per_radius = 12;
       s.mode = axisym ? PulseMode::axisymmetric : PulseMode::three_d;
       const PulseEstimate plan = detail::plan(s);
@@ -139,7 +126,7 @@ TEST(PulseParts, SolverPartsSumToTheWallLoadEveryStep) {
 TEST(PulseParts, GasAtRestLoadsAreTheAmbientPressureOnEachPart) {
   for (cfd::WallModel walls : {cfd::WallModel::staircase, cfd::WallModel::cut_cell})
     for (int cpr : {8, 16}) {
-      PulseSetup s = parts_case();
+      PulseSetup s = small_case();
       s.cells_per_radius = cpr;
       s.mode = PulseMode::axisymmetric;
       const PulseEstimate plan = detail::plan(s);
@@ -201,7 +188,7 @@ TEST(PulseParts, GasAtRestLoadsAreTheAmbientPressureOnEachPart) {
 // at 12 cells +7 %, and a cut cell there holds both the lip and the shroud, so the two solids' sums
 // trade 0.1 N: not asserted).
 TEST(PulseParts, GasAtRestLoadsOnEachPartIn3D) {
-  PulseSetup s = parts_case();
+  PulseSetup s = small_case();
   s.cells_per_radius = 16;
   s.mode = PulseMode::three_d;
   const PulseEstimate plan = detail::plan(s);

@@ -10,22 +10,15 @@
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/steady_cache.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "tests/coupling/small_pulse.hpp"
 
 namespace beamride::coupling {
 namespace {
 
 PulseSetup small_viscous_case() {
-  PulseSetup s;
-  const vehicle::Vehicle ref;
-  s.vehicle = ref;
-  s.geometry = vehicle::LightcraftGeometry{};
-  s.cells_per_radius = 8;
+  PulseSetup s = small_case();
   s.mode = PulseMode::axisymmetric;
   s.max_tstar = 2.0;
-  s.end_quiet_tstar = 1.0;
-  s.solver.threads = 1;
-  s.rays_rings = 24;
-  s.rays_azimuths = 32;
   s.viscous = true;
   s.steady_initial = true;
   // the cache is under test here, not the steady state: a short march (docs/viscous.md has the
