@@ -874,9 +874,15 @@ class Forest final : public AmrForest {
   void exchange(std::size_t len, Send&& send, Receive&& receive, Pack&& pack, Unpack&& unpack) {
     if (size_ == 1) return;
     const auto ranks = static_cast<std::size_t>(size_);
-    std::vector<std::vector<double>> out(ranks), in(ranks);
-    std::vector<std::vector<int>> into(ranks);
-    std::vector<MPI_Request> requests;
+    // the buffers keep their capacity from exchange to exchange: fresh ones cost a page fault per page
+    // touched, every stage (2 ranks on the 3-D example: 2.5 times one rank's wall time, measured)
+    std::vector<std::vector<double>>& out = xout_;
+    std::vector<std::vector<double>>& in = xin_;
+    std::vector<std::vector<int>>& into = xinto_;
+    out.resize(ranks), in.resize(ranks), into.resize(ranks);
+    for (std::size_t r = 0; r < ranks; ++r) out[r].clear(), in[r].clear(), into[r].clear();
+    std::vector<MPI_Request>& requests = xrequests_;
+    requests.clear();
     requests.reserve(2 * std::size_t(size_));
     for (int r = 0; r < size_; ++r) {
       if (r == rank_) continue;
@@ -1599,6 +1605,10 @@ class Forest final : public AmrForest {
   std::vector<PatchScratch> scratch_;             // one per thread
   std::vector<double> rate_;                      // per patch (stable_dt)
   int threads_ = 1, max_threads_ = 1;
+  // exchange()'s buffers, per rank
+  std::vector<std::vector<double>> xout_, xin_;
+  std::vector<std::vector<int>> xinto_;
+  std::vector<MPI_Request> xrequests_;
   bool prims_fresh_ = false;  // the interiors' primitives are those of u (after stable_dt or a stage)
   double time_ = 0.0;
   long steps_ = 0;
