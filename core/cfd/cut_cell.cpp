@@ -1,6 +1,7 @@
 #include "core/cfd/cut_cell.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -344,6 +345,49 @@ CutCellGeometry::CutCellGeometry(const Grid& grid, const SolidShape& shape, int 
   cut_index_.assign(ncell, -1);
   for (std::size_t q = 0; q < cut_.size(); ++q) cut_index_[cut_[q].cell] = std::int32_t(q);
   build_neighbourhoods(grid);
+  build_same_side(grid);
+}
+
+void CutCellGeometry::build_same_side(const Grid& grid) {
+  const Extent& e = grid.extent();
+  const bool act[3] = {e.ni > 1, e.nj > 1, e.nk > 1};
+  // whether the neighbour at `off` is reached from cell c (at c0) along the axes in `axes`' order
+  auto reached = [&](std::size_t c, const std::array<int, 3>& c0, const std::array<int, 3>& off) {
+    std::array<int, 3> axes{};
+    int n = 0;
+    for (int d = 0; d < 3; ++d)
+      if (off[std::size_t(d)] != 0) axes[std::size_t(n++)] = d;
+    do {
+      std::size_t a = c;
+      std::array<int, 3> at = c0;
+      bool open = true;
+      for (int s = 0; s < n && open; ++s) {
+        const int d = axes[std::size_t(s)];
+        const bool up = off[std::size_t(d)] > 0;
+        const std::size_t b = up ? a + e.stride(d) : a - e.stride(d);
+        at[std::size_t(d)] += up ? 1 : -1;
+        bool inside = true;
+        for (int q = 0; q < 3; ++q) inside = inside && at[std::size_t(q)] >= 0 && at[std::size_t(q)] < e.n(q);
+        open = alpha_[std::size_t(d)][up ? b : a] > 0.0 && kappa_[b] > 0.0 && (inside || s == n - 1);
+        a = b;
+      }
+      if (open) return true;
+    } while (std::next_permutation(axes.begin(), axes.begin() + n));
+    return false;
+  };
+  same_side_.assign(cut_.size(), 0);
+  const int si = e.si(), sj = e.sj();
+  for (std::size_t q = 0; q < cut_.size(); ++q) {
+    const std::size_t c = cut_[q].cell;
+    const std::array<int, 3> c0{int(c % std::size_t(si)) - e.ng,
+                                int(c / std::size_t(si) % std::size_t(sj)) - e.ng,
+                                int(c / (std::size_t(si) * std::size_t(sj))) - e.ng};
+    for (int dk = act[2] ? -1 : 0; dk <= (act[2] ? 1 : 0); ++dk)
+      for (int dj = act[1] ? -1 : 0; dj <= (act[1] ? 1 : 0); ++dj)
+        for (int di = act[0] ? -1 : 0; di <= (act[0] ? 1 : 0); ++di)
+          if ((di != 0 || dj != 0 || dk != 0) && reached(c, c0, {di, dj, dk}))
+            same_side_[q] |= std::uint32_t(1) << neighbour_bit(di, dj, dk);
+  }
 }
 
 // Merging neighbourhoods of the small cells (kappa < 1/2), after Berger & Giuliani (2021), Sec. 3:
@@ -584,7 +628,8 @@ void CutCellGeometry::redistribute(Field& u) const {
 std::size_t CutCellGeometry::memory_bytes() const {
   return (kappa_.size() * 7) * sizeof(double) + row_kappa_.size() * 4 + touched_mask_.size() +
          cut_index_.size() * 4 + cut_.size() * sizeof(CutCell) + edge_.size() * sizeof(EdgeWall) +
-         edge_index_.size() * 4 + (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
+         same_side_.size() * 4 + edge_index_.size() * 4 +
+         (nb_.size() + touched_.size() + small_.size()) * sizeof(std::size_t) +
          (holder_.size() + holder_start_.size() + nb_start_.size() + row_start_.size()) * 4 +
          (overlap_.size() + qhat_.size() + covered_fraction_.size()) * sizeof(double) +
          (thin_.size() + covered_.size() + refused_.size()) * sizeof(std::size_t);

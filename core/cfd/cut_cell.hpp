@@ -92,6 +92,15 @@ class CutCellGeometry {
   // The cut cells with a sharp edge (EdgeWall), and per cut cell its index there (-1: none).
   const std::vector<EdgeWall>& edge_walls() const { return edge_; }
   const std::vector<std::int32_t>& edge_index() const { return edge_index_; }
+  // Per cut cell, which of its 3^d neighbours hold gas on its side of the wall: bit
+  // (dk + 1) 9 + (dj + 1) 3 + (di + 1) set where the neighbour at (di, dj, dk) is a fluid cell reached
+  // from the cut cell through open faces, one axis at a time in some order, every cell on the way a
+  // fluid cell inside the block (the ghost layers' faces carry no apertures, so only the last step may
+  // cross the block's side). A neighbour behind a wall thinner than the 3^d block (a closed face
+  // between two fluid cells: a thin plate, a covered cell's closed faces beside a knife edge) is not:
+  // its gas is on the wall's other side. The wall pressure's stencil (docs/cfd.md, "Cut-cell walls").
+  const std::vector<std::uint32_t>& same_side() const { return same_side_; }
+  static constexpr int neighbour_bit(int di, int dj, int dk) { return (dk + 1) * 9 + (dj + 1) * 3 + di + 1; }
   // Centroid of the fluid of cell c (its centre unless it is a cut cell), any cell of the block.
   Vec3 fluid_centroid(std::size_t c, const Vec3& center) const {
     const std::int32_t q = cut_index_[c];
@@ -127,6 +136,7 @@ class CutCellGeometry {
 
  private:
   void build_neighbourhoods(const Grid& grid);
+  void build_same_side(const Grid& grid);
   Redistribution redistribution_;
   std::vector<double> kappa_, inv_kappa_, phi_, volume_;
   std::array<std::vector<double>, 3> alpha_;
@@ -135,6 +145,7 @@ class CutCellGeometry {
   std::vector<CutCell> cut_;
   std::vector<EdgeWall> edge_;
   std::vector<std::int32_t> edge_index_;
+  std::vector<std::uint32_t> same_side_;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::int32_t> cut_index_;
   std::vector<std::size_t> thin_, covered_, refused_;

@@ -163,6 +163,14 @@ void Solver::set_wall_parts(int parts, const std::function<WallPart(const Vec3&)
   step_part_loads_.assign(std::size_t(parts), ForceMoment{});
 }
 
+ForceMoment Solver::plane_sum(const std::vector<ForceMoment>& planes, std::size_t stride,
+                              std::size_t offset) {
+  ForceMoment sum;
+  for (std::size_t i = offset; i < planes.size(); i += stride)
+    sum.force = sum.force + planes[i].force, sum.moment = sum.moment + planes[i].moment;
+  return sum;
+}
+
 void Solver::set_body(const BodyOfRevolution& body) {
   set_body(SolidShape::of(body));
 }
@@ -361,18 +369,12 @@ void Solver::step(double dt) {
     if (shock_fix && s == 0) detect_shocks();
     sweep_and_update(uin, u_, uout, tab.a[s], tab.b[s], tab.c[s] * dt);
     if (body_) {
-      ForceMoment stage;
-      for (const ForceMoment& p : stage_loads_)
-        stage.force = stage.force + p.force, stage.moment = stage.moment + p.moment;
+      const ForceMoment stage = plane_sum(stage_loads_, 1, 0);
       // rescale the stages recorded so far by b_s and add this one with c_s
       load.force = tab.b[s] * load.force + tab.c[s] * stage.force;
       load.moment = tab.b[s] * load.moment + tab.c[s] * stage.moment;
       for (int q = 0; q < parts_; ++q) {  // the same for each part
-        ForceMoment part;
-        for (std::size_t k = 0; k * parts_ < stage_part_loads_.size(); ++k) {
-          const ForceMoment& p = stage_part_loads_[k * parts_ + q];
-          part.force = part.force + p.force, part.moment = part.moment + p.moment;
-        }
+        const ForceMoment part = plane_sum(stage_part_loads_, std::size_t(parts_), std::size_t(q));
         part_load[q].force = tab.b[s] * part_load[q].force + tab.c[s] * part.force;
         part_load[q].moment = tab.b[s] * part_load[q].moment + tab.c[s] * part.moment;
       }

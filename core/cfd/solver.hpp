@@ -156,6 +156,9 @@ class Solver {
   void sweep_and_update(const Field& uin, const Field& u0, Field& uout, double a, double b, double cdt);
   std::size_t apply_wall_corrections(Field& uout, double cdt);
   void apply_wall_corrections_to_residual();
+  // The sum of planes[offset], planes[offset + stride], ... (a stage's per-plane loads, or one part's).
+  static ForceMoment plane_sum(const std::vector<ForceMoment>& planes, std::size_t stride,
+                               std::size_t offset);
   double wall_face_area(const WallCorrection& c, double* volume) const;
   // Ghost cells, immersed ghosts and the viscous (and turbulence) preparation of the primitives w_.
   void prepare_stage();

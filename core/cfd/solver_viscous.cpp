@@ -148,13 +148,10 @@ void Solver::residual(Field& r) {
 }
 
 ForceMoment Solver::current_wall_load() {
-  ForceMoment load;
-  if (!body_) return load;
+  if (!body_) return {};
   Field r(grid_.extent(), kNumVars);
   evaluate_residual(u_, r, nullptr, -1, 0);
-  for (const ForceMoment& p : stage_loads_)
-    load.force = load.force + p.force, load.moment = load.moment + p.moment;
-  return load;
+  return plane_sum(stage_loads_, 1, 0);
 }
 
 std::vector<ForceMoment> Solver::current_wall_load_by_part() {
@@ -162,11 +159,8 @@ std::vector<ForceMoment> Solver::current_wall_load_by_part() {
   if (!body_ || parts_ == 0) return parts;
   Field r(grid_.extent(), kNumVars);
   evaluate_residual(u_, r, nullptr, -1, 0);
-  for (std::size_t k = 0; k * parts_ < stage_part_loads_.size(); ++k)
-    for (int q = 0; q < parts_; ++q) {
-      const ForceMoment& p = stage_part_loads_[k * parts_ + q];
-      parts[q].force = parts[q].force + p.force, parts[q].moment = parts[q].moment + p.moment;
-    }
+  for (int q = 0; q < parts_; ++q)
+    parts[q] = plane_sum(stage_part_loads_, std::size_t(parts_), std::size_t(q));
   return parts;
 }
 

@@ -395,11 +395,11 @@ class RowSweep {
       if (const std::int32_t ex = A.cut->edge_index()[q]; ex >= 0) {  // a sharp edge: per facet
         const EdgeWall& ew = A.cut->edge_walls()[std::size_t(ex)];
         for (int f = 0; f < 2; ++f)
-          wall_facet(i, rho, v, wall_pressure(cc, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load,
+          wall_facet(i, rho, v, wall_pressure(q, p, ew.point[f]), ew.wall[f], ew.point[f], vol, du, load,
                      facet_parts(q, f));
         continue;
       }
-      wall_facet(i, rho, v, wall_pressure(cc, p, cc.centroid), cc.wall, cc.centroid, vol, du, load,
+      wall_facet(i, rho, v, wall_pressure(q, p, cc.centroid), cc.wall, cc.centroid, vol, du, load,
                  facet_parts(q, 0));
     }
   }
@@ -422,51 +422,20 @@ class RowSweep {
     for (int m = 0; m < 3; ++m) du.v[IM1 + m][i] += ps * wall[m];
     du.v[IEN][i] += ps * dot(vw, wall);
     const Vec3 force = (-ps * vol) * wall;
-    load.force = load.force + force;
-    load.moment = load.moment + cross(point - A.motion->center, force);
+    add_load(load, force, point);
     if (parts) add_to_parts(parts, force, point);
-  }
-
-  // Whether the neighbour of cell c at offset `off` (each of -1, 0, 1) is reached from c through open
-  // faces, one axis at a time in some order, every cell on the way fluid and inside the block (the
-  // ghost layers' faces carry no apertures; only the last step may cross the block's side). A neighbour
-  // behind a wall thinner than the stencil (a closed face between two fluid cells: a thin plate, a
-  // covered cell's closed faces beside a knife edge) is not: its gas is on the wall's other side.
-  bool reachable(std::size_t c, const std::array<int, 3>& off) const {
-    const std::array<int, 3> c0{int(c % std::size_t(e.si())) - e.ng,
-                                int(c / std::size_t(e.si()) % std::size_t(e.sj())) - e.ng,
-                                int(c / (std::size_t(e.si()) * std::size_t(e.sj()))) - e.ng};
-    std::array<int, 3> axes{};
-    int n = 0;
-    for (int d = 0; d < 3; ++d)
-      if (off[std::size_t(d)] != 0) axes[std::size_t(n++)] = d;
-    do {
-      std::size_t a = c;
-      std::array<int, 3> at = c0;
-      bool open = true;
-      for (int s = 0; s < n && open; ++s) {
-        const int d = axes[std::size_t(s)];
-        const bool up = off[std::size_t(d)] > 0;
-        const std::size_t b = up ? a + e.stride(d) : a - e.stride(d);
-        at[std::size_t(d)] += up ? 1 : -1;
-        bool inside = true;
-        for (int q = 0; q < 3; ++q) inside = inside && at[std::size_t(q)] >= 0 && at[std::size_t(q)] < e.n(q);
-        open = A.cut->aperture(d)[up ? b : a] > 0.0 && A.mask[b] != 0.0 && (inside || s == n - 1);
-        a = b;
-      }
-      if (open) return true;
-    } while (std::next_permutation(axes.begin(), axes.begin() + n));
-    return false;
   }
 
   // The cell's pressure extrapolated from its fluid centroid to the wall point with the least-squares
   // gradient over its fluid neighbours on its side of the wall (3^d block, their fluid centroids; the
-  // neighbours `reachable` through open faces), bounded by those neighbours' values: without it the
+  // neighbours CutCellGeometry::same_side marks), bounded by those neighbours' values: without it the
   // wall sees the centroid's pressure, a wall displaced by O(h). With the gas behind a thin wall in the
   // stencil the wall pushed the cell's gas with the other side's pressure and did no work: the type
   // 200's on-axis pulse at 192 cells per radius drove the cell behind the lip's covered cell to a
   // negative pressure in 94 steps.
-  double wall_pressure(const CutCell& cc, double p0, const Vec3& wall_point) const {
+  double wall_pressure(std::uint32_t q_cut, double p0, const Vec3& wall_point) const {
+    const CutCell& cc = A.cut->cells()[q_cut];
+    const std::uint32_t same_side = A.cut->same_side()[q_cut];
     const std::size_t c = cc.cell;
     const Vec3 x0 = cc.fluid_centroid;
     Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
@@ -478,7 +447,7 @@ class RowSweep {
         for (int di = act[0] ? -1 : 0; di <= (act[0] ? 1 : 0); ++di) {
           if (di == 0 && dj == 0 && dk == 0) continue;
           const std::size_t q = c + di * e.stride(0) + dj * e.stride(1) + dk * e.stride(2);
-          if (A.mask[q] == 0.0 || !reachable(c, {di, dj, dk})) continue;
+          if (!(same_side >> CutCellGeometry::neighbour_bit(di, dj, dk) & 1u)) continue;
           const Vec3 dx = A.cut->fluid_centroid(q, center(q)) - x0;
           const Eigen::Vector3d d(dx[0], dx[1], dx[2]);
           m += d * d.transpose();
@@ -667,8 +636,7 @@ class RowSweep {
       Vec3 force{0, 0, 0};
       if (fluid_lo) force = force + a * mom_lo;
       if (fluid_hi) force = force - a * mom_hi;
-      load.force = load.force + force;
-      load.moment = load.moment + cross(xf - A.motion->center, force);
+      add_load(load, force, xf);
       if (A.part_loads && A.cell_part) {  // each side's momentum to the parts of its fluid cell
         if (fluid_lo) add_to_parts(A.cell_part + 2 * lo, a * mom_lo, xf);
         if (fluid_hi) add_to_parts(A.cell_part + 2 * hi, (-a) * mom_hi, xf);

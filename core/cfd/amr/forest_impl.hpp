@@ -721,8 +721,8 @@ class Forest final : public AmrForest {
   // same-level copies and fine-to-coarse averages (they read only interiors); then, coarsest level
   // first, the prolongations (they read the coarse patch's face ghosts, final by then). Each step in
   // parallel over patches: every ghost cell is written by one patch's fill.
-  // Several ranks: the ghost patches' u and w after the first step, and each level's w with its face
-  // ghosts (final by then) before the next finer level's prolongation.
+  // Several ranks: the ghost patches' u after the first step (their w converted from it), and each
+  // level's w with its face ghosts (final by then) before the next finer level's prolongation.
   void fill_ghosts() {
     const bool fresh = prims_fresh_;
     guarded([&] {
@@ -732,18 +732,15 @@ class Forest final : public AmrForest {
         if (p.on_box) box_ghosts(p);
       });
     });
-    // the interiors (what the copies read of w and the averages of u)
-    const std::size_t inner = ext_.interior_cells() * kNumVars;
+    // the interiors' conserved values (what the averages read), and their primitives (what the copies
+    // read) converted here as the owner converts them, the same values bit for bit
     exchange(
-        2 * inner, [](std::size_t, int) { return true; }, [](int) { return true; },
-        [&](std::size_t q, double* out) {
-          pack_interior(leaves_[q]->u, out);
-          pack_interior(leaves_[q]->w, out + inner);
-        },
-        [&](int g, double* in) {
-          unpack_interior(ghosts_[std::size_t(g)]->u, in);
-          unpack_interior(ghosts_[std::size_t(g)]->w, in + inner);
-        });
+        ext_.interior_cells() * kNumVars, [](std::size_t, int) { return true; }, [](int) { return true; },
+        [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
+        [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->u, in); });
+    guarded([&] {
+      parallel_for(int(ghosts_.size()), [&](int g, int) { to_primitive(*ghosts_[std::size_t(g)], false); });
+    });
     const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
