@@ -25,6 +25,24 @@ Vec3 away(const DepositionSource& s, const Vec3& x) {
 }
 }  // namespace
 
+void deposit_in_cell(double* u, std::size_t plane, double q, double volume, const Vec3& x,
+                     double internal_fraction, const DepositionSource& source) {
+  const double de = q / volume;  // J/m^3
+  const double rho = u[IDN * plane];
+  Vec3 dir = away(source, x);
+  const double l = norm(dir);
+  const double kinetic = (1.0 - internal_fraction) * de;
+  if (l > 0.0 && kinetic > 0.0) {
+    dir = (1.0 / l) * dir;
+    // speed increment dv along dir with rho/2 (|v + dv dir|^2 - |v|^2) = kinetic
+    const Vec3 v{u[IM1 * plane] / rho, u[IM2 * plane] / rho, u[IM3 * plane] / rho};
+    const double vr = dot(v, dir);
+    const double dv = -vr + std::sqrt(vr * vr + 2.0 * kinetic / rho);
+    for (int m = 0; m < 3; ++m) u[(IM1 + m) * plane] += rho * dv * dir[m];
+  }
+  u[IEN * plane] += de;  // the whole deposit; the internal share is what the kinetic part leaves
+}
+
 double deposit_energy(Solver& solver, const std::vector<double>& energy_J, double internal_fraction,
                       const DepositionSource& source) {
   if (!(internal_fraction >= 0.0 && internal_fraction <= 1.0))
@@ -48,20 +66,8 @@ double deposit_energy(Solver& solver, const std::vector<double>& energy_J, doubl
           throw std::invalid_argument("deposit_energy: energies must be positive and finite");
         if (solver.body() && !solver.body()->is_fluid(c)) continue;
         const double vol = cut ? cut->fluid_volume(c) : g.volume(i, j, k);
-        const double de = q / vol;  // J/m^3
-        const double rho = u.var(IDN)[c];
-        Vec3 dir = away(source, g.center(i, j, k));
-        const double l = norm(dir);
-        const double kinetic = (1.0 - internal_fraction) * de;
-        if (l > 0.0 && kinetic > 0.0) {
-          dir = (1.0 / l) * dir;
-          // speed increment dv along dir with rho/2 (|v + dv dir|^2 - |v|^2) = kinetic
-          const Vec3 v{u.var(IM1)[c] / rho, u.var(IM2)[c] / rho, u.var(IM3)[c] / rho};
-          const double vr = dot(v, dir);
-          const double dv = -vr + std::sqrt(vr * vr + 2.0 * kinetic / rho);
-          for (int m = 0; m < 3; ++m) u.var(IM1 + m)[c] += rho * dv * dir[m];
-        }
-        u.var(IEN)[c] += de;  // the whole deposit; the internal share is what the kinetic part leaves
+        deposit_in_cell(&u.var(IDN)[c], e.cells_with_ghosts(), q, vol, g.center(i, j, k), internal_fraction,
+                        source);
         total += q;
       }
   return total;

@@ -27,6 +27,12 @@ struct DepositionSource {
 double deposit_energy(Solver& solver, const std::vector<double>& energy_J, double internal_fraction,
                       const DepositionSource& source);
 
+// One cell's share of deposit_energy: q J into the conserved values u[v * plane] of a cell of (fluid)
+// volume `volume` centred at x, with deposit_energy's split and arithmetic (the forest's coupled pulse
+// deposits through it too).
+void deposit_in_cell(double* u, std::size_t plane, double q, double volume, const Vec3& x,
+                     double internal_fraction, const DepositionSource& source);
+
 // Energy field of total energy_J spread uniformly by volume over the interior cells whose centre lies
 // within `radius` of the source (point or line); throws if no cell is inside.
 std::vector<double> uniform_energy_field(const Grid& grid, double energy_J, double radius,

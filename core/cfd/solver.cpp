@@ -111,36 +111,48 @@ void Solver::set_body(const SolidShape& shape, WallModel walls) {
   prepared_ = false;
 }
 
+namespace {
+// A wall's (axial, transverse) parts by part_of, checked against [0, parts).
+void tag_wall(const std::function<WallPart(const Vec3&)>& part_of, int parts, const Vec3& x,
+              std::uint8_t* out) {
+  const WallPart p = part_of(x);
+  for (const int q : {p.axial, p.transverse})
+    if (q < 0 || q >= parts) throw std::invalid_argument("set_wall_parts: a part outside [0, parts)");
+  out[0] = std::uint8_t(p.axial), out[1] = std::uint8_t(p.transverse);
+}
+}  // namespace
+
+std::vector<std::uint8_t> cut_wall_parts(const Grid& grid, const CutCellGeometry& cut, int parts,
+                                         const std::function<WallPart(const Vec3&)>& part_of) {
+  const Extent& e = grid.extent();
+  double h = grid.spacing(0);
+  for (int d = 1; d < 3; ++d)
+    if (e.n(d) > 1) h = std::min(h, grid.spacing(d));
+  auto off_wall = [&](const Vec3& point, const Vec3& wall) {
+    const double len = norm(wall);
+    return len > 0.0 ? point + (1e-3 * h / len) * wall : point;
+  };
+  const std::vector<CutCell>& cells = cut.cells();
+  std::vector<std::uint8_t> cut_part(4 * cells.size(), 0);
+  for (std::size_t q = 0; q < cells.size(); ++q) {
+    if (const std::int32_t ex = cut.edge_index()[q]; ex >= 0) {
+      const EdgeWall& ew = cut.edge_walls()[std::size_t(ex)];
+      for (int f = 0; f < 2; ++f)
+        tag_wall(part_of, parts, off_wall(ew.point[f], ew.wall[f]), &cut_part[4 * q + 2 * f]);
+    } else {
+      tag_wall(part_of, parts, off_wall(cells[q].centroid, cells[q].wall), &cut_part[4 * q]);
+    }
+  }
+  return cut_part;
+}
+
 void Solver::set_wall_parts(int parts, const std::function<WallPart(const Vec3&)>& part_of) {
   if (!body_) throw std::logic_error("Solver::set_wall_parts: no immersed body");
   if (parts < 1 || parts > 255) throw std::invalid_argument("Solver::set_wall_parts: 1 to 255 parts");
-  auto tag = [&](const Vec3& x, std::uint8_t* out) {
-    const WallPart p = part_of(x);
-    for (const int q : {p.axial, p.transverse})
-      if (q < 0 || q >= parts)
-        throw std::invalid_argument("Solver::set_wall_parts: a part outside [0, parts)");
-    out[0] = std::uint8_t(p.axial), out[1] = std::uint8_t(p.transverse);
-  };
   const Extent& e = grid_.extent();
   std::vector<std::uint8_t> cell_part, cut_part;
   if (const CutCellGeometry* cut = body_->cut_cells()) {
-    double h = grid_.spacing(0);
-    for (int d = 1; d < 3; ++d)
-      if (e.n(d) > 1) h = std::min(h, grid_.spacing(d));
-    auto off_wall = [&](const Vec3& point, const Vec3& wall) {
-      const double len = norm(wall);
-      return len > 0.0 ? point + (1e-3 * h / len) * wall : point;
-    };
-    const std::vector<CutCell>& cells = cut->cells();
-    cut_part.assign(4 * cells.size(), 0);  // facet f of cut cell q: 4 q + 2 f (axial), + 1 (transverse)
-    for (std::size_t q = 0; q < cells.size(); ++q) {
-      if (const std::int32_t ex = cut->edge_index()[q]; ex >= 0) {
-        const EdgeWall& ew = cut->edge_walls()[std::size_t(ex)];
-        for (int f = 0; f < 2; ++f) tag(off_wall(ew.point[f], ew.wall[f]), &cut_part[4 * q + 2 * f]);
-      } else {
-        tag(off_wall(cells[q].centroid, cells[q].wall), &cut_part[4 * q]);
-      }
-    }
+    cut_part = cut_wall_parts(grid_, *cut, parts, part_of);
   } else {
     const std::vector<std::uint8_t>& flags = body_->wall_flags();
     const int si = e.si(), sj = e.sj();
@@ -153,7 +165,7 @@ void Solver::set_wall_parts(int parts, const std::function<WallPart(const Vec3&)
       for (int d = 0; d < 3; ++d) {
         if (!(flags[c] & (1u << d))) continue;
         for (const std::size_t x : {c - std::size_t(e.stride(d)), c})
-          if (x < flags.size() && body_->is_fluid(x)) tag(center(x), &cell_part[2 * x]);
+          if (x < flags.size() && body_->is_fluid(x)) tag_wall(part_of, parts, center(x), &cell_part[2 * x]);
       }
   }
   parts_ = parts;

@@ -59,6 +59,13 @@ struct WallPart {
   int axial = 0, transverse = 0;
 };
 
+// The (axial, transverse) parts of every cut cell's wall facets (4 q + 2 f for facet f of cut cell q,
+// + 1 transverse): part_of of the facet's point 10^-3 of the smallest active spacing into the fluid along
+// its normal (Solver::set_wall_parts; the forest's windows tag their cut cells with it too). Throws
+// std::invalid_argument for a part outside [0, parts).
+std::vector<std::uint8_t> cut_wall_parts(const Grid& grid, const CutCellGeometry& cut, int parts,
+                                         const std::function<WallPart(const Vec3& fluid_point)>& part_of);
+
 struct Totals {
   double mass = 0.0;
   Vec3 momentum{0, 0, 0};

@@ -15,32 +15,6 @@ Eigen::Vector3d RigidBody::advance(const Eigen::Vector3d& force, const Eigen::Ve
   return dv;
 }
 
-CoupledBody::CoupledBody(cfd::Solver& solver, RigidBody body,
-                         std::function<cfd::ForceMoment(const cfd::ForceMoment&)> whole_body,
-                         bool rotate_walls)
-    : solver_(solver), body_(body), whole_(std::move(whole_body)), rotate_walls_(rotate_walls) {
-  if (!solver_.body()) throw std::invalid_argument("CoupledBody: the solver has no immersed body");
-}
-
-CoupledStep CoupledBody::step(double t_limit) {
-  double dt = solver_.stable_dt();
-  if (t_ + dt > t_limit) dt = t_limit - t_;
-  solver_.step(dt);
-  t_ += dt;
-  const cfd::ForceMoment load = whole_ ? whole_(solver_.wall_load()) : solver_.wall_load();
-  const Eigen::Vector3d force(load.force[0], load.force[1], load.force[2]);
-  const Eigen::Vector3d moment(load.moment[0], load.moment[1], load.moment[2]);
-  const Eigen::Vector3d dv = body_.advance(force, moment, dt);
-  shift_gas_velocity(solver_, {dv.x(), dv.y(), dv.z()});
-  if (rotate_walls_) {
-    cfd::RigidMotion m = solver_.body()->motion();
-    m.velocity = {0, 0, 0};
-    m.omega = {m.omega[0], body_.rates.y(), body_.rates.z()};  // the walls' axial spin (viscous) kept
-    solver_.set_wall_motion(m);
-  }
-  return {t_, dt, force, moment};
-}
-
 void shift_gas_velocity(cfd::Solver& solver, const cfd::Vec3& dv) {
   const cfd::Extent& e = solver.grid().extent();
   cfd::Field& u = solver.conserved();
@@ -59,13 +33,7 @@ void shift_gas_velocity(cfd::Solver& solver, const cfd::Vec3& dv) {
 #pragma omp simd
       for (int i = 0; i < e.ni; ++i) {
         const std::size_t c = o + i;
-        const double f = mask ? mask[c] : 1.0;
-        const double r = rho[c];
-        // E' = E - ρ u·dv + ρ|dv|²/2 (internal energy unchanged), ρu' = ρu - ρ dv
-        en[c] -= f * (m1[c] * dv[0] + m2[c] * dv[1] + m3[c] * dv[2] - r * half_dv2);
-        m1[c] -= f * r * dv[0];
-        m2[c] -= f * r * dv[1];
-        m3[c] -= f * r * dv[2];
+        shift_cell(m1[c], m2[c], m3[c], en[c], rho[c], mask ? mask[c] : 1.0, dv, half_dv2);
       }
     }
 }

@@ -6,6 +6,7 @@
 #include "core/cfd/energy_deposition.hpp"
 #include "core/coupling/coupled_body.hpp"
 #include "core/coupling/pulse_grid.hpp"
+#include "core/coupling/pulse_loop.hpp"
 #include "core/coupling/steady_cache.hpp"
 #include "core/dynamics/gravity.hpp"
 #include "core/optics/ray_tracer.hpp"
@@ -193,6 +194,71 @@ void steady_initial_flow(cfd::Solver& solver, const PulseSetup& s, const PulseEs
 
 }  // namespace
 
+namespace detail {
+
+optics::TraceResult trace_beam(const PulseSetup& setup, PulseResult& res) {
+  const vehicle::Vehicle& v = setup.vehicle;
+  optics::BeamSpec beam = optics::BeamSpec::from_vehicle(v);
+  optics::TraceOptions topt;
+  topt.absorption = v.pulse.absorption;
+  topt.pattern.rings = setup.rays_rings;
+  topt.pattern.azimuths = setup.rays_azimuths;
+  const optics::TraceResult trace = optics::trace(setup.geometry, beam, setup.placement, topt);
+  res.beam_energy_J = trace.beam_energy_J;
+  res.absorbed_J = trace.deposited_J;
+  if (!(trace.deposited_J > 0.0))
+    throw std::invalid_argument("placement: the beam deposits no energy (it misses the mirror)");
+  res.tstar_s = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3,
+                                      v.pulse.absorption * v.pulse.energy_J);
+  return trace;
+}
+
+RigidBody rigid_body(const PulseSetup& setup) {
+  const vehicle::Vehicle& v = setup.vehicle;
+  RigidBody rigid;
+  rigid.mass = v.mass_kg;
+  rigid.inertia = {v.inertia_kgm2[0], v.inertia_kgm2[1], v.inertia_kgm2[2]};
+  if (setup.gravity) rigid.gravity = {-dynamics::Earth{}.g0_mps2, 0, 0};
+  if (setup.spin_coupling) rigid.spin = v.spin_rpm * M_PI / 30.0;
+  return rigid;
+}
+
+bool end_of_pulse(const PulseSetup& setup, const CoupledStep& s, const RigidBody& body, double* quiet_since,
+                  PulseResult& res) {
+  res.history.push_back({s.t_s, s.force_N, s.moment_Nm, body.velocity, body.rates});
+  const double f = s.force_N.norm();
+  if (f > res.peak_force_N) res.peak_force_N = f, res.peak_time_s = s.t_s, *quiet_since = -1.0;
+  if (f < setup.end_force_fraction * res.peak_force_N) {
+    if (*quiet_since < 0.0) *quiet_since = s.t_s;
+    if (s.t_s - *quiet_since >= setup.end_quiet_tstar * res.tstar_s) {
+      res.end_reason = "force";
+      return true;
+    }
+  } else {
+    *quiet_since = -1.0;
+  }
+  return false;
+}
+
+void finish_pulse(const PulseSetup& setup, const RigidBody& body, double t, double cell_updates,
+                  PulseResult& res) {
+  res.end_time_s = t;
+  res.dU_mps = body.velocity;
+  res.dOmega_radps = body.rates;
+  // body axes at the end: the frame turned by ∫(0, q, r) dt
+  const double angle = body.turned.norm();
+  const Eigen::Matrix3d turn = angle > 0.0 ? Eigen::AngleAxisd(angle, body.turned / angle).toRotationMatrix()
+                                           : Eigen::Matrix3d::Identity();
+  res.dU_body_mps = turn.transpose() * res.dU_mps;
+  res.dOmega_body_radps = turn.transpose() * res.dOmega_radps;
+  res.interaction_time_s = settling_time(res.history, 0.01);
+  res.interaction_time_90_s = settling_time(res.history, 0.10);
+  res.kb_NsJ = res.impulse_Ns.x() / setup.vehicle.pulse.energy_J;
+  res.cell_updates_per_s = res.flow_wall_s > 0.0 ? cell_updates / res.flow_wall_s : 0.0;
+}
+
+}  // namespace detail
+
 PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop,
                       const FlowSnapshots& snapshots) {
   const auto t0 = Clock::now();
@@ -204,17 +270,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   const bool axisym = plan.mode == PulseMode::axisymmetric;
   const vehicle::Vehicle& v = setup.vehicle;
 
-  // the beam, traced
-  optics::BeamSpec beam = optics::BeamSpec::from_vehicle(v);
-  optics::TraceOptions topt;
-  topt.absorption = v.pulse.absorption;
-  topt.pattern.rings = setup.rays_rings;
-  topt.pattern.azimuths = setup.rays_azimuths;
-  const optics::TraceResult trace = optics::trace(setup.geometry, beam, setup.placement, topt);
-  res.beam_energy_J = trace.beam_energy_J;
-  res.absorbed_J = trace.deposited_J;
-  if (!(trace.deposited_J > 0.0))
-    throw std::invalid_argument("placement: the beam deposits no energy (it misses the mirror)");
+  const optics::TraceResult trace = detail::trace_beam(setup, res);
 
   // the flow block with the solids and the energy
   const cfd::Primitive ambient{setup.ambient_density_kgm3, {0, 0, 0}, setup.ambient_pressure_Pa};
@@ -261,29 +317,13 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     res.min_kappa = cut->min_kappa();
   }
   res.threads = solver.threads();
-  res.tstar_s = vehicle::blast_time_s(v.reference_radius_m, setup.ambient_density_kgm3,
-                                      v.pulse.absorption * v.pulse.energy_J);
   res.setup_wall_s = seconds_since(t0);
 
   // flow and body together
-  RigidBody rigid;
-  rigid.mass = v.mass_kg;
-  rigid.inertia = {v.inertia_kgm2[0], v.inertia_kgm2[1], v.inertia_kgm2[2]};
-  if (setup.gravity) rigid.gravity = {-dynamics::Earth{}.g0_mps2, 0, 0};
-  if (setup.spin_coupling) rigid.spin = spin;
-  CoupledBody coupled(
-      solver, rigid, [&](const cfd::ForceMoment& l) { return detail::whole_vehicle_load(l, plan); },
-      !axisym && setup.rotation_feedback);
-  const auto tf = Clock::now();
-  const double t_max = setup.max_tstar * res.tstar_s, quiet = setup.end_quiet_tstar * res.tstar_s;
-  double quiet_since = -1.0;
-  res.history.push_back({});
-  res.end_reason = "time_limit";
   std::size_t next_picture = 0;
   double last_picture_s = -1.0;
-  auto take_pictures = [&](bool at_end) {
+  auto take_pictures = [&](double now, bool at_end) {
     const std::vector<double>& at = snapshots.times_tstar;
-    const double now = coupled.time();
     if (!snapshots.take || next_picture >= at.size() || now <= last_picture_s) return;
     if (!at_end && now < at[next_picture] * res.tstar_s) return;
     snapshots.take(solver, now, int(next_picture));
@@ -293,53 +333,9 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
     }
     if (at_end) next_picture = at.size();
   };
-  take_pictures(false);
-  while (coupled.time() < t_max && res.steps < setup.max_steps) {
-    const CoupledStep s = coupled.step(t_max);
-    ++res.steps;
-    take_pictures(false);
-    const RigidBody& body = coupled.body();
-    res.impulse_Ns += s.dt_s * s.force_N;
-    res.angular_impulse_Nms += s.dt_s * s.moment_Nm;
-    const std::vector<cfd::ForceMoment>& parts = solver.wall_load_by_part();
-    for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
-      const cfd::Vec3 f = detail::whole_vehicle_load(parts[q], plan).force;
-      res.part_impulse_Ns[q] += s.dt_s * (Eigen::Vector3d(f[0], f[1], f[2]) - ambient_part_N[q]);
-    }
-    res.history.push_back({s.t_s, s.force_N, s.moment_Nm, body.velocity, body.rates});
-    const double f = s.force_N.norm();
-    if (f > res.peak_force_N) res.peak_force_N = f, res.peak_time_s = s.t_s, quiet_since = -1.0;
-    if (f < setup.end_force_fraction * res.peak_force_N) {
-      if (quiet_since < 0.0) quiet_since = s.t_s;
-      if (s.t_s - quiet_since >= quiet) {
-        res.end_reason = "force";
-        break;
-      }
-    } else {
-      quiet_since = -1.0;
-    }
-    if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();
-  }
-  if (res.end_reason != "force" && coupled.time() < t_max) res.end_reason = "max_steps";
-  take_pictures(true);
-  const RigidBody& body = coupled.body();
-  const double t = coupled.time();
-  res.flow_wall_s = seconds_since(tf);
-  res.end_time_s = t;
-  res.dU_mps = body.velocity;
-  res.dOmega_radps = body.rates;
-  // body axes at the end: the frame turned by ∫(0, q, r) dt
-  const double angle = body.turned.norm();
-  const Eigen::Matrix3d turn = angle > 0.0 ? Eigen::AngleAxisd(angle, body.turned / angle).toRotationMatrix()
-                                           : Eigen::Matrix3d::Identity();
-  res.dU_body_mps = turn.transpose() * res.dU_mps;
-  res.dOmega_body_radps = turn.transpose() * res.dOmega_radps;
-  res.interaction_time_s = settling_time(res.history, 0.01);
-  res.interaction_time_90_s = settling_time(res.history, 0.10);
-  res.kb_NsJ = res.impulse_Ns.x() / v.pulse.energy_J;
+  detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures,
+                      [&] { return double(plan.cell_count); });
   res.wall_s = seconds_since(t0);
-  res.cell_updates_per_s =
-      res.flow_wall_s > 0.0 ? double(plan.cell_count) * res.steps / res.flow_wall_s : 0.0;
   return res;
 }
 

@@ -189,6 +189,10 @@ struct PulseResult {
   long steady_iterations = 0;
   double steady_drop = 0, steady_wall_s = 0, steady_torque_Nm = 0;
   int threads = 1;
+  // on the forest (run_pulse_forest, pulse_forest.hpp): the leaf cells after the deposit, their mean
+  // over the steps (also grid.cell_count) and their maximum; zero on the uniform block
+  long leaf_cells_initial = 0, leaf_cells_max = 0;
+  double leaf_cells_mean = 0;
   std::vector<PulseSample> history;  // every flow step
 };
 

@@ -140,6 +140,31 @@ const WallModel* find_wall_model(const std::string& name) {
   return nullptr;
 }
 
+void refinement_levels(const nlohmann::json& r, cfd::AmrOptions& a, std::vector<InputIssue>& issues) {
+  auto found = [&](const char* key) {
+    return r.contains(key) ? describe(r[key]) : std::string("the default");
+  };
+  a.max_level = r.at("max_level").get<int>();
+  a.min_level = r.value("min_level", 0);
+  a.patch = r.value("patch", 8);
+  a.threshold = r.value("threshold", 0.1);
+  a.coarsen_fraction = r.value("coarsen_fraction", 0.25);
+  a.regrid_every = r.value("regrid_every", 4);
+  if (a.max_level < 0 || a.max_level > 12)
+    issues.push_back({"/refinement/max_level", "a level in [0, 12]", found("max_level")});
+  if (a.min_level < 0 || a.min_level > a.max_level)
+    issues.push_back({"/refinement/min_level",
+                      "a level in [0, max_level = " + std::to_string(a.max_level) + "]", found("min_level")});
+  if (a.patch < 4 || a.patch > 64 || a.patch % 2 != 0)
+    issues.push_back({"/refinement/patch", "an even number of cells in [4, 64]", found("patch")});
+  if (!(a.threshold > 0.0))
+    issues.push_back({"/refinement/threshold", "a positive number", found("threshold")});
+  if (!(a.coarsen_fraction > 0.0 && a.coarsen_fraction < 1.0))
+    issues.push_back({"/refinement/coarsen_fraction", "a number in (0, 1)", found("coarsen_fraction")});
+  if (a.regrid_every < 1)
+    issues.push_back({"/refinement/regrid_every", "at least 1 step", found("regrid_every")});
+}
+
 namespace {
 
 // The sedov case's `refinement` object: the forest whose finest level has the case's cells.
@@ -151,15 +176,10 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
   cfd::AmrOptions a;
   a.dim = c.cells[2] == 1 ? 2 : 3;
   a.box = c.box;
-  a.max_level = r.at("max_level").get<int>();
-  a.min_level = r.value("min_level", 0);
-  a.patch = r.value("patch", 8);
-  a.threshold = r.value("threshold", 0.1);
-  a.coarsen_fraction = r.value("coarsen_fraction", 0.25);
-  a.regrid_every = r.value("regrid_every", 4);
+  const std::size_t before = issues.size();
+  refinement_levels(r, a, issues);
   c.refinement_fill = r.value("fill", 0.25);
   a.axisymmetric = r.value("axisymmetric", false);
-  const std::size_t before = issues.size();
   if (a.axisymmetric) {
     // (x, r): a 2-D forest over [0, R] in y with the axis at y-lower, the blast centre on it
     if (a.dim != 2)
@@ -179,19 +199,6 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
       issues.push_back(
           {"/center", "a point on the axis (y = 0) with axisymmetric refinement", describe(doc["center"])});
   }
-  if (a.max_level < 0 || a.max_level > 12)
-    issues.push_back({"/refinement/max_level", "a level in [0, 12]", found("max_level")});
-  if (a.min_level < 0 || a.min_level > a.max_level)
-    issues.push_back({"/refinement/min_level",
-                      "a level in [0, max_level = " + std::to_string(a.max_level) + "]", found("min_level")});
-  if (a.patch < 4 || a.patch > 64 || a.patch % 2 != 0)
-    issues.push_back({"/refinement/patch", "an even number of cells in [4, 64]", found("patch")});
-  if (!(a.threshold > 0.0))
-    issues.push_back({"/refinement/threshold", "a positive number", found("threshold")});
-  if (!(a.coarsen_fraction > 0.0 && a.coarsen_fraction < 1.0))
-    issues.push_back({"/refinement/coarsen_fraction", "a number in (0, 1)", found("coarsen_fraction")});
-  if (a.regrid_every < 1)
-    issues.push_back({"/refinement/regrid_every", "at least 1 step", found("regrid_every")});
   if (!(c.refinement_fill > 0.0 && c.refinement_fill <= 1.0))
     issues.push_back({"/refinement/fill", "a fraction in (0, 1]", found("fill")});
   if (r.contains("region")) {

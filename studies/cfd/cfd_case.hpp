@@ -14,6 +14,7 @@
 #include "core/cfd/boundary.hpp"
 #include "core/cfd/solver.hpp"
 #include "core/cfd/steady.hpp"
+#include "studies/files/input_error.hpp"
 
 namespace beamride::studies {
 
@@ -97,6 +98,11 @@ const std::vector<WallModel>& wall_models();
 const WallModel* find_wall_model(const std::string& name);
 
 // Reads, validates (InputError naming the JSON path) and converts a case file.
+// A `refinement` object's levels and tags (max_level, min_level, patch, threshold, coarsen_fraction,
+// regrid_every, with their defaults) into a; each bad value an issue at /refinement/<field>. The cfd
+// case's and the pulse case's refinement both read them here.
+void refinement_levels(const nlohmann::json& refinement, cfd::AmrOptions& a, std::vector<InputIssue>& issues);
+
 CfdCase load_cfd_case(const std::string& path);
 // The same from a parsed document; `source` names it in errors.
 CfdCase parse_cfd_case(const nlohmann::json& doc, const std::string& source);

@@ -18,6 +18,12 @@ class AmrForest {
   virtual void set_body(const SolidShape& shape, const RigidMotion& motion) = 0;
   virtual void set_wall_motion(const RigidMotion& motion) = 0;
   virtual ForceMoment wall_load() const = 0;
+  virtual bool has_body() const = 0;
+  virtual const RigidMotion& wall_motion() const = 0;
+  virtual void set_wall_parts(int parts, const std::function<WallPart(const Vec3&)>& part_of) = 0;
+  virtual const std::vector<ForceMoment>& wall_load_by_part() const = 0;
+  virtual std::vector<ForceMoment> current_wall_load_by_part() = 0;
+  virtual void update_cells(const std::function<void(const AmrCell&, double*)>& fn) = 0;
   virtual double stable_dt() = 0;
   virtual void step(double dt) = 0;
   virtual void regrid() = 0;

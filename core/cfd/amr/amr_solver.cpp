@@ -158,6 +158,24 @@ void AmrSolver::set_wall_motion(const RigidMotion& motion) {
 ForceMoment AmrSolver::wall_load() const {
   return impl_->wall_load();
 }
+bool AmrSolver::has_body() const {
+  return impl_->has_body();
+}
+const RigidMotion& AmrSolver::wall_motion() const {
+  return impl_->wall_motion();
+}
+void AmrSolver::set_wall_parts(int parts, const std::function<WallPart(const Vec3&)>& part_of) {
+  impl_->set_wall_parts(parts, part_of);
+}
+const std::vector<ForceMoment>& AmrSolver::wall_load_by_part() const {
+  return impl_->wall_load_by_part();
+}
+std::vector<ForceMoment> AmrSolver::current_wall_load_by_part() {
+  return impl_->current_wall_load_by_part();
+}
+void AmrSolver::update_cells(const std::function<void(const AmrCell&, double*)>& fn) {
+  impl_->update_cells(fn);
+}
 double AmrSolver::stable_dt() {
   return impl_->stable_dt();
 }

@@ -119,6 +119,22 @@ class AmrSolver {
   // The load on the body over the last step (the stages' loads with the time scheme's weights, as
   // Solver::wall_load): force, and moment about RigidMotion::center.
   ForceMoment wall_load() const;
+  bool has_body() const;                   // set_body has given it one
+  const RigidMotion& wall_motion() const;  // the body's motion (set_body, set_wall_motion)
+  // Wall loads by part, as Solver::set_wall_parts (docs/cfd.md, "Wall loads by part"): every window
+  // tags its geometry's cut cells with part_of (cut_wall_parts, the block's rule), and each cut cell's
+  // load is counted once, by the patch that owns it; wall_load_by_part()[p] is part p's share of
+  // wall_load() with the same stage weights. After set_body (which clears them, as the block's), kept
+  // through regrids. Throws std::logic_error without a body, std::invalid_argument for a part outside
+  // [0, parts).
+  void set_wall_parts(int parts, const std::function<WallPart(const Vec3& fluid_point)>& part_of);
+  const std::vector<ForceMoment>& wall_load_by_part() const;
+  // The load by part of the current state (the walls' fluxes from its primitives, nothing changed).
+  std::vector<ForceMoment> current_wall_load_by_part();
+  // fn(cell, u) for every cell this rank holds, in leaf order; it may change the cell's conserved values
+  // u[v * cell.plane] (densities per fluid volume kappa V, as AmrCell reports them). The coupling's
+  // frame shift and heat use it. Collective on several ranks (each rank visits its own cells).
+  void update_cells(const std::function<void(const AmrCell& cell, double* u)>& fn);
 
   double stable_dt();
   void step(double dt);  // one step of the time scheme; regrids every regrid_every steps after it

@@ -115,6 +115,10 @@ struct CutWindow {
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
   ForceMoment load;                     // the stage's wall load
+  // wall parts (set_wall_parts): the (axial, transverse) parts of the geometry's cut cells' facets
+  // (cut_wall_parts), and the stage's wall load per part
+  std::vector<std::uint8_t> cut_part;
+  std::vector<ForceMoment> part_load;
 };
 
 // The face neighbours of a patch, listed once per regrid from the p4est mesh (collect): what fills its
@@ -227,6 +231,7 @@ class Forest final : public AmrForest {
       if (p4est_->global_num_quadrants == before) break;
     }
     if (shape_) build_windows();
+    if (parts_ > 0) tag_wall_parts();
     time_ = 0.0;
     steps_ = 0;
   }
@@ -239,6 +244,9 @@ class Forest final : public AmrForest {
     if (!shape.distance) throw std::invalid_argument("AmrSolver::set_body: no signed distance");
     shape_ = shape;
     motion_ = motion;
+    parts_ = 0;  // as the block's set_body: the parts are tagged again by set_wall_parts
+    part_of_ = nullptr;
+    step_part_loads_.clear();
     const std::function<Primitive(const Vec3&)> state = state_;
     try {
       initialize(state);
@@ -257,6 +265,63 @@ class Forest final : public AmrForest {
   }
   ForceMoment wall_load() const override {
     return step_load_;
+  }
+  bool has_body() const override {
+    return shape_.has_value();
+  }
+  const RigidMotion& wall_motion() const override {
+    return motion_;
+  }
+
+  // Wall parts: each window tags its geometry's cut cells as the block does (cut_wall_parts); a patch
+  // counts only its own cut cells (CutWindow::cut), so each cut cell's load is counted once.
+  void set_wall_parts(int parts, const std::function<WallPart(const Vec3&)>& part_of) override {
+    if (!shape_) throw std::logic_error("AmrSolver::set_wall_parts: no body");
+    if (parts < 1 || parts > 255) throw std::invalid_argument("AmrSolver::set_wall_parts: 1 to 255 parts");
+    part_of_ = part_of;
+    parts_ = parts;
+    tag_wall_parts();
+  }
+  const std::vector<ForceMoment>& wall_load_by_part() const override {
+    return step_part_loads_;
+  }
+  // The wall faces' loads of the current state by part: the ghost fill (body ghosts included), then each
+  // cut cell's wall flux as the sweep computes it, into a scratch row (the state is not changed).
+  std::vector<ForceMoment> current_wall_load_by_part() override {
+    std::vector<ForceMoment> parts(static_cast<std::size_t>(parts_));
+    if (parts_ == 0) return parts;
+    fill_ghosts();
+    agree();
+    prims_fresh_ = true;  // the fill converted every interior from u (nothing else changed)
+    for (const int q : windowed_) {
+      Patch& p = *leaves_[std::size_t(q)];
+      for (ForceMoment& l : p.cut->part_load) l = ForceMoment{};
+      for (int k = 0; k < ext_.nk; ++k)
+        for (int j = 0; j < ext_.nj; ++j) cut_walls(p, scratch_[0], j, k);
+      for (int m = 0; m < parts_; ++m) {
+        parts[std::size_t(m)].force = parts[std::size_t(m)].force + p.cut->part_load[std::size_t(m)].force;
+        parts[std::size_t(m)].moment = parts[std::size_t(m)].moment + p.cut->part_load[std::size_t(m)].moment;
+      }
+    }
+    return parts;
+  }
+
+  // fn(cell, u) may change the local cells' conserved values u (stride cell.plane); the primitives and
+  // the regrid's ghost slopes are derived again from them.
+  void update_cells(const std::function<void(const AmrCell&, double*)>& fn) override {
+    const std::size_t plane = ext_.cells_with_ghosts();
+    for (Patch* p : leaves_) {
+      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      for_interior([&](int i, int j, int k) {
+        const std::size_t c = ext_.index(i, j, k);
+        double* u = &p->u.raw()[c];
+        fn({cell_center(*p, i, j, k), cell_volume(*p, j), u, plane, p->level,
+            kappa ? kappa[window_index(*p->cut, c)] : 1.0},
+           u);
+      });
+      p->ghosts_valid = false;
+    }
+    prims_fresh_ = false;
   }
 
   double deposit_energy(const Vec3& center, double radius, double energy_J) override {
@@ -329,10 +394,15 @@ class Forest final : public AmrForest {
   // finest level first, so that a coarse patch finds its fine neighbours' face fluxes computed.
   void step(double dt) override {
     ForceMoment load;
+    for (ForceMoment& l : step_part_loads_) l = ForceMoment{};
     for (int s = 0; s < rk_.stages; ++s) {
       fill_ghosts();
       prims_fresh_ = false;  // until every pass has converted its rows (one that throws leaves them mixed)
-      for (const int q : windowed_) leaves_[std::size_t(q)]->cut->load = ForceMoment{};
+      for (const int q : windowed_) {
+        CutWindow& w = *leaves_[std::size_t(q)]->cut;
+        w.load = ForceMoment{};
+        for (ForceMoment& l : w.part_load) l = ForceMoment{};
+      }
       for (std::size_t g = 0; g < sweep_groups_.size(); ++g) {
         const std::vector<int>& group = sweep_groups_[g];
         guarded([&] {
@@ -362,6 +432,17 @@ class Forest final : public AmrForest {
         }
         load.force = rk_.b[s] * load.force + rk_.c[s] * stage.force;
         load.moment = rk_.b[s] * load.moment + rk_.c[s] * stage.moment;
+        for (int m = 0; m < parts_; ++m) {  // the same for each part
+          ForceMoment part;
+          for (const int q : windowed_) {
+            const ForceMoment& l = leaves_[std::size_t(q)]->cut->part_load[std::size_t(m)];
+            part.force = part.force + l.force;
+            part.moment = part.moment + l.moment;
+          }
+          ForceMoment& to = step_part_loads_[std::size_t(m)];
+          to.force = rk_.b[s] * to.force + rk_.c[s] * part.force;
+          to.moment = rk_.b[s] * to.moment + rk_.c[s] * part.moment;
+        }
       }
       prims_fresh_ = true;  // each pass converted its rows as it updated them (cut patches: after it)
     }
@@ -2055,11 +2136,30 @@ class Forest final : public AmrForest {
     for (std::uint32_t c = w.row_cut[r]; c < w.row_cut[r + 1]; ++c) {
       const std::uint32_t q = w.cut[c];
       cut_cell_wall_flux(g, w.grid, w.w, q, opt_.gamma, motion_, inv_r, S.du.row(),
-                         int(g.cells()[q].cell - ow), vol, [&](int, const Vec3& force, const Vec3& point) {
-                           w.load.force = w.load.force + force;
-                           w.load.moment = w.load.moment + cross(point - motion_.center, force);
+                         int(g.cells()[q].cell - ow), vol, [&](int f, const Vec3& force, const Vec3& point) {
+                           add_load(w.load, force, point);
+                           if (w.cut_part.empty()) return;
+                           // the wall's force to its parts: the axial one takes x, the transverse the rest
+                           const std::uint8_t* tags = &w.cut_part[4 * std::size_t(q) + 2 * std::size_t(f)];
+                           if (tags[0] == tags[1]) return add_load(w.part_load[tags[0]], force, point);
+                           add_load(w.part_load[tags[0]], {force[0], 0.0, 0.0}, point);
+                           add_load(w.part_load[tags[1]], {0.0, force[1], force[2]}, point);
                          });
     }
+  }
+
+  void add_load(ForceMoment& load, const Vec3& force, const Vec3& point) const {
+    load.force = load.force + force;
+    load.moment = load.moment + cross(point - motion_.center, force);
+  }
+  // The windows' part tags (set_wall_parts, and again when initialize builds the windows anew).
+  void tag_wall_parts() {
+    for (const int q : windowed_) {
+      CutWindow& w = *leaves_[std::size_t(q)]->cut;
+      w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
+      w.part_load.assign(std::size_t(parts_), ForceMoment{});
+    }
+    step_part_loads_.assign(std::size_t(parts_), ForceMoment{});
   }
 
   AmrOptions amr_;
@@ -2107,6 +2207,10 @@ class Forest final : public AmrForest {
   std::function<Primitive(const Vec3&)> state_;
   std::vector<int> windowed_;
   ForceMoment step_load_;
+  // wall parts (set_wall_parts): their count, the tagging function and the last step's loads per part
+  int parts_ = 0;
+  std::function<WallPart(const Vec3&)> part_of_;
+  std::vector<ForceMoment> step_part_loads_;
   double time_ = 0.0;
   long steps_ = 0;
 };

@@ -11,6 +11,7 @@
 #include "core/dynamics/atmosphere.hpp"
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
+#include "studies/cfd/cfd_case.hpp"
 #include "studies/contract/kind.hpp"
 #include "studies/contract/params.hpp"
 #include "studies/files/impulse_map_file.hpp"
@@ -78,6 +79,7 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   read(p, "max_steps", r.max_steps);
   read(p, "history_every", r.history_every);
   read(p, "compare_map", r.compare_map);
+  if (p.contains("refinement")) r.refinement = p["refinement"];
   return r;
 }
 
@@ -98,45 +100,69 @@ nlohmann::json pulse_physics_key(const nlohmann::json& params) {
   const auto margin = [&](const std::optional<double>& v, const char* name) {
     return v ? *v : margins.at(name).at("default").get<double>();
   };
-  return {{"vehicle", p.vehicle},
-          {"mass_kg", opt(p.mass_kg)},
-          {"energy_J", opt(p.energy_J)},
-          {"beam_radius_m", opt(p.beam_radius_m)},
-          {"inertia_exponent", opt(p.inertia_exponent)},
-          {"geometry", opt(p.geometry)},
-          {"beam_profile", opt(p.beam_profile)},
-          {"offset_y_m", p.offset_y_m},
-          {"offset_z_m", p.offset_z_m},
-          {"tilt_deg", p.tilt_deg},
-          {"source", p.source},
-          {"mode", p.mode},
-          {"source_width_m", opt(p.source_width_m)},
-          {"symmetry_plane", p.symmetry_plane},
-          {"gravity", p.gravity},
-          {"spin_coupling", p.spin_coupling},
-          {"rotation_feedback", p.rotation_feedback},
-          {"altitude_m", p.altitude_m},
-          {"domain",
-           {{"lateral", margin(p.domain_lateral, "lateral")},
-            {"aft", margin(p.domain_aft, "aft")},
-            {"fore", margin(p.domain_fore, "fore")}}},
-          {"flux", p.flux},
-          {"reconstruction", p.reconstruction},
-          {"time", p.time},
-          {"walls", p.walls},
-          {"redistribution", p.redistribution},
-          {"cfl", p.cfl},
-          {"viscous", p.viscous},
-          {"steady_initial", p.steady_initial},
-          {"turbulence", p.turbulence},
-          {"steady_tolerance", or_default(p.steady_tolerance, "steady_tolerance")},
-          {"steady_max_iterations", or_default(p.steady_max_iterations, "steady_max_iterations")},
-          {"rings", p.rings},
-          {"azimuths", p.azimuths},
-          {"end_force_fraction", p.end_force_fraction},
-          {"end_quiet_tstar", p.end_quiet_tstar},
-          {"max_tstar", p.max_tstar}};
+  nlohmann::json key = {
+      {"vehicle", p.vehicle},
+      {"mass_kg", opt(p.mass_kg)},
+      {"energy_J", opt(p.energy_J)},
+      {"beam_radius_m", opt(p.beam_radius_m)},
+      {"inertia_exponent", opt(p.inertia_exponent)},
+      {"geometry", opt(p.geometry)},
+      {"beam_profile", opt(p.beam_profile)},
+      {"offset_y_m", p.offset_y_m},
+      {"offset_z_m", p.offset_z_m},
+      {"tilt_deg", p.tilt_deg},
+      {"source", p.source},
+      {"mode", p.mode},
+      {"source_width_m", opt(p.source_width_m)},
+      {"symmetry_plane", p.symmetry_plane},
+      {"gravity", p.gravity},
+      {"spin_coupling", p.spin_coupling},
+      {"rotation_feedback", p.rotation_feedback},
+      {"altitude_m", p.altitude_m},
+      {"domain",
+       {{"lateral", margin(p.domain_lateral, "lateral")},
+        {"aft", margin(p.domain_aft, "aft")},
+        {"fore", margin(p.domain_fore, "fore")}}},
+      {"flux", p.flux},
+      {"reconstruction", p.reconstruction},
+      {"time", p.time},
+      {"walls", p.walls},
+      {"redistribution", p.redistribution},
+      {"cfl", p.cfl},
+      {"viscous", p.viscous},
+      {"steady_initial", p.steady_initial},
+      {"turbulence", p.turbulence},
+      {"steady_tolerance", or_default(p.steady_tolerance, "steady_tolerance")},
+      {"steady_max_iterations", or_default(p.steady_max_iterations, "steady_max_iterations")},
+      {"rings", p.rings},
+      {"azimuths", p.azimuths},
+      {"end_force_fraction", p.end_force_fraction},
+      {"end_quiet_tstar", p.end_quiet_tstar},
+      {"max_tstar", p.max_tstar}};
+  if (p.refinement) key["refinement"] = *p.refinement;  // only when given: the uniform keys stay as they were
+  return key;
 }
+
+namespace {
+// The case's `refinement` (the cfd case's fields, refinement_levels), refused with what the forest does
+// not build: staircase walls and viscous flow (and with it the steady initial flow).
+coupling::PulseRefinement pulse_refinement(const nlohmann::json& r, const coupling::PulseSetup& s,
+                                           const PulseParams& p, const std::string& source) {
+  std::vector<InputIssue> issues;
+  cfd::AmrOptions a;
+  refinement_levels(r, a, issues);
+  if (s.solver.walls != cfd::WallModel::cut_cell)
+    issues.push_back({"/walls", "cut_cell with refinement (the forest's body has cut-cell walls only)",
+                      "'" + p.walls + "'"});
+  if (s.viscous)
+    issues.push_back({"/viscous", "false with refinement (viscous terms are not built on patches)", "true"});
+  if (!issues.empty()) throw InputError(source, issues);
+  coupling::PulseRefinement out;
+  out.min_level = a.min_level, out.max_level = a.max_level, out.patch = a.patch;
+  out.threshold = a.threshold, out.coarsen_fraction = a.coarsen_fraction, out.regrid_every = a.regrid_every;
+  return out;
+}
+}  // namespace
 
 PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string& source) {
   const PulseParams p = PulseParams::from_json(params);
@@ -278,6 +304,11 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
                                         fmt::format("offset ({}, {}) m, tilt {} deg: no energy captured",
                                                     s.placement.offset_y_m, s.placement.offset_z_m,
                                                     s.placement.tilt_rad / kDeg)});
+  if (p.refinement) {
+    c.refinement = pulse_refinement(*p.refinement, s, p, source);
+    e = coupling::forest_plan(s, *c.refinement);
+    e.memory_bytes = double(cfd::amr_estimated_bytes(coupling::forest_options(e, *c.refinement), 1.0));
+  }
   check_flow_block_memory(e, s.max_memory_bytes, source);
   // cut-cell walls on an axisymmetric block (a plane of cells: milliseconds): a cell with fluid on both
   // sides of a wall thinner than it is refused here rather than when the pulse starts
@@ -309,8 +340,14 @@ PulseCase load_pulse_case(const std::string& path) {
 
 coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
                                      const coupling::FlowSnapshots& snapshots) {
-  coupling::PulseResult r =
-      refusing_thin_cut_cells(c.source, [&] { return coupling::run_pulse(c.setup, should_stop, snapshots); });
+  if (c.refinement && !snapshots.times_tstar.empty())
+    throw InputError(c.source,
+                     InputIssue{"--fields", "0 with refinement (no pictures of the forest's flow yet)",
+                                std::to_string(snapshots.times_tstar.size())});
+  coupling::PulseResult r = refusing_thin_cut_cells(c.source, [&] {
+    return c.refinement ? coupling::run_pulse_forest(c.setup, *c.refinement, should_stop)
+                        : coupling::run_pulse(c.setup, should_stop, snapshots);
+  });
   if (r.end_reason == "max_steps")
     throw std::runtime_error(
         fmt::format("max_steps: the pulse took {} flow steps to t = {:.3g} t* of its {} "
@@ -389,6 +426,18 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
     j["steady_residual_drop"] = r.steady_drop;
     j["steady_wall_s"] = r.steady_wall_s;
     j["steady_torque_Nm"] = r.steady_torque_Nm;
+  }
+  if (c.refinement) {  // the forest: cells is the mean of the leaf cells over the steps
+    const coupling::PulseRefinement& f = *c.refinement;
+    j["refinement"] = {{"min_level", f.min_level},
+                       {"max_level", f.max_level},
+                       {"patch", f.patch},
+                       {"threshold", f.threshold},
+                       {"coarsen_fraction", f.coarsen_fraction},
+                       {"regrid_every", f.regrid_every}};
+    j["leaf_cells_initial"] = r.leaf_cells_initial;
+    j["leaf_cells_mean"] = r.leaf_cells_mean;
+    j["leaf_cells_max"] = r.leaf_cells_max;
   }
   j["steps"] = r.steps;
   j["threads"] = r.threads;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/coupling/pulse.hpp"
+#include "core/coupling/pulse_forest.hpp"
 #include "core/impulse/datamap.hpp"
 #include "db/quantities.hpp"
 
@@ -50,6 +51,7 @@ struct PulseParams {
   std::optional<double> max_memory_GB;  // default: the smaller of 8 GB and the machine's memory
   std::optional<long> max_steps;
   int history_every = 1;
+  std::optional<nlohmann::json> refinement;  // the forest (pulse_forest.hpp); absent: the uniform block
   static PulseParams from_json(const nlohmann::json& params);
 };
 
@@ -66,6 +68,9 @@ struct PulseCase {
   std::string map_similarity;  // exact | extrapolated (impulse::map_similarity)
   std::optional<impulse::Increment> map_increment;
   std::string source;  // the case's file or study, for the problems found when the pulse starts
+  // `refinement`: the pulse on the forest, the resolution its finest level's (docs/coupling.md, "The
+  // pulse on the forest")
+  std::optional<coupling::PulseRefinement> refinement;
 };
 
 // The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every

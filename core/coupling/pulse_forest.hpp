@@ -1,0 +1,62 @@
+// The coupled pulse on the adaptive forest (docs/coupling.md, "The pulse on the forest"): run_pulse's
+// vehicle, beam, energy, body and time loop on a cfd::AmrSolver whose finest level has the case's
+// cells per radius, max_level kept near the vehicle (the cut-cell windows' rule) and over the source
+// kernel's support, the rest of the box refined by the gradient tag (the blast front). Compiled into the
+// forest's library (beamride_amr), which links the block's core.
+#pragma once
+
+#include <functional>
+
+#include "core/cfd/amr/amr_solver.hpp"
+#include "core/cfd/energy_deposition.hpp"
+#include "core/coupling/pulse.hpp"
+#include "core/coupling/source_kernel.hpp"
+
+namespace beamride::coupling {
+
+// The case's `refinement` (the cfd case's fields, cfd::AmrOptions' meaning).
+struct PulseRefinement {
+  int min_level = 0, max_level = 2;
+  int patch = 8;
+  double threshold = 0.1;
+  double coarsen_fraction = 0.25;
+  int regrid_every = 4;
+};
+
+// The uniform plan's box enlarged (never shrunk) to whole trees of patch 2^max_level finest cells per
+// direction: the far x end and the lateral half width grow (the axis, the symmetry plane stay).
+PulseEstimate forest_plan(const PulseSetup& setup, const PulseRefinement& refinement);
+// The forest of that plan (trees, box, levels, the axisymmetric (x, r) plane or 3-D), without regions.
+cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement& refinement);
+
+// The pulse on the forest. Refuses (std::invalid_argument naming the field) staircase walls, viscous
+// flow and a steady initial flow; the memory estimate (cfd::amr_estimated_bytes, every leaf at
+// max_level: the bound) against max_memory_bytes ("resolution: ...").
+PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& refinement,
+                             const std::function<bool()>& should_stop = {});
+
+namespace detail {
+
+struct ForestDeposit {
+  double deposited_J = 0;  // into the forest's fluid cells (J; per radian axisymmetric)
+  double in_solid_J = 0;   // the kernels' share over the solids, given to their gas
+  long cells = 0;          // the forest cells that received energy
+};
+
+// The kernel's support in the forest's box as a box of whole max_level cells (the points' extent
+// with the kernel's cutoff and one cell more, as deposit_with_kernel's lattice), from z = 0 with the
+// symmetry plane.
+cfd::RefineRegion kernel_region(const cfd::AmrOptions& forest, const std::vector<KernelPoint>& points,
+                                double width_m, bool mirror_z);
+// The points spread by the source kernel (deposit_with_kernel on a uniform block of the forest's
+// max_level lattice over `region`, its cut-cell geometry from `shape`) and deposited as
+// cfd::deposit_energy does into the forest cell with each block cell's centre. Throws std::logic_error
+// where a forest cell's fluid fraction differs from the block's, or where a cell of the region is not
+// at max_level.
+ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion& region,
+                                const cfd::SolidShape& shape, const std::vector<KernelPoint>& points,
+                                double width_m, bool mirror_z, double internal_fraction,
+                                const cfd::DepositionSource& source);
+
+}  // namespace detail
+}  // namespace beamride::coupling

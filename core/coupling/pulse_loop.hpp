@@ -1,0 +1,72 @@
+// The coupled pulse's parts that the uniform block (pulse.cpp) and the forest (pulse_forest.cpp) share:
+// the traced beam, the rigid body, the time loop with its end criteria, and the result fields that
+// follow from the history (core/coupling/pulse.hpp, docs/coupling.md). Internal to core/coupling.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <vector>
+
+#include "core/coupling/coupled_body.hpp"
+#include "core/coupling/pulse.hpp"
+#include "core/coupling/pulse_grid.hpp"
+#include "core/optics/ray_tracer.hpp"
+
+namespace beamride::coupling::detail {
+
+// The beam traced through the case's optics into res (beam and absorbed energy, t*); throws
+// std::invalid_argument ("placement: ...") when it deposits nothing.
+optics::TraceResult trace_beam(const PulseSetup& setup, PulseResult& res);
+// The vehicle as a rigid body (mass, inertia, gravity, the spin's gyroscopic term).
+RigidBody rigid_body(const PulseSetup& setup);
+// A step's sample into the history, the peak force; true when the force has stayed below
+// end_force_fraction of the peak for end_quiet_tstar (end_reason "force").
+bool end_of_pulse(const PulseSetup& setup, const CoupledStep& s, const RigidBody& body, double* quiet_since,
+                  PulseResult& res);
+// The result fields of the body's end state and the history (dU, rates, body axes, interaction times,
+// k_b); cell_updates: the cells the steps updated (their sum over the steps).
+void finish_pulse(const PulseSetup& setup, const RigidBody& body, double t, double cell_updates,
+                  PulseResult& res);
+
+// Flow and body together until the force criterion, max_tstar or max_steps, on either solver:
+// the impulses (total and by part, the ambient parts' loads taken out), the history and the end fields
+// into res (res.grid is the plan); pictures(t, at_end) at the start, after each step and at the end;
+// cells() before each step the cells it will update. Throws PulseStopped when should_stop says so.
+template <class FlowSolver>
+void run_coupled(FlowSolver& solver, const PulseSetup& setup,
+                 const std::vector<Eigen::Vector3d>& ambient_part_N, PulseResult& res,
+                 const std::function<bool()>& should_stop,
+                 const std::function<void(double t_s, bool at_end)>& pictures,
+                 const std::function<double()>& cells) {
+  const PulseEstimate& plan = res.grid;
+  CoupledBody<FlowSolver> coupled(
+      solver, rigid_body(setup), [&](const cfd::ForceMoment& l) { return whole_vehicle_load(l, plan); },
+      plan.mode != PulseMode::axisymmetric && setup.rotation_feedback);
+  const auto tf = std::chrono::steady_clock::now();
+  const double t_max = setup.max_tstar * res.tstar_s;
+  double quiet_since = -1.0, cell_updates = 0.0;
+  res.history.push_back({});
+  res.end_reason = "time_limit";
+  pictures(coupled.time(), false);
+  while (coupled.time() < t_max && res.steps < setup.max_steps) {
+    cell_updates += cells();
+    const CoupledStep s = coupled.step(t_max);
+    ++res.steps;
+    pictures(coupled.time(), false);
+    res.impulse_Ns += s.dt_s * s.force_N;
+    res.angular_impulse_Nms += s.dt_s * s.moment_Nm;
+    const std::vector<cfd::ForceMoment>& parts = solver.wall_load_by_part();
+    for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
+      const cfd::Vec3 f = whole_vehicle_load(parts[q], plan).force;
+      res.part_impulse_Ns[q] += s.dt_s * (Eigen::Vector3d(f[0], f[1], f[2]) - ambient_part_N[q]);
+    }
+    if (end_of_pulse(setup, s, coupled.body(), &quiet_since, res)) break;
+    if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();
+  }
+  if (res.end_reason != "force" && coupled.time() < t_max) res.end_reason = "max_steps";
+  pictures(coupled.time(), true);
+  res.flow_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
+  finish_pulse(setup, coupled.body(), coupled.time(), cell_updates, res);
+}
+
+}  // namespace beamride::coupling::detail
