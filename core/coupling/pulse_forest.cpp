@@ -145,7 +145,9 @@ ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion&
       return;
     }
     const std::size_t b = e.index(idx[0], idx[1], idx[2]);
-    if (c.kappa != cut.kappa()[b]) {
+    // the same cut-cell geometry over a lattice of another origin: equal to round-off (1e-15 measured,
+    // the sub-cell quadrature's node positions); a cell of another geometry differs by O(1)
+    if (std::fabs(c.kappa - cut.kappa()[b]) > 1e-12) {
       if (!kappa_differs++) where = c.center;
       return;
     }
@@ -210,7 +212,11 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
 
   // the forest with the solids and the energy
   const cfd::Primitive ambient{setup.ambient_density_kgm3, {0, 0, 0}, setup.ambient_pressure_Pa};
-  cfd::AmrSolver solver(amr, setup.solver, detail::make_boundaries(plan, ambient));
+  // AUSM-DV's shock fix (Haenel's flux on faces transverse to a shock) is not built on patches: the
+  // forest runs AUSM-DV without it (the uniform block's pulse with shock_fix off is its reference)
+  cfd::SolverOptions sopt = setup.solver;
+  sopt.shock_fix = false;
+  cfd::AmrSolver solver(amr, sopt, detail::make_boundaries(plan, ambient));
   solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
   solver.set_body(shape);

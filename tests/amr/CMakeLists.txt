@@ -10,6 +10,15 @@ beamride_add_test(test_amr
   LABELS cfd amr
   SLOW AmrSedov.Octant3dFollowsSedovTaylor AmrCutCell.OneLevelForestIsTheUniformBlockSphere3d
        AmrCutCell.SupersonicCylinderStandOff)
+# The coupled pulse on the forest (core/coupling/pulse_forest.hpp): one level is the uniform pulse
+# (axisymmetric, 3-D), three levels reach its dU, the kernel's energy cell by cell, the frame shift, the
+# wall loads by part.
+beamride_add_test(test_amr_pulse
+  SOURCES test_amr_pulse.cpp
+  LIBS beamride_amr
+  LABELS coupling amr
+  SLOW AmrPulse.OneLevelForestIsTheUniformPulseAxisymmetric AmrPulse.OneLevelForestIsTheUniformPulse3d
+       AmrPulse.ThreeLevelsReachTheUniformDeltaU)
 # The sedov case's `refinement` object through `beamride cfd`.
 beamride_add_test(test_amr_cli
   SOURCES test_amr_cli.cpp
