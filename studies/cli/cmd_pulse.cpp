@@ -52,10 +52,17 @@ void add_pulse_command(CLI::App& app, Action& action) {
                                         {{"CASE", o->file}});
       studies::refuse_output_over_input({"--out", (fs::path(o->out) / "history.csv").string()},
                                         {{"CASE", o->file}});
-      const coupling::PulseEstimate e = coupling::estimate(c.setup);
-      fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
-                 coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
-                 e.memory_bytes / 1e9);
+      if (c.refinement) {  // the forest's finest lattice over its box (whole trees)
+        const coupling::PulseEstimate e = coupling::forest_plan(c.setup, *c.refinement);
+        fmt::print("pulse: {} mode on a forest of levels {} to {}, finest {} x {} x {} cells ({:.3g} mm)\n",
+                   coupling::to_string(e.mode), c.refinement->min_level, c.refinement->max_level, e.cells[0],
+                   e.cells[1], e.cells[2], 1e3 * e.spacing_m);
+      } else {
+        const coupling::PulseEstimate e = coupling::estimate(c.setup);
+        fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
+                   coupling::to_string(e.mode), e.cells[0], e.cells[1], e.cells[2], 1e3 * e.spacing_m,
+                   e.memory_bytes / 1e9);
+      }
       coupling::FlowSnapshots pictures;
       std::vector<std::pair<double, std::string>> written;
       for (int k = 0; k < o->fields; ++k)
@@ -95,6 +102,13 @@ void add_pulse_command(CLI::App& app, Action& action) {
           parts += fmt::format("{}{} {:.5g}", parts.empty() ? "" : ", ", vehicle::to_string(part),
                                r.part_impulse_Ns[std::size_t(q)].x());
       fmt::print("axial impulse by part (N s): {}\n", parts);
+      if (c.refinement) {
+        const coupling::PulseEstimate f = coupling::forest_plan(c.setup, *c.refinement);
+        fmt::print(
+            "leaf cells: {} after the deposit, mean {:.0f}, max {} ({:.3g} of the finest lattice's {})\n",
+            r.leaf_cells_initial, r.leaf_cells_mean, r.leaf_cells_max,
+            r.leaf_cells_mean / double(f.cell_count), f.cell_count);
+      }
       fmt::print("{} steps to {:.4g} t* ({}) in {:.3g} s ({:.3g} cell updates/s); results in {}\n", r.steps,
                  r.end_time_s / r.tstar_s, r.end_reason, r.wall_s, r.cell_updates_per_s, o->out);
       return 0;

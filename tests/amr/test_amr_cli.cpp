@@ -224,5 +224,72 @@ TEST(AmrCli, BadAxisymmetricRefinementExitsTwoNamingTheField) {
   }
 }
 
+// The shipped forest pulse (studies/examples/cases/pulse-axis-axisymmetric-amr.json) at 16 cells per
+// radius and 3 t*: it runs and writes the forest's summary (its refinement, the leaf cells; cells the mean
+// of the leaf cells, fewer than the finest lattice's).
+TEST(AmrCli, PulseOnTheForestWritesItsSummary) {
+  TempDir d;
+  auto doc = nlohmann::json::parse(testing::read_file(
+      fs::path(BEAMRIDE_SOURCE_DIR) / "studies/examples/cases/pulse-axis-axisymmetric-amr.json"));
+  doc["resolution"] = 16;
+  doc["max_tstar"] = 3;
+  doc["end_quiet_tstar"] = 1;
+  write_file(d.path / "case.json", doc.dump());
+  const auto r = run_beamride({"pulse", "case.json", "--out", "out"}, d.path);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("leaf cells"), std::string::npos) << r.out;
+  const auto s = nlohmann::json::parse(testing::read_file(d.path / "out" / "summary.json"));
+  EXPECT_EQ(s["refinement"]["max_level"], 2);
+  EXPECT_EQ(s["mode"], "axisymmetric");
+  EXPECT_GT(s["dU_mps"][0].get<double>(), 0.0);
+  const double finest = s["grid"][0].get<double>() * s["grid"][1].get<double>();
+  EXPECT_EQ(s["grid"][0].get<long>() % 32, 0);  // whole trees of 8 x 2^2 cells
+  EXPECT_EQ(s["grid"][1].get<long>() % 32, 0);
+  EXPECT_GT(s["leaf_cells_mean"].get<double>(), 0.0);
+  EXPECT_LE(s["leaf_cells_max"].get<double>(), finest);
+  EXPECT_NEAR(s["cells"].get<double>(), s["leaf_cells_mean"].get<double>(), 0.5);
+  EXPECT_GT(s["energy_deposited_J"].get<double>(), 0.0);
+  EXPECT_TRUE(fs::exists(d.path / "out" / "history.csv"));
+}
+
+// Bad refinement of a pulse, and what the forest does not build with it: exit status 2 naming the field,
+// nothing written.
+TEST(AmrCli, BadPulseRefinementExitsTwoNamingTheField) {
+  struct Bad {
+    std::string extra, field;
+    std::vector<std::string> args;
+  };
+  const std::string base = R"({"vehicle": "type200", "resolution": 16, "mode": "axisymmetric", )";
+  const Bad cases[] = {
+      {R"("walls": "cut_cell", "refinement": {"max_level": -1}})", "/refinement/max_level", {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "min_level": 3}})",
+       "/refinement/min_level",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "patch": 5}})", "/refinement/patch", {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "threshold": 0}})",
+       "/refinement/threshold",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "coarsen_fraction": 1.5}})",
+       "/refinement/coarsen_fraction",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "regrid_every": 0}})",
+       "/refinement/regrid_every",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"patch": 8}})", "max_level", {}},
+      {R"("walls": "staircase", "refinement": {"max_level": 1}})", "/walls", {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 1}})", "--fields", {"--fields", "2"}},
+  };
+  for (const Bad& c : cases) {
+    TempDir d;
+    write_file(d.path / "case.json", base + c.extra);
+    std::vector<std::string> args{"pulse", "case.json", "--out", "out"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto r = run_beamride(args, d.path);
+    EXPECT_EQ(r.status, 2) << c.extra << "\n" << r.out << r.err;
+    EXPECT_NE((r.out + r.err).find(c.field), std::string::npos) << c.extra << "\n" << r.out << r.err;
+    EXPECT_FALSE(fs::exists(d.path / "out" / "summary.json")) << c.extra;
+  }
+}
+
 }  // namespace
 }  // namespace beamride
