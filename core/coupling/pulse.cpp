@@ -277,17 +277,9 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   cfd::SolverOptions sopt = setup.solver;
   sopt.viscous = setup.viscous;
   cfd::Solver solver(detail::make_grid(plan), sopt, detail::make_boundaries(plan, ambient));
-  solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
-  solver.set_body(shape);
-  // each wall's part: the surface part nearest the point just off it (docs/coupling.md, "Impulse by part")
-  solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(setup.geometry, axisym));
-  // the ambient pressure's load on each part (the gas at rest), taken out of the parts' impulses
-  std::vector<Eigen::Vector3d> ambient_part_N;
-  for (const cfd::ForceMoment& l : solver.current_wall_load_by_part()) {
-    const cfd::Vec3 f = detail::whole_vehicle_load(l, plan).force;
-    ambient_part_N.emplace_back(f[0], f[1], f[2]);
-  }
+  const std::vector<Eigen::Vector3d> ambient_part_N =
+      detail::vehicle_in_still_air(solver, setup, plan, shape);
   const double spin = v.spin_rpm * M_PI / 30.0;
   if (setup.viscous) {  // no-slip walls spinning about the axis through the centre of mass
     solver.set_wall_motion({{0, 0, 0}, {spin, 0, 0}, {0, 0, 0}});

@@ -217,15 +217,9 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
   cfd::SolverOptions sopt = setup.solver;
   sopt.shock_fix = false;
   cfd::AmrSolver solver(amr, sopt, detail::make_boundaries(plan, ambient));
-  solver.initialize([&](const cfd::Vec3&) { return ambient; });
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
-  solver.set_body(shape);
-  solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(setup.geometry, axisym));
-  std::vector<Eigen::Vector3d> ambient_part_N;
-  for (const cfd::ForceMoment& l : solver.current_wall_load_by_part()) {
-    const cfd::Vec3 f = detail::whole_vehicle_load(l, plan).force;
-    ambient_part_N.emplace_back(f[0], f[1], f[2]);
-  }
+  const std::vector<Eigen::Vector3d> ambient_part_N =
+      detail::vehicle_in_still_air(solver, setup, plan, shape);
   const auto t_source = Clock::now();
   const detail::ForestDeposit source =
       detail::deposit_on_forest(solver, support, shape, points, res.source_width_m, plan.symmetric,

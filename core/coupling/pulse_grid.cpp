@@ -86,7 +86,13 @@ cfd::Boundaries make_boundaries(const PulseEstimate& p, const cfd::Primitive& am
   cfd::Boundaries b = cfd::Boundaries::all(cfd::BoundaryKind::far_field);
   for (auto& d : b.side)
     for (auto& s : d) s.inflow = ambient;
-  if (p.mode == PulseMode::axisymmetric) b.side[1][0].kind = cfd::BoundaryKind::axis;
+  if (p.mode == PulseMode::axisymmetric) {
+    b.side[1][0].kind = cfd::BoundaryKind::axis;
+    // the (x, r) plane's inactive z: no flux or wall stencil reads its ghost layers, so they take the
+    // cheapest condition (the far field's characteristic state cost the forest's many small patches and
+    // cut-cell windows 60 % of a pulse's time, filled each stage over their whole z planes)
+    b.side[2][0].kind = b.side[2][1].kind = cfd::BoundaryKind::outflow;
+  }
   if (p.symmetric) b.side[2][0].kind = cfd::BoundaryKind::symmetry;
   return b;
 }

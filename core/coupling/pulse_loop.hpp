@@ -28,6 +28,25 @@ bool end_of_pulse(const PulseSetup& setup, const CoupledStep& s, const RigidBody
 void finish_pulse(const PulseSetup& setup, const RigidBody& body, double t, double cell_updates,
                   PulseResult& res);
 
+// The ambient air at rest in the solver, the vehicle's solids with their wall parts (the surface part
+// nearest the point just off each wall: docs/coupling.md, "Impulse by part"); returns each part's load
+// of the air at rest (whole vehicle), which the parts' impulses leave out.
+template <class FlowSolver>
+std::vector<Eigen::Vector3d> vehicle_in_still_air(FlowSolver& solver, const PulseSetup& setup,
+                                                  const PulseEstimate& plan, const cfd::SolidShape& shape) {
+  const bool axisym = plan.mode == PulseMode::axisymmetric;
+  const cfd::Primitive ambient{setup.ambient_density_kgm3, {0, 0, 0}, setup.ambient_pressure_Pa};
+  solver.initialize([&](const cfd::Vec3&) { return ambient; });
+  solver.set_body(shape);
+  solver.set_wall_parts(vehicle::kSurfaceParts, wall_part_of(setup.geometry, axisym));
+  std::vector<Eigen::Vector3d> ambient_part_N;
+  for (const cfd::ForceMoment& l : solver.current_wall_load_by_part()) {
+    const cfd::Vec3 f = whole_vehicle_load(l, plan).force;
+    ambient_part_N.emplace_back(f[0], f[1], f[2]);
+  }
+  return ambient_part_N;
+}
+
 // Flow and body together until the force criterion, max_tstar or max_steps, on either solver:
 // the impulses (total and by part, the ambient parts' loads taken out), the history and the end fields
 // into res (res.grid is the plan); pictures(t, at_end) at the start, after each step and at the end;
