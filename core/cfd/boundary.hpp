@@ -114,8 +114,10 @@ struct Boundaries {
 void validate(const Boundaries& b, const Extent& e);
 
 // Fills the ng ghost layers of the primitive field w on all six sides (edges and corners consistently:
-// a direction filled later covers the ghost ranges of the ones filled before).
-void fill_ghost_cells(const Grid& grid, const Boundaries& b, double gamma, Field& w, int threads);
+// a direction filled later covers the ghost ranges of the ones filled before). dims < 3: only the first
+// dims directions (a 2-D lattice whose stencils never read its z ghost layers).
+void fill_ghost_cells(const Grid& grid, const Boundaries& b, double gamma, Field& w, int threads,
+                      int dims = 3);
 
 // Temperature ghosts of isothermal no-slip walls: T_ghost = 2 T_wall - T_image (T holds one value per
 // cell, ghosts already filled from the primitive ghosts).

@@ -2054,9 +2054,11 @@ class Forest final : public AmrForest {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
         gather(
             w, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
-        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1);
+        // 2-D: the active directions only (the window's stencils never read its z ghost planes, whose
+        // fill was 39 % of an axisymmetric pulse's time)
+        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
         w.body->fill(w.w);
-        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1);
+        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
       });
     });
     guarded([&] {
