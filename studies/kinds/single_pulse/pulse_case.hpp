@@ -75,7 +75,8 @@ struct PulseCase {
 
 // The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every
 // parameter of PulseParams with its default filled in (an optional the vehicle file fills, such as mass_kg,
-// is null when absent), less the resolution (the grid the convergence study varies) and the parameters that
+// is null when absent), less the resolution and the refinement (the grid the convergence study varies: a
+// pulse on the forest is the same pulse on another grid) and the parameters that
 // change how a pulse is run or recorded but not its answer: threads, history_every, max_memory_GB, max_steps
 // and compare_map. Two cases with equal keys are the same pulse on different grids. params must satisfy
 // single_pulse.schema.json.
