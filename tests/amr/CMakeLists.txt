@@ -17,7 +17,7 @@ beamride_add_test(test_amr_cli
   LABELS cfd amr)
 add_dependencies(test_amr_cli beamride)
 # The forest partitioned over MPI ranks: `mpirun -n 1, 2, 3 beamride cfd` against the plain run, 2-D, 3-D
-# and axisymmetric; an error on one rank, bad input. Label mpi (OpenMPI's runtime is not clean under
+# and axisymmetric; an error on one rank, bad input; and with an embedded body (test_amr_mpi_body). Label mpi (OpenMPI's runtime is not clean under
 # LeakSanitizer: the sanitizer job skips it).
 if(BEAMRIDE_WITH_MPI)
   beamride_add_test(test_amr_mpi
@@ -26,4 +26,17 @@ if(BEAMRIDE_WITH_MPI)
     LABELS cfd amr mpi
     SLOW AmrMpi.*)
   add_dependencies(test_amr_mpi beamride)
+  # The embedded body on several ranks: amr_body_worker under `mpirun -n 1, 2, 3` against its plain run
+  # (the cut-cell cases bit for bit, the refusals on every rank).
+  add_executable(amr_body_worker amr_body_worker.cpp)
+  target_link_libraries(amr_body_worker PRIVATE beamride_amr)
+  target_include_directories(amr_body_worker PRIVATE ${PROJECT_SOURCE_DIR})
+  set_target_properties(amr_body_worker PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  beamride_add_test(test_amr_mpi_body
+    SOURCES test_amr_mpi_body.cpp
+    LIBS beamride_test_support
+    LABELS cfd amr mpi
+    SLOW AmrMpiBody.*)
+  target_compile_definitions(test_amr_mpi_body PRIVATE AMR_BODY_WORKER="$<TARGET_FILE:amr_body_worker>")
+  add_dependencies(test_amr_mpi_body amr_body_worker)
 endif()

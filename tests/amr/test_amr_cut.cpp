@@ -415,8 +415,8 @@ TEST(AmrCutCell, BitwiseIdenticalOn1And2Threads) {
 // What set_body refuses, naming it: a shape whose "distance" overstates the distance (100 times it), so
 // that the body's tag misses patches a window reads (they stay coarse: the design rule), and a plate
 // thinner than the cell (the block's own refusal, CutCell.ThinWallsRefused), each leaving
-// the forest without a body; set_body before initialize and after a step. A body on several ranks is
-// refused by AmrSolver itself (std::logic_error).
+// the forest without a body; set_body before initialize and after a step. The same refusals on several
+// ranks: test_amr_mpi_body.cpp.
 TEST(AmrCutCell, RefusesWhatBreaksTheRule) {
   AmrOptions a;
   a.min_level = 1;

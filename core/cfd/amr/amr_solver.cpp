@@ -148,8 +148,6 @@ double AmrSolver::deposit_energy(const Vec3& center, double radius, double energ
   return impl_->deposit_energy(center, radius, energy_J);
 }
 void AmrSolver::set_body(const SolidShape& shape, const RigidMotion& motion) {
-  if (impl_->ranks() > 1)
-    throw std::logic_error("AmrSolver::set_body: a body on a forest partitioned over MPI ranks is not built");
   impl_->set_body(shape, motion);
 }
 void AmrSolver::set_wall_motion(const RigidMotion& motion) {

@@ -112,8 +112,9 @@ class AmrSolver {
   // max_level and kept there (the design rule). After initialize and before the first step (the
   // forest is adapted to the body and sampled again from initialize's state, solid cells included).
   // Throws std::invalid_argument naming what breaks the rule (a window cell off max_level, an image
-  // point beyond a window, a cell split by a wall thinner than it), std::logic_error on several ranks
-  // or after a step. The shape's distance must be a distance (|grad phi| <= 1): the tag bounds it.
+  // point beyond a window, a cell split by a wall thinner than it), std::logic_error before initialize
+  // or after a step, the same on every rank. The shape's distance must be a distance (|grad phi| <= 1):
+  // the tag bounds it.
   void set_body(const SolidShape& shape, const RigidMotion& motion = {});
   void set_wall_motion(const RigidMotion& motion);
   // The load on the body over the last step (the stages' loads with the time scheme's weights, as

@@ -115,6 +115,7 @@ struct CutWindow {
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
   ForceMoment load;                     // the stage's wall load
+  long small = 0, solid = 0;            // the patch's small cut cells and solid cells (its stats)
 };
 
 // The face neighbours of a patch, listed once per regrid from the p4est mesh (collect): what fills its
@@ -143,6 +144,7 @@ struct Patch {
   std::vector<double> rc, rf;      // axisymmetric forests: ring and face radii of rows -2 .. n + 1
   bool pinned = false;             // at max_level near the body (its tag): never coarsened
   std::unique_ptr<CutWindow> cut;  // cut-cell walls: the geometry of its window (patches near the body)
+  bool window_checked = false;     // build_window has decided on its window (new patches: not yet)
 };
 
 // One thread's prolongation cache (Forest::prolong_ghosts).
@@ -211,6 +213,7 @@ class Forest final : public AmrForest {
     state_ = state;
     for (Patch* p : leaves_) p->cut.reset();  // a body's windows: built again for the new forest
     windowed_.clear();
+    windows_built_ = false;
     prims_fresh_ = false;
     for (Patch* p : leaves_) sample(*p, state);
     for (int l = amr_.min_level; l < amr_.max_level; ++l) {
@@ -246,6 +249,7 @@ class Forest final : public AmrForest {
       shape_.reset();
       for (Patch* p : leaves_) p->cut.reset();
       windowed_.clear();
+      windows_built_ = false;
       stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
       throw;
     }
@@ -328,7 +332,7 @@ class Forest final : public AmrForest {
   // thread's scratch), the patches in parallel: first those no finer patch borders, then the others
   // finest level first, so that a coarse patch finds its fine neighbours' face fluxes computed.
   void step(double dt) override {
-    ForceMoment load;
+    std::vector<ForceMoment> loads;  // the windows' stage loads, stage by stage in leaf order
     for (int s = 0; s < rk_.stages; ++s) {
       fill_ghosts();
       prims_fresh_ = false;  // until every pass has converted its rows (one that throws leaves them mixed)
@@ -353,19 +357,11 @@ class Forest final : public AmrForest {
       }
       if (shape_) {
         redistribute();
-        // the stage's wall load (the patches' in leaf order), weighted as Solver::step weights it
-        ForceMoment stage;
-        for (const int q : windowed_) {
-          const ForceMoment& l = leaves_[std::size_t(q)]->cut->load;
-          stage.force = stage.force + l.force;
-          stage.moment = stage.moment + l.moment;
-        }
-        load.force = rk_.b[s] * load.force + rk_.c[s] * stage.force;
-        load.moment = rk_.b[s] * load.moment + rk_.c[s] * stage.moment;
+        for (const int q : windowed_) loads.push_back(leaves_[std::size_t(q)]->cut->load);
       }
       prims_fresh_ = true;  // each pass converted its rows as it updated them (cut patches: after it)
     }
-    step_load_ = load;
+    step_load_ = shape_ ? step_load(loads) : ForceMoment{};
     agree();  // the step's stages (a rank that failed skipped its work since, still exchanging)
     time_ += dt;
     ++steps_;
@@ -531,7 +527,10 @@ class Forest final : public AmrForest {
     if (ghost_) p4est_ghost_destroy(ghost_);
     for (Patch* g : ghosts_) delete g;
     ghosts_.clear();
-    ghost_ = p4est_ghost_new(p4est_, P4EST_CONNECT_FACE);
+    // a body on several ranks: every patch a window reaches (see window_layers), else the face neighbours
+    const bool windows = shape_ && size_ > 1;
+    ghost_ = p4est_ghost_new(p4est_, windows ? P4EST_CONNECT_FULL : P4EST_CONNECT_FACE);
+    for (int l = 1; windows && l < window_layers(); ++l) p4est_ghost_expand(p4est_, ghost_);
     mesh_ = p4est_mesh_new_ext(p4est_, ghost_, 0, 0, P4EST_CONNECT_FACE);
     for (std::size_t g = 0; g < ghost_->ghosts.elem_count; ++g) {
       const p4est_quadrant_t* q = p4est_quadrant_array_index(&ghost_->ghosts, g);
@@ -542,7 +541,8 @@ class Forest final : public AmrForest {
     all_ = leaves_;
     all_.insert(all_.end(), ghosts_.begin(), ghosts_.end());
     link_neighbours();
-    if (shape_) resolve_windows();
+    ghost_images_.assign(ghosts_.size(), 0);
+    if (shape_) windows_after_regrid();
     // the whole forest's size, and the ghosts' sweep groups (whose fine faces arrive after which group)
     stats_.leaves = long(p4est_->global_num_quadrants);
     stats_.cells = stats_.leaves * long(ext_.interior_cells());
@@ -852,9 +852,8 @@ class Forest final : public AmrForest {
         if (p.on_box && !shape_) box_ghosts(p);
       });
     });
-    if (shape_) body_ghosts();
     // the interiors' conserved values (what the averages read), and their primitives (what the copies
-    // read) converted here as the owner converts them, the same values bit for bit
+    // and the windows read) converted here as the owner converts them, the same values bit for bit
     exchange(
         ext_.interior_cells() * kNumVars, [](std::size_t, int) { return true; }, [](int) { return true; },
         [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
@@ -862,6 +861,7 @@ class Forest final : public AmrForest {
     guarded([&] {
       parallel_for(int(ghosts_.size()), [&](int g, int) { to_primitive(*ghosts_[std::size_t(g)], false); });
     });
+    if (shape_) body_ghosts();
     const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
@@ -959,25 +959,33 @@ class Forest final : public AmrForest {
   long failure_key() const {
     return pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
   }
-  // The agreed key's error, thrown on every rank (nothing if none).
+  // The agreed key's error, thrown on every rank (nothing if none), of its type where it is one of
+  // set_body's (std::invalid_argument, std::logic_error), else std::runtime_error.
   void raise(long key) {
     phase_ = 0;
     if (key == LONG_MAX) return;
     const int from = int(key % size_);
     std::string what;
+    long head[2] = {0, 0};  // the message's length, its type (0 runtime, 1 invalid argument, 2 logic)
     if (rank_ == from) try {
         std::rethrow_exception(pending_);
+      } catch (const std::invalid_argument& e) {
+        what = e.what(), head[1] = 1;
+      } catch (const std::logic_error& e) {
+        what = e.what(), head[1] = 2;
       } catch (const std::exception& e) {
         what = e.what();
       } catch (...) {
         what = "unknown exception";
       }
-    long len = long(what.size());
-    MPI_Bcast(&len, 1, MPI_LONG, from, comm_);
-    what.resize(std::size_t(len));
-    MPI_Bcast(what.data(), int(len), MPI_CHAR, from, comm_);
+    head[0] = long(what.size());
+    MPI_Bcast(head, 2, MPI_LONG, from, comm_);
+    what.resize(std::size_t(head[0]));
+    MPI_Bcast(what.data(), int(head[0]), MPI_CHAR, from, comm_);
     const std::exception_ptr mine = std::exchange(pending_, nullptr);
     if (rank_ == from) std::rethrow_exception(mine);
+    if (head[1] == 1) throw std::invalid_argument(what);
+    if (head[1] == 2) throw std::logic_error(what);
     throw std::runtime_error(what);
   }
 
@@ -1078,6 +1086,51 @@ class Forest final : public AmrForest {
     broadcast(&sum, 1);
     return sum;
   }
+  // The step's wall load from the windows' stage loads (stage by stage, the windows in leaf order): each
+  // stage's sum over the windows in leaf order, weighted as Solver::step weights it. Several ranks: every
+  // rank's loads (its window count first) to rank 0, which sums them in the global leaf order with the
+  // same code, one process's load bit for bit, and broadcasts it.
+  ForceMoment step_load(const std::vector<ForceMoment>& mine) const {
+    std::vector<ForceMoment> all;
+    std::size_t per = windowed_.size();  // windows per stage
+    if (size_ > 1) {
+      std::vector<double> out{double(windowed_.size())};
+      for (const ForceMoment& l : mine)
+        out.insert(out.end(), {l.force[0], l.force[1], l.force[2], l.moment[0], l.moment[1], l.moment[2]});
+      const std::vector<double> in = gather(out);
+      std::vector<std::pair<std::size_t, std::size_t>> ranks;  // per rank: its first load and its windows
+      per = 0;
+      for (std::size_t o = 0; o < in.size(); o += 1 + 6 * std::size_t(in[o]) * std::size_t(rk_.stages)) {
+        ranks.push_back({o + 1, std::size_t(in[o])});
+        per += std::size_t(in[o]);
+      }
+      for (int s = 0; s < rk_.stages; ++s)
+        for (const auto& [first, count] : ranks)
+          for (std::size_t w = 0; w < count; ++w) {
+            const double* x = in.data() + first + 6 * (std::size_t(s) * count + w);
+            all.push_back({{x[0], x[1], x[2]}, {x[3], x[4], x[5]}});
+          }
+    }
+    const std::vector<ForceMoment>& loads = size_ > 1 ? all : mine;
+    ForceMoment load;
+    for (int s = 0; s < rk_.stages; ++s) {
+      ForceMoment stage;
+      for (std::size_t w = 0; w < per; ++w) {
+        const ForceMoment& l = loads[std::size_t(s) * per + w];
+        stage.force = stage.force + l.force;
+        stage.moment = stage.moment + l.moment;
+      }
+      load.force = rk_.b[s] * load.force + rk_.c[s] * stage.force;
+      load.moment = rk_.b[s] * load.moment + rk_.c[s] * stage.moment;
+    }
+    if (size_ > 1) {
+      double v[6] = {load.force[0],  load.force[1],  load.force[2],
+                     load.moment[0], load.moment[1], load.moment[2]};
+      broadcast(v, 6);
+      load = {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+    }
+    return load;
+  }
   // Every rank's values on rank 0, in rank order (empty on the others).
   std::vector<double> gather(const std::vector<double>& mine) const {
     const int count = int(mine.size());
@@ -1091,21 +1144,24 @@ class Forest final : public AmrForest {
                 comm_);
     return all;
   }
-  // for_each_cell on several ranks: every cell (centre, volume, level, conserved values) to rank 0 in
+  // for_each_cell on several ranks: every cell (centre, volume, level, kappa, conserved values) to rank 0 in
   // the global leaf order, visited there.
   void gathered_cells(const std::function<void(const AmrCell&)>& fn) const {
-    constexpr std::size_t rec = 5 + kNumVars;
+    constexpr std::size_t rec = 6 + kNumVars;
     std::vector<double> mine;
     mine.reserve(leaves_.size() * ext_.interior_cells() * rec);
-    for (const Patch* p : leaves_)
+    for (const Patch* p : leaves_) {
+      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const Vec3 x = cell_center(*p, i, j, k);
-        mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level)});
+        const double fluid = kappa ? kappa[window_index(*p->cut, ext_.index(i, j, k))] : 1.0;
+        mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level), fluid});
         for (int v = 0; v < kNumVars; ++v) mine.push_back(p->u(v, i, j, k));
       });
+    }
     const std::vector<double> all = gather(mine);
     for (std::size_t c = 0; c + rec <= all.size(); c += rec)
-      fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 5], 1, int(all[c + 4])});
+      fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 6], 1, int(all[c + 4]), all[c + 5]});
   }
   static void add_totals(Totals& t, double vol, const double* u, std::size_t plane) {
     t.mass = std::fma(vol, u[IDN * plane], t.mass);
@@ -1764,156 +1820,165 @@ class Forest final : public AmrForest {
     return "(" + std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m";
   }
 
-  // Every patch near the body gets its window's geometry (the uniform block's over the window's
-  // cells), kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial
-  // face, an image point, a cell redistribution changes); the others run the bodiless code. Refuses
-  // what would break the design rule (see CutWindow) or the block's own refusal (a split cell).
+  // Every patch near the body gets its window's geometry (build_window), then the windows' sources
+  // (windows_ready). Several ranks: the forest's ghost layer made deep enough first (collect, with the
+  // shape set); the refusals agreed on (the first patch's in the global leaf order, one process's).
   void build_windows() {
-    stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
-    for (Patch* pp : leaves_) {
-      Patch& p = *pp;
-      p.cut.reset();
-      bool near = false;
-      for_interior([&](int i, int j, int k) {
-        near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
-      });
-      if (!near) continue;
-      if (p.level != amr_.max_level)
-        throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
-                                    " near the body is not at max_level (the body's tag did not reach it)");
-      auto w = std::make_unique<CutWindow>();
-      std::array<int, 3> cells{1, 1, 1};
-      std::array<std::array<double, 2>, 3> box{};
-      std::int64_t g0[3];
-      patch_origin(p, g0);
-      // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
-      // its condition (a placeholder on the others: outflow)
-      bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
-      w->bc = Boundaries::all(BoundaryKind::outflow);
-      for (int d = 0; d < 3; ++d) {
-        box[d] = {p.lo[d], p.hi[d]};
-        if (d < kDim) {
-          const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
-          const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
-                    hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
-          at_box[d][0] = lo == g0[d];
-          at_box[d][1] = hi == cells_d - g0[d] - n_;
-          w->off[d] = lo;
-          cells[d] = n_ + lo + hi;
-          box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
-          if (at_box[d][0]) box[d][0] = amr_.box[d][0];
-          if (at_box[d][1]) box[d][1] = amr_.box[d][1];
-        }
-        for (int s = 0; s < 2; ++s)
-          if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
+    if (size_ > 1) collect();
+    guarded([&] {
+      for (Patch* p : leaves_) build_window(*p);
+    });
+    agree();
+    windows_built_ = true;
+    windows_ready();
+  }
+
+  // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
+  // kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial face,
+  // an image point, a cell redistribution changes); the others run the bodiless code. Refuses what
+  // would break the design rule (see CutWindow) or the block's own refusal (a split cell). The geometry
+  // depends only on the patch's box and the shape: the same on whichever rank builds it.
+  void build_window(Patch& p) {
+    p.cut.reset();
+    p.window_checked = true;
+    bool near = false;
+    for_interior([&](int i, int j, int k) {
+      near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
+    });
+    if (!near) return;
+    if (p.level != amr_.max_level)
+      throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
+                                  " near the body is not at max_level (the body's tag did not reach it)");
+    auto w = std::make_unique<CutWindow>();
+    std::array<int, 3> cells{1, 1, 1};
+    std::array<std::array<double, 2>, 3> box{};
+    std::int64_t g0[3];
+    patch_origin(p, g0);
+    // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
+    // its condition (a placeholder on the others: outflow)
+    bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
+    w->bc = Boundaries::all(BoundaryKind::outflow);
+    for (int d = 0; d < 3; ++d) {
+      box[d] = {p.lo[d], p.hi[d]};
+      if (d < kDim) {
+        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+        const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
+                  hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
+        at_box[d][0] = lo == g0[d];
+        at_box[d][1] = hi == cells_d - g0[d] - n_;
+        w->off[d] = lo;
+        cells[d] = n_ + lo + hi;
+        box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
+        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
+        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
       }
-      w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
-                     : Grid::uniform(cells, box, ext_.ng);
-      w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
-      w->body->set_motion(motion_);
-      const CutCellGeometry& g = *w->body->cut_cells();
-      const Extent& we = w->grid.extent();
-      auto in_patch = [&](std::size_t c, int* q) {
-        const int si = we.si(), sj = we.sj();
-        q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
-        q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
-        q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
-        return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
-      };
-      int q[3];
-      for (const std::size_t c : g.refused())
-        if (in_patch(c, q))
-          throw std::invalid_argument(
-              "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
-              " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
-              "max_level below the wall's thickness");
-      bool keep = false;
-      // the patch's cut cells, row by row
-      w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
-      for (int k = 0; k < ext_.nk; ++k)
-        for (int j = 0; j < ext_.nj; ++j) {
-          const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
-          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
-            if (in_patch(g.cells()[c].cell, q)) {
-              w->cut.push_back(c);
-              ++stats_.cut_cells;
-              stats_.small_cells += g.kappa()[g.cells()[c].cell] < 0.5;
-            }
-          w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
-        }
-      keep = !w->cut.empty();
-      // 1/kappa per cell; apertures of the patch's faces
-      w->inv_kappa.assign(ext_.interior_cells(), 1.0);
-      w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
-      for_interior([&](int i, int j, int k) {
-        const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
-        w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
-        if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
-        if (g.kappa()[c] == 0.0) ++stats_.solid_cells;
-        for (int d = 0; d < kDim; ++d) {
-          if (g.aperture(d)[c] != 1.0) keep = true;
-          if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
-          if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
-        }
-      });
-      // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
-      const std::vector<double>& fluid = w->body->fluid_mask();
-      for (const GhostCell& gc : w->body->ghosts()) {
-        if (!in_patch(gc.cell, q)) continue;
-        // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
-        // block's ghost search also looks along the inactive z, whose ghost layers of a body that
-        // depends on z are fluid; those images feed nothing)
-        bool read = false;
-        for (int d = 0; d < kDim; ++d)
-          for (int m = -2; m <= 2; ++m) {
-            const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
-            const int at = q[d] + w->off[d] + m;
-            if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
-          }
-        if (!read) continue;
-        const std::size_t pc = ext_.index(q[0], q[1], q[2]);
-        for (int m = 0; m < 8; ++m) {
-          if (gc.weight[m] == 0.0) continue;
-          int dq[3];
-          in_patch(gc.donor[m], dq);
-          for (int d = 0; d < kDim; ++d) {
-            const int wi = dq[d] + w->off[d];
-            if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
-              throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
-                                          where(cell_center(p, q[0], q[1], q[2])) +
-                                          " lies beyond its patch's window (a body thinner than the window "
-                                          "resolves)");
-          }
-        }
-        w->image.push_back({gc.cell, pc});
-      }
-      for (const std::size_t c : g.touched_cells())
-        if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
-      keep = keep || !w->image.empty() || !w->touched.empty();
-      if (!keep) continue;
-      // the window's lattice at max_level (resolve_windows finds the patches that hold it)
-      for (int k = 0; k < we.nk; ++k)
-        for (int j = 0; j < we.nj; ++j)
-          for (int i = 0; i < we.ni; ++i) {
-            const std::int64_t gl[3] = {g0[0] + i - w->off[0], g0[1] + j - w->off[1], g0[2] + k - w->off[2]};
-            w->global.push_back(global_key(gl));
-          }
-      w->w = Field(we, kNumVars);
-      w->u = Field(we, kNumVars);
-      ++stats_.cut_patches;
-      p.cut = std::move(w);
+      for (int s = 0; s < 2; ++s)
+        if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
     }
-    resolve_windows();
+    w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
+                   : Grid::uniform(cells, box, ext_.ng);
+    w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
+    w->body->set_motion(motion_);
+    const CutCellGeometry& g = *w->body->cut_cells();
+    const Extent& we = w->grid.extent();
+    auto in_patch = [&](std::size_t c, int* q) {
+      const int si = we.si(), sj = we.sj();
+      q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
+      q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
+      q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
+      return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
+    };
+    int q[3];
+    for (const std::size_t c : g.refused())
+      if (in_patch(c, q))
+        throw std::invalid_argument(
+            "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
+            " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
+            "max_level below the wall's thickness");
+    bool keep = false;
+    // the patch's cut cells, row by row
+    w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
+        for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
+          if (in_patch(g.cells()[c].cell, q)) {
+            w->cut.push_back(c);
+            w->small += g.kappa()[g.cells()[c].cell] < 0.5;
+          }
+        w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
+      }
+    keep = !w->cut.empty();
+    // 1/kappa per cell; apertures of the patch's faces
+    w->inv_kappa.assign(ext_.interior_cells(), 1.0);
+    w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
+    for_interior([&](int i, int j, int k) {
+      const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
+      w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
+      if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
+      if (g.kappa()[c] == 0.0) ++w->solid;
+      for (int d = 0; d < kDim; ++d) {
+        if (g.aperture(d)[c] != 1.0) keep = true;
+        if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
+        if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
+      }
+    });
+    // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
+    const std::vector<double>& fluid = w->body->fluid_mask();
+    for (const GhostCell& gc : w->body->ghosts()) {
+      if (!in_patch(gc.cell, q)) continue;
+      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
+      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
+      // depends on z are fluid; those images feed nothing)
+      bool read = false;
+      for (int d = 0; d < kDim; ++d)
+        for (int m = -2; m <= 2; ++m) {
+          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
+          const int at = q[d] + w->off[d] + m;
+          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
+        }
+      if (!read) continue;
+      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
+      for (int m = 0; m < 8; ++m) {
+        if (gc.weight[m] == 0.0) continue;
+        int dq[3];
+        in_patch(gc.donor[m], dq);
+        for (int d = 0; d < kDim; ++d) {
+          const int wi = dq[d] + w->off[d];
+          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
+            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
+                                        where(cell_center(p, q[0], q[1], q[2])) +
+                                        " lies beyond its patch's window (a body thinner than the window "
+                                        "resolves)");
+        }
+      }
+      w->image.push_back({gc.cell, pc});
+    }
+    for (const std::size_t c : g.touched_cells())
+      if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
+    keep = keep || !w->image.empty() || !w->touched.empty();
+    if (!keep) return;
+    // the window's lattice at max_level (resolve_windows finds the patches that hold it)
+    for (int k = 0; k < we.nk; ++k)
+      for (int j = 0; j < we.nj; ++j)
+        for (int i = 0; i < we.ni; ++i) {
+          const std::int64_t gl[3] = {g0[0] + i - w->off[0], g0[1] + j - w->off[1], g0[2] + k - w->off[2]};
+          w->global.push_back(global_key(gl));
+        }
+    w->w = Field(we, kNumVars);
+    w->u = Field(we, kNumVars);
+    p.cut = std::move(w);
   }
 
   // The patches at max_level by their global key, and each window's cells found in them (after every
-  // regrid: the patches a window reads are pinned at max_level, but the lists are the mesh's).
+  // regrid: the patches a window reads are pinned at max_level, but the lists are the mesh's). Several
+  // ranks: the local patches and the ghost layer's (window_layers: it holds every patch a window reads).
   void resolve_windows() {
     std::unordered_map<std::int64_t, Patch*> fine;
     windowed_.clear();
-    for (std::size_t q = 0; q < leaves_.size(); ++q) {
-      Patch* p = leaves_[q];
-      if (p->cut) windowed_.push_back(int(q));
+    for (std::size_t q = 0; q < all_.size(); ++q) {
+      Patch* p = all_[q];
+      if (q < leaves_.size() && p->cut) windowed_.push_back(int(q));
       if (p->level != amr_.max_level) continue;
       std::int64_t g[3];
       patch_origin(*p, g);
@@ -1947,6 +2012,52 @@ class Forest final : public AmrForest {
     }
   }
 
+  // The layers of p4est's ghost layer (corner neighbours included) that hold every patch a window reads
+  // on another rank: the window reaches kWindow cells beyond its patch, all of them in patches at
+  // max_level (the design rule), so ceil(kWindow / n) patches along each direction and diagonally, each
+  // a corner neighbour of the one before: patches of 4 cells three layers, of 6 and 8 two, of 10 and
+  // more one. A patch of a layer borders one of the layer before, so p4est_ghost_expand, which adds the
+  // corner neighbours of the ghost layer, reaches them.
+  int window_layers() const {
+    return (kWindow + n_ - 1) / n_;
+  }
+  static bool holds_images(const Patch& p) {
+    return p.cut && !p.cut->image.empty();
+  }
+
+  // After a regrid (collect): the windows of the leaves partition() brought to this rank (new patches,
+  // the old ones' geometry rebuilt as it was: it depends only on the box), then windows_ready.
+  void windows_after_regrid() {
+    if (windows_built_)
+      guarded([&] {
+        for (Patch* p : leaves_)
+          if (!p->window_checked) build_window(*p);
+      });
+    windows_ready();
+  }
+
+  // The windows' sources (resolve_windows, agreed on), the patches a window may read (pinned: at
+  // max_level in the body's tag, decided from the box alone, so that both sides of the ghost layer know
+  // which patches travel before a redistribution), the ghosts whose owners write image states into their
+  // primitives (sent once a regrid), and the body's counts of the whole forest (sums of integers).
+  void windows_ready() {
+    for (Patch* p : all_) p->pinned = p->level == amr_.max_level && body_tagged(p->lo, p->hi);
+    guarded([&] { resolve_windows(); });
+    agree();
+    exchange(
+        1, [](std::size_t, int) { return true; }, [](int) { return true; },
+        [&](std::size_t q, double* out) { out[0] = holds_images(*leaves_[q]); },
+        [&](int g, double* in) { ghost_images_[std::size_t(g)] = in[0] != 0.0; });
+    long counts[4] = {0, 0, 0, 0};
+    for (const int q : windowed_) {
+      const CutWindow& w = *leaves_[std::size_t(q)]->cut;
+      counts[0] += long(w.cut.size()), counts[1] += w.small, counts[2] += w.solid, ++counts[3];
+    }
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPI_LONG, MPI_SUM, comm_);
+    stats_.cut_cells = counts[0], stats_.small_cells = counts[1], stats_.solid_cells = counts[2];
+    stats_.cut_patches = counts[3];
+  }
+
   // A window's interior from the patches that hold it: field(patch) into field(window).
   template <class Get, class Put>
   void gather(const CutWindow& w, Get&& get, Put&& put) const {
@@ -1967,6 +2078,9 @@ class Forest final : public AmrForest {
   // gathered, its box ghosts, the image states of its covered cells and its box ghosts again (the
   // block's prepare_stage), all windows before any patch takes its own covered cells' image states;
   // then the box sides' face ghosts of the patches (from those states, as the block's second fill).
+  // Several ranks: the windows read the ghost patches' primitives (fill_ghosts converted them), and the
+  // ghosts whose owners wrote image states receive their primitives again with them (what the face
+  // neighbours' copies read). A window writes only its own patch's cells: nothing goes back.
   void body_ghosts() {
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
@@ -1985,6 +2099,11 @@ class Forest final : public AmrForest {
           for (int v = 0; v < kNumVars; ++v) p.w.var(v)[pc] = p.cut->w.var(v)[wc];
       });
     });
+    exchange(
+        ext_.interior_cells() * kNumVars, [&](std::size_t q, int) { return holds_images(*leaves_[q]); },
+        [&](int g) { return ghost_images_[std::size_t(g)] != 0; },
+        [&](std::size_t q, double* out) { pack_interior(leaves_[q]->w, out); },
+        [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->w, in); });
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
         if (leaves_[std::size_t(q)]->on_box) box_ghosts(*leaves_[std::size_t(q)]);
@@ -1994,8 +2113,14 @@ class Forest final : public AmrForest {
 
   // State redistribution after a stage's update (the block's, CutCellGeometry::redistribute): every
   // window's conserved values gathered and redistributed before any patch takes its own cells back;
-  // then the changed cells' check and the cut patches' primitives (their sweep left them).
+  // then the changed cells' check and the cut patches' primitives (their sweep left them). Several
+  // ranks: first the updated interiors of the patches a window may read (pinned), to the ghost layer.
   void redistribute() {
+    exchange(
+        ext_.interior_cells() * kNumVars, [&](std::size_t q, int) { return leaves_[q]->pinned; },
+        [&](int g) { return ghosts_[std::size_t(g)]->pinned; },
+        [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
+        [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->u, in); });
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
@@ -2106,6 +2231,8 @@ class Forest final : public AmrForest {
   RigidMotion motion_;
   std::function<Primitive(const Vec3&)> state_;
   std::vector<int> windowed_;
+  bool windows_built_ = false;      // set_body has built the windows (regrids build those of new leaves)
+  std::vector<char> ghost_images_;  // several ranks: per ghost, its owner writes image states (holds_images)
   ForceMoment step_load_;
   double time_ = 0.0;
   long steps_ = 0;
