@@ -482,6 +482,16 @@ class Forest final : public AmrForest {
     return 1;
   }
 
+  // A leaf's weight in the partition: 1 per patch of n^d cells, and a cut patch's window besides in the
+  // same unit (its cells over n^d: 10 for a window of 26^2 about a patch of 8^2, 34 for 26^3 about 8^3),
+  // since its gather, image states and redistribution run over the window's cells. Measured (docs/cfd.md,
+  // "Adaptive refinement"): a cut patch's stage cost 30 (2-D) and 15 (3-D) times a plain patch's sweep.
+  static int partition_weight(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* q) {
+    const Forest& f = *static_cast<Forest*>(p4->user_pointer);
+    const Patch& p = *patch_of(q);
+    return 1 + (p.cut ? int(p.cut->grid.extent().interior_cells() / f.ext_.interior_cells()) : 0);
+  }
+
   // Refinement (one outgoing, 2^d incoming) or coarsening (2^d outgoing, one incoming): the state moves
   // conservatively (prolong / restrict_patch), the old patches are freed.
   static void replace_cb(p4est_t* p4, p4est_topidx_t t, int nout, p4est_quadrant_t* out[], int nin,
@@ -1170,16 +1180,18 @@ class Forest final : public AmrForest {
   }
 
   // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
-  // it as one process would; uniform weights: every leaf holds n^d cells), the interiors of the leaves
-  // that change rank moved to their new owners (p4est_transfer_fixed) into new patches; the others keep
-  // theirs. Nothing on one process.
+  // it as one process would; weights: every leaf holds n^d cells, a cut patch its window besides, see
+  // partition_weight), the interiors of the leaves that change rank moved to their new owners
+  // (p4est_transfer_fixed) into new patches (partition_weight's windows rebuilt there, windows_after_regrid);
+  // the others keep theirs. Nothing on one process.
   void partition() {
     if (size_ == 1) return;
     std::vector<Patch*> old;
     for_each_quadrant([&](p4est_topidx_t, p4est_quadrant_t* q) { old.push_back(patch_of(q)); });
     const std::vector<p4est_gloidx_t> before(p4est_->global_first_quadrant,
                                              p4est_->global_first_quadrant + size_ + 1);
-    if (p4est_partition_ext(p4est_, 1, nullptr) == 0) return;  // nothing shipped: the patches stay
+    if (p4est_partition_ext(p4est_, 1, windows_built_ ? &partition_weight : nullptr) == 0)
+      return;  // nothing shipped: the patches stay
     // the leaves in both the old and the new range keep their patches; the others' interiors move
     const p4est_gloidx_t lo = std::max(before[std::size_t(rank_)], p4est_->global_first_quadrant[rank_]),
                          hi = std::min(before[std::size_t(rank_) + 1],
@@ -1831,6 +1843,10 @@ class Forest final : public AmrForest {
     agree();
     windows_built_ = true;
     windows_ready();
+    if (size_ > 1) {  // the partition weighted by the windows (partition_weight)
+      partition();
+      collect();
+    }
   }
 
   // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
