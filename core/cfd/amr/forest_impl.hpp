@@ -483,13 +483,16 @@ class Forest final : public AmrForest {
   }
 
   // A leaf's weight in the partition: 1 per patch of n^d cells, and a cut patch's window besides in the
-  // same unit (its cells over n^d: 10 for a window of 26^2 about a patch of 8^2, 34 for 26^3 about 8^3),
-  // since its gather, image states and redistribution run over the window's cells. Measured (docs/cfd.md,
-  // "Adaptive refinement"): a cut patch's stage cost 30 (2-D) and 15 (3-D) times a plain patch's sweep.
+  // same unit, since its gather, image states and redistribution run over the window's cells: the
+  // window's cells over n^d (10 for 26^2 about 8^2, 34 for 26^3 about 8^3) times the cost of a window
+  // cell over a swept cell, measured with patches of 8 (docs/cfd.md, "Adaptive refinement"): 3 in 2-D
+  // (a cut patch cost 34 plain ones), 0.4 in 3-D (13).
   static int partition_weight(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* q) {
     const Forest& f = *static_cast<Forest*>(p4->user_pointer);
     const Patch& p = *patch_of(q);
-    return 1 + (p.cut ? int(p.cut->grid.extent().interior_cells() / f.ext_.interior_cells()) : 0);
+    if (!p.cut) return 1;
+    const double cells = double(p.cut->grid.extent().interior_cells()) / double(f.ext_.interior_cells());
+    return 1 + int(std::lround((kDim == 2 ? 3.0 : 0.4) * cells));
   }
 
   // Refinement (one outgoing, 2^d incoming) or coarsening (2^d outgoing, one incoming): the state moves
