@@ -9,7 +9,7 @@
 // forests (x, r) weight all of it by the radius: volumes r_c dx dr, radial faces r_f dx, r-weighted
 // restriction and refluxing, prolongation about the cells' volume centroids, the axis at r = 0. On
 // MPI_COMM_WORLD the forest is partitioned over the ranks (p4est's partition, the neighbours' patches
-// exchanged through its ghost layer) with the one-process result bit for bit.
+// exchanged through its ghost layer) with the one-process result bit for bit, with or without a body.
 // References: Berger & Colella, J. Comput. Phys. 82 (1989); Burstedde, Wilcox & Ghattas, SIAM J. Sci.
 // Comput. 33 (2011) (p4est); Calhoun & Burstedde, ForestClaw (2017).
 #pragma once

@@ -17,7 +17,9 @@
 // primitives with their face ghosts before the finer level's prolongation, and after each sweep group
 // the kept fine-face fluxes a coarse neighbour refluxes. The ghost fill and the sweep then read a ghost
 // patch as a local one, so the arithmetic and the result are those of one process bit for bit. Errors
-// are agreed on collectively once a step (the earliest phase's lowest rank's, as one process's).
+// are agreed on collectively once a step (the earliest phase's lowest rank's, as one process's). With a
+// body the ghost layer holds every patch a window reads (window_layers) and the windows' reads travel
+// too (body_ghosts, redistribute; the wall load: step_load).
 #include <mpi.h>
 #include <omp.h>
 
