@@ -14,21 +14,12 @@
 #include <vector>
 
 #include "core/cfd/amr/amr_solver.hpp"
+#include "tests/amr/cut_bodies.hpp"
 
 namespace {
 
 using namespace beamride;
 using namespace beamride::cfd;
-
-SolidShape ball(const Vec3& c, double r, bool planar) {
-  auto d = [=](const Vec3& p) {
-    Vec3 q = p - c;
-    if (planar) q[2] = 0.0;
-    return q;
-  };
-  return {[=](const Vec3& p) { return norm(d(p)) - r; },
-          [=](const Vec3& p) { return (1.0 / norm(d(p))) * d(p); }};
-}
 
 double bump(const Vec3& x, double x0, double y0, double z0 = 0.0, bool planar = true) {
   const double dz = planar ? 0.0 : x[2] - z0;
@@ -60,7 +51,7 @@ Case make_case(const std::string& name) {
       return Primitive{1.0, {0, 0, 0}, 1.0 + 0.5 * bump(x, 0.12, 0.53) + 0.5 * bump(x, 1.05, 0.5)};
     };
     c.motion.center = {0.004, 0.503, 0};
-    c.body = ball({0.004, 0.503, 0}, 0.105, true);
+    c.body = body_ball({0.004, 0.503, 0}, 0.105, true);
     c.steps = 40;
   } else if (name == "axisphere") {  // a sphere on the axis in a stream with a bump, patches of 4
     a.axisymmetric = true;
@@ -76,7 +67,7 @@ Case make_case(const std::string& name) {
     c.state = [](const Vec3& x) {
       return Primitive{1.0, {0.5, 0, 0}, 1.0 + 0.5 * bump(x, -0.1, 0.0) + 0.5 * bump(x, 0.3, 0.3)};
     };
-    c.body = ball({0.031, 0, 0}, 0.137, false);
+    c.body = body_ball({0.031, 0, 0}, 0.137, false);
     c.steps = 30;
   } else if (name == "sphere3d") {  // a small 3-D sphere in a stream, a bump downstream, patches of 4
     a.dim = 3;
@@ -91,7 +82,7 @@ Case make_case(const std::string& name) {
     c.state = [](const Vec3& x) {
       return Primitive{1.0, {0.6, 0.1, -0.05}, 1.0 + 0.3 * bump(x, 2.5, 0.5, 0.5, false)};
     };
-    c.body = ball({0.47, 0.52, 0.49}, 0.2, false);
+    c.body = body_ball({0.47, 0.52, 0.49}, 0.2, false);
     c.steps = 12;
   } else if (name == "steep") {  // AmrCutCell.RefusesWhatBreaksTheRule: a distance 100 times too large
     a.min_level = 1;
@@ -99,7 +90,7 @@ Case make_case(const std::string& name) {
     a.regrid_every = 0;
     c.bc = Boundaries::all(BoundaryKind::outflow);
     c.state = [](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; };
-    const SolidShape b = ball({0.5, 0.5, 0}, 0.1, true);
+    const SolidShape b = body_ball({0.5, 0.5, 0}, 0.1, true);
     c.body = {[b](const Vec3& x) { return 100.0 * b.distance(x); }, b.normal};
   } else if (name == "plate") {  // ... and a plate 0.3 cells thick (the block's refusal)
     a.min_level = a.max_level = 1;
@@ -140,10 +131,7 @@ int main(int argc, char** argv) {
   }
   const std::string name = argv[1], out = argv[2];
   const Case c = make_case(name);
-  SolverOptions o;
-  o.shock_fix = false;
-  o.cfl = 0.4;
-  o.walls = WallModel::cut_cell;
+  SolverOptions o = cut_options();
   o.threads = 1;
   AmrSolver s(c.amr, o, c.bc, amr_world_size() > 1 ? AmrComm::world : AmrComm::self);
   s.initialize(c.state);

@@ -15,28 +15,10 @@
 #include "core/cfd/amr/amr_solver.hpp"
 #include "core/cfd/exact_flows.hpp"
 #include "core/cfd/solver.hpp"
+#include "tests/amr/cut_bodies.hpp"
 
 namespace beamride::cfd {
 namespace {
-
-SolverOptions cut_options() {
-  SolverOptions o;
-  o.shock_fix = false;  // not on patches
-  o.cfl = 0.4;
-  o.walls = WallModel::cut_cell;
-  return o;
-}
-
-// A circle in the (x, y) plane (2-D: a cylinder along z) or a sphere: the exact signed distance.
-SolidShape body_ball(const Vec3& c, double r, bool planar) {
-  auto d = [=](const Vec3& p) {
-    Vec3 q = p - c;
-    if (planar) q[2] = 0.0;
-    return q;
-  };
-  return {[=](const Vec3& p) { return norm(d(p)) - r; },
-          [=](const Vec3& p) { return (1.0 / norm(d(p))) * d(p); }};
-}
 
 // The forest's cells against the block's at the same spacing: the largest difference relative to
 // |value| + 1, and how many cells' fluid fractions differ by more than 1e-12.
