@@ -1159,8 +1159,8 @@ class Forest final : public AmrForest {
                 comm_);
     return all;
   }
-  // for_each_cell on several ranks: every cell (centre, volume, level, kappa, conserved values) to rank 0 in
-  // the global leaf order, visited there.
+  // for_each_cell on several ranks: every cell (centre, volume, level, kappa, conserved values) to rank 0
+  // in the global leaf order, visited there.
   void gathered_cells(const std::function<void(const AmrCell&)>& fn) const {
     constexpr std::size_t rec = 6 + kNumVars;
     std::vector<double> mine;
@@ -1187,8 +1187,8 @@ class Forest final : public AmrForest {
   // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
   // it as one process would; weights: every leaf holds n^d cells, a cut patch its window besides, see
   // partition_weight), the interiors of the leaves that change rank moved to their new owners
-  // (p4est_transfer_fixed) into new patches (partition_weight's windows rebuilt there, windows_after_regrid);
-  // the others keep theirs. Nothing on one process.
+  // (p4est_transfer_fixed) into new patches (a cut patch's window is built again there:
+  // windows_after_regrid); the others keep theirs. Nothing on one process.
   void partition() {
     if (size_ == 1) return;
     std::vector<Patch*> old;
