@@ -555,6 +555,7 @@ class Forest final : public AmrForest {
     }
     all_ = leaves_;
     all_.insert(all_.end(), ghosts_.begin(), ghosts_.end());
+    pin();
     link_neighbours();
     ghost_images_.assign(ghosts_.size(), 0);
     if (shape_) windows_after_regrid();
@@ -602,11 +603,19 @@ class Forest final : public AmrForest {
     const p4est_locidx_t nq = mesh_->local_num_quadrants;
     faces_to_.assign(leaves_.size(), {});
     field_to_.assign(leaves_.size(), {});
+    face_ranks_.assign(leaves_.size(), {});
+    face_ghost_.assign(ghosts_.size(), 0);
     prolong_source_.assign(ghosts_.size(), 0);
     reflux_source_.assign(ghosts_.size(), 0);
     auto add = [&](std::vector<int>& to, p4est_locidx_t ghost) {
       const int r = mesh_->ghost_to_proc[ghost - nq];
       if (std::find(to.begin(), to.end(), r) == to.end()) to.push_back(r);
+    };
+    // a face neighbour on another rank: it reads q's interior, and q its (face neighbours are mutual)
+    auto face = [&](p4est_locidx_t q, p4est_locidx_t nb) {
+      if (nb < nq) return;
+      add(face_ranks_[std::size_t(q)], nb);
+      face_ghost_[std::size_t(nb - nq)] = 1;
     };
     for (p4est_locidx_t q = 0; q < nq; ++q)
       for (int f = 0; f < kFaces; ++f) {
@@ -616,8 +625,10 @@ class Forest final : public AmrForest {
         Patch& p = *leaves_[q];
         if (v >= 0 && v < kSameSize) {
           p.same.push_back({f, all_[nb]});
+          face(q, nb);
         } else if (v >= kSameSize) {
           p.prolong_from.push_back({f, all_[nb]});
+          face(q, nb);
           if (nb < nq) {
             leaves_[nb]->reflux_from.push_back({f, &p});
           } else {  // the coarse ghost's rank refluxes p's fluxes, and p prolongs from it
@@ -629,6 +640,7 @@ class Forest final : public AmrForest {
           const auto* half = static_cast<const p4est_locidx_t*>(sc_array_index(mesh_->quad_to_half, nb));
           for (int h = 0; h < kHalf; ++h) {
             p.restrict_from.push_back({f, all_[half[h]]});
+            face(q, half[h]);
             // a fine ghost's fluxes through its face f ^ 1 (brick trees: no face rotation); a local fine
             // patch lists itself above
             if (half[h] >= nq) {
@@ -869,12 +881,17 @@ class Forest final : public AmrForest {
     });
     // the interiors' conserved values (what the averages read), and their primitives (what the copies
     // and the windows read) converted here as the owner converts them, the same values bit for bit
+    // (the face neighbours and the pinned patches: with a body the ghost layer holds more, see collect)
+    auto read = [&](int g) { return face_ghost_[std::size_t(g)] || ghosts_[std::size_t(g)]->pinned; };
     exchange(
-        ext_.interior_cells() * kNumVars, [](std::size_t, int) { return true; }, [](int) { return true; },
+        ext_.interior_cells() * kNumVars,
+        [&](std::size_t q, int r) { return leaves_[q]->pinned || contains(face_ranks_[q], r); }, read,
         [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
         [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->u, in); });
     guarded([&] {
-      parallel_for(int(ghosts_.size()), [&](int g, int) { to_primitive(*ghosts_[std::size_t(g)], false); });
+      parallel_for(int(ghosts_.size()), [&](int g, int) {
+        if (read(g)) to_primitive(*ghosts_[std::size_t(g)], false);
+      });
     });
     if (shape_) body_ghosts();
     const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
@@ -1842,6 +1859,7 @@ class Forest final : public AmrForest {
   // shape set); the refusals agreed on (the first patch's in the global leaf order, one process's).
   void build_windows() {
     if (size_ > 1) collect();
+    pin();
     guarded([&] {
       for (Patch* p : leaves_) build_window(*p);
     });
@@ -2017,16 +2035,18 @@ class Forest final : public AmrForest {
         std::int64_t o[3];
         for (int d = 0; d < 3; ++d) o[d] = d < kDim ? g[d] - g[d] % n_ : 0;
         const auto it = fine.find(global_key(o));
-        if (it == fine.end()) {
+        // not at max_level, or (a window's patches are pinned: the body's tag covers every window cell,
+        // see CutWindow) outside the tag, so that on several ranks no exchange would send it
+        if (it == fine.end() || !it->second->pinned) {
           Vec3 x{0, 0, 0};
           for (int d = 0; d < 3; ++d)
             x[d] = d < kDim ? amr_.box[d][0] + (double(g[d]) + 0.5) *
                                                    (tree_len_[d] / (double(n_) * double(1 << amr_.max_level)))
                             : 0.5 * (amr_.box[d][0] + amr_.box[d][1]);
-          throw std::invalid_argument(
-              "AmrSolver::set_body: the cell at " + where(x) +
-              " that a cut patch's window reads is not at max_level (the design rule: "
-              "docs/cfd.md, \"Adaptive refinement\")");
+          throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
+                                      " that a cut patch's window reads is " +
+                                      (it == fine.end() ? "not at max_level" : "outside the body's tag") +
+                                      " (the design rule: docs/cfd.md, \"Adaptive refinement\")");
         }
         w.src[t] = {it->second, ext_.index(int(g[0] - o[0]), int(g[1] - o[1]), int(g[2] - o[2]))};
       }
@@ -2057,12 +2077,15 @@ class Forest final : public AmrForest {
     windows_ready();
   }
 
-  // The windows' sources (resolve_windows, agreed on), the patches a window may read (pinned: at
-  // max_level in the body's tag, decided from the box alone, so that both sides of the ghost layer know
-  // which patches travel before a redistribution), the ghosts whose owners write image states into their
-  // primitives (sent once a regrid), and the body's counts of the whole forest (sums of integers).
-  void windows_ready() {
+  // The patches a window may read: at max_level in the body's tag, decided from the box alone, so that
+  // both sides of the ghost layer know which patches travel for the windows (none without a body).
+  void pin() {
     for (Patch* p : all_) p->pinned = p->level == amr_.max_level && body_tagged(p->lo, p->hi);
+  }
+
+  // The windows' sources (resolve_windows, agreed on), the ghosts whose owners write image states into
+  // their primitives (sent once a regrid), and the body's counts of the whole forest (sums of integers).
+  void windows_ready() {
     guarded([&] { resolve_windows(); });
     agree();
     exchange(
@@ -2230,6 +2253,10 @@ class Forest final : public AmrForest {
   // per leaf: the ranks of its coarser ghost neighbours (which reflux its kept fine faces) and of its
   // finer ones (which prolong from its primitives); per ghost: local patches prolong from it, reflux it
   std::vector<std::vector<int>> faces_to_, field_to_;
+  // per leaf: the ranks of its face neighbours; per ghost: a face neighbour of a leaf (the interiors'
+  // exchange sends these and the pinned patches, what the copies, averages and windows read)
+  std::vector<std::vector<int>> face_ranks_;
+  std::vector<char> face_ghost_;
   std::vector<char> prolong_source_, reflux_source_;
   AmrStats stats_;
   MPI_Comm comm_ = MPI_COMM_SELF;
