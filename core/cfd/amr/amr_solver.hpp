@@ -9,7 +9,7 @@
 // forests (x, r) weight all of it by the radius: volumes r_c dx dr, radial faces r_f dx, r-weighted
 // restriction and refluxing, prolongation about the cells' volume centroids, the axis at r = 0. On
 // MPI_COMM_WORLD the forest is partitioned over the ranks (p4est's partition, the neighbours' patches
-// exchanged through its ghost layer) with the one-process result bit for bit.
+// exchanged through its ghost layer) with the one-process result bit for bit, with or without a body.
 // References: Berger & Colella, J. Comput. Phys. 82 (1989); Burstedde, Wilcox & Ghattas, SIAM J. Sci.
 // Comput. 33 (2011) (p4est); Calhoun & Burstedde, ForestClaw (2017).
 #pragma once
@@ -112,8 +112,9 @@ class AmrSolver {
   // max_level and kept there (the design rule). After initialize and before the first step (the
   // forest is adapted to the body and sampled again from initialize's state, solid cells included).
   // Throws std::invalid_argument naming what breaks the rule (a window cell off max_level, an image
-  // point beyond a window, a cell split by a wall thinner than it), std::logic_error on several ranks
-  // or after a step. The shape's distance must be a distance (|grad phi| <= 1): the tag bounds it.
+  // point beyond a window, a cell split by a wall thinner than it), std::logic_error before initialize
+  // or after a step, the same on every rank. The shape's distance must be a distance (|grad phi| <= 1):
+  // the tag bounds it.
   void set_body(const SolidShape& shape, const RigidMotion& motion = {});
   void set_wall_motion(const RigidMotion& motion);
   // The load on the body over the last step (the stages' loads with the time scheme's weights, as
