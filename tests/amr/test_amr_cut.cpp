@@ -15,28 +15,10 @@
 #include "core/cfd/amr/amr_solver.hpp"
 #include "core/cfd/exact_flows.hpp"
 #include "core/cfd/solver.hpp"
+#include "tests/amr/cut_bodies.hpp"
 
 namespace beamride::cfd {
 namespace {
-
-SolverOptions cut_options() {
-  SolverOptions o;
-  o.shock_fix = false;  // not on patches
-  o.cfl = 0.4;
-  o.walls = WallModel::cut_cell;
-  return o;
-}
-
-// A circle in the (x, y) plane (2-D: a cylinder along z) or a sphere: the exact signed distance.
-SolidShape body_ball(const Vec3& c, double r, bool planar) {
-  auto d = [=](const Vec3& p) {
-    Vec3 q = p - c;
-    if (planar) q[2] = 0.0;
-    return q;
-  };
-  return {[=](const Vec3& p) { return norm(d(p)) - r; },
-          [=](const Vec3& p) { return (1.0 / norm(d(p))) * d(p); }};
-}
 
 // The forest's cells against the block's at the same spacing: the largest difference relative to
 // |value| + 1, and how many cells' fluid fractions differ by more than 1e-12.
@@ -415,8 +397,8 @@ TEST(AmrCutCell, BitwiseIdenticalOn1And2Threads) {
 // What set_body refuses, naming it: a shape whose "distance" overstates the distance (100 times it), so
 // that the body's tag misses patches a window reads (they stay coarse: the design rule), and a plate
 // thinner than the cell (the block's own refusal, CutCell.ThinWallsRefused), each leaving
-// the forest without a body; set_body before initialize and after a step. A body on several ranks is
-// refused by AmrSolver itself (std::logic_error).
+// the forest without a body; set_body before initialize and after a step. The same refusals on several
+// ranks: test_amr_mpi_body.cpp.
 TEST(AmrCutCell, RefusesWhatBreaksTheRule) {
   AmrOptions a;
   a.min_level = 1;

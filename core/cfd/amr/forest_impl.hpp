@@ -17,7 +17,9 @@
 // primitives with their face ghosts before the finer level's prolongation, and after each sweep group
 // the kept fine-face fluxes a coarse neighbour refluxes. The ghost fill and the sweep then read a ghost
 // patch as a local one, so the arithmetic and the result are those of one process bit for bit. Errors
-// are agreed on collectively once a step (the earliest phase's lowest rank's, as one process's).
+// are agreed on collectively once a step (the earliest phase's lowest rank's, as one process's). With a
+// body the ghost layer holds every patch a window reads (window_layers) and the windows' reads travel
+// too (body_ghosts, redistribute; the wall load: step_load).
 #include <mpi.h>
 #include <omp.h>
 
@@ -115,8 +117,10 @@ struct CutWindow {
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
   ForceMoment load;                     // the stage's wall load
+  long small = 0, solid = 0;            // the patch's small cut cells and solid cells (its stats)
   // wall parts (set_wall_parts): the (axial, transverse) parts of the geometry's cut cells' facets
-  // (cut_wall_parts), and the stage's wall load per part
+  // (cut_wall_parts, tagged when first needed: windows are rebuilt where the forest moves them), and the
+  // stage's wall load per part
   std::vector<std::uint8_t> cut_part;
   std::vector<ForceMoment> part_load;
 };
@@ -147,6 +151,7 @@ struct Patch {
   std::vector<double> rc, rf;      // axisymmetric forests: ring and face radii of rows -2 .. n + 1
   bool pinned = false;             // at max_level near the body (its tag): never coarsened
   std::unique_ptr<CutWindow> cut;  // cut-cell walls: the geometry of its window (patches near the body)
+  bool window_checked = false;     // build_window has decided on its window (new patches: not yet)
 };
 
 // One thread's prolongation cache (Forest::prolong_ghosts).
@@ -215,6 +220,7 @@ class Forest final : public AmrForest {
     state_ = state;
     for (Patch* p : leaves_) p->cut.reset();  // a body's windows: built again for the new forest
     windowed_.clear();
+    windows_built_ = false;
     prims_fresh_ = false;
     for (Patch* p : leaves_) sample(*p, state);
     for (int l = amr_.min_level; l < amr_.max_level; ++l) {
@@ -254,6 +260,7 @@ class Forest final : public AmrForest {
       shape_.reset();
       for (Patch* p : leaves_) p->cut.reset();
       windowed_.clear();
+      windows_built_ = false;
       stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
       throw;
     }
@@ -280,7 +287,9 @@ class Forest final : public AmrForest {
     if (parts < 1 || parts > 255) throw std::invalid_argument("AmrSolver::set_wall_parts: 1 to 255 parts");
     part_of_ = part_of;
     parts_ = parts;
+    for (const int q : windowed_) leaves_[std::size_t(q)]->cut->cut_part.clear();
     tag_wall_parts();
+    step_part_loads_.assign(std::size_t(parts_), ForceMoment{});
   }
   const std::vector<ForceMoment>& wall_load_by_part() const override {
     return step_part_loads_;
@@ -293,15 +302,27 @@ class Forest final : public AmrForest {
     fill_ghosts();
     agree();
     prims_fresh_ = true;  // the fill converted every interior from u (nothing else changed)
+    tag_wall_parts();
+    // each window's loads by part (6 doubles a part), in leaf order
+    std::vector<double> mine;
     for (const int q : windowed_) {
       Patch& p = *leaves_[std::size_t(q)];
       for (ForceMoment& l : p.cut->part_load) l = ForceMoment{};
       for (int k = 0; k < ext_.nk; ++k)
         for (int j = 0; j < ext_.nj; ++j) cut_walls(p, scratch_[0], j, k);
-      for (int m = 0; m < parts_; ++m) {
-        parts[std::size_t(m)].force = parts[std::size_t(m)].force + p.cut->part_load[std::size_t(m)].force;
-        parts[std::size_t(m)].moment = parts[std::size_t(m)].moment + p.cut->part_load[std::size_t(m)].moment;
-      }
+      for (const ForceMoment& l : p.cut->part_load)
+        mine.insert(mine.end(), {l.force[0], l.force[1], l.force[2], l.moment[0], l.moment[1], l.moment[2]});
+    }
+    // several ranks: summed on rank 0 in rank order (the global leaf order, one process's sum), broadcast
+    const std::vector<double> all = size_ > 1 ? gather(mine) : mine;
+    const std::size_t per = 6 * std::size_t(parts_);
+    std::vector<double> sum(per, 0.0);
+    for (std::size_t o = 0; o + per <= all.size(); o += per)
+      for (std::size_t v = 0; v < per; ++v) sum[v] += all[o + v];
+    broadcast(sum.data(), int(per));
+    for (std::size_t m = 0; m < parts.size(); ++m) {
+      const double* x = &sum[6 * m];
+      parts[m] = {{x[0], x[1], x[2]}, {x[3], x[4], x[5]}};
     }
     return parts;
   }
@@ -393,8 +414,10 @@ class Forest final : public AmrForest {
   // thread's scratch), the patches in parallel: first those no finer patch borders, then the others
   // finest level first, so that a coarse patch finds its fine neighbours' face fluxes computed.
   void step(double dt) override {
-    ForceMoment load;
-    for (ForceMoment& l : step_part_loads_) l = ForceMoment{};
+    std::vector<ForceMoment> loads;  // the windows' stage loads, stage by stage in leaf order
+    // per part, the same (set_wall_parts)
+    std::vector<std::vector<ForceMoment>> part_loads(static_cast<std::size_t>(parts_));
+    tag_wall_parts();
     for (int s = 0; s < rk_.stages; ++s) {
       fill_ghosts();
       prims_fresh_ = false;  // until every pass has converted its rows (one that throws leaves them mixed)
@@ -423,30 +446,16 @@ class Forest final : public AmrForest {
       }
       if (shape_) {
         redistribute();
-        // the stage's wall load (the patches' in leaf order), weighted as Solver::step weights it
-        ForceMoment stage;
         for (const int q : windowed_) {
-          const ForceMoment& l = leaves_[std::size_t(q)]->cut->load;
-          stage.force = stage.force + l.force;
-          stage.moment = stage.moment + l.moment;
-        }
-        load.force = rk_.b[s] * load.force + rk_.c[s] * stage.force;
-        load.moment = rk_.b[s] * load.moment + rk_.c[s] * stage.moment;
-        for (int m = 0; m < parts_; ++m) {  // the same for each part
-          ForceMoment part;
-          for (const int q : windowed_) {
-            const ForceMoment& l = leaves_[std::size_t(q)]->cut->part_load[std::size_t(m)];
-            part.force = part.force + l.force;
-            part.moment = part.moment + l.moment;
-          }
-          ForceMoment& to = step_part_loads_[std::size_t(m)];
-          to.force = rk_.b[s] * to.force + rk_.c[s] * part.force;
-          to.moment = rk_.b[s] * to.moment + rk_.c[s] * part.moment;
+          const CutWindow& w = *leaves_[std::size_t(q)]->cut;
+          loads.push_back(w.load);
+          for (int m = 0; m < parts_; ++m) part_loads[std::size_t(m)].push_back(w.part_load[std::size_t(m)]);
         }
       }
       prims_fresh_ = true;  // each pass converted its rows as it updated them (cut patches: after it)
     }
-    step_load_ = load;
+    step_load_ = shape_ ? step_load(loads) : ForceMoment{};
+    for (int m = 0; m < parts_; ++m) step_part_loads_[std::size_t(m)] = step_load(part_loads[std::size_t(m)]);
     agree();  // the step's stages (a rank that failed skipped its work since, still exchanging)
     time_ += dt;
     ++steps_;
@@ -567,6 +576,19 @@ class Forest final : public AmrForest {
     return 1;
   }
 
+  // A leaf's weight in the partition: 1 per patch of n^d cells, and a cut patch's window besides in the
+  // same unit, since its gather, image states and redistribution run over the window's cells: the
+  // window's cells over n^d (10 for 26^2 about 8^2, 34 for 26^3 about 8^3) times the cost of a window
+  // cell over a swept cell, measured with patches of 8 (docs/cfd.md, "Adaptive refinement"): 3 in 2-D
+  // (a cut patch cost 34 plain ones), 0.4 in 3-D (13).
+  static int partition_weight(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* q) {
+    const Forest& f = *static_cast<Forest*>(p4->user_pointer);
+    const Patch& p = *patch_of(q);
+    if (!p.cut) return 1;
+    const double cells = double(p.cut->grid.extent().interior_cells()) / double(f.ext_.interior_cells());
+    return 1 + int(std::lround((kDim == 2 ? 3.0 : 0.4) * cells));
+  }
+
   // Refinement (one outgoing, 2^d incoming) or coarsening (2^d outgoing, one incoming): the state moves
   // conservatively (prolong / restrict_patch), the old patches are freed.
   static void replace_cb(p4est_t* p4, p4est_topidx_t t, int nout, p4est_quadrant_t* out[], int nin,
@@ -612,7 +634,10 @@ class Forest final : public AmrForest {
     if (ghost_) p4est_ghost_destroy(ghost_);
     for (Patch* g : ghosts_) delete g;
     ghosts_.clear();
-    ghost_ = p4est_ghost_new(p4est_, P4EST_CONNECT_FACE);
+    // a body on several ranks: every patch a window reaches (see window_layers), else the face neighbours
+    const bool windows = shape_ && size_ > 1;
+    ghost_ = p4est_ghost_new(p4est_, windows ? P4EST_CONNECT_FULL : P4EST_CONNECT_FACE);
+    for (int l = 1; windows && l < window_layers(); ++l) p4est_ghost_expand(p4est_, ghost_);
     mesh_ = p4est_mesh_new_ext(p4est_, ghost_, 0, 0, P4EST_CONNECT_FACE);
     for (std::size_t g = 0; g < ghost_->ghosts.elem_count; ++g) {
       const p4est_quadrant_t* q = p4est_quadrant_array_index(&ghost_->ghosts, g);
@@ -622,8 +647,10 @@ class Forest final : public AmrForest {
     }
     all_ = leaves_;
     all_.insert(all_.end(), ghosts_.begin(), ghosts_.end());
+    pin();
     link_neighbours();
-    if (shape_) resolve_windows();
+    ghost_images_.assign(ghosts_.size(), 0);
+    if (shape_) windows_after_regrid();
     // the whole forest's size, and the ghosts' sweep groups (whose fine faces arrive after which group)
     stats_.leaves = long(p4est_->global_num_quadrants);
     stats_.cells = stats_.leaves * long(ext_.interior_cells());
@@ -668,11 +695,19 @@ class Forest final : public AmrForest {
     const p4est_locidx_t nq = mesh_->local_num_quadrants;
     faces_to_.assign(leaves_.size(), {});
     field_to_.assign(leaves_.size(), {});
+    face_ranks_.assign(leaves_.size(), {});
+    face_ghost_.assign(ghosts_.size(), 0);
     prolong_source_.assign(ghosts_.size(), 0);
     reflux_source_.assign(ghosts_.size(), 0);
     auto add = [&](std::vector<int>& to, p4est_locidx_t ghost) {
       const int r = mesh_->ghost_to_proc[ghost - nq];
       if (std::find(to.begin(), to.end(), r) == to.end()) to.push_back(r);
+    };
+    // a face neighbour on another rank: it reads q's interior, and q its (face neighbours are mutual)
+    auto face = [&](p4est_locidx_t q, p4est_locidx_t nb) {
+      if (nb < nq) return;
+      add(face_ranks_[std::size_t(q)], nb);
+      face_ghost_[std::size_t(nb - nq)] = 1;
     };
     for (p4est_locidx_t q = 0; q < nq; ++q)
       for (int f = 0; f < kFaces; ++f) {
@@ -682,8 +717,10 @@ class Forest final : public AmrForest {
         Patch& p = *leaves_[q];
         if (v >= 0 && v < kSameSize) {
           p.same.push_back({f, all_[nb]});
+          face(q, nb);
         } else if (v >= kSameSize) {
           p.prolong_from.push_back({f, all_[nb]});
+          face(q, nb);
           if (nb < nq) {
             leaves_[nb]->reflux_from.push_back({f, &p});
           } else {  // the coarse ghost's rank refluxes p's fluxes, and p prolongs from it
@@ -695,6 +732,7 @@ class Forest final : public AmrForest {
           const auto* half = static_cast<const p4est_locidx_t*>(sc_array_index(mesh_->quad_to_half, nb));
           for (int h = 0; h < kHalf; ++h) {
             p.restrict_from.push_back({f, all_[half[h]]});
+            face(q, half[h]);
             // a fine ghost's fluxes through its face f ^ 1 (brick trees: no face rotation); a local fine
             // patch lists itself above
             if (half[h] >= nq) {
@@ -933,16 +971,21 @@ class Forest final : public AmrForest {
         if (p.on_box && !shape_) box_ghosts(p);
       });
     });
-    if (shape_) body_ghosts();
     // the interiors' conserved values (what the averages read), and their primitives (what the copies
-    // read) converted here as the owner converts them, the same values bit for bit
+    // and the windows read) converted here as the owner converts them, the same values bit for bit
+    // (the face neighbours and the pinned patches: with a body the ghost layer holds more, see collect)
+    auto read = [&](int g) { return face_ghost_[std::size_t(g)] || ghosts_[std::size_t(g)]->pinned; };
     exchange(
-        ext_.interior_cells() * kNumVars, [](std::size_t, int) { return true; }, [](int) { return true; },
+        ext_.interior_cells() * kNumVars,
+        [&](std::size_t q, int r) { return leaves_[q]->pinned || contains(face_ranks_[q], r); }, read,
         [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
         [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->u, in); });
     guarded([&] {
-      parallel_for(int(ghosts_.size()), [&](int g, int) { to_primitive(*ghosts_[std::size_t(g)], false); });
+      parallel_for(int(ghosts_.size()), [&](int g, int) {
+        if (read(g)) to_primitive(*ghosts_[std::size_t(g)], false);
+      });
     });
+    if (shape_) body_ghosts();
     const std::size_t field = ext_.cells_with_ghosts() * kNumVars;
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
@@ -1040,25 +1083,33 @@ class Forest final : public AmrForest {
   long failure_key() const {
     return pending_ ? long(pending_phase_) * size_ + rank_ : LONG_MAX;
   }
-  // The agreed key's error, thrown on every rank (nothing if none).
+  // The agreed key's error, thrown on every rank (nothing if none), of its type where it is one of
+  // set_body's (std::invalid_argument, std::logic_error), else std::runtime_error.
   void raise(long key) {
     phase_ = 0;
     if (key == LONG_MAX) return;
     const int from = int(key % size_);
     std::string what;
+    long head[2] = {0, 0};  // the message's length, its type (0 runtime, 1 invalid argument, 2 logic)
     if (rank_ == from) try {
         std::rethrow_exception(pending_);
+      } catch (const std::invalid_argument& e) {
+        what = e.what(), head[1] = 1;
+      } catch (const std::logic_error& e) {
+        what = e.what(), head[1] = 2;
       } catch (const std::exception& e) {
         what = e.what();
       } catch (...) {
         what = "unknown exception";
       }
-    long len = long(what.size());
-    MPI_Bcast(&len, 1, MPI_LONG, from, comm_);
-    what.resize(std::size_t(len));
-    MPI_Bcast(what.data(), int(len), MPI_CHAR, from, comm_);
+    head[0] = long(what.size());
+    MPI_Bcast(head, 2, MPI_LONG, from, comm_);
+    what.resize(std::size_t(head[0]));
+    MPI_Bcast(what.data(), int(head[0]), MPI_CHAR, from, comm_);
     const std::exception_ptr mine = std::exchange(pending_, nullptr);
     if (rank_ == from) std::rethrow_exception(mine);
+    if (head[1] == 1) throw std::invalid_argument(what);
+    if (head[1] == 2) throw std::logic_error(what);
     throw std::runtime_error(what);
   }
 
@@ -1159,6 +1210,51 @@ class Forest final : public AmrForest {
     broadcast(&sum, 1);
     return sum;
   }
+  // The step's wall load from the windows' stage loads (stage by stage, the windows in leaf order): each
+  // stage's sum over the windows in leaf order, weighted as Solver::step weights it. Several ranks: every
+  // rank's loads (its window count first) to rank 0, which sums them in the global leaf order with the
+  // same code, one process's load bit for bit, and broadcasts it.
+  ForceMoment step_load(const std::vector<ForceMoment>& mine) const {
+    std::vector<ForceMoment> all;
+    std::size_t per = windowed_.size();  // windows per stage
+    if (size_ > 1) {
+      std::vector<double> out{double(windowed_.size())};
+      for (const ForceMoment& l : mine)
+        out.insert(out.end(), {l.force[0], l.force[1], l.force[2], l.moment[0], l.moment[1], l.moment[2]});
+      const std::vector<double> in = gather(out);
+      std::vector<std::pair<std::size_t, std::size_t>> ranks;  // per rank: its first load and its windows
+      per = 0;
+      for (std::size_t o = 0; o < in.size(); o += 1 + 6 * std::size_t(in[o]) * std::size_t(rk_.stages)) {
+        ranks.push_back({o + 1, std::size_t(in[o])});
+        per += std::size_t(in[o]);
+      }
+      for (int s = 0; s < rk_.stages; ++s)
+        for (const auto& [first, count] : ranks)
+          for (std::size_t w = 0; w < count; ++w) {
+            const double* x = in.data() + first + 6 * (std::size_t(s) * count + w);
+            all.push_back({{x[0], x[1], x[2]}, {x[3], x[4], x[5]}});
+          }
+    }
+    const std::vector<ForceMoment>& loads = size_ > 1 ? all : mine;
+    ForceMoment load;
+    for (int s = 0; s < rk_.stages; ++s) {
+      ForceMoment stage;
+      for (std::size_t w = 0; w < per; ++w) {
+        const ForceMoment& l = loads[std::size_t(s) * per + w];
+        stage.force = stage.force + l.force;
+        stage.moment = stage.moment + l.moment;
+      }
+      load.force = rk_.b[s] * load.force + rk_.c[s] * stage.force;
+      load.moment = rk_.b[s] * load.moment + rk_.c[s] * stage.moment;
+    }
+    if (size_ > 1) {
+      double v[6] = {load.force[0],  load.force[1],  load.force[2],
+                     load.moment[0], load.moment[1], load.moment[2]};
+      broadcast(v, 6);
+      load = {{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
+    }
+    return load;
+  }
   // Every rank's values on rank 0, in rank order (empty on the others).
   std::vector<double> gather(const std::vector<double>& mine) const {
     const int count = int(mine.size());
@@ -1172,21 +1268,24 @@ class Forest final : public AmrForest {
                 comm_);
     return all;
   }
-  // for_each_cell on several ranks: every cell (centre, volume, level, conserved values) to rank 0 in
-  // the global leaf order, visited there.
+  // for_each_cell on several ranks: every cell (centre, volume, level, kappa, conserved values) to rank 0
+  // in the global leaf order, visited there.
   void gathered_cells(const std::function<void(const AmrCell&)>& fn) const {
-    constexpr std::size_t rec = 5 + kNumVars;
+    constexpr std::size_t rec = 6 + kNumVars;
     std::vector<double> mine;
     mine.reserve(leaves_.size() * ext_.interior_cells() * rec);
-    for (const Patch* p : leaves_)
+    for (const Patch* p : leaves_) {
+      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const Vec3 x = cell_center(*p, i, j, k);
-        mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level)});
+        const double fluid = kappa ? kappa[window_index(*p->cut, ext_.index(i, j, k))] : 1.0;
+        mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level), fluid});
         for (int v = 0; v < kNumVars; ++v) mine.push_back(p->u(v, i, j, k));
       });
+    }
     const std::vector<double> all = gather(mine);
     for (std::size_t c = 0; c + rec <= all.size(); c += rec)
-      fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 5], 1, int(all[c + 4])});
+      fn({{all[c], all[c + 1], all[c + 2]}, all[c + 3], &all[c + 6], 1, int(all[c + 4]), all[c + 5]});
   }
   static void add_totals(Totals& t, double vol, const double* u, std::size_t plane) {
     t.mass = std::fma(vol, u[IDN * plane], t.mass);
@@ -1195,16 +1294,18 @@ class Forest final : public AmrForest {
   }
 
   // p4est's partition (partition_for_coarsening: a family stays on one rank, so that a regrid coarsens
-  // it as one process would; uniform weights: every leaf holds n^d cells), the interiors of the leaves
-  // that change rank moved to their new owners (p4est_transfer_fixed) into new patches; the others keep
-  // theirs. Nothing on one process.
+  // it as one process would; weights: every leaf holds n^d cells, a cut patch its window besides, see
+  // partition_weight), the interiors of the leaves that change rank moved to their new owners
+  // (p4est_transfer_fixed) into new patches (a cut patch's window is built again there:
+  // windows_after_regrid); the others keep theirs. Nothing on one process.
   void partition() {
     if (size_ == 1) return;
     std::vector<Patch*> old;
     for_each_quadrant([&](p4est_topidx_t, p4est_quadrant_t* q) { old.push_back(patch_of(q)); });
     const std::vector<p4est_gloidx_t> before(p4est_->global_first_quadrant,
                                              p4est_->global_first_quadrant + size_ + 1);
-    if (p4est_partition_ext(p4est_, 1, nullptr) == 0) return;  // nothing shipped: the patches stay
+    if (p4est_partition_ext(p4est_, 1, windows_built_ ? &partition_weight : nullptr) == 0)
+      return;  // nothing shipped: the patches stay
     // the leaves in both the old and the new range keep their patches; the others' interiors move
     const p4est_gloidx_t lo = std::max(before[std::size_t(rank_)], p4est_->global_first_quadrant[rank_]),
                          hi = std::min(before[std::size_t(rank_) + 1],
@@ -1845,156 +1946,170 @@ class Forest final : public AmrForest {
     return "(" + std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m";
   }
 
-  // Every patch near the body gets its window's geometry (the uniform block's over the window's
-  // cells), kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial
-  // face, an image point, a cell redistribution changes); the others run the bodiless code. Refuses
-  // what would break the design rule (see CutWindow) or the block's own refusal (a split cell).
+  // Every patch near the body gets its window's geometry (build_window), then the windows' sources
+  // (windows_ready). Several ranks: the forest's ghost layer made deep enough first (collect, with the
+  // shape set); the refusals agreed on (the first patch's in the global leaf order, one process's).
   void build_windows() {
-    stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
-    for (Patch* pp : leaves_) {
-      Patch& p = *pp;
-      p.cut.reset();
-      bool near = false;
-      for_interior([&](int i, int j, int k) {
-        near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
-      });
-      if (!near) continue;
-      if (p.level != amr_.max_level)
-        throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
-                                    " near the body is not at max_level (the body's tag did not reach it)");
-      auto w = std::make_unique<CutWindow>();
-      std::array<int, 3> cells{1, 1, 1};
-      std::array<std::array<double, 2>, 3> box{};
-      std::int64_t g0[3];
-      patch_origin(p, g0);
-      // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
-      // its condition (a placeholder on the others: outflow)
-      bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
-      w->bc = Boundaries::all(BoundaryKind::outflow);
-      for (int d = 0; d < 3; ++d) {
-        box[d] = {p.lo[d], p.hi[d]};
-        if (d < kDim) {
-          const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
-          const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
-                    hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
-          at_box[d][0] = lo == g0[d];
-          at_box[d][1] = hi == cells_d - g0[d] - n_;
-          w->off[d] = lo;
-          cells[d] = n_ + lo + hi;
-          box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
-          if (at_box[d][0]) box[d][0] = amr_.box[d][0];
-          if (at_box[d][1]) box[d][1] = amr_.box[d][1];
-        }
-        for (int s = 0; s < 2; ++s)
-          if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
-      }
-      w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
-                     : Grid::uniform(cells, box, ext_.ng);
-      w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
-      w->body->set_motion(motion_);
-      const CutCellGeometry& g = *w->body->cut_cells();
-      const Extent& we = w->grid.extent();
-      auto in_patch = [&](std::size_t c, int* q) {
-        const int si = we.si(), sj = we.sj();
-        q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
-        q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
-        q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
-        return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
-      };
-      int q[3];
-      for (const std::size_t c : g.refused())
-        if (in_patch(c, q))
-          throw std::invalid_argument(
-              "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
-              " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
-              "max_level below the wall's thickness");
-      bool keep = false;
-      // the patch's cut cells, row by row
-      w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
-      for (int k = 0; k < ext_.nk; ++k)
-        for (int j = 0; j < ext_.nj; ++j) {
-          const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
-          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
-            if (in_patch(g.cells()[c].cell, q)) {
-              w->cut.push_back(c);
-              ++stats_.cut_cells;
-              stats_.small_cells += g.kappa()[g.cells()[c].cell] < 0.5;
-            }
-          w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
-        }
-      keep = !w->cut.empty();
-      // 1/kappa per cell; apertures of the patch's faces
-      w->inv_kappa.assign(ext_.interior_cells(), 1.0);
-      w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
-      for_interior([&](int i, int j, int k) {
-        const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
-        w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
-        if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
-        if (g.kappa()[c] == 0.0) ++stats_.solid_cells;
-        for (int d = 0; d < kDim; ++d) {
-          if (g.aperture(d)[c] != 1.0) keep = true;
-          if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
-          if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
-        }
-      });
-      // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
-      const std::vector<double>& fluid = w->body->fluid_mask();
-      for (const GhostCell& gc : w->body->ghosts()) {
-        if (!in_patch(gc.cell, q)) continue;
-        // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
-        // block's ghost search also looks along the inactive z, whose ghost layers of a body that
-        // depends on z are fluid; those images feed nothing)
-        bool read = false;
-        for (int d = 0; d < kDim; ++d)
-          for (int m = -2; m <= 2; ++m) {
-            const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
-            const int at = q[d] + w->off[d] + m;
-            if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
-          }
-        if (!read) continue;
-        const std::size_t pc = ext_.index(q[0], q[1], q[2]);
-        for (int m = 0; m < 8; ++m) {
-          if (gc.weight[m] == 0.0) continue;
-          int dq[3];
-          in_patch(gc.donor[m], dq);
-          for (int d = 0; d < kDim; ++d) {
-            const int wi = dq[d] + w->off[d];
-            if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
-              throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
-                                          where(cell_center(p, q[0], q[1], q[2])) +
-                                          " lies beyond its patch's window (a body thinner than the window "
-                                          "resolves)");
-          }
-        }
-        w->image.push_back({gc.cell, pc});
-      }
-      for (const std::size_t c : g.touched_cells())
-        if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
-      keep = keep || !w->image.empty() || !w->touched.empty();
-      if (!keep) continue;
-      // the window's lattice at max_level (resolve_windows finds the patches that hold it)
-      for (int k = 0; k < we.nk; ++k)
-        for (int j = 0; j < we.nj; ++j)
-          for (int i = 0; i < we.ni; ++i) {
-            const std::int64_t gl[3] = {g0[0] + i - w->off[0], g0[1] + j - w->off[1], g0[2] + k - w->off[2]};
-            w->global.push_back(global_key(gl));
-          }
-      w->w = Field(we, kNumVars);
-      w->u = Field(we, kNumVars);
-      ++stats_.cut_patches;
-      p.cut = std::move(w);
+    if (size_ > 1) collect();
+    pin();
+    guarded([&] {
+      for (Patch* p : leaves_) build_window(*p);
+    });
+    agree();
+    windows_built_ = true;
+    windows_ready();
+    if (size_ > 1) {  // the partition weighted by the windows (partition_weight)
+      partition();
+      collect();
     }
-    resolve_windows();
+  }
+
+  // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
+  // kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial face,
+  // an image point, a cell redistribution changes); the others run the bodiless code. Refuses what
+  // would break the design rule (see CutWindow) or the block's own refusal (a split cell). The geometry
+  // depends only on the patch's box and the shape: the same on whichever rank builds it.
+  void build_window(Patch& p) {
+    p.cut.reset();
+    p.window_checked = true;
+    bool near = false;
+    for_interior([&](int i, int j, int k) {
+      near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
+    });
+    if (!near) return;
+    if (p.level != amr_.max_level)
+      throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
+                                  " near the body is not at max_level (the body's tag did not reach it)");
+    auto w = std::make_unique<CutWindow>();
+    std::array<int, 3> cells{1, 1, 1};
+    std::array<std::array<double, 2>, 3> box{};
+    std::int64_t g0[3];
+    patch_origin(p, g0);
+    // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
+    // its condition (a placeholder on the others: outflow)
+    bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
+    w->bc = Boundaries::all(BoundaryKind::outflow);
+    for (int d = 0; d < 3; ++d) {
+      box[d] = {p.lo[d], p.hi[d]};
+      if (d < kDim) {
+        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+        const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
+                  hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
+        at_box[d][0] = lo == g0[d];
+        at_box[d][1] = hi == cells_d - g0[d] - n_;
+        w->off[d] = lo;
+        cells[d] = n_ + lo + hi;
+        box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
+        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
+        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
+      }
+      for (int s = 0; s < 2; ++s)
+        if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
+    }
+    w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
+                   : Grid::uniform(cells, box, ext_.ng);
+    w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
+    w->body->set_motion(motion_);
+    const CutCellGeometry& g = *w->body->cut_cells();
+    const Extent& we = w->grid.extent();
+    auto in_patch = [&](std::size_t c, int* q) {
+      const int si = we.si(), sj = we.sj();
+      q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
+      q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
+      q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
+      return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
+    };
+    int q[3];
+    for (const std::size_t c : g.refused())
+      if (in_patch(c, q))
+        throw std::invalid_argument(
+            "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
+            " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
+            "max_level below the wall's thickness");
+    bool keep = false;
+    // the patch's cut cells, row by row
+    w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
+        for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
+          if (in_patch(g.cells()[c].cell, q)) {
+            w->cut.push_back(c);
+            w->small += g.kappa()[g.cells()[c].cell] < 0.5;
+          }
+        w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
+      }
+    keep = !w->cut.empty();
+    // 1/kappa per cell; apertures of the patch's faces
+    w->inv_kappa.assign(ext_.interior_cells(), 1.0);
+    w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
+    for_interior([&](int i, int j, int k) {
+      const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
+      w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
+      if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
+      if (g.kappa()[c] == 0.0) ++w->solid;
+      for (int d = 0; d < kDim; ++d) {
+        if (g.aperture(d)[c] != 1.0) keep = true;
+        if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
+        if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
+      }
+    });
+    // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
+    const std::vector<double>& fluid = w->body->fluid_mask();
+    for (const GhostCell& gc : w->body->ghosts()) {
+      if (!in_patch(gc.cell, q)) continue;
+      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
+      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
+      // depends on z are fluid; those images feed nothing)
+      bool read = false;
+      for (int d = 0; d < kDim; ++d)
+        for (int m = -2; m <= 2; ++m) {
+          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
+          const int at = q[d] + w->off[d] + m;
+          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
+        }
+      if (!read) continue;
+      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
+      for (int m = 0; m < 8; ++m) {
+        if (gc.weight[m] == 0.0) continue;
+        int dq[3];
+        in_patch(gc.donor[m], dq);
+        for (int d = 0; d < kDim; ++d) {
+          const int wi = dq[d] + w->off[d];
+          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
+            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
+                                        where(cell_center(p, q[0], q[1], q[2])) +
+                                        " lies beyond its patch's window (a body thinner than the window "
+                                        "resolves)");
+        }
+      }
+      w->image.push_back({gc.cell, pc});
+    }
+    for (const std::size_t c : g.touched_cells())
+      if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
+    keep = keep || !w->image.empty() || !w->touched.empty();
+    if (!keep) return;
+    // the window's lattice at max_level (resolve_windows finds the patches that hold it)
+    for (int k = 0; k < we.nk; ++k)
+      for (int j = 0; j < we.nj; ++j)
+        for (int i = 0; i < we.ni; ++i) {
+          const std::int64_t gl[3] = {g0[0] + i - w->off[0], g0[1] + j - w->off[1], g0[2] + k - w->off[2]};
+          w->global.push_back(global_key(gl));
+        }
+    w->w = Field(we, kNumVars);
+    w->u = Field(we, kNumVars);
+    p.cut = std::move(w);
   }
 
   // The patches at max_level by their global key, and each window's cells found in them (after every
-  // regrid: the patches a window reads are pinned at max_level, but the lists are the mesh's).
+  // regrid: the patches a window reads are pinned at max_level, but the lists are the mesh's). Several
+  // ranks: the local patches and the ghost layer's (window_layers: it holds every patch a window reads).
   void resolve_windows() {
     std::unordered_map<std::int64_t, Patch*> fine;
     windowed_.clear();
-    for (std::size_t q = 0; q < leaves_.size(); ++q) {
-      Patch* p = leaves_[q];
-      if (p->cut) windowed_.push_back(int(q));
+    for (std::size_t q = 0; q < all_.size(); ++q) {
+      Patch* p = all_[q];
+      if (q < leaves_.size() && p->cut) windowed_.push_back(int(q));
       if (p->level != amr_.max_level) continue;
       std::int64_t g[3];
       patch_origin(*p, g);
@@ -2012,20 +2127,71 @@ class Forest final : public AmrForest {
         std::int64_t o[3];
         for (int d = 0; d < 3; ++d) o[d] = d < kDim ? g[d] - g[d] % n_ : 0;
         const auto it = fine.find(global_key(o));
-        if (it == fine.end()) {
+        // not at max_level, or (a window's patches are pinned: the body's tag covers every window cell,
+        // see CutWindow) outside the tag, so that on several ranks no exchange would send it
+        if (it == fine.end() || !it->second->pinned) {
           Vec3 x{0, 0, 0};
           for (int d = 0; d < 3; ++d)
             x[d] = d < kDim ? amr_.box[d][0] + (double(g[d]) + 0.5) *
                                                    (tree_len_[d] / (double(n_) * double(1 << amr_.max_level)))
                             : 0.5 * (amr_.box[d][0] + amr_.box[d][1]);
-          throw std::invalid_argument(
-              "AmrSolver::set_body: the cell at " + where(x) +
-              " that a cut patch's window reads is not at max_level (the design rule: "
-              "docs/cfd.md, \"Adaptive refinement\")");
+          throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
+                                      " that a cut patch's window reads is " +
+                                      (it == fine.end() ? "not at max_level" : "outside the body's tag") +
+                                      " (the design rule: docs/cfd.md, \"Adaptive refinement\")");
         }
         w.src[t] = {it->second, ext_.index(int(g[0] - o[0]), int(g[1] - o[1]), int(g[2] - o[2]))};
       }
     }
+  }
+
+  // The layers of p4est's ghost layer (corner neighbours included) that hold every patch a window reads
+  // on another rank: the window reaches kWindow cells beyond its patch, all of them in patches at
+  // max_level (the design rule), so ceil(kWindow / n) patches along each direction and diagonally, each
+  // a corner neighbour of the one before: patches of 4 cells three layers, of 6 and 8 two, of 10 and
+  // more one. A patch of a layer borders one of the layer before, so p4est_ghost_expand, which adds the
+  // corner neighbours of the ghost layer, reaches them.
+  int window_layers() const {
+    return (kWindow + n_ - 1) / n_;
+  }
+  static bool holds_images(const Patch& p) {
+    return p.cut && !p.cut->image.empty();
+  }
+
+  // After a regrid (collect): the windows of the leaves partition() brought to this rank (new patches,
+  // the old ones' geometry rebuilt as it was: it depends only on the box), then windows_ready.
+  void windows_after_regrid() {
+    if (windows_built_)
+      guarded([&] {
+        for (Patch* p : leaves_)
+          if (!p->window_checked) build_window(*p);
+      });
+    windows_ready();
+  }
+
+  // The patches a window may read: at max_level in the body's tag, decided from the box alone, so that
+  // both sides of the ghost layer know which patches travel for the windows (none without a body).
+  void pin() {
+    for (Patch* p : all_) p->pinned = p->level == amr_.max_level && body_tagged(p->lo, p->hi);
+  }
+
+  // The windows' sources (resolve_windows, agreed on), the ghosts whose owners write image states into
+  // their primitives (sent once a regrid), and the body's counts of the whole forest (sums of integers).
+  void windows_ready() {
+    guarded([&] { resolve_windows(); });
+    agree();
+    exchange(
+        1, [](std::size_t, int) { return true; }, [](int) { return true; },
+        [&](std::size_t q, double* out) { out[0] = holds_images(*leaves_[q]); },
+        [&](int g, double* in) { ghost_images_[std::size_t(g)] = in[0] != 0.0; });
+    long counts[4] = {0, 0, 0, 0};
+    for (const int q : windowed_) {
+      const CutWindow& w = *leaves_[std::size_t(q)]->cut;
+      counts[0] += long(w.cut.size()), counts[1] += w.small, counts[2] += w.solid, ++counts[3];
+    }
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPI_LONG, MPI_SUM, comm_);
+    stats_.cut_cells = counts[0], stats_.small_cells = counts[1], stats_.solid_cells = counts[2];
+    stats_.cut_patches = counts[3];
   }
 
   // A window's interior from the patches that hold it: field(patch) into field(window).
@@ -2048,6 +2214,9 @@ class Forest final : public AmrForest {
   // gathered, its box ghosts, the image states of its covered cells and its box ghosts again (the
   // block's prepare_stage), all windows before any patch takes its own covered cells' image states;
   // then the box sides' face ghosts of the patches (from those states, as the block's second fill).
+  // Several ranks: the windows read the ghost patches' primitives (fill_ghosts converted them), and the
+  // ghosts whose owners wrote image states receive their primitives again with them (what the face
+  // neighbours' copies read). A window writes only its own patch's cells: nothing goes back.
   void body_ghosts() {
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
@@ -2068,6 +2237,11 @@ class Forest final : public AmrForest {
           for (int v = 0; v < kNumVars; ++v) p.w.var(v)[pc] = p.cut->w.var(v)[wc];
       });
     });
+    exchange(
+        ext_.interior_cells() * kNumVars, [&](std::size_t q, int) { return holds_images(*leaves_[q]); },
+        [&](int g) { return ghost_images_[std::size_t(g)] != 0; },
+        [&](std::size_t q, double* out) { pack_interior(leaves_[q]->w, out); },
+        [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->w, in); });
     guarded([&] {
       parallel_for(int(leaves_.size()), [&](int q, int) {
         if (leaves_[std::size_t(q)]->on_box) box_ghosts(*leaves_[std::size_t(q)]);
@@ -2077,8 +2251,14 @@ class Forest final : public AmrForest {
 
   // State redistribution after a stage's update (the block's, CutCellGeometry::redistribute): every
   // window's conserved values gathered and redistributed before any patch takes its own cells back;
-  // then the changed cells' check and the cut patches' primitives (their sweep left them).
+  // then the changed cells' check and the cut patches' primitives (their sweep left them). Several
+  // ranks: first the updated interiors of the patches a window may read (pinned), to the ghost layer.
   void redistribute() {
+    exchange(
+        ext_.interior_cells() * kNumVars, [&](std::size_t q, int) { return leaves_[q]->pinned; },
+        [&](int g) { return ghosts_[std::size_t(g)]->pinned; },
+        [&](std::size_t q, double* out) { pack_interior(leaves_[q]->u, out); },
+        [&](int g, double* in) { unpack_interior(ghosts_[std::size_t(g)]->u, in); });
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
@@ -2154,14 +2334,15 @@ class Forest final : public AmrForest {
     load.force = load.force + force;
     load.moment = load.moment + cross(point - motion_.center, force);
   }
-  // The windows' part tags (set_wall_parts, and again when initialize builds the windows anew).
+  // The part tags of the windows that have none yet (set_wall_parts; windows built anew by initialize,
+  // or rebuilt on the rank a partition moves them to).
   void tag_wall_parts() {
+    if (parts_ == 0) return;
     for (const int q : windowed_) {
       CutWindow& w = *leaves_[std::size_t(q)]->cut;
-      w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
-      w.part_load.assign(std::size_t(parts_), ForceMoment{});
+      if (w.part_load.size() != std::size_t(parts_)) w.part_load.assign(std::size_t(parts_), ForceMoment{});
+      if (w.cut_part.empty()) w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
     }
-    step_part_loads_.assign(std::size_t(parts_), ForceMoment{});
   }
 
   AmrOptions amr_;
@@ -2186,6 +2367,10 @@ class Forest final : public AmrForest {
   // per leaf: the ranks of its coarser ghost neighbours (which reflux its kept fine faces) and of its
   // finer ones (which prolong from its primitives); per ghost: local patches prolong from it, reflux it
   std::vector<std::vector<int>> faces_to_, field_to_;
+  // per leaf: the ranks of its face neighbours; per ghost: a face neighbour of a leaf (the interiors'
+  // exchange sends these and the pinned patches, what the copies, averages and windows read)
+  std::vector<std::vector<int>> face_ranks_;
+  std::vector<char> face_ghost_;
   std::vector<char> prolong_source_, reflux_source_;
   AmrStats stats_;
   MPI_Comm comm_ = MPI_COMM_SELF;
@@ -2208,6 +2393,8 @@ class Forest final : public AmrForest {
   RigidMotion motion_;
   std::function<Primitive(const Vec3&)> state_;
   std::vector<int> windowed_;
+  bool windows_built_ = false;      // set_body has built the windows (regrids build those of new leaves)
+  std::vector<char> ghost_images_;  // several ranks: per ghost, its owner writes image states (holds_images)
   ForceMoment step_load_;
   // wall parts (set_wall_parts): their count, the tagging function and the last step's loads per part
   int parts_ = 0;
