@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/coupling/pulse.hpp"
+#include "core/coupling/pulse_forest.hpp"
 #include "core/impulse/datamap.hpp"
 #include "db/quantities.hpp"
 
@@ -50,6 +51,7 @@ struct PulseParams {
   std::optional<double> max_memory_GB;  // default: the smaller of 8 GB and the machine's memory
   std::optional<long> max_steps;
   int history_every = 1;
+  std::optional<nlohmann::json> refinement;  // the forest (pulse_forest.hpp); absent: the uniform block
   static PulseParams from_json(const nlohmann::json& params);
 };
 
@@ -66,11 +68,15 @@ struct PulseCase {
   std::string map_similarity;  // exact | extrapolated (impulse::map_similarity)
   std::optional<impulse::Increment> map_increment;
   std::string source;  // the case's file or study, for the problems found when the pulse starts
+  // `refinement`: the pulse on the forest, the resolution its finest level's (docs/coupling.md, "The
+  // pulse on the forest")
+  std::optional<coupling::PulseRefinement> refinement;
 };
 
 // The physics of a case without its grid (docs/convergence.md#grid-uncertainty-in-the-reports): every
 // parameter of PulseParams with its default filled in (an optional the vehicle file fills, such as mass_kg,
-// is null when absent), less the resolution (the grid the convergence study varies) and the parameters that
+// is null when absent), less the resolution and the refinement (the grid the convergence study varies: a
+// pulse on the forest is the same pulse on another grid) and the parameters that
 // change how a pulse is run or recorded but not its answer: threads, history_every, max_memory_GB, max_steps
 // and compare_map. Two cases with equal keys are the same pulse on different grids. params must satisfy
 // single_pulse.schema.json.
