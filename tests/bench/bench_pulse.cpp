@@ -2,11 +2,14 @@
 // coarse and standard presets, and the flow solver's cell-update rate inside a 3-D coupled pulse
 // (coarse, beam 3 cm off the axis and tilted 2 deg, symmetry plane) against the bare Sedov rate of
 // bench_cfd, over the pulse's first 40 steps (the blast is formed: the walls and the deposition's
-// hot cells are in play).
+// hot cells are in play); and the whole on-axis pulse with cut-cell walls on the uniform block against
+// the same pulse on the adaptive forest (levels 0-2, docs/coupling.md "The pulse on the forest"), both
+// without AUSM-DV's shock fix (the forest has none), the forest's rate over its leaf cells.
 //   build/bench/bench_pulse
 #include <benchmark/benchmark.h>
 
 #include "core/coupling/pulse.hpp"
+#include "core/coupling/pulse_forest.hpp"
 #include "core/vehicle/scaling.hpp"
 
 namespace {
@@ -47,7 +50,44 @@ void ThreeDPulseSteps(benchmark::State& state) {
   state.counters["cell_updates_per_s"] = r.cell_updates_per_s;
 }
 
+// The on-axis pulse with cut-cell walls and no shock fix, the forest's scheme.
+coupling::PulseSetup cut_cell_axis(int cells_per_radius) {
+  coupling::PulseSetup s = type200(cells_per_radius);
+  s.mode = coupling::PulseMode::axisymmetric;
+  s.solver.walls = cfd::WallModel::cut_cell;
+  s.solver.shock_fix = false;
+  s.solver.threads = 1;
+  return s;
+}
+
+void count(benchmark::State& state, const coupling::PulseResult& r) {
+  state.counters["steps"] = double(r.steps);
+  state.counters["cells"] = double(r.grid.cell_count);  // the forest: its mean leaf cells
+  state.counters["cell_updates_per_s"] = r.cell_updates_per_s;
+  state.counters["dU_x_mps"] = r.dU_mps.x();
+}
+
+// args: cells per radius
+void AxisymmetricPulseCutCell(benchmark::State& state) {
+  const coupling::PulseSetup s = cut_cell_axis(int(state.range(0)));
+  coupling::PulseResult r;
+  for (auto _ : state) r = coupling::run_pulse(s);
+  count(state, r);
+}
+
+// args: cells per radius (the finest level's)
+void AxisymmetricPulseForest(benchmark::State& state) {
+  const coupling::PulseSetup s = cut_cell_axis(int(state.range(0)));
+  coupling::PulseRefinement levels;
+  levels.max_level = 2;
+  coupling::PulseResult r;
+  for (auto _ : state) r = coupling::run_pulse_forest(s, levels);
+  count(state, r);
+}
+
 }  // namespace
 
 BENCHMARK(AxisymmetricPulse)->Arg(16)->Arg(24)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(ThreeDPulseSteps)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(AxisymmetricPulseCutCell)->Arg(32)->Arg(64)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(AxisymmetricPulseForest)->Arg(32)->Arg(64)->Unit(benchmark::kSecond)->Iterations(1);
