@@ -17,6 +17,7 @@
 #include "studies/files/input_error.hpp"
 #include "studies/files/output_file.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
+#include "studies/run/runner.hpp"
 
 namespace beamride::cli {
 
@@ -41,6 +42,13 @@ void add_pulse_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->callback([o, &action] {
     action = [o] {
+      // every rank of an mpirun would run the whole pulse and write the same files: refused on each,
+      // before anything is read or written (one pulse over several ranks is not built)
+      if (const int ranks = studies::mpi_world_size(); ranks > 1)
+        throw studies::InputError(
+            "command line",
+            studies::InputIssue{"mpirun", "one process (a pulse over several ranks is not built)",
+                                std::to_string(ranks) + " ranks"});
       const studies::PulseCase c = studies::load_pulse_case(o->file);
       namespace fs = std::filesystem;
       std::error_code ec;

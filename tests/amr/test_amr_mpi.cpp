@@ -25,12 +25,14 @@ using testing::run_beamride;
 using testing::TempDir;
 using testing::write_file;
 
-// Exit status of `mpirun -n ranks beamride cfd case.json --out out` in dir (124: it hung), its output in log.
-int mpirun_cfd(const fs::path& dir, int ranks, const std::string& out, std::string& log) {
+// Exit status of `mpirun -n ranks beamride COMMAND case.json --out out` in dir (124: it hung), its output
+// in log.
+int mpirun_cfd(const fs::path& dir, int ranks, const std::string& out, std::string& log,
+               const std::string& command = "cfd") {
   const std::string cmd = "cd " + dir.string() +
                           " && timeout 120 mpirun --allow-run-as-root --oversubscribe -n " +
-                          std::to_string(ranks) + " " + BEAMRIDE_BINARY + " cfd case.json --out " + out +
-                          " >" + out + ".log 2>&1";
+                          std::to_string(ranks) + " " + BEAMRIDE_BINARY + " " + command +
+                          " case.json --out " + out + " >" + out + ".log 2>&1";
   const int raw = std::system(cmd.c_str());
   log = read_file(dir / (out + ".log"));
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -136,6 +138,20 @@ TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
   EXPECT_EQ(mpirun_cfd(d.path, 2, "bad", log), 2) << log;
   EXPECT_NE(log.find("patch"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(d.path / "bad"));
+}
+
+// One pulse over several ranks is not built: under mpirun every rank would run the whole pulse and write
+// the same files. `beamride pulse` refuses it on every rank before reading the case (exit 2 naming
+// mpirun), and writes nothing.
+TEST(AmrMpi, APulseUnderSeveralRanksIsRefusedWithNothingWritten) {
+  TempDir d;
+  write_file(d.path / "case.json",
+             R"({"vehicle": "type200", "resolution": 16, "mode": "axisymmetric", "walls": "cut_cell",
+ "refinement": {"max_level": 1}})");
+  std::string log;
+  EXPECT_EQ(mpirun_cfd(d.path, 2, "out", log, "pulse"), 2) << log;
+  EXPECT_NE(log.find("mpirun"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d.path / "out"));
 }
 
 }  // namespace
