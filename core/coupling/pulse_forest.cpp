@@ -130,6 +130,7 @@ ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion&
 
   // each forest cell with a block cell's centre: the block's fluid fraction checked, its energy added
   const cfd::Extent& e = grid.extent();
+  // the forest's cells on this rank; the counts summed over the ranks, a rank's refusal agreed by all
   ForestDeposit res;
   res.in_solid_J = k.in_solid_J;
   long off_level = 0, kappa_differs = 0, fluid_cells = 0;
@@ -154,19 +155,22 @@ ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion&
     const double q = k.energy_J[b];
     if (q == 0.0 || !(c.kappa > 0.0)) return;  // a solid cell takes none (the block skips it)
     cfd::deposit_in_cell(u, c.plane, q, c.kappa * c.volume, c.center, internal_fraction, source);
-    res.deposited_J += q;
     ++res.cells;
   });
   for (std::size_t b = 0; b < k.energy_J.size(); ++b)
-    fluid_cells += k.energy_J[b] > 0.0 && cut.kappa()[b] > 0.0;
+    if (k.energy_J[b] > 0.0 && cut.kappa()[b] > 0.0) res.deposited_J += k.energy_J[b], ++fluid_cells;
   const std::string at = "(" + std::to_string(where[0]) + ", " + std::to_string(where[1]) + ", " +
                          std::to_string(where[2]) + ") m";
+  std::exception_ptr refused;
   if (off_level > 0)
-    throw std::logic_error("deposit_on_forest: the cell at " + at +
-                           " in the source kernel's support is not at max_level");
-  if (kappa_differs > 0)
-    throw std::logic_error("deposit_on_forest: the forest's fluid fraction of the cell at " + at +
-                           " differs from the uniform block's");
+    refused = std::make_exception_ptr(std::logic_error(
+        "deposit_on_forest: the cell at " + at + " in the source kernel's support is not at max_level"));
+  else if (kappa_differs > 0)
+    refused = std::make_exception_ptr(
+        std::logic_error("deposit_on_forest: the forest's fluid fraction of the cell at " + at +
+                         " differs from the uniform block's"));
+  solver.agree(refused);
+  res.cells = solver.sum(res.cells);
   if (res.cells != fluid_cells)
     throw std::logic_error("deposit_on_forest: " + std::to_string(fluid_cells - res.cells) +
                            " cells of the kernel's support have no forest cell");
@@ -176,7 +180,7 @@ ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion&
 }  // namespace detail
 
 PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& refinement,
-                             const std::function<bool()>& should_stop) {
+                             const std::function<bool()>& should_stop, cfd::AmrComm comm) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const auto since = [](Clock::time_point t) {
@@ -216,7 +220,7 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
   // forest runs AUSM-DV without it (the uniform block's pulse with shock_fix off is its reference)
   cfd::SolverOptions sopt = setup.solver;
   sopt.shock_fix = false;
-  cfd::AmrSolver solver(amr, sopt, detail::make_boundaries(plan, ambient));
+  cfd::AmrSolver solver(amr, sopt, detail::make_boundaries(plan, ambient), comm);
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
   const std::vector<Eigen::Vector3d> ambient_part_N =
       detail::vehicle_in_still_air(solver, setup, plan, shape);
@@ -232,9 +236,10 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
   res.solid_cells = std::size_t(stats.solid_cells);
   res.cut_cells = std::size_t(stats.cut_cells);
   res.small_cells = std::size_t(stats.small_cells);
-  solver.for_each_cell([&](const cfd::AmrCell& c) {
+  solver.for_each_cell([&](const cfd::AmrCell& c) {  // every cell on rank 0, none on the others
     if (c.kappa > 0.0) res.min_kappa = std::min(res.min_kappa, c.kappa);
   });
+  res.min_kappa = solver.broadcast(res.min_kappa);
   res.threads = solver.threads();
   res.leaf_cells_initial = res.leaf_cells_max = stats.cells;
   res.setup_wall_s = since(t0);

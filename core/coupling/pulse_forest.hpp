@@ -32,15 +32,20 @@ cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement&
 // The pulse on the forest. Refuses (std::invalid_argument naming the field) staircase walls, viscous
 // flow and a steady initial flow; the memory estimate (cfd::amr_estimated_bytes, every leaf at
 // max_level: the bound) against max_memory_bytes ("resolution: ...").
+// comm world: one pulse over every rank of MPI_COMM_WORLD (the forest partitioned over them, every
+// call collective; the result the one-process pulse's, bit for bit, on every rank). should_stop, if
+// given, must answer the same on every rank.
 PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& refinement,
-                             const std::function<bool()>& should_stop = {});
+                             const std::function<bool()>& should_stop = {},
+                             cfd::AmrComm comm = cfd::AmrComm::self);
 
 namespace detail {
 
 struct ForestDeposit {
-  double deposited_J = 0;  // into the forest's fluid cells (J; per radian axisymmetric)
+  double deposited_J = 0;  // into the forest's fluid cells (J; per radian axisymmetric; summed over the
+                           // uniform block's cells in its order, the same on every rank)
   double in_solid_J = 0;   // the kernels' share over the solids, given to their gas
-  long cells = 0;          // the forest cells that received energy
+  long cells = 0;          // the forest cells that received energy (on every rank)
 };
 
 // The kernel's support in the forest's box as a box of whole max_level cells (the points' extent

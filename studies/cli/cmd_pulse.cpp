@@ -42,14 +42,21 @@ void add_pulse_command(CLI::App& app, Action& action) {
       ->capture_default_str();
   cmd->callback([o, &action] {
     action = [o] {
-      // every rank of an mpirun would run the whole pulse and write the same files: refused on each,
-      // before anything is read or written (one pulse over several ranks is not built)
-      if (const int ranks = studies::mpi_world_size(); ranks > 1)
-        throw studies::InputError(
-            "command line",
-            studies::InputIssue{"mpirun", "one process (a pulse over several ranks is not built)",
-                                std::to_string(ranks) + " ranks"});
+      // Under mpirun with several ranks the pulse is one pulse over all of them (a case with
+      // `refinement`, on the partitioned forest): every rank reads and checks the same input, so they
+      // refuse it alike, and runs the pulse; rank 0 alone prints and writes.
+      const int ranks = studies::mpi_world_size();
+      const bool root = ranks == 1 || studies::mpi_rank() == 0;
       const studies::PulseCase c = studies::load_pulse_case(o->file);
+      if (ranks > 1 && !c.refinement)
+        throw studies::InputError(c.source,
+                                  studies::InputIssue{"/refinement",
+                                                      "an object for a pulse over several MPI ranks "
+                                                      "(the uniform block runs on one process)",
+                                                      "none"});
+      if (ranks > 1 && o->fields > 0)
+        throw studies::InputError("command line", studies::InputIssue{"--fields", "0 over several MPI ranks",
+                                                                      std::to_string(o->fields)});
       namespace fs = std::filesystem;
       std::error_code ec;
       if (fs::exists(o->out, ec) && !fs::is_directory(o->out, ec))
@@ -62,9 +69,12 @@ void add_pulse_command(CLI::App& app, Action& action) {
                                         {{"CASE", o->file}});
       if (c.refinement) {  // the forest's finest lattice over its box (whole trees)
         const coupling::PulseEstimate e = coupling::forest_plan(c.setup, *c.refinement);
-        fmt::print("pulse: {} mode on a forest of levels {} to {}, finest {} x {} x {} cells ({:.3g} mm)\n",
-                   coupling::to_string(e.mode), c.refinement->min_level, c.refinement->max_level, e.cells[0],
-                   e.cells[1], e.cells[2], 1e3 * e.spacing_m);
+        if (root)
+          fmt::print(
+              "pulse: {} mode on a forest of levels {} to {}, finest {} x {} x {} cells ({:.3g} mm){}\n",
+              coupling::to_string(e.mode), c.refinement->min_level, c.refinement->max_level, e.cells[0],
+              e.cells[1], e.cells[2], 1e3 * e.spacing_m,
+              ranks > 1 ? fmt::format(", over {} MPI ranks", ranks) : "");
       } else {
         const coupling::PulseEstimate e = coupling::estimate(c.setup);
         fmt::print("pulse: {} mode, {} x {} x {} cells ({:.3g} mm), about {:.2g} GB\n",
@@ -85,7 +95,9 @@ void add_pulse_command(CLI::App& app, Action& action) {
           written.emplace_back(t_s, name);
         };
       }
-      const coupling::PulseResult r = studies::run_pulse_case(c, {}, pictures);
+      const coupling::PulseResult r =
+          studies::run_pulse_case(c, {}, pictures, ranks > 1 ? cfd::AmrComm::world : cfd::AmrComm::self);
+      if (!root) return 0;
       fs::create_directories(o->out);
       if (o->fields > 0) {
         std::ostringstream pvd;

@@ -140,18 +140,46 @@ TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
   EXPECT_FALSE(fs::exists(d.path / "bad"));
 }
 
-// One pulse over several ranks is not built: under mpirun every rank would run the whole pulse and write
-// the same files. `beamride pulse` refuses it on every rank before reading the case (exit 2 naming
-// mpirun), and writes nothing.
-TEST(AmrMpi, APulseUnderSeveralRanksIsRefusedWithNothingWritten) {
+// One coupled pulse over the ranks (`mpirun beamride pulse` with `refinement`, docs/coupling.md "The pulse
+// on the forest"): on 1, 2 and 3 ranks the one-process history.csv byte for byte and its summary (but the
+// timing); the forest has coarse-fine faces (levels 0-2 at 32 cells per radius) and regrids every 4 steps,
+// so the partition moves. A case on the uniform block exits 2 naming /refinement and writes nothing.
+TEST(AmrMpi, APulseOverOneTwoThreeRanksIsTheOneProcessPulse) {
   TempDir d;
   write_file(d.path / "case.json",
-             R"({"vehicle": "type200", "resolution": 16, "mode": "axisymmetric", "walls": "cut_cell",
- "refinement": {"max_level": 1}})");
+             R"({"vehicle": "type200", "resolution": 32, "mode": "axisymmetric", "walls": "cut_cell",
+ "threads": 1, "refinement": {"max_level": 2, "min_level": 0, "patch": 8, "regrid_every": 4}})");
+  const auto plain = run_beamride({"pulse", "case.json", "--out", "plain"}, d.path);
+  ASSERT_EQ(plain.status, 0) << plain.out << plain.err;
+  const std::string history = read_file(d.path / "plain" / "history.csv");
+  json summary = json::parse(read_file(d.path / "plain" / "summary.json"));
+  const auto timeless = [](json s) {
+    for (const char* k : {"wall_s", "flow_wall_s", "setup_wall_s", "source_wall_s", "cell_updates_per_s"})
+      s.erase(k);
+    return s;
+  };
+  // levels in use: the leaf cells below the finest lattice's (grid), and changing over the pulse, so
+  // coarse-fine faces and regrids are in play
+  const double lattice = summary["grid"][0].get<double>() * summary["grid"][1].get<double>();
+  ASSERT_LT(summary["leaf_cells_initial"].get<double>(), 0.9 * lattice);
+  ASSERT_NE(summary["leaf_cells_mean"].get<double>(), summary["leaf_cells_initial"].get<double>());
+  for (int n = 1; n <= 3; ++n) {
+    std::string log;
+    const std::string out = "n" + std::to_string(n);
+    ASSERT_EQ(mpirun_cfd(d.path, n, out, log, "pulse"), 0) << n << " ranks: " << log;
+    EXPECT_EQ(read_file(d.path / out / "history.csv"), history) << n << " ranks";
+    EXPECT_EQ(timeless(json::parse(read_file(d.path / out / "summary.json"))), timeless(summary)) << n;
+    if (n > 1) {
+      EXPECT_NE(log.find("over " + std::to_string(n) + " MPI ranks"), std::string::npos) << log;
+    }
+  }
+
+  write_file(d.path / "uniform.json", R"({"vehicle": "type200", "resolution": 16, "mode": "axisymmetric"})");
+  fs::rename(d.path / "uniform.json", d.path / "case.json");
   std::string log;
-  EXPECT_EQ(mpirun_cfd(d.path, 2, "out", log, "pulse"), 2) << log;
-  EXPECT_NE(log.find("mpirun"), std::string::npos) << log;
-  EXPECT_FALSE(fs::exists(d.path / "out"));
+  EXPECT_EQ(mpirun_cfd(d.path, 2, "uniform", log, "pulse"), 2) << log;
+  EXPECT_NE(log.find("/refinement"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d.path / "uniform"));
 }
 
 }  // namespace

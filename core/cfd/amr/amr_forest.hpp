@@ -38,6 +38,7 @@ class AmrForest {
   virtual int rank() const = 0;
   virtual int ranks() const = 0;
   virtual void broadcast(double* values, int count) const = 0;  // rank 0's values to every rank
+  virtual void sum(long* values, int count) const = 0;          // the sums over the ranks, on every rank
   virtual void agree(std::exception_ptr local) = 0;
 };
 

@@ -218,6 +218,10 @@ double AmrSolver::broadcast(double value) const {
   impl_->broadcast(&value, 1);
   return value;
 }
+long AmrSolver::sum(long value) const {
+  impl_->sum(&value, 1);
+  return value;
+}
 void AmrSolver::agree(std::exception_ptr local) const {
   impl_->agree(local);
 }

@@ -161,6 +161,7 @@ class AmrSolver {
   int rank() const;                      // in the forest's communicator (0 on one process)
   int ranks() const;                     // its size
   double broadcast(double value) const;  // rank 0's value on every rank
+  long sum(long value) const;            // the sum of every rank's value (integers: exact), on every rank
   // Rethrows on every rank the exception of the lowest rank that has one (local: this rank's, or
   // null), so that an error on one rank (an output file) ends them all; nothing if none has.
   void agree(std::exception_ptr local) const;

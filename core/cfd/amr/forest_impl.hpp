@@ -538,6 +538,9 @@ class Forest final : public AmrForest {
   void broadcast(double* values, int count) const override {
     if (size_ > 1) MPI_Bcast(values, count, MPI_DOUBLE, 0, comm_);
   }
+  void sum(long* values, int count) const override {
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_LONG, MPI_SUM, comm_);
+  }
   void agree(std::exception_ptr local) override {
     if (local && !pending_) pending_ = local;
     agree();

@@ -90,9 +90,12 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
 PulseCase load_pulse_case(const std::string& path);
 
 // The pulse of a case; a pulse stopped by max_steps before it ended is an error (std::runtime_error
-// naming max_steps), not a result.
+// naming max_steps), not a result. comm world: a case with `refinement` runs as one pulse over every
+// rank of MPI_COMM_WORLD (run_pulse_forest); a case without it is then refused (InputError naming
+// /refinement: the uniform block runs on one process).
 coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop = {},
-                                     const coupling::FlowSnapshots& snapshots = {});
+                                     const coupling::FlowSnapshots& snapshots = {},
+                                     cfd::AmrComm comm = cfd::AmrComm::self);
 
 nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r);
 // The summary's impulse_by_part: per part present on g (vehicle::has_part), by its name, the
