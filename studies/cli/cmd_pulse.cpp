@@ -48,15 +48,9 @@ void add_pulse_command(CLI::App& app, Action& action) {
       const int ranks = studies::mpi_world_size();
       const bool root = ranks == 1 || studies::mpi_rank() == 0;
       const studies::PulseCase c = studies::load_pulse_case(o->file);
-      if (ranks > 1 && !c.refinement)
-        throw studies::InputError(c.source,
-                                  studies::InputIssue{"/refinement",
-                                                      "an object for a pulse over several MPI ranks "
-                                                      "(the uniform block runs on one process)",
-                                                      "none"});
-      if (ranks > 1 && o->fields > 0)
-        throw studies::InputError("command line", studies::InputIssue{"--fields", "0 over several MPI ranks",
-                                                                      std::to_string(o->fields)});
+      const cfd::AmrComm comm = ranks > 1 ? cfd::AmrComm::world : cfd::AmrComm::self;
+      studies::refuse_uniform_over_ranks(c, comm);                        // before the directory is made
+      studies::refuse_pictures_on_the_forest(c, std::size_t(o->fields));  // before the directory is made
       namespace fs = std::filesystem;
       std::error_code ec;
       if (fs::exists(o->out, ec) && !fs::is_directory(o->out, ec))
@@ -95,8 +89,7 @@ void add_pulse_command(CLI::App& app, Action& action) {
           written.emplace_back(t_s, name);
         };
       }
-      const coupling::PulseResult r =
-          studies::run_pulse_case(c, {}, pictures, ranks > 1 ? cfd::AmrComm::world : cfd::AmrComm::self);
+      const coupling::PulseResult r = studies::run_pulse_case(c, {}, pictures, comm);
       if (!root) return 0;
       fs::create_directories(o->out);
       if (o->fields > 0) {

@@ -287,7 +287,7 @@ TEST(AmrCli, BadPulseRefinementExitsTwoNamingTheField) {
     const auto r = run_beamride(args, d.path);
     EXPECT_EQ(r.status, 2) << c.extra << "\n" << r.out << r.err;
     EXPECT_NE((r.out + r.err).find(c.field), std::string::npos) << c.extra << "\n" << r.out << r.err;
-    EXPECT_FALSE(fs::exists(d.path / "out" / "summary.json")) << c.extra;
+    EXPECT_FALSE(fs::exists(d.path / "out")) << c.extra;  // nothing written, not even the directory
   }
 }
 

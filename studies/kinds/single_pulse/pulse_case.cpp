@@ -335,17 +335,25 @@ PulseCase load_pulse_case(const std::string& path) {
   return pulse_case_from_params(doc, path);
 }
 
-coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
-                                     const coupling::FlowSnapshots& snapshots, cfd::AmrComm comm) {
+void refuse_uniform_over_ranks(const PulseCase& c, cfd::AmrComm comm) {
   if (comm == cfd::AmrComm::world && !c.refinement)
     throw InputError(c.source, InputIssue{"/refinement",
                                           "an object for a pulse over several MPI ranks (the "
                                           "uniform block runs on one process)",
                                           "none"});
-  if (c.refinement && !snapshots.times_tstar.empty())
+}
+
+void refuse_pictures_on_the_forest(const PulseCase& c, std::size_t pictures) {
+  if (c.refinement && pictures > 0)
     throw InputError(c.source,
                      InputIssue{"--fields", "0 with refinement (no pictures of the forest's flow yet)",
-                                std::to_string(snapshots.times_tstar.size())});
+                                std::to_string(pictures)});
+}
+
+coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
+                                     const coupling::FlowSnapshots& snapshots, cfd::AmrComm comm) {
+  refuse_uniform_over_ranks(c, comm);
+  refuse_pictures_on_the_forest(c, snapshots.times_tstar.size());
   coupling::PulseResult r = refusing_thin_cut_cells(c.source, [&] {
     return c.refinement ? coupling::run_pulse_forest(c.setup, *c.refinement, should_stop, comm)
                         : coupling::run_pulse(c.setup, should_stop, snapshots);
