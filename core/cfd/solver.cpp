@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/cfd/flux/shock_fix.hpp"
 #include "core/cfd/row.hpp"
 
 namespace beamride::cfd {
@@ -299,24 +300,8 @@ void Solver::detect_shocks() {
         const double* __restrict cc = cs + o;
         const int n = e.ni + 2;
         if (grid_.is_uniform()) {
-          const double* vx = w_.var(IVX) + o;
-          const double* vy = w_.var(IVY) + o;
-          const double* vz = w_.var(IVZ) + o;
-          const std::ptrdiff_t sy = e.stride(1), sz = e.stride(2);
-#pragma omp simd
-          for (int i = 0; i < n; ++i) {
-            // pair (a, b) in direction with velocity v and stride s
-            auto pair = [&](const double* v, std::ptrdiff_t s, int ia) {
-              const int ib = ia + int(s);
-              return (v[ia] - cc[ia] > 0.0 && v[ib] - cc[ib] < 0.0) ||
-                     (v[ia] + cc[ia] > 0.0 && v[ib] + cc[ib] < 0.0);
-            };
-            unsigned f = 0;
-            if (act[0]) f |= (pair(vx, 1, i - 1) || pair(vx, 1, i)) ? 1u : 0u;
-            if (act[1]) f |= (pair(vy, sy, i - int(sy)) || pair(vy, sy, i)) ? 2u : 0u;
-            if (act[2]) f |= (pair(vz, sz, i - int(sz)) || pair(vz, sz, i)) ? 4u : 0u;
-            fl[i] = std::uint8_t(f);
-          }
+          shock_flags_row(w_.var(IVX) + o, w_.var(IVY) + o, w_.var(IVZ) + o, cc, e.stride(1), e.stride(2),
+                          act, n, fl);
           continue;
         }
         for (int i = 0; i < n; ++i) fl[i] = 0;

@@ -21,6 +21,7 @@
 #include <limits>
 
 #include "core/cfd/cut_wall.hpp"
+#include "core/cfd/flux/shock_fix.hpp"
 #include "core/cfd/solver.hpp"
 
 namespace beamride::cfd {
@@ -486,21 +487,10 @@ class RowSweep {
     }
   }
 
-  // AUSM-DV's shock fix: Haenel's FVS on faces transverse to a shock flagged in either cell.
+  // AUSM-DV's shock fix: Haenel's FVS on faces transverse to a shock flagged in either cell (the kernel
+  // the refinement patches share).
   void apply_shock_fix(int d, std::size_t of, int n, const Row& wl, const Row& wr, const Row& f) const {
-    const std::ptrdiff_t s = e.stride(d);
-    const std::uint8_t transverse = std::uint8_t(7u & ~(1u << d));
-    const std::uint8_t* fl = A.shock + of;
-    unsigned flagged = 0;
-#pragma omp simd reduction(| : flagged)
-    for (int i = 0; i < n; ++i) flagged |= unsigned(fl[i - s] | fl[i]) & transverse;
-    for (int i = 0; flagged && i < n; ++i) {
-      if (((fl[i - s] | fl[i]) & transverse) == 0) continue;
-      double ql[kNumVars], qr[kNumVars], q[kNumVars];
-      for (int v = 0; v < kNumVars; ++v) ql[v] = wl.v[v][i], qr[v] = wr.v[v][i];
-      flux_hanel_face(ql, qr, gamma, q);
-      for (int v = 0; v < kNumVars; ++v) f.v[v][i] = q[v];
-    }
+    shock_fix_row(A.shock + of, e.stride(d), d, n, wl, wr, gamma, f);
   }
 
   // Wall faces of the row (docs/cfd.md, "Immersed solids"): each fluid side gets the flux between its

@@ -216,11 +216,9 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
 
   // the forest with the solids and the energy
   const cfd::Primitive ambient{setup.ambient_density_kgm3, {0, 0, 0}, setup.ambient_pressure_Pa};
-  // AUSM-DV's shock fix (Haenel's flux on faces transverse to a shock) is not built on patches: the
-  // forest runs AUSM-DV without it (the uniform block's pulse with shock_fix off is its reference)
-  cfd::SolverOptions sopt = setup.solver;
-  sopt.shock_fix = false;
-  cfd::AmrSolver solver(amr, sopt, detail::make_boundaries(plan, ambient), comm);
+  // the block's scheme, AUSM-DV's shock fix included (the patches flag shocks as the block:
+  // docs/cfd.md, "Adaptive refinement")
+  cfd::AmrSolver solver(amr, setup.solver, detail::make_boundaries(plan, ambient), comm);
   const cfd::SolidShape shape = detail::vehicle_shape(setup.geometry, axisym);
   const std::vector<Eigen::Vector3d> ambient_part_N =
       detail::vehicle_in_still_air(solver, setup, plan, shape);

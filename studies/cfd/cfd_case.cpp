@@ -241,8 +241,6 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
     issues.push_back({"/refinement/max_level",
                       "at most 4096 root trees (a higher max_level or a larger patch)",
                       found("max_level") + " (" + std::to_string(trees) + " trees)"});
-  if (doc.value("shock_fix", false))
-    issues.push_back({"/shock_fix", "false with refinement (the shock fix is not built on patches)", "true"});
   for (int d = 0; d < 3; ++d)
     for (int s = 0; s < 2; ++s) {
       const cfd::BoundaryKind k = c.boundaries.side[d][s].kind;
@@ -255,8 +253,8 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
              cfd::to_string(k)});
     }
   if (issues.size() > before) return;
-  c.options.shock_fix = false;
-  c.refinement = a;  // threads as the case says: OpenMP over patches
+  // shock_fix and threads as the case says (the patches flag shocks as the block; OpenMP over patches)
+  c.refinement = a;
 }
 
 }  // namespace

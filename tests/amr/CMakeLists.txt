@@ -5,7 +5,7 @@
 # walls (test_amr_cut.cpp): the uniform block with the same body at one level, rest, conservation and the
 # wall impulse through regrids.
 beamride_add_test(test_amr
-  SOURCES test_amr.cpp test_amr_cut.cpp
+  SOURCES test_amr.cpp test_amr_cut.cpp test_amr_shock_fix.cpp
   LIBS beamride_amr
   LABELS cfd amr
   SLOW AmrSedov.Octant3dFollowsSedovTaylor AmrCutCell.OneLevelForestIsTheUniformBlockSphere3d

@@ -8,7 +8,6 @@ namespace beamride::cfd {
 
 inline SolverOptions cut_options() {
   SolverOptions o;
-  o.shock_fix = false;  // not on patches
   o.cfl = 0.4;
   o.walls = WallModel::cut_cell;
   return o;

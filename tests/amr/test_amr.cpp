@@ -19,7 +19,6 @@ namespace {
 
 SolverOptions options() {
   SolverOptions o;
-  o.shock_fix = false;  // not on patches
   o.cfl = 0.4;
   return o;
 }

@@ -156,20 +156,40 @@ TEST(AmrCli, BadRefinementExitsTwoNamingTheField) {
     EXPECT_NE((r.out + r.err).find(c.field), std::string::npos) << c.refinement << "\n" << r.out << r.err;
     EXPECT_FALSE(fs::exists(d.path / "out" / "summary.json")) << c.refinement;
   }
-  // the shock fix is not built on patches
-  TempDir d;
-  std::string doc = "{" + kSedov2d + R"(, "refinement": {"max_level": 1}})";
-  doc.replace(doc.find("\"shock_fix\": false"), 18, "\"shock_fix\": true");
-  write_file(d.path / "case.json", doc);
-  auto r = run_beamride({"cfd", "case.json", "--out", "out"}, d.path);
-  EXPECT_EQ(r.status, 2) << r.out << r.err;
-  EXPECT_NE((r.out + r.err).find("/shock_fix"), std::string::npos) << r.out << r.err;
   // a forest whose estimate exceeds --max-memory
+  TempDir d;
   write_file(d.path / "case.json", "{" + kSedov2d + R"(, "refinement": {"max_level": 2, "fill": 1}})");
-  r = run_beamride({"cfd", "case.json", "--out", "out", "--max-memory", "65M"}, d.path);
+  const auto r = run_beamride({"cfd", "case.json", "--out", "out", "--max-memory", "65M"}, d.path);
   EXPECT_EQ(r.status, 2) << r.out << r.err;
   EXPECT_NE((r.out + r.err).find("/refinement"), std::string::npos) << r.out << r.err;
   EXPECT_FALSE(fs::exists(d.path / "out" / "summary.json"));
+}
+
+// AUSM-DV's shock fix with refinement: "shock_fix": true,
+// and the default, run the forest with it, conservative as without (energy and mass to round-off in
+// the closed box), and the fix reaches the forest (its profile is another than with "shock_fix":
+// false). That a forest of one level with the fix is the uniform block with it is AmrShockFix's.
+TEST(AmrCli, ShockFixWithRefinementRunsOnTheForest) {
+  TempDir d;
+  std::string base = "{" + kSedov2d +
+                     R"(, "boundaries": {"x_lo": "slip-wall", "x_hi": "slip-wall", "y_lo": "slip-wall",
+ "y_hi": "slip-wall"}, "refinement": {"max_level": 2, "min_level": 1, "threshold": 0.2, "regrid_every": 2}})";
+  std::string with = base, without = base, implied = base;
+  with.replace(with.find("\"shock_fix\": false"), 18, "\"shock_fix\": true");
+  implied.replace(implied.find(", \"shock_fix\": false"), 20, "");
+  std::vector<std::string> profiles;
+  for (const auto& [name, doc] :
+       {std::pair{"on", with}, std::pair{"default", implied}, std::pair{"off", without}}) {
+    write_file(d.path / "case.json", doc);
+    const auto r = run_beamride({"cfd", "case.json", "--out", name}, d.path);
+    ASSERT_EQ(r.status, 0) << name << "\n" << r.out << r.err;
+    const auto s = nlohmann::json::parse(testing::read_file(d.path / name / "summary.json"));
+    EXPECT_NEAR(s["energy_relative_change"].get<double>(), 0.0, 1e-12) << name;
+    EXPECT_NEAR(s["mass_final"].get<double>() / s["mass_initial"].get<double>(), 1.0, 1e-12) << name;
+    profiles.push_back(testing::read_file(d.path / name / "profile.csv"));
+  }
+  EXPECT_EQ(profiles[0], profiles[1]);  // the default is the fix
+  EXPECT_NE(profiles[0], profiles[2]);
 }
 
 // An axisymmetric forest in (x, r): the blast on the axis, one radian of it in the box [0, 0.5] in r

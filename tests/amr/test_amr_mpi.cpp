@@ -88,7 +88,7 @@ void expect_same_on_ranks(const std::string& case_json) {
 TEST(AmrMpi, Sedov2dSameOnOneTwoThreeRanks) {
   expect_same_on_ranks(
       R"({"case": "sedov", "cells": [64, 64, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1,
- "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4, "shock_fix": false,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4,
  "refinement": {"max_level": 3, "min_level": 1, "patch": 4, "threshold": 0.1, "regrid_every": 2}})");
 }
 
@@ -97,7 +97,7 @@ TEST(AmrMpi, Sedov3dSameOnOneTwoThreeRanks) {
   expect_same_on_ranks(
       R"({"case": "sedov", "cells": [32, 32, 32], "box": [[0, 0.5], [0, 0.5], [0, 0.5]], "center": [0, 0, 0],
  "boundaries": {"x_lo": "symmetry", "y_lo": "symmetry", "z_lo": "symmetry"},
- "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "t_end": 0.002, "cfl": 0.4, "shock_fix": false,
+ "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "t_end": 0.002, "cfl": 0.4,
  "refinement": {"max_level": 2, "min_level": 1, "patch": 4, "threshold": 0.2, "regrid_every": 2}})");
 }
 
@@ -106,7 +106,7 @@ TEST(AmrMpi, AxisymmetricSedovSameOnOneTwoThreeRanks) {
   expect_same_on_ranks(
       R"({"case": "sedov", "cells": [64, 32, 1], "box": [[-0.5, 0.5], [0, 0.5], [-0.5, 0.5]],
  "energy": 1.0, "rho": 1.0, "p_ambient": 1e-5, "t_end": 0.004, "cfl": 0.4,
- "shock_fix": false, "boundaries": {"x_lo": "slip-wall", "x_hi": "slip-wall", "y_hi": "slip-wall"},
+ "boundaries": {"x_lo": "slip-wall", "x_hi": "slip-wall", "y_hi": "slip-wall"},
  "refinement": {"axisymmetric": true, "max_level": 2, "min_level": 1, "patch": 4, "threshold": 0.05,
                 "regrid_every": 2}})");
 }
@@ -119,7 +119,7 @@ TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
   write_file(
       d.path / "case.json",
       R"({"case": "sedov", "cells": [32, 32, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1e-9,
- "rho": 1, "p_ambient": 1e-3, "t_end": 0.001, "cfl": 0.4, "shock_fix": false,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.001, "cfl": 0.4,
  "refinement": {"max_level": 1, "min_level": 0, "patch": 8, "threshold": 0.1, "regrid_every": 2}})");
   const auto plain = run_beamride({"cfd", "case.json", "--out", "plain"}, d.path);
   ASSERT_EQ(plain.status, 1) << plain.out << plain.err;
@@ -133,7 +133,7 @@ TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
   write_file(
       d.path / "case.json",
       R"({"case": "sedov", "cells": [64, 64, 1], "box": [[-0.5, 0.5], [-0.5, 0.5], [0, 1]], "energy": 1,
- "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4, "shock_fix": false,
+ "rho": 1, "p_ambient": 1e-3, "t_end": 0.01, "cfl": 0.4,
  "refinement": {"max_level": 3, "min_level": 1, "patch": 5, "threshold": 0.1, "regrid_every": 2}})");
   EXPECT_EQ(mpirun_cfd(d.path, 2, "bad", log), 2) << log;
   EXPECT_NE(log.find("patch"), std::string::npos) << log;

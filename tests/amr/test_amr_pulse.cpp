@@ -22,13 +22,12 @@ namespace {
 
 using cfd::operator+;
 
-// An on-axis cut-cell pulse, AUSM-DV without the shock fix (the forest has none).
+// An on-axis cut-cell pulse, AUSM-DV with its shock fix (the block's scheme, on the forest too).
 PulseSetup cut_cell_case(int cells_per_radius, PulseMode mode) {
   PulseSetup s = small_case();
   s.cells_per_radius = cells_per_radius;
   s.mode = mode;
   s.solver.walls = cfd::WallModel::cut_cell;
-  s.solver.shock_fix = false;
   return s;
 }
 

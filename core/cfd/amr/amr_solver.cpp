@@ -116,8 +116,7 @@ std::string check(const AmrOptions& o) {
 AmrSolver::AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries,
                      AmrComm comm) {
   if (const std::string bad = check(amr); !bad.empty()) throw std::invalid_argument("AmrSolver: " + bad);
-  if (options.viscous || options.shock_fix)
-    throw std::invalid_argument("AmrSolver: viscous terms and the shock fix are not built on patches");
+  if (options.viscous) throw std::invalid_argument("AmrSolver: viscous terms are not built on patches");
   if (!(options.gamma > 1.0)) throw std::invalid_argument("AmrSolver: gamma must exceed 1");
   if (!(options.cfl > 0.0 && options.cfl <= 1.0))
     throw std::invalid_argument("AmrSolver: cfl must be in (0, 1]");

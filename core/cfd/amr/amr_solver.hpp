@@ -93,8 +93,9 @@ class AmrForest;  // the p4est/p8est implementation
 
 class AmrSolver {
  public:
-  // SolverOptions: gamma, flux, reconstruction, time scheme, cfl, redistribution (shock_fix, viscous:
-  // not on patches; refused). Boundaries: one kind per box side (no side patches), not periodic.
+  // SolverOptions: gamma, flux, reconstruction, time scheme, cfl, redistribution, shock_fix (AUSM-DV's,
+  // the block's flags on each patch; see forest_impl.hpp, detect_shocks); viscous: not on patches,
+  // refused. Boundaries: one kind per box side (no side patches), not periodic.
   AmrSolver(const AmrOptions& amr, const SolverOptions& options, const Boundaries& boundaries,
             AmrComm comm = AmrComm::self);
   ~AmrSolver();

@@ -42,6 +42,7 @@
 #include "core/cfd/amr/amr_forest.hpp"
 #include "core/cfd/cut_wall.hpp"
 #include "core/cfd/flux/flux.hpp"
+#include "core/cfd/flux/shock_fix.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/reconstruct/reconstruct.hpp"
 #include "core/cfd/row.hpp"
@@ -152,6 +153,9 @@ struct Patch {
   bool pinned = false;             // at max_level near the body (its tag): never coarsened
   std::unique_ptr<CutWindow> cut;  // cut-cell walls: the geometry of its window (patches near the body)
   bool window_checked = false;     // build_window has decided on its window (new patches: not yet)
+  // AUSM-DV's shock flags of the step (Forest::detect_shocks; bit d: a shock on a face in direction d),
+  // on u's layout: the interior and the first layer of face ghosts hold them
+  std::vector<std::uint8_t> shock;
 };
 
 // One thread's prolongation cache (Forest::prolong_ghosts).
@@ -169,6 +173,7 @@ struct alignas(64) PatchScratch {
   std::array<std::vector<double>, P4EST_FACES> reflux;  // per face: the refluxed plane (conserved order)
   std::array<bool, P4EST_FACES> refluxed{};
   ProlongCache prolong;
+  std::vector<double> sound;  // the shock detection's sound speeds (cells with ghosts)
 };
 
 Patch*& patch_of(p4est_quadrant_t* q) {
@@ -190,6 +195,7 @@ class Forest final : public AmrForest {
     rk_ = rk_table(opt_.time);
     recon_ = reconstruction_row(opt_.reconstruction);
     flux_ = flux_row(opt_.flux);
+    shock_fix_ = opt_.shock_fix && opt_.flux == Flux::ausmdv;  // the block's condition (2-D or 3-D here)
     for (int d = 0; d < 3; ++d)
       tree_len_[d] = (amr_.box[d][1] - amr_.box[d][0]) / (d < kDim ? amr_.trees[d] : 1);
 #ifndef P4_TO_P8
@@ -420,6 +426,8 @@ class Forest final : public AmrForest {
     tag_wall_parts();
     for (int s = 0; s < rk_.stages; ++s) {
       fill_ghosts();
+      // shocks located once per step on its initial state, as the block's (Solver::step)
+      if (shock_fix_ && s == 0) detect_shocks();
       prims_fresh_ = false;  // until every pass has converted its rows (one that throws leaves them mixed)
       for (const int q : windowed_) {
         CutWindow& w = *leaves_[std::size_t(q)]->cut;
@@ -682,6 +690,7 @@ class Forest final : public AmrForest {
           b->resize(n_ + 2);
         for (RowBuffer* b : {&sc.zhi_prev, &sc.zhi_cur, &sc.zflux_prev, &sc.zflux_cur}) b->resize(n_ * n_);
         for (int f = 0; f < kFaces; ++f) sc.reflux[f].assign(plane_count(f / 2) * kNumVars, 0.0);
+        if (shock_fix_) sc.sound.assign(ext_.cells_with_ghosts(), 0.0);
       }
     }
     rate_.assign(leaves_.size(), 0.0);
@@ -838,6 +847,7 @@ class Forest final : public AmrForest {
     p->u = Field(ext_, kNumVars);
     p->u0.assign(ext_.interior_cells() * kNumVars, 0.0);
     p->w = Field(ext_, kNumVars);
+    if (shock_fix_) p->shock.assign(ext_.cells_with_ghosts(), 0);
     return p;
   }
 
@@ -1677,6 +1687,7 @@ class Forest final : public AmrForest {
     auto faces = [&](int d, std::size_t o, int len, const Row& wl, const Row& wr, const Row& fl) {
       positivity_fallback(p, d, o, len, wl, wr);
       flux_(wl, wr, len, gamma, fl);
+      if (shock_fix_) shock_fix_row(p.shock.data() + o, ext_.stride(d), d, len, wl, wr, gamma, fl);
       if (p.cut) apertures(*p.cut, d, o, len, fl);
     };
     if (z)
@@ -1896,6 +1907,155 @@ class Forest final : public AmrForest {
                                std::to_string(x[1]) + ", " + std::to_string(x[2]) + ") m, level " +
                                std::to_string(p.level));
     }
+  }
+
+  // --- AUSM-DV's shock fix (docs/cfd.md, "Adaptive refinement", the shock fix on patches) ----------
+
+  // The step's shock flags, once per step on its initial state after the ghost fill (Solver::step):
+  // each patch's interior by the block's pair test (shock_flags_row reads the cells one away: the
+  // interior and the first layer of face ghosts, which hold the neighbours' values, prolonged or
+  // restricted ones across a coarse-fine face, or the box's conditions); then the flags of that first
+  // ghost layer, which the sweep reads on the faces at the patch's sides. Those are not tested on the
+  // patch: a face ghost's pair test transverse to its face reads its neighbours along the face, at the
+  // patch's ends the edge and corner ghosts the forest never fills. A face ghost takes the flags of the
+  // cell that holds it instead: the same-level neighbour's, bit for bit the block's flag of that cell;
+  // a fine ghost those of the coarse cell it lies in (a shock through that coarse cell at its spacing);
+  // a coarse ghost the union of the 2^d fine cells under it (not read: the coarse patch's flux on a
+  // coarse-fine face is the refluxed fine one); at the box, box_shocks. Several ranks: the face
+  // neighbours' interior flags travel as their interiors do, before the ghosts take them.
+  void detect_shocks() {
+    guarded([&] {
+      parallel_for(int(leaves_.size()),
+                   [&](int q, int t) { interior_shocks(*leaves_[q], scratch_[t].sound); });
+    });
+    exchange(
+        ext_.interior_cells(), [&](std::size_t q, int r) { return contains(face_ranks_[q], r); },
+        [&](int g) { return face_ghost_[std::size_t(g)] != 0; },
+        [&](std::size_t q, double* out) { pack_shocks(*leaves_[q], out); },
+        [&](int g, double* in) { unpack_shocks(*ghosts_[std::size_t(g)], in); });
+    guarded([&] {
+      parallel_for(int(leaves_.size()), [&](int q, int) {
+        Patch& p = *leaves_[q];
+        for (const Neighbour& nb : p.same) same_shocks(p, *nb.patch, nb.face);
+        for (const Neighbour& nb : p.restrict_from) restricted_shocks(p, nb.face, *nb.patch);
+        for (const Neighbour& nb : p.prolong_from) prolonged_shocks(p, nb.face, *nb.patch);
+        for (int d = 0; d < kDim; ++d)
+          for (int s = 0; s < 2; ++s)
+            if (p.box_side[d][s]) box_shocks(p, d, s);
+      });
+    });
+  }
+
+  // The interior's flags: the sound speeds of the interior and the first ghost layer (Solver's
+  // expression), then the block's row kernel.
+  void interior_shocks(Patch& p, std::vector<double>& sound) const {
+    const double gamma = opt_.gamma;
+    const double *w0 = p.w.var(IDN), *wp = p.w.var(IPR);
+    double* __restrict cs = sound.data();
+    const int k0 = kDim == 3 ? -1 : 0, k1 = kDim == 3 ? ext_.nk : 0;
+    for (int k = k0; k <= k1; ++k)
+      for (int j = -1; j <= n_; ++j) {
+        const std::size_t o = ext_.index(-1, j, k);
+#pragma omp simd
+        for (int i = 0; i < n_ + 2; ++i) cs[o + i] = std::sqrt(gamma * wp[o + i] / w0[o + i]);
+      }
+    const bool act[3] = {true, true, kDim == 3};
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < n_; ++j) {
+        const std::size_t o = ext_.index(0, j, k);
+        shock_flags_row(p.w.var(IVX) + o, p.w.var(IVY) + o, p.w.var(IVZ) + o, cs + o, ext_.stride(1),
+                        ext_.stride(2), act, n_, p.shock.data() + o);
+      }
+  }
+
+  // The interior's flags to a buffer and back (several ranks), in interior order.
+  void pack_shocks(const Patch& p, double* out) const {
+    std::size_t t = 0;
+    for_interior([&](int i, int j, int k) { out[t++] = double(p.shock[ext_.index(i, j, k)]); });
+  }
+  void unpack_shocks(Patch& p, const double* in) const {
+    std::size_t t = 0;
+    for_interior([&](int i, int j, int k) { p.shock[ext_.index(i, j, k)] = std::uint8_t(in[t++]); });
+  }
+
+  // The first layer of the face ghosts of face f (what the sweep's shock fix reads there).
+  template <class Fn>
+  void for_first_ghosts(int f, Fn&& fn) const {
+    const int d = f / 2, m = f % 2 ? n_ : -1;
+    for_face_ghosts(f, [&](int i, int j, int k) {
+      const int c[3] = {i, j, k};
+      if (c[d] == m) fn(i, j, k);
+    });
+  }
+  // Same level: the neighbour's cell n away along the face's direction.
+  void same_shocks(Patch& p, const Patch& nb, int f) const {
+    const std::ptrdiff_t shift = (f % 2 ? -n_ : n_) * ext_.stride(f / 2);
+    for_first_ghosts(f, [&](int i, int j, int k) {
+      const std::size_t c = ext_.index(i, j, k);
+      p.shock[c] = nb.shock[std::size_t(std::ptrdiff_t(c) + shift)];
+    });
+  }
+  // A fine patch's ghosts on face f: the coarse cell each lies in.
+  void prolonged_shocks(Patch& fine, int f, const Patch& coarse) const {
+    for_first_ghosts(f, [&](int i, int j, int k) {
+      const Vec3 x = cell_center(fine, i, j, k);
+      int c[3] = {0, 0, 0};
+      for (int d = 0; d < kDim; ++d) c[d] = int(std::floor((x[d] - coarse.lo[d]) / coarse.h[d]));
+      fine.shock[ext_.index(i, j, k)] = coarse.shock[ext_.index(c[0], c[1], c[2])];
+    });
+  }
+  // A coarse patch's ghosts on face f that `fine` covers: the union of the fine cells under each.
+  void restricted_shocks(Patch& coarse, int f, const Patch& fine) const {
+    for_first_ghosts(f, [&](int i, int j, int k) {
+      const Vec3 x = cell_center(coarse, i, j, k);
+      for (int d = 0; d < kDim; ++d)
+        if (!(x[d] > fine.lo[d] && x[d] < fine.hi[d])) return;
+      int a[3] = {0, 0, 0};
+      for (int d = 0; d < kDim; ++d)
+        a[d] = int(std::lround((x[d] - 0.5 * coarse.h[d] - fine.lo[d]) / fine.h[d]));
+      std::uint8_t flags = 0;
+      for (int c = 0; c < kChildren; ++c)
+        flags |= fine.shock[ext_.index(a[0] + (c & 1), a[1] + ((c >> 1) & 1),
+                                       a[2] + (kDim == 3 ? (c >> 2) & 1 : 0))];
+      coarse.shock[ext_.index(i, j, k)] = flags;
+    });
+  }
+  // The box's side s of direction d. A copied or mirrored ghost (outflow, symmetry, slip wall, axis: the
+  // velocity along the face and the sound speed of the cell beside it) has that cell's flags transverse
+  // to the face, which is what the block's pair test over its ghost layer gives (its edge ghosts are the
+  // same copies); the flag normal to the face is not read. A state the condition sets (inflow, far
+  // field, pressure outlet) is tested along the ghost layer itself, within the patch's span: a uniform
+  // inflow is never flagged, the block's too unless its velocity along the face is supersonic.
+  void box_shocks(Patch& p, int d, int s) const {
+    const BoundaryKind kind = p.bc.side[d][s].kind;
+    const bool copied = kind == BoundaryKind::outflow || kind == BoundaryKind::symmetry ||
+                        kind == BoundaryKind::slip_wall || kind == BoundaryKind::axis;
+    const std::uint8_t normal = std::uint8_t(1u << d);
+    const std::ptrdiff_t to_cell = (s ? -1 : 1) * ext_.stride(d);
+    const double gamma = opt_.gamma;
+    for_first_ghosts(2 * d + s, [&](int i, int j, int k) {
+      const std::size_t g = ext_.index(i, j, k);
+      if (copied) {
+        p.shock[g] = std::uint8_t(p.shock[std::size_t(std::ptrdiff_t(g) + to_cell)] & ~normal);
+        return;
+      }
+      const int at[3] = {i, j, k};
+      auto speed = [&](std::size_t c, int t, double sign) {
+        return p.w.var(IVX + t)[c] + sign * std::sqrt(gamma * p.w.var(IPR)[c] / p.w.var(IDN)[c]);
+      };
+      auto pair = [&](std::size_t a, std::size_t b, int t) {
+        return (speed(a, t, -1) > 0.0 && speed(b, t, -1) < 0.0) ||
+               (speed(a, t, 1) > 0.0 && speed(b, t, 1) < 0.0);
+      };
+      std::uint8_t flags = 0;
+      for (int t = 0; t < kDim; ++t) {
+        if (t == d) continue;
+        const std::size_t st = std::size_t(ext_.stride(t));
+        const bool lo = at[t] > 0 && pair(g - st, g, t), hi = at[t] < n_ - 1 && pair(g, g + st, t);
+        if (lo || hi) flags |= std::uint8_t(1u << t);
+      }
+      p.shock[g] = flags;
+    });
   }
 
   // --- cut-cell walls (see CutWindow) -----------------------------------------------------------
@@ -2390,6 +2550,7 @@ class Forest final : public AmrForest {
   std::vector<std::vector<int>> xinto_;
   std::vector<MPI_Request> xrequests_;
   bool prims_fresh_ = false;  // the interiors' primitives are those of u (after stable_dt or a stage)
+  bool shock_fix_ = false;    // AUSM-DV's shock fix (SolverOptions::shock_fix with the AUSM-DV flux)
   // cut-cell walls (set_body): the shape, its motion, initialize's state (sampled again by set_body),
   // the leaves with a window, the last step's wall load
   std::optional<SolidShape> shape_;
