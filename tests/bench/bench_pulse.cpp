@@ -4,7 +4,8 @@
 // bench_cfd, over the pulse's first 40 steps (the blast is formed: the walls and the deposition's
 // hot cells are in play); and the whole on-axis pulse with cut-cell walls on the uniform block against
 // the same pulse on the adaptive forest (levels 0-2, docs/coupling.md "The pulse on the forest"), both
-// without AUSM-DV's shock fix (the forest has none), the forest's rate over its leaf cells.
+// with AUSM-DV's shock fix (the block's scheme, on the forest's patches too), the forest's rate over its
+// leaf cells.
 //   build/bench/bench_pulse
 #include <benchmark/benchmark.h>
 
@@ -50,12 +51,11 @@ void ThreeDPulseSteps(benchmark::State& state) {
   state.counters["cell_updates_per_s"] = r.cell_updates_per_s;
 }
 
-// The on-axis pulse with cut-cell walls and no shock fix, the forest's scheme.
+// The on-axis pulse with cut-cell walls, the shipped scheme (AUSM-DV with its shock fix).
 coupling::PulseSetup cut_cell_axis(int cells_per_radius) {
   coupling::PulseSetup s = type200(cells_per_radius);
   s.mode = coupling::PulseMode::axisymmetric;
   s.solver.walls = cfd::WallModel::cut_cell;
-  s.solver.shock_fix = false;
   s.solver.threads = 1;
   return s;
 }
