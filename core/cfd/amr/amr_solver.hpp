@@ -1,14 +1,14 @@
 // Block-structured adaptive refinement on a p4est forest (docs/cfd.md, "Adaptive refinement"): a brick
 // of quadtrees (2-D, p4est) or octrees (3-D, p8est) over the box; every leaf holds a patch of n^d cells
 // with two ghost layers, advanced with the uniform block's reconstruction and flux row kernels
-// (reconstruct/, flux/). Ghost layers are filled each stage from face neighbours (same-level copy,
-// coarse-to-fine linear prolongation with MC-limited slopes, fine-to-coarse volume average) and at
-// the box by the block's boundary conditions (fill_ghost_cells); the coarse face flux at a coarse-fine
-// face is replaced by the mean of the fine faces' fluxes, so mass, momentum and energy are conserved to
-// round-off. One global time step (the finest cells' CFL), no subcycling by level. Axisymmetric 2-D
-// forests (x, r) weight all of it by the radius: volumes r_c dx dr, radial faces r_f dx, r-weighted
-// restriction and refluxing, prolongation about the cells' volume centroids, the axis at r = 0. On
-// MPI_COMM_WORLD the forest is partitioned over the ranks (p4est's partition, the neighbours' patches
+// (reconstruct/, flux/) and its AUSM-DV shock fix (flux/shock_fix.hpp). Ghost layers are filled each stage
+// from face neighbours (same-level copy, coarse-to-fine linear prolongation with MC-limited slopes,
+// fine-to-coarse volume average) and at the box by the block's boundary conditions (fill_ghost_cells); the
+// coarse face flux at a coarse-fine face is replaced by the mean of the fine faces' fluxes, so mass, momentum
+// and energy are conserved to round-off. One global time step (the finest cells' CFL), no subcycling by
+// level. Axisymmetric 2-D forests (x, r) weight all of it by the radius: volumes r_c dx dr, radial faces r_f
+// dx, r-weighted restriction and refluxing, prolongation about the cells' volume centroids, the axis at r =
+// 0. On MPI_COMM_WORLD the forest is partitioned over the ranks (p4est's partition, the neighbours' patches
 // exchanged through its ghost layer) with the one-process result bit for bit, with or without a body.
 // References: Berger & Colella, J. Comput. Phys. 82 (1989); Burstedde, Wilcox & Ghattas, SIAM J. Sci.
 // Comput. 33 (2011) (p4est); Calhoun & Burstedde, ForestClaw (2017).

@@ -6,10 +6,10 @@
 // two ghost layers; 2-D: nk = 1), and u0, the step's start, without ghosts. A stage: primitives of the
 // interiors and the box sides' face ghosts; same-level copies and fine-to-coarse averages from face
 // neighbours; then, coarsest level first, coarse-to-fine prolongation (which reads the coarse patch's
-// face ghosts, final by then); then one pass per patch (sweep: fluxes, refluxing, update), the patches
-// no finer one borders first. Each step is a parallel loop over patches (OpenMP). The row sweeps read
-// only face ghosts: x-rows the x-ghosts of interior rows, y-rows the y-ghosts, so edge and corner
-// ghosts are never filled.
+// face ghosts, final by then); at a step's first stage the shock flags of AUSM-DV's fix (detect_shocks);
+// then one pass per patch (sweep: fluxes, refluxing, update), the patches no finer one borders first. Each
+// step is a parallel loop over patches (OpenMP). The row sweeps read only face ghosts: x-rows the x-ghosts of
+// interior rows, y-rows the y-ghosts, so edge and corner ghosts are never filled.
 //
 // On several ranks (MPI_COMM_WORLD) the forest is p4est's partition: each rank steps its leaves, and the
 // face neighbours another rank owns are ghost patches, copies received each stage through p4est's ghost
