@@ -3,7 +3,8 @@
 # pulse the forest follows, Sedov blasts against the uniform block and Sedov-Taylor; axisymmetric (x, r)
 # forests: the uniform axisymmetric block at one level, rest, conservation, a blast on the axis; cut-cell
 # walls (test_amr_cut.cpp): the uniform block with the same body at one level, rest, conservation and the
-# wall impulse through regrids.
+# wall impulse through regrids; AUSM-DV's shock fix at one level against the block with it, planar, on
+# the axis and at a cut-cell cylinder (test_amr_shock_fix.cpp).
 beamride_add_test(test_amr
   SOURCES test_amr.cpp test_amr_cut.cpp test_amr_shock_fix.cpp
   LIBS beamride_amr
