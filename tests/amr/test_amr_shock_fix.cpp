@@ -98,11 +98,12 @@ OneLevel run_one_level(const AmrOptions& a, const Grid& g, const Boundaries& b,
   return {forest_vs_block(s, u), forest_vs_block(s_off, off), block_vs_block(u, off)};
 }
 
-// The tolerance: the one-level forest differs from the block by round-off even without the fix (the row
-// kernels on rows of 8 against 64 cells: a few values in the last bits after a step,
-// AmrAxisymmetric.OneLevelForestIsTheUniformBlock); 1e-14 is a few units of the last place of the
-// values compared, while a face flagged on one side and not on the other moves its cells by the
-// difference of Haenel's flux and AUSM-DV's (~1e-3 of the jump, what switching the fix off measures).
+// The tolerance: the one-level forest differs from the block by round-off even without the fix in
+// Release (the vectorised row kernels on rows of 8 against 64 cells: a few values in the last bits
+// after a step, AmrAxisymmetric.OneLevelForestIsTheUniformBlock), up to 2.3e-14 of |value| + 1 here
+// after 40 steps without the fix, hence 1e-13 (the -O1 sanitizer build gives 0 with and without it).
+// A face whose flags differ from the block's moves its cells by the difference of Haenel's flux and
+// AUSM-DV's: leaving out the same-level ghosts' flags gives 1e-2.
 constexpr double kRoundOff = 1e-13;
 
 // A blast off the centre of a 64^2 box of 8^2 patches (level 3): the shock crosses patch faces and
