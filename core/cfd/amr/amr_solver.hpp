@@ -78,6 +78,9 @@ struct AmrStats {
   // with a body (AmrSolver::set_body): cut cells (0 < kappa, a wall in it), of them the small ones
   // (kappa < 1/2, redistributed), solid cells (kappa = 0), and the patches that carry a geometry
   long cut_cells = 0, small_cells = 0, solid_cells = 0, cut_patches = 0;
+  // their windows' cells (what the gathers, image states and redistribution run over) and the windows
+  // trimmed to the patch's cells near the body (docs/cfd.md, "Adaptive refinement", cut-cell walls)
+  long window_cells = 0, trimmed_windows = 0;
 };
 
 // The processes a forest lives on: one (MPI_COMM_SELF), or every rank of MPI_COMM_WORLD, over which it

@@ -71,14 +71,15 @@ struct Patch;
 
 // Cut-cell walls on the forest (docs/cfd.md, "Adaptive refinement", cut-cell walls): a patch near the
 // body holds the uniform block's geometry (ImmersedBoundary with cut cells: fractions, apertures, wall
-// vectors, image points of the covered cells, redistribution neighbourhoods) on a window, the patch grown
-// by kWindow cells on each side it shares with another patch (not beyond a box side, where the window's
-// side is the box's and its ghost layers take the box's conditions, as the block's). The window's
-// values come from the patches at the body's level that hold them, so its geometry, image states and
-// redistribution over the patch's own cells are those of the uniform block over the same cells if
-// nothing the patch's cells read lies within the window's last cells, where the window's geometry
-// differs from the block's (neighbourhoods clipped at its side, faces beside covered cells left open).
-// What a patch cell reads, in cells of the body's level (a cut cell's centre within sqrt(d)/2 of the
+// vectors, image points of the covered cells, redistribution neighbourhoods) on a window: the bounding
+// box of the patch's cells near the body (a centre within kGeometryReach cells of the surface, or solid)
+// grown by kWindow cells (not beyond a box side, where the window's side is the box's and its ghost
+// layers take the box's conditions, as the block's). The window's values come from the patches at the
+// body's level that hold them, so its geometry, image states and redistribution over the patch's near
+// cells are those of the uniform block over the same cells if nothing those cells read lies within the
+// window's last cells, where the window's geometry differs from the block's (neighbourhoods clipped at
+// its side, faces beside covered cells left open). What a cell c whose update reads the geometry
+// reads, in cells of the body's level per direction (a cut cell's centre within sqrt(d)/2 of the
 // surface, a small cell a cut cell of kappa < 1/2):
 //  - redistribution: a cell c takes the averages of the neighbourhoods that hold it, those of small
 //    cells s within 2 of c; each average reads the cells of its neighbourhood (within 2 of s: 4 of c)
@@ -90,23 +91,33 @@ struct Patch;
 //    2 + sqrt(d)/2 cells) across the surface, pushed out by half a cell up to three times when its
 //    stencil finds no fluid, and its trilinear donors one cell beyond: under 9 cells;
 //  - the wall pressure: the 3^d block of the cut cell (1); the sweep: two face ghosts (2).
-// Hence kWindow = 9. The patches near the body are those with a cell centre within kGeometryReach
-// cells of the surface or inside it (a cut or small cell's neighbourhood reaches under 5 cells from it:
-// sqrt(d)/2 + 2 sqrt(d)); every cell of their windows then lies within kGeometryReach +
-// sqrt(d) (n - 1 + kWindow) cells of the surface, and every patch whose box may come that near is refined
-// to max_level and never coarsened (the body's tag, body_tagged), so the windows read only patches of
-// one level and no coarse-fine face lies within their reach. set_body checks both (the window's cells in
-// patches at max_level, the image donors inside the window).
+// Hence kWindow = 9, measured from the cells that read: the cut and covered cells, the cells beside a
+// partial face, those redistribution may change and the covered cells with image points, all near
+// cells (a cut or small cell's neighbourhood reaches under 5 cells from it: sqrt(d)/2 + 2 sqrt(d)), so
+// inside the near cells' bounding box, whose growth by kWindow holds what they read. The patch's cells
+// outside that box read no geometry: their fraction, apertures and redistribution are the bodiless
+// ones (kappa 1, open faces, untouched), which the patch keeps for them, so they update as a bodiless
+// patch's cells, as the block's far cells do (build_window checks that the window's own values there
+// are the bodiless ones). The window's cells more than kWindow cells per direction from every near
+// cell of its patch feed nothing the patch keeps: those in patches of the body's tag are gathered,
+// the others hold a placeholder state. The body's tag (body_tagged) holds every box within kWindow
+// cells per direction of a near cell (any patch's), refined to max_level and never coarsened, so every
+// window cell that feeds the patch lies in a patch at max_level and no coarse-fine face lies within
+// the reach of a near cell. set_body checks both (the fed window cells in pinned patches at max_level,
+// the image donors inside the window).
 constexpr int kWindow = 9;
 constexpr double kGeometryReach = 5.0;
 
 struct CutWindow {
-  Grid grid;  // the window: n + kWindow cells per side shared with another patch
+  Grid grid;  // the window: the near cells' bounding box grown by kWindow (clipped to the box)
   Boundaries bc;
   std::optional<ImmersedBoundary> body;  // the geometry over the window
-  int off[3] = {0, 0, 0};                // the window's index of the patch's cell (0, 0, 0)
+  int off[3] = {0, 0, 0};  // the window's index of the patch's cell (0, 0, 0) (negative: trimmed below)
   // per window interior cell (window order, i fastest): the patch that holds it and its index there
+  // (none: a placeholder state, see kWindow), and whether it lies within kWindow cells per direction of
+  // one of the patch's near cells (fed: it must be gathered)
   std::vector<std::pair<Patch*, std::size_t>> src;
+  std::vector<std::uint8_t> fed;
   std::vector<std::int64_t> global;  // per window interior cell: its global cell index at max_level
   Field w, u;                        // the window's primitives (with ghosts) and conserved values
   // the patch's cut cells (indices into the geometry's cells()), per patch row r = k n + j the range
@@ -116,8 +127,17 @@ struct CutWindow {
   std::vector<std::pair<std::size_t, std::size_t>> image, touched;
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
-  ForceMoment load;                     // the stage's wall load
-  long small = 0, solid = 0;            // the patch's small cut cells and solid cells (its stats)
+  // the geometry over the patch's own cells (the window's inside it, the bodiless values outside):
+  // per interior cell kappa, the fluid mask and redistribution's touched flag (patch rows without
+  // ghosts); per cell of the patch's extent (ghosts included) the aperture of its lower face along
+  // each direction, and per row of it (linear index / si) whether some aperture differs from 1
+  std::vector<double> kappa, fluid;
+  std::vector<std::uint8_t> touched_at;
+  std::array<std::vector<double>, 3> aperture;
+  std::array<std::vector<std::uint8_t>, 3> row_aperture;
+  ForceMoment load;           // the stage's wall load
+  long small = 0, solid = 0;  // the patch's small cut cells and solid cells (its stats)
+  bool trimmed = false;       // the near cells' box is short of the patch along some direction
   // wall parts (set_wall_parts): the (axial, transverse) parts of the geometry's cut cells' facets
   // (cut_wall_parts, tagged when first needed: windows are rebuilt where the forest moves them), and the
   // stage's wall load per part
@@ -332,12 +352,12 @@ class Forest final : public AmrForest {
   void update_cells(const std::function<void(const AmrCell&, double*)>& fn) override {
     const std::size_t plane = ext_.cells_with_ghosts();
     for (Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const std::size_t c = ext_.index(i, j, k);
         double* u = &p->u.raw()[c];
         fn({cell_center(*p, i, j, k), cell_volume(*p, j), u, plane, p->level,
-            kappa ? kappa[window_index(*p->cut, c)] : 1.0},
+            kappa ? kappa[interior_index(i, j, k)] : 1.0},
            u);
       });
       p->ghosts_valid = false;
@@ -500,11 +520,11 @@ class Forest final : public AmrForest {
     if (size_ > 1) return gathered_cells(fn);
     const std::size_t plane = ext_.cells_with_ghosts();
     for (const Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const std::size_t c = ext_.index(i, j, k);
         fn({cell_center(*p, i, j, k), cell_volume(*p, j), &p->u.raw()[c], plane, p->level,
-            kappa ? kappa[window_index(*p->cut, c)] : 1.0});
+            kappa ? kappa[interior_index(i, j, k)] : 1.0});
       });
     }
   }
@@ -905,7 +925,7 @@ class Forest final : public AmrForest {
         const double* w4 = p.w.var(IPR) + o;
         if (!want_rate) continue;
         // cut patches: the fluid cells only, as the block
-        const double* fluid = p.cut ? p.cut->body->fluid_mask().data() + window_index(*p.cut, o) : nullptr;
+        const double* fluid = p.cut ? p.cut->fluid.data() + interior_index(0, j, k) : nullptr;
         for (int i = 0; i < ni; ++i) {
           const double c = std::sqrt(gamma * w4[i] / w0[i]);
           const double v[3] = {w1[i], w2[i], w3[i]};
@@ -1278,10 +1298,10 @@ class Forest final : public AmrForest {
     std::vector<double> mine;
     mine.reserve(leaves_.size() * ext_.interior_cells() * rec);
     for (const Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const Vec3 x = cell_center(*p, i, j, k);
-        const double fluid = kappa ? kappa[window_index(*p->cut, ext_.index(i, j, k))] : 1.0;
+        const double fluid = kappa ? kappa[interior_index(i, j, k)] : 1.0;
         mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level), fluid});
         for (int v = 0; v < kNumVars; ++v) mine.push_back(p->u(v, i, j, k));
       });
@@ -1885,8 +1905,7 @@ class Forest final : public AmrForest {
     }
     if (!bad) return;
     // cut patches: the cells redistribution may change are checked after it
-    const std::uint8_t* touched =
-        p.cut ? p.cut->body->cut_cells()->touched().data() + window_index(*p.cut, o) : nullptr;
+    const std::uint8_t* touched = p.cut ? p.cut->touched_at.data() + row * ni : nullptr;
     for (int i = 0; i < ni; ++i) {
       const double eint = en[i] - 0.5 * (m1[i] * m1[i] + m2[i] * m2[i] + m3[i] * m3[i]) / r[i];
       if (r[i] > 0.0 && gm1 * eint > 0.0 && eint < std::numeric_limits<double>::infinity()) continue;
@@ -1906,33 +1925,61 @@ class Forest final : public AmrForest {
     for (int d = 0; d < kDim; ++d) h = std::max(h, tree_len_[d] / (double(n_) * double(1 << amr_.max_level)));
     return h;
   }
-  // Whether the box [lo, hi] may come within `cells` cells of the body's surface or hold solid: the
-  // distance at its centre less its half diagonal (a lower bound of the distance of its points, the
-  // shape's distance being 1-Lipschitz). 2-D: in the plane z = centre, as the block samples it.
-  bool near_body(const Vec3& lo, const Vec3& hi, double cells) const {
-    if (!shape_) return false;
-    Vec3 c;
-    double r2 = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      c[d] = 0.5 * (lo[d] + hi[d]);
-      if (d < kDim) r2 += 0.25 * (hi[d] - lo[d]) * (hi[d] - lo[d]);
-    }
-    return shape_->distance(c) - std::sqrt(r2) < cells * body_spacing();
+  // The body's spacing along d (max_level's).
+  double body_spacing(int d) const {
+    return tree_len_[d] / (double(n_) * double(1 << amr_.max_level));
   }
-  // The body's tag: every cell of the windows of the patches near the body (one of their cell centres
-  // within kGeometryReach cells of the surface, or solid; their windows' centres within n - 1 + kWindow
-  // cells per direction of it) lies in a box it tags.
+  // The body's tag: whether the box [lo, hi] may hold a window cell that feeds its patch, i.e. lies
+  // within kWindow cells per direction of a near cell (a cell at max_level whose centre is within
+  // kGeometryReach cells of the surface, or solid; see CutWindow): the lattice cells of the box grown by
+  // kWindow per direction searched for a near cell (any_near_cell).
   bool body_tagged(const Vec3& lo, const Vec3& hi) const {
-    return near_body(lo, hi, kGeometryReach + std::sqrt(double(kDim)) * (n_ - 1 + kWindow));
+    if (!shape_) return false;
+    std::int64_t a[3] = {0, 0, 0}, b[3] = {1, 1, 1};
+    for (int d = 0; d < kDim; ++d) {
+      const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+      a[d] = std::max<std::int64_t>(0, std::llround((lo[d] - amr_.box[d][0]) / body_spacing(d)) - kWindow);
+      b[d] =
+          std::min<std::int64_t>(cells_d, std::llround((hi[d] - amr_.box[d][0]) / body_spacing(d)) + kWindow);
+    }
+    return any_near_cell(a, b);
+  }
+  // Whether a cell at max_level with indices in [a, b) is near the body, by bisection of the index box
+  // (the shape's distance being 1-Lipschitz): a part is out when the distance at the centre of its
+  // cells' centres less their half diagonal clears the reach, in when that plus the half diagonal does
+  // not, a single cell by its centre's distance. The reach a relative 1e-9 wider than build_window's
+  // test, whose centres (the patch's) differ from these by round-off. 2-D: in the plane z = centre, as
+  // the block samples it.
+  bool any_near_cell(const std::int64_t* a, const std::int64_t* b) const {
+    const double reach = kGeometryReach * body_spacing() * (1.0 + 1e-9);
+    Vec3 c{0, 0, 0};
+    double r2 = 0.0;
+    int split = -1;
+    for (int d = 0; d < 3; ++d) {
+      if (d >= kDim) {
+        c[d] = 0.5 * (amr_.box[d][0] + amr_.box[d][1]);
+        continue;
+      }
+      const double x0 = amr_.box[d][0] + (double(a[d]) + 0.5) * body_spacing(d),
+                   x1 = amr_.box[d][0] + (double(b[d]) - 0.5) * body_spacing(d);
+      c[d] = 0.5 * (x0 + x1);
+      r2 += 0.25 * (x1 - x0) * (x1 - x0);
+      if (b[d] - a[d] > 1 && (split < 0 || b[d] - a[d] > b[split] - a[split])) split = d;
+    }
+    const double dist = shape_->distance(c), r = std::sqrt(r2);
+    if (split < 0) return dist < reach;
+    if (dist - r >= reach) return false;
+    if (dist + r < reach) return true;
+    const std::int64_t mid = a[split] + (b[split] - a[split]) / 2;
+    std::int64_t b1[3] = {b[0], b[1], b[2]}, a2[3] = {a[0], a[1], a[2]};
+    b1[split] = mid;
+    a2[split] = mid;
+    return any_near_cell(a, b1) || any_near_cell(a2, b);
   }
 
-  // The index in the window of the patch's cell at linear index o (ghosts included).
-  std::size_t window_index(const CutWindow& w, std::size_t o) const {
-    const int si = ext_.si(), sj = ext_.sj();
-    const int i = int(o % std::size_t(si)) - ext_.ng,
-              j = int((o / std::size_t(si)) % std::size_t(sj)) - ext_.ng,
-              k = int(o / (std::size_t(si) * std::size_t(sj))) - ext_.ng;
-    return w.grid.extent().index(i + w.off[0], j + w.off[1], k + w.off[2]);
+  // The index of the patch's interior cell (i, j, k) in interior order (rows without ghosts).
+  std::size_t interior_index(int i, int j, int k) const {
+    return (std::size_t(k) * ext_.nj + std::size_t(j)) * ext_.ni + std::size_t(i);
   }
   // The cell of the forest's lattice at max_level with global indices g: its key.
   std::int64_t global_key(const std::int64_t* g) const {
@@ -1969,17 +2016,25 @@ class Forest final : public AmrForest {
 
   // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
   // kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial face,
-  // an image point, a cell redistribution changes); the others run the bodiless code. Refuses what
-  // would break the design rule (see CutWindow) or the block's own refusal (a split cell). The geometry
-  // depends only on the patch's box and the shape: the same on whichever rank builds it.
+  // an image point, a cell redistribution changes); the others run the bodiless code. The window: the
+  // bounding box of the patch's near cells grown by kWindow (see CutWindow). Refuses what would break
+  // the design rule or the block's own refusal (a split cell). The geometry depends only on the patch's
+  // box and the shape: the same on whichever rank builds it.
   void build_window(Patch& p) {
     p.cut.reset();
     p.window_checked = true;
-    bool near = false;
+    // the near cells and their bounding box [nlo, nhi] (patch indices)
+    std::vector<std::uint8_t> near(ext_.interior_cells(), 0);
+    int nlo[3] = {INT_MAX, INT_MAX, INT_MAX}, nhi[3] = {-1, -1, -1};
     for_interior([&](int i, int j, int k) {
-      near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
+      if (!(shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing())) return;
+      near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i] = 1;
+      const int q[3] = {i, j, k};
+      for (int d = 0; d < 3; ++d) nlo[d] = std::min(nlo[d], q[d]), nhi[d] = std::max(nhi[d], q[d]);
     });
-    if (!near) return;
+    if (nhi[0] < 0) return;
+    bool trimmed = false;
+    for (int d = 0; d < kDim; ++d) trimmed = trimmed || nlo[d] > 0 || nhi[d] < n_ - 1;
     if (p.level != amr_.max_level)
       throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
                                   " near the body is not at max_level (the body's tag did not reach it)");
@@ -1988,21 +2043,22 @@ class Forest final : public AmrForest {
     std::array<std::array<double, 2>, 3> box{};
     std::int64_t g0[3];
     patch_origin(p, g0);
-    // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
-    // its condition (a placeholder on the others: outflow)
+    // kWindow cells each side of the near cells' box, not beyond the box's side: there the window's
+    // side is the box's, with its condition (a placeholder on the others: outflow)
     bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
     w->bc = Boundaries::all(BoundaryKind::outflow);
     for (int d = 0; d < 3; ++d) {
       box[d] = {p.lo[d], p.hi[d]};
       if (d < kDim) {
         const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
-        const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
-                  hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
-        at_box[d][0] = lo == g0[d];
-        at_box[d][1] = hi == cells_d - g0[d] - n_;
-        w->off[d] = lo;
-        cells[d] = n_ + lo + hi;
-        box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
+        const std::int64_t first = g0[d] + nlo[d], last = g0[d] + nhi[d];  // the near box, global
+        const int lo = int(std::min<std::int64_t>(kWindow, first)),
+                  hi = int(std::min<std::int64_t>(kWindow, cells_d - 1 - last));
+        at_box[d][0] = lo == first;
+        at_box[d][1] = hi == cells_d - 1 - last;
+        w->off[d] = lo - nlo[d];
+        cells[d] = nhi[d] - nlo[d] + 1 + lo + hi;
+        box[d] = {p.lo[d] + (nlo[d] - lo) * p.h[d], p.lo[d] + (nhi[d] + 1 + hi) * p.h[d]};
         if (at_box[d][0]) box[d][0] = amr_.box[d][0];
         if (at_box[d][1]) box[d][1] = amr_.box[d][1];
       }
@@ -2022,6 +2078,17 @@ class Forest final : public AmrForest {
       q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
       return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
     };
+    // the patch's cell (i, j, k) in the window's interior: its window index
+    auto in_window = [&](int i, int j, int k, std::size_t& c) {
+      const int q[3] = {i + w->off[0], j + w->off[1], k + w->off[2]};
+      for (int d = 0; d < kDim; ++d)
+        if (q[d] < 0 || q[d] >= we.n(d)) return false;
+      c = we.index(q[0], q[1], q[2]);
+      return true;
+    };
+    auto is_near = [&](int i, int j, int k) {
+      return near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i] != 0;
+    };
     int q[3];
     for (const std::size_t c : g.refused())
       if (in_patch(c, q))
@@ -2029,36 +2096,73 @@ class Forest final : public AmrForest {
             "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
             " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
             "max_level below the wall's thickness");
+    // what reads the geometry lies among the near cells (see CutWindow): else the reach is wrong
+    auto outside = [&](const int* at, const char* what) {
+      throw std::logic_error("AmrSolver::set_body: the " + std::string(what) + " at " +
+                             where(cell_center(p, at[0], at[1], at[2])) + " lies more than kGeometryReach " +
+                             "cells from the surface (docs/cfd.md, \"Adaptive refinement\")");
+    };
     bool keep = false;
-    // the patch's cut cells, row by row
+    // the patch's cut cells, row by row (the window's rows of the patch's rows inside it)
     w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
     for (int k = 0; k < ext_.nk; ++k)
       for (int j = 0; j < ext_.nj; ++j) {
-        const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
-        for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
-          if (in_patch(g.cells()[c].cell, q)) {
-            w->cut.push_back(c);
-            w->small += g.kappa()[g.cells()[c].cell] < 0.5;
-          }
+        std::size_t c0;
+        if (in_window(nlo[0], j, k, c0)) {
+          const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
+          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
+            if (in_patch(g.cells()[c].cell, q)) {
+              if (!is_near(q[0], q[1], q[2])) outside(q, "cut cell");
+              w->cut.push_back(c);
+              w->small += g.kappa()[g.cells()[c].cell] < 0.5;
+            }
+        }
         w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
       }
     keep = !w->cut.empty();
-    // 1/kappa per cell; apertures of the patch's faces
-    w->inv_kappa.assign(ext_.interior_cells(), 1.0);
+    // per patch cell: kappa, 1/kappa, the fluid mask, touched (the bodiless values outside the window)
+    const std::size_t nc = ext_.interior_cells();
+    w->kappa.assign(nc, 1.0);
+    w->inv_kappa.assign(nc, 1.0);
+    w->fluid.assign(nc, 1.0);
+    w->touched_at.assign(nc, 0);
     w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
+    for (int d = 0; d < 3; ++d) {
+      w->aperture[d].assign(d < kDim ? ext_.cells_with_ghosts() : 0, 1.0);
+      w->row_aperture[d].assign(d < kDim ? std::size_t(ext_.sj()) * ext_.sk() : 0, 0);
+    }
+    const std::vector<double>& fluid = w->body->fluid_mask();
     for_interior([&](int i, int j, int k) {
-      const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
-      w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
+      std::size_t c;
+      if (!in_window(i, j, k, c)) return;
+      const int at[3] = {i, j, k};
+      const std::size_t row = std::size_t(k) * ext_.nj + j, t = row * ext_.ni + i;
+      const bool far = !is_near(i, j, k);
+      w->kappa[t] = g.kappa()[c];
+      w->inv_kappa[t] = g.inv_kappa()[c];
+      w->fluid[t] = fluid[c];
+      w->touched_at[t] = g.touched()[c];
+      if (far && (g.kappa()[c] != 1.0 || g.touched()[c])) outside(at, "cell of fraction or redistribution");
       if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
       if (g.kappa()[c] == 0.0) ++w->solid;
-      for (int d = 0; d < kDim; ++d) {
-        if (g.aperture(d)[c] != 1.0) keep = true;
-        if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
-        if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
-      }
+      // the lower face along d, and the patch's upper face at its last cell
+      for (int d = 0; d < kDim; ++d)
+        for (int up = 0; up < 2; ++up) {
+          if (up && at[d] != n_ - 1) continue;
+          int f[3] = {i, j, k};
+          f[d] += up;
+          std::size_t cf = c + (up ? we.stride(d) : 0);
+          if (up && f[d] + w->off[d] > we.n(d)) continue;  // beyond the window: bodiless
+          const double alpha = g.aperture(d)[cf];
+          if (alpha == 1.0) continue;
+          if (far) outside(at, "partial face");  // a partial face's two cells are near
+          const std::size_t o = ext_.index(f[0], f[1], f[2]);
+          w->aperture[d][o] = alpha;
+          w->row_aperture[d][o / std::size_t(ext_.si())] = 1;
+          keep = true;
+        }
     });
     // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
-    const std::vector<double>& fluid = w->body->fluid_mask();
     for (const GhostCell& gc : w->body->ghosts()) {
       if (!in_patch(gc.cell, q)) continue;
       // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
@@ -2072,6 +2176,7 @@ class Forest final : public AmrForest {
           if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
         }
       if (!read) continue;
+      if (!is_near(q[0], q[1], q[2])) outside(q, "covered cell with an image point");
       const std::size_t pc = ext_.index(q[0], q[1], q[2]);
       for (int m = 0; m < 8; ++m) {
         if (gc.weight[m] == 0.0) continue;
@@ -2092,7 +2197,10 @@ class Forest final : public AmrForest {
       if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
     keep = keep || !w->image.empty() || !w->touched.empty();
     if (!keep) return;
-    // the window's lattice at max_level (resolve_windows finds the patches that hold it)
+    // the window's lattice at max_level (resolve_windows finds the patches that hold it), and its cells
+    // within kWindow per direction of a near cell (those must be gathered)
+    w->fed = fed_cells(*w, near);
+    w->trimmed = trimmed;
     for (int k = 0; k < we.nk; ++k)
       for (int j = 0; j < we.nj; ++j)
         for (int i = 0; i < we.ni; ++i) {
@@ -2102,6 +2210,33 @@ class Forest final : public AmrForest {
     w->w = Field(we, kNumVars);
     w->u = Field(we, kNumVars);
     p.cut = std::move(w);
+  }
+
+  // The window's interior cells within kWindow cells per direction of one of the patch's near cells
+  // (window order, i fastest): the near cells dilated by kWindow one direction at a time.
+  std::vector<std::uint8_t> fed_cells(const CutWindow& w, const std::vector<std::uint8_t>& near) const {
+    const Extent& we = w.grid.extent();
+    const int n[3] = {we.ni, we.nj, we.nk};
+    std::vector<std::uint8_t> fed(std::size_t(n[0]) * n[1] * n[2], 0), next;
+    for_interior([&](int i, int j, int k) {
+      const int q[3] = {i + w.off[0], j + w.off[1], k + w.off[2]};
+      for (int d = 0; d < kDim; ++d)
+        if (q[d] < 0 || q[d] >= n[d]) return;
+      if (near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i])
+        fed[(std::size_t(q[2]) * n[1] + q[1]) * n[0] + q[0]] = 1;
+    });
+    const std::size_t stride[3] = {1, std::size_t(n[0]), std::size_t(n[0]) * n[1]};
+    for (int d = 0; d < kDim; ++d) {
+      next.assign(fed.size(), 0);
+      for (std::size_t c = 0; c < fed.size(); ++c) {
+        if (!fed[c]) continue;
+        const int at = int((c / stride[d]) % std::size_t(n[d]));
+        for (int m = std::max(0, at - kWindow); m <= std::min(n[d] - 1, at + kWindow); ++m)
+          next[c + (std::size_t(m) - std::size_t(at)) * stride[d]] = 1;
+      }
+      fed.swap(next);
+    }
+    return fed;
   }
 
   // The patches at max_level by their global key, and each window's cells found in them (after every
@@ -2130,9 +2265,14 @@ class Forest final : public AmrForest {
         std::int64_t o[3];
         for (int d = 0; d < 3; ++d) o[d] = d < kDim ? g[d] - g[d] % n_ : 0;
         const auto it = fine.find(global_key(o));
-        // not at max_level, or (a window's patches are pinned: the body's tag covers every window cell,
-        // see CutWindow) outside the tag, so that on several ranks no exchange would send it
+        // not at max_level, or outside the tag, so that on several ranks no exchange would send it: a
+        // placeholder if it feeds nothing the patch keeps, else (the body's tag holds every cell within
+        // kWindow of a near cell, see CutWindow) a broken rule
         if (it == fine.end() || !it->second->pinned) {
+          if (!w.fed[t]) {
+            w.src[t] = {nullptr, 0};
+            continue;
+          }
           Vec3 x{0, 0, 0};
           for (int d = 0; d < 3; ++d)
             x[d] = d < kDim ? amr_.box[d][0] + (double(g[d]) + 0.5) *
@@ -2187,19 +2327,22 @@ class Forest final : public AmrForest {
         1, [](std::size_t, int) { return true; }, [](int) { return true; },
         [&](std::size_t q, double* out) { out[0] = holds_images(*leaves_[q]); },
         [&](int g, double* in) { ghost_images_[std::size_t(g)] = in[0] != 0.0; });
-    long counts[4] = {0, 0, 0, 0};
+    long counts[6] = {0, 0, 0, 0, 0, 0};
     for (const int q : windowed_) {
       const CutWindow& w = *leaves_[std::size_t(q)]->cut;
       counts[0] += long(w.cut.size()), counts[1] += w.small, counts[2] += w.solid, ++counts[3];
+      counts[4] += long(w.grid.extent().interior_cells()), counts[5] += w.trimmed;
     }
-    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPI_LONG, MPI_SUM, comm_);
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 6, MPI_LONG, MPI_SUM, comm_);
     stats_.cut_cells = counts[0], stats_.small_cells = counts[1], stats_.solid_cells = counts[2];
-    stats_.cut_patches = counts[3];
+    stats_.cut_patches = counts[3], stats_.window_cells = counts[4], stats_.trimmed_windows = counts[5];
   }
 
-  // A window's interior from the patches that hold it: field(patch) into field(window).
+  // A window's interior from the patches that hold it: field(patch) into field(window); the cells no
+  // patch feeds (see CutWindow) take `placeholder` (a state at rest: density and pressure, or energy, 1),
+  // which nothing the patch keeps reads.
   template <class Get, class Put>
-  void gather(const CutWindow& w, Get&& get, Put&& put) const {
+  void gather(const CutWindow& w, const double* placeholder, Get&& get, Put&& put) const {
     const Extent& we = w.grid.extent();
     std::size_t t = 0;
     for (int k = 0; k < we.nk; ++k)
@@ -2207,8 +2350,12 @@ class Forest final : public AmrForest {
         for (int i = 0; i < we.ni; ++i, ++t) {
           const auto& [src, c] = w.src[t];
           const std::size_t to = we.index(i, j, k);
-          const Field& from = get(*src);
           Field& into = put();
+          if (!src) {
+            for (int v = 0; v < kNumVars; ++v) into.var(v)[to] = placeholder[v];
+            continue;
+          }
+          const Field& from = get(*src);
           for (int v = 0; v < kNumVars; ++v) into.var(v)[to] = from.var(v)[c];
         }
   }
@@ -2224,8 +2371,9 @@ class Forest final : public AmrForest {
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
+        const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0};
         gather(
-            w, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
+            w, rest, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
         // 2-D: the active directions only (the window's stencils never read its z ghost planes, whose
         // fill was 39 % of an axisymmetric pulse's time)
         fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
@@ -2266,8 +2414,9 @@ class Forest final : public AmrForest {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
         if (w.touched.empty()) return;
+        const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0 / (opt_.gamma - 1.0)};
         gather(
-            w, [](const Patch& p) -> const Field& { return p.u; }, [&]() -> Field& { return w.u; });
+            w, rest, [](const Patch& p) -> const Field& { return p.u; }, [&]() -> Field& { return w.u; });
         w.body->cut_cells()->redistribute(w.u);
       });
     });
@@ -2296,12 +2445,11 @@ class Forest final : public AmrForest {
                        int(c / (std::size_t(si) * std::size_t(sj))) - ext_.ng);
   }
 
-  // Cut patches: each face flux of a row times its aperture (0 beside a covered cell), as the block's.
+  // Cut patches: each face flux of a row times its aperture (0 beside a covered cell), as the block's
+  // (the window's apertures, copied to the patch's faces by build_window).
   void apertures(const CutWindow& w, int d, std::size_t o, int len, const Row& fl) const {
-    const CutCellGeometry& g = *w.body->cut_cells();
-    const std::size_t ow = window_index(w, o);
-    if (!g.row_has_apertures(d, ow / std::size_t(w.grid.extent().si()))) return;
-    const double* __restrict al = g.aperture(d) + ow;
+    if (!w.row_aperture[d][o / std::size_t(ext_.si())]) return;
+    const double* __restrict al = w.aperture[d].data() + o;
     for (int v = 0; v < kNumVars; ++v) {
       double* __restrict fv = fl.v[v];
 #pragma omp simd
@@ -2316,12 +2464,13 @@ class Forest final : public AmrForest {
     const std::size_t r = std::size_t(k) * ext_.nj + j;
     if (w.row_cut[r] == w.row_cut[r + 1]) return;
     const CutCellGeometry& g = *w.body->cut_cells();
-    const std::size_t ow = w.grid.extent().index(w.off[0], j + w.off[1], k + w.off[2]);
+    const std::size_t si = std::size_t(w.grid.extent().si());
     const double vol = cell_volume(p, j), inv_r = axi_ ? 1.0 / ring_radius(p, j) : 0.0;
     for (std::uint32_t c = w.row_cut[r]; c < w.row_cut[r + 1]; ++c) {
       const std::uint32_t q = w.cut[c];
       cut_cell_wall_flux(g, w.grid, w.w, q, opt_.gamma, motion_, inv_r, S.du.row(),
-                         int(g.cells()[q].cell - ow), vol, [&](int f, const Vec3& force, const Vec3& point) {
+                         int(g.cells()[q].cell % si) - ext_.ng - w.off[0], vol,
+                         [&](int f, const Vec3& force, const Vec3& point) {
                            add_load(w.load, force, point);
                            if (w.cut_part.empty()) return;
                            // the wall's force to its parts: the axial one takes x, the transverse the rest
