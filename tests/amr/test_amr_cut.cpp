@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -179,6 +180,100 @@ TEST(AmrCutCell, OneLevelForestIsTheUniformBlockSphere3d) {
   EXPECT_EQ(kappa, 0u);
   EXPECT_LT(worst, 1e-12);
   EXPECT_NEAR(ia[0], ib[0], 1e-12 * std::fabs(ib[0]));
+}
+
+// A one-level forest whose windows are trimmed (a cylinder centred on a patch corner, its surface
+// crossing only a corner of the patches beside the ones it cuts through: their windows are the near
+// cells' box grown by 9, not the whole patch, and read placeholders beyond it) still equals the uniform
+// block: the patch cells outside the window run as bodiless ones, as the block's far cells do. The
+// tolerance is the test above's.
+TEST(AmrCutCell, TrimmedWindowsAreTheUniformBlock) {
+  AmrOptions a;
+  a.box = {{{0, 1}, {0, 1}, {0, 1}}};
+  a.min_level = a.max_level = 3;
+  a.regrid_every = 0;
+  const Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  const SolidShape body = body_ball({0.5, 0.5, 0}, 0.2, true);
+  const Primitive q{1.0, {0.5, -0.2, 0}, 1.0};
+  AmrSolver s(a, cut_options(), b);
+  s.initialize([&](const Vec3&) { return q; });
+  s.set_body(body);
+  const AmrStats st = s.stats();
+  // the whole-patch window of a patch away from the box's sides: (8 + 2 * 9)^2 cells
+  std::printf(
+      "AMR cut cells, trimmed windows: %ld of %ld windows trimmed, %.0f cells a window (whole: 676)\n",
+      st.trimmed_windows, st.cut_patches, double(st.window_cells) / double(st.cut_patches));
+  ASSERT_GT(st.trimmed_windows, 4);
+  ASSERT_LT(double(st.window_cells), 0.9 * 676.0 * double(st.cut_patches));
+  const Grid g = Grid::uniform({64, 64, 1}, a.box);
+  Solver u(g, cut_options(), b);
+  u.initialize([&](const Vec3&) { return q; });
+  u.set_body(body);
+  double ia = 0.0, ib = 0.0;
+  for (int n = 0; n < 20; ++n) {
+    const double dt = s.stable_dt();
+    ASSERT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
+    s.step(dt);
+    u.step(dt);
+    ia += dt * s.wall_load().force[1];
+    ib += dt * u.wall_load().force[1];
+  }
+  const BlockDifference d = compare_to_block(s, u, g, a.box[0], a.box[1]);
+  std::printf(
+      "AMR cut cells, trimmed windows vs 64 x 64 block: worst %.2e, %zu kappa differ; impulse y %.6e vs "
+      "%.6e\n",
+      d.worst, d.kappa, ia, ib);
+  EXPECT_EQ(d.kappa, 0u);
+  EXPECT_LT(d.worst, 1e-12);
+  EXPECT_NEAR(ia, ib, 1e-12 * std::fabs(ib));
+}
+
+// The body's tag on a forest of levels 0..4 at rest (patches of 8, so only the tag refines): a box is
+// at max_level when its cells grown by the window's reach (kWindow = 9 cells per direction) hold a near
+// cell (centre within kGeometryReach = 5 cells of the surface). A quadtree refines whole families, so
+// the max_level patches come in families of 2 x 2 (16 cells a side), each tagged as one box: every cell
+// within 5 + 9 - 1 cells of the surface is at max_level (walk 9 cells along the normal and round to the
+// lattice: within 4 + sqrt(2)/2 < 5), the nearest cell of every max_level family lies within
+// 5 + 9 sqrt(2) = 17.7 cells of the surface and its farthest within 5 + (9 + 15) sqrt(2) = 38.9; the
+// whole-patch windows' tag pinned every family whose box came within 5 + (7 + 9) sqrt(2) = 27.6 cells
+// (docs/cfd.md, "Adaptive refinement", cut-cell walls).
+TEST(AmrCutCell, BodyTagIsTheWindowsBand) {
+  AmrOptions a;
+  a.box = {{{0, 1}, {0, 1}, {0, 1}}};
+  a.min_level = 0;
+  a.max_level = 4;  // 128 cells of 1/128 at max_level
+  a.regrid_every = 0;
+  const SolidShape body = body_ball({0.43, 0.55, 0}, 0.17, true);
+  AmrSolver s(a, cut_options(), Boundaries::all(BoundaryKind::outflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  s.set_body(body);
+  const double h = 1.0 / 128;
+  double farthest = 0.0, coarse_nearest = 1e9;
+  std::map<std::pair<int, int>, double> family_nearest;  // per family of max_level patches: its nearest cell
+  long fine = 0;
+  s.for_each_cell([&](const AmrCell& c) {
+    const double dist = body.distance(c.center) / h;
+    if (c.level != a.max_level) {
+      coarse_nearest = std::min(coarse_nearest, dist);
+      return;
+    }
+    ++fine;
+    farthest = std::max(farthest, dist);
+    const std::pair<int, int> key{int(c.center[0] / (16 * h)), int(c.center[1] / (16 * h))};
+    const auto it = family_nearest.find(key);
+    family_nearest[key] = it == family_nearest.end() ? dist : std::min(it->second, dist);
+  });
+  double band = 0.0;
+  for (const auto& [key, nearest] : family_nearest) band = std::max(band, nearest);
+  std::printf(
+      "AMR body tag, 2-D, patches of 8: max_level families' nearest cell within %.2f cells, farthest cell "
+      "%.2f, coarser cells from %.2f cells; %ld cells at max_level of %d\n",
+      band, farthest, coarse_nearest, fine, 128 * 128);
+  ASSERT_LT(coarse_nearest, 1e8) << "some cells coarser than max_level";
+  EXPECT_GT(coarse_nearest, 5.0 + 9.0 - 1.0);
+  EXPECT_LE(band, 5.0 + 9.0 * std::sqrt(2.0));
+  EXPECT_LT(band, 5.0 + 16.0 * std::sqrt(2.0));  // the whole-patch windows' bound
+  EXPECT_LE(farthest, 5.0 + 24.0 * std::sqrt(2.0));
 }
 
 // Gas at rest around a body on levels 1..3 (the body's patches at 3, a region at 3 elsewhere, so that

@@ -282,13 +282,15 @@ class Forest final : public AmrForest {
       windowed_.clear();
       windows_built_ = false;
       stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
+      stats_.window_cells = stats_.trimmed_windows = 0;
       throw;
     }
   }
   void set_wall_motion(const RigidMotion& motion) override {
     if (!shape_) throw std::logic_error("AmrSolver::set_wall_motion: no body");
     motion_ = motion;
-    for (const int q : windowed_) leaves_[std::size_t(q)]->cut->body->set_motion(motion);
+    for (const int q : windowed_)
+      if (CutWindow& w = *leaves_[std::size_t(q)]->cut; w.body) w.body->set_motion(motion);
   }
   ForceMoment wall_load() const override {
     return step_load_;
@@ -608,7 +610,7 @@ class Forest final : public AmrForest {
     const Forest& f = *static_cast<Forest*>(p4->user_pointer);
     const Patch& p = *patch_of(q);
     if (!p.cut) return 1;
-    const double cells = double(p.cut->grid.extent().interior_cells()) / double(f.ext_.interior_cells());
+    const double cells = double(p.cut->global.size()) / double(f.ext_.interior_cells());
     return 1 + int(std::lround((kDim == 2 ? 3.0 : 0.4) * cells));
   }
 
@@ -2014,193 +2016,68 @@ class Forest final : public AmrForest {
     }
   }
 
-  // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
-  // kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial face,
-  // an image point, a cell redistribution changes); the others run the bodiless code. The window: the
-  // bounding box of the patch's near cells grown by kWindow (see CutWindow). Refuses what would break
-  // the design rule or the block's own refusal (a split cell). The geometry depends only on the patch's
-  // box and the shape: the same on whichever rank builds it.
+  // A patch near the body gets the geometry of its cells (the uniform block's, from a window of the
+  // whole patch grown by kWindow), kept if its own cells hold something of it (a cut or solid cell, a
+  // closed or partial face, an image point, a cell redistribution changes); the others run the
+  // bodiless code. The stage's work (gathers, image states, redistribution, wall faces) then runs on a
+  // window about the cells that read the state through the geometry only, rebuilt over their box grown
+  // by kWindow (see CutWindow); none if there are none (a patch of covered cells far from the fluid).
+  // Refuses what would break the design rule or the block's own refusal (a split cell). The geometry
+  // depends only on the patch's box and the shape: the same on whichever rank builds it.
   void build_window(Patch& p) {
     p.cut.reset();
     p.window_checked = true;
-    // the near cells and their bounding box [nlo, nhi] (patch indices)
-    std::vector<std::uint8_t> near(ext_.interior_cells(), 0);
-    int nlo[3] = {INT_MAX, INT_MAX, INT_MAX}, nhi[3] = {-1, -1, -1};
+    bool near = false;
     for_interior([&](int i, int j, int k) {
-      if (!(shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing())) return;
-      near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i] = 1;
-      const int q[3] = {i, j, k};
-      for (int d = 0; d < 3; ++d) nlo[d] = std::min(nlo[d], q[d]), nhi[d] = std::max(nhi[d], q[d]);
+      near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
     });
-    if (nhi[0] < 0) return;
-    bool trimmed = false;
-    for (int d = 0; d < kDim; ++d) trimmed = trimmed || nlo[d] > 0 || nhi[d] < n_ - 1;
+    if (!near) return;
     if (p.level != amr_.max_level)
       throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
                                   " near the body is not at max_level (the body's tag did not reach it)");
     auto w = std::make_unique<CutWindow>();
-    std::array<int, 3> cells{1, 1, 1};
-    std::array<std::array<double, 2>, 3> box{};
+    const int whole_lo[3] = {0, 0, 0}, whole_hi[3] = {ext_.ni - 1, ext_.nj - 1, ext_.nk - 1};
+    bool at_box[3][2];
+    make_window(p, *w, whole_lo, whole_hi, at_box);
+    int q[3];
+    {
+      const CutCellGeometry& g = *w->body->cut_cells();
+      for (const std::size_t c : g.refused())
+        if (in_patch(*w, c, q))
+          throw std::invalid_argument("AmrSolver::set_body: cut-cell walls: the cell at " +
+                                      where(cell_center(p, q[0], q[1], q[2])) +
+                                      " holds fluid on both sides of a wall thinner than the cell (too much "
+                                      "of it to cover); raise max_level below the wall's thickness");
+    }
+    bool keep = fixed_geometry(*w);
+    // the cells that read the state through the geometry: cut cells, covered cells with an image
+    // point, cells redistribution may change; their box [lo, hi]
+    int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {-1, -1, -1};
+    const std::size_t counts[3] = {stage_lists(p, *w, at_box, lo, hi), w->image.size(), w->touched.size()};
+    keep = keep || counts[0] > 0 || counts[1] > 0 || counts[2] > 0;
+    if (!keep) return;
+    if (hi[0] < 0) {  // nothing reads the state: the fixed geometry alone, no window
+      w->body.reset();
+      p.cut = std::move(w);
+      return;
+    }
+    for (int d = 0; d < kDim; ++d) w->trimmed = w->trimmed || lo[d] > 0 || hi[d] < n_ - 1;
+    if (w->trimmed) {  // the window about them, the same lists from it (the design rule: the same cells)
+      make_window(p, *w, lo, hi, at_box);
+      int l2[3] = {INT_MAX, INT_MAX, INT_MAX}, h2[3] = {-1, -1, -1};
+      const std::size_t again[3] = {stage_lists(p, *w, at_box, l2, h2), w->image.size(), w->touched.size()};
+      for (int d = 0; d < 3; ++d)
+        if (again[d] != counts[d] || l2[d] != lo[d] || h2[d] != hi[d])
+          throw std::logic_error("AmrSolver::set_body: the trimmed window of the patch at " + where(p.lo) +
+                                 " holds other cut, image or redistributed cells than the whole one (the "
+                                 "design rule: docs/cfd.md, \"Adaptive refinement\")");
+    }
+    // the window's lattice at max_level (resolve_windows finds the patches that hold it), and its cells
+    // within kWindow per direction of a cell that reads (those must be gathered)
+    w->fed = fed_cells(*w);
+    const Extent& we = w->grid.extent();
     std::int64_t g0[3];
     patch_origin(p, g0);
-    // kWindow cells each side of the near cells' box, not beyond the box's side: there the window's
-    // side is the box's, with its condition (a placeholder on the others: outflow)
-    bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
-    w->bc = Boundaries::all(BoundaryKind::outflow);
-    for (int d = 0; d < 3; ++d) {
-      box[d] = {p.lo[d], p.hi[d]};
-      if (d < kDim) {
-        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
-        const std::int64_t first = g0[d] + nlo[d], last = g0[d] + nhi[d];  // the near box, global
-        const int lo = int(std::min<std::int64_t>(kWindow, first)),
-                  hi = int(std::min<std::int64_t>(kWindow, cells_d - 1 - last));
-        at_box[d][0] = lo == first;
-        at_box[d][1] = hi == cells_d - 1 - last;
-        w->off[d] = lo - nlo[d];
-        cells[d] = nhi[d] - nlo[d] + 1 + lo + hi;
-        box[d] = {p.lo[d] + (nlo[d] - lo) * p.h[d], p.lo[d] + (nhi[d] + 1 + hi) * p.h[d]};
-        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
-        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
-      }
-      for (int s = 0; s < 2; ++s)
-        if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
-    }
-    w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
-                   : Grid::uniform(cells, box, ext_.ng);
-    w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
-    w->body->set_motion(motion_);
-    const CutCellGeometry& g = *w->body->cut_cells();
-    const Extent& we = w->grid.extent();
-    auto in_patch = [&](std::size_t c, int* q) {
-      const int si = we.si(), sj = we.sj();
-      q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
-      q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
-      q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
-      return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
-    };
-    // the patch's cell (i, j, k) in the window's interior: its window index
-    auto in_window = [&](int i, int j, int k, std::size_t& c) {
-      const int q[3] = {i + w->off[0], j + w->off[1], k + w->off[2]};
-      for (int d = 0; d < kDim; ++d)
-        if (q[d] < 0 || q[d] >= we.n(d)) return false;
-      c = we.index(q[0], q[1], q[2]);
-      return true;
-    };
-    auto is_near = [&](int i, int j, int k) {
-      return near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i] != 0;
-    };
-    int q[3];
-    for (const std::size_t c : g.refused())
-      if (in_patch(c, q))
-        throw std::invalid_argument(
-            "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
-            " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
-            "max_level below the wall's thickness");
-    // what reads the geometry lies among the near cells (see CutWindow): else the reach is wrong
-    auto outside = [&](const int* at, const char* what) {
-      throw std::logic_error("AmrSolver::set_body: the " + std::string(what) + " at " +
-                             where(cell_center(p, at[0], at[1], at[2])) + " lies more than kGeometryReach " +
-                             "cells from the surface (docs/cfd.md, \"Adaptive refinement\")");
-    };
-    bool keep = false;
-    // the patch's cut cells, row by row (the window's rows of the patch's rows inside it)
-    w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
-    for (int k = 0; k < ext_.nk; ++k)
-      for (int j = 0; j < ext_.nj; ++j) {
-        std::size_t c0;
-        if (in_window(nlo[0], j, k, c0)) {
-          const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
-          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
-            if (in_patch(g.cells()[c].cell, q)) {
-              if (!is_near(q[0], q[1], q[2])) outside(q, "cut cell");
-              w->cut.push_back(c);
-              w->small += g.kappa()[g.cells()[c].cell] < 0.5;
-            }
-        }
-        w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
-      }
-    keep = !w->cut.empty();
-    // per patch cell: kappa, 1/kappa, the fluid mask, touched (the bodiless values outside the window)
-    const std::size_t nc = ext_.interior_cells();
-    w->kappa.assign(nc, 1.0);
-    w->inv_kappa.assign(nc, 1.0);
-    w->fluid.assign(nc, 1.0);
-    w->touched_at.assign(nc, 0);
-    w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
-    for (int d = 0; d < 3; ++d) {
-      w->aperture[d].assign(d < kDim ? ext_.cells_with_ghosts() : 0, 1.0);
-      w->row_aperture[d].assign(d < kDim ? std::size_t(ext_.sj()) * ext_.sk() : 0, 0);
-    }
-    const std::vector<double>& fluid = w->body->fluid_mask();
-    for_interior([&](int i, int j, int k) {
-      std::size_t c;
-      if (!in_window(i, j, k, c)) return;
-      const int at[3] = {i, j, k};
-      const std::size_t row = std::size_t(k) * ext_.nj + j, t = row * ext_.ni + i;
-      const bool far = !is_near(i, j, k);
-      w->kappa[t] = g.kappa()[c];
-      w->inv_kappa[t] = g.inv_kappa()[c];
-      w->fluid[t] = fluid[c];
-      w->touched_at[t] = g.touched()[c];
-      if (far && (g.kappa()[c] != 1.0 || g.touched()[c])) outside(at, "cell of fraction or redistribution");
-      if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
-      if (g.kappa()[c] == 0.0) ++w->solid;
-      // the lower face along d, and the patch's upper face at its last cell
-      for (int d = 0; d < kDim; ++d)
-        for (int up = 0; up < 2; ++up) {
-          if (up && at[d] != n_ - 1) continue;
-          int f[3] = {i, j, k};
-          f[d] += up;
-          std::size_t cf = c + (up ? we.stride(d) : 0);
-          if (up && f[d] + w->off[d] > we.n(d)) continue;  // beyond the window: bodiless
-          const double alpha = g.aperture(d)[cf];
-          if (alpha == 1.0) continue;
-          if (far) outside(at, "partial face");  // a partial face's two cells are near
-          const std::size_t o = ext_.index(f[0], f[1], f[2]);
-          w->aperture[d][o] = alpha;
-          w->row_aperture[d][o / std::size_t(ext_.si())] = 1;
-          keep = true;
-        }
-    });
-    // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
-    for (const GhostCell& gc : w->body->ghosts()) {
-      if (!in_patch(gc.cell, q)) continue;
-      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
-      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
-      // depends on z are fluid; those images feed nothing)
-      bool read = false;
-      for (int d = 0; d < kDim; ++d)
-        for (int m = -2; m <= 2; ++m) {
-          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
-          const int at = q[d] + w->off[d] + m;
-          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
-        }
-      if (!read) continue;
-      if (!is_near(q[0], q[1], q[2])) outside(q, "covered cell with an image point");
-      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
-      for (int m = 0; m < 8; ++m) {
-        if (gc.weight[m] == 0.0) continue;
-        int dq[3];
-        in_patch(gc.donor[m], dq);
-        for (int d = 0; d < kDim; ++d) {
-          const int wi = dq[d] + w->off[d];
-          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
-            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
-                                        where(cell_center(p, q[0], q[1], q[2])) +
-                                        " lies beyond its patch's window (a body thinner than the window "
-                                        "resolves)");
-        }
-      }
-      w->image.push_back({gc.cell, pc});
-    }
-    for (const std::size_t c : g.touched_cells())
-      if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
-    keep = keep || !w->image.empty() || !w->touched.empty();
-    if (!keep) return;
-    // the window's lattice at max_level (resolve_windows finds the patches that hold it), and its cells
-    // within kWindow per direction of a near cell (those must be gathered)
-    w->fed = fed_cells(*w, near);
-    w->trimmed = trimmed;
     for (int k = 0; k < we.nk; ++k)
       for (int j = 0; j < we.nj; ++j)
         for (int i = 0; i < we.ni; ++i) {
@@ -2212,19 +2089,175 @@ class Forest final : public AmrForest {
     p.cut = std::move(w);
   }
 
-  // The window's interior cells within kWindow cells per direction of one of the patch's near cells
-  // (window order, i fastest): the near cells dilated by kWindow one direction at a time.
-  std::vector<std::uint8_t> fed_cells(const CutWindow& w, const std::vector<std::uint8_t>& near) const {
+  // The window over the patch's cells [lo, hi] grown by kWindow cells each side, not beyond the box's
+  // side: there the window's side is the box's, with its condition (a placeholder on the others:
+  // outflow); its geometry.
+  void make_window(const Patch& p, CutWindow& w, const int* lo, const int* hi, bool (&at_box)[3][2]) const {
+    std::array<int, 3> cells{1, 1, 1};
+    std::array<std::array<double, 2>, 3> box{};
+    std::int64_t g0[3];
+    patch_origin(p, g0);
+    w.bc = Boundaries::all(BoundaryKind::outflow);
+    for (int d = 0; d < 3; ++d) {
+      at_box[d][0] = at_box[d][1] = true;
+      box[d] = {p.lo[d], p.hi[d]};
+      w.off[d] = 0;
+      if (d < kDim) {
+        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+        const std::int64_t first = g0[d] + lo[d], last = g0[d] + hi[d];
+        const int below = int(std::min<std::int64_t>(kWindow, first)),
+                  above = int(std::min<std::int64_t>(kWindow, cells_d - 1 - last));
+        at_box[d][0] = below == first;
+        at_box[d][1] = above == cells_d - 1 - last;
+        w.off[d] = below - lo[d];
+        cells[d] = hi[d] - lo[d] + 1 + below + above;
+        box[d] = {p.lo[d] + (lo[d] - below) * p.h[d], p.lo[d] + (hi[d] + 1 + above) * p.h[d]};
+        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
+        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
+      }
+      for (int s = 0; s < 2; ++s)
+        if (at_box[d][s]) w.bc.side[d][s] = bnd_.side[d][s];
+    }
+    w.grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
+                  : Grid::uniform(cells, box, ext_.ng);
+    w.body.emplace(w.grid, *shape_, WallModel::cut_cell, opt_.redistribution);
+    w.body->set_motion(motion_);
+  }
+  // The window's cell c in the patch: its patch indices q, whether inside it.
+  bool in_patch(const CutWindow& w, std::size_t c, int* q) const {
+    const Extent& we = w.grid.extent();
+    const int si = we.si(), sj = we.sj();
+    q[0] = int(c % std::size_t(si)) - we.ng - w.off[0];
+    q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w.off[1];
+    q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w.off[2];
+    return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
+  }
+  // The fixed geometry of the patch's cells from the (whole) window: kappa, 1/kappa, the fluid mask,
+  // the touched flags, the apertures of the patch's faces; whether any differs from the bodiless.
+  bool fixed_geometry(CutWindow& w) const {
+    const CutCellGeometry& g = *w.body->cut_cells();
+    const Extent& we = w.grid.extent();
+    const std::size_t nc = ext_.interior_cells();
+    w.kappa.assign(nc, 1.0);
+    w.inv_kappa.assign(nc, 1.0);
+    w.fluid.assign(nc, 1.0);
+    w.touched_at.assign(nc, 0);
+    w.row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
+    for (int d = 0; d < 3; ++d) {
+      w.aperture[d].assign(d < kDim ? ext_.cells_with_ghosts() : 0, 1.0);
+      w.row_aperture[d].assign(d < kDim ? std::size_t(ext_.sj()) * ext_.sk() : 0, 0);
+    }
+    bool any = false;
+    for_interior([&](int i, int j, int k) {
+      const std::size_t c = we.index(i + w.off[0], j + w.off[1], k + w.off[2]);
+      const std::size_t row = std::size_t(k) * ext_.nj + j, t = interior_index(i, j, k);
+      w.kappa[t] = g.kappa()[c];
+      w.inv_kappa[t] = g.inv_kappa()[c];
+      w.fluid[t] = w.body->fluid_mask()[c];
+      w.touched_at[t] = g.touched()[c];
+      if (g.kappa()[c] != 1.0) w.row_kappa[row] = 1, any = true;
+      if (g.kappa()[c] == 0.0) ++w.solid;
+      // the lower face along d, and at the patch's last cell its upper face
+      const int at[3] = {i, j, k};
+      for (int d = 0; d < kDim; ++d)
+        for (int up = 0; up < 2; ++up) {
+          if (up && at[d] != n_ - 1) continue;
+          const double alpha = g.aperture(d)[c + (up ? std::size_t(we.stride(d)) : 0)];
+          if (alpha == 1.0) continue;
+          const std::size_t o = ext_.index(i + (d == 0) * up, j + (d == 1) * up, k + (d == 2) * up);
+          w.aperture[d][o] = alpha;
+          w.row_aperture[d][o / std::size_t(ext_.si())] = 1;
+          any = true;
+        }
+    });
+    return any;
+  }
+  // The window's lists of the patch's cells that read the state through the geometry: its cut cells
+  // row by row (returned: their number), its covered cells with an image point (their donors inside the
+  // window or its box ghosts), its cells redistribution may change; the box [lo, hi] grown to hold them.
+  std::size_t stage_lists(const Patch& p, CutWindow& w, const bool (&at_box)[3][2], int* lo, int* hi) const {
+    const CutCellGeometry& g = *w.body->cut_cells();
+    const Extent& we = w.grid.extent();
+    auto hold = [&](const int* q) {
+      for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], q[d]), hi[d] = std::max(hi[d], q[d]);
+    };
+    int q[3];
+    w.cut.clear();
+    w.small = 0;
+    w.row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const int r0[2] = {j + w.off[1], k + w.off[2]};
+        if (r0[0] >= 0 && r0[0] < we.nj && r0[1] >= 0 && r0[1] < we.nk) {
+          const std::size_t r = std::size_t(r0[1]) * we.nj + std::size_t(r0[0]);
+          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
+            if (in_patch(w, g.cells()[c].cell, q)) {
+              hold(q);
+              w.cut.push_back(c);
+              w.small += g.kappa()[g.cells()[c].cell] < 0.5;
+            }
+        }
+        w.row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w.cut.size());
+      }
+    const std::vector<double>& fluid = w.body->fluid_mask();
+    w.image.clear();
+    for (const GhostCell& gc : w.body->ghosts()) {
+      if (!in_patch(w, gc.cell, q)) continue;
+      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
+      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
+      // depends on z are fluid; those images feed nothing)
+      bool read = false;
+      for (int d = 0; d < kDim; ++d)
+        for (int m = -2; m <= 2; ++m) {
+          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
+          const int at = q[d] + w.off[d] + m;
+          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
+        }
+      if (!read) continue;
+      hold(q);
+      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
+      for (int m = 0; m < 8; ++m) {
+        if (gc.weight[m] == 0.0) continue;
+        int dq[3];
+        in_patch(w, gc.donor[m], dq);
+        for (int d = 0; d < kDim; ++d) {
+          const int wi = dq[d] + w.off[d];
+          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
+            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
+                                        where(cell_center(p, q[0], q[1], q[2])) +
+                                        " lies beyond its patch's window (a body thinner than the window "
+                                        "resolves)");
+        }
+      }
+      w.image.push_back({gc.cell, pc});
+    }
+    w.touched.clear();
+    for (const std::size_t c : g.touched_cells())
+      if (in_patch(w, c, q)) {
+        hold(q);
+        w.touched.push_back({c, ext_.index(q[0], q[1], q[2])});
+      }
+    return w.cut.size();
+  }
+
+  // The window's interior cells within kWindow cells per direction of one of the patch's cells that
+  // read the state (cut, image, touched; window order, i fastest): those dilated by kWindow one
+  // direction at a time.
+  std::vector<std::uint8_t> fed_cells(const CutWindow& w) const {
     const Extent& we = w.grid.extent();
     const int n[3] = {we.ni, we.nj, we.nk};
     std::vector<std::uint8_t> fed(std::size_t(n[0]) * n[1] * n[2], 0), next;
-    for_interior([&](int i, int j, int k) {
-      const int q[3] = {i + w.off[0], j + w.off[1], k + w.off[2]};
-      for (int d = 0; d < kDim; ++d)
-        if (q[d] < 0 || q[d] >= n[d]) return;
-      if (near[(std::size_t(k) * ext_.nj + j) * ext_.ni + i])
-        fed[(std::size_t(q[2]) * n[1] + q[1]) * n[0] + q[0]] = 1;
-    });
+    const CutCellGeometry& g = *w.body->cut_cells();
+    auto mark = [&](std::size_t c) {  // a window cell with ghosts
+      const int si = we.si(), sj = we.sj();
+      const int i = int(c % std::size_t(si)) - we.ng,
+                j = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng,
+                k = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng;
+      fed[(std::size_t(k) * n[1] + std::size_t(j)) * n[0] + std::size_t(i)] = 1;
+    };
+    for (const std::uint32_t c : w.cut) mark(g.cells()[c].cell);
+    for (const auto& [c, pc] : w.image) mark(c);
+    for (const auto& [c, pc] : w.touched) mark(c);
     const std::size_t stride[3] = {1, std::size_t(n[0]), std::size_t(n[0]) * n[1]};
     for (int d = 0; d < kDim; ++d) {
       next.assign(fed.size(), 0);
@@ -2331,7 +2364,7 @@ class Forest final : public AmrForest {
     for (const int q : windowed_) {
       const CutWindow& w = *leaves_[std::size_t(q)]->cut;
       counts[0] += long(w.cut.size()), counts[1] += w.small, counts[2] += w.solid, ++counts[3];
-      counts[4] += long(w.grid.extent().interior_cells()), counts[5] += w.trimmed;
+      counts[4] += long(w.global.size()), counts[5] += w.trimmed;
     }
     if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 6, MPI_LONG, MPI_SUM, comm_);
     stats_.cut_cells = counts[0], stats_.small_cells = counts[1], stats_.solid_cells = counts[2];
@@ -2371,6 +2404,7 @@ class Forest final : public AmrForest {
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
+        if (!w.body) return;  // the fixed geometry alone
         const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0};
         gather(
             w, rest, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
@@ -2493,7 +2527,8 @@ class Forest final : public AmrForest {
     for (const int q : windowed_) {
       CutWindow& w = *leaves_[std::size_t(q)]->cut;
       if (w.part_load.size() != std::size_t(parts_)) w.part_load.assign(std::size_t(parts_), ForceMoment{});
-      if (w.cut_part.empty()) w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
+      if (w.cut_part.empty() && w.body)
+        w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
     }
   }
 
