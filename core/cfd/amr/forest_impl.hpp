@@ -71,16 +71,22 @@ struct Patch;
 
 // Cut-cell walls on the forest (docs/cfd.md, "Adaptive refinement", cut-cell walls): a patch near the
 // body holds the uniform block's geometry (ImmersedBoundary with cut cells: fractions, apertures, wall
-// vectors, image points of the covered cells, redistribution neighbourhoods) on a window: the bounding
-// box of the patch's cells near the body (a centre within kGeometryReach cells of the surface, or solid)
-// grown by kWindow cells (not beyond a box side, where the window's side is the box's and its ghost
-// layers take the box's conditions, as the block's). The window's values come from the patches at the
-// body's level that hold them, so its geometry, image states and redistribution over the patch's near
-// cells are those of the uniform block over the same cells if nothing those cells read lies within the
-// window's last cells, where the window's geometry differs from the block's (neighbourhoods clipped at
-// its side, faces beside covered cells left open). What a cell c whose update reads the geometry
-// reads, in cells of the body's level per direction (a cut cell's centre within sqrt(d)/2 of the
-// surface, a small cell a cut cell of kappa < 1/2):
+// vectors, image points of the covered cells, redistribution neighbourhoods). Its fixed part over the
+// patch's own cells (kappa, the fluid mask, the apertures of its faces, which cells redistribution may
+// change) comes from a window of the whole patch grown by kWindow cells, built once. The stage's part
+// (the window's gathered state, the image states, the redistribution, the wall faces) runs on a window
+// about the patch's cells that read the state through the geometry: its cut cells, its covered cells
+// with an image point and its cells redistribution may change, whose box is grown by kWindow cells
+// (not beyond a box side, where the window's side is the box's and its ghost layers take the box's
+// conditions, as the block's). The other cells of the patch read no geometry at a stage but their
+// fixed fractions and apertures (a solid cell keeps its state, a partial face scales its flux), which
+// the sweep applies as the block's. The window's values come from the patches at the body's level that
+// hold them, so its geometry, image states and redistribution over the cells that read are those of
+// the uniform block over the same cells if nothing those cells read lies within the window's last
+// cells, where the window's geometry differs from the block's (neighbourhoods clipped at its side,
+// faces beside covered cells left open). What a cell c that reads reads, in cells of the body's level
+// per direction (a cut cell's centre within sqrt(d)/2 of the surface, a small cell a cut cell of
+// kappa < 1/2):
 //  - redistribution: a cell c takes the averages of the neighbourhoods that hold it, those of small
 //    cells s within 2 of c; each average reads the cells of its neighbourhood (within 2 of s: 4 of c)
 //    weighted by their overlap counts, the number of neighbourhoods holding them (small cells within 2
@@ -91,31 +97,27 @@ struct Patch;
 //    2 + sqrt(d)/2 cells) across the surface, pushed out by half a cell up to three times when its
 //    stencil finds no fluid, and its trilinear donors one cell beyond: under 9 cells;
 //  - the wall pressure: the 3^d block of the cut cell (1); the sweep: two face ghosts (2).
-// Hence kWindow = 9, measured from the cells that read: the cut and covered cells, the cells beside a
-// partial face, those redistribution may change and the covered cells with image points, all near
-// cells (a cut or small cell's neighbourhood reaches under 5 cells from it: sqrt(d)/2 + 2 sqrt(d)), so
-// inside the near cells' bounding box, whose growth by kWindow holds what they read. The patch's cells
-// outside that box read no geometry: their fraction, apertures and redistribution are the bodiless
-// ones (kappa 1, open faces, untouched), which the patch keeps for them, so they update as a bodiless
-// patch's cells, as the block's far cells do (build_window checks that the window's own values there
-// are the bodiless ones). The window's cells more than kWindow cells per direction from every near
-// cell of its patch feed nothing the patch keeps: those in patches of the body's tag are gathered,
-// the others hold a placeholder state. The body's tag (body_tagged) holds every box within kWindow
-// cells per direction of a near cell (any patch's), refined to max_level and never coarsened, so every
-// window cell that feeds the patch lies in a patch at max_level and no coarse-fine face lies within
-// the reach of a near cell. set_body checks both (the fed window cells in pinned patches at max_level,
-// the image donors inside the window).
+// Hence kWindow = 9, measured from the cells that read, so that their box grown by 9 holds all of it
+// (build_window checks that the trimmed window finds the whole one's cells that read). The window's
+// cells more than kWindow cells per direction from every cell that reads (fed: no) feed nothing the
+// patch keeps: those outside the body's tag hold a placeholder state. The cells that read lie within
+// kGeometryReach cells of the surface or in the solid (near cells: a cut or small cell's neighbourhood
+// reaches under 5 cells from it, sqrt(d)/2 + 2 sqrt(d)), and the body's tag (body_tagged) holds every
+// box within kWindow cells per direction of a near cell, refined to max_level and never coarsened, so
+// every fed window cell lies in a patch at max_level and no coarse-fine face lies within their reach.
+// set_body checks both (the fed cells in pinned patches at max_level, the image donors inside the
+// window).
 constexpr int kWindow = 9;
 constexpr double kGeometryReach = 5.0;
 
 struct CutWindow {
   Grid grid;  // the window: the near cells' bounding box grown by kWindow (clipped to the box)
   Boundaries bc;
-  std::optional<ImmersedBoundary> body;  // the geometry over the window
+  std::optional<ImmersedBoundary> body;  // the geometry over the window (none: the fixed part alone)
   int off[3] = {0, 0, 0};  // the window's index of the patch's cell (0, 0, 0) (negative: trimmed below)
   // per window interior cell (window order, i fastest): the patch that holds it and its index there
   // (none: a placeholder state, see kWindow), and whether it lies within kWindow cells per direction of
-  // one of the patch's near cells (fed: it must be gathered)
+  // one of the patch's cells that read (fed: it must be gathered)
   std::vector<std::pair<Patch*, std::size_t>> src;
   std::vector<std::uint8_t> fed;
   std::vector<std::int64_t> global;  // per window interior cell: its global cell index at max_level
@@ -127,10 +129,10 @@ struct CutWindow {
   std::vector<std::pair<std::size_t, std::size_t>> image, touched;
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
-  // the geometry over the patch's own cells (the window's inside it, the bodiless values outside):
-  // per interior cell kappa, the fluid mask and redistribution's touched flag (patch rows without
-  // ghosts); per cell of the patch's extent (ghosts included) the aperture of its lower face along
-  // each direction, and per row of it (linear index / si) whether some aperture differs from 1
+  // the fixed geometry over the patch's own cells (from the whole window, build_window): per interior cell
+  // kappa, the fluid mask and redistribution's touched flag (patch rows without ghosts); per cell of the
+  // patch's extent (ghosts included) the aperture of its lower face along each direction, and per row of it
+  // (linear index / si) whether some aperture differs from 1
   std::vector<double> kappa, fluid;
   std::vector<std::uint8_t> touched_at;
   std::array<std::vector<double>, 3> aperture;
@@ -2322,8 +2324,9 @@ class Forest final : public AmrForest {
   }
 
   // The layers of p4est's ghost layer (corner neighbours included) that hold every patch a window reads
-  // on another rank: the window reaches kWindow cells beyond its patch, all of them in patches at
-  // max_level (the design rule), so ceil(kWindow / n) patches along each direction and diagonally, each
+  // on another rank: the window reaches at most kWindow cells beyond its patch (a trimmed one less), its
+  // fed cells in patches at max_level (the design rule), so ceil(kWindow / n) patches along each
+  // direction and diagonally, each
   // a corner neighbour of the one before: patches of 4 cells three layers, of 6 and 8 two, of 10 and
   // more one. A patch of a layer borders one of the layer before, so p4est_ghost_expand, which adds the
   // corner neighbours of the ghost layer, reaches them.
