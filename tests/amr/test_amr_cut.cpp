@@ -529,6 +529,30 @@ TEST(AmrCutCell, RefusesWhatBreaksTheRule) {
   }
 }
 
+// A distance 4 times too large on a forest of one level (so no coarse patch refuses it first): the cut
+// cells then lie "more than kGeometryReach cells" from the surface, which the body's tag and the
+// windows' reach assume, and set_body refuses the body rather than run windows outside the tag.
+TEST(AmrCutCell, RefusesADistanceThatOverstatesTheReach) {
+  AmrOptions a;
+  a.min_level = a.max_level = 3;
+  a.regrid_every = 0;
+  AmrSolver s(a, cut_options(), Boundaries::all(BoundaryKind::outflow));
+  s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+  const SolidShape ball = body_ball({0.5, 0.5, 0}, 0.2, true);
+  const SolidShape steep{[&](const Vec3& x) { return 4.0 * ball.distance(x); }, ball.normal};
+  try {
+    s.set_body(steep);
+    ADD_FAILURE() << "a distance 4 times too large was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kGeometryReach"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(s.stats().cut_patches, 0);
+  EXPECT_EQ(s.stats().window_cells, 0);
+  EXPECT_NO_THROW(s.set_body(ball));  // the signed distance itself is accepted
+  EXPECT_GT(s.stats().cut_patches, 0);
+  EXPECT_NO_THROW(s.step(s.stable_dt()));
+}
+
 // set_body before initialize and after a step.
 TEST(AmrCutCell, RefusesSetBodyOutOfOrder) {
   AmrOptions a;

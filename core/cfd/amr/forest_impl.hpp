@@ -2180,7 +2180,14 @@ class Forest final : public AmrForest {
   std::size_t stage_lists(const Patch& p, CutWindow& w, const bool (&at_box)[3][2], int* lo, int* hi) const {
     const CutCellGeometry& g = *w.body->cut_cells();
     const Extent& we = w.grid.extent();
+    // a cell that reads: near the body (the tag's premise, see CutWindow; not so: a "distance" that
+    // overstates the distance), into the box
     auto hold = [&](const int* q) {
+      const Vec3 x = cell_center(p, q[0], q[1], q[2]);
+      if (!(shape_->distance(x) < kGeometryReach * body_spacing()))
+        throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
+                                    " reads the geometry but lies more than kGeometryReach cells from the "
+                                    "surface by the shape's distance (it must be the signed distance)");
       for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], q[d]), hi[d] = std::max(hi[d], q[d]);
     };
     int q[3];
