@@ -72,15 +72,22 @@ struct Patch;
 
 // Cut-cell walls on the forest (docs/cfd.md, "Adaptive refinement", cut-cell walls): a patch near the
 // body holds the uniform block's geometry (ImmersedBoundary with cut cells: fractions, apertures, wall
-// vectors, image points of the covered cells, redistribution neighbourhoods) on a window, the patch grown
-// by kWindow cells on each side it shares with another patch (not beyond a box side, where the window's
-// side is the box's and its ghost layers take the box's conditions, as the block's). The window's
-// values come from the patches at the body's level that hold them, so its geometry, image states and
-// redistribution over the patch's own cells are those of the uniform block over the same cells if
-// nothing the patch's cells read lies within the window's last cells, where the window's geometry
-// differs from the block's (neighbourhoods clipped at its side, faces beside covered cells left open).
-// What a patch cell reads, in cells of the body's level (a cut cell's centre within sqrt(d)/2 of the
-// surface, a small cell a cut cell of kappa < 1/2):
+// vectors, image points of the covered cells, redistribution neighbourhoods). Its fixed part over the
+// patch's own cells (kappa, the fluid mask, the apertures of its faces, which cells redistribution may
+// change) comes from a window of the whole patch grown by kWindow cells, built once. The stage's part
+// (the window's gathered state, the image states, the redistribution, the wall faces) runs on a window
+// about the patch's cells that read the state through the geometry: its cut cells, its covered cells
+// with an image point and its cells redistribution may change, whose box is grown by kWindow cells
+// (not beyond a box side, where the window's side is the box's and its ghost layers take the box's
+// conditions, as the block's). The other cells of the patch read no geometry at a stage but their
+// fixed fractions and apertures (a solid cell keeps its state, a partial face scales its flux), which
+// the sweep applies as the block's. The window's values come from the patches at the body's level that
+// hold them, so its geometry, image states and redistribution over the cells that read are those of
+// the uniform block over the same cells if nothing those cells read lies within the window's last
+// cells, where the window's geometry differs from the block's (neighbourhoods clipped at its side,
+// faces beside covered cells left open). What a cell c that reads reads, in cells of the body's level
+// per direction (a cut cell's centre within sqrt(d)/2 of the surface, a small cell a cut cell of
+// kappa < 1/2):
 //  - redistribution: a cell c takes the averages of the neighbourhoods that hold it, those of small
 //    cells s within 2 of c; each average reads the cells of its neighbourhood (within 2 of s: 4 of c)
 //    weighted by their overlap counts, the number of neighbourhoods holding them (small cells within 2
@@ -91,23 +98,29 @@ struct Patch;
 //    2 + sqrt(d)/2 cells) across the surface, pushed out by half a cell up to three times when its
 //    stencil finds no fluid, and its trilinear donors one cell beyond: under 9 cells;
 //  - the wall pressure: the 3^d block of the cut cell (1); the sweep: two face ghosts (2).
-// Hence kWindow = 9. The patches near the body are those with a cell centre within kGeometryReach
-// cells of the surface or inside it (a cut or small cell's neighbourhood reaches under 5 cells from it:
-// sqrt(d)/2 + 2 sqrt(d)); every cell of their windows then lies within kGeometryReach +
-// sqrt(d) (n - 1 + kWindow) cells of the surface, and every patch whose box may come that near is refined
-// to max_level and never coarsened (the body's tag, body_tagged), so the windows read only patches of
-// one level and no coarse-fine face lies within their reach. set_body checks both (the window's cells in
-// patches at max_level, the image donors inside the window).
+// Hence kWindow = 9, measured from the cells that read, so that their box grown by 9 holds all of it
+// (build_window checks that the trimmed window finds the whole one's cells that read). The window's
+// cells more than kWindow cells per direction from every cell that reads (fed: no) feed nothing the
+// patch keeps: those outside the body's tag hold a placeholder state. The cells that read lie within
+// kGeometryReach cells of the surface or in the solid (near cells: a cut or small cell's neighbourhood
+// reaches under 5 cells from it, sqrt(d)/2 + 2 sqrt(d)), and the body's tag (body_tagged) holds every
+// box within kWindow cells per direction of a near cell, refined to max_level and never coarsened, so
+// every fed window cell lies in a patch at max_level and no coarse-fine face lies within their reach.
+// set_body checks both (the fed cells in pinned patches at max_level, the image donors inside the
+// window).
 constexpr int kWindow = 9;
 constexpr double kGeometryReach = 5.0;
 
 struct CutWindow {
-  Grid grid;  // the window: n + kWindow cells per side shared with another patch
+  Grid grid;  // the window: the near cells' bounding box grown by kWindow (clipped to the box)
   Boundaries bc;
-  std::optional<ImmersedBoundary> body;  // the geometry over the window
-  int off[3] = {0, 0, 0};                // the window's index of the patch's cell (0, 0, 0)
+  std::optional<ImmersedBoundary> body;  // the geometry over the window (none: the fixed part alone)
+  int off[3] = {0, 0, 0};  // the window's index of the patch's cell (0, 0, 0) (negative: trimmed below)
   // per window interior cell (window order, i fastest): the patch that holds it and its index there
+  // (none: a placeholder state, see kWindow), and whether it lies within kWindow cells per direction of
+  // one of the patch's cells that read (fed: it must be gathered)
   std::vector<std::pair<Patch*, std::size_t>> src;
+  std::vector<std::uint8_t> fed;
   std::vector<std::int64_t> global;  // per window interior cell: its global cell index at max_level
   Field w, u;                        // the window's primitives (with ghosts) and conserved values
   // the patch's cut cells (indices into the geometry's cells()), per patch row r = k n + j the range
@@ -117,8 +130,17 @@ struct CutWindow {
   std::vector<std::pair<std::size_t, std::size_t>> image, touched;
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
-  ForceMoment load;                     // the stage's wall load
-  long small = 0, solid = 0;            // the patch's small cut cells and solid cells (its stats)
+  // the fixed geometry over the patch's own cells (from the whole window, build_window): per interior cell
+  // kappa, the fluid mask and redistribution's touched flag (patch rows without ghosts); per cell of the
+  // patch's extent (ghosts included) the aperture of its lower face along each direction, and per row of it
+  // (linear index / si) whether some aperture differs from 1
+  std::vector<double> kappa, fluid;
+  std::vector<std::uint8_t> touched_at;
+  std::array<std::vector<double>, 3> aperture;
+  std::array<std::vector<std::uint8_t>, 3> row_aperture;
+  ForceMoment load;           // the stage's wall load
+  long small = 0, solid = 0;  // the patch's small cut cells and solid cells (its stats)
+  bool trimmed = false;       // the near cells' box is short of the patch along some direction
   // wall parts (set_wall_parts): the (axial, transverse) parts of the geometry's cut cells' facets
   // (cut_wall_parts, tagged when first needed: windows are rebuilt where the forest moves them), and the
   // stage's wall load per part
@@ -268,13 +290,15 @@ class Forest final : public AmrForest {
       windowed_.clear();
       windows_built_ = false;
       stats_.cut_cells = stats_.small_cells = stats_.solid_cells = stats_.cut_patches = 0;
+      stats_.window_cells = stats_.trimmed_windows = 0;
       throw;
     }
   }
   void set_wall_motion(const RigidMotion& motion) override {
     if (!shape_) throw std::logic_error("AmrSolver::set_wall_motion: no body");
     motion_ = motion;
-    for (const int q : windowed_) leaves_[std::size_t(q)]->cut->body->set_motion(motion);
+    for (const int q : windowed_)
+      if (CutWindow& w = *leaves_[std::size_t(q)]->cut; w.body) w.body->set_motion(motion);
   }
   ForceMoment wall_load() const override {
     return step_load_;
@@ -338,12 +362,12 @@ class Forest final : public AmrForest {
   void update_cells(const std::function<void(const AmrCell&, double*)>& fn) override {
     const std::size_t plane = ext_.cells_with_ghosts();
     for (Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const std::size_t c = ext_.index(i, j, k);
         double* u = &p->u.raw()[c];
         fn({cell_center(*p, i, j, k), cell_volume(*p, j), u, plane, p->level,
-            kappa ? kappa[window_index(*p->cut, c)] : 1.0},
+            kappa ? kappa[interior_index(i, j, k)] : 1.0},
            u);
       });
       p->ghosts_valid = false;
@@ -508,11 +532,11 @@ class Forest final : public AmrForest {
     if (size_ > 1) return gathered_cells(fn);
     const std::size_t plane = ext_.cells_with_ghosts();
     for (const Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const std::size_t c = ext_.index(i, j, k);
         fn({cell_center(*p, i, j, k), cell_volume(*p, j), &p->u.raw()[c], plane, p->level,
-            kappa ? kappa[window_index(*p->cut, c)] : 1.0});
+            kappa ? kappa[interior_index(i, j, k)] : 1.0});
       });
     }
   }
@@ -596,7 +620,7 @@ class Forest final : public AmrForest {
     const Forest& f = *static_cast<Forest*>(p4->user_pointer);
     const Patch& p = *patch_of(q);
     if (!p.cut) return 1;
-    const double cells = double(p.cut->grid.extent().interior_cells()) / double(f.ext_.interior_cells());
+    const double cells = double(p.cut->global.size()) / double(f.ext_.interior_cells());
     return 1 + int(std::lround((kDim == 2 ? 3.0 : 0.4) * cells));
   }
 
@@ -915,7 +939,7 @@ class Forest final : public AmrForest {
         const double* w4 = p.w.var(IPR) + o;
         if (!want_rate) continue;
         // cut patches: the fluid cells only, as the block
-        const double* fluid = p.cut ? p.cut->body->fluid_mask().data() + window_index(*p.cut, o) : nullptr;
+        const double* fluid = p.cut ? p.cut->fluid.data() + interior_index(0, j, k) : nullptr;
         for (int i = 0; i < ni; ++i) {
           const double c = std::sqrt(gamma * w4[i] / w0[i]);
           const double v[3] = {w1[i], w2[i], w3[i]};
@@ -1288,10 +1312,10 @@ class Forest final : public AmrForest {
     std::vector<double> mine;
     mine.reserve(leaves_.size() * ext_.interior_cells() * rec);
     for (const Patch* p : leaves_) {
-      const double* kappa = p->cut ? p->cut->body->cut_cells()->kappa().data() : nullptr;
+      const double* kappa = p->cut ? p->cut->kappa.data() : nullptr;
       for_interior([&](int i, int j, int k) {
         const Vec3 x = cell_center(*p, i, j, k);
-        const double fluid = kappa ? kappa[window_index(*p->cut, ext_.index(i, j, k))] : 1.0;
+        const double fluid = kappa ? kappa[interior_index(i, j, k)] : 1.0;
         mine.insert(mine.end(), {x[0], x[1], x[2], cell_volume(*p, j), double(p->level), fluid});
         for (int v = 0; v < kNumVars; ++v) mine.push_back(p->u(v, i, j, k));
       });
@@ -1896,8 +1920,7 @@ class Forest final : public AmrForest {
     }
     if (!bad) return;
     // cut patches: the cells redistribution may change are checked after it
-    const std::uint8_t* touched =
-        p.cut ? p.cut->body->cut_cells()->touched().data() + window_index(*p.cut, o) : nullptr;
+    const std::uint8_t* touched = p.cut ? p.cut->touched_at.data() + row * ni : nullptr;
     for (int i = 0; i < ni; ++i) {
       const double eint = en[i] - 0.5 * (m1[i] * m1[i] + m2[i] * m2[i] + m3[i] * m3[i]) / r[i];
       if (r[i] > 0.0 && gm1 * eint > 0.0 && eint < std::numeric_limits<double>::infinity()) continue;
@@ -2066,33 +2089,61 @@ class Forest final : public AmrForest {
     for (int d = 0; d < kDim; ++d) h = std::max(h, tree_len_[d] / (double(n_) * double(1 << amr_.max_level)));
     return h;
   }
-  // Whether the box [lo, hi] may come within `cells` cells of the body's surface or hold solid: the
-  // distance at its centre less its half diagonal (a lower bound of the distance of its points, the
-  // shape's distance being 1-Lipschitz). 2-D: in the plane z = centre, as the block samples it.
-  bool near_body(const Vec3& lo, const Vec3& hi, double cells) const {
-    if (!shape_) return false;
-    Vec3 c;
-    double r2 = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      c[d] = 0.5 * (lo[d] + hi[d]);
-      if (d < kDim) r2 += 0.25 * (hi[d] - lo[d]) * (hi[d] - lo[d]);
-    }
-    return shape_->distance(c) - std::sqrt(r2) < cells * body_spacing();
+  // The body's spacing along d (max_level's).
+  double body_spacing(int d) const {
+    return tree_len_[d] / (double(n_) * double(1 << amr_.max_level));
   }
-  // The body's tag: every cell of the windows of the patches near the body (one of their cell centres
-  // within kGeometryReach cells of the surface, or solid; their windows' centres within n - 1 + kWindow
-  // cells per direction of it) lies in a box it tags.
+  // The body's tag: whether the box [lo, hi] may hold a window cell that feeds its patch, i.e. lies
+  // within kWindow cells per direction of a near cell (a cell at max_level whose centre is within
+  // kGeometryReach cells of the surface, or solid; see CutWindow): the lattice cells of the box grown by
+  // kWindow per direction searched for a near cell (any_near_cell).
   bool body_tagged(const Vec3& lo, const Vec3& hi) const {
-    return near_body(lo, hi, kGeometryReach + std::sqrt(double(kDim)) * (n_ - 1 + kWindow));
+    if (!shape_) return false;
+    std::int64_t a[3] = {0, 0, 0}, b[3] = {1, 1, 1};
+    for (int d = 0; d < kDim; ++d) {
+      const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+      a[d] = std::max<std::int64_t>(0, std::llround((lo[d] - amr_.box[d][0]) / body_spacing(d)) - kWindow);
+      b[d] =
+          std::min<std::int64_t>(cells_d, std::llround((hi[d] - amr_.box[d][0]) / body_spacing(d)) + kWindow);
+    }
+    return any_near_cell(a, b);
+  }
+  // Whether a cell at max_level with indices in [a, b) is near the body, by bisection of the index box
+  // (the shape's distance being 1-Lipschitz): a part is out when the distance at the centre of its
+  // cells' centres less their half diagonal clears the reach, in when that plus the half diagonal does
+  // not, a single cell by its centre's distance. The reach a relative 1e-9 wider than build_window's
+  // test, whose centres (the patch's) differ from these by round-off. 2-D: in the plane z = centre, as
+  // the block samples it.
+  bool any_near_cell(const std::int64_t* a, const std::int64_t* b) const {
+    const double reach = kGeometryReach * body_spacing() * (1.0 + 1e-9);
+    Vec3 c{0, 0, 0};
+    double r2 = 0.0;
+    int split = -1;
+    for (int d = 0; d < 3; ++d) {
+      if (d >= kDim) {
+        c[d] = 0.5 * (amr_.box[d][0] + amr_.box[d][1]);
+        continue;
+      }
+      const double x0 = amr_.box[d][0] + (double(a[d]) + 0.5) * body_spacing(d),
+                   x1 = amr_.box[d][0] + (double(b[d]) - 0.5) * body_spacing(d);
+      c[d] = 0.5 * (x0 + x1);
+      r2 += 0.25 * (x1 - x0) * (x1 - x0);
+      if (b[d] - a[d] > 1 && (split < 0 || b[d] - a[d] > b[split] - a[split])) split = d;
+    }
+    const double dist = shape_->distance(c), r = std::sqrt(r2);
+    if (split < 0) return dist < reach;
+    if (dist - r >= reach) return false;
+    if (dist + r < reach) return true;
+    const std::int64_t mid = a[split] + (b[split] - a[split]) / 2;
+    std::int64_t b1[3] = {b[0], b[1], b[2]}, a2[3] = {a[0], a[1], a[2]};
+    b1[split] = mid;
+    a2[split] = mid;
+    return any_near_cell(a, b1) || any_near_cell(a2, b);
   }
 
-  // The index in the window of the patch's cell at linear index o (ghosts included).
-  std::size_t window_index(const CutWindow& w, std::size_t o) const {
-    const int si = ext_.si(), sj = ext_.sj();
-    const int i = int(o % std::size_t(si)) - ext_.ng,
-              j = int((o / std::size_t(si)) % std::size_t(sj)) - ext_.ng,
-              k = int(o / (std::size_t(si) * std::size_t(sj))) - ext_.ng;
-    return w.grid.extent().index(i + w.off[0], j + w.off[1], k + w.off[2]);
+  // The index of the patch's interior cell (i, j, k) in interior order (rows without ghosts).
+  std::size_t interior_index(int i, int j, int k) const {
+    return (std::size_t(k) * ext_.nj + std::size_t(j)) * ext_.ni + std::size_t(i);
   }
   // The cell of the forest's lattice at max_level with global indices g: its key.
   std::int64_t global_key(const std::int64_t* g) const {
@@ -2127,10 +2178,13 @@ class Forest final : public AmrForest {
     }
   }
 
-  // A patch near the body gets its window's geometry (the uniform block's over the window's cells),
-  // kept if the patch's own cells hold something of it (a cut or solid cell, a closed or partial face,
-  // an image point, a cell redistribution changes); the others run the bodiless code. Refuses what
-  // would break the design rule (see CutWindow) or the block's own refusal (a split cell). The geometry
+  // A patch near the body gets the geometry of its cells (the uniform block's, from a window of the
+  // whole patch grown by kWindow), kept if its own cells hold something of it (a cut or solid cell, a
+  // closed or partial face, an image point, a cell redistribution changes); the others run the
+  // bodiless code. The stage's work (gathers, image states, redistribution, wall faces) then runs on a
+  // window about the cells that read the state through the geometry only, rebuilt over their box grown
+  // by kWindow (see CutWindow); none if there are none (a patch of covered cells far from the fluid).
+  // Refuses what would break the design rule or the block's own refusal (a split cell). The geometry
   // depends only on the patch's box and the shape: the same on whichever rank builds it.
   void build_window(Patch& p) {
     p.cut.reset();
@@ -2144,115 +2198,48 @@ class Forest final : public AmrForest {
       throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
                                   " near the body is not at max_level (the body's tag did not reach it)");
     auto w = std::make_unique<CutWindow>();
-    std::array<int, 3> cells{1, 1, 1};
-    std::array<std::array<double, 2>, 3> box{};
+    const int whole_lo[3] = {0, 0, 0}, whole_hi[3] = {ext_.ni - 1, ext_.nj - 1, ext_.nk - 1};
+    bool at_box[3][2];
+    make_window(p, *w, whole_lo, whole_hi, at_box);
+    int q[3];
+    {
+      const CutCellGeometry& g = *w->body->cut_cells();
+      for (const std::size_t c : g.refused())
+        if (in_patch(*w, c, q))
+          throw std::invalid_argument("AmrSolver::set_body: cut-cell walls: the cell at " +
+                                      where(cell_center(p, q[0], q[1], q[2])) +
+                                      " holds fluid on both sides of a wall thinner than the cell (too much "
+                                      "of it to cover); raise max_level below the wall's thickness");
+    }
+    bool keep = fixed_geometry(*w);
+    // the cells that read the state through the geometry: cut cells, covered cells with an image
+    // point, cells redistribution may change; their box [lo, hi]
+    int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {-1, -1, -1};
+    const std::size_t counts[3] = {stage_lists(p, *w, at_box, lo, hi), w->image.size(), w->touched.size()};
+    keep = keep || counts[0] > 0 || counts[1] > 0 || counts[2] > 0;
+    if (!keep) return;
+    if (hi[0] < 0) {  // nothing reads the state: the fixed geometry alone, no window
+      w->body.reset();
+      p.cut = std::move(w);
+      return;
+    }
+    for (int d = 0; d < kDim; ++d) w->trimmed = w->trimmed || lo[d] > 0 || hi[d] < n_ - 1;
+    if (w->trimmed) {  // the window about them, the same lists from it (the design rule: the same cells)
+      make_window(p, *w, lo, hi, at_box);
+      int l2[3] = {INT_MAX, INT_MAX, INT_MAX}, h2[3] = {-1, -1, -1};
+      const std::size_t again[3] = {stage_lists(p, *w, at_box, l2, h2), w->image.size(), w->touched.size()};
+      for (int d = 0; d < 3; ++d)
+        if (again[d] != counts[d] || l2[d] != lo[d] || h2[d] != hi[d])
+          throw std::logic_error("AmrSolver::set_body: the trimmed window of the patch at " + where(p.lo) +
+                                 " holds other cut, image or redistributed cells than the whole one (the "
+                                 "design rule: docs/cfd.md, \"Adaptive refinement\")");
+    }
+    // the window's lattice at max_level (resolve_windows finds the patches that hold it), and its cells
+    // within kWindow per direction of a cell that reads (those must be gathered)
+    w->fed = fed_cells(*w);
+    const Extent& we = w->grid.extent();
     std::int64_t g0[3];
     patch_origin(p, g0);
-    // kWindow cells each side, not beyond the box's side: there the window's side is the box's, with
-    // its condition (a placeholder on the others: outflow)
-    bool at_box[3][2] = {{true, true}, {true, true}, {true, true}};
-    w->bc = Boundaries::all(BoundaryKind::outflow);
-    for (int d = 0; d < 3; ++d) {
-      box[d] = {p.lo[d], p.hi[d]};
-      if (d < kDim) {
-        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
-        const int lo = int(std::min<std::int64_t>(kWindow, g0[d])),
-                  hi = int(std::min<std::int64_t>(kWindow, cells_d - g0[d] - n_));
-        at_box[d][0] = lo == g0[d];
-        at_box[d][1] = hi == cells_d - g0[d] - n_;
-        w->off[d] = lo;
-        cells[d] = n_ + lo + hi;
-        box[d] = {p.lo[d] - lo * p.h[d], p.hi[d] + hi * p.h[d]};
-        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
-        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
-      }
-      for (int s = 0; s < 2; ++s)
-        if (at_box[d][s]) w->bc.side[d][s] = bnd_.side[d][s];
-    }
-    w->grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
-                   : Grid::uniform(cells, box, ext_.ng);
-    w->body.emplace(w->grid, *shape_, WallModel::cut_cell, opt_.redistribution);
-    w->body->set_motion(motion_);
-    const CutCellGeometry& g = *w->body->cut_cells();
-    const Extent& we = w->grid.extent();
-    auto in_patch = [&](std::size_t c, int* q) {
-      const int si = we.si(), sj = we.sj();
-      q[0] = int(c % std::size_t(si)) - we.ng - w->off[0];
-      q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w->off[1];
-      q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w->off[2];
-      return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
-    };
-    int q[3];
-    for (const std::size_t c : g.refused())
-      if (in_patch(c, q))
-        throw std::invalid_argument(
-            "AmrSolver::set_body: cut-cell walls: the cell at " + where(cell_center(p, q[0], q[1], q[2])) +
-            " holds fluid on both sides of a wall thinner than the cell (too much of it to cover); raise "
-            "max_level below the wall's thickness");
-    bool keep = false;
-    // the patch's cut cells, row by row
-    w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
-    for (int k = 0; k < ext_.nk; ++k)
-      for (int j = 0; j < ext_.nj; ++j) {
-        const std::size_t r = std::size_t(k + w->off[2]) * we.nj + std::size_t(j + w->off[1]);
-        for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
-          if (in_patch(g.cells()[c].cell, q)) {
-            w->cut.push_back(c);
-            w->small += g.kappa()[g.cells()[c].cell] < 0.5;
-          }
-        w->row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w->cut.size());
-      }
-    keep = !w->cut.empty();
-    // 1/kappa per cell; apertures of the patch's faces
-    w->inv_kappa.assign(ext_.interior_cells(), 1.0);
-    w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
-    for_interior([&](int i, int j, int k) {
-      const std::size_t c = window_index(*w, ext_.index(i, j, k)), row = std::size_t(k) * ext_.nj + j;
-      w->inv_kappa[row * ext_.ni + i] = g.inv_kappa()[c];
-      if (g.kappa()[c] != 1.0) w->row_kappa[row] = 1, keep = true;
-      if (g.kappa()[c] == 0.0) ++w->solid;
-      for (int d = 0; d < kDim; ++d) {
-        if (g.aperture(d)[c] != 1.0) keep = true;
-        if (d == 0 && i == ext_.ni - 1 && g.aperture(0)[c + 1] != 1.0) keep = true;
-        if (d > 0 && (d == 1 ? j : k) == n_ - 1 && g.aperture(d)[c + we.stride(d)] != 1.0) keep = true;
-      }
-    });
-    // image points of the patch's covered cells, their donors inside the window (or its box ghosts)
-    const std::vector<double>& fluid = w->body->fluid_mask();
-    for (const GhostCell& gc : w->body->ghosts()) {
-      if (!in_patch(gc.cell, q)) continue;
-      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
-      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
-      // depends on z are fluid; those images feed nothing)
-      bool read = false;
-      for (int d = 0; d < kDim; ++d)
-        for (int m = -2; m <= 2; ++m) {
-          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
-          const int at = q[d] + w->off[d] + m;
-          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
-        }
-      if (!read) continue;
-      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
-      for (int m = 0; m < 8; ++m) {
-        if (gc.weight[m] == 0.0) continue;
-        int dq[3];
-        in_patch(gc.donor[m], dq);
-        for (int d = 0; d < kDim; ++d) {
-          const int wi = dq[d] + w->off[d];
-          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
-            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
-                                        where(cell_center(p, q[0], q[1], q[2])) +
-                                        " lies beyond its patch's window (a body thinner than the window "
-                                        "resolves)");
-        }
-      }
-      w->image.push_back({gc.cell, pc});
-    }
-    for (const std::size_t c : g.touched_cells())
-      if (in_patch(c, q)) w->touched.push_back({c, ext_.index(q[0], q[1], q[2])});
-    keep = keep || !w->image.empty() || !w->touched.empty();
-    if (!keep) return;
-    // the window's lattice at max_level (resolve_windows finds the patches that hold it)
     for (int k = 0; k < we.nk; ++k)
       for (int j = 0; j < we.nj; ++j)
         for (int i = 0; i < we.ni; ++i) {
@@ -2262,6 +2249,196 @@ class Forest final : public AmrForest {
     w->w = Field(we, kNumVars);
     w->u = Field(we, kNumVars);
     p.cut = std::move(w);
+  }
+
+  // The window over the patch's cells [lo, hi] grown by kWindow cells each side, not beyond the box's
+  // side: there the window's side is the box's, with its condition (a placeholder on the others:
+  // outflow); its geometry.
+  void make_window(const Patch& p, CutWindow& w, const int* lo, const int* hi, bool (&at_box)[3][2]) const {
+    std::array<int, 3> cells{1, 1, 1};
+    std::array<std::array<double, 2>, 3> box{};
+    std::int64_t g0[3];
+    patch_origin(p, g0);
+    w.bc = Boundaries::all(BoundaryKind::outflow);
+    for (int d = 0; d < 3; ++d) {
+      at_box[d][0] = at_box[d][1] = true;
+      box[d] = {p.lo[d], p.hi[d]};
+      w.off[d] = 0;
+      if (d < kDim) {
+        const std::int64_t cells_d = std::int64_t(amr_.trees[d]) * n_ << amr_.max_level;
+        const std::int64_t first = g0[d] + lo[d], last = g0[d] + hi[d];
+        const int below = int(std::min<std::int64_t>(kWindow, first)),
+                  above = int(std::min<std::int64_t>(kWindow, cells_d - 1 - last));
+        at_box[d][0] = below == first;
+        at_box[d][1] = above == cells_d - 1 - last;
+        w.off[d] = below - lo[d];
+        cells[d] = hi[d] - lo[d] + 1 + below + above;
+        box[d] = {p.lo[d] + (lo[d] - below) * p.h[d], p.lo[d] + (hi[d] + 1 + above) * p.h[d]};
+        if (at_box[d][0]) box[d][0] = amr_.box[d][0];
+        if (at_box[d][1]) box[d][1] = amr_.box[d][1];
+      }
+      for (int s = 0; s < 2; ++s)
+        if (at_box[d][s]) w.bc.side[d][s] = bnd_.side[d][s];
+    }
+    w.grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
+                  : Grid::uniform(cells, box, ext_.ng);
+    w.body.emplace(w.grid, *shape_, WallModel::cut_cell, opt_.redistribution);
+    w.body->set_motion(motion_);
+  }
+  // The window's cell c in the patch: its patch indices q, whether inside it.
+  bool in_patch(const CutWindow& w, std::size_t c, int* q) const {
+    const Extent& we = w.grid.extent();
+    const int si = we.si(), sj = we.sj();
+    q[0] = int(c % std::size_t(si)) - we.ng - w.off[0];
+    q[1] = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng - w.off[1];
+    q[2] = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng - w.off[2];
+    return q[0] >= 0 && q[0] < ext_.ni && q[1] >= 0 && q[1] < ext_.nj && q[2] >= 0 && q[2] < ext_.nk;
+  }
+  // The fixed geometry of the patch's cells from the (whole) window: kappa, 1/kappa, the fluid mask,
+  // the touched flags, the apertures of the patch's faces; whether any differs from the bodiless.
+  bool fixed_geometry(CutWindow& w) const {
+    const CutCellGeometry& g = *w.body->cut_cells();
+    const Extent& we = w.grid.extent();
+    const std::size_t nc = ext_.interior_cells();
+    w.kappa.assign(nc, 1.0);
+    w.inv_kappa.assign(nc, 1.0);
+    w.fluid.assign(nc, 1.0);
+    w.touched_at.assign(nc, 0);
+    w.row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 0);
+    for (int d = 0; d < 3; ++d) {
+      w.aperture[d].assign(d < kDim ? ext_.cells_with_ghosts() : 0, 1.0);
+      w.row_aperture[d].assign(d < kDim ? std::size_t(ext_.sj()) * ext_.sk() : 0, 0);
+    }
+    bool any = false;
+    for_interior([&](int i, int j, int k) {
+      const std::size_t c = we.index(i + w.off[0], j + w.off[1], k + w.off[2]);
+      const std::size_t row = std::size_t(k) * ext_.nj + j, t = interior_index(i, j, k);
+      w.kappa[t] = g.kappa()[c];
+      w.inv_kappa[t] = g.inv_kappa()[c];
+      w.fluid[t] = w.body->fluid_mask()[c];
+      w.touched_at[t] = g.touched()[c];
+      if (g.kappa()[c] != 1.0) w.row_kappa[row] = 1, any = true;
+      if (g.kappa()[c] == 0.0) ++w.solid;
+      // the lower face along d, and at the patch's last cell its upper face
+      const int at[3] = {i, j, k};
+      for (int d = 0; d < kDim; ++d)
+        for (int up = 0; up < 2; ++up) {
+          if (up && at[d] != n_ - 1) continue;
+          const double alpha = g.aperture(d)[c + (up ? std::size_t(we.stride(d)) : 0)];
+          if (alpha == 1.0) continue;
+          const std::size_t o = ext_.index(i + (d == 0) * up, j + (d == 1) * up, k + (d == 2) * up);
+          w.aperture[d][o] = alpha;
+          w.row_aperture[d][o / std::size_t(ext_.si())] = 1;
+          any = true;
+        }
+    });
+    return any;
+  }
+  // The window's lists of the patch's cells that read the state through the geometry: its cut cells
+  // row by row (returned: their number), its covered cells with an image point (their donors inside the
+  // window or its box ghosts), its cells redistribution may change; the box [lo, hi] grown to hold them.
+  std::size_t stage_lists(const Patch& p, CutWindow& w, const bool (&at_box)[3][2], int* lo, int* hi) const {
+    const CutCellGeometry& g = *w.body->cut_cells();
+    const Extent& we = w.grid.extent();
+    // a cell that reads: near the body (the tag's premise, see CutWindow; not so: a "distance" that
+    // overstates the distance), into the box
+    auto hold = [&](const int* q) {
+      const Vec3 x = cell_center(p, q[0], q[1], q[2]);
+      if (!(shape_->distance(x) < kGeometryReach * body_spacing()))
+        throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
+                                    " reads the geometry but lies more than kGeometryReach cells from the "
+                                    "surface by the shape's distance (it must be the signed distance)");
+      for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], q[d]), hi[d] = std::max(hi[d], q[d]);
+    };
+    int q[3];
+    w.cut.clear();
+    w.small = 0;
+    w.row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
+    for (int k = 0; k < ext_.nk; ++k)
+      for (int j = 0; j < ext_.nj; ++j) {
+        const int r0[2] = {j + w.off[1], k + w.off[2]};
+        if (r0[0] >= 0 && r0[0] < we.nj && r0[1] >= 0 && r0[1] < we.nk) {
+          const std::size_t r = std::size_t(r0[1]) * we.nj + std::size_t(r0[0]);
+          for (std::uint32_t c = g.row_start()[r]; c < g.row_start()[r + 1]; ++c)
+            if (in_patch(w, g.cells()[c].cell, q)) {
+              hold(q);
+              w.cut.push_back(c);
+              w.small += g.kappa()[g.cells()[c].cell] < 0.5;
+            }
+        }
+        w.row_cut[std::size_t(k) * ext_.nj + j + 1] = std::uint32_t(w.cut.size());
+      }
+    const std::vector<double>& fluid = w.body->fluid_mask();
+    w.image.clear();
+    for (const GhostCell& gc : w.body->ghosts()) {
+      if (!in_patch(w, gc.cell, q)) continue;
+      // only the covered cells the sweep reads: a fluid cell within two along an active direction (the
+      // block's ghost search also looks along the inactive z, whose ghost layers of a body that
+      // depends on z are fluid; those images feed nothing)
+      bool read = false;
+      for (int d = 0; d < kDim; ++d)
+        for (int m = -2; m <= 2; ++m) {
+          const std::ptrdiff_t c = std::ptrdiff_t(gc.cell) + m * we.stride(d);
+          const int at = q[d] + w.off[d] + m;
+          if (at >= -we.ng && at < we.n(d) + we.ng) read = read || fluid[std::size_t(c)] != 0.0;
+        }
+      if (!read) continue;
+      hold(q);
+      const std::size_t pc = ext_.index(q[0], q[1], q[2]);
+      for (int m = 0; m < 8; ++m) {
+        if (gc.weight[m] == 0.0) continue;
+        int dq[3];
+        in_patch(w, gc.donor[m], dq);
+        for (int d = 0; d < kDim; ++d) {
+          const int wi = dq[d] + w.off[d];
+          if ((wi < 0 && !at_box[d][0]) || (wi >= we.n(d) && !at_box[d][1]))
+            throw std::invalid_argument("AmrSolver::set_body: the image point of the covered cell at " +
+                                        where(cell_center(p, q[0], q[1], q[2])) +
+                                        " lies beyond its patch's window (a body thinner than the window "
+                                        "resolves)");
+        }
+      }
+      w.image.push_back({gc.cell, pc});
+    }
+    w.touched.clear();
+    for (const std::size_t c : g.touched_cells())
+      if (in_patch(w, c, q)) {
+        hold(q);
+        w.touched.push_back({c, ext_.index(q[0], q[1], q[2])});
+      }
+    return w.cut.size();
+  }
+
+  // The window's interior cells within kWindow cells per direction of one of the patch's cells that
+  // read the state (cut, image, touched; window order, i fastest): those dilated by kWindow one
+  // direction at a time.
+  std::vector<std::uint8_t> fed_cells(const CutWindow& w) const {
+    const Extent& we = w.grid.extent();
+    const int n[3] = {we.ni, we.nj, we.nk};
+    std::vector<std::uint8_t> fed(std::size_t(n[0]) * n[1] * n[2], 0), next;
+    const CutCellGeometry& g = *w.body->cut_cells();
+    auto mark = [&](std::size_t c) {  // a window cell with ghosts
+      const int si = we.si(), sj = we.sj();
+      const int i = int(c % std::size_t(si)) - we.ng,
+                j = int((c / std::size_t(si)) % std::size_t(sj)) - we.ng,
+                k = int(c / (std::size_t(si) * std::size_t(sj))) - we.ng;
+      fed[(std::size_t(k) * n[1] + std::size_t(j)) * n[0] + std::size_t(i)] = 1;
+    };
+    for (const std::uint32_t c : w.cut) mark(g.cells()[c].cell);
+    for (const auto& [c, pc] : w.image) mark(c);
+    for (const auto& [c, pc] : w.touched) mark(c);
+    const std::size_t stride[3] = {1, std::size_t(n[0]), std::size_t(n[0]) * n[1]};
+    for (int d = 0; d < kDim; ++d) {
+      next.assign(fed.size(), 0);
+      for (std::size_t c = 0; c < fed.size(); ++c) {
+        if (!fed[c]) continue;
+        const int at = int((c / stride[d]) % std::size_t(n[d]));
+        for (int m = std::max(0, at - kWindow); m <= std::min(n[d] - 1, at + kWindow); ++m)
+          next[c + (std::size_t(m) - std::size_t(at)) * stride[d]] = 1;
+      }
+      fed.swap(next);
+    }
+    return fed;
   }
 
   // The patches at max_level by their global key, and each window's cells found in them (after every
@@ -2290,9 +2467,14 @@ class Forest final : public AmrForest {
         std::int64_t o[3];
         for (int d = 0; d < 3; ++d) o[d] = d < kDim ? g[d] - g[d] % n_ : 0;
         const auto it = fine.find(global_key(o));
-        // not at max_level, or (a window's patches are pinned: the body's tag covers every window cell,
-        // see CutWindow) outside the tag, so that on several ranks no exchange would send it
+        // not at max_level, or outside the tag, so that on several ranks no exchange would send it: a
+        // placeholder if it feeds nothing the patch keeps, else (the body's tag holds every cell within
+        // kWindow of a near cell, see CutWindow) a broken rule
         if (it == fine.end() || !it->second->pinned) {
+          if (!w.fed[t]) {
+            w.src[t] = {nullptr, 0};
+            continue;
+          }
           Vec3 x{0, 0, 0};
           for (int d = 0; d < 3; ++d)
             x[d] = d < kDim ? amr_.box[d][0] + (double(g[d]) + 0.5) *
@@ -2309,8 +2491,9 @@ class Forest final : public AmrForest {
   }
 
   // The layers of p4est's ghost layer (corner neighbours included) that hold every patch a window reads
-  // on another rank: the window reaches kWindow cells beyond its patch, all of them in patches at
-  // max_level (the design rule), so ceil(kWindow / n) patches along each direction and diagonally, each
+  // on another rank: the window reaches at most kWindow cells beyond its patch (a trimmed one less), its
+  // fed cells in patches at max_level (the design rule), so ceil(kWindow / n) patches along each
+  // direction and diagonally, each
   // a corner neighbour of the one before: patches of 4 cells three layers, of 6 and 8 two, of 10 and
   // more one. A patch of a layer borders one of the layer before, so p4est_ghost_expand, which adds the
   // corner neighbours of the ghost layer, reaches them.
@@ -2347,19 +2530,22 @@ class Forest final : public AmrForest {
         1, [](std::size_t, int) { return true; }, [](int) { return true; },
         [&](std::size_t q, double* out) { out[0] = holds_images(*leaves_[q]); },
         [&](int g, double* in) { ghost_images_[std::size_t(g)] = in[0] != 0.0; });
-    long counts[4] = {0, 0, 0, 0};
+    long counts[6] = {0, 0, 0, 0, 0, 0};
     for (const int q : windowed_) {
       const CutWindow& w = *leaves_[std::size_t(q)]->cut;
       counts[0] += long(w.cut.size()), counts[1] += w.small, counts[2] += w.solid, ++counts[3];
+      counts[4] += long(w.global.size()), counts[5] += w.trimmed;
     }
-    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 4, MPI_LONG, MPI_SUM, comm_);
+    if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, counts, 6, MPI_LONG, MPI_SUM, comm_);
     stats_.cut_cells = counts[0], stats_.small_cells = counts[1], stats_.solid_cells = counts[2];
-    stats_.cut_patches = counts[3];
+    stats_.cut_patches = counts[3], stats_.window_cells = counts[4], stats_.trimmed_windows = counts[5];
   }
 
-  // A window's interior from the patches that hold it: field(patch) into field(window).
+  // A window's interior from the patches that hold it: field(patch) into field(window); the cells no
+  // patch feeds (see CutWindow) take `placeholder` (a state at rest: density and pressure, or energy, 1),
+  // which nothing the patch keeps reads.
   template <class Get, class Put>
-  void gather(const CutWindow& w, Get&& get, Put&& put) const {
+  void gather(const CutWindow& w, const double* placeholder, Get&& get, Put&& put) const {
     const Extent& we = w.grid.extent();
     std::size_t t = 0;
     for (int k = 0; k < we.nk; ++k)
@@ -2367,8 +2553,12 @@ class Forest final : public AmrForest {
         for (int i = 0; i < we.ni; ++i, ++t) {
           const auto& [src, c] = w.src[t];
           const std::size_t to = we.index(i, j, k);
-          const Field& from = get(*src);
           Field& into = put();
+          if (!src) {
+            for (int v = 0; v < kNumVars; ++v) into.var(v)[to] = placeholder[v];
+            continue;
+          }
+          const Field& from = get(*src);
           for (int v = 0; v < kNumVars; ++v) into.var(v)[to] = from.var(v)[c];
         }
   }
@@ -2384,8 +2574,10 @@ class Forest final : public AmrForest {
     guarded([&] {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
+        if (!w.body) return;  // the fixed geometry alone
+        const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0};
         gather(
-            w, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
+            w, rest, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
         // 2-D: the active directions only (the window's stencils never read its z ghost planes, whose
         // fill was 39 % of an axisymmetric pulse's time)
         fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
@@ -2426,8 +2618,9 @@ class Forest final : public AmrForest {
       parallel_for(int(windowed_.size()), [&](int i, int) {
         CutWindow& w = *leaves_[std::size_t(windowed_[std::size_t(i)])]->cut;
         if (w.touched.empty()) return;
+        const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0 / (opt_.gamma - 1.0)};
         gather(
-            w, [](const Patch& p) -> const Field& { return p.u; }, [&]() -> Field& { return w.u; });
+            w, rest, [](const Patch& p) -> const Field& { return p.u; }, [&]() -> Field& { return w.u; });
         w.body->cut_cells()->redistribute(w.u);
       });
     });
@@ -2456,12 +2649,11 @@ class Forest final : public AmrForest {
                        int(c / (std::size_t(si) * std::size_t(sj))) - ext_.ng);
   }
 
-  // Cut patches: each face flux of a row times its aperture (0 beside a covered cell), as the block's.
+  // Cut patches: each face flux of a row times its aperture (0 beside a covered cell), as the block's
+  // (the window's apertures, copied to the patch's faces by build_window).
   void apertures(const CutWindow& w, int d, std::size_t o, int len, const Row& fl) const {
-    const CutCellGeometry& g = *w.body->cut_cells();
-    const std::size_t ow = window_index(w, o);
-    if (!g.row_has_apertures(d, ow / std::size_t(w.grid.extent().si()))) return;
-    const double* __restrict al = g.aperture(d) + ow;
+    if (!w.row_aperture[d][o / std::size_t(ext_.si())]) return;
+    const double* __restrict al = w.aperture[d].data() + o;
     for (int v = 0; v < kNumVars; ++v) {
       double* __restrict fv = fl.v[v];
 #pragma omp simd
@@ -2476,12 +2668,13 @@ class Forest final : public AmrForest {
     const std::size_t r = std::size_t(k) * ext_.nj + j;
     if (w.row_cut[r] == w.row_cut[r + 1]) return;
     const CutCellGeometry& g = *w.body->cut_cells();
-    const std::size_t ow = w.grid.extent().index(w.off[0], j + w.off[1], k + w.off[2]);
+    const std::size_t si = std::size_t(w.grid.extent().si());
     const double vol = cell_volume(p, j), inv_r = axi_ ? 1.0 / ring_radius(p, j) : 0.0;
     for (std::uint32_t c = w.row_cut[r]; c < w.row_cut[r + 1]; ++c) {
       const std::uint32_t q = w.cut[c];
       cut_cell_wall_flux(g, w.grid, w.w, q, opt_.gamma, motion_, inv_r, S.du.row(),
-                         int(g.cells()[q].cell - ow), vol, [&](int f, const Vec3& force, const Vec3& point) {
+                         int(g.cells()[q].cell % si) - ext_.ng - w.off[0], vol,
+                         [&](int f, const Vec3& force, const Vec3& point) {
                            add_load(w.load, force, point);
                            if (w.cut_part.empty()) return;
                            // the wall's force to its parts: the axial one takes x, the transverse the rest
@@ -2504,7 +2697,8 @@ class Forest final : public AmrForest {
     for (const int q : windowed_) {
       CutWindow& w = *leaves_[std::size_t(q)]->cut;
       if (w.part_load.size() != std::size_t(parts_)) w.part_load.assign(std::size_t(parts_), ForceMoment{});
-      if (w.cut_part.empty()) w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
+      if (w.cut_part.empty() && w.body)
+        w.cut_part = cut_wall_parts(w.grid, *w.body->cut_cells(), parts_, part_of_);
     }
   }
 
