@@ -20,14 +20,23 @@ function(beamride_add_test name)
     BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BEAMRIDE_BINARY="$<TARGET_FILE:beamride>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   include(GoogleTest)
+  # gtest_discover_tests splices PROPERTIES into a generated script that splits every list, so
+  # "LABELS quick;cfd" would become LABELS quick and a stray property "cfd" (a known limit of CMake's GoogleTest module): each
+  # label goes in as its own LABELS pair, which set_tests_properties then holds together.
+  set(quick_labels LABELS quick)
+  set(slow_labels LABELS slow)
+  foreach(label ${T_LABELS})
+    list(APPEND quick_labels LABELS ${label})
+    list(APPEND slow_labels LABELS ${label})
+  endforeach()
   if(T_SLOW)
     list(JOIN T_SLOW ":" slow_filter)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${slow_filter}" TEST_LIST ${name}_quick
-      PROPERTIES LABELS "quick;${T_LABELS}" TIMEOUT 300)
+      PROPERTIES ${quick_labels} TIMEOUT 300)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${slow_filter}" TEST_LIST ${name}_slow
-      PROPERTIES LABELS "slow;${T_LABELS}" TIMEOUT 900)
+      PROPERTIES ${slow_labels} TIMEOUT 900)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "quick;${T_LABELS}" TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${quick_labels} TIMEOUT 300)
   endif()
 endfunction()
 
@@ -80,6 +89,13 @@ add_test(NAME tree.check_sees_violations
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/check_tree_sees_violations.sh
           ${PROJECT_SOURCE_DIR}/scripts/check-tree.sh)
 set_tests_properties(tree.rules tree.check_sees_violations PROPERTIES LABELS "unit;quick" TIMEOUT 60)
+
+# The component labels reach the discovered GoogleTest cases (the sanitizer pass leaves out `mpi`, and
+# `ctest -L cfd` selects a component): the listing of one component's label is not empty.
+add_test(NAME labels.components_reach_discovered_tests
+  COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${CMAKE_BINARY_DIR} -N -L "^cfd$")
+set_tests_properties(labels.components_reach_discovered_tests PROPERTIES
+  PASS_REGULAR_EXPRESSION "Total Tests: [1-9]" LABELS "unit;quick" TIMEOUT 60)
 
 # The Python module's tests (tests/python, pytest; docs/python.md): with the module built. Each file is one
 # quick test (python.cases 3-6 s, python.study 3 s, python.install 0.5 s, python.optuna_shroud 2-7 s: the
