@@ -20,9 +20,9 @@ function(beamride_add_test name)
     BEAMRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" BEAMRIDE_BINARY="$<TARGET_FILE:beamride>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   include(GoogleTest)
-  # gtest_discover_tests splices PROPERTIES into a generated script that splits every list, so
-  # "LABELS quick;cfd" would become LABELS quick and a stray property "cfd" (a known limit of CMake's GoogleTest module): each
-  # label goes in as its own LABELS pair, which set_tests_properties then holds together.
+  # gtest_discover_tests splices PROPERTIES into a generated script that splits every list (a known
+  # limit of CMake's GoogleTest module), so "LABELS quick;cfd" would become LABELS quick and a stray
+  # property "cfd": each label goes in as its own LABELS pair, which set_tests_properties accumulates.
   set(quick_labels LABELS quick)
   set(slow_labels LABELS slow)
   foreach(label ${T_LABELS})
