@@ -47,6 +47,24 @@ BlockDifference compare_to_block(const AmrSolver& s, const Solver& u, const Grid
   return r;
 }
 
+// Steps the forest and the block together with the forest's stable step (the block's must agree to
+// round-off), each one's wall impulse summed.
+struct Impulses {
+  Vec3 forest{0, 0, 0}, block{0, 0, 0};
+};
+Impulses step_together(AmrSolver& s, Solver& u, int steps) {
+  Impulses r;
+  for (int n = 0; n < steps; ++n) {
+    const double dt = s.stable_dt();
+    EXPECT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
+    s.step(dt);
+    u.step(dt);
+    r.forest = r.forest + dt * s.wall_load().force;
+    r.block = r.block + dt * u.wall_load().force;
+  }
+  return r;
+}
+
 // A one-level forest with a body equals the uniform block with the same body at its spacing (20 steps
 // of subsonic flow past it): the windows hold the block's geometry, image states and redistribution over
 // every patch's cells. The tolerance is the bodiless one-level forest's (1e-12 relative,
@@ -71,15 +89,10 @@ TEST(AmrCutCell, OneLevelForestIsTheUniformBlockPlanarCylinder) {
   Solver u(g, cut_options(), b);
   u.initialize([&](const Vec3&) { return q; });
   u.set_body(body);
+  const Impulses im = step_together(s, u, 20);
   ForceMoment fa, fb;
-  for (int n = 0; n < 20; ++n) {
-    const double dt = s.stable_dt();
-    ASSERT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
-    s.step(dt);
-    u.step(dt);
-    fa.force = fa.force + dt * s.wall_load().force;
-    fb.force = fb.force + dt * u.wall_load().force;
-  }
+  fa.force = im.forest;
+  fb.force = im.block;
   const BlockDifference d = compare_to_block(s, u, g, a.box[0], a.box[1]);
   std::printf(
       "AMR cut cells, planar cylinder, one level vs 64 x 64 block: worst %.2e, %zu of %zu kappa differ; "
@@ -113,15 +126,8 @@ TEST(AmrCutCell, OneLevelForestIsTheUniformBlockSphereOnTheAxis) {
   Solver u(g, cut_options(), b);
   u.initialize([&](const Vec3&) { return q; });
   u.set_body(body);
-  double ia = 0.0, ib = 0.0;
-  for (int n = 0; n < 20; ++n) {
-    const double dt = s.stable_dt();
-    ASSERT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
-    s.step(dt);
-    u.step(dt);
-    ia += dt * s.wall_load().force[0];
-    ib += dt * u.wall_load().force[0];
-  }
+  const Impulses im = step_together(s, u, 20);
+  const double ia = im.forest[0], ib = im.block[0];
   const BlockDifference d = compare_to_block(s, u, g, a.box[0], a.box[1]);
   std::printf(
       "AMR cut cells, sphere on the axis, one level vs 64 x 32 block: worst %.2e, %zu of %zu kappa "
@@ -150,15 +156,8 @@ TEST(AmrCutCell, OneLevelForestIsTheUniformBlockSphere3d) {
   Solver u(g, cut_options(), b);
   u.initialize([&](const Vec3&) { return q; });
   u.set_body(body);
-  Vec3 ia{0, 0, 0}, ib{0, 0, 0};
-  for (int n = 0; n < 10; ++n) {
-    const double dt = s.stable_dt();
-    ASSERT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
-    s.step(dt);
-    u.step(dt);
-    ia = ia + dt * s.wall_load().force;
-    ib = ib + dt * u.wall_load().force;
-  }
+  const Impulses im = step_together(s, u, 10);
+  const Vec3 ia = im.forest, ib = im.block;
   const Extent& e = g.extent();
   const CutCellGeometry* cut = u.body()->cut_cells();
   double worst = 0.0;
@@ -209,15 +208,8 @@ TEST(AmrCutCell, TrimmedWindowsAreTheUniformBlock) {
   Solver u(g, cut_options(), b);
   u.initialize([&](const Vec3&) { return q; });
   u.set_body(body);
-  double ia = 0.0, ib = 0.0;
-  for (int n = 0; n < 20; ++n) {
-    const double dt = s.stable_dt();
-    ASSERT_NEAR(u.stable_dt() / dt, 1.0, 1e-12);
-    s.step(dt);
-    u.step(dt);
-    ia += dt * s.wall_load().force[1];
-    ib += dt * u.wall_load().force[1];
-  }
+  const Impulses im = step_together(s, u, 20);
+  const double ia = im.forest[1], ib = im.block[1];
   const BlockDifference d = compare_to_block(s, u, g, a.box[0], a.box[1]);
   std::printf(
       "AMR cut cells, trimmed windows vs 64 x 64 block: worst %.2e, %zu kappa differ; impulse y %.6e vs "

@@ -1434,6 +1434,18 @@ class Forest final : public AmrForest {
     }
   }
 
+  // Whether `fine` covers the coarse cell (i, j, k) (a ghost of `coarse`; its centre inside the fine
+  // patch), and if so the fine index `a` of the lowest of the 2^d fine cells under it.
+  bool fine_cells_under(const Patch& coarse, int i, int j, int k, const Patch& fine, int* a) const {
+    const Vec3 x = cell_center(coarse, i, j, k);
+    for (int d = 0; d < kDim; ++d)
+      if (!(x[d] > fine.lo[d] && x[d] < fine.hi[d])) return false;
+    a[0] = a[1] = a[2] = 0;
+    for (int d = 0; d < kDim; ++d)
+      a[d] = int(std::lround((x[d] - 0.5 * coarse.h[d] - fine.lo[d]) / fine.h[d]));
+    return true;
+  }
+
   // Coarse ghosts on face f of `coarse` covered by `fine`: the volume average of the fine cells.
   // Only the tangential cells near the fine patch's span are visited (one cell of margin each side;
   // the test on the centre decides).
@@ -1446,12 +1458,8 @@ class Forest final : public AmrForest {
       thi[t] = std::min(n_, off + n_ / 2 + 1);
     }
     for_face_ghosts(f, tlo, thi, [&](int i, int j, int k) {
-      const Vec3 x = cell_center(coarse, i, j, k);
-      for (int d = 0; d < kDim; ++d)
-        if (!(x[d] > fine.lo[d] && x[d] < fine.hi[d])) return;
-      int a[3] = {0, 0, 0};
-      for (int d = 0; d < kDim; ++d)
-        a[d] = int(std::lround((x[d] - 0.5 * coarse.h[d] - fine.lo[d]) / fine.h[d]));
+      int a[3];
+      if (!fine_cells_under(coarse, i, j, k, fine, a)) return;
       double uc[kNumVars];
       for (int v = 0; v < kNumVars; ++v) {
         double vals[kChildren];
@@ -2030,12 +2038,8 @@ class Forest final : public AmrForest {
   // A coarse patch's ghosts on face f that `fine` covers: the union of the fine cells under each.
   void restricted_shocks(Patch& coarse, int f, const Patch& fine) const {
     for_first_ghosts(f, [&](int i, int j, int k) {
-      const Vec3 x = cell_center(coarse, i, j, k);
-      for (int d = 0; d < kDim; ++d)
-        if (!(x[d] > fine.lo[d] && x[d] < fine.hi[d])) return;
-      int a[3] = {0, 0, 0};
-      for (int d = 0; d < kDim; ++d)
-        a[d] = int(std::lround((x[d] - 0.5 * coarse.h[d] - fine.lo[d]) / fine.h[d]));
+      int a[3];
+      if (!fine_cells_under(coarse, i, j, k, fine, a)) return;
       std::uint8_t flags = 0;
       for (int c = 0; c < kChildren; ++c)
         flags |= fine.shock[ext_.index(a[0] + (c & 1), a[1] + ((c >> 1) & 1),
