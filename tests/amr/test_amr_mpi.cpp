@@ -26,11 +26,12 @@ using testing::TempDir;
 using testing::write_file;
 
 // Exit status of `mpirun -n ranks beamride COMMAND case.json --out out` in dir (124: it hung), its output
-// in log.
+// in log. The guard against a hang is 300 s: the 32-cell pulse on 3 oversubscribed ranks took 115 s with
+// the 2 cores loaded (load average 7), so 120 s was a flake, not a hang.
 int mpirun_cfd(const fs::path& dir, int ranks, const std::string& out, std::string& log,
                const std::string& command = "cfd") {
   const std::string cmd = "cd " + dir.string() +
-                          " && timeout 120 mpirun --allow-run-as-root --oversubscribe -n " +
+                          " && timeout 300 mpirun --allow-run-as-root --oversubscribe -n " +
                           std::to_string(ranks) + " " + BEAMRIDE_BINARY + " " + command +
                           " case.json --out " + out + " >" + out + ".log 2>&1";
   const int raw = std::system(cmd.c_str());
