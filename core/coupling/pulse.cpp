@@ -312,19 +312,11 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   res.setup_wall_s = seconds_since(t0);
 
   // flow and body together
-  std::size_t next_picture = 0;
-  double last_picture_s = -1.0;
-  auto take_pictures = [&](double now, bool at_end) {
-    const std::vector<double>& at = snapshots.times_tstar;
-    if (!snapshots.take || next_picture >= at.size() || now <= last_picture_s) return;
-    if (!at_end && now < at[next_picture] * res.tstar_s) return;
-    snapshots.take(solver, now, int(next_picture));
-    last_picture_s = now;
-    // several times within one step: one picture, the times it passed are skipped
-    while (++next_picture < at.size() && now >= at[next_picture] * res.tstar_s) {
-    }
-    if (at_end) next_picture = at.size();
-  };
+  const auto take_pictures = detail::picture_clock(
+      snapshots.times_tstar, res,
+      snapshots.take
+          ? std::function<void(double, int)>([&](double t, int k) { snapshots.take(solver, t, k); })
+          : nullptr);
   detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures,
                       [&] { return double(plan.cell_count); });
   res.wall_s = seconds_since(t0);

@@ -42,6 +42,10 @@
 #include "core/vehicle/geometry.hpp"
 #include "core/vehicle/vehicle.hpp"
 
+namespace beamride::cfd {
+class AmrSolver;
+}  // namespace beamride::cfd
+
 namespace beamride::coupling {
 
 enum class SourceModel { rays, max_point };
@@ -204,10 +208,13 @@ struct PulseStopped : std::runtime_error {
 // Pictures of the flow during a pulse: take(solver, t_s, index) is called right after the step that
 // reaches times_tstar[index] t* (sorted, >= 0; 0: after the deposition, before the first step), so
 // taking them never changes the steps. When the pulse ends before the next time, that picture is
-// taken of the final flow and the later ones are not.
+// taken of the final flow and the later ones are not. take is the uniform block's (run_pulse),
+// take_forest the forest's (run_pulse_forest, pulse_forest.hpp), called on every rank of a forest
+// over several (AmrSolver::for_each_cell gathers its cells to rank 0).
 struct FlowSnapshots {
   std::vector<double> times_tstar;
   std::function<void(cfd::Solver& solver, double t_s, int index)> take;
+  std::function<void(cfd::AmrSolver& solver, double t_s, int index)> take_forest;
 };
 
 PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& should_stop = {},

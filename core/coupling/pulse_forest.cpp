@@ -180,7 +180,8 @@ ForestDeposit deposit_on_forest(cfd::AmrSolver& solver, const cfd::RefineRegion&
 }  // namespace detail
 
 PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& refinement,
-                             const std::function<bool()>& should_stop, cfd::AmrComm comm) {
+                             const std::function<bool()>& should_stop, const FlowSnapshots& snapshots,
+                             cfd::AmrComm comm) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const auto since = [](Clock::time_point t) {
@@ -244,14 +245,17 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
 
   // flow and body together; the leaf cells of each step
   double leaf_sum = 0.0;
-  detail::run_coupled(
-      solver, setup, ambient_part_N, res, should_stop, [](double, bool) {},
-      [&] {
-        const long leaves = solver.stats().cells;
-        res.leaf_cells_max = std::max(res.leaf_cells_max, leaves);
-        leaf_sum += double(leaves);
-        return double(leaves);
-      });
+  const auto take_pictures = detail::picture_clock(
+      snapshots.times_tstar, res,
+      snapshots.take_forest
+          ? std::function<void(double, int)>([&](double t, int k) { snapshots.take_forest(solver, t, k); })
+          : nullptr);
+  detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures, [&] {
+    const long leaves = solver.stats().cells;
+    res.leaf_cells_max = std::max(res.leaf_cells_max, leaves);
+    leaf_sum += double(leaves);
+    return double(leaves);
+  });
   res.leaf_cells_mean = res.steps > 0 ? leaf_sum / double(res.steps) : double(res.leaf_cells_initial);
   res.grid.cell_count = std::size_t(std::llround(res.leaf_cells_mean));
   res.threads = solver.threads();

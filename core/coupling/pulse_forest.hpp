@@ -34,10 +34,11 @@ cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement&
 // max_level: the bound) against max_memory_bytes ("resolution: ...").
 // comm world: one pulse over every rank of MPI_COMM_WORLD (the forest partitioned over them, every
 // call collective; the result the one-process pulse's, bit for bit, on every rank). should_stop, if
-// given, must answer the same on every rank.
+// given, must answer the same on every rank. snapshots: its take_forest at its times (FlowSnapshots), on
+// every rank.
 PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& refinement,
                              const std::function<bool()>& should_stop = {},
-                             cfd::AmrComm comm = cfd::AmrComm::self);
+                             const FlowSnapshots& snapshots = {}, cfd::AmrComm comm = cfd::AmrComm::self);
 
 namespace detail {
 

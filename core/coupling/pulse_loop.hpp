@@ -47,6 +47,26 @@ std::vector<Eigen::Vector3d> vehicle_in_still_air(FlowSolver& solver, const Puls
   return ambient_part_N;
 }
 
+// When the pictures of FlowSnapshots are due: the returned function, called with the flow's time at the
+// start, after each step and at the end (run_coupled's pictures), calls take(t_s, index) after the step
+// that reaches the next time (res.tstar_s read at each call), once for several times passed within one
+// step, and at the end for the final flow if a time is left. A no-op without take.
+inline std::function<void(double t_s, bool at_end)> picture_clock(const std::vector<double>& times_tstar,
+                                                                  const PulseResult& res,
+                                                                  std::function<void(double, int)> take) {
+  if (!take) return [](double, bool) {};
+  return [&times_tstar, &res, take = std::move(take), next = std::size_t(0), last = -1.0](
+             double now, bool at_end) mutable {
+    if (next >= times_tstar.size() || now <= last) return;
+    if (!at_end && now < times_tstar[next] * res.tstar_s) return;
+    take(now, int(next));
+    last = now;
+    while (++next < times_tstar.size() && now >= times_tstar[next] * res.tstar_s) {
+    }
+    if (at_end) next = times_tstar.size();
+  };
+}
+
 // Flow and body together until the force criterion, max_tstar or max_steps, on either solver:
 // the impulses (total and by part, the ambient parts' loads taken out), the history and the end fields
 // into res (res.grid is the plan); pictures(t, at_end) at the start, after each step and at the end;

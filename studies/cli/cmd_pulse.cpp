@@ -1,8 +1,12 @@
 // beamride pulse CASE.json [--out DIR] [--fields N]: one coupled pulse (flow solver + 6-DOF),
 // docs/coupling.md. Writes DIR/summary.json and DIR/history.csv; with --fields, N pictures of the flow
-// (DIR/flow_KKKK.vti, ParaView's DIR/flow.pvd; docs/coupling.md#pictures-of-the-flow).
+// (the uniform block's DIR/flow_KKKK.vti with ParaView's DIR/flow.pvd; the forest's legacy VTK
+// DIR/flow_KKKK.vtk with ParaView's file series DIR/flow.vtk.series; docs/coupling.md#pictures-of-the-flow).
 #include <fmt/core.h>
 
+#include <nlohmann/json.hpp>
+
+#include <exception>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -10,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/cfd/amr/amr_vtk.hpp"
 #include "core/cfd/vtk.hpp"
 #include "core/coupling/pulse.hpp"
 #include "studies/cli/commands.hpp"
@@ -20,6 +25,18 @@
 #include "studies/run/runner.hpp"
 
 namespace beamride::cli {
+
+namespace {
+
+// ParaView's file series of the forest's legacy VTK pictures (a JSON index of the files and their times,
+// as the .pvd is for the uniform block's XML images).
+void write_file_series(std::ostream& out, const std::vector<std::pair<double, std::string>>& files) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& [t, name] : files) list.push_back({{"name", name}, {"time", t}});
+  out << nlohmann::json{{"file-series-version", "1.0"}, {"files", list}}.dump(2) << '\n';
+}
+
+}  // namespace
 
 void add_pulse_command(CLI::App& app, Action& action) {
   struct Options {
@@ -35,9 +52,10 @@ void add_pulse_command(CLI::App& app, Action& action) {
       ->required();
   cmd->add_option("--out", o->out, "output directory (summary.json, history.csv)")->capture_default_str();
   cmd->add_option("--fields", o->fields,
-                  "pictures of the flow: N VTK image files (flow_KKKK.vti: density, pressure, velocity, "
-                  "fluid fraction) evenly over [0, max_tstar t*], the first after the deposition, and "
-                  "flow.pvd for ParaView")
+                  "pictures of the flow: N VTK files evenly over [0, max_tstar t*], the first after the "
+                  "deposition (density, pressure, velocity, fluid fraction): images flow_KKKK.vti and "
+                  "flow.pvd for ParaView; with refinement the forest's cells flow_KKKK.vtk (and their "
+                  "level) and flow.vtk.series")
       ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   cmd->callback([o, &action] {
@@ -49,8 +67,7 @@ void add_pulse_command(CLI::App& app, Action& action) {
       const bool root = ranks == 1 || studies::mpi_rank() == 0;
       const studies::PulseCase c = studies::load_pulse_case(o->file);
       const cfd::AmrComm comm = ranks > 1 ? cfd::AmrComm::world : cfd::AmrComm::self;
-      studies::refuse_uniform_over_ranks(c, comm);                        // before the directory is made
-      studies::refuse_pictures_on_the_forest(c, std::size_t(o->fields));  // before the directory is made
+      studies::refuse_uniform_over_ranks(c, comm);  // before the directory is made
       namespace fs = std::filesystem;
       std::error_code ec;
       if (fs::exists(o->out, ec) && !fs::is_directory(o->out, ec))
@@ -80,7 +97,7 @@ void add_pulse_command(CLI::App& app, Action& action) {
       for (int k = 0; k < o->fields; ++k)
         pictures.times_tstar.push_back(o->fields == 1 ? 0.0 : c.setup.max_tstar * k / (o->fields - 1));
       if (o->fields > 0) {
-        fs::create_directories(o->out);
+        if (root) fs::create_directories(o->out);
         pictures.take = [&](cfd::Solver& solver, double t_s, int k) {
           const std::string name = fmt::format("flow_{:04d}.vti", k);
           std::ostringstream vti;
@@ -88,15 +105,33 @@ void add_pulse_command(CLI::App& app, Action& action) {
           studies::write_output_file(fs::path(o->out) / name, vti.str());
           written.emplace_back(t_s, name);
         };
+        // the forest's cells are gathered to rank 0 (collective), which alone writes
+        pictures.take_forest = [&](cfd::AmrSolver& solver, double t_s, int k) {
+          const std::string name = fmt::format("flow_{:04d}.vtk", k);
+          std::ostringstream vtk;
+          cfd::write_vtk(solver, c.setup.solver.gamma, vtk, fmt::format("beamride pulse t={:.9g}", t_s));
+          std::exception_ptr failed;
+          if (root) try {
+              studies::write_output_file(fs::path(o->out) / name, vtk.str());
+            } catch (...) {
+              failed = std::current_exception();
+            }
+          solver.agree(failed);  // a failed write ends every rank
+          written.emplace_back(t_s, name);
+        };
       }
       const coupling::PulseResult r = studies::run_pulse_case(c, {}, pictures, comm);
       if (!root) return 0;
       fs::create_directories(o->out);
       if (o->fields > 0) {
-        std::ostringstream pvd;
-        cfd::write_pvd(pvd, written);
-        studies::write_output_file(fs::path(o->out) / "flow.pvd", pvd.str());
-        fmt::print("{} pictures of the flow in {} (flow.pvd){}\n", written.size(), o->out,
+        std::ostringstream series;
+        const char* index = c.refinement ? "flow.vtk.series" : "flow.pvd";
+        if (c.refinement)
+          write_file_series(series, written);
+        else
+          cfd::write_pvd(series, written);
+        studies::write_output_file(fs::path(o->out) / index, series.str());
+        fmt::print("{} pictures of the flow in {} ({}){}\n", written.size(), o->out, index,
                    written.size() < std::size_t(o->fields) ? ": the pulse ended before the later times" : "");
       }
       const nlohmann::json s = studies::pulse_summary(c, r);

@@ -12,14 +12,14 @@ beamride_add_test(test_amr
   SLOW AmrSedov.Octant3dFollowsSedovTaylor AmrCutCell.OneLevelForestIsTheUniformBlockSphere3d
        AmrCutCell.SupersonicCylinderStandOff)
 # The coupled pulse on the forest (core/coupling/pulse_forest.hpp): one level is the uniform pulse
-# (axisymmetric, 3-D), three levels reach its dU, the kernel's energy cell by cell, the frame shift, the
-# wall loads by part.
+# (axisymmetric, 3-D; its pictures too), three levels reach its dU and give its pictures after the
+# deposit, the kernel's energy cell by cell, the frame shift, the wall loads by part.
 beamride_add_test(test_amr_pulse
   SOURCES test_amr_pulse.cpp
   LIBS beamride_amr
   LABELS coupling amr
   SLOW AmrPulse.OneLevelForestIsTheUniformPulseAxisymmetric AmrPulse.OneLevelForestIsTheUniformPulse3d
-       AmrPulse.ThreeLevelsReachTheUniformDeltaU)
+       AmrPulse.ThreeLevelsReachTheUniformDeltaU AmrPulse.PicturesOnThreeLevelsAreTheUniformBlocksTiles3d)
 # The sedov case's `refinement` object through `beamride cfd`.
 beamride_add_test(test_amr_cli
   SOURCES test_amr_cli.cpp

@@ -1,10 +1,12 @@
 // The sedov case's `refinement` object through `beamride cfd`: a 2-D run end to end (summary fields of
 // the uniform run plus the forest's size), the forest's flow.vtk read back (its cells hold the
-// summary's mass and energy), and bad refinement input refused with exit status 2 naming the field,
+// summary's mass and energy), the forest pulse's pictures of the flow (`beamride pulse --fields`, and a
+// single_pulse study's plane), and bad refinement input refused with exit status 2 naming the field,
 // nothing written.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -130,6 +132,62 @@ TEST(AmrCli, ForestVtkHoldsTheSummarysMassAndEnergy) {
   EXPECT_TRUE(levels_in_range);
   EXPECT_NEAR(mass / s["mass_final"].get<double>(), 1.0, 1e-5);
   EXPECT_NEAR(energy / s["energy_final_J"].get<double>(), 1.0, 1e-5);
+}
+
+// `beamride pulse --fields N` on the forest: N legacy VTK files of its cells (flow_KKKK.vtk) and their
+// file series (flow.vtk.series: the names and times, 0 first, increasing); the first picture is the
+// forest after the deposit (its cell count the summary's leaf_cells_initial, the solids' fluid fraction
+// 0, the cavity's pressure above the ambient air). And a single_pulse study on the forest records the
+// plane's pictures at its four times (the study refused every forest run before: it asked for pictures
+// the forest did not take).
+TEST(AmrCli, PulseOnTheForestTakesPicturesOfTheFlow) {
+  TempDir d;
+  const std::string pulse =
+      R"("vehicle": "type200", "resolution": 16, "mode": "axisymmetric", "walls": "cut_cell", "threads": 1,
+ "max_tstar": 2, "end_quiet_tstar": 1, "refinement": {"max_level": 1})";
+  write_file(d.path / "case.json", "{" + pulse + "}");
+  auto r = run_beamride({"pulse", "case.json", "--out", "out", "--fields", "3"}, d.path);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const auto s = nlohmann::json::parse(testing::read_file(d.path / "out" / "summary.json"));
+  const auto series = nlohmann::json::parse(testing::read_file(d.path / "out" / "flow.vtk.series"));
+  EXPECT_EQ(series["file-series-version"], "1.0");
+  ASSERT_EQ(series["files"].size(), 3u);
+  double previous = -1;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& f = series["files"][k];
+    EXPECT_EQ(f["name"], "flow_000" + std::to_string(k) + ".vtk");
+    EXPECT_TRUE(fs::exists(d.path / "out" / f["name"].get<std::string>()));
+    EXPECT_GT(f["time"].get<double>(), previous);
+    previous = f["time"].get<double>();
+  }
+  EXPECT_EQ(series["files"][0]["time"].get<double>(), 0.0);
+  const VtkForest v = read_vtk_forest(d.path / "out" / "flow_0000.vtk");
+  EXPECT_EQ(v.cells, s["leaf_cells_initial"].get<long>());
+  const auto kappa = v.array("fluid_fraction"), p = v.array("pressure");
+  long solid = 0, full = 0;
+  float highest = 0;
+  for (long c = 0; c < v.cells; ++c) {
+    ASSERT_GE(kappa[c], 0.0f);
+    ASSERT_LE(kappa[c], 1.0f);
+    solid += kappa[c] == 0.0f;
+    full += kappa[c] == 1.0f;
+    if (kappa[c] > 0.0f) highest = std::max(highest, p[c]);
+  }
+  EXPECT_GT(solid, 0);
+  EXPECT_GT(full, solid);
+  EXPECT_GT(highest, 2.0f * 101325.0f);
+
+  write_file(d.path / "study.json", R"({"name": "forest-pulse", "kind": "single_pulse", )" + pulse + "}");
+  r = run_beamride({"run", "study.json", "--db", "r.db", "--progress", "none"}, d.path);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const fs::path db = d.path / "r.db";
+  EXPECT_EQ(testing::sql_int(db, "SELECT count(*) FROM runs WHERE status = 'complete'"), 1);
+  const long long tiles = testing::sql_int(db, "SELECT count(*) FROM series WHERE name = 'plane_x_m'");
+  EXPECT_GT(tiles, 50);
+  for (int k = 1; k <= 4; ++k)
+    EXPECT_EQ(testing::sql_int(
+                  db, "SELECT count(*) FROM series WHERE name = 'plane_p_Pa_" + std::to_string(k) + "'"),
+              tiles);
 }
 
 struct BadRefinement {
@@ -297,7 +355,6 @@ TEST(AmrCli, BadPulseRefinementExitsTwoNamingTheField) {
        {}},
       {R"("walls": "cut_cell", "refinement": {"patch": 8}})", "max_level", {}},
       {R"("walls": "staircase", "refinement": {"max_level": 1}})", "/walls", {}},
-      {R"("walls": "cut_cell", "refinement": {"max_level": 1}})", "--fields", {"--fields", "2"}},
   };
   for (const Bad& c : cases) {
     TempDir d;

@@ -142,17 +142,25 @@ TEST(AmrMpi, AnErrorOnOneRankEndsThemAllAndBadInputExitsTwo) {
 }
 
 // One coupled pulse over the ranks (`mpirun beamride pulse` with `refinement`, docs/coupling.md "The pulse
-// on the forest"): on 1, 2 and 3 ranks the one-process history.csv byte for byte and its summary (but the
-// timing); the forest has coarse-fine faces (levels 0-2 at 32 cells per radius) and regrids every 4 steps,
-// so the partition moves. A case on the uniform block exits 2 naming /refinement and writes nothing.
+// on the forest"): on 1, 2 and 3 ranks the one-process history.csv byte for byte, its summary (but the
+// timing) and its pictures of the flow (--fields 3: the forest's cells gathered to rank 0); the forest has
+// coarse-fine faces (levels 0-2 at 32 cells per radius) and regrids every 4 steps, so the partition moves. A
+// case on the uniform block exits 2 naming /refinement and writes nothing.
 TEST(AmrMpi, APulseOverOneTwoThreeRanksIsTheOneProcessPulse) {
   TempDir d;
   write_file(d.path / "case.json",
              R"({"vehicle": "type200", "resolution": 32, "mode": "axisymmetric", "walls": "cut_cell",
  "threads": 1, "refinement": {"max_level": 2, "min_level": 0, "patch": 8, "regrid_every": 4}})");
-  const auto plain = run_beamride({"pulse", "case.json", "--out", "plain"}, d.path);
+  const auto plain = run_beamride({"pulse", "case.json", "--out", "plain", "--fields", "3"}, d.path);
   ASSERT_EQ(plain.status, 0) << plain.out << plain.err;
   const std::string history = read_file(d.path / "plain" / "history.csv");
+  const auto pictures = [&](const std::string& out) {  // the series and the three VTK files
+    std::string all = read_file(d.path / out / "flow.vtk.series");
+    for (int k = 0; k < 3; ++k) all += read_file(d.path / out / ("flow_000" + std::to_string(k) + ".vtk"));
+    return all;
+  };
+  const std::string plain_pictures = pictures("plain");
+  ASSERT_GT(plain_pictures.size(), 3000u);
   json summary = json::parse(read_file(d.path / "plain" / "summary.json"));
   const auto timeless = [](json s) {
     for (const char* k : {"wall_s", "flow_wall_s", "setup_wall_s", "source_wall_s", "cell_updates_per_s"})
@@ -167,8 +175,9 @@ TEST(AmrMpi, APulseOverOneTwoThreeRanksIsTheOneProcessPulse) {
   for (int n = 1; n <= 3; ++n) {
     std::string log;
     const std::string out = "n" + std::to_string(n);
-    ASSERT_EQ(mpirun_cfd(d.path, n, out, log, "pulse"), 0) << n << " ranks: " << log;
+    ASSERT_EQ(mpirun_cfd(d.path, n, out, log, "pulse --fields 3"), 0) << n << " ranks: " << log;
     EXPECT_EQ(read_file(d.path / out / "history.csv"), history) << n << " ranks";
+    EXPECT_TRUE(pictures(out) == plain_pictures) << n << " ranks: the pictures differ";
     EXPECT_EQ(timeless(json::parse(read_file(d.path / out / "summary.json"))), timeless(summary)) << n;
     if (n > 1) {
       EXPECT_NE(log.find("over " + std::to_string(n) + " MPI ranks"), std::string::npos) << log;

@@ -5,12 +5,16 @@
 // exactly the mass times dv; the wall loads by part sum to the wall load.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "core/cfd/amr/amr_solver.hpp"
 #include "core/coupling/coupled_body.hpp"
+#include "core/coupling/flow_plane.hpp"
 #include "core/coupling/pulse_forest.hpp"
 #include "core/coupling/pulse_grid.hpp"
 #include "core/coupling/pulse_loop.hpp"
@@ -58,18 +62,62 @@ void expect_same_pulse(const PulseResult& a, const PulseResult& b, double tol) {
         << "part " << q;
 }
 
+// The study's pictures of a pulse (coupling::plane_tiles at the single_pulse kind's times, 60 tiles
+// across), of the block or of the forest.
+struct Pictures {
+  explicit Pictures(const PulseSetup& s) : gamma(s.solver.gamma) {}
+  double gamma;
+  std::vector<double> times;
+  std::vector<std::vector<PlaneTile>> tiles;
+  FlowSnapshots snapshots(std::vector<double> at = {0.0, 0.5, 1.0, 2.0}) {
+    FlowSnapshots f;
+    f.times_tstar = std::move(at);
+    f.take = [this](cfd::Solver& solver, double t, int) {
+      times.push_back(t);
+      tiles.push_back(plane_tiles(solver, 60));
+    };
+    f.take_forest = [this](cfd::AmrSolver& solver, double t, int) {
+      times.push_back(t);
+      tiles.push_back(plane_tiles(solver, gamma, 60));
+    };
+    return f;
+  }
+};
+
+// The same tiles (index and centre to 1e-12 of the box, pressure to tol relative) at the same times.
+void expect_same_pictures(const Pictures& a, const Pictures& b, std::size_t count, double tol) {
+  ASSERT_EQ(a.times.size(), count);
+  ASSERT_EQ(b.times.size(), count);
+  for (std::size_t k = 0; k < count; ++k) {
+    EXPECT_NEAR(a.times[k], b.times[k], tol * b.times.back()) << "picture " << k;
+    ASSERT_EQ(a.tiles[k].size(), b.tiles[k].size()) << "picture " << k;
+    ASSERT_GT(b.tiles[k].size(), 100u);
+    for (std::size_t t = 0; t < b.tiles[k].size(); ++t) {
+      const PlaneTile &x = a.tiles[k][t], &y = b.tiles[k][t];
+      ASSERT_EQ(x.index, y.index) << "picture " << k;
+      EXPECT_NEAR(x.x_m, y.x_m, 1e-12) << "picture " << k << " tile " << y.index;
+      EXPECT_NEAR(x.y_m, y.y_m, 1e-12) << "picture " << k << " tile " << y.index;
+      EXPECT_NEAR(x.p_Pa, y.p_Pa, tol * y.p_Pa) << "picture " << k << " tile " << y.index;
+    }
+  }
+}
+
 // (a) One level (min_level = max_level) over the uniform block's box: the forest's one-level path is the
 // block's to 1e-15 a step (AmrCutCell.OneLevelForestIsTheUniformBlock); over the pulse's ~700 steps the
 // differences (the loads summed by patch instead of by plane, the deposit's kernel on a block of another
 // origin) stay at round-off, which the blast amplifies little: 1e-10 relative allows 10^5 of them.
+// The pictures of the flow (the study's plane tiles at 0, 0.5, 1 and 2 t*) are the block's too, to the
+// same round-off.
 TEST(AmrPulse, OneLevelForestIsTheUniformPulseAxisymmetric) {
   const PulseRefinement one{1, 1, 8, 0.1, 0.25, 4};
   const PulseSetup s = on_forest_box(cut_cell_case(16, PulseMode::axisymmetric), one);
-  const PulseResult forest = run_pulse_forest(s, one);
-  const PulseResult block = run_pulse(s);
+  Pictures forest_pictures(s), block_pictures(s);
+  const PulseResult forest = run_pulse_forest(s, one, {}, forest_pictures.snapshots());
+  const PulseResult block = run_pulse(s, {}, block_pictures.snapshots());
   EXPECT_EQ(forest.leaf_cells_initial, long(block.grid.cell_count));
   EXPECT_DOUBLE_EQ(forest.leaf_cells_mean, double(block.grid.cell_count));
   expect_same_pulse(forest, block, 1e-10);
+  expect_same_pictures(forest_pictures, block_pictures, 4, 1e-10);
 }
 
 // The same in 3-D with the z-symmetry plane, a short pulse (1.5 t*: the blast's load on every part).
@@ -98,6 +146,39 @@ TEST(AmrPulse, ThreeLevelsReachTheUniformDeltaU) {
   EXPECT_LT(forest.leaf_cells_mean, 0.9 * double(block.grid.cell_count));
   EXPECT_NEAR(forest.dU_mps.x(), block.dU_mps.x(), 0.01 * block.dU_mps.x());
   EXPECT_NEAR(forest.deposited_J, block.deposited_J, 1e-12 * block.deposited_J);
+}
+
+// The pictures on three levels, taken after the deposit (0 t*, before the first step), are the uniform
+// block's at the same finest spacing: the kernel's support is at max_level with the block's energy cell
+// by cell (KernelEnergyOnTheForestIsTheUniformBlocks), the coarser cells hold the ambient air, and a
+// coarse cell counts as the finest cells it covers, in the tiles of each. 1e-12: the kernel's round-off
+// at another lattice origin.
+void expect_pictures_on_three_levels_are_the_blocks(PulseMode mode, int cells_per_radius) {
+  const PulseRefinement three{0, 2, 8, 0.1, 0.25, 4};
+  PulseSetup s = on_forest_box(cut_cell_case(cells_per_radius, mode), three);
+  s.max_tstar = 0.02;  // a few steps: the pictures are taken at 0
+  s.end_quiet_tstar = 0.01;
+  Pictures forest_pictures(s), block_pictures(s);
+  const PulseResult forest = run_pulse_forest(s, three, {}, forest_pictures.snapshots({0.0}));
+  run_pulse(s, {}, block_pictures.snapshots({0.0}));
+  const PulseEstimate lattice = forest_plan(s, three);
+  ASSERT_LT(forest.leaf_cells_initial, long(lattice.cell_count));  // coarser cells in the forest
+  expect_same_pictures(forest_pictures, block_pictures, 1, 1e-12);
+  double highest = 0;
+  for (const PlaneTile& t : block_pictures.tiles[0]) highest = std::max(highest, t.p_Pa);
+  EXPECT_GT(highest, 2.0 * s.ambient_pressure_Pa) << "the deposit is in the picture";
+}
+
+// 32 cells per radius: a box of 128 finest cells makes tiles of 3, which the 2-cell-wide cells of
+// level 1 straddle.
+TEST(AmrPulse, PicturesOnThreeLevelsAreTheUniformBlocksTilesAxisymmetric) {
+  expect_pictures_on_three_levels_are_the_blocks(PulseMode::axisymmetric, 32);
+}
+
+// In 3-D the plane is the cells at z = 0 (the symmetry plane's first layer, coarse cells included). Slow:
+// the 3-D forest's cut-cell set-up takes ~20 s.
+TEST(AmrPulse, PicturesOnThreeLevelsAreTheUniformBlocksTiles3d) {
+  expect_pictures_on_three_levels_are_the_blocks(PulseMode::three_d, 16);
 }
 
 // A forest of three levels with the vehicle, at rest in the ambient air (the pulse's forest before the

@@ -3,7 +3,8 @@
 find_library(P4EST_LIBRARY p4est REQUIRED)
 find_library(SC_LIBRARY sc REQUIRED)
 find_package(MPI REQUIRED COMPONENTS C)
-set(amr_sources amr_solver.cpp amr_vtk.cpp forest2.cpp forest3.cpp ../../coupling/pulse_forest.cpp)
+set(amr_sources amr_solver.cpp amr_vtk.cpp forest2.cpp forest3.cpp ../../coupling/pulse_forest.cpp
+  ../../coupling/flow_plane.cpp)
 add_library(beamride_amr STATIC ${amr_sources})
 # forest2.cpp and forest3.cpp compile the same forest for p4est and p8est, whose headers cannot meet in
 # one unit: never combined in the unity build.

@@ -11,7 +11,7 @@ namespace beamride::cfd {
 void write_vtk(const AmrSolver& solver, double gamma, std::ostream& out, const std::string& title) {
   const int dim = solver.amr_options().dim;
   const int corners = dim == 3 ? 8 : 4;
-  std::vector<char> points, density, pressure, velocity, level;
+  std::vector<char> points, density, pressure, velocity, level, fluid;
   long cells = 0;
   solver.for_each_cell([&](const AmrCell& c) {
     std::array<double, 3> half{0, 0, 0};
@@ -29,6 +29,7 @@ void write_vtk(const AmrSolver& solver, double gamma, std::ostream& out, const s
     put_be(density, float(rho));
     put_be(pressure, float((gamma - 1.0) * (c[IEN] - kinetic)));
     put_be(level, std::int32_t(c.level));
+    put_be(fluid, float(c.kappa));
     ++cells;
   });
   out << "# vtk DataFile Version 3.0\n"
@@ -53,6 +54,7 @@ void write_vtk(const AmrSolver& solver, double gamma, std::ostream& out, const s
   section("SCALARS density float 1\nLOOKUP_TABLE default\n", density);
   section("SCALARS pressure float 1\nLOOKUP_TABLE default\n", pressure);
   section("SCALARS level int 1\nLOOKUP_TABLE default\n", level);
+  section("SCALARS fluid_fraction float 1\nLOOKUP_TABLE default\n", fluid);
   section("VECTORS velocity float\n", velocity);
 }
 

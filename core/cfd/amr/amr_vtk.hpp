@@ -2,7 +2,8 @@
 // (docs/cfd.md, "Adaptive refinement"): an UNSTRUCTURED_GRID of the leaves' cells, voxels in 3-D and
 // pixels in the (x, y) plane in 2-D, each cell with its own corner points (no point is shared, so a
 // coarse-fine face needs no hanging-node care), binary big-endian float32. Cell data: density,
-// pressure, velocity and level (0 the root trees' patches).
+// pressure, velocity, level (0 the root trees' patches) and fluid_fraction (the cut cells' kappa: 0
+// solid, 1 without a body).
 #pragma once
 
 #include <ostream>

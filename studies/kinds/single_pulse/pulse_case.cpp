@@ -343,19 +343,11 @@ void refuse_uniform_over_ranks(const PulseCase& c, cfd::AmrComm comm) {
                                           "none"});
 }
 
-void refuse_pictures_on_the_forest(const PulseCase& c, std::size_t pictures) {
-  if (c.refinement && pictures > 0)
-    throw InputError(c.source,
-                     InputIssue{"--fields", "0 with refinement (no pictures of the forest's flow yet)",
-                                std::to_string(pictures)});
-}
-
 coupling::PulseResult run_pulse_case(const PulseCase& c, const std::function<bool()>& should_stop,
                                      const coupling::FlowSnapshots& snapshots, cfd::AmrComm comm) {
   refuse_uniform_over_ranks(c, comm);
-  refuse_pictures_on_the_forest(c, snapshots.times_tstar.size());
   coupling::PulseResult r = refusing_thin_cut_cells(c.source, [&] {
-    return c.refinement ? coupling::run_pulse_forest(c.setup, *c.refinement, should_stop, comm)
+    return c.refinement ? coupling::run_pulse_forest(c.setup, *c.refinement, should_stop, snapshots, comm)
                         : coupling::run_pulse(c.setup, should_stop, snapshots);
   });
   if (r.end_reason == "max_steps")

@@ -92,9 +92,6 @@ PulseCase load_pulse_case(const std::string& path);
 // Several ranks (comm world) run a pulse on the forest only: InputError naming /refinement for a case
 // without it.
 void refuse_uniform_over_ranks(const PulseCase& c, cfd::AmrComm comm);
-// Pictures of the flow (FlowSnapshots) are not taken on the forest: InputError naming --fields for a
-// case with `refinement` and pictures > 0.
-void refuse_pictures_on_the_forest(const PulseCase& c, std::size_t pictures);
 
 // The pulse of a case; a pulse stopped by max_steps before it ended is an error (std::runtime_error
 // naming max_steps), not a result. comm world: a case with `refinement` runs as one pulse over every

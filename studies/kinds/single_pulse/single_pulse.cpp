@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/coupling/flow_plane.hpp"
 #include "studies/contract/kind.hpp"
 #include "studies/files/schemas.hpp"
 #include "studies/kinds/single_pulse/pulse_case.hpp"
@@ -25,38 +26,18 @@ namespace {
 constexpr double kPlaneTimesTstar[] = {0.0, 0.5, 1.0, 2.0};
 constexpr int kPlaneTiles = 60;
 
-// The pressure of the symmetry plane (the cells nearest z = 0; the (x, r) plane of an axisymmetric
-// block) averaged over the fluid cells of tiles of s x s cells, s such that at most kPlaneTiles fit
-// across either direction.
-void record_plane(cfd::Solver& solver, double t_s, int index, Recorder& rec) {
-  const cfd::Grid& g = solver.grid();
-  const cfd::Extent& e = g.extent();
-  const cfd::Field& w = solver.primitives();
-  int k = 0;
-  for (int kk = 1; kk < e.nk; ++kk)
-    if (std::abs(g.center(0, 0, kk)[2]) < std::abs(g.center(0, 0, k)[2])) k = kk;
-  const int s = std::max(1, (std::max(e.ni, e.nj) + kPlaneTiles - 1) / kPlaneTiles);
-  const int ti = (e.ni + s - 1) / s, tj = (e.nj + s - 1) / s;
+// The pressure of the symmetry plane at picture `index` (coupling::plane_tiles: the block's cells
+// nearest z = 0, the forest's at z = 0; the (x, r) plane of an axisymmetric pulse), on tiles of at most
+// kPlaneTiles across either direction.
+void record_plane(const std::vector<coupling::PlaneTile>& tiles, double t_s, int index, Recorder& rec) {
   const std::string name = "plane_p_Pa_" + std::to_string(index + 1);
-  for (int b = 0; b < tj; ++b)
-    for (int a = 0; a < ti; ++a) {
-      double p = 0, x = 0, y = 0;
-      int n = 0;
-      for (int j = b * s; j < std::min(e.nj, (b + 1) * s); ++j)
-        for (int i = a * s; i < std::min(e.ni, (a + 1) * s); ++i) {
-          const std::size_t c = e.index(i, j, k);
-          if (solver.body() && !solver.body()->is_fluid(c)) continue;
-          const cfd::Vec3 xc = g.center(i, j, k);
-          p += w.var(cfd::IPR)[c], x += xc[0], y += xc[1], ++n;
-        }
-      if (n == 0) continue;
-      const std::int64_t tile = std::int64_t(b) * ti + a;
-      rec.series(name, tile, t_s, p / n);
-      if (index == 0) {
-        rec.series("plane_x_m", tile, 0.0, x / n);
-        rec.series("plane_y_m", tile, 0.0, y / n);
-      }
+  for (const coupling::PlaneTile& t : tiles) {
+    rec.series(name, t.index, t_s, t.p_Pa);
+    if (index == 0) {
+      rec.series("plane_x_m", t.index, 0.0, t.x_m);
+      rec.series("plane_y_m", t.index, 0.0, t.y_m);
     }
+  }
 }
 
 class SinglePulseKind final : public StudyKind {
@@ -88,7 +69,12 @@ class SinglePulseKind final : public StudyKind {
     try {
       coupling::FlowSnapshots plane;
       plane.times_tstar.assign(std::begin(kPlaneTimesTstar), std::end(kPlaneTimesTstar));
-      plane.take = [&](cfd::Solver& solver, double t_s, int k) { record_plane(solver, t_s, k, rec); };
+      plane.take = [&](cfd::Solver& solver, double t_s, int k) {
+        record_plane(coupling::plane_tiles(solver, kPlaneTiles), t_s, k, rec);
+      };
+      plane.take_forest = [&](cfd::AmrSolver& solver, double t_s, int k) {
+        record_plane(coupling::plane_tiles(solver, c.setup.solver.gamma, kPlaneTiles), t_s, k, rec);
+      };
       r = run_pulse_case(
           c, [&] { return rec.stop_requested(); }, plane);
     } catch (const coupling::PulseStopped&) {
