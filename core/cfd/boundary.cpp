@@ -162,12 +162,13 @@ void validate(const Boundaries& b, const Extent& e) {
   }
 }
 
-void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Field& w, int threads,
-                      int dims) {
+void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Field& w, int threads, int dims,
+                      const GhostSides* sides) {
   const Extent& e = grid.extent();
   double* wv[kNumVars] = {w.var(0), w.var(1), w.var(2), w.var(3), w.var(4)};
   for (int d = 0; d < dims; ++d)
     for (int side = 0; side < 2; ++side) {
+      if (sides && !(*sides)[std::size_t(d)][std::size_t(side)]) continue;
       const double sign = side == 0 ? -1.0 : 1.0;  // outward normal along +index for the upper side
       for_each_ghost(
           e, bnd.side[d][side], d, side, threads, [&](const GhostSite& s, const BoundaryCondition& bc) {

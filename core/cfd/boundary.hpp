@@ -115,9 +115,11 @@ void validate(const Boundaries& b, const Extent& e);
 
 // Fills the ng ghost layers of the primitive field w on all six sides (edges and corners consistently:
 // a direction filled later covers the ghost ranges of the ones filled before). dims < 3: only the first
-// dims directions (a 2-D lattice whose stencils never read its z ghost layers).
+// dims directions (a 2-D lattice whose stencils never read its z ghost layers). sides, if given: only
+// the sides it marks (sides[d][s]; a forest's cut-cell window, whose other sides no stencil reads).
+using GhostSides = std::array<std::array<bool, 2>, 3>;
 void fill_ghost_cells(const Grid& grid, const Boundaries& b, double gamma, Field& w, int threads,
-                      int dims = 3);
+                      int dims = 3, const GhostSides* sides = nullptr);
 
 // Temperature ghosts of isothermal no-slip walls: T_ghost = 2 T_wall - T_image (T holds one value per
 // cell, ghosts already filled from the primitive ghosts).

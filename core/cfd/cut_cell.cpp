@@ -597,17 +597,56 @@ void CutCellGeometry::build_neighbourhoods(const Grid& grid) {
 // is unchanged, since each cell's weights sum to N_j and x^_n is the centroid with the same weights.
 void CutCellGeometry::redistribute(Field& u) const {
   if (redistribution_ == Redistribution::weighted)
-    redistribute_with<true>(u);
+    redistribute_with<true>(u, nullptr);
   else
-    redistribute_with<false>(u);
+    redistribute_with<false>(u, nullptr);
+}
+
+void CutCellGeometry::redistribute(Field& u, const RedistributionPart& part) const {
+  if (redistribution_ == Redistribution::weighted)
+    redistribute_with<true>(u, &part);
+  else
+    redistribute_with<false>(u, &part);
+}
+
+CutCellGeometry::RedistributionPart CutCellGeometry::redistribution_part(
+    const std::vector<std::size_t>& cells) const {
+  std::vector<std::int64_t> index(kappa_.size(), -1);
+  for (std::size_t t = 0; t < touched_.size(); ++t) index[touched_[t]] = std::int64_t(t);
+  RedistributionPart part;
+  std::vector<std::uint8_t> slope(small_.size(), 0), mean(small_.size(), 0);
+  for (const std::size_t c : cells) {
+    if (c >= index.size() || index[c] < 0)
+      throw std::invalid_argument(
+          "CutCellGeometry::redistribution_part: a cell redistribution does not touch");
+    const auto t = std::size_t(index[c]);
+    part.cells.push_back(std::uint32_t(t));
+    for (std::uint32_t s = holder_start_[t]; s < holder_start_[t + 1]; ++s) slope[holder_[s]] = 1;
+  }
+  const bool slopes = redistribution_ != Redistribution::piecewise_constant;
+  for (std::size_t n = 0; n < small_.size(); ++n) {
+    if (!slope[n]) continue;
+    mean[n] = 1;
+    if (slopes)
+      for (std::uint32_t s = stencil_start_[n]; s < stencil_start_[n + 1]; ++s)
+        if (stencil_[s].hood >= 0) mean[std::size_t(stencil_[s].hood)] = 1;
+  }
+  for (std::size_t n = 0; n < small_.size(); ++n) {
+    if (mean[n]) part.means.push_back(std::uint32_t(n));
+    if (slope[n] && slopes) part.slopes.push_back(std::uint32_t(n));
+  }
+  std::sort(part.cells.begin(), part.cells.end());
+  return part;
 }
 
 // (The unweighted forms' instance has no multiplications by their weights of 1, so that its sums are
 // formed as they were before the weighted form: with fused multiply-adds, the compiler's choice of
 // which products to fuse follows the code around them.)
 template <bool weighted>
-void CutCellGeometry::redistribute_with(Field& u) const {
-  for (std::size_t n = 0; n < small_.size(); ++n) {
+void CutCellGeometry::redistribute_with(Field& u, const RedistributionPart* part) const {
+  // Each neighbourhood's average, each one's slopes and each cell's value are computed alone from
+  // what the steps before wrote, so a part (redistribution_part) does the same operations on its own.
+  const auto mean = [&](std::size_t n) {
     double q[kNumVars] = {0, 0, 0, 0, 0}, vhat = 0.0;
     for (std::uint32_t s = nb_start_[n]; s < nb_start_[n + 1]; ++s) {
       const std::size_t t = nb_[s], c = touched_[t];
@@ -620,13 +659,13 @@ void CutCellGeometry::redistribute_with(Field& u) const {
       for (int v = 0; v < kNumVars; ++v) q[v] += w * u.var(v)[c];
     }
     for (int v = 0; v < kNumVars; ++v) qhat_[n * kNumVars + v] = q[v] / vhat;
-  }
+  };
   // limited slopes (Barth & Jespersen: the neighbourhood's values at its cells' centroids stay within
   // the stencil's values, as the weighted form's limited slopes also are; with linear_wall_bounds,
   // within that range widened to the value at the wall point)
   const bool slopes = redistribution_ != Redistribution::piecewise_constant;
   const bool to_wall = redistribution_ == Redistribution::linear_wall_bounds;
-  for (std::size_t n = 0; slopes && n < small_.size(); ++n)
+  const auto slope = [&](std::size_t n) {
     for (int v = 0; v < kNumVars; ++v) {
       const double q0 = qhat_[n * kNumVars + v];
       Vec3 g{0, 0, 0};
@@ -673,7 +712,8 @@ void CutCellGeometry::redistribute_with(Field& u) const {
         std::fill(grad_.begin() + std::ptrdiff_t(n * kNumVars * 3),
                   grad_.begin() + std::ptrdiff_t((n + 1) * kNumVars * 3), 0.0);
     }
-  for (std::size_t t = 0; t < touched_.size(); ++t) {
+  };
+  const auto value = [&](std::size_t t) {
     const std::size_t c = touched_[t];
     double q[kNumVars] = {0, 0, 0, 0, 0};
     if (kappa_[c] >= 0.5)
@@ -696,7 +736,16 @@ void CutCellGeometry::redistribute_with(Field& u) const {
       }
     }
     for (int v = 0; v < kNumVars; ++v) u.var(v)[c] = q[v] / overlap_[t];
+  };
+  if (!part) {
+    for (std::size_t n = 0; n < small_.size(); ++n) mean(n);
+    for (std::size_t n = 0; slopes && n < small_.size(); ++n) slope(n);
+    for (std::size_t t = 0; t < touched_.size(); ++t) value(t);
+    return;
   }
+  for (const std::uint32_t n : part->means) mean(n);
+  for (const std::uint32_t n : part->slopes) slope(n);
+  for (const std::uint32_t t : part->cells) value(t);
 }
 
 std::size_t CutCellGeometry::memory_bytes() const {

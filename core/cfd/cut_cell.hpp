@@ -144,6 +144,19 @@ class CutCellGeometry {
 
   // State redistribution of the conserved field u over the small cells' neighbourhoods.
   void redistribute(Field& u) const;
+  // What redistribution computes for some of its touched cells alone: the neighbourhoods holding them
+  // (their slopes), the neighbourhoods those slopes read (their averages), and the cells.
+  struct RedistributionPart {
+    std::vector<std::uint32_t> means, slopes, cells;  // neighbourhoods, neighbourhoods, touched indices
+  };
+  // The part that sets `cells` (block cell indices, each in touched_cells()); throws
+  // std::invalid_argument for a cell redistribution does not touch.
+  RedistributionPart redistribution_part(const std::vector<std::size_t>& cells) const;
+  // Redistribution of those cells only: each gets the value the whole redistribute gives it, bit for
+  // bit (the same operations on the same values); the other touched cells are left as they are. A
+  // forest's cut-cell window redistributes the cells of its own patch (docs/cfd.md, "Adaptive
+  // refinement").
+  void redistribute(Field& u, const RedistributionPart& part) const;
   // Per cell: 1 if redistribution may change it (its positivity is checked after redistribution).
   const std::vector<std::uint8_t>& touched() const { return touched_mask_; }
   const std::vector<std::size_t>& touched_cells() const { return touched_; }
@@ -155,7 +168,7 @@ class CutCellGeometry {
   void build_neighbourhoods(const Grid& grid);
   void build_same_side(const Grid& grid);
   template <bool weighted>
-  void redistribute_with(Field& u) const;
+  void redistribute_with(Field& u, const RedistributionPart* part) const;
   Redistribution redistribution_;
   std::vector<double> kappa_, inv_kappa_, phi_, volume_;
   std::array<std::vector<double>, 3> alpha_;

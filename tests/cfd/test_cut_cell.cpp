@@ -310,6 +310,60 @@ TEST(CutCell, ConservationWithBodyImpulse) {
     }
 }
 
+// Redistribution of a part of the touched cells (CutCellGeometry::redistribution_part, what a forest's
+// window does for its own patch) gives those cells the whole redistribution's values bit for bit and
+// leaves every other cell as it was, for a part and for its complement, each from the same state; a
+// cell that redistribution does not touch is refused. Every form, on a sphere off the lattice with a state
+// that varies from cell to cell (slopes, limiters and the positivity check all in play).
+TEST(CutCell, RedistributionOfAPartIsTheWholesOnItsCells) {
+  for (Redistribution rd : {Redistribution::linear, Redistribution::linear_wall_bounds,
+                            Redistribution::piecewise_constant, Redistribution::weighted}) {
+    SolverOptions o;
+    o.redistribution = rd;
+    o.walls = WallModel::cut_cell;
+    o.threads = 1;
+    const int n = 20;
+    Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+             Boundaries::all(BoundaryKind::periodic));
+    s.initialize([](const Vec3& x) {
+      return Primitive{1.0 + 0.3 * std::sin(4.0 * x[0] + x[2]),
+                       {0.4 * std::cos(3.0 * x[1]), 0.2 * x[0], -0.3 * x[2]},
+                       1.0 + 0.5 * std::cos(2.0 * x[0] * x[1] + x[2])};
+    });
+    s.set_body(sphere({0.1, 0.05, 0.013}, 0.37));
+    const CutCellGeometry& cut = *s.body()->cut_cells();
+    ASSERT_GT(cut.small_cells(), 5u);
+    const Field before = s.conserved();
+    Field whole = before;
+    cut.redistribute(whole);
+    std::vector<std::size_t> part, rest;
+    const Extent& e = s.grid().extent();
+    for (const std::size_t c : cut.touched_cells())
+      (std::size_t((c % std::size_t(e.si())) - std::size_t(e.ng)) < std::size_t(n / 2) ? part : rest)
+          .push_back(c);
+    ASSERT_GT(part.size(), 10u);
+    ASSERT_GT(rest.size(), 10u);
+    // each part from the same state (as each window gathers the state before any takes its cells back)
+    for (const std::vector<std::size_t>* cells : {&part, &rest}) {
+      Field some = before;
+      cut.redistribute(some, cut.redistribution_part(*cells));
+      std::vector<std::uint8_t> in(before.raw().size() / kNumVars, 0);
+      for (const std::size_t c : *cells) in[c] = 1;
+      std::size_t changed = 0;
+      for (std::size_t c = 0; c < in.size(); ++c)
+        for (int v = 0; v < kNumVars; ++v) {
+          ASSERT_EQ(some.var(v)[c], in[c] ? whole.var(v)[c] : before.var(v)[c])
+              << to_string(rd) << " cell " << c;
+          changed += in[c] && whole.var(v)[c] != before.var(v)[c];
+        }
+      EXPECT_GT(changed, cells->size()) << to_string(rd);  // its cells did change
+    }
+    std::size_t untouched = 0;
+    while (cut.touched()[untouched] != 0) ++untouched;
+    EXPECT_THROW(cut.redistribution_part({untouched}), std::invalid_argument);
+  }
+}
+
 // The same balance on an axisymmetric block (per radian), periodic in x, the axis below and a slip wall
 // at r = 1: mass conserved to round-off, and the axial momentum change plus the axial impulse on a body
 // of revolution (a sphere off the lattice) zero to round-off, after a pressure jump of 10 beside it.

@@ -249,5 +249,44 @@ TEST(Robustness, CollapsingTimeStepIsAnError) {
   EXPECT_THROW(s.advance(1.0, 1), SolverError);
 }
 
+// fill_ghost_cells with GhostSides fills the marked sides' ghosts as the full fill does and leaves the
+// others' as they were (a forest's cut-cell window fills only its sides on the box after the first
+// stage: docs/cfd.md, "Adaptive refinement").
+TEST(Boundaries, GhostSidesFillOnlyTheMarkedSides) {
+  const Grid g = Grid::uniform({6, 5, 4}, {{{0, 1}, {0, 1}, {0, 1}}});
+  const Extent& e = g.extent();
+  Field w(e, kNumVars, -7.0);  // the ghosts' stale value
+  for (int k = 0; k < e.nk; ++k)
+    for (int j = 0; j < e.nj; ++j)
+      for (int i = 0; i < e.ni; ++i)
+        for (int v = 0; v < kNumVars; ++v) w(v, i, j, k) = 1.0 + v + 0.1 * i + 0.01 * j + 0.001 * k;
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[2][1].kind = BoundaryKind::slip_wall;
+  Field all = w, some = w;
+  fill_ghost_cells(g, b, 1.4, all, 1);
+  GhostSides sides{};
+  sides[0][0] = sides[2][1] = true;
+  fill_ghost_cells(g, b, 1.4, some, 1, 3, &sides);
+  const auto inside = [&](int i, int n) { return i >= 0 && i < n; };
+  long filled = 0, kept = 0;
+  for (int k = -e.ng; k < e.nk + e.ng; ++k)
+    for (int j = -e.ng; j < e.nj + e.ng; ++j)
+      for (int i = -e.ng; i < e.ni + e.ng; ++i) {
+        const bool in[3] = {inside(i, e.ni), inside(j, e.nj), inside(k, e.nk)};
+        if (in[0] + in[1] + in[2] < 2) continue;  // edges and corners: either fill's order
+        const bool marked = (!in[0] && i < 0) || (!in[2] && k >= e.nk);
+        const bool interior = in[0] && in[1] && in[2];
+        for (int v = 0; v < kNumVars; ++v) {
+          if (interior || marked)
+            ASSERT_EQ(some(v, i, j, k), all(v, i, j, k)) << i << " " << j << " " << k;
+          else
+            ASSERT_EQ(some(v, i, j, k), -7.0) << i << " " << j << " " << k;
+        }
+        filled += marked, kept += !interior && !marked;
+      }
+  EXPECT_EQ(filled, long(e.ng) * (e.nj * e.nk + e.ni * e.nj));
+  EXPECT_GT(kept, 0);
+}
+
 }  // namespace
 }  // namespace beamride::cfd

@@ -114,6 +114,10 @@ constexpr double kGeometryReach = 5.0;
 struct CutWindow {
   Grid grid;  // the window: the near cells' bounding box grown by kWindow (clipped to the box)
   Boundaries bc;
+  // the window's sides on the box's (the others are placeholders), and whether its ghosts were filled
+  // once on every side (body_ghosts)
+  GhostSides box_sides{};
+  bool ghosts_filled = false;
   std::optional<ImmersedBoundary> body;  // the geometry over the window (none: the fixed part alone)
   int off[3] = {0, 0, 0};  // the window's index of the patch's cell (0, 0, 0) (negative: trimmed below)
   // per window interior cell (window order, i fastest): the patch that holds it and its index there
@@ -128,6 +132,8 @@ struct CutWindow {
   // that redistribution may change, as (window index, patch index)
   std::vector<std::uint32_t> cut, row_cut;
   std::vector<std::pair<std::size_t, std::size_t>> image, touched;
+  // what redistribution computes for the patch's touched cells alone (the others are not taken back)
+  CutCellGeometry::RedistributionPart redistribution;
   std::vector<double> inv_kappa;        // per patch interior cell (patch rows without ghosts)
   std::vector<std::uint8_t> row_kappa;  // per patch row: some kappa != 1
   // the fixed geometry over the patch's own cells (from the whole window, build_window): per interior cell
@@ -2281,9 +2287,12 @@ class Forest final : public AmrForest {
         if (at_box[d][0]) box[d][0] = amr_.box[d][0];
         if (at_box[d][1]) box[d][1] = amr_.box[d][1];
       }
-      for (int s = 0; s < 2; ++s)
+      for (int s = 0; s < 2; ++s) {
         if (at_box[d][s]) w.bc.side[d][s] = bnd_.side[d][s];
+        w.box_sides[std::size_t(d)][std::size_t(s)] = at_box[d][s];
+      }
     }
+    w.ghosts_filled = false;
     w.grid = axi_ ? Grid::axisymmetric(cells[0], cells[1], box[0], box[1], ext_.ng)
                   : Grid::uniform(cells, box, ext_.ng);
     w.body.emplace(w.grid, *shape_, WallModel::cut_cell, opt_.redistribution);
@@ -2405,11 +2414,14 @@ class Forest final : public AmrForest {
       w.image.push_back({gc.cell, pc});
     }
     w.touched.clear();
+    std::vector<std::size_t> own;
     for (const std::size_t c : g.touched_cells())
       if (in_patch(w, c, q)) {
         hold(q);
         w.touched.push_back({c, ext_.index(q[0], q[1], q[2])});
+        own.push_back(c);
       }
+    w.redistribution = g.redistribution_part(own);
     return w.cut.size();
   }
 
@@ -2583,10 +2595,16 @@ class Forest final : public AmrForest {
         gather(
             w, rest, [](const Patch& p) -> const Field& { return p.w; }, [&]() -> Field& { return w.w; });
         // 2-D: the active directions only (the window's stencils never read its z ghost planes, whose
-        // fill was 39 % of an axisymmetric pulse's time)
-        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
+        // fill was 39 % of an axisymmetric pulse's time). The sides inside the box: once, so that their
+        // ghosts hold physical states; no stencil that feeds the patch reads them (its covered cells'
+        // image points lie inside the window or across a box side, stage_lists; its cut cells' wall
+        // stencils kWindow cells inside), so later stages fill the box sides alone (the window's fill
+        // of every side was 11 % of an off-axis 3-D pulse's flow time, bit for bit the same pulse).
+        const GhostSides* sides = w.ghosts_filled ? &w.box_sides : nullptr;
+        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim, sides);
         w.body->fill(w.w);
-        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim);
+        fill_ghost_cells(w.grid, w.bc, opt_.gamma, w.w, 1, kDim, sides);
+        w.ghosts_filled = true;
       });
     });
     guarded([&] {
@@ -2625,7 +2643,7 @@ class Forest final : public AmrForest {
         const double rest[kNumVars] = {1.0, 0.0, 0.0, 0.0, 1.0 / (opt_.gamma - 1.0)};
         gather(
             w, rest, [](const Patch& p) -> const Field& { return p.u; }, [&]() -> Field& { return w.u; });
-        w.body->cut_cells()->redistribute(w.u);
+        w.body->cut_cells()->redistribute(w.u, w.redistribution);  // the patch's own touched cells
       });
     });
     guarded([&] {
