@@ -21,6 +21,9 @@ struct PulseRefinement {
   double threshold = 0.1;
   double coarsen_fraction = 0.25;
   int regrid_every = 4;
+  // The far-field level cap (cfd::AmrOptions::far_distance in reference radii, far_levels; 0: none).
+  double far_distance_radii = 0.0;
+  int far_levels = 12;
 };
 
 // The uniform plan's box enlarged (never shrunk) to whole trees of patch 2^max_level finest cells per

@@ -165,6 +165,34 @@ void refinement_levels(const nlohmann::json& r, cfd::AmrOptions& a, std::vector<
     issues.push_back({"/refinement/regrid_every", "at least 1 step", found("regrid_every")});
 }
 
+void refinement_far_field(const nlohmann::json& r, const char* distance_key, double unit_m,
+                          cfd::AmrOptions& a, std::vector<InputIssue>& issues) {
+  if (!r.contains("far_field")) return;
+  const nlohmann::json& f = r["far_field"];
+  const std::string at = std::string("/refinement/far_field/") + distance_key;
+  const double distance = f.at(distance_key).get<double>();
+  if (!(distance > 0.0) || !std::isfinite(distance))
+    issues.push_back({at, "a positive distance", describe(f[distance_key])});
+  a.far_distance = distance * unit_m;
+  a.far_levels = f.value("levels", a.max_level - a.min_level);
+  if (a.far_levels < 1 || a.far_levels > a.max_level - a.min_level)
+    issues.push_back({"/refinement/far_field/levels",
+                      "a count of levels in [1, max_level - min_level = " +
+                          std::to_string(a.max_level - a.min_level) + "]",
+                      f.contains("levels") ? describe(f["levels"]) : std::string("the default")});
+}
+
+void check_far_field(const cfd::AmrOptions& a, const char* distance_key, double unit_m,
+                     std::vector<InputIssue>& issues) {
+  const double least = cfd::far_cap_min_distance(a);
+  if (a.far_distance > 0.0 && a.far_distance < least)
+    issues.push_back(
+        {std::string("/refinement/far_field/") + distance_key,
+         "at least " + std::to_string(least / unit_m) +
+             " (the diagonal of a patch at min_level + 2: the cap's grading against 2:1 balance)",
+         std::to_string(a.far_distance / unit_m)});
+}
+
 namespace {
 
 // The sedov case's `refinement` object: the forest whose finest level has the case's cells.
@@ -178,6 +206,7 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
   a.box = c.box;
   const std::size_t before = issues.size();
   refinement_levels(r, a, issues);
+  refinement_far_field(r, "distance_m", 1.0, a, issues);
   c.refinement_fill = r.value("fill", 0.25);
   a.axisymmetric = r.value("axisymmetric", false);
   if (a.axisymmetric) {
@@ -237,6 +266,7 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
   }
   long trees = 1;
   for (int d = 0; d < a.dim; ++d) trees *= a.trees[d];
+  if (issues.empty()) check_far_field(a, "distance_m", 1.0, issues);
   if (trees > 4096)
     issues.push_back({"/refinement/max_level",
                       "at most 4096 root trees (a higher max_level or a larger patch)",

@@ -102,6 +102,16 @@ const WallModel* find_wall_model(const std::string& name);
 // regrid_every, with their defaults) into a; each bad value an issue at /refinement/<field>. The cfd
 // case's and the pulse case's refinement both read them here.
 void refinement_levels(const nlohmann::json& refinement, cfd::AmrOptions& a, std::vector<InputIssue>& issues);
+// The `refinement` object's `far_field` (the far-field level cap, docs/cfd.md, "Adaptive refinement"):
+// {distance_key: D, "levels": K} into a.far_distance = D * unit_m (m) and a.far_levels (default: every
+// level down to min_level); each bad value an issue at /refinement/far_field/<field>. The cfd case's key is
+// distance_m (unit 1), the pulse's distance_radii (its reference radius).
+void refinement_far_field(const nlohmann::json& refinement, const char* distance_key, double unit_m,
+                          cfd::AmrOptions& a, std::vector<InputIssue>& issues);
+// The far-field cap against the forest it caps (a's box, trees and levels set): far_distance below
+// cfd::far_cap_min_distance an issue at /refinement/far_field/<distance_key>.
+void check_far_field(const cfd::AmrOptions& a, const char* distance_key, double unit_m,
+                     std::vector<InputIssue>& issues);
 
 CfdCase load_cfd_case(const std::string& path);
 // The same from a parsed document; `source` names it in errors.

@@ -4,9 +4,10 @@
 # forests: the uniform axisymmetric block at one level, rest, conservation, a blast on the axis; cut-cell
 # walls (test_amr_cut.cpp): the uniform block with the same body at one level, rest, conservation and the
 # wall impulse through regrids; AUSM-DV's shock fix at one level against the block with it, planar, on
-# the axis and at a cut-cell cylinder (test_amr_shock_fix.cpp).
+# the axis and at a cut-cell cylinder (test_amr_shock_fix.cpp); the far-field level cap's geometry about a
+# body, and a blast on the capped forest: conservation, its shock radius (test_amr_far_field.cpp).
 beamride_add_test(test_amr
-  SOURCES test_amr.cpp test_amr_cut.cpp test_amr_shock_fix.cpp
+  SOURCES test_amr.cpp test_amr_cut.cpp test_amr_shock_fix.cpp test_amr_far_field.cpp
   LIBS beamride_amr
   LABELS cfd amr
   SLOW AmrSedov.Octant3dFollowsSedovTaylor AmrCutCell.OneLevelForestIsTheUniformBlockSphere3d

@@ -54,6 +54,29 @@ TEST(AmrCli, SedovWithRefinementWritesTheForestSummary) {
   EXPECT_NE(r.out.find("shock radius"), std::string::npos) << r.out;
 }
 
+// The far-field cap through the cfd case (`far_field`: distance_m from the regions, the source's sphere
+// here): the blast to t = 0.06 (its front at 0.24 m) holds fewer mean cells than without the cap (the
+// front beyond 0.05 m of the source kept at level 1: 1792 against 2300), energy to round-off, the shock
+// radius within one level-1 cell (1/32 m) of the uncapped run's (measured: 5e-5 m).
+TEST(AmrCli, SedovWithAFarFieldCapHoldsFewerCells) {
+  const std::string ref =
+      R"(, "refinement": {"max_level": 2, "min_level": 1, "threshold": 0.2, "regrid_every": 2)";
+  nlohmann::json s[2];
+  for (int capped = 0; capped < 2; ++capped) {
+    TempDir d;
+    std::string sedov = kSedov2d;  // to t = 0.06, the front at 0.24 m
+    sedov.replace(sedov.find("\"t_end\": 0.02"), 13, "\"t_end\": 0.06");
+    write_file(d.path / "case.json",
+               "{" + sedov + ref + (capped ? R"(, "far_field": {"distance_m": 0.05}}})" : "}}"));
+    const auto r = run_beamride({"cfd", "case.json", "--out", "out"}, d.path);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    s[capped] = nlohmann::json::parse(testing::read_file(d.path / "out" / "summary.json"));
+  }
+  EXPECT_LT(s[1]["refinement"]["cells_mean"].get<double>(), s[0]["refinement"]["cells_mean"].get<double>());
+  EXPECT_NEAR(s[1]["energy_relative_change"].get<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(s[1]["shock_radius_m"].get<double>(), s[0]["shock_radius_m"].get<double>(), 1.0 / 32);
+}
+
 // A legacy binary UNSTRUCTURED_GRID as the forest writes it: the corner points, the cell types and the
 // named cell arrays (big-endian float32 or int32 values after each header line).
 struct VtkForest {
@@ -147,6 +170,11 @@ TEST(AmrCli, BadRefinementExitsTwoNamingTheField) {
       {R"({"max_level": 3, "patch": 16})", "/cells/0"},  // 64 is not a multiple of 16 x 2^3
       {R"({"max_level": 1, "region": {"center": [0, 0, 0]}})", "/refinement/region"},
       {R"({"max_level": 1, "levels": 2})", "/refinement"},  // an unknown field
+      {R"({"max_level": 2, "far_field": {"distance_m": -0.1}})", "/refinement/far_field/distance_m"},
+      {R"({"max_level": 2, "far_field": {"distance_m": 0.1, "levels": 0}})", "/refinement/far_field/levels"},
+      {R"({"max_level": 2, "far_field": {"distance_radii": 0.1}})", "/refinement/far_field"},
+      // below a level-2 patch's diagonal (two trees of 0.5 m: 0.177 m) with two capped levels
+      {R"({"max_level": 2, "far_field": {"distance_m": 0.1}})", "/refinement/far_field/distance_m"},
   };
   for (const BadRefinement& c : cases) {
     TempDir d;
@@ -296,6 +324,28 @@ TEST(AmrCli, BadPulseRefinementExitsTwoNamingTheField) {
        "/refinement/regrid_every",
        {}},
       {R"("walls": "cut_cell", "refinement": {"patch": 8}})", "max_level", {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": 0}}})",
+       "/refinement/far_field/distance_radii",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": "far"}}})",
+       "/refinement/far_field/distance_radii",
+       {}},
+      // below a level-2 patch's diagonal (8 finest cells: 0.71 radius at 16 cells per radius)
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": 0.5}}})",
+       "/refinement/far_field/distance_radii",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"levels": 1}}})",
+       "/refinement/far_field",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": 1, "levels": 3}}})",
+       "/refinement/far_field/levels",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": 1, "levels": 1.5}}})",
+       "/refinement/far_field/levels",
+       {}},
+      {R"("walls": "cut_cell", "refinement": {"max_level": 2, "far_field": {"distance_radii": 1, "level": 1}}})",
+       "/refinement/far_field",
+       {}},
       {R"("walls": "staircase", "refinement": {"max_level": 1}})", "/walls", {}},
       {R"("walls": "cut_cell", "refinement": {"max_level": 1}})", "--fields", {"--fields", "2"}},
   };

@@ -93,6 +93,28 @@ bool RefineRegion::intersects(const Vec3& lo_p, const Vec3& hi_p, int dim) const
   return r2 <= radius * radius;
 }
 
+double RefineRegion::distance(const Vec3& lo_p, const Vec3& hi_p, int dim) const {
+  double r2 = 0.0;
+  for (int d = 0; d < dim; ++d) {
+    // the gap between the intervals (box) or from the centre to the box (sphere), per direction
+    const double a = shape == Shape::box ? lo[d] : center[d], b = shape == Shape::box ? hi[d] : center[d];
+    const double x = std::max({0.0, a - hi_p[d], lo_p[d] - b});
+    r2 += x * x;
+  }
+  return shape == Shape::box ? std::sqrt(r2) : std::max(0.0, std::sqrt(r2) - radius);
+}
+
+double far_cap_min_distance(const AmrOptions& o) {
+  // one capped level, or fewer than three levels: no two face neighbours' caps differ by two
+  if (std::min(o.far_levels, o.max_level - o.min_level) < 2) return 0.0;
+  double r2 = 0.0;
+  for (int d = 0; d < o.dim; ++d) {
+    const double side = (o.box[d][1] - o.box[d][0]) / (double(o.trees[d]) * double(1 << (o.min_level + 2)));
+    r2 += side * side;
+  }
+  return std::sqrt(r2);
+}
+
 std::string check(const AmrOptions& o) {
   if (o.dim != 2 && o.dim != 3) return "dim: 2 or 3";
   if (o.patch < 4 || o.patch % 2 != 0 || o.patch > 64) return "patch: an even size in [4, 64]";
@@ -110,6 +132,11 @@ std::string check(const AmrOptions& o) {
   if (o.axisymmetric && !(o.box[1][0] >= 0.0)) return "box: r = y >= 0 on an axisymmetric forest";
   for (const RefineRegion& r : o.regions)
     if (r.shape == RefineRegion::Shape::sphere && !(r.radius > 0.0)) return "regions: a positive radius";
+  if (!(o.far_distance >= 0.0) || !std::isfinite(o.far_distance)) return "far_distance: not negative";
+  if (o.far_levels < 1) return "far_levels: at least 1";
+  if (o.far_distance > 0.0 && o.far_distance < far_cap_min_distance(o))
+    return "far_distance: at least the diagonal of a patch at min_level + 2, " +
+           std::to_string(far_cap_min_distance(o)) + " m (the cap's grading against 2:1 balance)";
   return {};
 }
 

@@ -34,6 +34,9 @@ struct RefineRegion {
   double radius = 0.0;            // sphere
   Vec3 lo{0, 0, 0}, hi{0, 0, 0};  // box
   bool intersects(const Vec3& lo_p, const Vec3& hi_p, int dim) const;
+  // The Euclidean distance from the box [lo_p, hi_p] to the region over the first dim directions (0 where
+  // they meet).
+  double distance(const Vec3& lo_p, const Vec3& hi_p, int dim) const;
 };
 
 struct AmrOptions {
@@ -49,6 +52,16 @@ struct AmrOptions {
   double coarsen_fraction = 0.25;
   int regrid_every = 4;               // steps between regrids (0: never)
   std::vector<RefineRegion> regions;  // always at max_level
+  // The far-field cap (docs/cfd.md, "Adaptive refinement", the far-field cap): a patch whose box lies at
+  // least k far_distance (m) beyond the band a body keeps at max_level (the body's tag reaches at most
+  // kGeometryReach + sqrt(d) kWindow finest cells from the surface) and k far_distance from every region
+  // is refined no finer than max_level - k, for k up to far_levels, never below min_level: the gradient
+  // tag's front is carried on coarser levels as it leaves the body. 0: no cap. Without a body or a
+  // region every patch is "far": min_level. far_distance must be at least the diagonal of a patch at
+  // min_level + 2 (far_cap_min_distance), so that the caps of face neighbours differ by one level at most
+  // where 2:1 balance reaches (the cap and the balance never fight).
+  double far_distance = 0.0;
+  int far_levels = 12;
   // 2-D only: the forest's (x, y) is the meridional plane (x, r), r = y >= 0, per radian of azimuth as
   // Grid::axisymmetric (cell volumes r_c dx dr, radial faces r_f dx, the geometric source); the side
   // y = 0 may then take BoundaryKind::axis.
@@ -57,6 +70,9 @@ struct AmrOptions {
 
 // Returns a description of the first bad option ("patch: an even size >= 4"), or empty.
 std::string check(const AmrOptions& o);
+// The smallest far_distance check accepts: the diagonal of a patch at min_level + 2 (0 where the cap
+// removes one level at most, far_levels or max_level - min_level below 2: no two caps then differ by two).
+double far_cap_min_distance(const AmrOptions& o);
 
 // One cell of the forest, as for_each_cell reports it.
 struct AmrCell {

@@ -589,7 +589,8 @@ class Forest final : public AmrForest {
     const Forest& f = *static_cast<Forest*>(p4->user_pointer);
     const Patch& p = *patch_of(q);
     if (p.level >= f.amr_.max_level) return 0;
-    return p.indicator > f.amr_.threshold || f.in_region(p) || f.body_tagged(p.lo, p.hi);
+    if (f.in_region(p) || f.body_tagged(p.lo, p.hi)) return 1;
+    return p.indicator > f.amr_.threshold && p.level < f.level_cap(p.lo, p.hi);
   }
 
   static int coarsen_cb(p4est_t* p4, p4est_topidx_t, p4est_quadrant_t* children[]) {
@@ -873,6 +874,46 @@ class Forest final : public AmrForest {
     p->w = Field(ext_, kNumVars);
     if (shock_fix_) p->shock.assign(ext_.cells_with_ghosts(), 0);
     return p;
+  }
+
+  // The far-field cap (AmrOptions::far_distance; docs/cfd.md, "Adaptive refinement", the far-field cap):
+  // the finest level the gradient tag may give a patch over [lo, hi]. The body's tag and the regions
+  // are never capped: their patches' gap is 0 (far_gap), so their cap is max_level anyway. No leaf
+  // exceeds its cap: refinement stops there, and 2:1 balance refines a leaf Q only for a face neighbour
+  // P two levels finer, whose gap exceeds Q's by at most P's diagonal <= far_distance (check), so that
+  // Q's cap is at least P's level - 1 (Q's new level). So the cap never needs a coarsening of its own,
+  // and nothing can ping-pong between the cap and the balance.
+  int level_cap(const Vec3& lo, const Vec3& hi) const {
+    if (!(amr_.far_distance > 0.0)) return amr_.max_level;
+    const double k = std::floor(far_gap(lo, hi) / amr_.far_distance);
+    const int steps = k < double(amr_.far_levels) ? int(k) : amr_.far_levels;
+    return std::max(amr_.min_level, amr_.max_level - steps);
+  }
+  // A lower bound of the distance from the box [lo, hi] to what is kept at max_level: the body's band
+  // (the shape's distance at the box's centre less its half diagonal, the distance being 1-Lipschitz,
+  // less the band's reach kGeometryReach + sqrt(d) kWindow finest cells, beyond every box the body's tag
+  // holds: its near cells lie within kGeometryReach, and the tag's grown box within sqrt(d) (kWindow -
+  // 1/2) of them) and the regions (exactly). Across a face it exceeds the neighbour's by at most the
+  // neighbour's diagonal (the centres lie within the two half diagonals), which level_cap's argument
+  // needs. 2-D: in the plane z = centre, as the body's tag.
+  double far_gap(const Vec3& lo, const Vec3& hi) const {
+    double gap = std::numeric_limits<double>::infinity();
+    if (shape_) {
+      Vec3 c{0, 0, 0};
+      double r2 = 0.0;
+      for (int d = 0; d < 3; ++d) {
+        if (d >= kDim) {
+          c[d] = 0.5 * (amr_.box[d][0] + amr_.box[d][1]);
+          continue;
+        }
+        c[d] = 0.5 * (lo[d] + hi[d]);
+        r2 += 0.25 * (hi[d] - lo[d]) * (hi[d] - lo[d]);
+      }
+      const double reach = (kGeometryReach + std::sqrt(double(kDim)) * kWindow) * body_spacing();
+      gap = std::max(0.0, shape_->distance(c) - std::sqrt(r2) - reach);
+    }
+    for (const RefineRegion& r : amr_.regions) gap = std::min(gap, r.distance(lo, hi, kDim));
+    return gap;
   }
 
   bool in_region(const Patch& p) const {

@@ -148,6 +148,8 @@ coupling::PulseRefinement pulse_refinement(const nlohmann::json& r, const coupli
   std::vector<InputIssue> issues;
   cfd::AmrOptions a;
   refinement_levels(r, a, issues);
+  const double radius = s.vehicle.reference_radius_m;
+  refinement_far_field(r, "distance_radii", radius, a, issues);
   if (s.solver.walls != cfd::WallModel::cut_cell)
     issues.push_back({"/walls", "cut_cell with refinement (the forest's body has cut-cell walls only)",
                       "'" + p.walls + "'"});
@@ -157,6 +159,7 @@ coupling::PulseRefinement pulse_refinement(const nlohmann::json& r, const coupli
   coupling::PulseRefinement out;
   out.min_level = a.min_level, out.max_level = a.max_level, out.patch = a.patch;
   out.threshold = a.threshold, out.coarsen_fraction = a.coarsen_fraction, out.regrid_every = a.regrid_every;
+  out.far_distance_radii = a.far_distance / radius, out.far_levels = a.far_levels;
   return out;
 }
 }  // namespace
@@ -304,7 +307,12 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   if (p.refinement) {
     c.refinement = pulse_refinement(*p.refinement, s, p, source);
     e = coupling::forest_plan(s, *c.refinement);
-    e.memory_bytes = double(cfd::amr_estimated_bytes(coupling::forest_options(e, *c.refinement), 1.0));
+    cfd::AmrOptions forest = coupling::forest_options(e, *c.refinement);
+    forest.far_distance = c.refinement->far_distance_radii * s.vehicle.reference_radius_m;
+    std::vector<InputIssue> issues;
+    check_far_field(forest, "distance_radii", s.vehicle.reference_radius_m, issues);
+    if (!issues.empty()) throw InputError(source, issues);
+    e.memory_bytes = double(cfd::amr_estimated_bytes(forest, 1.0));
   }
   check_flow_block_memory(e, s.max_memory_bytes, source);
   // cut-cell walls on an axisymmetric block (a plane of cells: milliseconds): a cell with fluid on both
@@ -445,6 +453,8 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
                        {"threshold", f.threshold},
                        {"coarsen_fraction", f.coarsen_fraction},
                        {"regrid_every", f.regrid_every}};
+    if (f.far_distance_radii > 0.0)
+      j["refinement"]["far_field"] = {{"distance_radii", f.far_distance_radii}, {"levels", f.far_levels}};
     j["leaf_cells_initial"] = r.leaf_cells_initial;
     j["leaf_cells_mean"] = r.leaf_cells_mean;
     j["leaf_cells_max"] = r.leaf_cells_max;
