@@ -36,6 +36,15 @@ SolidShape plane(const Vec3& c, const Vec3& n) {
   return {[=](const Vec3& p) { return dot(p - c, n); }, [=](const Vec3&) { return n; }};
 }
 
+// Cut-cell walls with the state redistribution rd, one thread.
+SolverOptions cut_cell_options(Redistribution rd) {
+  SolverOptions o;
+  o.redistribution = rd;
+  o.walls = WallModel::cut_cell;
+  o.threads = 1;
+  return o;
+}
+
 double fluid_volume(const Grid& g, const CutCellGeometry& cut) {
   const Extent& e = g.extent();
   double v = 0.0;
@@ -283,10 +292,7 @@ TEST(CutCell, ConservationWithBodyImpulse) {
   for (TimeScheme ts : {TimeScheme::ssp_rk2, TimeScheme::ssp_rk3})
     for (Redistribution rd : {Redistribution::linear, Redistribution::linear_wall_bounds,
                               Redistribution::piecewise_constant, Redistribution::weighted}) {
-      SolverOptions o;
-      o.redistribution = rd;
-      o.walls = WallModel::cut_cell;
-      o.threads = 1;
+      SolverOptions o = cut_cell_options(rd);
       o.time = ts;
       const int n = 20;
       Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
@@ -318,12 +324,8 @@ TEST(CutCell, ConservationWithBodyImpulse) {
 TEST(CutCell, RedistributionOfAPartIsTheWholesOnItsCells) {
   for (Redistribution rd : {Redistribution::linear, Redistribution::linear_wall_bounds,
                             Redistribution::piecewise_constant, Redistribution::weighted}) {
-    SolverOptions o;
-    o.redistribution = rd;
-    o.walls = WallModel::cut_cell;
-    o.threads = 1;
     const int n = 20;
-    Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), o,
+    Solver s(Grid::uniform({n, n, n}, {{{-1, 1}, {-1, 1}, {-1, 1}}}), cut_cell_options(rd),
              Boundaries::all(BoundaryKind::periodic));
     s.initialize([](const Vec3& x) {
       return Primitive{1.0 + 0.3 * std::sin(4.0 * x[0] + x[2]),
