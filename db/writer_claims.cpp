@@ -14,6 +14,8 @@
 #include <set>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "db/bulk_insert.hpp"
 #include "db/database.hpp"
 #include "db/provenance.hpp"
@@ -31,6 +33,24 @@ namespace {
 bool process_alive(std::int64_t pid) {
   if (pid <= 0) return false;
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// Two study definitions define the same runs when they differ at most in their prose: the study's
+// and its variants' `description` (texts no run reads), so editing one resumes the recorded runs.
+// Text that is not JSON (a definition written by hand) compares as text.
+bool same_definition(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  const auto prose_free = [](const std::string& text) {
+    nlohmann::json d = nlohmann::json::parse(text, nullptr, false);
+    if (!d.is_object()) return d;
+    d.erase("description");
+    if (auto v = d.find("variants"); v != d.end() && v->is_array())
+      for (nlohmann::json& variant : *v)
+        if (variant.is_object()) variant.erase("description");
+    return d;
+  };
+  const nlohmann::json x = prose_free(a), y = prose_free(b);
+  return !x.is_discarded() && !y.is_discarded() && x == y;
 }
 
 // The holders of this process's open writers, by database file (device, inode): a holder with this
@@ -132,7 +152,7 @@ std::int64_t Writer::open_study(const StudyRecord& s, bool fresh, const std::set
     bool replaced = false;
     Statement& old = c.prepare("SELECT definition, file_sha256, file_path FROM studies WHERE name = ?1");
     old.bind(1, s.name);
-    if (old.step() && old.column_text(0) != s.definition) {
+    if (old.step() && !same_definition(old.column_text(0), s.definition)) {
       const std::string hash = old.column_text(1), path = old.column_text(2);
       old.reset();
       if (!fresh)

@@ -209,6 +209,35 @@ TEST(Claims, AStudyNameHoldsOneDefinition) {
   EXPECT_EQ(count(path, "SELECT count(*) FROM studies WHERE definition = '{\"mass_kg\":2}'"), 1);
 }
 
+// A definition that differs only in its prose (the study's and its variants' descriptions) is the
+// same study: the runs resume and the new description is recorded; any other field still conflicts.
+TEST(Claims, AnEditedDescriptionResumesTheStudy) {
+  TempDir t;
+  const std::string path = t.db("r.db");
+  Writer a(path);
+  StudyRecord first = study("aaa");
+  first.definition = R"({"kind":"k","description":"old","variants":[{"name":"v","description":"x","m":1}]})";
+  const auto sid = a.open_study(first, false);
+  const auto c = a.claim_runs(sid, runs(0, 2), unseen(2));
+  for (const auto& claim : c) a.finish_run(claim.run_id, "complete", "", 0, {});
+  a.flush();
+  StudyRecord edited = study("bbb");
+  edited.description = "new";
+  edited.definition = R"({"kind":"k","description":"new","variants":[{"name":"v","description":"y","m":1}]})";
+  EXPECT_EQ(a.open_study(edited, false), sid);
+  a.flush();
+  EXPECT_EQ(count(path, "SELECT count(*) FROM runs WHERE status = 'complete'"), 2);
+  EXPECT_EQ(count(path, "SELECT count(*) FROM studies WHERE description = 'new' AND file_sha256 = 'bbb'"), 1);
+  StudyRecord changed = edited;
+  changed.definition =
+      R"({"kind":"k","description":"new","variants":[{"name":"v","description":"y","m":2}]})";
+  EXPECT_THROW(a.open_study(changed, false), StudyConflict);
+  StudyRecord renamed = edited;  // a variant's name is not prose: it names the runs
+  renamed.definition =
+      R"({"kind":"k","description":"new","variants":[{"name":"w","description":"y","m":1}]})";
+  EXPECT_THROW(a.open_study(renamed, false), StudyConflict);
+}
+
 // fresh with the keys of a shard deletes only those runs (the definition unchanged).
 TEST(Claims, FreshOfAShardDeletesOnlyItsRuns) {
   TempDir t;

@@ -71,6 +71,15 @@ TEST(StudyIdentity, AnotherDefinitionUnderTheSameNameIsRefusedUnlessFresh) {
   EXPECT_EQ(again.status, 0) << again.err;
   EXPECT_EQ(sql_int(db, "SELECT count(*) FROM runs WHERE attempts = 1"), 7);
 
+  // A reworded description is the same definition: it resumes (nothing to run) and is recorded.
+  json reworded = json::parse(many_masses_study(7, "sp"));
+  reworded["description"] = "the same seven masses, described again";
+  write_file(t.path / "seven-reworded.json", reworded.dump());
+  const CommandResult prose = run(t.path, "seven-reworded.json");
+  EXPECT_EQ(prose.status, 0) << prose.err;
+  EXPECT_EQ(sql_int(db, "SELECT count(*) FROM runs WHERE attempts = 1"), 7);
+  EXPECT_EQ(sql_text(db, "SELECT description FROM studies"), "the same seven masses, described again");
+
   // --fresh replaces the definition: the two runs of the new file, and their statistics only.
   ASSERT_EQ(run(t.path, "two.json", {"--fresh"}).status, 0);
   const std::string second_hash = sql_text(db, "SELECT file_sha256 FROM studies");
