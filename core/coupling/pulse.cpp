@@ -225,7 +225,9 @@ RigidBody rigid_body(const PulseSetup& setup) {
 
 bool end_of_pulse(const PulseSetup& setup, const CoupledStep& s, const RigidBody& body, double* quiet_since,
                   PulseResult& res) {
-  res.history.push_back({s.t_s, s.force_N, s.moment_Nm, body.velocity, body.rates});
+  res.history.push_back({s.t_s, s.force_N, s.moment_Nm, body.velocity, body.rates, {}});
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q)
+    res.history.back().part_impulse_x_Ns[std::size_t(q)] = res.part_impulse_Ns[std::size_t(q)].x();
   const double f = s.force_N.norm();
   if (f > res.peak_force_N) res.peak_force_N = f, res.peak_time_s = s.t_s, *quiet_since = -1.0;
   if (f < setup.end_force_fraction * res.peak_force_N) {

@@ -30,6 +30,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 
 #include <cstddef>
 #include <functional>
@@ -145,6 +146,9 @@ struct PulseSample {
   Eigen::Vector3d moment_Nm = Eigen::Vector3d::Zero();     // about the centre of mass
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();  // U(t) - U(0)
   Eigen::Vector3d rates_radps = Eigen::Vector3d::Zero();   // Ω(t) - Ω(0), axial spin excluded
+  // the running axial blast impulse by part up to t (PulseResult::part_impulse_Ns's x components
+  // so far; index vehicle::SurfacePart): where in the pulse each part's share is made
+  std::array<double, vehicle::kSurfaceParts> part_impulse_x_Ns{};
 };
 
 struct PulseResult {

@@ -136,7 +136,7 @@ void add_pulse_command(CLI::App& app, Action& action) {
       }
       const nlohmann::json s = studies::pulse_summary(c, r);
       studies::OutputFile hist(fs::path(o->out) / "history.csv");
-      studies::write_pulse_history(hist.stream(), r);
+      studies::write_pulse_history(hist.stream(), c.setup.geometry, r);
       hist.commit();
       studies::write_output_file(fs::path(o->out) / "summary.json", s.dump(2) + "\n");
       fmt::print(

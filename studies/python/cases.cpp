@@ -41,7 +41,7 @@ nlohmann::json case_document(const py::object& c, const std::string& what, std::
 
 // Columns of equal length as a dict of numpy arrays, filled by row(i, values).
 template <class Row>
-py::dict columns(const std::vector<const char*>& names, std::size_t n, Row&& row) {
+py::dict columns(const std::vector<std::string>& names, std::size_t n, Row&& row) {
   std::vector<py::array_t<double>> arrays;
   std::vector<double*> data;
   for (std::size_t k = 0; k < names.size(); ++k) {
@@ -54,7 +54,7 @@ py::dict columns(const std::vector<const char*>& names, std::size_t n, Row&& row
     for (std::size_t k = 0; k < names.size(); ++k) data[k][i] = values[k];
   }
   py::dict d;
-  for (std::size_t k = 0; k < names.size(); ++k) d[names[k]] = arrays[k];
+  for (std::size_t k = 0; k < names.size(); ++k) d[names[k].c_str()] = arrays[k];
   return d;
 }
 
@@ -68,25 +68,10 @@ py::dict pulse(const py::object& case_) {
     r = coupling::run_pulse(c.setup, [&stop] { return stop.load(); });
   });
   // the columns of history.csv (docs/coupling.md)
-  py::dict history = columns({"t_s", "tstar", "Fx_N", "Fy_N", "Fz_N", "Mx_Nm", "My_Nm", "Mz_Nm", "Ux_mps",
-                              "Uy_mps", "Uz_mps", "p_radps", "q_radps", "r_radps"},
-                             r.history.size(), [&](std::size_t i, std::vector<double>& v) {
-                               const coupling::PulseSample& h = r.history[i];
-                               v = {h.t_s,
-                                    h.t_s / r.tstar_s,
-                                    h.force_N.x(),
-                                    h.force_N.y(),
-                                    h.force_N.z(),
-                                    h.moment_Nm.x(),
-                                    h.moment_Nm.y(),
-                                    h.moment_Nm.z(),
-                                    h.velocity_mps.x(),
-                                    h.velocity_mps.y(),
-                                    h.velocity_mps.z(),
-                                    h.rates_radps.x(),
-                                    h.rates_radps.y(),
-                                    h.rates_radps.z()};
-                             });
+  const std::vector<std::string> names = studies::pulse_history_columns(c.setup.geometry);
+  py::dict history = columns(names, r.history.size(), [&](std::size_t i, std::vector<double>& v) {
+    studies::pulse_history_row(c.setup.geometry, r, i, v);
+  });
   return py::dict(py::arg("summary") = from_json(studies::pulse_summary(c, r)), py::arg("history") = history);
 }
 

@@ -63,11 +63,32 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   std::istringstream hist(read_file(dir.path / "out" / "history.csv"));
   std::string header;
   std::getline(hist, header);
-  EXPECT_EQ(header,
-            "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps");
+  EXPECT_EQ(
+      header,
+      "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps,"
+      "Jx_mirror_Ns,Jx_forebody_Ns,Jx_shroud_inner_Ns,Jx_shroud_outer_Ns,Jx_shroud_aft_Ns,Jx_shroud_fore_Ns");
+  // Every row: the parts' running axial impulses sum to the running total, m Ux (no gravity); the
+  // last row's are the summary's impulse_by_part.
   long lines = 0;
-  for (std::string l; std::getline(hist, l);) ++lines;
+  std::vector<double> last;
+  for (std::string l; std::getline(hist, l);) {
+    std::vector<double> v;
+    std::istringstream row(l);
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 20u) << l;
+    double sum = 0.0;
+    for (std::size_t k = 14; k < 20; ++k) sum += v[k];
+    EXPECT_NEAR(sum, 0.0325 * v[8], 1e-8 * (1.0 + std::abs(0.0325 * v[8]))) << "row " << lines;
+    last = v;
+    ++lines;
+  }
   EXPECT_EQ(lines, s["steps"].get<long>() + 1);  // the start and every step
+  ASSERT_EQ(last.size(), 20u);
+  const char* parts[] = {"mirror", "forebody", "shroud_inner", "shroud_outer", "shroud_aft", "shroud_fore"};
+  for (std::size_t k = 0; k < 6; ++k) {
+    const double j = s["impulse_by_part"][parts[k]][0].get<double>();
+    EXPECT_NEAR(last[14 + k], j, 1e-8 * std::abs(j) + 1e-15) << parts[k];
+  }
 }
 
 // walls: cut_cell end to end (with the weighted redistribution): the summary records the walls, their

@@ -31,7 +31,7 @@ def test_pulse_returns_the_summary_and_history_the_command_writes(tmp_path, tiny
         rows = list(csv.DictReader(f))
     assert set(r.history) == set(rows[0])
     assert all(isinstance(a, numpy.ndarray) and len(a) == len(rows) for a in r.history.values())
-    for name in ("t_s", "Fx_N", "Ux_mps"):
+    for name in ("t_s", "Fx_N", "Ux_mps", "Jx_mirror_Ns"):
         numpy.testing.assert_allclose(r.history[name], [float(row[name]) for row in rows], rtol=1e-8, atol=0)
     # a case file gives the same pulse as its dict
     assert beamride.pulse(str(case)).summary["dU_mps"] == r.summary["dU_mps"]

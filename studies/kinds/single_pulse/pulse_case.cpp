@@ -591,14 +591,49 @@ const std::vector<db::Quantity>& pulse_series_quantities() {
   return q;
 }
 
-void write_pulse_history(std::ostream& out, const coupling::PulseResult& r) {
-  out << "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps\n";
-  for (const auto& h : r.history)
-    out << fmt::format(
-        "{:.9g},{:.6g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
-        h.t_s, h.t_s / r.tstar_s, h.force_N.x(), h.force_N.y(), h.force_N.z(), h.moment_Nm.x(),
-        h.moment_Nm.y(), h.moment_Nm.z(), h.velocity_mps.x(), h.velocity_mps.y(), h.velocity_mps.z(),
-        h.rates_radps.x(), h.rates_radps.y(), h.rates_radps.z());
+std::vector<std::string> pulse_history_columns(const vehicle::LightcraftGeometry& g) {
+  std::vector<std::string> names = {"t_s",   "tstar",  "Fx_N",   "Fy_N",   "Fz_N",    "Mx_Nm",   "My_Nm",
+                                    "Mz_Nm", "Ux_mps", "Uy_mps", "Uz_mps", "p_radps", "q_radps", "r_radps"};
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q)
+    if (const auto part = vehicle::SurfacePart(q); vehicle::has_part(g, part))
+      names.push_back(std::string("Jx_") + vehicle::to_string(part) + "_Ns");
+  return names;
+}
+
+void pulse_history_row(const vehicle::LightcraftGeometry& g, const coupling::PulseResult& r, std::size_t i,
+                       std::vector<double>& values) {
+  const coupling::PulseSample& h = r.history[i];
+  values = {h.t_s,
+            h.t_s / r.tstar_s,
+            h.force_N.x(),
+            h.force_N.y(),
+            h.force_N.z(),
+            h.moment_Nm.x(),
+            h.moment_Nm.y(),
+            h.moment_Nm.z(),
+            h.velocity_mps.x(),
+            h.velocity_mps.y(),
+            h.velocity_mps.z(),
+            h.rates_radps.x(),
+            h.rates_radps.y(),
+            h.rates_radps.z()};
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q)
+    if (vehicle::has_part(g, vehicle::SurfacePart(q))) values.push_back(h.part_impulse_x_Ns[std::size_t(q)]);
+}
+
+void write_pulse_history(std::ostream& out, const vehicle::LightcraftGeometry& g,
+                         const coupling::PulseResult& r) {
+  const std::vector<std::string> names = pulse_history_columns(g);
+  for (std::size_t k = 0; k < names.size(); ++k) out << (k ? "," : "") << names[k];
+  out << "\n";
+  std::vector<double> values;
+  for (std::size_t i = 0; i < r.history.size(); ++i) {
+    pulse_history_row(g, r, i, values);
+    // the time to 9 digits, t* to 6, the loads, velocities, rates and impulses to 9
+    for (std::size_t k = 0; k < values.size(); ++k)
+      out << (k ? "," : "") << (k == 1 ? fmt::format("{:.6g}", values[k]) : fmt::format("{:.9g}", values[k]));
+    out << "\n";
+  }
 }
 
 }  // namespace beamride::studies
