@@ -46,7 +46,8 @@ PulseEstimate forest_plan(const PulseSetup& setup, const PulseRefinement& r) {
   return p;
 }
 
-cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement& r) {
+cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement& r,
+                               double reference_radius_m) {
   cfd::AmrOptions o;
   const bool axisym = plan.mode == PulseMode::axisymmetric;
   o.dim = axisym ? 2 : 3;
@@ -60,7 +61,8 @@ cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement&
   o.threshold = r.threshold;
   o.coarsen_fraction = r.coarsen_fraction;
   o.regrid_every = r.regrid_every;
-  o.far_levels = r.far_levels;  // far_distance: in metres, from the vehicle's radius (run_pulse_forest)
+  o.far_distance = r.far_distance_radii * reference_radius_m;
+  o.far_levels = r.far_levels;
   return o;
 }
 
@@ -198,8 +200,7 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
   res.grid = forest_plan(setup, refinement);
   const PulseEstimate& plan = res.grid;
   const bool axisym = plan.mode == PulseMode::axisymmetric;
-  cfd::AmrOptions amr = forest_options(plan, refinement);
-  amr.far_distance = refinement.far_distance_radii * setup.vehicle.reference_radius_m;
+  cfd::AmrOptions amr = forest_options(plan, refinement, setup.vehicle.reference_radius_m);
   if (const std::string bad = cfd::check(amr); !bad.empty())
     throw std::invalid_argument("refinement: " + bad);
   const double bytes = double(cfd::amr_estimated_bytes(amr, 1.0));

@@ -29,8 +29,10 @@ struct PulseRefinement {
 // The uniform plan's box enlarged (never shrunk) to whole trees of patch 2^max_level finest cells per
 // direction: the far x end and the lateral half width grow (the axis, the symmetry plane stay).
 PulseEstimate forest_plan(const PulseSetup& setup, const PulseRefinement& refinement);
-// The forest of that plan (trees, box, levels, the axisymmetric (x, r) plane or 3-D), without regions.
-cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement& refinement);
+// The forest of that plan (trees, box, levels, the axisymmetric (x, r) plane or 3-D), without regions;
+// the far-field cap's distance in metres from the vehicle's reference radius.
+cfd::AmrOptions forest_options(const PulseEstimate& plan, const PulseRefinement& refinement,
+                               double reference_radius_m);
 
 // The pulse on the forest. Refuses (std::invalid_argument naming the field) staircase walls, viscous
 // flow and a steady initial flow; the memory estimate (cfd::amr_estimated_bytes, every leaf at

@@ -196,7 +196,7 @@ Both pulse_forest_setup(int cells_per_radius) {
   const PulseRefinement three{0, 2, 8, 0.1, 0.25, 4};
   b.setup = on_forest_box(cut_cell_case(cells_per_radius, PulseMode::axisymmetric), three);
   b.plan = forest_plan(b.setup, three);
-  b.amr = forest_options(b.plan, three);
+  b.amr = forest_options(b.plan, three, b.setup.vehicle.reference_radius_m);
   PulseResult res;
   const optics::TraceResult trace = detail::trace_beam(b.setup, res);
   b.width = detail::source_width(b.setup, b.plan.spacing_m);

@@ -307,8 +307,7 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   if (p.refinement) {
     c.refinement = pulse_refinement(*p.refinement, s, p, source);
     e = coupling::forest_plan(s, *c.refinement);
-    cfd::AmrOptions forest = coupling::forest_options(e, *c.refinement);
-    forest.far_distance = c.refinement->far_distance_radii * s.vehicle.reference_radius_m;
+    const cfd::AmrOptions forest = coupling::forest_options(e, *c.refinement, s.vehicle.reference_radius_m);
     std::vector<InputIssue> issues;
     check_far_field(forest, "distance_radii", s.vehicle.reference_radius_m, issues);
     if (!issues.empty()) throw InputError(source, issues);
