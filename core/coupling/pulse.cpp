@@ -314,11 +314,7 @@ PulseResult run_pulse(const PulseSetup& setup, const std::function<bool()>& shou
   res.setup_wall_s = seconds_since(t0);
 
   // flow and body together
-  const auto take_pictures = detail::picture_clock(
-      snapshots.times_tstar, res,
-      snapshots.take
-          ? std::function<void(double, int)>([&](double t, int k) { snapshots.take(solver, t, k); })
-          : nullptr);
+  const auto take_pictures = detail::picture_clock(snapshots.times_tstar, res, solver, snapshots.take);
   detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures,
                       [&] { return double(plan.cell_count); });
   res.wall_s = seconds_since(t0);

@@ -248,11 +248,7 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
 
   // flow and body together; the leaf cells of each step
   double leaf_sum = 0.0;
-  const auto take_pictures = detail::picture_clock(
-      snapshots.times_tstar, res,
-      snapshots.take_forest
-          ? std::function<void(double, int)>([&](double t, int k) { snapshots.take_forest(solver, t, k); })
-          : nullptr);
+  const auto take_pictures = detail::picture_clock(snapshots.times_tstar, res, solver, snapshots.take_forest);
   detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures, [&] {
     const long leaves = solver.stats().cells;
     res.leaf_cells_max = std::max(res.leaf_cells_max, leaves);

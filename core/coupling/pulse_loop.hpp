@@ -48,18 +48,20 @@ std::vector<Eigen::Vector3d> vehicle_in_still_air(FlowSolver& solver, const Puls
 }
 
 // When the pictures of FlowSnapshots are due: the returned function, called with the flow's time at the
-// start, after each step and at the end (run_coupled's pictures), calls take(t_s, index) after the step
-// that reaches the next time (res.tstar_s read at each call), once for several times passed within one
-// step, and at the end for the final flow if a time is left. A no-op without take.
-inline std::function<void(double t_s, bool at_end)> picture_clock(const std::vector<double>& times_tstar,
-                                                                  const PulseResult& res,
-                                                                  std::function<void(double, int)> take) {
+// start, after each step and at the end (run_coupled's pictures), calls take(solver, t_s, index) after
+// the step that reaches the next time (res.tstar_s read at each call), once for several times passed
+// within one step, and at the end for the final flow if a time is left. A no-op without take; solver
+// and take must outlive the returned function.
+template <class FlowSolver>
+std::function<void(double t_s, bool at_end)> picture_clock(
+    const std::vector<double>& times_tstar, const PulseResult& res, FlowSolver& solver,
+    const std::function<void(FlowSolver&, double t_s, int index)>& take) {
   if (!take) return [](double, bool) {};
-  return [&times_tstar, &res, take = std::move(take), next = std::size_t(0), last = -1.0](
-             double now, bool at_end) mutable {
+  return [&times_tstar, &res, &solver, &take, next = std::size_t(0), last = -1.0](double now,
+                                                                                  bool at_end) mutable {
     if (next >= times_tstar.size() || now <= last) return;
     if (!at_end && now < times_tstar[next] * res.tstar_s) return;
-    take(now, int(next));
+    take(solver, now, int(next));
     last = now;
     while (++next < times_tstar.size() && now >= times_tstar[next] * res.tstar_s) {
     }
