@@ -30,8 +30,8 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <array>
 
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <stdexcept>
