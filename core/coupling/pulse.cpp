@@ -230,6 +230,8 @@ bool end_of_pulse(const PulseSetup& setup, const CoupledStep& s, const RigidBody
     res.history.back().part_impulse_x_Ns[std::size_t(q)] = res.part_impulse_Ns[std::size_t(q)].x();
   const double f = s.force_N.norm();
   if (f > res.peak_force_N) res.peak_force_N = f, res.peak_time_s = s.t_s, *quiet_since = -1.0;
+  if (res.impulse_Ns.x() > res.positive_impulse_Ns)
+    res.positive_impulse_Ns = res.impulse_Ns.x(), res.positive_phase_s = s.t_s;
   if (f < setup.end_force_fraction * res.peak_force_N) {
     if (*quiet_since < 0.0) *quiet_since = s.t_s;
     if (s.t_s - *quiet_since >= setup.end_quiet_tstar * res.tstar_s) {

@@ -173,6 +173,10 @@ struct PulseResult {
   double interaction_time_s = 0;
   double interaction_time_90_s = 0;
   double peak_force_N = 0, peak_time_s = 0;
+  // The positive phase: the largest running axial blast impulse ∫F_x dt over the pulse, and the time
+  // it is reached (where the axial load turns to suction); the suction after it is impulse_Ns.x()
+  // less this (docs/coupling.md, "Interaction time").
+  double positive_impulse_Ns = 0, positive_phase_s = 0;
   double beam_energy_J = 0, absorbed_J = 0, deposited_J = 0;
   // The source kernel: its width (the default resolved), the share of the kernels that the solids
   // covered and their gas received instead (J), and the deposition's wall time.

@@ -68,9 +68,11 @@ TEST(PulseCli, WritesSummaryAndHistory) {
       "t_s,tstar,Fx_N,Fy_N,Fz_N,Mx_Nm,My_Nm,Mz_Nm,Ux_mps,Uy_mps,Uz_mps,p_radps,q_radps,r_radps,"
       "Jx_mirror_Ns,Jx_forebody_Ns,Jx_shroud_inner_Ns,Jx_shroud_outer_Ns,Jx_shroud_aft_Ns,Jx_shroud_fore_Ns");
   // Every row: the parts' running axial impulses sum to the running total, m Ux (no gravity); the
-  // last row's are the summary's impulse_by_part.
+  // last row's are the summary's impulse_by_part; the largest running total is the positive phase's
+  // impulse, reached at positive_phase_s.
   long lines = 0;
   std::vector<double> last;
+  double largest = 0.0, largest_t = 0.0;
   for (std::string l; std::getline(hist, l);) {
     std::vector<double> v;
     std::istringstream row(l);
@@ -79,11 +81,15 @@ TEST(PulseCli, WritesSummaryAndHistory) {
     double sum = 0.0;
     for (std::size_t k = 14; k < 20; ++k) sum += v[k];
     EXPECT_NEAR(sum, 0.0325 * v[8], 1e-8 * (1.0 + std::abs(0.0325 * v[8]))) << "row " << lines;
+    if (sum > largest) largest = sum, largest_t = v[0];
     last = v;
     ++lines;
   }
   EXPECT_EQ(lines, s["steps"].get<long>() + 1);  // the start and every step
   ASSERT_EQ(last.size(), 20u);
+  EXPECT_NEAR(s["positive_impulse_Ns"].get<double>(), largest, 1e-8 * largest);
+  EXPECT_NEAR(s["positive_phase_s"].get<double>(), largest_t, 1e-8 * largest_t);
+  EXPECT_GE(s["positive_impulse_Ns"].get<double>(), s["impulse_Ns"][0].get<double>());
   const char* parts[] = {"mirror", "forebody", "shroud_inner", "shroud_outer", "shroud_aft", "shroud_fore"};
   for (std::size_t k = 0; k < 6; ++k) {
     const double j = s["impulse_by_part"][parts[k]][0].get<double>();

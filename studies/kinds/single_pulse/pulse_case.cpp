@@ -401,6 +401,8 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["interaction_time_90_s"] = r.interaction_time_90_s;
   j["peak_force_N"] = r.peak_force_N;
   j["peak_time_s"] = r.peak_time_s;
+  j["positive_impulse_Ns"] = r.positive_impulse_Ns;
+  j["positive_phase_s"] = r.positive_phase_s;
   j["beam_energy_J"] = r.beam_energy_J;
   j["absorbed_J"] = r.absorbed_J;
   j["energy_deposited_J"] = r.deposited_J;
@@ -524,6 +526,8 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       num("interaction_time_90_s", "s", "time to 90 % of the axial impulse"),
       num("peak_force_N", "N", "peak blast force"),
       num("peak_time_s", "s", "time of the peak force"),
+      num("positive_impulse_Ns", "N s", "the positive phase's axial impulse: the running impulse's maximum"),
+      num("positive_phase_s", "s", "time of the running axial impulse's maximum (the suction begins)"),
       num("beam_energy_J", "J", "energy in the beam"),
       num("absorbed_J", "J", "energy absorbed at the focal ring"),
       num("energy_deposited_J", "J", "energy deposited in the flow"),
