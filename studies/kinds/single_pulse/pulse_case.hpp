@@ -115,7 +115,7 @@ void for_each_pulse_number(const nlohmann::json& summary,
 // histories' series (pulse_series_quantities, t: the flow time).
 const std::vector<db::Quantity>& pulse_summary_quantities();
 const std::vector<db::Quantity>& pulse_series_quantities();
-// history.csv (docs/coupling.md, "Output"): one row per flow step, the loads, the velocity and rate
+// history.csv (docs/coupling.md, "Results"): one row per flow step, the loads, the velocity and rate
 // changes and the running axial impulse of each part the vehicle has (Jx_<part>_Ns); the same
 // columns as pulse_history_columns names, with pulse_history_row's values (Python's PulseResult).
 std::vector<std::string> pulse_history_columns(const vehicle::LightcraftGeometry& g);
