@@ -60,15 +60,15 @@ PointResult DesignEvaluator::from_task(const json& t) const {
   return r;
 }
 
-void DesignEvaluator::compute(const std::vector<std::size_t>& todo, const std::vector<std::string>& keys,
+void DesignEvaluator::compute(const std::vector<std::size_t>& pending, const std::vector<std::string>& keys,
                               const std::vector<DesignPoint>& points,
                               std::map<std::string, PointResult>& out) {
-  if (todo.empty()) return;
-  std::vector<bool> finished(todo.size(), false);
+  if (pending.empty()) return;
+  std::vector<bool> finished(pending.size(), false);
   bool interrupted = false;
   auto done = [&](std::size_t j, const json& t) {
     finished[j] = true;
-    const std::string& k = keys[todo[j]];
+    const std::string& k = keys[pending[j]];
     if (t.contains("interrupted")) {
       interrupted = true;
       if (cache_) cache_->release(k);
@@ -79,7 +79,7 @@ void DesignEvaluator::compute(const std::vector<std::size_t>& todo, const std::v
       db::CachedEvaluation e;
       e.key = k;
       e.kind = cache_kind_;
-      e.inputs = points[todo[j]].inputs.dump();
+      e.inputs = points[pending[j]].inputs.dump();
       e.code_version = code_version_;
       e.status = r.ok ? "ok" : "failed";
       e.message = r.message;
@@ -100,11 +100,11 @@ void DesignEvaluator::compute(const std::vector<std::size_t>& todo, const std::v
   };
   try {
     // At most max_parallel at once: the batch in chunks (each chunk's tasks share the pool's cores).
-    const std::size_t chunk = max_parallel_ ? max_parallel_ : todo.size();
-    for (std::size_t first = 0; first < todo.size(); first += chunk) {
-      const std::size_t last = std::min(todo.size(), first + chunk);
+    const std::size_t chunk = max_parallel_ ? max_parallel_ : pending.size();
+    for (std::size_t first = 0; first < pending.size(); first += chunk) {
+      const std::size_t last = std::min(pending.size(), first + chunk);
       std::vector<json> tasks;
-      for (std::size_t j = first; j < last; ++j) tasks.push_back(points[todo[j]].task);
+      for (std::size_t j = first; j < last; ++j) tasks.push_back(points[pending[j]].task);
       auto chunk_done = [&](std::size_t j, const json& t) { done(first + j, t); };
       if (pool_) {
         pool_->run(kind_, tasks, chunk_done);
@@ -123,14 +123,14 @@ void DesignEvaluator::compute(const std::vector<std::size_t>& todo, const std::v
       if (interrupted || rec_.stop_requested()) break;
     }
   } catch (...) {
-    for (std::size_t j = 0; j < todo.size(); ++j)
-      if (!finished[j] && cache_) cache_->release(keys[todo[j]]);
+    for (std::size_t j = 0; j < pending.size(); ++j)
+      if (!finished[j] && cache_) cache_->release(keys[pending[j]]);
     throw;
   }
-  for (std::size_t j = 0; j < todo.size(); ++j)
+  for (std::size_t j = 0; j < pending.size(); ++j)
     if (!finished[j]) {
       interrupted = true;
-      if (cache_) cache_->release(keys[todo[j]]);
+      if (cache_) cache_->release(keys[pending[j]]);
     }
   if (interrupted) throw Interrupted();
 }

@@ -57,8 +57,8 @@ class DesignEvaluator {
  private:
   PointResult from_entry(const db::CachedEvaluation& e) const;
   PointResult from_task(const nlohmann::json& result) const;
-  // Computes the claimed keys of `todo` (indices into keys/points) on the pool; results to out.
-  void compute(const std::vector<std::size_t>& todo, const std::vector<std::string>& keys,
+  // Computes the claimed keys of `pending` (indices into keys/points) on the pool; results to out.
+  void compute(const std::vector<std::size_t>& pending, const std::vector<std::string>& keys,
                const std::vector<DesignPoint>& points, std::map<std::string, PointResult>& out);
 
   const StudyKind& kind_;
