@@ -4,4 +4,5 @@ target_sources(beamride_core PRIVATE
   pulse.cpp
   pulse_grid.cpp
   source_kernel.cpp
+  wall_profile.cpp
   steady_cache.cpp)

@@ -8,6 +8,7 @@
 #include "core/coupling/pulse_grid.hpp"
 #include "core/coupling/pulse_loop.hpp"
 #include "core/coupling/steady_cache.hpp"
+#include "core/coupling/wall_profile.hpp"
 #include "core/dynamics/gravity.hpp"
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
@@ -87,6 +88,8 @@ void PulseSetup::validate() const {
                               std::to_string(cells_per_radius) + " cells)");
   if (rays_rings < 1 || rays_azimuths < 2 || rays_azimuths % 2)
     bad("rays", "rings >= 1 and an even azimuth count");
+  if (wall_bins < 0 || wall_bins > kMaxWallBins)
+    bad("wall_bins", "0 (none) to " + std::to_string(kMaxWallBins) + " bins per part");
   if (turbulence && !viscous) bad("turbulence", "needs viscous flow");
   if (viscous && solver.walls == cfd::WallModel::cut_cell)
     bad("walls", "staircase with viscous flow (cut-cell walls are inviscid only, docs/cfd.md)");

@@ -110,6 +110,9 @@ struct PulseSetup {
   double end_quiet_tstar = 2.0;
   double max_tstar = 40.0;
   long max_steps = 2000000;  // the pulse stops there, unended (end_reason "max_steps")
+  // The impulse along the wall (core/coupling/wall_profile.hpp): each part's wall in this many bins
+  // (1 to kMaxWallBins) into PulseResult::wall_impulse_Ns; 0, none.
+  int wall_bins = 0;
   // Memory the flow block may take (bytes); a larger case is refused before anything is allocated.
   double max_memory_bytes = 8e9;
 
@@ -168,6 +171,10 @@ struct PulseResult {
   // impulse_Ns, to which they sum to round-off. A part the vehicle lacks (vehicle::has_part) holds 0.
   std::vector<Eigen::Vector3d> part_impulse_Ns =
       std::vector<Eigen::Vector3d>(vehicle::kSurfaceParts, Eigen::Vector3d::Zero());
+  // With PulseSetup::wall_bins: the same by bin along each part (index q * wall_bins + b, the bins of
+  // wall_bins(geometry, wall_bins)); each part's bins sum to its part_impulse_Ns to round-off. Empty
+  // without.
+  std::vector<Eigen::Vector3d> wall_impulse_Ns;
   // Interaction time Δt_b: after it the running axial impulse stays within 1 % of its final value
   // (10 % for the second); docs/coupling.md compares the definitions.
   double interaction_time_s = 0;

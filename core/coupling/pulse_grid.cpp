@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/cfd/energy_deposition.hpp"
+#include "core/coupling/wall_profile.hpp"
 #include "core/optics/deposition.hpp"
 
 namespace beamride::coupling::detail {
@@ -106,17 +107,20 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
 }
 
 std::function<cfd::WallPart(const cfd::Vec3&)> wall_part_of(const vehicle::LightcraftGeometry& g,
-                                                            bool axisymmetric) {
+                                                            bool axisymmetric, int bins) {
   using vehicle::part_bit;
   using vehicle::SurfacePart;
-  return [g, axisymmetric](const cfd::Vec3& x) {
+  return [g, axisymmetric, bins](const cfd::Vec3& x) {
     const double r = axisymmetric ? x[1] : std::hypot(x[1], x[2]), s = g.station(x[0]);
+    const auto index = [&](SurfacePart p) {
+      return bins == 1 ? int(p) : int(p) * bins + wall_bin_of(g, p, r, s, bins);
+    };
     const SurfacePart p = vehicle::nearest_part(g, r, s);
-    if (p < SurfacePart::shroud_inner) return cfd::WallPart{int(p), int(p)};
+    if (p < SurfacePart::shroud_inner) return cfd::WallPart{index(p), index(p)};
     const auto ends = part_bit(SurfacePart::shroud_aft) | part_bit(SurfacePart::shroud_fore);
     const auto sides = part_bit(SurfacePart::shroud_inner) | part_bit(SurfacePart::shroud_outer);
-    return cfd::WallPart{int(vehicle::nearest_part(g, r, s, ends)),
-                         int(vehicle::nearest_part(g, r, s, sides))};
+    return cfd::WallPart{index(vehicle::nearest_part(g, r, s, ends)),
+                         index(vehicle::nearest_part(g, r, s, sides))};
   };
 }
 

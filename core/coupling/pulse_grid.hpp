@@ -33,9 +33,10 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
 // vehicle::SurfacePart nearest it; on the shroud, whose faces are normal to the axis (aft, fore) or
 // across it (inner, outer), the axial load to the nearer end face and the rest to the nearer
 // cylinder, so a cell at a corner of its rectangle splits its wall between the two faces
-// (docs/coupling.md, "Impulse by part").
+// (docs/coupling.md, "Impulse by part"). bins > 1: each part's wall split into that many bins along
+// it, part q bin b being wall part q * bins + b (wall_profile.hpp).
 std::function<cfd::WallPart(const cfd::Vec3&)> wall_part_of(const vehicle::LightcraftGeometry& g,
-                                                            bool axisymmetric);
+                                                            bool axisymmetric, int bins = 1);
 
 // The kinetic share of the deposit points away from the focal ring.
 cfd::DepositionSource focal_ring_source(const vehicle::LightcraftGeometry& g);

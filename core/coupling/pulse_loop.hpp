@@ -3,6 +3,7 @@
 // follow from the history (core/coupling/pulse.hpp, docs/coupling.md). Internal to core/coupling.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <vector>
@@ -29,8 +30,9 @@ void finish_pulse(const PulseSetup& setup, const RigidBody& body, double t, doub
                   PulseResult& res);
 
 // The ambient air at rest in the solver, the vehicle's solids with their wall parts (the surface part
-// nearest the point just off each wall: docs/coupling.md, "Impulse by part"); returns each part's load
-// of the air at rest (whole vehicle), which the parts' impulses leave out.
+// nearest the point just off each wall: docs/coupling.md, "Impulse by part"; with setup.wall_bins each
+// part's bins, wall_profile.hpp); returns each wall part's load of the air at rest (whole vehicle),
+// which the parts' impulses leave out.
 template <class FlowSolver>
 std::vector<Eigen::Vector3d> vehicle_in_still_air(FlowSolver& solver, const PulseSetup& setup,
                                                   const PulseEstimate& plan, const cfd::SolidShape& shape) {
@@ -38,7 +40,8 @@ std::vector<Eigen::Vector3d> vehicle_in_still_air(FlowSolver& solver, const Puls
   const cfd::Primitive ambient{setup.ambient_density_kgm3, {0, 0, 0}, setup.ambient_pressure_Pa};
   solver.initialize([&](const cfd::Vec3&) { return ambient; });
   solver.set_body(shape);
-  solver.set_wall_parts(vehicle::kSurfaceParts, wall_part_of(setup.geometry, axisym));
+  const int bins = std::max(1, setup.wall_bins);
+  solver.set_wall_parts(vehicle::kSurfaceParts * bins, wall_part_of(setup.geometry, axisym, bins));
   std::vector<Eigen::Vector3d> ambient_part_N;
   for (const cfd::ForceMoment& l : solver.current_wall_load_by_part()) {
     const cfd::Vec3 f = whole_vehicle_load(l, plan).force;
@@ -86,6 +89,10 @@ void run_coupled(FlowSolver& solver, const PulseSetup& setup,
   const auto tf = std::chrono::steady_clock::now();
   const double t_max = setup.max_tstar * res.tstar_s;
   double quiet_since = -1.0, cell_updates = 0.0;
+  const int bins = std::max(1, setup.wall_bins);
+  const bool profile = setup.wall_bins > 0;
+  if (profile)
+    res.wall_impulse_Ns.assign(std::size_t(vehicle::kSurfaceParts * bins), Eigen::Vector3d::Zero());
   res.history.push_back({});
   res.end_reason = "time_limit";
   pictures(coupled.time(), false);
@@ -98,8 +105,15 @@ void run_coupled(FlowSolver& solver, const PulseSetup& setup,
     res.angular_impulse_Nms += s.dt_s * s.moment_Nm;
     const std::vector<cfd::ForceMoment>& parts = solver.wall_load_by_part();
     for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
-      const cfd::Vec3 f = whole_vehicle_load(parts[q], plan).force;
-      res.part_impulse_Ns[q] += s.dt_s * (Eigen::Vector3d(f[0], f[1], f[2]) - ambient_part_N[q]);
+      Eigen::Vector3d part = Eigen::Vector3d::Zero();
+      for (int b = 0; b < bins; ++b) {
+        const std::size_t w = std::size_t(q * bins + b);
+        const cfd::Vec3 f = whole_vehicle_load(parts[w], plan).force;
+        const Eigen::Vector3d load = Eigen::Vector3d(f[0], f[1], f[2]) - ambient_part_N[w];
+        if (profile) res.wall_impulse_Ns[w] += s.dt_s * load;
+        part += load;
+      }
+      res.part_impulse_Ns[q] += s.dt_s * part;
     }
     if (end_of_pulse(setup, s, coupled.body(), &quiet_since, res)) break;
     if (should_stop && res.steps % 8 == 0 && should_stop()) throw PulseStopped();

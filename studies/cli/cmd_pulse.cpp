@@ -1,7 +1,8 @@
 // beamride pulse CASE.json [--out DIR] [--fields N]: one coupled pulse (flow solver + 6-DOF),
-// docs/coupling.md. Writes DIR/summary.json and DIR/history.csv; with --fields, N pictures of the flow
-// (the uniform block's DIR/flow_KKKK.vti with ParaView's DIR/flow.pvd; the forest's legacy VTK
-// DIR/flow_KKKK.vtk with ParaView's file series DIR/flow.vtk.series; docs/coupling.md#pictures-of-the-flow).
+// docs/coupling.md. Writes DIR/summary.json and DIR/history.csv (and DIR/wall_impulse.csv with wall_bins);
+// with --fields, N pictures of the flow (the uniform block's DIR/flow_KKKK.vti with ParaView's DIR/flow.pvd;
+// the forest's legacy VTK DIR/flow_KKKK.vtk with ParaView's file series DIR/flow.vtk.series;
+// docs/coupling.md#pictures-of-the-flow).
 #include <fmt/core.h>
 
 #include <nlohmann/json.hpp>
@@ -78,6 +79,9 @@ void add_pulse_command(CLI::App& app, Action& action) {
                                         {{"CASE", o->file}});
       studies::refuse_output_over_input({"--out", (fs::path(o->out) / "history.csv").string()},
                                         {{"CASE", o->file}});
+      if (c.setup.wall_bins > 0)
+        studies::refuse_output_over_input({"--out", (fs::path(o->out) / "wall_impulse.csv").string()},
+                                          {{"CASE", o->file}});
       if (c.refinement) {  // the forest's finest lattice over its box (whole trees)
         const coupling::PulseEstimate e = coupling::forest_plan(c.setup, *c.refinement);
         if (root)
@@ -138,6 +142,11 @@ void add_pulse_command(CLI::App& app, Action& action) {
       studies::OutputFile hist(fs::path(o->out) / "history.csv");
       studies::write_pulse_history(hist.stream(), c.setup.geometry, r);
       hist.commit();
+      if (c.setup.wall_bins > 0) {
+        studies::OutputFile wall(fs::path(o->out) / "wall_impulse.csv");
+        studies::write_wall_impulse(wall.stream(), c.setup.geometry, r, c.setup.wall_bins);
+        wall.commit();
+      }
       studies::write_output_file(fs::path(o->out) / "summary.json", s.dump(2) + "\n");
       fmt::print(
           "dU = ({:.5g}, {:.5g}, {:.5g}) m/s, dOmega = ({:.5g}, {:.5g}, {:.5g}) rad/s, k_b = {:.4g} N s/J, "

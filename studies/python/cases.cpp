@@ -72,7 +72,23 @@ py::dict pulse(const py::object& case_) {
   py::dict history = columns(names, r.history.size(), [&](std::size_t i, std::vector<double>& v) {
     studies::pulse_history_row(c.setup.geometry, r, i, v);
   });
-  return py::dict(py::arg("summary") = from_json(studies::pulse_summary(c, r)), py::arg("history") = history);
+  py::dict out(py::arg("summary") = from_json(studies::pulse_summary(c, r)), py::arg("history") = history);
+  if (c.setup.wall_bins > 0) {  // the columns of wall_impulse.csv
+    py::list part, bin, coordinate, lo, hi, area, jx, jy, jz, per_area;
+    for (const studies::WallImpulseRow& w :
+         studies::wall_impulse_rows(c.setup.geometry, r, c.setup.wall_bins)) {
+      part.append(vehicle::to_string(w.bin.part)), bin.append(w.bin.bin);
+      coordinate.append(w.bin.along_station ? "s" : "r"), lo.append(w.bin.lo_m), hi.append(w.bin.hi_m);
+      area.append(w.bin.area_m2), jx.append(w.impulse_Ns.x()), jy.append(w.impulse_Ns.y());
+      jz.append(w.impulse_Ns.z()), per_area.append(w.impulse_x_per_area_Nsm2);
+    }
+    out["wall_impulse"] =
+        py::dict(py::arg("part") = part, py::arg("bin") = bin, py::arg("coordinate") = coordinate,
+                 py::arg("lo_m") = lo, py::arg("hi_m") = hi, py::arg("area_m2") = area,
+                 py::arg("impulse_x_Ns") = jx, py::arg("impulse_y_Ns") = jy, py::arg("impulse_z_Ns") = jz,
+                 py::arg("impulse_x_per_area_Nsm2") = per_area);
+  }
+  return out;
 }
 
 py::dict aero(const py::object& case_) {
@@ -164,7 +180,7 @@ py::dict scaling(const std::vector<double>& masses, const std::string& vehicle, 
 void register_cases(py::module_& m) {
   m.def("pulse", &pulse, py::arg("case"),
         "One coupled pulse (`beamride pulse`): {'summary': summary.json's dict, 'history': history.csv's "
-        "columns as numpy arrays}");
+        "columns as numpy arrays, and with wall_bins 'wall_impulse': wall_impulse.csv's columns as lists}");
   m.def("aero", &aero, py::arg("case"),
         "The aerodynamic coefficients of every point of an aero case (`beamride aero`): {'points': the "
         "points' summaries, 'histories': each point's march as numpy arrays, 'tables': the flight's tables}");

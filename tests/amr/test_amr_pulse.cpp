@@ -60,6 +60,10 @@ void expect_same_pulse(const PulseResult& a, const PulseResult& b, double tol) {
   for (int q = 0; q < vehicle::kSurfaceParts; ++q)
     EXPECT_NEAR(a.part_impulse_Ns[q].x(), b.part_impulse_Ns[q].x(), tol * std::fabs(b.impulse_Ns.x()))
         << "part " << q;
+  ASSERT_EQ(a.wall_impulse_Ns.size(), b.wall_impulse_Ns.size());
+  for (std::size_t w = 0; w < b.wall_impulse_Ns.size(); ++w)
+    EXPECT_NEAR(a.wall_impulse_Ns[w].x(), b.wall_impulse_Ns[w].x(), tol * std::fabs(b.impulse_Ns.x()))
+        << "wall bin " << w;
 }
 
 // The study's pictures of a pulse (coupling::plane_tiles at the single_pulse kind's times, 60 tiles
@@ -107,10 +111,11 @@ void expect_same_pictures(const Pictures& a, const Pictures& b, std::size_t coun
 // differences (the loads summed by patch instead of by plane, the deposit's kernel on a block of another
 // origin) stay at round-off, which the blast amplifies little: 1e-10 relative allows 10^5 of them.
 // The pictures of the flow (the study's plane tiles at 0, 0.5, 1 and 2 t*) are the block's too, to the
-// same round-off.
+// same round-off, and so is the impulse along the wall (4 bins a part).
 TEST(AmrPulse, OneLevelForestIsTheUniformPulseAxisymmetric) {
   const PulseRefinement one{1, 1, 8, 0.1, 0.25, 4};
-  const PulseSetup s = on_forest_box(cut_cell_case(16, PulseMode::axisymmetric), one);
+  PulseSetup s = on_forest_box(cut_cell_case(16, PulseMode::axisymmetric), one);
+  s.wall_bins = 4;
   Pictures forest_pictures(s), block_pictures(s);
   const PulseResult forest = run_pulse_forest(s, one, {}, forest_pictures.snapshots());
   const PulseResult block = run_pulse(s, {}, block_pictures.snapshots());

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -94,6 +95,45 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   for (std::size_t k = 0; k < 6; ++k) {
     const double j = s["impulse_by_part"][parts[k]][0].get<double>();
     EXPECT_NEAR(last[14 + k], j, 1e-8 * std::abs(j) + 1e-15) << parts[k];
+  }
+}
+
+// wall_bins: wall_impulse.csv has a row per bin of each part the vehicle has, the bins tile each part's
+// range, and each part's bins sum to the summary's impulse_by_part.
+TEST(PulseCli, WritesTheImpulseAlongTheWall) {
+  TempDir dir;
+  write_file(dir.path / "case.json",
+             std::string("{") + kSmall + R"(, "gravity": false, "walls": "cut_cell", "wall_bins": 5})");
+  const auto r = run_beamride({"pulse", "case.json", "--out", "out"}, dir.path);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json s = json::parse(read_file(dir.path / "out" / "summary.json"));
+  std::istringstream csv(read_file(dir.path / "out" / "wall_impulse.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(
+      header,
+      "part,bin,coordinate,lo_m,hi_m,area_m2,impulse_x_Ns,impulse_y_Ns,impulse_z_Ns,impulse_x_per_area_Nsm2");
+  std::map<std::string, double> sum, last_hi;
+  int rows = 0;
+  for (std::string l; std::getline(csv, l); ++rows) {
+    std::vector<std::string> v;
+    std::istringstream row(l);
+    for (std::string cell; std::getline(row, cell, ',');) v.push_back(cell);
+    ASSERT_EQ(v.size(), 10u) << l;
+    const double lo = std::stod(v[3]), hi = std::stod(v[4]), area = std::stod(v[5]), jx = std::stod(v[6]);
+    EXPECT_EQ(v[2], v[0] == "shroud_inner" || v[0] == "shroud_outer" ? "s" : "r") << l;
+    if (last_hi.count(v[0])) {
+      EXPECT_NEAR(lo, last_hi[v[0]], 1e-12) << l;
+    }
+    last_hi[v[0]] = hi;
+    EXPECT_GT(area, 0.0) << l;
+    EXPECT_NEAR(std::stod(v[9]), jx / area, 1e-8 * std::abs(jx / area) + 1e-15) << l;
+    sum[v[0]] += jx;
+  }
+  EXPECT_EQ(rows, 6 * 5);  // the type 200 has no base
+  for (const auto& [part, j] : sum) {
+    const double whole = s["impulse_by_part"][part][0].get<double>();
+    EXPECT_NEAR(j, whole, 1e-8 * std::abs(whole) + 1e-15) << part;
   }
 }
 
@@ -194,6 +234,10 @@ TEST(PulseCli, BadCasesExitWithStatus2NamingTheField) {
       {R"({"vehicle": "type200", "source_width_m": -0.005})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": "wide"})", "/source_width_m"},
       {R"({"vehicle": "type200", "source_width_m": NaN})", "/source_width_m"},
+      // the impulse along the wall: at most 36 bins a part (255 wall parts), an integer
+      {R"({"vehicle": "type200", "wall_bins": 37})", "/wall_bins"},
+      {R"({"vehicle": "type200", "wall_bins": -1})", "/wall_bins"},
+      {R"({"vehicle": "type200", "wall_bins": 2.5})", "/wall_bins"},
       // the walls: an unknown model (with the nearest name), cut cells with viscous flow
       {R"({"vehicle": "type200", "walls": "cutcell"})", "/walls"},
       {R"({"vehicle": "type200", "walls": "cutcell"})", "cut_cell"},

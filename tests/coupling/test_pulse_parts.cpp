@@ -1,7 +1,8 @@
 // The blast impulse by part of the surface (docs/coupling.md, "Impulse by part"): the solver's wall
 // loads per part sum to its total to round-off, step by step and over a pulse (staircase and cut-cell
 // walls, axisymmetric and 3-D); in a gas at rest every part's load is the ambient pressure's integral
-// over that part alone.
+// over that part alone. The impulse along the wall (docs/coupling.md, "The impulse along the wall"):
+// the bins tile each part with its area, and a pulse's bins sum to its parts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_grid.hpp"
+#include "core/coupling/wall_profile.hpp"
 #include "core/vehicle/scaling.hpp"
 #include "tests/coupling/small_pulse.hpp"
 
@@ -224,6 +226,125 @@ TEST(PulseParts, GasAtRestLoadsOnEachPartIn3D) {
   EXPECT_NEAR(shroud, 0.0, 1e-12 * scale);
   EXPECT_NEAR(part_axial(l, SurfacePart::mirror) + part_axial(l, SurfacePart::forebody), 0.0, 1e-12 * scale);
   for (const cfd::ForceMoment& b : l) EXPECT_NEAR(b.force[1], 0.0, 1e-9 * scale);
+}
+
+// The bins tile each part's coordinate range, and their areas are the part's revolved area: against
+// the triangulated surface (512 azimuths, 0.1-mm edges: its chords lose (2π/512)²/6 = 2.5e-5 of the
+// area) to 1e-4, and additive (the areas of 36 bins sum to the one bin's to 1e-12). wall_bin_of gives
+// each bin's midpoint its bin and clamps outside the range.
+TEST(WallProfile, BinsTileEachPartWithItsArea) {
+  const vehicle::LightcraftGeometry g;
+  vehicle::MeshResolution fine;
+  fine.azimuthal_segments = 512;
+  fine.max_meridional_edge_m = 1e-4;
+  const vehicle::SurfaceMesh mesh = vehicle::triangulate(g, fine);
+  std::vector<double> mesh_area(vehicle::kSurfaceParts, 0.0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    mesh_area[std::size_t(mesh.parts[t])] += mesh.area(t);
+  const std::vector<WallBin> one = wall_bins(g, 1);
+  for (int bins : {1, 5, kMaxWallBins}) {
+    const std::vector<WallBin> w = wall_bins(g, bins);
+    ASSERT_EQ(w.size(), std::size_t(vehicle::kSurfaceParts * bins));
+    for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
+      const auto part = SurfacePart(q);
+      double area = 0.0;
+      for (int b = 0; b < bins; ++b) {
+        const WallBin& x = w[std::size_t(q * bins + b)];
+        EXPECT_EQ(x.part, part);
+        EXPECT_EQ(x.bin, b);
+        EXPECT_LT(x.lo_m, x.hi_m + (vehicle::has_part(g, part) ? 0.0 : 1.0));
+        if (b > 0) {
+          EXPECT_EQ(x.lo_m, w[std::size_t(q * bins + b - 1)].hi_m);
+        }
+        area += x.area_m2;
+        if (vehicle::has_part(g, part)) {
+          EXPECT_EQ(wall_bin_of(g, part, 0.5 * (x.lo_m + x.hi_m), 0.5 * (x.lo_m + x.hi_m), bins), b)
+              << vehicle::to_string(part);
+        }
+      }
+      EXPECT_NEAR(area, one[std::size_t(q)].area_m2, 1e-12 * one[std::size_t(q)].area_m2);
+      EXPECT_NEAR(area, mesh_area[std::size_t(q)], 1e-4 * mesh_area[std::size_t(q)])
+          << vehicle::to_string(part);
+    }
+  }
+  EXPECT_EQ(wall_bin_of(g, SurfacePart::mirror, -1.0, 0.0, 8), 0);
+  EXPECT_EQ(wall_bin_of(g, SurfacePart::mirror, 1.0, 0.0, 8), 7);
+  EXPECT_EQ(wall_bin_of(g, SurfacePart::shroud_inner, 0.0, 1.0, 8), 7);
+  EXPECT_THROW(wall_bins(g, 0), std::invalid_argument);
+  EXPECT_THROW(wall_bins(g, kMaxWallBins + 1), std::invalid_argument);
+}
+
+// In a gas at rest on the axisymmetric cut-cell block (16 cells per radius), each mirror bin carries
+// the ambient pressure on its projected annulus, p (r_hi² - r_lo²) / 2 per radian: within a strip of
+// one cell at each of its two edges (p r_f h), where a cell's wall is counted whole in the bin its
+// point falls in; the bins sum to the part's load to round-off.
+TEST(WallProfile, GasAtRestLoadsEachBinWithItsAnnulus) {
+  PulseSetup s = small_case();
+  s.cells_per_radius = 16;
+  s.mode = PulseMode::axisymmetric;
+  const PulseEstimate plan = detail::plan(s);
+  const double p = 101325.0, h = plan.spacing_m;
+  const cfd::Primitive ambient{1.225, {0, 0, 0}, p};
+  cfd::SolverOptions o;
+  o.threads = 1;
+  o.walls = cfd::WallModel::cut_cell;
+  const int bins = 4;
+  cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
+  solver.initialize([&](const cfd::Vec3&) { return ambient; });
+  solver.set_body(detail::vehicle_shape(s.geometry, true));
+  solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, true));
+  const std::vector<cfd::ForceMoment> parts = solver.current_wall_load_by_part();
+  solver.set_wall_parts(vehicle::kSurfaceParts * bins, detail::wall_part_of(s.geometry, true, bins));
+  const std::vector<cfd::ForceMoment> binned = solver.current_wall_load_by_part();
+  const std::vector<WallBin> w = wall_bins(s.geometry, bins);
+  const double rf = s.geometry.focal_ring_radius_m;
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
+    double sum = 0.0;
+    for (int b = 0; b < bins; ++b) sum += binned[std::size_t(q * bins + b)].force[0];
+    EXPECT_NEAR(sum, parts[std::size_t(q)].force[0], 1e-12 * p * rf * rf)
+        << vehicle::to_string(SurfacePart(q));
+  }
+  for (int b = 0; b < bins; ++b) {
+    const WallBin& x = w[std::size_t(int(SurfacePart::mirror) * bins + b)];
+    const double exact = 0.5 * p * (x.hi_m * x.hi_m - x.lo_m * x.lo_m),
+                 load = binned[std::size_t(b)].force[0];
+    std::printf("mirror bin %d, r %.4f-%.4f m: %.6g N per radian (annulus %.6g), p r_f h %.3g\n", b, x.lo_m,
+                x.hi_m, load, exact, p * rf * h);
+    EXPECT_NEAR(load, exact, p * rf * h) << b;
+  }
+}
+
+// Over a pulse (axisymmetric, cut cells, 8 cells per radius): with wall_bins each part's bins sum to its
+// impulse to round-off, and the bins change nothing else (the velocity, bit for bit).
+TEST(WallProfile, PulseBinsSumToTheParts) {
+  PulseSetup s = small_case();
+  s.mode = PulseMode::axisymmetric;
+  s.solver.walls = cfd::WallModel::cut_cell;
+  const PulseResult plain = run_pulse(s);
+  EXPECT_TRUE(plain.wall_impulse_Ns.empty());
+  const int bins = 6;
+  s.wall_bins = bins;
+  const PulseResult r = run_pulse(s);
+  ASSERT_EQ(r.wall_impulse_Ns.size(), std::size_t(vehicle::kSurfaceParts * bins));
+  EXPECT_EQ(r.dU_mps, plain.dU_mps);
+  EXPECT_EQ(r.impulse_Ns, plain.impulse_Ns);
+  const double scale = r.impulse_Ns.norm();
+  for (int q = 0; q < vehicle::kSurfaceParts; ++q) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int b = 0; b < bins; ++b) sum += r.wall_impulse_Ns[std::size_t(q * bins + b)];
+    for (int m = 0; m < 3; ++m) {
+      EXPECT_NEAR(sum[m], r.part_impulse_Ns[std::size_t(q)][m], 1e-12 * scale) << q << " " << m;
+      EXPECT_NEAR(r.part_impulse_Ns[std::size_t(q)][m], plain.part_impulse_Ns[std::size_t(q)][m],
+                  1e-12 * scale);
+    }
+  }
+  // the mirror's bins are not all alike: the blast pushes its outer part, nearest the focal ring, most
+  const auto bin = [&](int b) {
+    return r.wall_impulse_Ns[std::size_t(int(SurfacePart::mirror) * bins + b)].x();
+  };
+  EXPECT_GT(bin(bins - 1), bin(0));
+  s.wall_bins = kMaxWallBins + 1;
+  EXPECT_THROW(run_pulse(s), std::invalid_argument);
 }
 
 }  // namespace

@@ -35,6 +35,25 @@ def test_pulse_returns_the_summary_and_history_the_command_writes(tmp_path, tiny
         numpy.testing.assert_allclose(r.history[name], [float(row[name]) for row in rows], rtol=1e-8, atol=0)
     # a case file gives the same pulse as its dict
     assert beamride.pulse(str(case)).summary["dU_mps"] == r.summary["dU_mps"]
+    assert r.wall_impulse is None
+
+
+def test_pulse_returns_the_impulse_along_the_wall_the_command_writes(tmp_path, tiny_pulse):
+    binned = {**tiny_pulse, "wall_bins": 3}
+    case = tmp_path / "case.json"
+    case.write_text(json.dumps(binned))
+    subprocess.run([BINARY, "pulse", case, "--out", tmp_path / "out"], check=True, capture_output=True)
+    with open(tmp_path / "out" / "wall_impulse.csv") as f:
+        rows = list(csv.DictReader(f))
+    w = beamride.pulse(binned).wall_impulse
+    assert set(w) == set(rows[0])
+    assert w["part"] == [row["part"] for row in rows]
+    numpy.testing.assert_allclose(w["impulse_x_Ns"], [float(row["impulse_x_Ns"]) for row in rows], rtol=1e-8)
+    # each part's bins sum to its impulse
+    parts = beamride.pulse(binned).summary["impulse_by_part"]
+    for name, j in parts.items():
+        total = sum(x for p, x in zip(w["part"], w["impulse_x_Ns"]) if p == name)
+        assert total == pytest.approx(j[0], rel=1e-9, abs=1e-15), name
 
 
 @pytest.mark.parametrize("change, path", [

@@ -42,7 +42,7 @@ using nlohmann::json;
 constexpr const char* kCacheKind = "coupled_pulse/1";
 
 // Fields of a case that do not change its result: left out of the cache key.
-const char* const kCostFields[] = {"threads", "max_memory_GB", "history_every"};
+const char* const kCostFields[] = {"threads", "max_memory_GB", "history_every", "wall_bins"};
 
 // Results recorded with every evaluation and as best./reference. metrics, besides the objective's.
 const char* const kMainResults[] = {"impulse_x_Ns",   "impulse_y_Ns", "dU_x_mps",          "dU_y_mps",

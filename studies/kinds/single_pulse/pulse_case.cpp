@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "core/coupling/wall_profile.hpp"
 #include "core/dynamics/atmosphere.hpp"
 #include "core/optics/ray_tracer.hpp"
 #include "core/vehicle/scaling.hpp"
@@ -78,6 +79,7 @@ PulseParams PulseParams::from_json(const nlohmann::json& p) {
   read(p, "max_memory_GB", r.max_memory_GB);
   read(p, "max_steps", r.max_steps);
   read(p, "history_every", r.history_every);
+  read(p, "wall_bins", r.wall_bins);
   read(p, "compare_map", r.compare_map);
   if (p.contains("refinement")) r.refinement = p["refinement"];
   return r;
@@ -251,6 +253,7 @@ PulseCase pulse_case_from_params(const nlohmann::json& params, const std::string
   s.end_quiet_tstar = p.end_quiet_tstar;
   s.max_tstar = p.max_tstar;
   s.max_steps = p.max_steps.value_or(s.max_steps);
+  s.wall_bins = p.wall_bins;
   if (!(s.max_tstar > s.end_quiet_tstar))
     throw InputError(
         source,
@@ -636,6 +639,31 @@ void write_pulse_history(std::ostream& out, const vehicle::LightcraftGeometry& g
     for (std::size_t k = 0; k < values.size(); ++k)
       out << (k ? "," : "") << (k == 1 ? fmt::format("{:.6g}", values[k]) : fmt::format("{:.9g}", values[k]));
     out << "\n";
+  }
+}
+
+std::vector<WallImpulseRow> wall_impulse_rows(const vehicle::LightcraftGeometry& g,
+                                              const coupling::PulseResult& r, int bins) {
+  std::vector<WallImpulseRow> rows;
+  if (bins < 1 || r.wall_impulse_Ns.size() != std::size_t(vehicle::kSurfaceParts * bins)) return rows;
+  for (const coupling::WallBin& b : coupling::wall_bins(g, bins)) {
+    if (!vehicle::has_part(g, b.part)) continue;
+    const Eigen::Vector3d& j = r.wall_impulse_Ns[std::size_t(int(b.part) * bins + b.bin)];
+    rows.push_back({b, j, b.area_m2 > 0.0 ? j.x() / b.area_m2 : 0.0});
+  }
+  return rows;
+}
+
+void write_wall_impulse(std::ostream& out, const vehicle::LightcraftGeometry& g,
+                        const coupling::PulseResult& r, int bins) {
+  out << "part,bin,coordinate,lo_m,hi_m,area_m2,impulse_x_Ns,impulse_y_Ns,impulse_z_Ns,impulse_x_per_area_"
+         "Nsm2\n";
+  for (const WallImpulseRow& w : wall_impulse_rows(g, r, bins)) {
+    const coupling::WallBin& b = w.bin;
+    out << fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n",
+                       vehicle::to_string(b.part), b.bin, b.along_station ? "s" : "r", b.lo_m, b.hi_m,
+                       b.area_m2, w.impulse_Ns.x(), w.impulse_Ns.y(), w.impulse_Ns.z(),
+                       w.impulse_x_per_area_Nsm2);
   }
 }
 

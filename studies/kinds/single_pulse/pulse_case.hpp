@@ -12,6 +12,7 @@
 
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_forest.hpp"
+#include "core/coupling/wall_profile.hpp"
 #include "core/impulse/datamap.hpp"
 #include "db/quantities.hpp"
 
@@ -51,6 +52,7 @@ struct PulseParams {
   std::optional<double> max_memory_GB;  // default: the smaller of 8 GB and the machine's memory
   std::optional<long> max_steps;
   int history_every = 1;
+  int wall_bins = 0;                         // the impulse along the wall (core/coupling/wall_profile.hpp)
   std::optional<nlohmann::json> refinement;  // the forest (pulse_forest.hpp); absent: the uniform block
   static PulseParams from_json(const nlohmann::json& params);
 };
@@ -77,9 +79,9 @@ struct PulseCase {
 // parameter of PulseParams with its default filled in (an optional the vehicle file fills, such as mass_kg,
 // is null when absent), less the resolution and the refinement (the grid the convergence study varies: a
 // pulse on the forest is the same pulse on another grid) and the parameters that
-// change how a pulse is run or recorded but not its answer: threads, history_every, max_memory_GB, max_steps
-// and compare_map. Two cases with equal keys are the same pulse on different grids. params must satisfy
-// single_pulse.schema.json.
+// change how a pulse is run or recorded but not its answer: threads, history_every, wall_bins, max_memory_GB,
+// max_steps and compare_map. Two cases with equal keys are the same pulse on different grids. params must
+// satisfy single_pulse.schema.json.
 nlohmann::json pulse_physics_key(const nlohmann::json& params);
 
 // params must already satisfy single_pulse.schema.json; throws InputError (source) for what the
@@ -123,5 +125,19 @@ void pulse_history_row(const vehicle::LightcraftGeometry& g, const coupling::Pul
                        std::vector<double>& values);
 void write_pulse_history(std::ostream& out, const vehicle::LightcraftGeometry& g,
                          const coupling::PulseResult& r);
+// The impulse along the wall (docs/coupling.md, "The impulse along the wall") of a pulse run with
+// wall_bins: one row per bin of each part the vehicle has, the bin, its impulse (N s, the summary's
+// frame) and the axial impulse per unit area (N s/m^2: the mean over the bin of the impulse of the
+// pressure less the ambient's). Empty without a profile.
+struct WallImpulseRow {
+  coupling::WallBin bin;
+  Eigen::Vector3d impulse_Ns = Eigen::Vector3d::Zero();
+  double impulse_x_per_area_Nsm2 = 0;
+};
+std::vector<WallImpulseRow> wall_impulse_rows(const vehicle::LightcraftGeometry& g,
+                                              const coupling::PulseResult& r, int bins);
+// wall_impulse.csv: those rows (the header alone without a profile).
+void write_wall_impulse(std::ostream& out, const vehicle::LightcraftGeometry& g,
+                        const coupling::PulseResult& r, int bins);
 
 }  // namespace beamride::studies

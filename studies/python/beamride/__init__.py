@@ -22,9 +22,11 @@ __all__ = ["pulse", "aero", "optics", "scaling", "run", "validate", "Results", "
 
 @dataclass(frozen=True)
 class PulseResult:
-    """One coupled pulse: summary.json's dict and history.csv's columns as numpy arrays (docs/coupling.md)."""
+    """One coupled pulse: summary.json's dict, history.csv's columns as numpy arrays and, for a case with
+    wall_bins, wall_impulse.csv's columns as lists (None without; docs/coupling.md)."""
     summary: dict
     history: dict
+    wall_impulse: dict = None
 
     def history_frame(self):
         import pandas
@@ -42,7 +44,7 @@ class AeroResult:
 def pulse(case):
     """One coupled pulse of a single_pulse case (a dict or a case file), as `beamride pulse CASE.json`."""
     r = _beamride.pulse(case)
-    return PulseResult(r["summary"], r["history"])
+    return PulseResult(r["summary"], r["history"], r.get("wall_impulse"))
 
 
 def aero(case):
