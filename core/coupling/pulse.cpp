@@ -195,6 +195,24 @@ void steady_initial_flow(cfd::Solver& solver, const PulseSetup& s, const PulseEs
   res.steady_wall_s = seconds_since(t0);
 }
 
+// ΔU and ΔΩ at each horizon the history reaches, linear between its samples (sorted by time).
+std::vector<PulseHorizon> horizons(const std::vector<PulseSample>& history, double tstar_s) {
+  std::vector<PulseHorizon> out;
+  if (history.empty() || !(tstar_s > 0.0)) return out;
+  std::size_t i = 0;
+  for (const double h : kPulseHorizonsTstar) {
+    const double t = h * tstar_s;
+    if (t > history.back().t_s * (1.0 + 1e-9)) break;
+    while (i + 1 < history.size() && history[i + 1].t_s < t) ++i;
+    const PulseSample& a = history[i];
+    const PulseSample& b = history[std::min(i + 1, history.size() - 1)];
+    const double w = b.t_s > a.t_s ? std::clamp((t - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0) : 1.0;
+    out.push_back(
+        {h, (1.0 - w) * a.velocity_mps + w * b.velocity_mps, (1.0 - w) * a.rates_radps + w * b.rates_radps});
+  }
+  return out;
+}
+
 }  // namespace
 
 namespace detail {
@@ -258,6 +276,7 @@ void finish_pulse(const PulseSetup& setup, const RigidBody& body, double t, doub
                                            : Eigen::Matrix3d::Identity();
   res.dU_body_mps = turn.transpose() * res.dU_mps;
   res.dOmega_body_radps = turn.transpose() * res.dOmega_radps;
+  res.horizons = horizons(res.history, res.tstar_s);
   res.interaction_time_s = settling_time(res.history, 0.01);
   res.interaction_time_90_s = settling_time(res.history, 0.10);
   res.kb_NsJ = res.impulse_Ns.x() / setup.vehicle.pulse.energy_J;

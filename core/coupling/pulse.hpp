@@ -154,6 +154,15 @@ struct PulseSample {
   std::array<double, vehicle::kSurfaceParts> part_impulse_x_Ns{};
 };
 
+// The times (t*) at which a pulse's result records its increments so far, ΔU(t) and ΔΩ(t)
+// (docs/convergence.md, "Horizons"): one set of runs gives a convergence study of each horizon, which
+// says up to when in the pulse the grids agree.
+inline constexpr std::array<double, 5> kPulseHorizonsTstar = {1.0, 2.0, 5.0, 10.0, 20.0};
+struct PulseHorizon {
+  double tstar = 0;
+  Eigen::Vector3d dU_mps = Eigen::Vector3d::Zero(), dOmega_radps = Eigen::Vector3d::Zero();
+};
+
 struct PulseResult {
   PulseEstimate grid;
   // Increments over the pulse in the tilt-aligned frame; the axial spin is kept (dOmega[0] is the
@@ -184,6 +193,9 @@ struct PulseResult {
   // it is reached (where the axial load turns to suction); the suction after it is impulse_Ns.x()
   // less this (docs/coupling.md, "Interaction time").
   double positive_impulse_Ns = 0, positive_phase_s = 0;
+  // The increments at each of kPulseHorizonsTstar that the pulse reached (in order; linear between its
+  // steps; the last one within 1e-9 of the end counts as reached).
+  std::vector<PulseHorizon> horizons;
   double beam_energy_J = 0, absorbed_J = 0, deposited_J = 0;
   // The source kernel: its width (the default resolved), the share of the kernels that the solids
   // covered and their gas received instead (J), and the deposition's wall time.

@@ -20,6 +20,39 @@
 namespace beamride::coupling {
 namespace {
 
+// The horizons (docs/convergence.md, "Horizons"): ΔU and ΔΩ at 1 and 2 t* of a pulse to 2 t* (a fixed
+// end: end_force_fraction 1e-12 never ends it earlier) are its history's, linear between the two
+// steps around each time; the last horizon, the end itself, is the final ΔU bit for bit; a pulse to
+// 1.5 t* has the first horizon only.
+TEST(Pulse, HorizonsAreTheHistoryAtEachTimeReached) {
+  PulseSetup s = small_case();
+  s.mode = PulseMode::axisymmetric;
+  s.end_force_fraction = 1e-12;
+  s.max_tstar = 2.0;
+  const PulseResult r = run_pulse(s);
+  EXPECT_EQ(r.end_reason, "time_limit");
+  ASSERT_EQ(r.horizons.size(), 2u);
+  EXPECT_EQ(r.horizons[0].tstar, 1.0);
+  EXPECT_EQ(r.horizons[1].tstar, 2.0);
+  EXPECT_EQ(r.horizons[1].dU_mps, r.dU_mps);
+  EXPECT_EQ(r.horizons[1].dOmega_radps, r.dOmega_radps);
+  const double t = r.tstar_s;
+  std::size_t i = 0;
+  while (r.history[i + 1].t_s < t) ++i;
+  const PulseSample &a = r.history[i], &b = r.history[i + 1];
+  ASSERT_LE(a.t_s, t);
+  ASSERT_GE(b.t_s, t);
+  const double w = (t - a.t_s) / (b.t_s - a.t_s);
+  const double u = (1.0 - w) * a.velocity_mps.x() + w * b.velocity_mps.x();
+  EXPECT_NEAR(r.horizons[0].dU_mps.x(), u, 1e-14 * std::abs(u));
+  EXPECT_GT(r.horizons[0].dU_mps.x(), 0.0);
+  EXPECT_NE(r.horizons[0].dU_mps.x(), r.dU_mps.x());
+  s.max_tstar = 1.5;
+  const PulseResult shorter = run_pulse(s);
+  ASSERT_EQ(shorter.horizons.size(), 1u);
+  EXPECT_EQ(shorter.horizons[0].dU_mps, r.horizons[0].dU_mps);  // the same pulse up to 1.5 t*
+}
+
 TEST(Pulse, OnAxisNoLateralLoadAndDeltaUIsImpulseOverMass) {
   PulseSetup s = small_case();
   s.mode = PulseMode::three_d;

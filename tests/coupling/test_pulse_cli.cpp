@@ -91,6 +91,28 @@ TEST(PulseCli, WritesSummaryAndHistory) {
   EXPECT_NEAR(s["positive_impulse_Ns"].get<double>(), largest, 1e-8 * largest);
   EXPECT_NEAR(s["positive_phase_s"].get<double>(), largest_t, 1e-8 * largest_t);
   EXPECT_GE(s["positive_impulse_Ns"].get<double>(), s["impulse_Ns"][0].get<double>());
+  // the horizons the pulse reached: ΔU_x at 1 t* is history.csv's Ux there, linear between its rows
+  ASSERT_TRUE(s.contains("dU_at_1tstar_mps"));
+  EXPECT_EQ(s.contains("dU_at_2tstar_mps"), s["end_time_tstar"].get<double>() >= 2.0);
+  EXPECT_FALSE(s.contains("dU_at_5tstar_mps"));  // beyond max_tstar
+  {
+    std::istringstream again(read_file(dir.path / "out" / "history.csv"));
+    std::string line;
+    std::getline(again, line);
+    const double t1 = s["tstar_s"].get<double>();
+    double t0 = 0.0, u0 = 0.0, at = std::nan("");
+    while (std::getline(again, line)) {
+      std::vector<double> v;
+      std::istringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) v.push_back(std::stod(cell));
+      if (v[0] >= t1) {
+        at = u0 + (v[8] - u0) * (t1 - t0) / (v[0] - t0);
+        break;
+      }
+      t0 = v[0], u0 = v[8];
+    }
+    EXPECT_NEAR(s["dU_at_1tstar_mps"][0].get<double>(), at, 1e-7 * std::abs(at));
+  }
   const char* parts[] = {"mirror", "forebody", "shroud_inner", "shroud_outer", "shroud_aft", "shroud_fore"};
   for (std::size_t k = 0; k < 6; ++k) {
     const double j = s["impulse_by_part"][parts[k]][0].get<double>();

@@ -50,7 +50,9 @@ double metric(const fs::path& db, const std::string& name, long long cells, doub
 
 TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
   TempDir t;
-  write_file(t.path / "s.json", tiny_pulse_study().dump());
+  json study = tiny_pulse_study();
+  study["quantities"].push_back("dU_at_2tstar_x_mps");  // a horizon: ΔU_x at 2 t* of the same runs
+  write_file(t.path / "s.json", study.dump());
   auto r = run_beamride({"run", "s.json", "--db", "r.db", "--jobs", "2"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const fs::path db = t.path / "r.db";
@@ -82,7 +84,7 @@ TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
   r = run_beamride({"convergence", "--from-study", "tiny", "--db", "r.db", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
   const json rows = json::parse(r.out);
-  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_EQ(rows.size(), 3u);
   for (const json& row : rows) {
     const std::string q = row.at("quantity");
     SCOPED_TRACE(q);
@@ -304,6 +306,10 @@ TEST(ConvergenceCli, BadStudiesExitTwoNamingTheFieldAndWriteNothing) {
        }},
       {"unknown quantity", "/quantities/0", "did you mean \"dU_x_mps\"",
        [](json& s) { s["quantities"] = {"dU_x_mp"}; }},
+      {"a horizon the pulse does not record", "/quantities/1", "a numeric metric",
+       [](json& s) {
+         s["quantities"] = {"dU_at_5tstar_x_mps", "dU_at_7tstar_x_mps"};
+       }},
       {"text quantity", "/quantities/1", "a text metric",
        [](json& s) {
          s["quantities"] = {"kb_NsJ", "mode"};

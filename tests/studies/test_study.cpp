@@ -414,8 +414,8 @@ TEST(AeroCase, PhysicsKeyLeavesOutTheGridAndTheRunControlsOnly) {
 // a run of other physics.
 TEST(PulseCase, PhysicsKeyNamesEveryParameterButTheRunControls) {
   const json key = pulse_physics_key({{"vehicle", "type200"}});
-  const std::set<std::string> controls = {"resolution",    "refinement", "threads",    "history_every",
-                                          "max_memory_GB", "max_steps",  "compare_map"};
+  const std::set<std::string> controls = {"resolution", "refinement",    "threads",   "history_every",
+                                          "wall_bins",  "max_memory_GB", "max_steps", "compare_map"};
   for (const auto& [name, _] : embedded_schema("single_pulse.schema.json").at("properties").items())
     EXPECT_TRUE(key.contains(name) != (controls.count(name) > 0)) << name;
 }

@@ -406,6 +406,10 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
   j["peak_time_s"] = r.peak_time_s;
   j["positive_impulse_Ns"] = r.positive_impulse_Ns;
   j["positive_phase_s"] = r.positive_phase_s;
+  for (const coupling::PulseHorizon& h : r.horizons) {  // dU_at_5tstar_mps -> dU_at_5tstar_x_mps, ...
+    j[fmt::format("dU_at_{:g}tstar_mps", h.tstar)] = vec(h.dU_mps);
+    j[fmt::format("dOmega_at_{:g}tstar_radps", h.tstar)] = vec(h.dOmega_radps);
+  }
   j["beam_energy_J"] = r.beam_energy_J;
   j["absorbed_J"] = r.absorbed_J;
   j["energy_deposited_J"] = r.deposited_J;
@@ -527,6 +531,11 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
           "impulse of the blast load on one part of the surface (docs/coupling.md, \"Impulse by part\")"),
       num("interaction_time_s", "s", "blast interaction time Delta t_b"),
       num("interaction_time_90_s", "s", "time to 90 % of the axial impulse"),
+      num("dU_at_{1|2|5|10|20}tstar_{x|y|z}_mps", "m/s",
+          "velocity increment up to that time of the pulse (a horizon it reached; docs/convergence.md, "
+          "\"Horizons\")"),
+      num("dOmega_at_{1|2|5|10|20}tstar_{x|y|z}_radps", "rad/s",
+          "angular-rate increment up to that time of the pulse (a horizon it reached)"),
       num("peak_force_N", "N", "peak blast force"),
       num("peak_time_s", "s", "time of the peak force"),
       num("positive_impulse_Ns", "N s", "the positive phase's axial impulse: the running impulse's maximum"),
