@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "core/coupling/pulse.hpp"
 #include "core/coupling/pulse_grid.hpp"
@@ -22,6 +23,21 @@ using vehicle::SurfacePart;
 
 double part_axial(const std::vector<cfd::ForceMoment>& l, SurfacePart p) {
   return l[std::size_t(p)].force[0];
+}
+
+// The axisymmetric block of s (one thread, walls) holding the vehicle's solids in the air at rest,
+// p = 101325 Pa.
+std::unique_ptr<cfd::Solver> vehicle_at_rest(const PulseSetup& s, cfd::WallModel walls) {
+  const PulseEstimate plan = detail::plan(s);
+  const cfd::Primitive ambient{1.225, {0, 0, 0}, 101325.0};
+  cfd::SolverOptions o;
+  o.threads = 1;
+  o.walls = walls;
+  auto solver =
+      std::make_unique<cfd::Solver>(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
+  solver->initialize([&](const cfd::Vec3&) { return ambient; });
+  solver->set_body(detail::vehicle_shape(s.geometry, true));
+  return solver;
 }
 
 // Over a pulse (a few t* on the axisymmetric block; the first 40 steps, which take the blast onto the
@@ -131,15 +147,9 @@ TEST(PulseParts, GasAtRestLoadsAreTheAmbientPressureOnEachPart) {
       PulseSetup s = small_case();
       s.cells_per_radius = cpr;
       s.mode = PulseMode::axisymmetric;
-      const PulseEstimate plan = detail::plan(s);
-      const double p = 101325.0, h = plan.spacing_m;
-      const cfd::Primitive ambient{1.225, {0, 0, 0}, p};
-      cfd::SolverOptions o;
-      o.threads = 1;
-      o.walls = walls;
-      cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
-      solver.initialize([&](const cfd::Vec3&) { return ambient; });
-      solver.set_body(detail::vehicle_shape(s.geometry, true));
+      const double p = 101325.0, h = detail::plan(s).spacing_m;
+      const std::unique_ptr<cfd::Solver> at_rest = vehicle_at_rest(s, walls);
+      cfd::Solver& solver = *at_rest;
       solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, true));
       solver.step(solver.stable_dt());
       const std::vector<cfd::ForceMoment>& l = solver.wall_load_by_part();
@@ -282,16 +292,10 @@ TEST(WallProfile, GasAtRestLoadsEachBinWithItsAnnulus) {
   PulseSetup s = small_case();
   s.cells_per_radius = 16;
   s.mode = PulseMode::axisymmetric;
-  const PulseEstimate plan = detail::plan(s);
-  const double p = 101325.0, h = plan.spacing_m;
-  const cfd::Primitive ambient{1.225, {0, 0, 0}, p};
-  cfd::SolverOptions o;
-  o.threads = 1;
-  o.walls = cfd::WallModel::cut_cell;
+  const double p = 101325.0, h = detail::plan(s).spacing_m;
   const int bins = 4;
-  cfd::Solver solver(detail::make_grid(plan), o, detail::make_boundaries(plan, ambient));
-  solver.initialize([&](const cfd::Vec3&) { return ambient; });
-  solver.set_body(detail::vehicle_shape(s.geometry, true));
+  const std::unique_ptr<cfd::Solver> at_rest = vehicle_at_rest(s, cfd::WallModel::cut_cell);
+  cfd::Solver& solver = *at_rest;
   solver.set_wall_parts(vehicle::kSurfaceParts, detail::wall_part_of(s.geometry, true));
   const std::vector<cfd::ForceMoment> parts = solver.current_wall_load_by_part();
   solver.set_wall_parts(vehicle::kSurfaceParts * bins, detail::wall_part_of(s.geometry, true, bins));
