@@ -127,6 +127,14 @@ int convergence_from_study(const std::string& db_path, const std::string& study,
              min_cells > 0 ? fmt::format(", {} on grids of fewer than {} cells per radius left out",
                                          read - columns.rows.size(), min_cells)
                            : "");
+  // a quantity no complete run recorded (a horizon after every pulse's end) has no row: say so
+  for (std::size_t k = 2; k < names.size(); ++k)
+    if (std::none_of(analysed.analyses.begin(), analysed.analyses.end(),
+                     [&](const db::ConvergenceAnalysis& a) { return a.quantity == names[k]; }))
+      fmt::print(stderr,
+                 "quantity {}: no complete run recorded it (a horizon after the pulses' end is not "
+                 "recorded; docs/convergence.md, \"Horizons\")\n",
+                 names[k]);
   if (table != "least_squares")
     fmt::print("{}", format_result(db::convergence_table(analysed.analyses), format));
   if (table == "both") fmt::print("\nLeast squares (Eca & Hoekstra 2014), every grid:\n");

@@ -51,7 +51,8 @@ double metric(const fs::path& db, const std::string& name, long long cells, doub
 TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
   TempDir t;
   json study = tiny_pulse_study();
-  study["quantities"].push_back("dU_at_2tstar_x_mps");  // a horizon: ΔU_x at 2 t* of the same runs
+  study["quantities"].push_back("dU_at_2tstar_x_mps");   // a horizon: ΔU_x at 2 t* of the same runs
+  study["quantities"].push_back("dU_at_20tstar_x_mps");  // after every pulse's end (max_tstar 6): no row
   write_file(t.path / "s.json", study.dump());
   auto r = run_beamride({"run", "s.json", "--db", "r.db", "--jobs", "2"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
@@ -83,6 +84,8 @@ TEST(ConvergenceCli, TinyPulseStudyRunsResumesAndGivesTheGciOfItsRuns) {
 
   r = run_beamride({"convergence", "--from-study", "tiny", "--db", "r.db", "--format", "json"}, t.path);
   ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("quantity dU_at_20tstar_x_mps: no complete run recorded it"), std::string::npos)
+      << r.err;
   const json rows = json::parse(r.out);
   ASSERT_EQ(rows.size(), 3u);
   for (const json& row : rows) {
