@@ -509,6 +509,13 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
   auto txt = [](std::string n, std::string d) {
     return Quantity{Quantity::Type::text, std::move(n), "", std::move(d)};
   };
+  // the horizons' names, {1|2|5|10|20}, from the list the pulse records
+  static const std::string horizons = [] {
+    std::string h = "{";
+    for (const double t : coupling::kPulseHorizonsTstar)
+      h += fmt::format("{}{:g}", h.size() > 1 ? "|" : "", t);
+    return h + "}";
+  }();
   static const std::vector<Quantity> q = {
       txt("vehicle", "the vehicle file's name"),
       num("mass_kg", "kg", "the vehicle's mass"),
@@ -531,10 +538,10 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
           "impulse of the blast load on one part of the surface (docs/coupling.md, \"Impulse by part\")"),
       num("interaction_time_s", "s", "blast interaction time Delta t_b"),
       num("interaction_time_90_s", "s", "time to 90 % of the axial impulse"),
-      num("dU_at_{1|2|5|10|20}tstar_{x|y|z}_mps", "m/s",
+      num("dU_at_" + horizons + "tstar_{x|y|z}_mps", "m/s",
           "velocity increment up to that time of the pulse (a horizon it reached; docs/convergence.md, "
           "\"Horizons\")"),
-      num("dOmega_at_{1|2|5|10|20}tstar_{x|y|z}_radps", "rad/s",
+      num("dOmega_at_" + horizons + "tstar_{x|y|z}_radps", "rad/s",
           "angular-rate increment up to that time of the pulse (a horizon it reached)"),
       num("peak_force_N", "N", "peak blast force"),
       num("peak_time_s", "s", "time of the peak force"),
