@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -395,6 +396,82 @@ TEST(AmrCutCell, MomentumChangesByTheWallImpulse) {
   ASSERT_GT(std::fabs(r.impulse[0]), 1e-4);
   EXPECT_NEAR(r.residual[0], 0.0, 1e-13 * 2.0 * r.time);
   EXPECT_NEAR(r.residual[1], 0.0, 1e-13 * 4.0 * r.time);
+}
+
+// The solid deeper than the body's tag (more than kGeometryReach + kWindow finest cells inside) may lie on
+// any level: a cylinder of radius 0.7 (45 finest cells) with a pressure bump beside it, levels 0..3,
+// regridding every other step, 40 steps. Its core coarsens, and the fluid is bitwise the run whose core a region
+// keeps at max_level (nothing the fluid reads reaches that deep), the wall impulse too; mass to
+// round-off. Before the core was tagged with the band, every solid cell at max_level.
+struct CoreRun {
+  std::map<std::array<double, 3>, std::array<double, kNumVars>> fluid;  // (level, x, y) -> u
+  Vec3 impulse{0, 0, 0};
+  double mass = 0.0;
+  long solid_cells = 0, coarse_solid = 0, leaves = 0, cells = 0;
+};
+CoreRun run_core(bool region) {
+  AmrOptions a;
+  a.trees = {4, 2, 1};
+  a.box = {{{-2, 2}, {-1, 1}, {0, 1}}};
+  a.min_level = 0;
+  a.max_level = 3;
+  a.regrid_every = 2;
+  a.threshold = 0.01;
+  if (region) {
+    RefineRegion core;
+    core.center = {0, 0, 0};
+    core.radius = 0.3;
+    a.regions.push_back(core);
+  }
+  AmrSolver s(a, cut_options(), Boundaries::all(BoundaryKind::slip_wall));
+  s.initialize([&](const Vec3& x) {
+    const double r2 = (x[0] - 0.85) * (x[0] - 0.85) + x[1] * x[1];
+    return Primitive{1.0, {0, 0, 0}, 1.0 + 0.5 * std::exp(-r2 / 0.0025)};
+  });
+  s.set_body(body_ball({0, 0, 0}, 0.7, true));
+  const double m0 = s.totals().mass;
+  CoreRun r;
+  for (int n = 0; n < 40; ++n) {
+    const double dt = s.stable_dt();
+    s.step(dt);
+    r.impulse = r.impulse + dt * s.wall_load().force;
+  }
+  r.mass = s.totals().mass / m0 - 1.0;
+  r.solid_cells = s.stats().solid_cells;
+  r.leaves = s.stats().leaves;
+  s.for_each_cell([&](const AmrCell& c) {
+    ++r.cells;
+    if (c.kappa == 0.0) {
+      r.coarse_solid += c.level < a.max_level;
+      return;
+    }
+    std::array<double, kNumVars> u{};
+    for (int v = 0; v < kNumVars; ++v) u[std::size_t(v)] = c[v];
+    r.fluid[{double(c.level), c.center[0], c.center[1]}] = u;
+  });
+  return r;
+}
+TEST(AmrCutCell, DeepSolidCoarsensWithoutTouchingTheFluid) {
+  const CoreRun coarse = run_core(false), fine = run_core(true);
+  std::printf(
+      "AMR cut cells, a cylinder's core: %ld cells (%ld solid, %ld of them below max_level) against %ld "
+      "(%ld solid, %ld) with the core at max_level; impulse x %.6e, mass %.1e\n",
+      coarse.cells, coarse.solid_cells, coarse.coarse_solid, fine.cells, fine.solid_cells, fine.coarse_solid,
+      coarse.impulse[0], coarse.mass);
+  EXPECT_GT(coarse.coarse_solid, 0);
+  EXPECT_EQ(fine.coarse_solid, 0);
+  EXPECT_LT(coarse.cells, fine.cells);
+  ASSERT_GT(std::fabs(coarse.impulse[0]), 1e-5);  // the bump reached the wall
+  EXPECT_EQ(coarse.impulse[0], fine.impulse[0]);
+  EXPECT_EQ(coarse.impulse[1], fine.impulse[1]);
+  ASSERT_EQ(coarse.fluid.size(), fine.fluid.size());
+  std::size_t differ = 0;
+  for (const auto& [key, u] : coarse.fluid) {
+    const auto it = fine.fluid.find(key);
+    differ += it == fine.fluid.end() || it->second != u;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_NEAR(coarse.mass, 0.0, 1e-13);
 }
 
 // A Mach 3 cylinder (R = 1, the half plane y >= 0 with a symmetry side) from an impulsive start to

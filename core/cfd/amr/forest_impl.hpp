@@ -102,8 +102,9 @@ struct Patch;
 // (build_window checks that the trimmed window finds the whole one's cells that read). The window's
 // cells more than kWindow cells per direction from every cell that reads (fed: no) feed nothing the
 // patch keeps: those outside the body's tag hold a placeholder state. The cells that read lie within
-// kGeometryReach cells of the surface or in the solid (near cells: a cut or small cell's neighbourhood
-// reaches under 5 cells from it, sqrt(d)/2 + 2 sqrt(d)), and the body's tag (body_tagged) holds every
+// kGeometryReach cells of the surface on either side (near cells: a cut or small cell's neighbourhood
+// reaches under 5 cells from it, sqrt(d)/2 + 2 sqrt(d); a covered cell with an image point lies under
+// 2 + sqrt(d)/2 cells deep), and the body's tag (body_tagged) holds every
 // box within kWindow cells per direction of a near cell, refined to max_level and never coarsened, so
 // every fed window cell lies in a patch at max_level and no coarse-fine face lies within their reach.
 // set_body checks both (the fed cells in pinned patches at max_level, the image donors inside the
@@ -1442,9 +1443,15 @@ class Forest final : public AmrForest {
           int c[3] = {i, j, k};
           const int g = s ? c[d] - n_ + 1 : -c[d];  // the layer, 1 or 2
           if (bc.kind == BoundaryKind::inflow) {
-            p.w.var(IDN)[dst] = bc.inflow.rho;
-            for (int m = 0; m < 3; ++m) p.w.var(IVX + m)[dst] = bc.inflow.velocity[m];
-            p.w.var(IPR)[dst] = bc.inflow.p;
+            Primitive q = bc.inflow;
+            if (bc.inflow_profile) {  // the state at the face's centre: the cell's, on the box side
+              Vec3 x = cell_center(p, i, j, k);
+              x[d] = amr_.box[d][s];
+              q = bc.inflow_profile(x);
+            }
+            p.w.var(IDN)[dst] = q.rho;
+            for (int m = 0; m < 3; ++m) p.w.var(IVX + m)[dst] = q.velocity[m];
+            p.w.var(IPR)[dst] = q.p;
             return;
           }
           const bool outflow = bc.kind == BoundaryKind::outflow;
@@ -2146,8 +2153,9 @@ class Forest final : public AmrForest {
   }
   // The body's tag: whether the box [lo, hi] may hold a window cell that feeds its patch, i.e. lies
   // within kWindow cells per direction of a near cell (a cell at max_level whose centre is within
-  // kGeometryReach cells of the surface, or solid; see CutWindow): the lattice cells of the box grown by
-  // kWindow per direction searched for a near cell (any_near_cell).
+  // kGeometryReach cells of the surface, on either side; see CutWindow): the lattice cells of the box
+  // grown by kWindow per direction searched for a near cell (any_near_cell). The solid deeper than that
+  // is not tagged: it may lie on any level (build_window gives it the solid's fixed geometry alone).
   bool body_tagged(const Vec3& lo, const Vec3& hi) const {
     if (!shape_) return false;
     std::int64_t a[3] = {0, 0, 0}, b[3] = {1, 1, 1};
@@ -2159,10 +2167,10 @@ class Forest final : public AmrForest {
     }
     return any_near_cell(a, b);
   }
-  // Whether a cell at max_level with indices in [a, b) is near the body, by bisection of the index box
-  // (the shape's distance being 1-Lipschitz): a part is out when the distance at the centre of its
-  // cells' centres less their half diagonal clears the reach, in when that plus the half diagonal does
-  // not, a single cell by its centre's distance. The reach a relative 1e-9 wider than build_window's
+  // Whether a cell at max_level with indices in [a, b) is near the body (|distance| below the reach), by
+  // bisection of the index box (the shape's distance being 1-Lipschitz): a part is out when the distance
+  // at the centre of its cells' centres, plus or less their half diagonal, stays beyond the reach on one
+  // side of the surface, in when both stay within it, a single cell by its centre's distance. The reach a relative 1e-9 wider than build_window's
   // test, whose centres (the patch's) differ from these by round-off. 2-D: in the plane z = centre, as
   // the block samples it.
   bool any_near_cell(const std::int64_t* a, const std::int64_t* b) const {
@@ -2182,9 +2190,9 @@ class Forest final : public AmrForest {
       if (b[d] - a[d] > 1 && (split < 0 || b[d] - a[d] > b[split] - a[split])) split = d;
     }
     const double dist = shape_->distance(c), r = std::sqrt(r2);
-    if (split < 0) return dist < reach;
-    if (dist - r >= reach) return false;
-    if (dist + r < reach) return true;
+    if (split < 0) return std::fabs(dist) < reach;
+    if (dist - r >= reach || dist + r <= -reach) return false;
+    if (dist + r < reach && dist - r > -reach) return true;
     const std::int64_t mid = a[split] + (b[split] - a[split]) / 2;
     std::int64_t b1[3] = {b[0], b[1], b[2]}, a2[3] = {a[0], a[1], a[2]};
     b1[split] = mid;
@@ -2240,11 +2248,38 @@ class Forest final : public AmrForest {
   void build_window(Patch& p) {
     p.cut.reset();
     p.window_checked = true;
+    if (!body_tagged(p.lo, p.hi)) {
+      // no cell of it (nor within kWindow of it) within kGeometryReach of the surface, so all of its
+      // cells' centres lie on one side (the distance is 1-Lipschitz; two adjacent centres on opposite
+      // sides would straddle 2 kGeometryReach cells), each wholly there: fluid, the bodiless code;
+      // solid, the solid's fixed geometry at whatever level the patch is. A cell that breaks that (a
+      // "distance" that is not one, which the tag's bisection trusted) is refused as a near cell off
+      // max_level.
+      const bool solid = shape_->distance(cell_center(p, 0, 0, 0)) < 0.0;
+      for_interior([&](int i, int j, int k) {
+        const Vec3 x = cell_center(p, i, j, k);
+        const double phi = shape_->distance(x);
+        if (!(std::fabs(phi) < kGeometryReach * body_spacing() || (phi < 0.0) != solid)) return;
+        if (p.level != amr_.max_level)
+          throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) + " of the patch at " +
+                                      where(p.lo) +
+                                      " near the body is not at max_level (the body's tag did not reach it)");
+        throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
+                                    " lies within kGeometryReach cells of the surface, or across it from its "
+                                    "patch's other cells, outside the body's tag (the shape's distance must be "
+                                    "the signed distance)");
+      });
+      if (solid) p.cut = solid_geometry();
+      return;
+    }
     bool near = false;
     for_interior([&](int i, int j, int k) {
-      near = near || shape_->distance(cell_center(p, i, j, k)) < kGeometryReach * body_spacing();
+      near = near || std::fabs(shape_->distance(cell_center(p, i, j, k))) < kGeometryReach * body_spacing();
     });
-    if (!near) return;
+    if (!near) {  // tagged, but every cell beyond the reach (a family's other patches are near)
+      if (shape_->distance(cell_center(p, 0, 0, 0)) < 0.0) p.cut = solid_geometry();
+      return;
+    }
     if (p.level != amr_.max_level)
       throw std::invalid_argument("AmrSolver::set_body: the patch at " + where(p.lo) +
                                   " near the body is not at max_level (the body's tag did not reach it)");
@@ -2300,6 +2335,27 @@ class Forest final : public AmrForest {
     w->w = Field(we, kNumVars);
     w->u = Field(we, kNumVars);
     p.cut = std::move(w);
+  }
+
+  // The fixed geometry of a patch wholly inside the solid and beyond the body's tag: every cell solid
+  // (kappa 0, no update), every face closed (aperture 0), no window (nothing of it reads the state through
+  // the geometry, and no window feeds from it: its cells are no window's fed cells). What the window of
+  // such a patch at max_level would give, without building it.
+  std::unique_ptr<CutWindow> solid_geometry() const {
+    auto w = std::make_unique<CutWindow>();
+    const std::size_t nc = ext_.interior_cells();
+    w->kappa.assign(nc, 0.0);
+    w->inv_kappa.assign(nc, 0.0);
+    w->fluid.assign(nc, 0.0);
+    w->touched_at.assign(nc, 0);
+    w->row_kappa.assign(std::size_t(ext_.nj) * ext_.nk, 1);
+    for (int d = 0; d < 3; ++d) {
+      w->aperture[d].assign(d < kDim ? ext_.cells_with_ghosts() : 0, 0.0);
+      w->row_aperture[d].assign(d < kDim ? std::size_t(ext_.sj()) * ext_.sk() : 0, 1);
+    }
+    w->row_cut.assign(std::size_t(ext_.nj) * ext_.nk + 1, 0);
+    w->solid = long(nc);
+    return w;
   }
 
   // The window over the patch's cells [lo, hi] grown by kWindow cells each side, not beyond the box's
@@ -2398,7 +2454,7 @@ class Forest final : public AmrForest {
     // overstates the distance), into the box
     auto hold = [&](const int* q) {
       const Vec3 x = cell_center(p, q[0], q[1], q[2]);
-      if (!(shape_->distance(x) < kGeometryReach * body_spacing()))
+      if (!(std::fabs(shape_->distance(x)) < kGeometryReach * body_spacing()))
         throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
                                     " reads the geometry but lies more than kGeometryReach cells from the "
                                     "surface by the shape's distance (it must be the signed distance)");
