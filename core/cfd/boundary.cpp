@@ -135,6 +135,7 @@ void validate(const Boundaries& b, const Extent& e) {
       auto check = [&](const BoundaryCondition& c, const std::string& where) {
         if ((c.kind == BoundaryKind::inflow || c.kind == BoundaryKind::far_field ||
              c.kind == BoundaryKind::pressure_outlet) &&
+            !(c.kind == BoundaryKind::inflow && c.inflow_profile) &&
             !(c.inflow.rho > 0.0 && c.inflow.p > 0.0 && std::isfinite(norm(c.inflow.velocity))))
           throw std::invalid_argument("boundaries: " + where + " inflow state needs rho > 0 and p > 0");
         if (c.kind == BoundaryKind::no_slip_wall && c.thermal == WallThermal::isothermal &&
@@ -188,7 +189,9 @@ void fill_ghost_cells(const Grid& grid, const Boundaries& bnd, double gamma, Fie
                 copy(s.edge);
                 break;
               case BoundaryKind::inflow:
-                set(bc.inflow);
+                set(bc.inflow_profile
+                        ? bc.inflow_profile(0.5 * (center_of(grid, s.edge) + center_of(grid, s.ghost1)))
+                        : bc.inflow);
                 break;
               case BoundaryKind::periodic:
                 copy(s.periodic);

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ enum class WallThermal { adiabatic, isothermal };
 struct BoundaryCondition {
   BoundaryKind kind = BoundaryKind::outflow;
   Primitive inflow{};  // inflow: the fixed state; far_field: the free stream
+  // inflow: when set, the state at each boundary face's centre instead of `inflow` (a profile, e.g. the
+  // exact supersonic vortex entering a side); the ghost layers beyond a face take its face's state.
+  // Honoured where the ghosts are filled (fill_ghost_cells, the forest's patches and windows).
+  std::function<Primitive(const Vec3& face_center)> inflow_profile;
   WallMotion wall{};   // no_slip_wall
   WallThermal thermal = WallThermal::adiabatic;
   double wall_temperature_K = 300.0;  // isothermal

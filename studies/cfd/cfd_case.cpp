@@ -1,6 +1,7 @@
 #include "studies/cfd/cfd_case.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/cfd/cut_cell.hpp"
@@ -21,6 +22,8 @@ cfd::Vec3 vec3(const nlohmann::json& j) {
 
 // The wall verification cases' fields (the schema has checked types and ranges): the steady march,
 // the wall model, and each case's geometry and flow, with the cross-field checks.
+void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues);
+
 void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
   const double gamma = c.options.gamma;
   cfd::SteadyOptions& st = c.steady;
@@ -88,6 +91,14 @@ void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIss
       if (!(v.mach(c.r_outer) > 1.0))
         issues.push_back({"/mach_inner", "a vortex still supersonic at r_outer (Mach there > 1)",
                           describe(doc.value("mach_inner", nlohmann::json(2.25)))});
+    }
+    if (doc.contains("refinement")) {
+      if (c.body_fitted)
+        issues.push_back({"/body_fitted", "false with refinement (the forest's walls are cut cells)", "true"});
+      parse_vortex_refinement(doc, c, issues);
+    } else if (doc.contains("t_end")) {
+      issues.push_back({"/t_end", "only with refinement (the block marches to a steady state: `steady`)",
+                        describe(doc["t_end"])});
     }
     return;
   }
@@ -195,6 +206,74 @@ void check_far_field(const cfd::AmrOptions& a, const char* distance_key, double 
 
 namespace {
 
+// A `refinement` object's `region` (a sphere: center, radius_m; or a box: lo, hi) appended to a.regions.
+void parse_region(const nlohmann::json& g, cfd::AmrOptions& a, std::vector<InputIssue>& issues) {
+  cfd::RefineRegion region;
+  if (g.contains("radius_m") && g.contains("center") && !g.contains("lo") && !g.contains("hi")) {
+    region.center = vec3(g["center"]);
+    region.radius = g["radius_m"].get<double>();
+    if (!(region.radius > 0.0))
+      issues.push_back({"/refinement/region/radius_m", "a positive radius", describe(g["radius_m"])});
+  } else if (g.contains("lo") && g.contains("hi") && !g.contains("center") && !g.contains("radius_m")) {
+    region.shape = cfd::RefineRegion::Shape::box;
+    region.lo = vec3(g["lo"]);
+    region.hi = vec3(g["hi"]);
+    for (int d = 0; d < a.dim; ++d)
+      if (!(region.hi[d] > region.lo[d]))
+        issues.push_back({"/refinement/region/hi", "above lo in every direction", describe(g["hi"])});
+  } else {
+    issues.push_back({"/refinement/region", "a sphere (center, radius_m) or a box (lo, hi)", describe(g)});
+  }
+  a.regions.push_back(region);
+}
+
+// The supersonic vortex's `refinement` (docs/cfd.md, "Adaptive refinement", the supersonic vortex on
+// the forest): levels, patch and a region; the forest is then the body's band about both arcs (the
+// design rule keeps every cut cell's reach at max_level), the region and what 2:1 balance adds, fixed
+// for the run (no gradient tag, no regrid). Cut-cell walls only, marched in time with one global step
+// (the explicit march) to t_end.
+void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
+  const nlohmann::json& r = doc["refinement"];
+  cfd::AmrOptions a;
+  a.dim = 2;
+  refinement_levels(r, a, issues);
+  for (const char* key : {"threshold", "coarsen_fraction", "regrid_every", "axisymmetric", "far_field"})
+    if (r.contains(key))
+      issues.push_back({std::string("/refinement/") + key,
+                        "not with the supersonic vortex (its forest is fixed: the body's band about the arcs and "
+                        "the region)",
+                        describe(r[key])});
+  if (r.contains("region")) parse_region(r["region"], a, issues);
+  c.refinement_fill = r.value("fill", 0.25);
+  if (!(c.refinement_fill > 0.0 && c.refinement_fill <= 1.0))
+    issues.push_back({"/refinement/fill", "a fraction in (0, 1]", describe(r.value("fill", nlohmann::json()))});
+  a.threshold = std::numeric_limits<double>::max();  // no gradient tag
+  a.regrid_every = 0;
+  if (c.walls != "cut_cell")
+    issues.push_back({"/walls", "cut_cell with refinement (the forest's walls are cut cells)",
+                      doc.contains("walls") ? describe(doc["walls"]) : "the default (staircase)"});
+  if (doc.contains("steady") && doc["steady"].value("method", std::string("explicit")) != "explicit")
+    issues.push_back({"/steady/method",
+                      "explicit with refinement (the forest marches in time with one global step)",
+                      describe(doc["steady"]["method"])});
+  cfd::SteadyOptions& st = c.steady;
+  st.method = cfd::SteadyMethod::explicit_rk;
+  st.cfl = doc.contains("steady") ? doc["steady"].value("cfl", 0.5) : 0.5;
+  if (!(st.cfl <= 1.0))
+    issues.push_back({"/steady/cfl", "at most 1 with the explicit march", describe(doc["steady"]["cfl"])});
+  c.options.cfl = st.cfl;
+  c.t_end = doc.value("t_end", 2.5);
+  if (issues.empty()) {  // the root trees lay_out_wall_case will need
+    const double h = (c.r_outer - c.r_inner) / c.resolution;
+    const long n = long(std::ceil(c.r_outer / h - 1e-9)) + 3, per_tree = long(a.patch) << a.max_level;
+    const long trees = (n + per_tree - 1) / per_tree;
+    if (trees * trees > 4096)
+      issues.push_back({"/refinement/max_level", "at most 4096 root trees (a higher max_level or a larger patch)",
+                        describe(r["max_level"]) + " (" + std::to_string(trees * trees) + " trees)"});
+  }
+  c.refinement = a;
+}
+
 // The sedov case's `refinement` object: the forest whose finest level has the case's cells.
 void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
   const nlohmann::json& r = doc["refinement"];
@@ -230,26 +309,7 @@ void parse_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIs
   }
   if (!(c.refinement_fill > 0.0 && c.refinement_fill <= 1.0))
     issues.push_back({"/refinement/fill", "a fraction in (0, 1]", found("fill")});
-  if (r.contains("region")) {
-    const nlohmann::json& g = r["region"];
-    cfd::RefineRegion region;
-    if (g.contains("radius_m") && g.contains("center") && !g.contains("lo") && !g.contains("hi")) {
-      region.center = vec3(g["center"]);
-      region.radius = g["radius_m"].get<double>();
-      if (!(region.radius > 0.0))
-        issues.push_back({"/refinement/region/radius_m", "a positive radius", describe(g["radius_m"])});
-    } else if (g.contains("lo") && g.contains("hi") && !g.contains("center") && !g.contains("radius_m")) {
-      region.shape = cfd::RefineRegion::Shape::box;
-      region.lo = vec3(g["lo"]);
-      region.hi = vec3(g["hi"]);
-      for (int d = 0; d < a.dim; ++d)
-        if (!(region.hi[d] > region.lo[d]))
-          issues.push_back({"/refinement/region/hi", "above lo in every direction", describe(g["hi"])});
-    } else {
-      issues.push_back({"/refinement/region", "a sphere (center, radius_m) or a box (lo, hi)", describe(g)});
-    }
-    a.regions.push_back(region);
-  }
+  if (r.contains("region")) parse_region(r["region"], a, issues);
   if (issues.size() > before) return;
   // the finest level's cells: trees x patch x 2^max_level per direction
   const long per_tree = long(a.patch) << a.max_level;

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/cfd/amr/amr_vtk.hpp"
 #include "core/cfd/block_grids.hpp"
 #include "core/cfd/immersed.hpp"
 #include "core/cfd/vtk.hpp"
@@ -347,6 +348,173 @@ void wedge_results(cfd::Solver& s, const CfdCase& c, json& summary, const fs::pa
   write_rows(dir / "profile.csv", "x,rho,u,v,w,p", rows);
 }
 
+// --- the supersonic vortex on a forest (docs/cfd.md, "Adaptive refinement", the supersonic vortex
+// on the forest) ---
+
+// The forest's fluid cells (kappa > 0) in leaf order (the forest is fixed: the order too): density,
+// and where each one is.
+struct FluidDensity {
+  double rho, kappa;
+  cfd::Vec3 center;
+  int level;
+};
+std::vector<FluidDensity> fluid_densities(const cfd::AmrSolver& s) {
+  std::vector<FluidDensity> cells;
+  s.for_each_cell([&](const cfd::AmrCell& cell) {
+    if (cell.kappa > 0.0) cells.push_back({cell[cfd::IDN], cell.kappa, cell.center, cell.level});
+  });
+  return cells;
+}
+
+// The block's errors over the forest's fluid cells: |rho - rho_exact(r_centre)|, the L1 weighted by
+// the cells' volumes.
+DensityErrors forest_vortex_errors(const cfd::AmrSolver& s, const cfd::IsentropicVortex& v) {
+  DensityErrors out;
+  double volume = 0.0;
+  s.for_each_cell([&](const cfd::AmrCell& cell) {
+    if (cell.kappa == 0.0) return;
+    const double err = std::fabs(cell[cfd::IDN] - v.density(std::hypot(cell.center[0], cell.center[1])));
+    out.l1 += err * cell.volume;
+    volume += cell.volume;
+    out.linf = std::max(out.linf, err);
+    ++out.cells;
+  });
+  if (volume > 0.0) out.l1 /= volume;
+  return out;
+}
+
+// The vortex on the forest: the block's inflow (the exact state at each face centre of y = 0, a profile
+// on the forest's patches and windows), initial state and solid; marched in time with the global step
+// to t_end, or until the density residual (the RMS of d rho / dt over the fluid cells, every
+// history_every steps) has fallen by `tolerance` from its peak, or max_iterations steps.
+json run_amr_vortex(const CfdCase& c, const fs::path& dir) {
+  const cfd::AmrOptions& a = *c.refinement;
+  const cfd::IsentropicVortex v = vortex_of(c);
+  cfd::Boundaries b = cfd::Boundaries::all(cfd::BoundaryKind::outflow);
+  b.side[1][0].kind = cfd::BoundaryKind::inflow;
+  b.side[1][0].inflow = v.state({c.r_inner, 0.0, 0.0});
+  b.side[1][0].inflow_profile = [v, ri = c.r_inner](const cfd::Vec3& x) {
+    // below the inner arc's solid, where the vortex has no state, the arc's (it feeds solid cells only)
+    return v.state({v.temperature_ratio(x[0]) > 0.0 ? x[0] : ri, 0.0, 0.0});
+  };
+  cfd::AmrSolver s(a, c.options, b);
+  s.initialize([&](const cfd::Vec3& x) {
+    const double r = std::hypot(x[0], x[1]), scale = std::max(r, c.r_inner) / r;
+    return v.state({scale * x[0], scale * x[1], 0.0});
+  });
+  s.set_body(case_solid(c));
+  const double t_end = *c.t_end;
+  const long every = std::max(1L, long(c.steady.history_every));
+  std::vector<std::array<double, 3>> history;  // step, t, residual
+  double peak = 0.0, worst_rate = 0.0;
+  FluidDensity worst{0.0, 0.0, {0, 0, 0}, 0};  // the last probe's fastest-changing cell
+  bool converged = false;
+  long steps = 0;
+  double sum_cells = 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  while (s.time() < t_end && steps < c.steady.max_iterations) {
+    const double dt = std::min(s.stable_dt(), t_end - s.time());
+    const bool probe = (steps + 1) % every == 0;
+    std::vector<FluidDensity> before;
+    if (probe) before = fluid_densities(s);
+    s.step(dt);
+    ++steps;
+    sum_cells += double(s.stats().cells);
+    if (!probe) continue;
+    const std::vector<FluidDensity> after = fluid_densities(s);
+    double sum = 0.0, largest = -1.0;
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const double change = std::fabs(after[i].rho - before[i].rho);
+      sum += change * change;
+      if (change > largest) largest = change, worst = after[i], worst_rate = change / dt;
+    }
+    const double residual = std::sqrt(sum / double(std::max<std::size_t>(1, after.size()))) / dt;
+    if (!std::isfinite(residual))
+      throw std::runtime_error(fmt::format("supersonic_vortex: the density residual is {} at step {}", residual, steps));
+    history.push_back({double(steps), s.time(), residual});
+    peak = std::max(peak, residual);
+    if (residual <= c.steady.tolerance * peak) {
+      converged = true;
+      break;
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const cfd::AmrStats st = s.stats();
+  json summary;
+  summary["case"] = c.name;
+  summary["cells"] = st.cells;
+  summary["grid"] = c.cells;
+  summary["wall_s"] = wall;
+  summary["cell_updates_per_s"] = wall > 0.0 ? sum_cells / wall : 0.0;
+  summary["threads"] = s.threads();
+  summary["memory_bytes"] = std::size_t(st.leaves) * s.patch_bytes();
+  summarize_scheme(summary, c);
+  summary["cell_size_m"] = cell_size(c);
+  summary["walls"] = c.walls;
+  summary["redistribution"] = cfd::to_string(c.options.redistribution);
+  summary["steady_method"] = "explicit (global step)";
+  summary["steady_cfl"] = c.options.cfl;
+  summary["iterations"] = steps;
+  summary["time_s"] = s.time();
+  summary["t_end"] = t_end;
+  summary["converged"] = converged;
+  summary["initial_density_residual"] = history.empty() ? 0.0 : history.front()[2];
+  summary["final_density_residual"] = history.empty() ? 0.0 : history.back()[2];
+  summary["residual_drop"] = history.empty() || peak == 0.0 ? 1.0 : history.back()[2] / peak;
+  // where the march is least steady: the last probe's cell of the largest |d rho / dt|
+  summary["largest_density_rate"] = {{"rate", worst_rate},
+                                     {"x_m", worst.center[0]},
+                                     {"y_m", worst.center[1]},
+                                     {"r_m", std::hypot(worst.center[0], worst.center[1])},
+                                     {"kappa", worst.kappa},
+                                     {"level", worst.level}};
+  summary["solid_cells"] = st.solid_cells;
+  summary["cut_cells"] = st.cut_cells;
+  // the forest: cells per level, the fluid's among them
+  std::vector<long> per_level(std::size_t(a.max_level) + 1, 0), fluid_per_level = per_level;
+  s.for_each_cell([&](const cfd::AmrCell& cell) {
+    ++per_level[std::size_t(cell.level)];
+    if (cell.kappa > 0.0) ++fluid_per_level[std::size_t(cell.level)];
+  });
+  json& f = summary["refinement"];
+  f["patch"] = a.patch;
+  f["min_level"] = a.min_level;
+  f["max_level"] = a.max_level;
+  f["trees"] = a.trees;
+  f["finest_spacing_m"] = s.finest_spacing(0);
+  f["leaves"] = st.leaves;
+  f["uniform_cells"] = double(c.cells[0]) * c.cells[1];
+  f["cells_ratio"] = double(st.cells) / (double(c.cells[0]) * c.cells[1]);
+  f["cells_per_level"] = per_level;
+  f["fluid_cells_per_level"] = fluid_per_level;
+  const DensityErrors e = forest_vortex_errors(s, v);
+  summary["l1_density_error"] = e.l1;
+  summary["linf_density_error"] = e.linf;
+  summary["fluid_cells"] = e.cells;
+  summary["cells_across"] = c.resolution;
+  // profile.csv: the fluid cells on the 45-degree ray (centres with x = y), x their radius
+  std::vector<std::vector<double>> rows;
+  s.for_each_cell([&](const cfd::AmrCell& cell) {
+    if (cell.kappa == 0.0 || std::fabs(cell.center[0] - cell.center[1]) > 1e-9 * cell.center[0]) return;
+    const double rho = cell[cfd::IDN], gm1 = c.options.gamma - 1.0;
+    const double u = cell[cfd::IM1] / rho, w = cell[cfd::IM2] / rho, z = cell[cfd::IM3] / rho;
+    rows.push_back({std::hypot(cell.center[0], cell.center[1]), rho, u, w, z,
+                    gm1 * (cell[cfd::IEN] - 0.5 * rho * (u * u + w * w + z * z))});
+  });
+  std::sort(rows.begin(), rows.end());
+  write_rows(dir / "profile.csv", "x,rho,u,v,w,p", rows);
+  std::vector<std::vector<double>> res;
+  for (const auto& h : history) res.push_back({h[0], h[1], h[2]});
+  write_rows(dir / "residual.csv", "step,t,density_residual", res);
+  if (c.vtk) {
+    OutputFile out(dir / "flow.vtk");
+    cfd::write_vtk(s, c.options.gamma, out.stream(), fmt::format("beamride cfd {} steps={}", c.name, steps));
+    out.commit();
+  }
+  write_output_file(dir / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
 }  // namespace
 
 void lay_out_wall_case(CfdCase& c) {
@@ -357,10 +525,18 @@ void lay_out_wall_case(CfdCase& c) {
     c.cells = {c.resolution, nt, 1};
     c.box = {{{0.0, c.r_outer}, {0.0, c.r_outer}, {0.0, h}}};
   } else if (c.kind == CfdCase::Kind::supersonic_vortex) {
-    // the quadrant up to the outer arc and three cells beyond (the solid's ghost cells)
-    const int n = int(std::ceil(c.r_outer / h - 1e-9)) + 3;
+    // the quadrant up to the outer arc and three cells beyond (the solid's ghost cells); on a forest
+    // rounded up to whole root trees of patch x 2^max_level finest cells
+    int n = int(std::ceil(c.r_outer / h - 1e-9)) + 3;
+    if (c.refinement) {
+      const int per_tree = c.refinement->patch << c.refinement->max_level;
+      const int trees = (n + per_tree - 1) / per_tree;
+      n = trees * per_tree;
+      c.refinement->trees = {trees, trees, 1};
+    }
     c.cells = {n, n, 1};
     c.box = {{{0.0, n * h}, {0.0, n * h}, {0.0, h}}};
+    if (c.refinement) c.refinement->box = c.box;
   } else if (c.kind == CfdCase::Kind::bow_shock) {
     // upstream: the body, 1.5 times Billig's stand-off and half a radius; downstream to the body's
     // centre plane, where the flow past the shoulder is supersonic; across: Billig's shock height
@@ -412,6 +588,7 @@ cfd::Solver make_wall_case_solver(const CfdCase& c) {
 json run_wall_case(const CfdCase& c, const std::string& out_dir) {
   const fs::path dir(out_dir);
   fs::create_directories(dir);
+  if (c.refinement) return run_amr_vortex(c, dir);
   cfd::Solver s = make_wall_case_solver(c);
   const cfd::SteadyResult r = s.solve_steady(c.steady);
   json summary;

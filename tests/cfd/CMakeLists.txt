@@ -13,4 +13,4 @@ beamride_add_test(test_cfd_cases
   SOURCES test_wall_cases.cpp
   LIBS beamride_studies
   LABELS cfd
-  SLOW SupersonicVortex.StaircaseErrorFallsSlowerThanFirstOrder SupersonicVortex.CutCell* BowShock.* Wedge.*)
+  SLOW SupersonicVortex.StaircaseErrorFallsSlowerThanFirstOrder SupersonicVortex.CutCell* SupersonicVortex.Forest* BowShock.* Wedge.*)

@@ -148,6 +148,39 @@ TEST(CfdCli, WallCaseBadInputExitsWithStatus2AndTheShippedWedgeRuns) {
   fs::remove_all(d);
 }
 
+// The supersonic vortex on a forest end to end (docs/cfd.md, "Adaptive refinement", the supersonic
+// vortex on the forest): 8 cells across, t_end 0.5, its summary, profile.csv along the 45-degree ray
+// and residual.csv; a refinement field the vortex refuses is exit 2 naming it, nothing written.
+TEST(CfdCli, SupersonicVortexOnAForest) {
+  const fs::path d = temp_dir("vortex_forest");
+  std::ofstream(d / "bad.json") << R"({"case": "supersonic_vortex", "cells_across": 8, "walls": "cut_cell",
+    "refinement": {"max_level": 1, "regrid_every": 2}})";
+  CliRun r = run("cfd " + (d / "bad.json").string() + " --out " + (d / "out").string(), d);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("/refinement/regrid_every"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  std::ofstream(d / "case.json") << R"({"case": "supersonic_vortex", "cells_across": 8, "walls": "cut_cell",
+    "t_end": 0.5, "refinement": {"max_level": 1, "patch": 4}})";
+  r = run("cfd " + (d / "case.json").string() + " --out " + (d / "out").string(), d);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("time march to t = 0.5"), std::string::npos) << r.output;
+  nlohmann::json s;
+  std::ifstream(d / "out" / "summary.json") >> s;
+  EXPECT_EQ(s["time_s"].get<double>(), 0.5);
+  EXPECT_EQ(s["refinement"]["max_level"], 1);
+  EXPECT_EQ(s["refinement"]["patch"], 4);
+  EXPECT_LT(s["l1_density_error"].get<double>(), 0.05);  // the block's at 8 cells: 2.5e-2 (docs/cfd.md)
+  EXPECT_GT(s["fluid_cells"].get<long>(), 0);
+  EXPECT_TRUE(fs::exists(d / "out" / "flow.vtk"));
+  std::ifstream profile(d / "out" / "profile.csv"), residual(d / "out" / "residual.csv");
+  std::string header;
+  std::getline(profile, header);
+  EXPECT_EQ(header, "x,rho,u,v,w,p");
+  std::getline(residual, header);
+  EXPECT_EQ(header, "step,t,density_residual");
+  fs::remove_all(d);
+}
+
 TEST(CfdCli, SedovStepsAndBlastBodyForces) {
   const fs::path d = temp_dir("blast");
   std::ofstream(d / "sedov.json")

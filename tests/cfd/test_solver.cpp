@@ -288,5 +288,33 @@ TEST(Boundaries, GhostSidesFillOnlyTheMarkedSides) {
   EXPECT_GT(kept, 0);
 }
 
+// An inflow side with a profile: each ghost takes the profile's state at its face's centre (both layers
+// the same face's), the other sides as before; without the profile the side's fixed state.
+TEST(Boundaries, InflowProfileGivesEachFaceItsState) {
+  const Grid g = Grid::uniform({6, 5, 1}, {{{0, 3}, {0, 1}, {0, 0.5}}});
+  const Extent& e = g.extent();
+  Field w(e, kNumVars, 1.0);
+  Boundaries b = Boundaries::all(BoundaryKind::outflow);
+  b.side[1][0] = BoundarySide(BoundaryKind::inflow, Primitive{2.0, {0, 1, 0}, 3.0});
+  std::vector<Vec3> asked;
+  b.side[1][0].inflow_profile = [&](const Vec3& x) {
+    asked.push_back(x);
+    return Primitive{1.0 + x[0], {0.0, 2.0 + x[0], 0.0}, 1.0 + x[2]};
+  };
+  fill_ghost_cells(g, b, 1.4, w, 1);
+  for (int layer = 1; layer <= e.ng; ++layer)
+    for (int i = 0; i < e.ni; ++i) {
+      const double xf = (i + 0.5) * 0.5;  // the face centre (x_i, 0, 0.25)
+      EXPECT_DOUBLE_EQ(w(IDN, i, -layer, 0), 1.0 + xf);
+      EXPECT_DOUBLE_EQ(w(IVY, i, -layer, 0), 2.0 + xf);
+      EXPECT_DOUBLE_EQ(w(IPR, i, -layer, 0), 1.25);
+    }
+  for (const Vec3& x : asked) EXPECT_NEAR(x[1], 0.0, 1e-15);  // on the side's plane
+  b.side[1][0].inflow_profile = nullptr;
+  fill_ghost_cells(g, b, 1.4, w, 1);
+  EXPECT_EQ(w(IDN, 2, -1, 0), 2.0);
+  EXPECT_EQ(w(IVY, 2, -2, 0), 1.0);
+}
+
 }  // namespace
 }  // namespace beamride::cfd

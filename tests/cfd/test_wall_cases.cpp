@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 #include <string>
@@ -148,6 +149,47 @@ TEST(SupersonicVortex, CutCellConvergesAtSecondOrder) {
 }
 
 namespace {
+// The vortex on a forest (docs/cfd.md, "Adaptive refinement", the supersonic vortex on the forest): 16
+// cells across, marched in time with the global step until the density residual has fallen by 1e-6 from
+// its peak, with the widened-range redistribution (the default linear form keeps its small cells
+// flickering under the time march: its residual stays near 5 % of its peak). One level against levels
+// 0..1, whose coarse level at 16 cells lies in the solid alone (the body's band holds the whole gap):
+// the same fluid to the bit with fewer cells. The L1 error beside the cut-cell block's steady solution
+// on the same cells (7.89e-3 at 16 cells, LU-SGS to 1e-6, CutCellConvergesAtSecondOrder's middle run):
+// the forest's 8.86e-3 is the time march's fixed point, in which the redistribution after each stage
+// takes part (the block's steady march applies none), so the two agree to 15 %, not to round-off.
+json forest_vortex(int min_level) {
+  return {{"case", "supersonic_vortex"},
+          {"cells_across", 16},
+          {"walls", "cut_cell"},
+          {"redistribution", "linear_wall_bounds"},
+          {"vtk", false},
+          {"threads", 1},
+          {"t_end", 10},
+          {"refinement", {{"max_level", 1}, {"min_level", min_level}, {"patch", 8}}}};
+}
+}  // namespace
+
+TEST(SupersonicVortex, ForestMarchesToTheSteadyVortex) {
+  const json one = run(forest_vortex(1)), two = run(forest_vortex(0));
+  std::printf("forest vortex, 16 across: one level %ld cells, L1 %.4e, %ld steps; levels 0..1 %ld cells, L1 %.4e\n",
+              one["cells"].get<long>(), one["l1_density_error"].get<double>(), one["iterations"].get<long>(),
+              two["cells"].get<long>(), two["l1_density_error"].get<double>());
+  for (const json* r : {&one, &two}) {
+    EXPECT_TRUE((*r)["converged"].get<bool>());
+    EXPECT_LE((*r)["residual_drop"].get<double>(), 1e-6);
+    EXPECT_NEAR((*r)["l1_density_error"].get<double>(), 7.89e-3, 0.15 * 7.89e-3);
+  }
+  EXPECT_LT(two["cells"].get<long>(), one["cells"].get<long>());
+  EXPECT_EQ(two["refinement"]["fluid_cells_per_level"][0].get<long>(), 0);
+  EXPECT_GT(two["refinement"]["cells_per_level"][0].get<long>(), 0);
+  EXPECT_EQ(one["fluid_cells"], two["fluid_cells"]);
+  EXPECT_EQ(one["iterations"], two["iterations"]);
+  EXPECT_EQ(one["l1_density_error"].get<double>(), two["l1_density_error"].get<double>());
+  EXPECT_EQ(one["linf_density_error"].get<double>(), two["linf_density_error"].get<double>());
+}
+
+namespace {
 json cylinder(int cells_per_radius, bool body_fitted, const std::string& walls = "staircase") {
   json j = {{"case", "bow_shock"},
             {"cells_per_radius", cells_per_radius},
@@ -258,6 +300,30 @@ TEST(WallCases, BadInputNamesTheField) {
             "/body_fitted");
   EXPECT_EQ(refused_at({{"case", "bow_shock"}, {"cells_per_radius", 10}, {"mach", std::nan("")}}), "/mach");
   EXPECT_EQ(refused_at({{"case", "bow_shock"}, {"cells_per_radius", 10}}), "");
+  // the vortex on a forest: cut cells, the explicit march, a fixed forest; t_end only there
+  const json forest = {{"case", "supersonic_vortex"},
+                       {"cells_across", 16},
+                       {"walls", "cut_cell"},
+                       {"refinement", {{"max_level", 1}}}};
+  EXPECT_EQ(refused_at(forest), "");
+  json staircase_forest = forest, implicit_forest = forest, tagged_forest = forest, fitted_forest = forest;
+  staircase_forest.erase("walls");
+  implicit_forest["steady"] = {{"method", "lu-sgs"}};
+  tagged_forest["refinement"]["threshold"] = 0.1;
+  fitted_forest.erase("walls");
+  fitted_forest["body_fitted"] = true;
+  EXPECT_EQ(refused_at(staircase_forest), "/walls");
+  EXPECT_EQ(refused_at(implicit_forest), "/steady/method");
+  EXPECT_EQ(refused_at(tagged_forest), "/refinement/threshold");
+  EXPECT_EQ(refused_at(fitted_forest), "/body_fitted");
+  EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 16}, {"t_end", 2}}), "/t_end");
+  json levels = forest;
+  levels["refinement"]["min_level"] = 2;
+  EXPECT_EQ(refused_at(levels), "/refinement/min_level");
+  json trees = forest;
+  trees["cells_across"] = 1024;
+  trees["refinement"] = {{"max_level", 0}, {"patch", 4}};
+  EXPECT_EQ(refused_at(trees), "/refinement/max_level");
   // the small cut cells' redistribution: a known name, and only with cut-cell walls
   const json vortex_cut = {{"case", "supersonic_vortex"}, {"cells_across", 8}, {"walls", "cut_cell"}};
   json bad_name = vortex_cut, on_staircase = vortex_cut, on_body_fitted = vortex_cut, weighted = vortex_cut;
@@ -285,7 +351,7 @@ TEST(WallCases, BadInputNamesTheField) {
 TEST(WallCases, ShippedExamplesParse) {
   for (const char* name : {"cfd-supersonic-vortex.json", "cfd-bow-shock.json", "cfd-wedge.json",
                            "cfd-supersonic-vortex-body-fitted.json", "cfd-bow-shock-body-fitted.json",
-                           "cfd-wedge-body-fitted.json"}) {
+                           "cfd-wedge-body-fitted.json", "cfd-supersonic-vortex-amr.json"}) {
     const fs::path p = fs::path(BEAMRIDE_SOURCE_DIR) / "studies/examples/cases" / name;
     EXPECT_NO_THROW(beamride::studies::load_cfd_case(p.string())) << p;
   }
