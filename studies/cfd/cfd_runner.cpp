@@ -285,13 +285,7 @@ json run_amr_sedov(const CfdCase& c, const fs::path& dir) {
   summary["shock_radius_sedov_m"] = exact;
   summary["shock_radius_relative_error"] = r / exact - 1.0;
   json& f = summary["refinement"];
-  f["dim"] = a.dim;
-  f["axisymmetric"] = a.axisymmetric;  // totals and the deposit then per radian
-  f["patch"] = a.patch;
-  f["min_level"] = a.min_level;
-  f["max_level"] = a.max_level;
-  f["trees"] = a.trees;
-  f["finest_spacing_m"] = s.finest_spacing(0);
+  summarize_forest(f, a, s);
   f["leaves_final"] = st.leaves;
   f["leaves_max"] = max_leaves;
   f["cells_final"] = st.cells;
@@ -353,6 +347,16 @@ void summarize_scheme(json& summary, const CfdCase& c) {
   summary["flux"] = cfd::to_string(c.options.flux);
   summary["reconstruction"] = cfd::to_string(c.options.reconstruction);
   summary["time_scheme"] = cfd::to_string(c.options.time);
+}
+
+void summarize_forest(json& f, const cfd::AmrOptions& a, const cfd::AmrSolver& s) {
+  f["dim"] = a.dim;
+  f["axisymmetric"] = a.axisymmetric;  // totals and the deposit then per radian
+  f["patch"] = a.patch;
+  f["min_level"] = a.min_level;
+  f["max_level"] = a.max_level;
+  f["trees"] = a.trees;
+  f["finest_spacing_m"] = s.finest_spacing(0);
 }
 
 void summarize_totals(json& summary, const cfd::Totals& t0, const cfd::Totals& t1) {

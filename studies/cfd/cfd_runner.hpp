@@ -22,6 +22,9 @@ void summarize_size_and_scheme(nlohmann::json& summary, const cfd::Solver& s, co
 // (mass_*, energy_*_J, energy_relative_change): the parts a forest's run reports alike.
 void summarize_scheme(nlohmann::json& summary, const CfdCase& c);
 void summarize_totals(nlohmann::json& summary, const cfd::Totals& t0, const cfd::Totals& t1);
+// A forest's shape in a summary's `refinement` object: dim, axisymmetric, patch, min_level, max_level,
+// trees, finest_spacing_m.
+void summarize_forest(nlohmann::json& refinement, const cfd::AmrOptions& a, const cfd::AmrSolver& s);
 
 // The memory the case's solver will take, before it is allocated: the solver's bytes per cell
 // (ghost layers included) measured on a block of at most 8 cells a side with the case's options and

@@ -477,11 +477,7 @@ json run_amr_vortex(const CfdCase& c, const fs::path& dir) {
     if (cell.kappa > 0.0) ++fluid_per_level[std::size_t(cell.level)];
   });
   json& f = summary["refinement"];
-  f["patch"] = a.patch;
-  f["min_level"] = a.min_level;
-  f["max_level"] = a.max_level;
-  f["trees"] = a.trees;
-  f["finest_spacing_m"] = s.finest_spacing(0);
+  summarize_forest(f, a, s);
   f["leaves"] = st.leaves;
   f["uniform_cells"] = double(c.cells[0]) * c.cells[1];
   f["cells_ratio"] = double(st.cells) / (double(c.cells[0]) * c.cells[1]);
