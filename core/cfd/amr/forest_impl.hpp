@@ -2167,12 +2167,12 @@ class Forest final : public AmrForest {
     }
     return any_near_cell(a, b);
   }
-  // Whether a cell at max_level with indices in [a, b) is near the body (|distance| below the reach), by
-  // bisection of the index box (the shape's distance being 1-Lipschitz): a part is out when the distance
-  // at the centre of its cells' centres, plus or less their half diagonal, stays beyond the reach on one
-  // side of the surface, in when both stay within it, a single cell by its centre's distance. The reach a relative 1e-9 wider than build_window's
-  // test, whose centres (the patch's) differ from these by round-off. 2-D: in the plane z = centre, as
-  // the block samples it.
+  // Whether a cell at max_level with indices in [a, b) is near the body (|distance| below the reach),
+  // by bisection of the index box (the shape's distance being 1-Lipschitz): a part is out when the
+  // distance at the centre of its cells' centres, plus or less their half diagonal, stays beyond the
+  // reach on one side of the surface, in when both stay within it, a single cell by its centre's
+  // distance. The reach a relative 1e-9 wider than build_window's test, whose centres (the patch's)
+  // differ from these by round-off. 2-D: in the plane z = centre, as the block samples it.
   bool any_near_cell(const std::int64_t* a, const std::int64_t* b) const {
     const double reach = kGeometryReach * body_spacing() * (1.0 + 1e-9);
     Vec3 c{0, 0, 0};
