@@ -2225,8 +2225,10 @@ class Forest final : public AmrForest {
   void build_windows() {
     if (size_ > 1) collect();
     pin();
+    // in parallel: each patch's geometry is its own (the shape's distance is read only), and the error
+    // rethrown is the first patch's in leaf order, as one thread's
     guarded([&] {
-      for (Patch* p : leaves_) build_window(*p);
+      parallel_for(int(leaves_.size()), [&](int i, int) { build_window(*leaves_[std::size_t(i)]); });
     });
     agree();
     windows_built_ = true;
@@ -2622,8 +2624,9 @@ class Forest final : public AmrForest {
   void windows_after_regrid() {
     if (windows_built_)
       guarded([&] {
-        for (Patch* p : leaves_)
-          if (!p->window_checked) build_window(*p);
+        parallel_for(int(leaves_.size()), [&](int i, int) {
+          if (Patch& p = *leaves_[std::size_t(i)]; !p.window_checked) build_window(p);
+        });
       });
     windows_ready();
   }
