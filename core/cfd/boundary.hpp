@@ -64,7 +64,7 @@ struct BoundaryCondition {
   // exact supersonic vortex entering a side); the ghost layers beyond a face take its face's state.
   // Honoured where the ghosts are filled (fill_ghost_cells, the forest's patches and windows).
   std::function<Primitive(const Vec3& face_center)> inflow_profile;
-  WallMotion wall{};   // no_slip_wall
+  WallMotion wall{};  // no_slip_wall
   WallThermal thermal = WallThermal::adiabatic;
   double wall_temperature_K = 300.0;  // isothermal
   bool is_wall() const { return kind == BoundaryKind::no_slip_wall; }

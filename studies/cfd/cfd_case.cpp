@@ -94,7 +94,8 @@ void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIss
     }
     if (doc.contains("refinement")) {
       if (c.body_fitted)
-        issues.push_back({"/body_fitted", "false with refinement (the forest's walls are cut cells)", "true"});
+        issues.push_back(
+            {"/body_fitted", "false with refinement (the forest's walls are cut cells)", "true"});
       parse_vortex_refinement(doc, c, issues);
     } else if (doc.contains("t_end")) {
       issues.push_back({"/t_end", "only with refinement (the block marches to a steady state: `steady`)",
@@ -239,14 +240,16 @@ void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<
   refinement_levels(r, a, issues);
   for (const char* key : {"threshold", "coarsen_fraction", "regrid_every", "axisymmetric", "far_field"})
     if (r.contains(key))
-      issues.push_back({std::string("/refinement/") + key,
-                        "not with the supersonic vortex (its forest is fixed: the body's band about the arcs and "
-                        "the region)",
-                        describe(r[key])});
+      issues.push_back(
+          {std::string("/refinement/") + key,
+           "not with the supersonic vortex (its forest is fixed: the body's band about the arcs and "
+           "the region)",
+           describe(r[key])});
   if (r.contains("region")) parse_region(r["region"], a, issues);
   c.refinement_fill = r.value("fill", 0.25);
   if (!(c.refinement_fill > 0.0 && c.refinement_fill <= 1.0))
-    issues.push_back({"/refinement/fill", "a fraction in (0, 1]", describe(r.value("fill", nlohmann::json()))});
+    issues.push_back(
+        {"/refinement/fill", "a fraction in (0, 1]", describe(r.value("fill", nlohmann::json()))});
   a.threshold = std::numeric_limits<double>::max();  // no gradient tag
   a.regrid_every = 0;
   if (c.walls != "cut_cell")
@@ -268,7 +271,8 @@ void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<
     const long n = long(std::ceil(c.r_outer / h - 1e-9)) + 3, per_tree = long(a.patch) << a.max_level;
     const long trees = (n + per_tree - 1) / per_tree;
     if (trees * trees > 4096)
-      issues.push_back({"/refinement/max_level", "at most 4096 root trees (a higher max_level or a larger patch)",
+      issues.push_back({"/refinement/max_level",
+                        "at most 4096 root trees (a higher max_level or a larger patch)",
                         describe(r["max_level"]) + " (" + std::to_string(trees * trees) + " trees)"});
   }
   c.refinement = a;

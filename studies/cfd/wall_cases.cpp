@@ -430,7 +430,8 @@ json run_amr_vortex(const CfdCase& c, const fs::path& dir) {
     }
     const double residual = std::sqrt(sum / double(std::max<std::size_t>(1, after.size()))) / dt;
     if (!std::isfinite(residual))
-      throw std::runtime_error(fmt::format("supersonic_vortex: the density residual is {} at step {}", residual, steps));
+      throw std::runtime_error(
+          fmt::format("supersonic_vortex: the density residual is {} at step {}", residual, steps));
     history.push_back({double(steps), s.time(), residual});
     peak = std::max(peak, residual);
     if (residual <= c.steady.tolerance * peak) {
@@ -462,12 +463,10 @@ json run_amr_vortex(const CfdCase& c, const fs::path& dir) {
   summary["final_density_residual"] = history.empty() ? 0.0 : history.back()[2];
   summary["residual_drop"] = history.empty() || peak == 0.0 ? 1.0 : history.back()[2] / peak;
   // where the march is least steady: the last probe's cell of the largest |d rho / dt|
-  summary["largest_density_rate"] = {{"rate", worst_rate},
-                                     {"x_m", worst.center[0]},
-                                     {"y_m", worst.center[1]},
-                                     {"r_m", std::hypot(worst.center[0], worst.center[1])},
-                                     {"kappa", worst.kappa},
-                                     {"level", worst.level}};
+  summary["largest_density_rate"] = {
+      {"rate", worst_rate},     {"x_m", worst.center[0]},
+      {"y_m", worst.center[1]}, {"r_m", std::hypot(worst.center[0], worst.center[1])},
+      {"kappa", worst.kappa},   {"level", worst.level}};
   summary["solid_cells"] = st.solid_cells;
   summary["cut_cells"] = st.cut_cells;
   // the forest: cells per level, the fluid's among them

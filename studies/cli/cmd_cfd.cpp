@@ -24,10 +24,11 @@ void print_wall_case(const studies::CfdCase& c, const nlohmann::json& s, const s
   const std::string march = c.refinement ? fmt::format("{} steps of the forest's time march to t = {:.4g}",
                                                        s["iterations"].get<long>(), s["time_s"].get<double>())
                                          : fmt::format("{} iterations", s["iterations"].get<long>());
-  fmt::print("{}: {} cells, walls {}, {} (residuals down to {:.3g} of their peak{}) in {:.3g} s; results in {}\n",
-             c.name, s["cells"].get<std::size_t>(), s["walls"].get<std::string>(), march,
-             s["residual_drop"].get<double>(), s["converged"].get<bool>() ? "" : ", not converged",
-             s["wall_s"].get<double>(), out);
+  fmt::print(
+      "{}: {} cells, walls {}, {} (residuals down to {:.3g} of their peak{}) in {:.3g} s; results in {}\n",
+      c.name, s["cells"].get<std::size_t>(), s["walls"].get<std::string>(), march,
+      s["residual_drop"].get<double>(), s["converged"].get<bool>() ? "" : ", not converged",
+      s["wall_s"].get<double>(), out);
   if (c.kind == studies::CfdCase::Kind::supersonic_vortex)
     fmt::print("density error: L1 {:.4g}, Linf {:.4g} over {} fluid cells\n",
                s["l1_density_error"].get<double>(), s["linf_density_error"].get<double>(),

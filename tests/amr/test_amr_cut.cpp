@@ -400,8 +400,8 @@ TEST(AmrCutCell, MomentumChangesByTheWallImpulse) {
 
 // The solid deeper than the body's tag (more than kGeometryReach + kWindow finest cells inside) may lie on
 // any level: a cylinder of radius 0.7 (45 finest cells) with a pressure bump beside it, levels 0..3,
-// regridding every other step, 40 steps. Its core coarsens, and the fluid is bitwise the run whose core a region
-// keeps at max_level (nothing the fluid reads reaches that deep), the wall impulse too; mass to
+// regridding every other step, 40 steps. Its core coarsens, and the fluid is bitwise the run whose core a
+// region keeps at max_level (nothing the fluid reads reaches that deep), the wall impulse too; mass to
 // round-off. Before the core was tagged with the band, every solid cell at max_level.
 struct CoreRun {
   std::map<std::array<double, 3>, std::array<double, kNumVars>> fluid;  // (level, x, y) -> u

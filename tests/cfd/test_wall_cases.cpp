@@ -172,9 +172,10 @@ json forest_vortex(int min_level) {
 
 TEST(SupersonicVortex, ForestMarchesToTheSteadyVortex) {
   const json one = run(forest_vortex(1)), two = run(forest_vortex(0));
-  std::printf("forest vortex, 16 across: one level %ld cells, L1 %.4e, %ld steps; levels 0..1 %ld cells, L1 %.4e\n",
-              one["cells"].get<long>(), one["l1_density_error"].get<double>(), one["iterations"].get<long>(),
-              two["cells"].get<long>(), two["l1_density_error"].get<double>());
+  std::printf(
+      "forest vortex, 16 across: one level %ld cells, L1 %.4e, %ld steps; levels 0..1 %ld cells, L1 %.4e\n",
+      one["cells"].get<long>(), one["l1_density_error"].get<double>(), one["iterations"].get<long>(),
+      two["cells"].get<long>(), two["l1_density_error"].get<double>());
   for (const json* r : {&one, &two}) {
     EXPECT_TRUE((*r)["converged"].get<bool>());
     EXPECT_LE((*r)["residual_drop"].get<double>(), 1e-6);

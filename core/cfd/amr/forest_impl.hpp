@@ -2266,10 +2266,11 @@ class Forest final : public AmrForest {
           throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) + " of the patch at " +
                                       where(p.lo) +
                                       " near the body is not at max_level (the body's tag did not reach it)");
-        throw std::invalid_argument("AmrSolver::set_body: the cell at " + where(x) +
-                                    " lies within kGeometryReach cells of the surface, or across it from its "
-                                    "patch's other cells, outside the body's tag (the shape's distance must be "
-                                    "the signed distance)");
+        throw std::invalid_argument(
+            "AmrSolver::set_body: the cell at " + where(x) +
+            " lies within kGeometryReach cells of the surface, or across it from its "
+            "patch's other cells, outside the body's tag (the shape's distance must be "
+            "the signed distance)");
       });
       if (solid) p.cut = solid_geometry();
       return;
