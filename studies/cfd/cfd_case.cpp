@@ -261,9 +261,14 @@ void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<
                       describe(doc["steady"]["method"])});
   cfd::SteadyOptions& st = c.steady;
   st.method = cfd::SteadyMethod::explicit_rk;
-  st.cfl = doc.contains("steady") ? doc["steady"].value("cfl", 0.5) : 0.5;
-  if (!(st.cfl <= 1.0))
-    issues.push_back({"/steady/cfl", "at most 1 with the explicit march", describe(doc["steady"]["cfl"])});
+  const nlohmann::json steady = doc.value("steady", nlohmann::json::object());
+  st.cfl = steady.value("cfl", 0.5);
+  // (an explicit method named with it has been checked with the block's march)
+  if (!(st.cfl <= 1.0) && steady.value("method", std::string()) != "explicit")
+    issues.push_back({"/steady/cfl", "at most 1 with the explicit march", describe(steady["cfl"])});
+  // the steps: t_end decides unless a limit is given (the block's default of 20,000 iterations would
+  // end a 256-cell march short of it)
+  if (!steady.contains("max_iterations")) st.max_iterations = 10'000'000;
   c.options.cfl = st.cfl;
   c.t_end = doc.value("t_end", 2.5);
   if (issues.empty()) {  // the root trees lay_out_wall_case will need

@@ -317,6 +317,18 @@ TEST(WallCases, BadInputNamesTheField) {
   EXPECT_EQ(refused_at(implicit_forest), "/steady/method");
   EXPECT_EQ(refused_at(tagged_forest), "/refinement/threshold");
   EXPECT_EQ(refused_at(fitted_forest), "/body_fitted");
+  json fast_forest = forest;  // one issue for an explicit march's CFL above 1, not two
+  fast_forest["steady"] = {{"method", "explicit"}, {"cfl", 2}};
+  try {
+    parse(fast_forest);
+    ADD_FAILURE() << "accepted cfl 2";
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.issues().size(), 1u);
+    EXPECT_EQ(e.issues().front().path, "/steady/cfl");
+  }
+  fast_forest["steady"] = {{"cfl", 2}};
+  EXPECT_EQ(refused_at(fast_forest), "/steady/cfl");
+  EXPECT_EQ(parse(forest).steady.max_iterations, 10'000'000);  // t_end decides
   EXPECT_EQ(refused_at({{"case", "supersonic_vortex"}, {"cells_across", 16}, {"t_end", 2}}), "/t_end");
   json levels = forest;
   levels["refinement"]["min_level"] = 2;
