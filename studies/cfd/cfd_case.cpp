@@ -20,10 +20,10 @@ cfd::Vec3 vec3(const nlohmann::json& j) {
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
 }
 
-// The wall verification cases' fields (the schema has checked types and ranges): the steady march,
-// the wall model, and each case's geometry and flow, with the cross-field checks.
 void parse_vortex_refinement(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues);
 
+// The wall verification cases' fields (the schema has checked types and ranges): the steady march,
+// the wall model, and each case's geometry and flow, with the cross-field checks.
 void parse_wall_case(const nlohmann::json& doc, CfdCase& c, std::vector<InputIssue>& issues) {
   const double gamma = c.options.gamma;
   cfd::SteadyOptions& st = c.steady;
