@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -601,18 +602,23 @@ TEST(AmrCutCell, RefusesWhatBreaksTheRule) {
 // The windows are built in parallel over the patches: on two threads a refused body names the same
 // cell as on one (the first patch's error in leaf order), and an accepted one gives the same geometry.
 TEST(AmrCutCell, WindowsBuiltOnTwoThreadsAreOneThreads) {
-  auto refusal = [](int threads) {
+  // a forest at rest on levels min_level..3 with the given threads
+  auto forest = [](int min_level, int threads) {
     AmrOptions a;
-    a.min_level = 1;
+    a.min_level = min_level;
     a.max_level = 3;
     a.regrid_every = 0;
     SolverOptions o = cut_options();
     o.threads = threads;
-    AmrSolver s(a, o, Boundaries::all(BoundaryKind::outflow));
-    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    auto s = std::make_unique<AmrSolver>(a, o, Boundaries::all(BoundaryKind::outflow));
+    s->initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
+    return s;
+  };
+  auto refusal = [&](int threads) {
+    const auto s = forest(1, threads);
     const SolidShape ball = body_ball({0.5, 0.5, 0}, 0.1, true);
     try {
-      s.set_body({[&](const Vec3& x) { return 100.0 * ball.distance(x); }, ball.normal});
+      s->set_body({[&](const Vec3& x) { return 100.0 * ball.distance(x); }, ball.normal});
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
@@ -621,17 +627,10 @@ TEST(AmrCutCell, WindowsBuiltOnTwoThreadsAreOneThreads) {
   const std::string one = refusal(1), two = refusal(2);
   EXPECT_NE(one, "accepted");
   EXPECT_EQ(one, two);
-  auto stats = [](int threads) {
-    AmrOptions a;
-    a.min_level = 0;
-    a.max_level = 3;
-    a.regrid_every = 0;
-    SolverOptions o = cut_options();
-    o.threads = threads;
-    AmrSolver s(a, o, Boundaries::all(BoundaryKind::outflow));
-    s.initialize([](const Vec3&) { return Primitive{1.0, {0, 0, 0}, 1.0}; });
-    s.set_body(body_ball({0.5, 0.5, 0}, 0.2, true));
-    const AmrStats st = s.stats();
+  auto stats = [&](int threads) {
+    const auto s = forest(0, threads);
+    s->set_body(body_ball({0.5, 0.5, 0}, 0.2, true));
+    const AmrStats st = s->stats();
     return std::array<long, 5>{st.cells, st.cut_cells, st.small_cells, st.solid_cells, st.window_cells};
   };
   EXPECT_EQ(stats(1), stats(2));
