@@ -33,6 +33,13 @@ cfd::IsentropicVortex vortex_of(const CfdCase& c) {
   return {c.options.gamma, c.r_inner, c.mach_inner, c.rho, c.p_ambient};
 }
 
+// The vortex's initial state: the exact solution everywhere (the solids keep it; inside the inner arc
+// that of the arc).
+cfd::Primitive vortex_initial_state(const CfdCase& c, const cfd::IsentropicVortex& v, const cfd::Vec3& x) {
+  const double r = std::hypot(x[0], x[1]), scale = std::max(r, c.r_inner) / r;
+  return v.state({scale * x[0], scale * x[1], 0.0});
+}
+
 double sound_speed(const CfdCase& c) {
   return std::sqrt(c.options.gamma * c.p_ambient / c.rho);
 }
@@ -398,10 +405,7 @@ json run_amr_vortex(const CfdCase& c, const fs::path& dir) {
     return v.state({v.temperature_ratio(x[0]) > 0.0 ? x[0] : ri, 0.0, 0.0});
   };
   cfd::AmrSolver s(a, c.options, b);
-  s.initialize([&](const cfd::Vec3& x) {
-    const double r = std::hypot(x[0], x[1]), scale = std::max(r, c.r_inner) / r;
-    return v.state({scale * x[0], scale * x[1], 0.0});
-  });
+  s.initialize([&](const cfd::Vec3& x) { return vortex_initial_state(c, v, x); });
   s.set_body(case_solid(c));
   const double t_end = *c.t_end;
   const long every = std::max(1L, long(c.steady.history_every));
@@ -565,10 +569,7 @@ cfd::Solver make_wall_case_solver(const CfdCase& c) {
   if (c.kind == CfdCase::Kind::supersonic_vortex) {
     // the exact solution everywhere (the solids keep it; inside the inner arc that of the arc)
     const cfd::IsentropicVortex v = vortex_of(c);
-    s.initialize([&](const cfd::Vec3& x) {
-      const double r = std::hypot(x[0], x[1]), scale = std::max(r, c.r_inner) / r;
-      return v.state({scale * x[0], scale * x[1], 0.0});
-    });
+    s.initialize([&](const cfd::Vec3& x) { return vortex_initial_state(c, v, x); });
   } else {
     s.initialize([&](const cfd::Vec3&) { return free_stream(c); });
   }
