@@ -1,5 +1,7 @@
 #include "core/coupling/pulse.hpp"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -113,8 +115,34 @@ double minimum_steps(const PulseSetup& setup, const PulseEstimate& e) {
 }
 
 std::size_t refused_cut_cells(const PulseSetup& setup, const PulseEstimate& e) {
-  const cfd::ImmersedBoundary ib(detail::make_grid(e),
-                                 detail::vehicle_shape(setup.geometry, e.mode == PulseMode::axisymmetric),
+  const bool axisym = e.mode == PulseMode::axisymmetric;
+  // Only cells within a cell's diagonal of the surface can be cut: the block's cells over the
+  // profile's bounding box, grown by kMargin cells (more than the sub-cell quadrature and the
+  // redistribution neighbourhoods reach) and on the block's own lattice, hold every cell the whole
+  // block would refuse. The whole plane of a 384-cell pulse in a wide box is millions of cells; the
+  // box about the vehicle is a few per cent of them.
+  constexpr int kMargin = 4;
+  const vehicle::LightcraftGeometry& g = setup.geometry;
+  const double s_lo = std::min(g.spike_tip_station_m(), g.shroud_aft_station_m),
+               s_hi = std::max(g.nose_station_m, g.shroud_fore_station_m);
+  const double r_hi = std::max(g.shroud_outer_radius_m, g.forebody_base_radius_m);
+  const std::array<std::array<double, 2>, 3> body{
+      {{g.body_x(s_lo), g.body_x(s_hi)}, {axisym ? 0.0 : -r_hi, r_hi}, {axisym ? 0.0 : -r_hi, r_hi}}};
+  std::array<int, 3> cells = e.cells;
+  std::array<std::array<double, 2>, 3> box = e.box;
+  const int dims = axisym ? 2 : 3;
+  for (int d = 0; d < dims; ++d) {
+    const double h = (e.box[d][1] - e.box[d][0]) / e.cells[d];
+    const int lo = std::max(0, int(std::floor((body[d][0] - e.box[d][0]) / h)) - kMargin);
+    const int hi = std::min(e.cells[d], int(std::ceil((body[d][1] - e.box[d][0]) / h)) + kMargin);
+    if (hi - lo < 2 * kMargin) continue;  // the vehicle outside the block: the whole block, as it is
+    cells[d] = hi - lo;
+    box[d] = {e.box[d][0] + lo * h, e.box[d][0] + hi * h};
+  }
+  PulseEstimate cropped = e;
+  cropped.cells = cells;
+  cropped.box = box;
+  const cfd::ImmersedBoundary ib(detail::make_grid(cropped), detail::vehicle_shape(g, axisym),
                                  cfd::WallModel::cut_cell);
   return ib.refused_cells();
 }

@@ -139,8 +139,9 @@ double minimum_steps(const PulseSetup& setup, const PulseEstimate& e);
 
 // Cut-cell walls: the cells of the block e (estimate(setup)) that hold fluid on both sides of a wall
 // thinner than the cell with too much of it to cover, which the solver refuses (core/cfd/cut_cell.hpp,
-// kMaxCoveredFraction); builds the block's cut-cell geometry, so it is cheap on an axisymmetric block
-// only.
+// kMaxCoveredFraction); builds the cut-cell geometry of the block's cells about the vehicle (its
+// profile's bounding box grown by a few cells, on the block's lattice), so it is cheap on an
+// axisymmetric block only.
 std::size_t refused_cut_cells(const PulseSetup& setup, const PulseEstimate& e);
 
 struct PulseSample {

@@ -53,6 +53,34 @@ TEST(Pulse, HorizonsAreTheHistoryAtEachTimeReached) {
   EXPECT_EQ(shorter.horizons[0].dU_mps, r.horizons[0].dU_mps);  // the same pulse up to 1.5 t*
 }
 
+// The pre-flight count of the cut cells the solver would refuse (refused_cut_cells) builds the
+// geometry of the block's cells about the vehicle only (before: the whole plane, 11 s for a study's
+// twelve pulses at 128-384 cells per radius): its count is the whole block's, at resolutions where
+// a wall is refused and where it is not (the type 200's 3-mm shroud is covered at every one; a 0.6-mm
+// shroud is refused at 6 and 12 cells per radius), in the default and a wide box, on two lattices.
+TEST(Pulse, RefusedCutCellsAboutTheVehicleAreTheWholeBlocks) {
+  int with = 0, without = 0;
+  for (const double shroud_m : {0.003, 0.0006})
+    for (const int cpr : {4, 6, 8, 12, 24})
+      for (const double lateral : {1.0, 3.0})
+        for (const double shift : {0.0, 1.0 / 3.0}) {
+          PulseSetup s = small_case();
+          s.mode = PulseMode::axisymmetric;
+          s.solver.walls = cfd::WallModel::cut_cell;
+          s.cells_per_radius = cpr;
+          s.margins.lateral = lateral;
+          s.margins.aft += shift / cpr;  // a third of a cell along the axis
+          s.geometry.shroud_outer_radius_m = s.geometry.shroud_inner_radius_m + shroud_m;
+          const PulseEstimate e = estimate(s);
+          const cfd::ImmersedBoundary whole(detail::make_grid(e), detail::vehicle_shape(s.geometry, true),
+                                            cfd::WallModel::cut_cell);
+          EXPECT_EQ(refused_cut_cells(s, e), whole.refused_cells()) << cpr << " " << lateral << " " << shift;
+          ++(whole.refused_cells() > 0 ? with : without);
+        }
+  EXPECT_GT(with, 0) << "no resolution refuses the shroud: the comparison tests nothing refused";
+  EXPECT_GT(without, 0);
+}
+
 TEST(Pulse, OnAxisNoLateralLoadAndDeltaUIsImpulseOverMass) {
   PulseSetup s = small_case();
   s.mode = PulseMode::three_d;
