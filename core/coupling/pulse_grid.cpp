@@ -99,11 +99,36 @@ cfd::Boundaries make_boundaries(const PulseEstimate& p, const cfd::Primitive& am
 }
 
 cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymmetric) {
-  if (axisymmetric)  // the meridional half-plane: y is the radius
-    return {[g](const cfd::Vec3& p) { return vehicle::profile_signed_distance(g, p[1], g.station(p[0])); },
-            {}};
-  return {[g](const cfd::Vec3& p) { return vehicle::signed_distance(g, Eigen::Vector3d(p[0], p[1], p[2])); },
-          {}};
+  // The normals are the distance's exact gradient (vehicle::profile_distance_gradient), one evaluation
+  // where central differences take six: they were 45 % of building a 3-D forest's cut-cell windows.
+  // On the centre body's surface itself, where the distance has no gradient, central differences
+  // over a step far below any cell.
+  auto distance = [g, axisymmetric](const cfd::Vec3& p) {
+    return axisymmetric ? vehicle::profile_signed_distance(g, p[1], g.station(p[0]))
+                        : vehicle::signed_distance(g, Eigen::Vector3d(p[0], p[1], p[2]));
+  };
+  auto normal = [g, axisymmetric, distance](const cfd::Vec3& p) {
+    const double r = axisymmetric ? p[1] : std::hypot(p[1], p[2]);
+    const Eigen::Vector2d d = vehicle::profile_distance_gradient(g, r, g.station(p[0]));
+    if (std::isfinite(d.x()) && std::isfinite(d.y())) {
+      if (axisymmetric) return cfd::Vec3{d.y(), d.x(), 0.0};
+      if (r > 0.0) return cfd::Vec3{d.y(), d.x() * p[1] / r, d.x() * p[2] / r};
+      return cfd::Vec3{d.y() < 0.0 ? -1.0 : 1.0, 0.0, 0.0};  // on the axis: along it
+    }
+    const double step = 1e-9 * g.shroud_outer_radius_m;
+    cfd::Vec3 n;
+    for (int m = 0; m < 3; ++m) {
+      cfd::Vec3 a = p, b = p;
+      a[m] += step;
+      b[m] -= step;
+      n[m] = distance(a) - distance(b);
+    }
+    const double l = cfd::norm(n);
+    if (!(l > 0.0)) throw std::invalid_argument("vehicle_shape: zero gradient of the signed distance");
+    for (double& x : n) x /= l;
+    return n;
+  };
+  return {distance, normal};
 }
 
 std::function<cfd::WallPart(const cfd::Vec3&)> wall_part_of(const vehicle::LightcraftGeometry& g,

@@ -13,11 +13,16 @@ namespace {
 
 using Vec2 = Eigen::Vector2d;  // (r, s)
 
-double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+// The point of segment ab nearest p.
+Vec2 segment_closest(const Vec2& p, const Vec2& a, const Vec2& b) {
   const Vec2 ab = b - a;
   const double len2 = ab.squaredNorm();
   const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
+  return a + t * ab;
+}
+
+double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  return (p - segment_closest(p, a, b)).norm();
 }
 
 // Real roots of u³ + P u + Q = 0 (Cardano / trigonometric form).
@@ -41,29 +46,42 @@ int depressed_cubic_roots(double P, double Q, double roots[3]) {
 
 // Distance from (r, s) to the mirror curve (r_f + u, f - u²/(4f)), u in [-r_f, 0]: the stationary
 // points of the squared distance solve u³ + (8f² - 4fb) u + 8f² a = 0 with a = r_f - r, b = f - s.
-double mirror_distance(const LightcraftGeometry& g, const Vec2& p) {
+// closest: the curve's nearest point (r, s).
+double mirror_distance(const LightcraftGeometry& g, const Vec2& p, Vec2* closest = nullptr) {
   const double f = g.focal_length_m, rf = g.focal_ring_radius_m;
   const double a = rf - p.x(), b = f - p.y();
   auto dist2 = [&](double u) {
     const double dr = u + a, ds = b - u * u / (4.0 * f);
     return dr * dr + ds * ds;
   };
-  double best = std::min(dist2(-rf), dist2(0.0));
+  const double end0 = dist2(-rf), end1 = dist2(0.0);
+  double best = std::min(end0, end1), u_best = end1 < end0 ? 0.0 : -rf;
   double roots[3];
   const int n = depressed_cubic_roots(8.0 * f * f - 4.0 * f * b, 8.0 * f * f * a, roots);
   for (int i = 0; i < n; ++i) {
     const double u = roots[i];
-    if (u > -rf && u < 0.0) best = std::min(best, dist2(u));
+    if (u > -rf && u < 0.0) {
+      const double d2 = dist2(u);
+      if (d2 < best) best = d2, u_best = u;
+    }
   }
+  if (closest) *closest = Vec2(rf + u_best, f - u_best * u_best / (4.0 * f));
   return std::sqrt(best);
 }
 
-double centre_body_signed_distance(const LightcraftGeometry& g, const Vec2& p) {
+// closest: the profile's nearest point (r, s).
+double centre_body_signed_distance(const LightcraftGeometry& g, const Vec2& p, Vec2* closest = nullptr) {
   const double f = g.focal_length_m, rf = g.focal_ring_radius_m, rb = g.forebody_base_radius_m;
   const Vec2 rim(rf, f), base_edge(rb, f), nose(0.0, g.nose_station_m);
-  double d = mirror_distance(g, p);
-  d = std::min(d, segment_distance(p, rim, base_edge));
-  d = std::min(d, segment_distance(p, base_edge, nose));
+  double d = mirror_distance(g, p, closest);
+  for (const auto& [a, b] : {std::pair{rim, base_edge}, std::pair{base_edge, nose}}) {
+    const Vec2 c = segment_closest(p, a, b);
+    const double dc = (p - c).norm();
+    if (dc < d) {
+      d = dc;
+      if (closest) *closest = c;
+    }
+  }
   bool inside = false;
   const double s = p.y();
   if (s > g.spike_tip_station_m() && s <= f) {
@@ -74,14 +92,24 @@ double centre_body_signed_distance(const LightcraftGeometry& g, const Vec2& p) {
   return inside ? -d : d;
 }
 
-// Exact signed distance to an axis-aligned rectangle in the (r, s) plane.
-double shroud_signed_distance(const LightcraftGeometry& g, const Vec2& p) {
+// Exact signed distance to an axis-aligned rectangle in the (r, s) plane; gradient: its gradient
+// (outside: from the nearest point; inside: the nearest side's outward normal).
+double shroud_signed_distance(const LightcraftGeometry& g, const Vec2& p, Vec2* gradient = nullptr) {
   const Vec2 centre(0.5 * (g.shroud_inner_radius_m + g.shroud_outer_radius_m),
                     0.5 * (g.shroud_aft_station_m + g.shroud_fore_station_m));
   const Vec2 half(0.5 * (g.shroud_outer_radius_m - g.shroud_inner_radius_m),
                   0.5 * (g.shroud_fore_station_m - g.shroud_aft_station_m));
   const Vec2 q = (p - centre).cwiseAbs() - half;
-  return q.cwiseMax(0.0).norm() + std::min(std::max(q.x(), q.y()), 0.0);
+  const double d = q.cwiseMax(0.0).norm() + std::min(std::max(q.x(), q.y()), 0.0);
+  if (gradient) {
+    const Vec2 side((p - centre).x() < 0.0 ? -1.0 : 1.0, (p - centre).y() < 0.0 ? -1.0 : 1.0);
+    const Vec2 out = q.cwiseMax(0.0);
+    if (out.squaredNorm() > 0.0)
+      *gradient = side.cwiseProduct(out / out.norm());
+    else
+      *gradient = q.x() >= q.y() ? Vec2(side.x(), 0.0) : Vec2(0.0, side.y());
+  }
+  return d;
 }
 
 struct ProfilePoint {
@@ -216,6 +244,24 @@ const char* to_string(SurfacePart part) {
 double profile_signed_distance(const LightcraftGeometry& g, double r_m, double station_m) {
   const Vec2 p(std::abs(r_m), station_m);
   return std::min(centre_body_signed_distance(g, p), shroud_signed_distance(g, p));
+}
+
+Eigen::Vector2d profile_distance_gradient(const LightcraftGeometry& g, double r_m, double station_m) {
+  const Vec2 p(std::abs(r_m), station_m);
+  Vec2 closest, shroud;
+  const double centre_d = centre_body_signed_distance(g, p, &closest);
+  const double shroud_d = shroud_signed_distance(g, p, &shroud);
+  Vec2 grad;
+  if (shroud_d < centre_d) {  // std::min's choice in profile_signed_distance
+    grad = shroud;
+  } else {
+    const Vec2 away = p - closest;
+    const double len = away.norm();
+    if (!(len > 0.0)) return {std::nan(""), std::nan("")};  // on the centre body's surface
+    grad = (centre_d < 0.0 ? -1.0 : 1.0) / len * away;
+  }
+  if (r_m < 0.0) grad.x() = -grad.x();
+  return grad;
 }
 
 bool has_part(const LightcraftGeometry& g, SurfacePart part) {

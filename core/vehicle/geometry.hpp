@@ -79,6 +79,10 @@ constexpr unsigned part_bit(SurfacePart p) {
 
 // Signed distance in the meridional half-plane (r >= 0, station s): negative inside a solid.
 double profile_signed_distance(const LightcraftGeometry& g, double r_m, double station_m);
+// Its gradient (d/dr, d/ds) at (r, s): the unit vector from the profile's nearest point (inside the
+// shroud: the nearest side's outward normal), of the solid profile_signed_distance takes; NaN on the
+// centre body's surface, where the distance has none.
+Eigen::Vector2d profile_distance_gradient(const LightcraftGeometry& g, double r_m, double station_m);
 // Signed distance at a body-frame point (m).
 double signed_distance(const LightcraftGeometry& g, const Eigen::Vector3d& body_point);
 

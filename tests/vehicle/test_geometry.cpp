@@ -85,6 +85,50 @@ TEST(Geometry, SignedDistanceIsAxisymmetricAndLipschitz) {
   }
 }
 
+// The distance's gradient (the cut cells' wall normals) against central differences of the distance
+// over a 20,000-point lattice of the (r, s) plane: a unit vector wherever the differences are one (away
+// from the medial axes, where the distance has a kink and the differences shrink), equal to them to
+// 1e-6 (their error, h^2 times the curvature), and the normal of a face or the mirror on hand-placed
+// points, inside and outside.
+TEST(Geometry, DistanceGradientIsTheDistancesSlope) {
+  const LightcraftGeometry g;
+  const double h = 1e-7;
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double r = -0.07 + 0.14 * ((i * 37) % 20000 + 0.5) / 20000.0,
+                 s = -0.08 + 0.13 * ((i * 91) % 20000 + 0.5) / 20000.0;
+    const Eigen::Vector2d grad = beamride::vehicle::profile_distance_gradient(g, r, s);
+    ASSERT_TRUE(std::isfinite(grad.x()) && std::isfinite(grad.y())) << r << " " << s;
+    EXPECT_NEAR(grad.norm(), 1.0, 1e-12) << r << " " << s;
+    const Eigen::Vector2d fd((beamride::vehicle::profile_signed_distance(g, r + h, s) -
+                              beamride::vehicle::profile_signed_distance(g, r - h, s)) /
+                                 (2 * h),
+                             (beamride::vehicle::profile_signed_distance(g, r, s + h) -
+                              beamride::vehicle::profile_signed_distance(g, r, s - h)) /
+                                 (2 * h));
+    if (std::abs(fd.norm() - 1.0) > 1e-6) continue;  // a kink within h
+    ++compared;
+    EXPECT_NEAR(grad.x(), fd.x(), 1e-6) << r << " " << s;
+    EXPECT_NEAR(grad.y(), fd.y(), 1e-6) << r << " " << s;
+  }
+  EXPECT_GT(compared, 19000);
+  const auto grad = [&](double r, double s) { return beamride::vehicle::profile_distance_gradient(g, r, s); };
+  const double mid_s = 0.5 * (g.shroud_aft_station_m + g.shroud_fore_station_m);
+  EXPECT_EQ(grad(g.shroud_outer_radius_m + 0.002, mid_s), Eigen::Vector2d(1, 0));      // outside the shroud
+  EXPECT_EQ(grad(g.shroud_inner_radius_m + 0.0005, mid_s), Eigen::Vector2d(-1, 0));    // in it, near its bore
+  EXPECT_EQ(grad(-(g.shroud_outer_radius_m + 0.002), mid_s), Eigen::Vector2d(-1, 0));  // r < 0: mirrored
+  EXPECT_EQ(grad(0.06, g.shroud_fore_station_m + 0.001), Eigen::Vector2d(0, 1));       // above its fore face
+  // the mirror at r = 30 mm: its gas-side normal (r_f - r, -2f) / |.|, from just off the surface
+  const double r = 0.03, sm = g.mirror_station(r);
+  const Eigen::Vector2d n = Eigen::Vector2d(g.focal_ring_radius_m - r, -2 * g.focal_length_m).normalized();
+  const Eigen::Vector2d off = grad(r + 1e-4 * n.x(), sm + 1e-4 * n.y()),
+                        in = grad(r - 1e-4 * n.x(), sm - 1e-4 * n.y());
+  EXPECT_NEAR(off.x(), n.x(), 1e-9);
+  EXPECT_NEAR(off.y(), n.y(), 1e-9);
+  EXPECT_NEAR(in.x(), n.x(), 1e-9);
+  EXPECT_NEAR(in.y(), n.y(), 1e-9);
+}
+
 TEST(Geometry, TriangulationIsClosedOutwardAndConverges) {
   const LightcraftGeometry g;
   const double exact = beamride::vehicle::solid_volume_m3(g);
