@@ -241,18 +241,37 @@ const char* to_string(SurfacePart part) {
   return "?";
 }
 
+// The distance from p to the centre body's bounding box (r <= the larger of the focal ring's and the
+// forebody base's radii, the spike tip's station to the nose's), 0 inside it: a lower bound of the
+// centre body's signed distance, so that where the shroud is nearer than the box, the profile's distance
+// is the shroud's without the centre body's (the mirror's cubic is most of a distance's cost, and the
+// cells about the shroud are a third of the cut cells).
+double centre_body_box_distance(const LightcraftGeometry& g, const Vec2& p) {
+  const double r_hi = std::max(g.focal_ring_radius_m, g.forebody_base_radius_m);
+  const double dr = std::max(p.x() - r_hi, 0.0),
+               ds = std::max({g.spike_tip_station_m() - p.y(), p.y() - g.nose_station_m, 0.0});
+  return std::sqrt(dr * dr + ds * ds);
+}
+
 double profile_signed_distance(const LightcraftGeometry& g, double r_m, double station_m) {
   const Vec2 p(std::abs(r_m), station_m);
-  return std::min(centre_body_signed_distance(g, p), shroud_signed_distance(g, p));
+  const double shroud = shroud_signed_distance(g, p);
+  if (shroud < centre_body_box_distance(g, p)) return shroud;  // std::min's choice below
+  return std::min(centre_body_signed_distance(g, p), shroud);
 }
 
 Eigen::Vector2d profile_distance_gradient(const LightcraftGeometry& g, double r_m, double station_m) {
   const Vec2 p(std::abs(r_m), station_m);
   Vec2 closest, shroud;
-  const double centre_d = centre_body_signed_distance(g, p, &closest);
   const double shroud_d = shroud_signed_distance(g, p, &shroud);
+  bool shroud_nearer = shroud_d < centre_body_box_distance(g, p);  // as profile_signed_distance chooses
+  double centre_d = 0.0;
+  if (!shroud_nearer) {
+    centre_d = centre_body_signed_distance(g, p, &closest);
+    shroud_nearer = shroud_d < centre_d;
+  }
   Vec2 grad;
-  if (shroud_d < centre_d) {  // std::min's choice in profile_signed_distance
+  if (shroud_nearer) {
     grad = shroud;
   } else {
     const Vec2 away = p - closest;
@@ -294,7 +313,7 @@ SurfacePart nearest_part(const LightcraftGeometry& g, double r_m, double station
 }
 
 double signed_distance(const LightcraftGeometry& g, const Eigen::Vector3d& q) {
-  return profile_signed_distance(g, std::hypot(q.y(), q.z()), g.station(q.x()));
+  return profile_signed_distance(g, std::sqrt(q.y() * q.y() + q.z() * q.z()), g.station(q.x()));
 }
 
 Eigen::Vector3d SurfaceMesh::centroid(std::size_t t) const {
