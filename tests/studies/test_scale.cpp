@@ -193,17 +193,18 @@ TEST(Scale, AKilledStudyOf30000RunsResumesToEveryRunExactlyOnce) {
 
 TEST(Claiming, TwoProcessesOnOneStudyCompleteItExactlyOnce) {
   TempDir t;
-  // Flights of a few hundred milliseconds: each process claims a run or two at a time.
-  write_file(t.path / "flights.json", ga_flights_study(12));
+  // Flights of a few hundred milliseconds (seconds under the sanitizers): each process claims a run or
+  // two at a time.
+  write_file(t.path / "flights.json", ga_flights_study(6));
   const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
                                  t.path, "a");
   const pid_t b = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
                                  t.path, "b");
   EXPECT_EQ(wait_for_exit(a), 0) << read_file(t.path / "a.err");
   EXPECT_EQ(wait_for_exit(b), 0) << read_file(t.path / "b.err");
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 12);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 6);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete' AND attempts = 1"),
-            12);
+            6);
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(DISTINCT holder) FROM runs"), 2)
       << "both processes ran some";
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM holders"), 0);  // both unregistered
@@ -213,7 +214,7 @@ TEST(Claiming, TwoProcessesOnOneStudyCompleteItExactlyOnce) {
 
 TEST(Claiming, WhenOneOfTwoProcessesDiesTheOtherTakesItsRunsOver) {
   TempDir t;
-  write_file(t.path / "flights.json", ga_flights_study(8));
+  write_file(t.path / "flights.json", ga_flights_study(5));
   const pid_t a = spawn_beamride({"run", "flights.json", "--db", "r.db", "--jobs", "1", "--progress", "none"},
                                  t.path, "a");
   wait_for_complete_runs(t.path / "r.db", 1, a);
@@ -233,8 +234,8 @@ TEST(Claiming, WhenOneOfTwoProcessesDiesTheOtherTakesItsRunsOver) {
   kill(a, SIGKILL);
   EXPECT_EQ(wait_for_exit(a), 128 + SIGKILL);
   EXPECT_EQ(wait_for_exit(b), 0) << read_file(t.path / "b.err");
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 8);
-  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 8);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs"), 5);
+  EXPECT_EQ(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE status = 'complete'"), 5);
   EXPECT_GE(sql_int(t.path / "r.db", "SELECT count(*) FROM runs WHERE attempts > 1"), 1)
       << "b took over a's run";
   EXPECT_EQ(sql_int(t.path / "r.db", "SELECT status = 'complete' FROM studies"), 1);
