@@ -153,6 +153,26 @@ TEST(AmrPulse, ThreeLevelsReachTheUniformDeltaU) {
   EXPECT_NEAR(forest.deposited_J, block.deposited_J, 1e-12 * block.deposited_J);
 }
 
+// The patch size is a cost, not a result (docs/coupling.md, "The pulse on the forest", the patch size):
+// 8- and 16-cell patches on the same box (whole trees of both), levels 0-2, to 1 t*: the same energy
+// (the kernel's support is at max_level in both, on the same lattice) and the same steps and dU_x to
+// round-off (measured 2e-14: up to 1 t* every cell the vehicle's load depends on is at max_level in
+// both, the forests differing only in the coarse air ahead of the front), on 1.3 times the leaf
+// cells or more. (Later the coarse levels matter: at 384 cells to 2.5 t*, 1.1e-4.)
+TEST(AmrPulse, SixteenCellPatchesGiveTheEightCellPatchesPulse) {
+  const PulseRefinement eight{0, 2, 8, 0.1, 0.25, 4}, sixteen{0, 2, 16, 0.1, 0.25, 4};
+  PulseSetup s = on_forest_box(cut_cell_case(32, PulseMode::axisymmetric), sixteen);
+  s.max_tstar = 1.0;
+  s.end_quiet_tstar = 0.5;
+  s.end_force_fraction = 1e-12;
+  EXPECT_EQ(forest_plan(s, eight).cells, forest_plan(s, sixteen).cells);
+  const PulseResult a = run_pulse_forest(s, eight), b = run_pulse_forest(s, sixteen);
+  EXPECT_NEAR(b.deposited_J, a.deposited_J, 1e-12 * a.deposited_J);
+  EXPECT_EQ(b.steps, a.steps);
+  EXPECT_NEAR(b.dU_mps.x(), a.dU_mps.x(), 1e-12 * a.dU_mps.x());
+  EXPECT_GT(b.leaf_cells_mean, 1.3 * a.leaf_cells_mean);
+}
+
 // The pictures on three levels, taken after the deposit (0 t*, before the first step), are the uniform
 // block's at the same finest spacing: the kernel's support is at max_level with the block's energy cell
 // by cell (KernelEnergyOnTheForestIsTheUniformBlocks), the coarser cells hold the ambient air, and a
