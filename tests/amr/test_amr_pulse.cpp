@@ -2,7 +2,8 @@
 // forest"): one level over the uniform block's box is the uniform pulse; three levels reach the uniform
 // block's dU at the same finest spacing; the kernel's energy is the uniform block's, cell by cell, and
 // none of it on a solid cell; the frame shift keeps each cell's internal energy and moves the momentum by
-// exactly the mass times dv; the wall loads by part sum to the wall load.
+// exactly the mass times dv; the wall loads by part sum to the wall load; 16-cell patches give the 8-cell
+// patches' pulse.
 #include <gtest/gtest.h>
 
 #include <algorithm>
