@@ -75,11 +75,12 @@ void AxisymmetricPulseCutCell(benchmark::State& state) {
   count(state, r);
 }
 
-// args: cells per radius (the finest level's)
+// args: cells per radius (the finest level's), cells per patch side
 void AxisymmetricPulseForest(benchmark::State& state) {
   const coupling::PulseSetup s = cut_cell_axis(int(state.range(0)));
   coupling::PulseRefinement levels;
   levels.max_level = 2;
+  levels.patch = int(state.range(1));
   coupling::PulseResult r;
   for (auto _ : state) r = coupling::run_pulse_forest(s, levels);
   count(state, r);
@@ -90,4 +91,11 @@ void AxisymmetricPulseForest(benchmark::State& state) {
 BENCHMARK(AxisymmetricPulse)->Arg(16)->Arg(24)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(ThreeDPulseSteps)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(AxisymmetricPulseCutCell)->Arg(32)->Arg(64)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK(AxisymmetricPulseForest)->Arg(32)->Arg(64)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(AxisymmetricPulseForest)
+    ->Args({32, 8})
+    ->Args({64, 8})
+    ->Args({64, 16})
+    ->Args({128, 8})
+    ->Args({128, 16})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
