@@ -244,8 +244,7 @@ const char* to_string(SurfacePart part) {
 // The distance from p to the centre body's bounding box (r <= the larger of the focal ring's and the
 // forebody base's radii, the spike tip's station to the nose's), 0 inside it: a lower bound of the
 // centre body's signed distance, so that where the shroud is nearer than the box, the profile's distance
-// is the shroud's without the centre body's (the mirror's cubic is most of a distance's cost, and the
-// cells about the shroud are a third of the cut cells).
+// is the shroud's without the centre body's (the mirror's cubic is most of a distance's cost).
 double centre_body_box_distance(const LightcraftGeometry& g, const Vec2& p) {
   const double r_hi = std::max(g.focal_ring_radius_m, g.forebody_base_radius_m);
   const double dr = std::max(p.x() - r_hi, 0.0),
