@@ -17,7 +17,7 @@ namespace beamride::coupling {
 // The case's `refinement` (the cfd case's fields, cfd::AmrOptions' meaning).
 struct PulseRefinement {
   int min_level = 0, max_level = 2;
-  int patch = 8;
+  int patch = 8;  // a case file's default: default_patch
   double threshold = 0.1;
   double coarsen_fraction = 0.25;
   int regrid_every = 4;
@@ -25,6 +25,15 @@ struct PulseRefinement {
   double far_distance_radii = 0.0;
   int far_levels = 12;
 };
+
+// A case's cells per patch side when it names none: 16 at 64 finest cells per radius and above, else 8.
+// 16-cell patches run the pulse in 0.61-0.80 of the time of 8-cell ones at 64-384 cells per radius, with
+// the same answer to 1e-4 (their fixed costs, the cut-cell windows' above all, over 4 times the cells);
+// below 64 the larger trees (patch 2^max_level finest cells) enlarge the box by up to a tree, 1.6 radii
+// at 20 cells on levels 0-1 (docs/coupling.md, "The pulse on the forest", the patch size).
+inline int default_patch(int cells_per_radius) {
+  return cells_per_radius >= 64 ? 16 : 8;
+}
 
 // The uniform plan's box enlarged (never shrunk) to whole trees of patch 2^max_level finest cells per
 // direction: the far x end and the lateral half width grow (the axis, the symmetry plane stay).

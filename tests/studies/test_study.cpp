@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "studies/contract/evaluation_services.hpp"
 #include "studies/files/input_error.hpp"
@@ -345,6 +346,23 @@ TEST(PulseCase, TheInertiaExponentScalesTheMomentsOfInertia) {
       EXPECT_NEAR(c.setup.vehicle.inertia_kgm2[m], file.vehicle.inertia_kgm2[m] * std::pow(k, xi),
                   1e-12 * c.setup.vehicle.inertia_kgm2[m]);
     EXPECT_DOUBLE_EQ(c.setup.vehicle.scaling.inertia, xi);
+  }
+}
+
+// A forest pulse's patch when the case names none: 8 below 64 cells per radius, 16 from 64 on
+// (coupling::default_patch; docs/coupling.md, the patch size); a named patch is kept at any resolution.
+TEST(PulseCase, ForestPatchDefaultsByResolution) {
+  for (const auto& [resolution, named, expected] :
+       {std::tuple{32, 0, 8}, {63, 0, 8}, {64, 0, 16}, {384, 0, 16}, {384, 8, 8}, {32, 16, 16}}) {
+    json params = {{"vehicle", "type200"},
+                   {"mode", "axisymmetric"},
+                   {"walls", "cut_cell"},
+                   {"resolution", resolution},
+                   {"refinement", {{"max_level", 2}}}};
+    if (named) params["refinement"]["patch"] = named;
+    const PulseCase c = pulse_case_from_params(params, "t.json");
+    ASSERT_TRUE(c.refinement.has_value());
+    EXPECT_EQ(c.refinement->patch, expected) << resolution << " " << named;
   }
 }
 

@@ -143,8 +143,9 @@ nlohmann::json pulse_physics_key(const nlohmann::json& params) {
 }
 
 namespace {
-// The case's `refinement` (the cfd case's fields, refinement_levels), refused with what the forest does
-// not build: staircase walls and viscous flow (and with it the steady initial flow).
+// The case's `refinement` (the cfd case's fields, refinement_levels; `patch` by default
+// coupling::default_patch), refused with what the forest does not build: staircase walls and viscous
+// flow (and with it the steady initial flow).
 coupling::PulseRefinement pulse_refinement(const nlohmann::json& r, const coupling::PulseSetup& s,
                                            const PulseParams& p, const std::string& source) {
   std::vector<InputIssue> issues;
@@ -159,7 +160,8 @@ coupling::PulseRefinement pulse_refinement(const nlohmann::json& r, const coupli
     issues.push_back({"/viscous", "false with refinement (viscous terms are not built on patches)", "true"});
   if (!issues.empty()) throw InputError(source, issues);
   coupling::PulseRefinement out;
-  out.min_level = a.min_level, out.max_level = a.max_level, out.patch = a.patch;
+  out.min_level = a.min_level, out.max_level = a.max_level;
+  out.patch = r.contains("patch") ? a.patch : coupling::default_patch(s.cells_per_radius);
   out.threshold = a.threshold, out.coarsen_fraction = a.coarsen_fraction, out.regrid_every = a.regrid_every;
   out.far_distance_radii = a.far_distance / radius, out.far_levels = a.far_levels;
   return out;
