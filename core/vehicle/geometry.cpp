@@ -56,16 +56,32 @@ double mirror_distance(const LightcraftGeometry& g, const Vec2& p, Vec2* closest
   };
   const double end0 = dist2(-rf), end1 = dist2(0.0);
   double best = std::min(end0, end1), u_best = end1 < end0 ? 0.0 : -rf;
+  bool interior = false;
+  const double P = 8.0 * f * f - 4.0 * f * b, Q = 8.0 * f * f * a;
   double roots[3];
-  const int n = depressed_cubic_roots(8.0 * f * f - 4.0 * f * b, 8.0 * f * f * a, roots);
+  const int n = depressed_cubic_roots(P, Q, roots);
   for (int i = 0; i < n; ++i) {
     const double u = roots[i];
     if (u > -rf && u < 0.0) {
       const double d2 = dist2(u);
-      if (d2 < best) best = d2, u_best = u;
+      if (d2 < best) best = d2, u_best = u, interior = true;
     }
   }
-  if (closest) *closest = Vec2(rf + u_best, f - u_best * u_best / (4.0 * f));
+  if (closest) {
+    // Cardano's root carries the cancellation of its two cube roots (1e-10 of the cell in the cut
+    // cells' normals, measured); the distance is stationary in it, the nearest point is not: Newton's
+    // steps on the cubic take it to round-off, so that two lattices of other origins give the same
+    // normals, as the distance, to round-off.
+    double u = u_best;
+    for (int it = 0; interior && it < 3; ++it) {
+      const double g = (u * u + P) * u + Q, dg = 3.0 * u * u + P;
+      if (!(dg != 0.0)) break;
+      const double next = u - g / dg;
+      if (!(next > -rf && next < 0.0) || std::fabs((next * next + P) * next + Q) >= std::fabs(g)) break;
+      u = next;
+    }
+    *closest = Vec2(rf + u, f - u * u / (4.0 * f));
+  }
   return std::sqrt(best);
 }
 

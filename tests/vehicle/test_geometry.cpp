@@ -1,6 +1,7 @@
 // Lightcraft geometry: signed distance, triangulation, scaling (core/vehicle/geometry.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -127,6 +128,29 @@ TEST(Geometry, DistanceGradientIsTheDistancesSlope) {
   EXPECT_NEAR(off.y(), n.y(), 1e-9);
   EXPECT_NEAR(in.x(), n.x(), 1e-9);
   EXPECT_NEAR(in.y(), n.y(), 1e-9);
+}
+
+// The gradient is as well-conditioned as the distance: moving a point by a few ulps (what another
+// lattice origin does to a cell's centre) turns it by no more than the geometry does, the move over the
+// distance to the nearest point (a corner's gradient turns at 1/distance), times 10. Before the nearest
+// point on the mirror was polished by Newton's steps, Cardano's root turned it by up to 3e-8 (over 1e5
+// times the geometry's turn), and the cut cells' fractions differed by 8e-12 between the forest's windows
+// and the source kernel's block on the 3-D 64-cell pulse, which refused it.
+TEST(Geometry, DistanceGradientIsStableToRoundOff) {
+  const LightcraftGeometry g;
+  double worst = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    const double r = 0.07 * ((i * 37) % 20000 + 0.5) / 20000.0,
+                 s = -0.08 + 0.13 * ((i * 91) % 20000 + 0.5) / 20000.0;
+    const double phi = std::abs(beamride::vehicle::profile_signed_distance(g, r, s));
+    if (phi > 0.005) continue;  // the cut cells' band at the coarsest resolutions
+    const Eigen::Vector2d moved(r * (1 + 4e-16), s * (1 - 4e-16));
+    const Eigen::Vector2d a = beamride::vehicle::profile_distance_gradient(g, r, s);
+    const Eigen::Vector2d b = beamride::vehicle::profile_distance_gradient(g, moved.x(), moved.y());
+    if ((a - b).norm() > 0.5) continue;  // a point on a medial axis: the gradient jumps there
+    worst = std::max(worst, (a - b).norm() * phi / (moved - Eigen::Vector2d(r, s)).norm());
+  }
+  EXPECT_LT(worst, 10.0);
 }
 
 TEST(Geometry, TriangulationIsClosedOutwardAndConverges) {
