@@ -353,7 +353,7 @@ TEST(PulseCase, TheInertiaExponentScalesTheMomentsOfInertia) {
 // (coupling::default_patch; docs/coupling.md, the patch size); a named patch is kept at any resolution.
 TEST(PulseCase, ForestPatchDefaultsByResolution) {
   for (const auto& [resolution, named, expected] :
-       {std::tuple{32, 0, 8}, {63, 0, 8}, {64, 0, 16}, {384, 0, 16}, {384, 8, 8}, {32, 16, 16}}) {
+       {std::tuple{32, 0, 8}, {63, 0, 8}, {64, 0, 16}, {96, 0, 16}, {96, 8, 8}, {32, 16, 16}}) {
     json params = {{"vehicle", "type200"},
                    {"mode", "axisymmetric"},
                    {"walls", "cut_cell"},
