@@ -38,10 +38,9 @@ SolidShape SolidShape::of(const BodyOfRevolution& body) {
           [body](const Vec3& p) { return body.normal(p); }};
 }
 
-Vec3 SolidShape::normal_at(const Vec3& p, double h) const {
-  if (normal) return normal(p);
+Vec3 central_difference_normal(const std::function<double(const Vec3&)>& distance, const Vec3& p,
+                               double step) {
   Vec3 g;
-  const double step = 1e-3 * h;
   for (int m = 0; m < 3; ++m) {
     Vec3 a = p, b = p;
     a[m] += step;
@@ -51,6 +50,11 @@ Vec3 SolidShape::normal_at(const Vec3& p, double h) const {
   const double l = norm(g);
   if (!(l > 0.0)) throw std::invalid_argument("SolidShape: zero gradient of the signed distance");
   return (1.0 / l) * g;
+}
+
+Vec3 SolidShape::normal_at(const Vec3& p, double h) const {
+  if (normal) return normal(p);
+  return central_difference_normal(distance, p, 1e-3 * h);
 }
 
 ImmersedBoundary::ImmersedBoundary(const Grid& grid, const BodyOfRevolution& body, WallModel walls)

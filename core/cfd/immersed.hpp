@@ -35,6 +35,11 @@ namespace beamride::cfd {
 
 // Solids by their signed distance (m): negative inside, positive outside. normal (optional) is the
 // outward unit normal at the surface point closest to p; without it, central differences of distance.
+// The unit gradient of a signed distance by central differences over `step` (throws
+// std::invalid_argument where they vanish).
+Vec3 central_difference_normal(const std::function<double(const Vec3&)>& distance, const Vec3& p,
+                               double step);
+
 struct SolidShape {
   std::function<double(const Vec3&)> distance;
   std::function<Vec3(const Vec3&)> normal;

@@ -115,18 +115,7 @@ cfd::SolidShape vehicle_shape(const vehicle::LightcraftGeometry& g, bool axisymm
       if (r > 0.0) return cfd::Vec3{d.y(), d.x() * p[1] / r, d.x() * p[2] / r};
       return cfd::Vec3{d.y() < 0.0 ? -1.0 : 1.0, 0.0, 0.0};  // on the axis: along it
     }
-    const double step = 1e-9 * g.shroud_outer_radius_m;
-    cfd::Vec3 n;
-    for (int m = 0; m < 3; ++m) {
-      cfd::Vec3 a = p, b = p;
-      a[m] += step;
-      b[m] -= step;
-      n[m] = distance(a) - distance(b);
-    }
-    const double l = cfd::norm(n);
-    if (!(l > 0.0)) throw std::invalid_argument("vehicle_shape: zero gradient of the signed distance");
-    for (double& x : n) x /= l;
-    return n;
+    return cfd::central_difference_normal(distance, p, 1e-9 * g.shroud_outer_radius_m);
   };
   return {distance, normal};
 }
