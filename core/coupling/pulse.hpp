@@ -225,6 +225,12 @@ struct PulseResult {
   // over the steps (also grid.cell_count) and their maximum; zero on the uniform block
   long leaf_cells_initial = 0, leaf_cells_max = 0;
   double leaf_cells_mean = 0;
+  // the mean over the steps of the leaf cells at each level 0 .. max_level, and what a march
+  // subcycled by level would update of today's leaf-cell updates if the finest level's cells set the
+  // step (Berger & Colella: level l steps 2^(l - max_level) as often), sum_l N_l 2^(l - L) / sum_l N_l:
+  // a lower bound of its cost against the one global step (docs/coupling.md, "The pulse on the forest")
+  std::vector<double> leaf_cells_mean_per_level;
+  double subcycled_update_fraction = 1.0;
   std::vector<PulseSample> history;  // every flow step
 };
 

@@ -246,16 +246,27 @@ PulseResult run_pulse_forest(const PulseSetup& setup, const PulseRefinement& ref
   res.leaf_cells_initial = res.leaf_cells_max = stats.cells;
   res.setup_wall_s = since(t0);
 
-  // flow and body together; the leaf cells of each step
+  // flow and body together; the leaf cells of each step, in all and per level
   double leaf_sum = 0.0;
+  std::vector<double> level_sum(std::size_t(refinement.max_level) + 1, 0.0);
   const auto take_pictures = detail::picture_clock(snapshots.times_tstar, res, solver, snapshots.take_forest);
   detail::run_coupled(solver, setup, ambient_part_N, res, should_stop, take_pictures, [&] {
-    const long leaves = solver.stats().cells;
-    res.leaf_cells_max = std::max(res.leaf_cells_max, leaves);
-    leaf_sum += double(leaves);
-    return double(leaves);
+    const cfd::AmrStats now = solver.stats();
+    res.leaf_cells_max = std::max(res.leaf_cells_max, now.cells);
+    leaf_sum += double(now.cells);
+    for (std::size_t l = 0; l < level_sum.size(); ++l) level_sum[l] += double(now.cells_per_level[l]);
+    return double(now.cells);
   });
   res.leaf_cells_mean = res.steps > 0 ? leaf_sum / double(res.steps) : double(res.leaf_cells_initial);
+  res.leaf_cells_mean_per_level.resize(level_sum.size());
+  double subcycled = 0.0, total = 0.0;
+  for (std::size_t l = 0; l < level_sum.size(); ++l) {
+    const double mean = res.steps > 0 ? level_sum[l] / double(res.steps) : double(stats.cells_per_level[l]);
+    res.leaf_cells_mean_per_level[l] = mean;
+    subcycled += std::ldexp(mean, int(l) - refinement.max_level);
+    total += mean;
+  }
+  res.subcycled_update_fraction = total > 0.0 ? subcycled / total : 1.0;
   res.grid.cell_count = std::size_t(std::llround(res.leaf_cells_mean));
   res.threads = solver.threads();
   res.wall_s = since(t0);

@@ -165,6 +165,11 @@ void add_pulse_command(CLI::App& app, Action& action) {
             "leaf cells: {} after the deposit, mean {:.0f}, max {} ({:.3g} of the finest lattice's {})\n",
             r.leaf_cells_initial, r.leaf_cells_mean, r.leaf_cells_max,
             r.leaf_cells_mean / double(f.cell_count), f.cell_count);
+        std::string levels;
+        for (std::size_t l = 0; l < r.leaf_cells_mean_per_level.size(); ++l)
+          levels += fmt::format("{}{} {:.0f}", l ? ", " : "", l, r.leaf_cells_mean_per_level[l]);
+        fmt::print("mean leaf cells by level: {}; subcycled by level: at least {:.3g} of these updates\n",
+                   levels, r.subcycled_update_fraction);
       }
       fmt::print("{} steps to {:.4g} t* ({}) in {:.3g} s ({:.3g} cell updates/s); results in {}\n", r.steps,
                  r.end_time_s / r.tstar_s, r.end_reason, r.wall_s, r.cell_updates_per_s, o->out);

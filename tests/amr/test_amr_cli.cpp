@@ -354,6 +354,15 @@ TEST(AmrCli, PulseOnTheForestWritesItsSummary) {
   EXPECT_GT(s["leaf_cells_mean"].get<double>(), 0.0);
   EXPECT_LE(s["leaf_cells_max"].get<double>(), finest);
   EXPECT_NEAR(s["cells"].get<double>(), s["leaf_cells_mean"].get<double>(), 0.5);
+  // the leaf cells by level, and the share of the updates a march subcycled by level would make
+  const double by_level = s["leaf_cells_mean_level_0"].get<double>() +
+                          s["leaf_cells_mean_level_1"].get<double>() +
+                          s["leaf_cells_mean_level_2"].get<double>();
+  EXPECT_NEAR(by_level, s["leaf_cells_mean"].get<double>(), 1e-9 * by_level);
+  EXPECT_FALSE(s.contains("leaf_cells_mean_level_3"));
+  EXPECT_GT(s["subcycled_update_fraction"].get<double>(), 0.25);
+  EXPECT_LE(s["subcycled_update_fraction"].get<double>(), 1.0);
+  EXPECT_NE(r.out.find("subcycled by level"), std::string::npos) << r.out;
   EXPECT_GT(s["energy_deposited_J"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(d.path / "out" / "history.csv"));
 }

@@ -122,6 +122,11 @@ TEST(AmrPulse, OneLevelForestIsTheUniformPulseAxisymmetric) {
   const PulseResult block = run_pulse(s, {}, block_pictures.snapshots());
   EXPECT_EQ(forest.leaf_cells_initial, long(block.grid.cell_count));
   EXPECT_DOUBLE_EQ(forest.leaf_cells_mean, double(block.grid.cell_count));
+  // every leaf at level 1: nothing a subcycled march would save
+  ASSERT_EQ(forest.leaf_cells_mean_per_level.size(), 2u);
+  EXPECT_EQ(forest.leaf_cells_mean_per_level[0], 0.0);
+  EXPECT_DOUBLE_EQ(forest.leaf_cells_mean_per_level[1], double(block.grid.cell_count));
+  EXPECT_DOUBLE_EQ(forest.subcycled_update_fraction, 1.0);
   expect_same_pulse(forest, block, 1e-10);
   expect_same_pictures(forest_pictures, block_pictures, 4, 1e-10);
 }
@@ -172,6 +177,18 @@ TEST(AmrPulse, SixteenCellPatchesGiveTheEightCellPatchesPulse) {
   EXPECT_EQ(b.steps, a.steps);
   EXPECT_NEAR(b.dU_mps.x(), a.dU_mps.x(), 1e-12 * a.dU_mps.x());
   EXPECT_GT(b.leaf_cells_mean, 1.3 * a.leaf_cells_mean);
+  // the levels' means add up to the leaf cells' mean, and the subcycled march's share of the updates
+  // is theirs weighted by 1/4, 1/2, 1 (levels 0, 1, 2); both forests carry coarse cells
+  for (const PulseResult* r : {&a, &b}) {
+    ASSERT_EQ(r->leaf_cells_mean_per_level.size(), 3u);
+    const std::vector<double>& n = r->leaf_cells_mean_per_level;
+    EXPECT_NEAR(n[0] + n[1] + n[2], r->leaf_cells_mean, 1e-9 * r->leaf_cells_mean);
+    EXPECT_GT(n[0] + n[1], 0.0);
+    EXPECT_GT(n[2], 0.0);
+    EXPECT_NEAR(r->subcycled_update_fraction, (0.25 * n[0] + 0.5 * n[1] + n[2]) / (n[0] + n[1] + n[2]),
+                1e-12);
+    EXPECT_LT(r->subcycled_update_fraction, 1.0);
+  }
 }
 
 // The pictures on three levels, taken after the deposit (0 t*, before the first step), are the uniform

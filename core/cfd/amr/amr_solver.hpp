@@ -91,6 +91,7 @@ struct AmrStats {
   long cells = 0;
   int finest_level = 0;
   std::vector<long> leaves_per_rank;  // the partition: rank r's leaves (one entry on one process)
+  std::vector<long> cells_per_level;  // the leaf cells at level l, l = 0 .. max_level
   // with a body (AmrSolver::set_body): cut cells (0 < kappa, a wall in it), of them the small ones
   // (kappa < 1/2, redistributed), solid cells (kappa = 0), and the patches that carry a geometry
   long cut_cells = 0, small_cells = 0, solid_cells = 0, cut_patches = 0;

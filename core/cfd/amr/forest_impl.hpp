@@ -699,6 +699,9 @@ class Forest final : public AmrForest {
     stats_.cells = stats_.leaves * long(ext_.interior_cells());
     stats_.finest_level = 0;
     for (const Patch* p : leaves_) stats_.finest_level = std::max(stats_.finest_level, p->level);
+    stats_.cells_per_level.assign(std::size_t(amr_.max_level) + 1, 0);
+    for (const Patch* p : leaves_)
+      stats_.cells_per_level[std::size_t(p->level)] += long(ext_.interior_cells());
     stats_.leaves_per_rank.assign(std::size_t(size_), 0);
     for (int r = 0; r < size_; ++r)
       stats_.leaves_per_rank[std::size_t(r)] =
@@ -706,6 +709,8 @@ class Forest final : public AmrForest {
     ghost_group_.assign(ghosts_.size(), -1);
     if (size_ > 1) {
       MPI_Allreduce(MPI_IN_PLACE, &stats_.finest_level, 1, MPI_INT, MPI_MAX, comm_);
+      MPI_Allreduce(MPI_IN_PLACE, stats_.cells_per_level.data(), int(stats_.cells_per_level.size()), MPI_LONG,
+                    MPI_SUM, comm_);
       exchange(
           1, [](std::size_t, int) { return true; }, [](int) { return true; },
           [&](std::size_t q, double* out) { out[0] = keeps_faces(*leaves_[q]) ? group_[q] : -1; },

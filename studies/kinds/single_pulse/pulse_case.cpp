@@ -460,6 +460,9 @@ nlohmann::json pulse_summary(const PulseCase& c, const coupling::PulseResult& r)
     j["leaf_cells_initial"] = r.leaf_cells_initial;
     j["leaf_cells_mean"] = r.leaf_cells_mean;
     j["leaf_cells_max"] = r.leaf_cells_max;
+    for (std::size_t l = 0; l < r.leaf_cells_mean_per_level.size(); ++l)
+      j["leaf_cells_mean_level_" + std::to_string(l)] = r.leaf_cells_mean_per_level[l];
+    j["subcycled_update_fraction"] = r.subcycled_update_fraction;
   }
   j["steps"] = r.steps;
   j["threads"] = r.threads;
