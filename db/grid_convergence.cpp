@@ -481,6 +481,16 @@ ConvergenceStudy analyse_convergence_study(const nlohmann::json& definition, con
   return out;
 }
 
+std::optional<bool> steps_resolved(const ConvergenceAnalysis& a, std::size_t triplet) {
+  if (triplet + 2 >= a.levels.size()) throw std::invalid_argument("steps_resolved: no such triplet");
+  const GridLevel* g = &a.levels[triplet];
+  for (int i = 0; i < 3; ++i)
+    if (g[i].samples < 2) return std::nullopt;
+  for (int i = 0; i < 2; ++i)
+    if (!(std::abs(g[i].phi - g[i + 1].phi) > g[i].spread + g[i + 1].spread)) return false;
+  return true;
+}
+
 std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, double cells_per_radius) {
   const auto same = [&](double c) { return std::abs(c - cells_per_radius) <= 1e-9 * cells_per_radius; };
   if (a.method == UncertaintyMethod::least_squares) {
@@ -507,6 +517,7 @@ std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, do
       const GciResult& g = a.triplets[k];
       GridUncertainty u;
       u.triplet = k, u.grid = grid, u.cls = g.cls;
+      u.steps_resolved = steps_resolved(a, k);
       u.cells = {a.levels[k].cells_per_radius, a.levels[k + 1].cells_per_radius,
                  a.levels[k + 2].cells_per_radius};
       u.phi = g.phi[grid - 1];
@@ -525,10 +536,10 @@ std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, do
 
 QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses) {
   QueryResult t;
-  t.columns = {"variant",     "quantity",  "triplet", "h1_m",    "h2_m",  "h3_m",    "cells1",
-               "cells2",      "cells3",    "phi1",    "phi2",    "phi3",  "spread1", "class",
-               "p",           "phi_ext",   "e_a21",   "e_ext21", "gci21", "gci32",   "asymptotic_ratio",
-               "uncertainty", "iterations"};
+  t.columns = {"variant",          "quantity",    "triplet",   "h1_m",  "h2_m",    "h3_m",    "cells1",
+               "cells2",           "cells3",      "phi1",      "phi2",  "phi3",    "spread1", "class",
+               "steps_resolved",   "p",           "phi_ext",   "e_a21", "e_ext21", "gci21",   "gci32",
+               "asymptotic_ratio", "uncertainty", "iterations"};
   const auto opt = [](const std::optional<double>& v) -> Value {
     if (v) return *v;
     return nullptr;
@@ -540,6 +551,7 @@ QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses) 
       if (g.cls == ConvergenceClass::monotone && g.gci21) u = *g.gci21 * std::abs(g.phi[0]);
       if (g.cls == ConvergenceClass::oscillatory) u = g.oscillation_half_range;
       if (g.cls == ConvergenceClass::converged) u = 0.0;
+      const std::optional<bool> resolved = steps_resolved(a, k);
       t.rows.push_back({a.variant,
                         a.quantity,
                         std::int64_t(k + 1),
@@ -554,6 +566,7 @@ QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses) 
                         g.phi[2],
                         a.levels[k].spread,
                         to_string(g.cls),
+                        resolved ? Value(std::int64_t(*resolved)) : Value(nullptr),
                         opt(g.p),
                         opt(g.phi_ext),
                         opt(g.e_a21),

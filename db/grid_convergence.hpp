@@ -143,6 +143,13 @@ struct ConvergenceAnalysis {
 ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantity,
                                         const std::vector<GridSample>& samples);
 
+// Whether triplet k's two grid steps stand out of the lattice shifts' scatter (our addition to
+// Celik's procedure, docs/convergence.md#the-command-and-the-report): true when each step between consecutive grids,
+// |φ_i − φ_j|, exceeds the sum of the two grids' half-ranges (their shifts' ranges do not overlap);
+// false when either does not, and then the class, p and GCI describe where the lattice happened to
+// fall rather than the grid; nullopt when a grid of the triplet has one run (no scatter measured).
+std::optional<bool> steps_resolved(const ConvergenceAnalysis& a, std::size_t triplet);
+
 // The quantities a variant of a convergence study judges (its definition, the study file as
 // stored): the variant's own "quantities", else the study's.
 std::vector<std::string> convergence_quantities(const nlohmann::json& definition, const std::string& variant);
@@ -181,9 +188,10 @@ struct GridUncertainty {
   int grid = 1;                   // 1: the triplet's fine grid, 2: its middle grid
   std::array<double, 3> cells{};  // the triplet's cells per radius, finest first
   ConvergenceClass cls = ConvergenceClass::converged;
-  std::optional<double> u;    // in the quantity's unit
-  std::optional<double> gci;  // the fraction it came from (GCI21 or GCI32; monotone only)
-  double phi = 0;             // the study's value on that grid (the mean over its shifts)
+  std::optional<bool> steps_resolved;  // the triplet's steps_resolved (Celik only)
+  std::optional<double> u;             // in the quantity's unit
+  std::optional<double> gci;           // the fraction it came from (GCI21 or GCI32; monotone only)
+  double phi = 0;                      // the study's value on that grid (the mean over its shifts)
   // Least squares only: the fit's grids (cells per radius, finest first), the fit, F_s, or the
   // reason there is no estimate.
   bool least_squares = false;
@@ -196,7 +204,8 @@ std::optional<GridUncertainty> grid_uncertainty(const ConvergenceAnalysis& a, do
 
 // The table of `beamride convergence` and of the report: one row per quantity and triplet (the
 // finest triplet first): variant, quantity, triplet, h1..h3, cells1..cells3, phi1..phi3, spread1
-// (the lattice shifts' half-range on the finest grid), class, p, phi_ext, e_a21, e_ext21, gci21,
+// (the lattice shifts' half-range on the finest grid), class, steps_resolved (1, 0 or NULL:
+// steps_resolved above), p, phi_ext, e_a21, e_ext21, gci21,
 // gci32, asymptotic_ratio, uncertainty (GCI21 |φ1| for a monotone triplet, the half-range for an
 // oscillatory one), iterations. NULL where a class has no value.
 QueryResult convergence_table(const std::vector<ConvergenceAnalysis>& analyses);

@@ -119,8 +119,11 @@ std::string ValueUncertainty::source_text() const {
   const std::string where = fmt::format("{} {}-cell triplet ({} grid{})", db::to_string(grid->cls),
                                         cells_list(triplet, "-"), grid->grid == 1 ? "fine" : "middle",
                                         grid->gci ? grid->grid == 1 ? ", GCI21" : ", GCI32" : "");
-  if (!grid->u) return where + ": no uncertainty, study " + study->name;
-  return where + ", study " + study->name;
+  // a triplet whose grid steps lie inside its lattice shifts' scatter: the class is the lattice's
+  const std::string lattice =
+      grid->steps_resolved == false ? ", grid steps within the lattice shifts' scatter" : "";
+  if (!grid->u) return where + lattice + ": no uncertainty, study " + study->name;
+  return where + lattice + ", study " + study->name;
 }
 
 ValueUncertainty uncertainty_for(const Report& report, const json& key, const std::string& quantity,

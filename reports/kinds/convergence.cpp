@@ -138,8 +138,10 @@ void convergence_sections(const db::ReadOnlyDatabase& db, const std::vector<Stud
         "the observed order p, the extrapolated value, the relative errors e_a21 and e_ext21, the "
         "fine-grid GCI21 and GCI32 (fractions of phi, safety factor 1.25) and GCI32/(r21^p GCI21), 1 in "
         "the asymptotic range; uncertainty is GCI21 |phi1| (monotone) or half the range of the three values "
-        "(oscillatory); spread1 is the half-range of the lattice shifts on the finest grid "
-        "(docs/convergence.md). `beamride convergence --from-study " +
+        "(oscillatory); spread1 is the half-range of the lattice shifts on the finest grid; "
+        "steps_resolved is 1 when each grid step exceeds the two grids' half-ranges together, 0 when a "
+        "step lies within them (the class is then the lattice's, not the grid's), NULL with one run a "
+        "grid (docs/convergence.md). `beamride convergence --from-study " +
         s.name + "` prints the same table.");
     const db::ConvergenceStudy analysed = db::analyse_convergence_study(
         s.definition, declared_metrics(db, s, db::convergence_metric_names(s.definition)));

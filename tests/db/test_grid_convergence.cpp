@@ -160,6 +160,42 @@ TEST(GridConvergence, LatticeShiftsAveragedPerGridAndEveryTriplet) {
   EXPECT_TRUE(analyse_convergence("", "q", {{0.1, 10, 1.0}, {0.2, 5, 1.1}}).triplets.empty());
 }
 
+// steps_resolved: φ(h) = 1 + 100 h² on h = 0.01, 0.015, 0.0225 (steps 0.0125 and 0.028125), every
+// grid at two lattice shifts φ ± d. With d = 0.001 both steps exceed the two half-ranges (0.002); with
+// d = 0.007 the fine step (0.0125) lies within them (0.014): the means, the class (monotone) and p = 2
+// are the same, and only the scatter says the fine step is not resolved. One run a grid: no scatter
+// measured, NULL. The table, the uncertainty a report quotes and its text carry it.
+TEST(GridConvergence, StepsWithinTheLatticeScatterAreSaidSo) {
+  const double h[3] = {0.01, 0.015, 0.0225};
+  const auto study = [&](double d, int shifts) {
+    std::vector<GridSample> samples;
+    for (double hi : h)
+      for (int k = 0; k < shifts; ++k)
+        samples.push_back({hi, 1.0 / hi, 1.0 + 100.0 * hi * hi + (k ? d : -d)});
+    return analyse_convergence("", "q", samples);
+  };
+  const ConvergenceAnalysis clear = study(0.001, 2), noisy = study(0.007, 2), single = study(0.0, 1);
+  for (const ConvergenceAnalysis* a : {&clear, &noisy}) {
+    ASSERT_EQ(a->triplets.size(), 1u);
+    EXPECT_EQ(a->triplets[0].cls, ConvergenceClass::monotone);
+    EXPECT_NEAR(*a->triplets[0].p, 2.0, 1e-8);
+  }
+  EXPECT_EQ(steps_resolved(clear, 0), std::optional<bool>(true));
+  EXPECT_EQ(steps_resolved(noisy, 0), std::optional<bool>(false));
+  EXPECT_EQ(steps_resolved(single, 0), std::nullopt);
+  EXPECT_THROW(steps_resolved(clear, 1), std::invalid_argument);
+  const auto column = [](const ConvergenceAnalysis& a) {
+    const QueryResult t = convergence_table({a});
+    return t.rows.at(0)[t.column("steps_resolved")];
+  };
+  EXPECT_EQ(std::get<std::int64_t>(column(clear)), 1);
+  EXPECT_EQ(std::get<std::int64_t>(column(noisy)), 0);
+  EXPECT_TRUE(std::holds_alternative<std::nullptr_t>(column(single)));
+  EXPECT_EQ(grid_uncertainty(noisy, 100.0)->steps_resolved, std::optional<bool>(false));
+  EXPECT_EQ(grid_uncertainty(clear, 100.0)->steps_resolved, std::optional<bool>(true));
+  EXPECT_TRUE(grid_uncertainty(noisy, 100.0)->u.has_value());  // the GCI is still given, and flagged
+}
+
 TEST(GridConvergence, TableLeavesOutWhatAClassHasNot) {
   const ConvergenceAnalysis a =
       analyse_convergence("", "q", {{0.01, 100, 1.0}, {0.015, 66, 1.1}, {0.02, 50, 0.95}});

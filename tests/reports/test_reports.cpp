@@ -249,3 +249,28 @@ TEST(Report, KindSectionsReadOnlyTheMetricsTheKindDeclares) {
   EXPECT_THROW(runs[0].text("mach"), std::logic_error);         // declared as a number
   std::filesystem::remove_all(dir);
 }
+
+// The text beside a value with its grid uncertainty says when the triplet's grid steps lie within its
+// lattice shifts' scatter (db::steps_resolved false), and only then.
+TEST(Uncertainty, SourceTextSaysWhenTheStepsAreWithinTheLatticeScatter) {
+  reports::GridStudy study;
+  study.name = "conv";
+  reports::ValueUncertainty v;
+  v.study = &study;
+  v.value = 1.0;
+  db::GridUncertainty g;
+  g.cls = db::ConvergenceClass::monotone;
+  g.cells = {64, 48, 32};
+  g.gci = 0.01;
+  g.u = 0.01;
+  for (const std::optional<bool> resolved :
+       {std::optional<bool>(true), std::optional<bool>(), std::optional<bool>(false)}) {
+    g.steps_resolved = resolved;
+    v.grid = g;
+    const std::string text = v.source_text();
+    EXPECT_NE(text.find("monotone 32-48-64-cell triplet (fine grid, GCI21)"), std::string::npos) << text;
+    EXPECT_EQ(text.find("within the lattice shifts' scatter") != std::string::npos, resolved == false)
+        << text;
+    EXPECT_NE(text.find("study conv"), std::string::npos) << text;
+  }
+}
