@@ -367,6 +367,50 @@ TEST(AmrCli, PulseOnTheForestWritesItsSummary) {
   EXPECT_TRUE(fs::exists(d.path / "out" / "history.csv"));
 }
 
+// A convergence study of forest pulses (16, 20 and 24 cells per radius, to 3 t*) runs every pulse and
+// stores the forest's metrics with the others: the leaf cells by level and the subcycled march's share
+// are declared quantities of the kind (a study once failed every forest run on them, undeclared), and
+// `beamride convergence` judges the pulses.
+TEST(AmrCli, ConvergenceStudyOfForestPulsesStoresTheLevelsMetrics) {
+  TempDir d;
+  const nlohmann::json study = {{"name", "forest-conv"},
+                                {"kind", "convergence"},
+                                {"base_kind", "single_pulse"},
+                                {"case",
+                                 {{"vehicle", "type200"},
+                                  {"mode", "axisymmetric"},
+                                  {"walls", "cut_cell"},
+                                  {"threads", 1},
+                                  {"refinement", {{"max_level", 2}}},
+                                  {"max_tstar", 3},
+                                  {"end_quiet_tstar", 1}}},
+                                {"resolutions", {16, 20, 24}},
+                                {"quantities", {"dU_x_mps"}}};
+  write_file(d.path / "study.json", study.dump());
+  const auto r = run_beamride({"run", "study.json", "--db", "r.db"}, d.path);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  const auto q = run_beamride(
+      {"query", "--db", "r.db", "--format", "json",
+       "SELECT runs.status, m.leaf_cells_mean, leaf_cells_mean_level_0 + leaf_cells_mean_level_1 + "
+       "leaf_cells_mean_level_2 AS by_level, subcycled_update_fraction FROM runs JOIN "
+       "metrics_wide m ON m.run_id = runs.id"},
+      d.path);
+  ASSERT_EQ(q.status, 0) << q.out << q.err;
+  const auto rows = nlohmann::json::parse(q.out);
+  ASSERT_EQ(rows.size(), 3u) << q.out;
+  for (const auto& row : rows) {
+    EXPECT_EQ(row["status"], "complete") << row;
+    EXPECT_NEAR(row["by_level"].get<double>(), row["leaf_cells_mean"].get<double>(),
+                1e-9 * row["leaf_cells_mean"].get<double>())
+        << row;
+    EXPECT_GT(row["subcycled_update_fraction"].get<double>(), 0.25) << row;
+    EXPECT_LE(row["subcycled_update_fraction"].get<double>(), 1.0) << row;
+  }
+  const auto c = run_beamride({"convergence", "--from-study", "forest-conv", "--db", "r.db"}, d.path);
+  EXPECT_EQ(c.status, 0) << c.out << c.err;
+  EXPECT_NE(c.out.find("dU_x_mps"), std::string::npos) << c.out;
+}
+
 // Bad refinement of a pulse, and what the forest does not build with it: exit status 2 naming the field,
 // nothing written.
 TEST(AmrCli, BadPulseRefinementExitsTwoNamingTheField) {

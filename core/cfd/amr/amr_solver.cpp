@@ -121,8 +121,9 @@ std::string check(const AmrOptions& o) {
   for (int d = 0; d < o.dim; ++d)
     if (o.trees[d] < 1) return "trees: at least one tree per direction";
   if (o.dim == 2 && o.trees[2] != 1) return "trees: one tree along z in 2-D";
-  if (o.min_level < 0 || o.min_level > 12) return "min_level: in [0, 12]";
-  if (o.max_level < o.min_level || o.max_level > 12) return "max_level: in [min_level, 12]";
+  static_assert(kMaxAmrLevel == 12, "the messages below name the limit");
+  if (o.min_level < 0 || o.min_level > kMaxAmrLevel) return "min_level: in [0, 12]";
+  if (o.max_level < o.min_level || o.max_level > kMaxAmrLevel) return "max_level: in [min_level, 12]";
   if (!(o.threshold > 0.0) || !std::isfinite(o.threshold)) return "threshold: a positive number";
   if (!(o.coarsen_fraction > 0.0 && o.coarsen_fraction < 1.0)) return "coarsen_fraction: in (0, 1)";
   if (o.regrid_every < 0) return "regrid_every: not negative";

@@ -39,6 +39,8 @@ struct RefineRegion {
   double distance(const Vec3& lo_p, const Vec3& hi_p, int dim) const;
 };
 
+inline constexpr int kMaxAmrLevel = 12;  // the finest level a forest may have (p4est's quadrants go deeper)
+
 struct AmrOptions {
   int dim = 2;                        // 2 (p4est, x-y; z one inactive cell) or 3 (p8est)
   std::array<int, 3> trees{1, 1, 1};  // the brick of root trees along x, y, z (z: 1 in 2-D)

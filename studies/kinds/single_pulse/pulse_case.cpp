@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "core/cfd/amr/amr_solver.hpp"
 #include "core/coupling/wall_profile.hpp"
 #include "core/dynamics/atmosphere.hpp"
 #include "core/optics/ray_tracer.hpp"
@@ -521,6 +522,13 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
       h += fmt::format("{}{:g}", h.size() > 1 ? "|" : "", t);
     return h + "}";
   }();
+  // the forest's levels, {0|1|...|12}
+  static const std::string levels = [] {
+    std::string l = "{";
+    for (int level = 0; level <= cfd::kMaxAmrLevel; ++level)
+      l += fmt::format("{}{}", level ? "|" : "", level);
+    return l + "}";
+  }();
   static const std::vector<Quantity> q = {
       txt("vehicle", "the vehicle file's name"),
       num("mass_kg", "kg", "the vehicle's mass"),
@@ -567,6 +575,11 @@ const std::vector<db::Quantity>& pulse_summary_quantities() {
           "cells of the flow block (refinement: the mean of the forest's leaf cells over the steps)"),
       num("leaf_cells_{initial|mean|max}", "",
           "refinement: the forest's leaf cells after the deposit, their mean and maximum over the steps"),
+      num("leaf_cells_mean_level_" + levels, "",
+          "refinement: the mean over the steps of the forest's leaf cells at that level (0 .. max_level)"),
+      num("subcycled_update_fraction", "",
+          "refinement: what a march subcycled by level would update of the one global step's leaf-cell "
+          "updates, at least (docs/coupling.md, \"The pulse on the forest\")"),
       num("grid_{x|y|z}", "", "cells along each axis"),
       num("spacing_m", "m", "cell size"),
       num("memory_estimate_bytes", "B", "the flow block's memory estimate"),
