@@ -144,10 +144,11 @@ ConvergenceAnalysis analyse_convergence(std::string variant, std::string quantit
                                         const std::vector<GridSample>& samples);
 
 // Whether triplet k's two grid steps stand out of the lattice shifts' scatter (our addition to
-// Celik's procedure, docs/convergence.md#the-command-and-the-report): true when each step between consecutive grids,
-// |φ_i − φ_j|, exceeds the sum of the two grids' half-ranges (their shifts' ranges do not overlap);
-// false when either does not, and then the class, p and GCI describe where the lattice happened to
-// fall rather than the grid; nullopt when a grid of the triplet has one run (no scatter measured).
+// Celik's procedure, docs/convergence.md#the-command-and-the-report): true when each step between
+// consecutive grids, |φ_i − φ_j|, exceeds the sum of the two grids' half-ranges (their shifts' ranges
+// do not overlap); false when either does not, and then the class, p and GCI describe where the
+// lattice happened to fall rather than the grid; nullopt when a grid of the triplet has one run (no
+// scatter measured).
 std::optional<bool> steps_resolved(const ConvergenceAnalysis& a, std::size_t triplet);
 
 // The quantities a variant of a convergence study judges (its definition, the study file as
